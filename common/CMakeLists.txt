@@ -1,0 +1,10 @@
+add_library(hogel_common STATIC
+  config.cpp
+  error.cpp
+  hash.cpp
+  parallel.cpp
+  progress.cpp
+  stats.cpp)
+target_link_libraries(hogel_common
+  PUBLIC hogel_includes
+  PRIVATE hogel_warnings tomlplusplus::tomlplusplus TBB::tbb xxhash_lib)

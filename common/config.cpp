@@ -1,0 +1,314 @@
+#include "common/config.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+namespace hogel {
+
+// All tables reached from one parsed root share this: the root document (kept alive), and for each
+// table that was handed out, the keys read from it.
+struct ConfigTable::Shared {
+  std::string file;
+  Diagnostics* diags = nullptr;
+  toml::table root;
+  struct Entry {
+    const toml::table* table;
+    std::string prefix;
+    std::set<std::string, std::less<>> used;
+  };
+  std::vector<Entry> entries;
+};
+
+namespace {
+
+std::string Describe(const toml::node& node) {
+  std::ostringstream out;
+  if (node.is_string()) {
+    out << '"' << node.as_string()->get() << '"';
+  } else if (node.is_array()) {
+    out << *node.as_array();
+  } else if (node.is_table()) {
+    out << "a table";
+  } else {
+    node.visit([&](auto&& v) {
+      if constexpr (toml::is_value<decltype(v)>) out << v.get();
+    });
+  }
+  return out.str();
+}
+
+const char* TypeName(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::table: return "a table";
+    default: return "a date/time";
+  }
+}
+
+std::string FormatNumber(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+std::optional<double> AsNumber(const toml::node& node) {
+  if (auto i = node.value_exact<int64_t>()) return static_cast<double>(*i);
+  if (auto f = node.value_exact<double>()) return *f;
+  return std::nullopt;
+}
+
+}  // namespace
+
+ConfigTable::ConfigTable(std::shared_ptr<Shared> shared, size_t entry)
+    : shared_(std::move(shared)), entry_(entry) {}
+
+std::optional<ConfigTable> ConfigTable::ParseText(const std::string& text, const std::string& file,
+                                                  Diagnostics* diags) {
+  auto shared = std::make_shared<Shared>();
+  shared->file = file;
+  shared->diags = diags;
+  try {
+    shared->root = toml::parse(text, file);
+  } catch (const toml::parse_error& e) {
+    diags->Add(file, static_cast<int>(e.source().begin.line),
+               static_cast<int>(e.source().begin.column),
+               "not valid TOML: " + std::string(e.description()));
+    return std::nullopt;
+  }
+  shared->entries.push_back({&shared->root, "", {}});
+  return ConfigTable(std::move(shared), 0);
+}
+
+std::optional<ConfigTable> ConfigTable::ParseFile(const std::string& path, Diagnostics* diags) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    diags->Add(path, 0, 0, "cannot open file (does it exist and is it readable?)");
+    return std::nullopt;
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseText(text.str(), path, diags);
+}
+
+const std::string& ConfigTable::File() const { return shared_->file; }
+
+std::string ConfigTable::KeyName(std::string_view key) const {
+  const std::string& prefix = shared_->entries[entry_].prefix;
+  return prefix.empty() ? std::string(key) : prefix + "." + std::string(key);
+}
+
+bool ConfigTable::Has(std::string_view key) const {
+  return shared_->entries[entry_].table->contains(key);
+}
+
+bool ConfigTable::IsTable(std::string_view key) const {
+  const toml::node* node = shared_->entries[entry_].table->get(key);
+  return node && node->is_table();
+}
+
+const toml::node* ConfigTable::Get(std::string_view key) {
+  auto& entry = shared_->entries[entry_];
+  const toml::node* node = entry.table->get(key);
+  if (node) entry.used.emplace(key);
+  return node;
+}
+
+void ConfigTable::TypeError(std::string_view key, const toml::node& node, const char* expected) {
+  const auto& src = node.source();
+  shared_->diags->Add(shared_->file, static_cast<int>(src.begin.line),
+                      static_cast<int>(src.begin.column),
+                      "'" + KeyName(key) + "' is " + TypeName(node) + " (" + Describe(node) +
+                          "); expected " + expected);
+}
+
+void ConfigTable::Error(std::string_view key, const std::string& message) {
+  // Walk a dotted path down from this table to find the node's location.
+  const toml::node* node = shared_->entries[entry_].table;
+  std::string_view rest = key;
+  while (node && !rest.empty()) {
+    size_t dot = rest.find('.');
+    std::string_view part = rest.substr(0, dot);
+    node = node->is_table() ? node->as_table()->get(part) : nullptr;
+    rest = dot == std::string_view::npos ? std::string_view{} : rest.substr(dot + 1);
+  }
+  if (!node) node = shared_->entries[entry_].table;
+  const auto& src = node->source();
+  shared_->diags->Add(shared_->file, static_cast<int>(src.begin.line),
+                      static_cast<int>(src.begin.column), "'" + KeyName(key) + "' " + message);
+}
+
+double ConfigTable::Number(std::string_view key, double fallback, double min, double max) {
+  const toml::node* node = Get(key);
+  if (!node) return fallback;
+  std::optional<double> v = AsNumber(*node);
+  if (!v) {
+    TypeError(key, *node, "a number");
+    return fallback;
+  }
+  if (!std::isfinite(*v) || *v < min || *v > max) {
+    Error(key, "is " + Describe(*node) + "; expected a number in [" + FormatNumber(min) + ", " +
+                   FormatNumber(max) + "]");
+    return fallback;
+  }
+  return *v;
+}
+
+double ConfigTable::NumberOpen(std::string_view key, double fallback, double min, double max) {
+  const toml::node* node = Get(key);
+  if (!node) return fallback;
+  std::optional<double> v = AsNumber(*node);
+  if (!v) {
+    TypeError(key, *node, "a number");
+    return fallback;
+  }
+  if (!std::isfinite(*v) || *v <= min || *v >= max) {
+    Error(key, "is " + Describe(*node) + "; expected a number in (" + FormatNumber(min) + ", " +
+                   FormatNumber(max) + "), bounds excluded");
+    return fallback;
+  }
+  return *v;
+}
+
+int64_t ConfigTable::Integer(std::string_view key, int64_t fallback, int64_t min, int64_t max) {
+  const toml::node* node = Get(key);
+  if (!node) return fallback;
+  std::optional<int64_t> v = node->value_exact<int64_t>();
+  if (!v) {
+    TypeError(key, *node, "an integer");
+    return fallback;
+  }
+  if (*v < min || *v > max) {
+    Error(key, "is " + std::to_string(*v) + "; expected an integer in [" + std::to_string(min) +
+                   ", " + std::to_string(max) + "]");
+    return fallback;
+  }
+  return *v;
+}
+
+bool ConfigTable::Bool(std::string_view key, bool fallback) {
+  const toml::node* node = Get(key);
+  if (!node) return fallback;
+  std::optional<bool> v = node->value_exact<bool>();
+  if (!v) {
+    TypeError(key, *node, "true or false");
+    return fallback;
+  }
+  return *v;
+}
+
+std::string ConfigTable::String(std::string_view key, std::string fallback,
+                                const std::vector<std::string>& allowed) {
+  const toml::node* node = Get(key);
+  if (!node) return fallback;
+  std::optional<std::string> v = node->value_exact<std::string>();
+  std::string choices;
+  for (const std::string& a : allowed) choices += (choices.empty() ? "\"" : ", \"") + a + "\"";
+  if (!v) {
+    std::string expected = allowed.empty() ? "a string" : "one of " + choices;
+    TypeError(key, *node, expected.c_str());
+    return fallback;
+  }
+  if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), *v) == allowed.end()) {
+    Error(key, "is \"" + *v + "\"; expected one of " + choices);
+    return fallback;
+  }
+  return *v;
+}
+
+std::vector<double> ConfigTable::Numbers(std::string_view key, std::vector<double> fallback,
+                                         size_t count, double min, double max) {
+  const toml::node* node = Get(key);
+  if (!node) return fallback;
+  const toml::array* array = node->as_array();
+  std::string expected = "an array of " + std::to_string(count) + " numbers in [" +
+                         FormatNumber(min) + ", " + FormatNumber(max) + "]";
+  if (!array || array->size() != count) {
+    Error(key, "is " + Describe(*node) + "; expected " + expected);
+    return fallback;
+  }
+  std::vector<double> out;
+  for (const toml::node& item : *array) {
+    std::optional<double> v = AsNumber(item);
+    if (!v || !std::isfinite(*v) || *v < min || *v > max) {
+      Error(key, "is " + Describe(*node) + "; expected " + expected);
+      return fallback;
+    }
+    out.push_back(*v);
+  }
+  return out;
+}
+
+std::vector<int64_t> ConfigTable::Integers(std::string_view key, std::vector<int64_t> fallback,
+                                           size_t count, int64_t min, int64_t max) {
+  const toml::node* node = Get(key);
+  if (!node) return fallback;
+  const toml::array* array = node->as_array();
+  std::string expected = "an array of " + std::to_string(count) + " integers in [" +
+                         std::to_string(min) + ", " + std::to_string(max) + "]";
+  if (!array || array->size() != count) {
+    Error(key, "is " + Describe(*node) + "; expected " + expected);
+    return fallback;
+  }
+  std::vector<int64_t> out;
+  for (const toml::node& item : *array) {
+    std::optional<int64_t> v = item.value_exact<int64_t>();
+    if (!v || *v < min || *v > max) {
+      Error(key, "is " + Describe(*node) + "; expected " + expected);
+      return fallback;
+    }
+    out.push_back(*v);
+  }
+  return out;
+}
+
+std::optional<ConfigTable> ConfigTable::Table(std::string_view key) {
+  const toml::node* node = Get(key);
+  if (!node) return std::nullopt;
+  if (!node->is_table()) {
+    TypeError(key, *node, "a table");
+    return std::nullopt;
+  }
+  shared_->entries.push_back({node->as_table(), KeyName(key), {}});
+  return ConfigTable(shared_, shared_->entries.size() - 1);
+}
+
+std::vector<ConfigTable> ConfigTable::Tables(std::string_view key) {
+  std::vector<ConfigTable> out;
+  const toml::node* node = Get(key);
+  if (!node) return out;
+  const toml::array* array = node->as_array();
+  if (!array || !array->is_array_of_tables()) {
+    TypeError(key, *node, "an array of tables ([[...]])");
+    return out;
+  }
+  for (size_t i = 0; i < array->size(); ++i) {
+    std::string prefix = KeyName(key) + "[" + std::to_string(i) + "]";
+    shared_->entries.push_back({(*array)[i].as_table(), prefix, {}});
+    out.push_back(ConfigTable(shared_, shared_->entries.size() - 1));
+  }
+  return out;
+}
+
+void ConfigTable::ReportUnused() {
+  for (const Shared::Entry& entry : shared_->entries) {
+    for (auto&& [k, v] : *entry.table) {
+      if (entry.used.count(k.str())) continue;
+      std::string name = entry.prefix.empty() ? std::string(k.str())
+                                              : entry.prefix + "." + std::string(k.str());
+      shared_->diags->Add(shared_->file, static_cast<int>(k.source().begin.line),
+                          static_cast<int>(k.source().begin.column),
+                          "unknown key '" + name + "' (misspelt, or not valid here)");
+    }
+  }
+}
+
+}  // namespace hogel

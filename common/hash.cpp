@@ -1,0 +1,36 @@
+#include "common/hash.h"
+
+#include <xxhash.h>
+
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "common/error.h"
+
+namespace hogel {
+
+uint64_t Hash64(const void* data, size_t size) { return XXH3_64bits(data, size); }
+
+std::string HashHex(uint64_t hash) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(hash));
+  return buf;
+}
+
+uint64_t HashFile(const std::string& path) {
+  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!f) throw RuntimeError(path + ": cannot open for reading");
+  std::unique_ptr<XXH3_state_t, XXH_errorcode (*)(XXH3_state_t*)> state(XXH3_createState(),
+                                                                         &XXH3_freeState);
+  XXH3_64bits_reset(state.get());
+  std::vector<char> buf(1 << 20);
+  size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), f.get())) > 0) {
+    XXH3_64bits_update(state.get(), buf.data(), n);
+  }
+  if (std::ferror(f.get())) throw RuntimeError(path + ": read error");
+  return XXH3_64bits_digest(state.get());
+}
+
+}  // namespace hogel

@@ -1,0 +1,18 @@
+// Content checksums (XXH3-64) for manifests, resume checks and job hashes.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+namespace hogel {
+
+uint64_t Hash64(const void* data, size_t size);
+inline uint64_t Hash64(std::string_view s) { return Hash64(s.data(), s.size()); }
+// 16 lowercase hex digits.
+std::string HashHex(uint64_t hash);
+// The checksum of a whole file; throws RuntimeError when it cannot be read.
+uint64_t HashFile(const std::string& path);
+
+}  // namespace hogel

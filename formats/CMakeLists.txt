@@ -1,0 +1,18 @@
+# Hogel files, manifests and stats (lean: libtiff, libpng, OpenEXR, nlohmann-json).
+add_library(hogel_formats STATIC
+  atomic_file.cpp
+  encode.cpp
+  hogel_writer.cpp
+  image_files.cpp
+  manifest.cpp
+  stats_file.cpp)
+target_link_libraries(hogel_formats
+  PUBLIC hogel_common hogel_printers nlohmann_json::nlohmann_json
+  PRIVATE hogel_warnings TIFF::TIFF PNG::PNG OpenEXR::OpenEXR Imath::Imath)
+
+# Texture decoding needs OpenImageIO, which is heavy to load (STACK.md gotcha 2): its own target,
+# linked only by the programs that import textured meshes.
+add_library(hogel_textures STATIC texture.cpp)
+target_link_libraries(hogel_textures
+  PUBLIC hogel_common
+  PRIVATE hogel_warnings hogel_formats OpenImageIO::OpenImageIO)

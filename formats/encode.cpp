@@ -1,0 +1,128 @@
+#include "formats/encode.h"
+
+#include <Imath/half.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace hogel {
+
+float LinearToSrgb(float v) {
+  v = std::clamp(v, 0.0f, 1.0f);
+  return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+}
+
+float SrgbToLinear(float v) {
+  v = std::clamp(v, 0.0f, 1.0f);
+  return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+}
+
+void FileToCanonical(const Orientation& o, int cw, int ch, int x, int y, int* c, int* r) {
+  // Undo the clockwise rotation: the flipped image F (cw x ch) was rotated into the file.
+  int fx, fy;
+  switch (o.rotate_deg) {
+    case 90: fx = y; fy = ch - 1 - x; break;         // file is ch x cw
+    case 180: fx = cw - 1 - x; fy = ch - 1 - y; break;
+    case 270: fx = cw - 1 - y; fy = x; break;        // file is ch x cw
+    default: fx = x; fy = y; break;
+  }
+  *c = o.flip_x ? cw - 1 - fx : fx;
+  *r = o.flip_y ? ch - 1 - fy : fy;
+}
+
+ImageF Orient(const ImageF& in, const Orientation& o) {
+  if (!o.flip_x && !o.flip_y && o.rotate_deg == 0) return in;
+  const bool swap = o.rotate_deg == 90 || o.rotate_deg == 270;
+  ImageF out(swap ? in.height : in.width, swap ? in.width : in.height, in.channels);
+  for (int y = 0; y < out.height; ++y) {
+    for (int x = 0; x < out.width; ++x) {
+      int c, r;
+      FileToCanonical(o, in.width, in.height, x, y, &c, &r);
+      std::memcpy(out.Pixel(x, y), in.Pixel(c, r), sizeof(float) * in.channels);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// Exact sRGB quantisation without a pow per sample. Code k is chosen when the linear value lies
+// between the linear values of codes k - 1/2 and k + 1/2 (the thresholds). A table over uniform
+// bins of the linear value gives the code at each bin's start; at most a few threshold comparisons
+// finish the job. Same result as round(LinearToSrgb(v) * max_code), computed once per bit depth.
+class SrgbQuantizer {
+ public:
+  explicit SrgbQuantizer(int bits) : bins_(bits == 16 ? 65536 : 4096) {
+    const int max_code = (1 << bits) - 1;
+    for (int k = 0; k < max_code; ++k) {
+      thresholds_.push_back(SrgbToLinear((float(k) + 0.5f) / float(max_code)));
+    }
+    thresholds_.push_back(2.0f);  // sentinel above any clamped value
+    for (int b = 0; b < bins_; ++b) {
+      float start = float(b) / float(bins_);
+      bin_code_.push_back(uint16_t(
+          std::upper_bound(thresholds_.begin(), thresholds_.end() - 1, start) - thresholds_.begin()));
+    }
+  }
+  uint16_t operator()(float v) const {
+    if (!(v > 0.0f)) return 0;  // also NaN
+    v = std::min(v, 1.0f);
+    int bin = std::min(bins_ - 1, int(v * float(bins_)));
+    uint16_t code = bin_code_[bin];
+    while (thresholds_[code] <= v) ++code;
+    return code;
+  }
+
+ private:
+  int bins_;
+  std::vector<float> thresholds_;
+  std::vector<uint16_t> bin_code_;
+};
+
+const SrgbQuantizer& Quantizer(int bits) {
+  static const SrgbQuantizer q8(8), q16(16);
+  return bits == 16 ? q16 : q8;
+}
+
+}  // namespace
+
+EncodedImage Encode(const ImageF& img, const EncodeSpec& spec) {
+  const Orientation& o = spec.orientation;
+  const bool swap = o.rotate_deg == 90 || o.rotate_deg == 270;
+  EncodedImage out;
+  out.width = swap ? img.height : img.width;
+  out.height = swap ? img.width : img.height;
+  out.channels = spec.gray ? 1 : 3;
+  out.bit_depth = spec.half_float ? 16 : spec.bit_depth;
+  out.half_float = spec.half_float;
+  out.bytes.resize(size_t(out.width) * out.height * out.channels * (out.bit_depth / 8));
+  const SrgbQuantizer& quantize = Quantizer(spec.bit_depth);
+  auto* u8 = out.bytes.data();
+  auto* u16 = reinterpret_cast<uint16_t*>(out.bytes.data());
+  for (int y = 0; y < out.height; ++y) {
+    // Along a file row the canonical pixel moves by a constant step.
+    int c0, r0, c1 = 0, r1 = 0;
+    FileToCanonical(o, img.width, img.height, 0, y, &c0, &r0);
+    if (out.width > 1) FileToCanonical(o, img.width, img.height, 1, y, &c1, &r1);
+    const ptrdiff_t step = out.width > 1 ? (ptrdiff_t(r1 - r0) * img.width + (c1 - c0)) * img.channels : 0;
+    const float* p = img.Pixel(c0, r0);
+    size_t o_index = size_t(y) * out.width * out.channels;
+    for (int x = 0; x < out.width; ++x, p += step) {
+      float v[3] = {p[0], p[1], p[2]};
+      if (spec.gray) v[0] = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
+      for (int k = 0; k < out.channels; ++k, ++o_index) {
+        if (spec.half_float) {
+          u16[o_index] = Imath::half(std::max(0.0f, v[k])).bits();
+        } else if (spec.bit_depth == 16) {
+          u16[o_index] = quantize(v[k]);
+        } else {
+          u8[o_index] = uint8_t(quantize(v[k]));
+        }
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace hogel

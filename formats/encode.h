@@ -1,0 +1,46 @@
+// From a canonical linear-light hogel image to the pixels a printer file holds: the profile's
+// orientation (flips, then clockwise rotation), grey conversion, and encoding — sRGB-encoded 8- or
+// 16-bit integers, or linear half floats for EXR.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/image.h"
+#include "printers/profile.h"
+
+namespace hogel {
+
+// What a hogel file holds, decided once per job.
+struct EncodeSpec {
+  Orientation orientation;
+  bool gray = false;          // one channel (Rec. 709 luminance) instead of RGB
+  int bit_depth = 8;          // 8 or 16
+  bool half_float = false;    // EXR: linear half floats instead of sRGB integers
+  bool operator==(const EncodeSpec&) const = default;
+};
+
+struct EncodedImage {
+  int width = 0;
+  int height = 0;
+  int channels = 3;
+  int bit_depth = 8;               // 8 or 16 (16 covers uint16 and half)
+  bool half_float = false;
+  std::vector<uint8_t> bytes;      // row-major, interleaved, native-endian for 16-bit
+  size_t RowBytes() const { return size_t(width) * channels * (bit_depth / 8); }
+};
+
+// Applies the orientation to a canonical image (any channel count).
+ImageF Orient(const ImageF& canonical, const Orientation& orientation);
+// The canonical pixel (c, r) that ends up at file pixel (x, y) of an oriented image of size w x h.
+void FileToCanonical(const Orientation& o, int canonical_w, int canonical_h, int x, int y, int* c,
+                     int* r);
+// Orients and encodes.
+EncodedImage Encode(const ImageF& canonical, const EncodeSpec& spec);
+
+// sRGB transfer functions on [0, 1].
+float LinearToSrgb(float v);
+float SrgbToLinear(float v);
+
+}  // namespace hogel

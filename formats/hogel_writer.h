@@ -1,0 +1,56 @@
+// The file side of the pipeline: a HogelSink that encodes each hogel image for the printer and
+// writes it under the profile's naming pattern, atomically, recording every finished file in the
+// journal. Per-row layouts collect a row's pages and write one multi-page TIFF when the row is
+// complete.
+#pragma once
+
+#include <atomic>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "common/image.h"
+#include "formats/encode.h"
+#include "formats/manifest.h"
+
+namespace hogel {
+
+struct OutputSpec {
+  std::string dir;                   // output folder
+  std::string layout = "per_hogel";  // or "per_row"
+  std::string pattern;               // printer profile's file pattern
+  std::string format = "tiff";
+  std::string compression = "lzw";
+  EncodeSpec encode;
+  int grid_nx = 1;                   // whole hologram, for {index}
+  HogelRect rect;                    // the hogels this run writes (per-row files span its columns)
+};
+
+// Relative path of a hogel's file (per_hogel) or of its row's file (per_row).
+std::string HogelFilePath(const OutputSpec& spec, HogelIndex h);
+
+class HogelFileWriter : public HogelSink {
+ public:
+  HogelFileWriter(OutputSpec spec, Journal* journal);
+  void Consume(HogelIndex hogel, const ImageF& image) override;
+
+  int64_t FilesWritten() const { return files_; }
+  int64_t BytesOnDisk() const { return bytes_on_disk_; }
+  int64_t BytesUncompressed() const { return bytes_uncompressed_; }
+  double EncodeSeconds() const;  // thread time spent encoding (the rest of the sink time is I/O)
+
+ private:
+  void WriteAndRecord(const std::string& rel_path, int row, int col0, int col1,
+                      const std::vector<EncodedImage>& pages);
+
+  OutputSpec spec_;
+  Journal* journal_;
+  std::atomic<int64_t> files_{0}, bytes_on_disk_{0}, bytes_uncompressed_{0};
+  std::atomic<int64_t> encode_ns_{0};
+  std::mutex rows_mutex_;
+  std::map<int, std::vector<EncodedImage>> pending_rows_;  // per_row: pages by column
+  std::map<int, int> pending_count_;
+};
+
+}  // namespace hogel

@@ -1,0 +1,52 @@
+// stats.json: what a run cost. Versioned; reports read it back, so every field is documented here
+// with its unit, and a 2PP run and a direct run of the same job compare field by field.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace hogel {
+
+inline constexpr int kStatsVersion = 1;
+inline constexpr const char* kStatsName = "stats.json";
+
+struct RunStats {
+  std::string job_hash;
+  std::string method;             // "direct", "2pp"
+  std::string printer;            // profile name
+  int grid_nx = 0, grid_ny = 0;   // the hologram's hogel grid
+  int64_t hogels = 0;             // hogels rendered by this run
+  int64_t hogels_resumed = 0;     // hogels skipped because complete files were found (--resume)
+  int window_w = 0, window_h = 0; // traced window per hogel (direct: the printer's)
+  int supersample = 1;            // directions per pixel axis
+  int64_t samples_per_hogel = 0;  // lines per hogel before culling
+  int64_t samples_traced = 0;     // lines handed to Embree, all hogels
+  int64_t lines_culled = 0;       // lines that missed the scene bounds: background, not traced
+  int64_t printer_pixels = 0;     // printer pixels written
+  int64_t files = 0;              // files written
+  int64_t bytes_uncompressed = 0; // encoded pixel bytes before compression
+  int64_t bytes_on_disk = 0;      // bytes of the files written
+  int64_t table_bytes = 0;        // precomputed resampling tables
+  int64_t triangles = 0, spheres = 0;
+  // Seconds. Wall clock for the run's stages; thread time (summed over workers) for the per-hogel
+  // stages, whose wall times overlap.
+  double scene_load_s = 0;
+  double bvh_build_s = 0;
+  double render_wall_s = 0;       // wall time of the render loop (trace + resample + write)
+  double trace_thread_s = 0;
+  double resample_thread_s = 0;
+  double encode_write_thread_s = 0;
+  double total_wall_s = 0;
+  int64_t peak_rss_bytes = 0;
+  int threads = 0;
+};
+
+nlohmann::json StatsToJson(const RunStats& s);
+// Throws RuntimeError naming `path` for a missing field, a wrong type or another version.
+RunStats StatsFromJson(const nlohmann::json& j, const std::string& path);
+void WriteStats(const std::string& path, const RunStats& s);
+RunStats ReadStats(const std::string& path);
+
+}  // namespace hogel

@@ -1,0 +1,8 @@
+add_library(hogel_jobs STATIC
+  job.cpp
+  job_toml.cpp
+  runner.cpp
+  scene_setup.cpp)
+target_link_libraries(hogel_jobs
+  PUBLIC hogel_common hogel_printers hogel_pipeline hogel_formats
+  PRIVATE hogel_warnings hogel_textures)

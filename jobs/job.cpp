@@ -1,0 +1,246 @@
+#include "jobs/job.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <glm/geometric.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/matrix.hpp>
+
+#include "common/hash.h"
+#include "pipeline/resample.h"
+
+namespace hogel {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int64_t kMaxWindowPx = 16384;
+constexpr double kHuge = 1e7;  // mm: anything beyond 10 km is a unit mistake
+
+std::string Absolute(const std::string& p, const std::string& base_dir) {
+  fs::path path(p);
+  if (path.is_relative()) path = fs::path(base_dir) / path;
+  return fs::absolute(path).lexically_normal().string();
+}
+
+glm::dvec3 Vec3(ConfigTable& t, std::string_view key, glm::dvec3 fallback, double min,
+                double max) {
+  auto v = t.Numbers(key, {fallback.x, fallback.y, fallback.z}, 3, min, max);
+  return {v[0], v[1], v[2]};
+}
+
+ObjectSpec ReadObject(ConfigTable& t) {
+  ObjectSpec o;
+  o.type = t.String("type", o.type, ObjectTypes());
+  if (!t.Has("type")) t.Error("type", "is missing; expected \"sphere\", \"box\" or \"rect\"");
+  o.center_mm = Vec3(t, "center_mm", o.center_mm, -kHuge, kHuge);
+  if (o.type == "sphere") {
+    o.radius_mm = t.Number("radius_mm", o.radius_mm, 1e-6, kHuge);
+  } else if (o.type == "box") {
+    o.size_mm = Vec3(t, "size_mm", o.size_mm, 1e-6, kHuge);
+  } else {
+    auto s = t.Numbers("size_mm", {o.size_mm.x, o.size_mm.y}, 2, 1e-6, kHuge);
+    o.size_mm = {s[0], s[1], 0.0};
+  }
+  o.color = Vec3(t, "color", o.color, 0.0, 1e3);
+  o.specular = t.Number("specular", o.specular, 0.0, 1e3);
+  o.shininess = t.Number("shininess", o.shininess, 1.0, 1e5);
+  o.checker = int(t.Integer("checker", o.checker, 0, 1024));
+  return o;
+}
+
+void ReadScene(ConfigTable& t, const std::string& base_dir, SceneSpec* s) {
+  if (t.Has("mesh")) s->mesh = Absolute(t.String("mesh", ""), base_dir);
+  s->builtin = t.String("builtin", "", BuiltinScenes());
+  for (ConfigTable& o : t.Tables("objects")) s->objects.push_back(ReadObject(o));
+  int sources = !s->mesh.empty() + !s->builtin.empty() + !s->objects.empty();
+  if (sources != 1) {
+    t.Error("mesh", "— give exactly one scene source: mesh = \"file\", builtin = \"demo\", or "
+                    "[[scene.objects]] (found " + std::to_string(sources) + ")");
+  }
+  if (!s->mesh.empty() && !fs::is_regular_file(s->mesh)) {
+    t.Error("mesh", "names \"" + s->mesh + "\", which does not exist");
+  }
+  if (auto fit = t.Table("fit")) {
+    s->placement = "fit";
+    s->fit_center_mm = Vec3(*fit, "center_mm", s->fit_center_mm, -kHuge, kHuge);
+    s->fit_radius_mm = fit->Number("radius_mm", s->fit_radius_mm, 1e-6, kHuge);
+    if (!fit->Has("radius_mm")) fit->Error("radius_mm", "is missing; expected a radius in mm");
+  }
+  if (t.Has("transform")) {
+    if (s->placement == "fit") t.Error("transform", "cannot be combined with [scene.fit]");
+    s->placement = "transform";
+    auto m = t.Numbers("transform", {}, 16, -kHuge, kHuge);
+    if (m.size() == 16) std::copy(m.begin(), m.end(), s->transform.begin());
+  }
+  s->placement = t.String("placement", s->placement, {"none", "fit", "transform"});
+  s->specular = t.Number("specular", s->specular, 0.0, 1e3);
+  s->shininess = t.Number("shininess", s->shininess, 1.0, 1e5);
+  s->background = Vec3(t, "background", s->background, 0.0, 1e3);
+  s->ambient = t.Number("ambient", s->ambient, 0.0, 1e3);
+}
+
+std::vector<LightSpec> DefaultLights() {
+  LightSpec key{glm::normalize(glm::dvec3(-0.5, 0.7, 1.0)), glm::dvec3(1.0, 0.97, 0.92), 0.85};
+  LightSpec fill{glm::normalize(glm::dvec3(0.6, -0.2, 0.8)), glm::dvec3(0.8, 0.85, 1.0), 0.3};
+  return {key, fill};
+}
+
+void ReadMethod(ConfigTable& t, MethodOptions* m) {
+  m->name = t.String("name", m->name, MethodNames());
+  m->supersample = int(t.Integer("supersample", m->supersample, 1, 16));
+  if (m->name == "2pp") {
+    auto w = t.Integers("window", {m->window_x, m->window_y}, 2, 1, kMaxWindowPx);
+    m->window_x = int(w[0]);
+    m->window_y = int(w[1]);
+    m->filter = t.String("filter", m->filter, FilterNames());
+  }
+}
+
+void ReadPrinterOf(ConfigTable& root, std::optional<ConfigTable>& hologram, const std::string& base,
+                   Job* job, Diagnostics* diags) {
+  if (auto inline_printer = root.Table("printer")) {
+    job->printer = ReadPrinter(*inline_printer);
+    return;
+  }
+  std::string name = hologram ? hologram->String("printer", "") : "";
+  if (name.empty()) {
+    root.Error("hologram.printer", "is missing; name a profile (" +
+                                       [] {
+                                         std::string s;
+                                         for (auto& n : ShippedPrinters()) s += (s.empty() ? "" : ", ") + n;
+                                         return s;
+                                       }() + ") or a profile file");
+    return;
+  }
+  std::string path = FindPrinterFile(name, base);
+  if (path.empty()) {
+    hologram->Error("printer", "names \"" + name + "\", which is neither a profile file nor a "
+                               "shipped profile");
+    return;
+  }
+  try {
+    job->printer = LoadPrinter(path);
+  } catch (const InputError& e) {
+    for (const Diagnostic& d : e.Items()) diags->Add(d.file, d.line, d.column, d.message);
+  }
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> Job::Check() const {
+  std::vector<std::pair<std::string, std::string>> issues;
+  const PrinterProfile& p = printer;
+  if (hogels_x > p.max_hogels_x || hogels_y > p.max_hogels_y) {
+    issues.emplace_back("hologram.hogels",
+                        "is [" + std::to_string(hogels_x) + ", " + std::to_string(hogels_y) +
+                            "]; printer '" + p.name + "' prints at most [" +
+                            std::to_string(p.max_hogels_x) + ", " +
+                            std::to_string(p.max_hogels_y) + "]");
+  }
+  if (method.name == "2pp" &&
+      (method.window_x > p.slm_width_px || method.window_y > p.slm_height_px)) {
+    issues.emplace_back("method.window",
+                        "is [" + std::to_string(method.window_x) + ", " +
+                            std::to_string(method.window_y) +
+                            "]; the 2PP window may not exceed the printer's [" +
+                            std::to_string(p.slm_width_px) + ", " +
+                            std::to_string(p.slm_height_px) + "]");
+  }
+  const auto& valid = CompressionsFor(output.format);
+  if (std::find(valid.begin(), valid.end(), output.compression) == valid.end()) {
+    issues.emplace_back("output.compression", "is \"" + output.compression + "\", which " +
+                                                  output.format + " files do not support");
+  }
+  if (output.format == "exr" && output.bit_depth != 16) {
+    issues.emplace_back("output.bit_depth", "must be 16 for exr (half float)");
+  }
+  if (p.layout == "per_row" && output.format != "tiff") {
+    issues.emplace_back("output.format", "must be \"tiff\": printer '" + p.name +
+                                             "' writes one multi-page TIFF per hogel row");
+  }
+  if (scene.placement == "transform") {
+    glm::dmat4 m;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) m[c][r] = scene.transform[r * 4 + c];
+    double det = glm::determinant(glm::dmat3(m));
+    if (!(std::abs(det) > 1e-12) || m[0][3] != 0 || m[1][3] != 0 || m[2][3] != 0 || m[3][3] != 1) {
+      issues.emplace_back("scene.transform",
+                          "must be an invertible affine matrix (row-major, last row 0 0 0 1)");
+    }
+  }
+  if (scene.placement == "fit" && !(scene.fit_radius_mm > 0)) {
+    issues.emplace_back("scene.fit.radius_mm", "must be > 0");
+  }
+  return issues;
+}
+
+Job ParseJob(const std::string& text, const std::string& file, const std::string& base_dir) {
+  Diagnostics diags;
+  Job job;
+  std::optional<ConfigTable> root = ConfigTable::ParseText(text, file, &diags);
+  if (!root) diags.ThrowIfAny();
+  if (auto scene = root->Table("scene")) {
+    ReadScene(*scene, base_dir, &job.scene);
+  } else {
+    root->Error("scene", "is missing; expected a [scene] table with mesh, builtin or objects");
+  }
+  std::vector<ConfigTable> lights = root->Tables("lights");
+  for (ConfigTable& l : lights) {
+    LightSpec light;
+    glm::dvec3 d = Vec3(l, "direction", light.direction, -1e6, 1e6);
+    if (!(glm::length(d) > 0)) l.Error("direction", "must not be the zero vector");
+    light.direction = glm::length(d) > 0 ? glm::normalize(d) : light.direction;
+    light.color = Vec3(l, "color", light.color, 0.0, 1e3);
+    light.intensity = l.Number("intensity", light.intensity, 0.0, 1e6);
+    job.lights.push_back(light);
+  }
+  if (!root->Has("lights")) job.lights = DefaultLights();
+  std::optional<ConfigTable> hologram = root->Table("hologram");
+  if (!hologram) root->Error("hologram", "is missing; expected [hologram] with hogels and printer");
+  ReadPrinterOf(*root, hologram, base_dir, &job, &diags);
+  if (hologram) {
+    auto hogels = hologram->Integers("hogels", {1, 1}, 2, 1, 100000);
+    if (!hologram->Has("hogels")) hologram->Error("hogels", "is missing; expected [columns, rows]");
+    job.hogels_x = int(hogels[0]);
+    job.hogels_y = int(hogels[1]);
+  }
+  if (auto method = root->Table("method")) ReadMethod(*method, &job.method);
+  job.output.format = job.printer.file_format;
+  job.output.bit_depth = job.printer.bit_depth;
+  job.output.compression = job.printer.compression;
+  job.output.dir = Absolute("out", base_dir);
+  if (auto out = root->Table("output")) {
+    if (out->Has("dir")) job.output.dir = Absolute(out->String("dir", "out"), base_dir);
+    job.output.format = out->String("format", job.output.format, FileFormats());
+    if (out->Has("format") && !out->Has("compression")) {
+      job.output.compression = CompressionsFor(job.output.format).back();
+    }
+    job.output.bit_depth = int(out->Integer("bit_depth", job.output.bit_depth, 8, 16));
+    if (job.output.bit_depth != 8 && job.output.bit_depth != 16) {
+      out->Error("bit_depth", "must be 8 or 16");
+    }
+    job.output.compression = out->String("compression", job.output.compression);
+  }
+  root->ReportUnused();
+  if (diags.Empty()) {
+    for (const auto& [key, message] : job.Check()) root->Error(key, message);
+  }
+  diags.ThrowIfAny();
+  return job;
+}
+
+Job LoadJob(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot open the job file (does it exist?)");
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::string base = fs::absolute(fs::path(path)).parent_path().string();
+  return ParseJob(text.str(), path, base);
+}
+
+}  // namespace hogel

@@ -1,0 +1,78 @@
+// Job files: what to render (scene, placement, lights), on which printer, with which method, and
+// where the output goes. Read from TOML with every problem reported at once (file:line:column);
+// written back resolved (absolute paths, the printer profile inline), and re-reading the resolved
+// job gives an equal Job.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "pipeline/method.h"
+#include "pipeline/procedural.h"
+#include "pipeline/scene.h"
+#include "printers/profile.h"
+
+namespace hogel {
+
+struct SceneSpec {
+  // Exactly one source: a mesh file, a built-in scene, or a list of objects.
+  std::string mesh;                  // absolute path of an Assimp-readable file
+  std::string builtin;               // "demo"
+  std::vector<ObjectSpec> objects;   // procedural objects, already in hologram mm
+  // Placement of the scene in the hologram frame (mm): "fit" scales and moves the scene's bounding
+  // box so its centre is fit_center_mm and its half diagonal fit_radius_mm; "transform" applies
+  // `transform` (row-major 4x4, scene units -> mm); "none" keeps the scene's own coordinates.
+  std::string placement = "none";
+  glm::dvec3 fit_center_mm{0.0};
+  double fit_radius_mm = 10.0;
+  std::array<double, 16> transform{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  double specular = 0.25;   // highlight weight given to mesh materials
+  double shininess = 32.0;  // Blinn-Phong exponent for mesh materials
+  glm::dvec3 background{0.0};  // linear RGB of lines that meet nothing
+  double ambient = 0.15;
+  bool operator==(const SceneSpec&) const = default;
+};
+
+struct LightSpec {
+  glm::dvec3 direction{0, 0, 1};  // toward the light, hologram frame (normalised when read)
+  glm::dvec3 color{1.0};
+  double intensity = 1.0;
+  bool operator==(const LightSpec&) const = default;
+};
+
+struct OutputOptions {
+  std::string dir;           // absolute path of the output folder
+  std::string format;        // "tiff", "png", "exr" (default: the printer's)
+  int bit_depth = 8;         // 8 or 16 (default: the printer's)
+  std::string compression;   // default: the printer's
+  bool operator==(const OutputOptions&) const = default;
+};
+
+struct Job {
+  SceneSpec scene;
+  std::vector<LightSpec> lights;  // default: a key light from the upper left and a fill light
+  int hogels_x = 1, hogels_y = 1;
+  PrinterProfile printer;
+  MethodOptions method;
+  OutputOptions output;
+
+  // Cross-field problems as (key, message), e.g. a grid beyond the printer's maximum.
+  std::vector<std::pair<std::string, std::string>> Check() const;
+  bool operator==(const Job&) const = default;
+};
+
+// Reads a job file; relative paths are relative to the job file's folder. Throws InputError with
+// every problem (of the job and of the printer profile it names).
+Job LoadJob(const std::string& path);
+// Reads job text; `file` names it in messages, `base_dir` resolves relative paths.
+Job ParseJob(const std::string& text, const std::string& file, const std::string& base_dir);
+// The resolved job as TOML (absolute paths, printer inline, every default spelled out).
+std::string JobToToml(const Job& job);
+// Identifies a job's output: the resolved job (without the output folder) and the mesh file's
+// checksum. Runs of jobs with the same hash produce the same files.
+std::string JobHash(const Job& job);
+
+}  // namespace hogel

@@ -1,0 +1,44 @@
+// The pipeline, top to bottom in one function (RunJob): load the scene, build the BVH, create the
+// method, render every hogel into the file writer, then write manifest, stats and summary. Also
+// `plan` (what a job would produce, without rendering).
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "common/image.h"
+#include "common/progress.h"
+#include "formats/stats_file.h"
+#include "jobs/job.h"
+
+namespace hogel {
+
+struct RunOptions {
+  bool resume = false;              // skip hogels whose files match the journal/manifest
+  std::optional<HogelRect> hogels;  // render only this sub-rectangle (default: the whole grid)
+  int threads = 0;                  // 0 = all cores
+  bool show_progress = true;        // progress display on stderr
+  bool log = true;                  // a line per stage on stderr
+};
+
+// Runs the job. Throws InputError / RuntimeError; on failure the output folder holds only
+// complete hogel files and the journal (so --resume continues), never manifest.json or stats.json.
+// If `progress` is cancelled (Ctrl-C), stops after the hogels in flight and throws RuntimeError.
+RunStats RunJob(const Job& job, const RunOptions& options, Progress* progress);
+
+struct JobPlan {
+  int64_t hogels = 0;
+  int64_t samples_per_hogel = 0;
+  int64_t samples_total = 0;
+  int64_t printer_pixels = 0;
+  int64_t bytes_uncompressed = 0;
+  int64_t files = 0;
+  int64_t working_memory_bytes = 0;  // estimate of the render's peak working set
+};
+
+JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels);
+std::string FormatPlan(const Job& job, const JobPlan& plan);
+// Checks a --hogels rectangle against the grid; throws InputError.
+HogelRect ResolveRect(const Job& job, const std::optional<HogelRect>& hogels);
+
+}  // namespace hogel

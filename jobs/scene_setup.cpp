@@ -1,0 +1,46 @@
+#include "jobs/scene_setup.h"
+
+#include <glm/mat4x4.hpp>
+
+#include "formats/texture.h"
+#include "pipeline/mesh_import.h"
+#include "pipeline/procedural.h"
+
+namespace hogel {
+
+SceneDesc BuildScene(const Job& job) {
+  const SceneSpec& spec = job.scene;
+  SceneDesc scene;
+  std::string source = "scene";
+  if (!spec.mesh.empty()) {
+    source = spec.mesh;
+    scene = ImportMesh(spec.mesh, DecodeTexture);
+    for (Material& m : scene.materials) {
+      m.specular = float(spec.specular);
+      m.shininess = float(spec.shininess);
+    }
+  } else {
+    std::vector<ObjectSpec> objects =
+        spec.builtin.empty() ? spec.objects : BuiltinSceneObjects(spec.builtin);
+    for (const ObjectSpec& o : objects) AddObject(o, &scene);
+  }
+  ValidateScene(scene, source);
+  if (spec.placement == "fit") {
+    TransformScene(FitTransform(SceneBounds(scene), spec.fit_center_mm, spec.fit_radius_mm),
+                   &scene);
+  } else if (spec.placement == "transform") {
+    glm::dmat4 m;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) m[c][r] = spec.transform[r * 4 + c];
+    TransformScene(m, &scene);
+  }
+  for (const LightSpec& l : job.lights) {
+    scene.lights.push_back({glm::vec3(l.direction), glm::vec3(l.color), float(l.intensity)});
+  }
+  scene.background = glm::vec3(spec.background);
+  scene.ambient = float(spec.ambient);
+  ValidateScene(scene, source);  // placement must not have produced non-finite data
+  return scene;
+}
+
+}  // namespace hogel

@@ -1,0 +1,12 @@
+add_library(hogel_pipeline STATIC
+  mesh_import.cpp
+  methods.cpp
+  procedural.cpp
+  ray_scene.cpp
+  render.cpp
+  resample.cpp
+  scene.cpp
+  window_tracer.cpp)
+target_link_libraries(hogel_pipeline
+  PUBLIC hogel_common hogel_printers glm::glm
+  PRIVATE hogel_warnings embree assimp::assimp)

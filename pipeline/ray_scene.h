@@ -1,0 +1,62 @@
+// The scene on Embree: BVH build, coherent 16-wide line tracing and shading. The only file that
+// includes Embree. Immutable after construction; Trace16() is thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include <glm/vec3.hpp>
+
+#include "pipeline/scene.h"
+
+namespace hogel {
+
+// Up to 16 lines to trace together. Lane k is traced when valid[k] != 0: from origin o[k] along
+// direction -d[k] (toward the plate) up to t_far[k]; d[k] is the emitted direction (toward the
+// viewer), a unit vector.
+struct LinePacket {
+  alignas(64) int valid[16];
+  alignas(64) float ox[16], oy[16], oz[16];
+  alignas(64) float dx[16], dy[16], dz[16];
+  alignas(64) float t_far[16];
+};
+
+class RayScene {
+ public:
+  // Builds the BVH; throws RuntimeError if Embree fails. `scene` must pass ValidateScene().
+  explicit RayScene(SceneDesc scene);
+  ~RayScene();
+  RayScene(const RayScene&) = delete;
+  RayScene& operator=(const RayScene&) = delete;
+
+  // A sphere enclosing all geometry (slightly enlarged): lines that miss it are background.
+  glm::dvec3 BoundCenter() const { return bound_center_; }
+  double BoundRadius() const { return bound_radius_; }
+  const glm::vec3& Background() const { return scene_.background; }
+  const SceneDesc& Desc() const { return scene_; }
+  double BuildSeconds() const { return build_seconds_; }
+
+  // Where the line through `p` with emitted direction `d` (unit) enters the bounding sphere from
+  // the +d side: sets the lane of `packet` (origin, t_far) and returns true, or returns false
+  // when the line misses the bounds (DESIGN.md section 3: start where the line enters the scene).
+  bool SetLine(const glm::dvec3& p, const glm::dvec3& d, int lane, LinePacket* packet) const;
+
+  // Traces the packet's valid lanes and writes each lane's linear RGB radiance (the background
+  // for invalid lanes and misses).
+  void Trace16(const LinePacket& packet, glm::vec3 radiance[16]) const;
+  // The same lines traced one at a time (rtcIntersect1): the reference for packet tests.
+  void Trace1(const LinePacket& packet, glm::vec3 radiance[16]) const;
+
+ private:
+  struct Embree;
+  glm::vec3 Shade(unsigned geom_id, unsigned prim_id, float u, float v, glm::vec3 ng,
+                  glm::vec3 view) const;
+
+  SceneDesc scene_;
+  std::unique_ptr<Embree> embree_;
+  glm::dvec3 bound_center_{0.0};
+  double bound_radius_ = 0.0;
+  double build_seconds_ = 0.0;
+};
+
+}  // namespace hogel

@@ -1,0 +1,122 @@
+#include "pipeline/resample.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace hogel {
+namespace {
+
+double Sinc(double x) {
+  if (std::abs(x) < 1e-12) return 1.0;
+  x *= M_PI;
+  return std::sin(x) / x;
+}
+
+// Kernel value at x (in source pixels) and its support radius.
+double Kernel(const std::string& f, double x) {
+  x = std::abs(x);
+  if (f == "bilinear") return x < 1 ? 1 - x : 0;
+  if (f == "catmull-rom") {
+    if (x < 1) return 1.5 * x * x * x - 2.5 * x * x + 1;
+    if (x < 2) return -0.5 * x * x * x + 2.5 * x * x - 4 * x + 2;
+    return 0;
+  }
+  if (f == "lanczos3") return x < 3 ? Sinc(x) * Sinc(x / 3) : 0;
+  return 0;
+}
+
+double Support(const std::string& f) {
+  if (f == "bilinear") return 1;
+  if (f == "catmull-rom") return 2;
+  return 3;
+}
+
+}  // namespace
+
+const std::vector<std::string>& FilterNames() {
+  static const std::vector<std::string> v{"nearest", "bilinear", "catmull-rom", "lanczos3"};
+  return v;
+}
+
+Resampler::Axis Resampler::BuildAxis(int src, int dst, const std::string& filter) {
+  Axis axis;
+  const double ratio = double(src) / dst;
+  if (filter == "nearest") {
+    axis.taps = 1;
+    for (int i = 0; i < dst; ++i) {
+      double s = (i + 0.5) * ratio - 0.5;
+      // Ties (exact half positions) go to the larger index: floor(s + 0.5).
+      axis.index.push_back(std::clamp(int(std::floor(s + 0.5)), 0, src - 1));
+      axis.weight.push_back(1.0f);
+    }
+    return axis;
+  }
+  const double scale = std::max(1.0, ratio);
+  const double radius = Support(filter) * scale;
+  axis.taps = int(std::ceil(2 * radius)) + 1;
+  for (int i = 0; i < dst; ++i) {
+    double s = (i + 0.5) * ratio - 0.5;
+    int first = int(std::ceil(s - radius));
+    std::vector<double> w(axis.taps, 0.0);
+    std::vector<int> idx(axis.taps, 0);
+    double sum = 0;
+    for (int t = 0; t < axis.taps; ++t) {
+      int j = first + t;
+      w[t] = Kernel(filter, (j - s) / scale);
+      idx[t] = std::clamp(j, 0, src - 1);
+      sum += w[t];
+    }
+    for (int t = 0; t < axis.taps; ++t) {
+      axis.index.push_back(idx[t]);
+      axis.weight.push_back(float(w[t] / sum));
+    }
+  }
+  return axis;
+}
+
+Resampler::Resampler(int src_w, int src_h, int dst_w, int dst_h, const std::string& filter)
+    : src_w_(src_w), src_h_(src_h), dst_w_(dst_w), dst_h_(dst_h) {
+  if (std::find(FilterNames().begin(), FilterNames().end(), filter) == FilterNames().end()) {
+    throw std::invalid_argument("unknown filter '" + filter + "'");
+  }
+  x_ = BuildAxis(src_w, dst_w, filter);
+  y_ = BuildAxis(src_h, dst_h, filter);
+}
+
+size_t Resampler::TableBytes() const {
+  return (x_.index.size() + y_.index.size()) * (sizeof(int) + sizeof(float));
+}
+
+void Resampler::Apply(const ImageF& src, ImageF* dst, std::vector<float>* scratch) const {
+  const int c = src.channels;
+  // Horizontal pass: src_w x src_h -> dst_w x src_h.
+  scratch->assign(size_t(dst_w_) * src_h_ * c, 0.0f);
+  for (int y = 0; y < src_h_; ++y) {
+    const float* row = src.Pixel(0, y);
+    float* out = scratch->data() + size_t(y) * dst_w_ * c;
+    for (int x = 0; x < dst_w_; ++x) {
+      const int* idx = &x_.index[size_t(x) * x_.taps];
+      const float* w = &x_.weight[size_t(x) * x_.taps];
+      for (int t = 0; t < x_.taps; ++t) {
+        const float* p = row + size_t(idx[t]) * c;
+        for (int k = 0; k < c; ++k) out[x * c + k] += w[t] * p[k];
+      }
+    }
+  }
+  // Vertical pass: dst_w x src_h -> dst_w x dst_h.
+  dst->Resize(dst_w_, dst_h_, c);
+  const size_t row_floats = size_t(dst_w_) * c;
+  for (int y = 0; y < dst_h_; ++y) {
+    float* out = dst->Pixel(0, y);
+    const int* idx = &y_.index[size_t(y) * y_.taps];
+    const float* w = &y_.weight[size_t(y) * y_.taps];
+    for (int t = 0; t < y_.taps; ++t) {
+      const float* in = scratch->data() + size_t(idx[t]) * row_floats;
+      for (size_t i = 0; i < row_floats; ++i) out[i] += w[t] * in[i];
+    }
+    for (size_t i = 0; i < row_floats; ++i) out[i] = std::max(0.0f, out[i]);
+  }
+}
+
+}  // namespace hogel

@@ -1,0 +1,45 @@
+// Separable resampling of a window image to another resolution of the same window (2PP M x N ->
+// printer W x H). Both grids have pixel centres uniform in window coordinates over the same
+// extent, so destination pixel i sits at source coordinate (i + 1/2) * M / W - 1/2. The filter
+// taps and weights depend only on the two sizes, so they are computed once per job and applied to
+// every hogel: two passes of short dot products, no per-pixel kernel evaluation.
+//
+// Filters: "nearest", "bilinear" (triangle), "catmull-rom" (cubic, B = 0, C = 1/2) and "lanczos3".
+// When shrinking, the kernel is widened by the ratio (proper antialiasing). Edges clamp to the
+// border pixel. Results are clamped at 0: ringing must not produce negative light.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/image.h"
+
+namespace hogel {
+
+const std::vector<std::string>& FilterNames();
+
+class Resampler {
+ public:
+  // Throws std::invalid_argument for an unknown filter name.
+  Resampler(int src_w, int src_h, int dst_w, int dst_h, const std::string& filter);
+
+  // dst is resized to dst_w x dst_h with src's channel count. `scratch` is caller-owned so that
+  // worker threads reuse it. Thread-safe.
+  void Apply(const ImageF& src, ImageF* dst, std::vector<float>* scratch) const;
+
+  // Bytes of the precomputed tables.
+  size_t TableBytes() const;
+
+ private:
+  struct Axis {
+    int taps = 0;                // taps per destination pixel (padded with zero weights)
+    std::vector<int> index;      // dst * taps source indices
+    std::vector<float> weight;   // dst * taps weights, summing to 1 per destination pixel
+  };
+  static Axis BuildAxis(int src, int dst, const std::string& filter);
+
+  int src_w_, src_h_, dst_w_, dst_h_;
+  Axis x_, y_;
+};
+
+}  // namespace hogel

@@ -1,0 +1,76 @@
+// The scene as plain data, in hologram millimetres (DESIGN.md section 3): triangle meshes and
+// analytic spheres, their materials and textures, lights and background. Built by mesh import or a
+// procedural builder, placed, then handed to RayScene for tracing. Radiances are linear RGB.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/mat4x4.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "common/image.h"
+
+namespace hogel {
+
+struct Material {
+  glm::vec3 base_color{0.8f};  // linear albedo, multiplied by the texture when there is one
+  int texture = -1;            // index into SceneDesc::textures, or -1
+  float specular = 0.25f;      // weight of the Blinn-Phong highlight (0 = purely diffuse)
+  float shininess = 32.0f;     // Blinn-Phong exponent
+};
+
+struct Mesh {
+  std::string name;
+  std::vector<glm::vec3> positions;
+  std::vector<glm::vec3> normals;  // per vertex, or empty (then the geometric normal is used)
+  std::vector<glm::vec2> uvs;      // per vertex, or empty
+  std::vector<uint32_t> indices;   // 3 per triangle
+  int material = 0;
+};
+
+struct Sphere {
+  glm::vec3 center{0.0f};
+  float radius = 1.0f;
+  int material = 0;
+};
+
+// A directional light. `direction` points from the scene toward the light.
+struct Light {
+  glm::vec3 direction{0.0f, 0.0f, 1.0f};
+  glm::vec3 color{1.0f};
+  float intensity = 1.0f;
+};
+
+struct SceneDesc {
+  std::vector<Mesh> meshes;
+  std::vector<Sphere> spheres;
+  std::vector<Material> materials;
+  std::vector<ImageF> textures;  // linear RGB, row 0 = top of the image (v = 1)
+  std::vector<Light> lights;
+  float ambient = 0.15f;               // ambient light, a fraction of the albedo
+  glm::vec3 background{0.0f};          // radiance of lines that meet nothing
+};
+
+struct Bounds {
+  glm::dvec3 lo{1e300};
+  glm::dvec3 hi{-1e300};
+  bool Empty() const { return lo.x > hi.x; }
+  void Extend(glm::dvec3 p);
+};
+
+// Bounds of all geometry; empty when the scene has none.
+Bounds SceneBounds(const SceneDesc& scene);
+// Applies an affine transform to all geometry. Sphere radii scale by the cube root of |det|.
+void TransformScene(const glm::dmat4& world_from_scene, SceneDesc* scene);
+// The transform that fits the scene's bounding box centre to `center_mm` and its half diagonal to
+// `radius_mm` (uniform scale).
+glm::dmat4 FitTransform(const Bounds& bounds, glm::dvec3 center_mm, double radius_mm);
+// Throws InputError naming `source` if the scene is empty or has non-finite or degenerate data.
+void ValidateScene(const SceneDesc& scene, const std::string& source);
+// Total triangle count.
+int64_t TriangleCount(const SceneDesc& scene);
+
+}  // namespace hogel

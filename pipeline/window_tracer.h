@@ -1,0 +1,43 @@
+// Renders the planar window of one hogel: for every pixel of a W x H window (DESIGN.md section 3),
+// the radiance along the line through the hogel centre in that pixel's direction, optionally
+// averaged over n x n directions spread uniformly (in window coordinates) across the pixel's pencil.
+// Lines are traced in 4 x 4 pixel blocks, one Embree packet per block and sub-sample, so neighbouring
+// lanes are coherent. The block order is fixed, so results do not depend on the thread count.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "common/image.h"
+#include "pipeline/ray_scene.h"
+#include "printers/geometry.h"
+
+namespace hogel {
+
+struct TraceCounters {
+  int64_t traced = 0;  // lines handed to Embree
+  int64_t culled = 0;  // lines that miss the scene bounds, never traced
+};
+
+class WindowTracer {
+ public:
+  // `supersample` >= 1 directions per pixel axis.
+  WindowTracer(const RayScene& scene, const Window& window, int supersample);
+
+  // Renders the window seen from hogel centre `p` (mm) into `out` (resized to W x H x 3).
+  // Thread-safe: no shared mutable state.
+  void Render(const glm::dvec3& p, ImageF* out, TraceCounters* counters) const;
+
+  const Window& GetWindow() const { return window_; }
+  int Supersample() const { return supersample_; }
+  int64_t LinesPerHogel() const {
+    return int64_t(window_.width) * window_.height * supersample_ * supersample_;
+  }
+
+ private:
+  const RayScene& scene_;
+  Window window_;
+  int supersample_;
+};
+
+}  // namespace hogel

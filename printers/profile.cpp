@@ -1,0 +1,206 @@
+#include "printers/profile.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "printers/file_pattern.h"
+
+namespace hogel {
+namespace {
+
+constexpr double kMaxPitchMm = 100.0;
+constexpr int64_t kMaxHogelsPerAxis = 100000;
+constexpr int64_t kMaxSlmPx = 16384;
+
+bool Contains(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
+
+std::string Quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string Num(double v) {
+  std::ostringstream out;
+  out.precision(17);
+  out << v;
+  std::string s = out.str();
+  if (s.find_first_of(".eE") == std::string::npos && s.find("inf") == std::string::npos) s += ".0";
+  return s;
+}
+
+}  // namespace
+
+const std::vector<std::string>& PixelFormats() {
+  static const std::vector<std::string> v{"rgb", "gray"};
+  return v;
+}
+const std::vector<std::string>& FileFormats() {
+  static const std::vector<std::string> v{"tiff", "png", "exr"};
+  return v;
+}
+const std::vector<std::string>& Layouts() {
+  static const std::vector<std::string> v{"per_hogel", "per_row"};
+  return v;
+}
+const std::vector<std::string>& CompressionsFor(const std::string& file_format) {
+  static const std::vector<std::string> tiff{"none", "lzw", "deflate"};
+  static const std::vector<std::string> png{"deflate"};
+  static const std::vector<std::string> exr{"none", "zip"};
+  static const std::vector<std::string> none{};
+  if (file_format == "tiff") return tiff;
+  if (file_format == "png") return png;
+  if (file_format == "exr") return exr;
+  return none;
+}
+
+std::vector<std::pair<std::string, std::string>> PrinterProfile::Check() const {
+  std::vector<std::pair<std::string, std::string>> issues;
+  auto bad = [&](std::string key, std::string message) {
+    issues.emplace_back(std::move(key), std::move(message));
+  };
+  if (name.empty()) bad("name", "is missing or empty; every profile needs a name");
+  if (!(hogel_pitch_mm > 0 && hogel_pitch_mm <= kMaxPitchMm)) {
+    bad("hogel_pitch_mm", "is " + Num(hogel_pitch_mm) + "; expected a pitch in (0, 100] mm");
+  }
+  if (max_hogels_x < 1 || max_hogels_y < 1) bad("max_hogels", "must be at least [1, 1]");
+  if (slm_width_px < 1 || slm_height_px < 1 || slm_width_px > kMaxSlmPx ||
+      slm_height_px > kMaxSlmPx) {
+    bad("slm_resolution_px", "must lie in [1, 16384] on both axes");
+  }
+  for (double fov : {fov_x_deg, fov_y_deg}) {
+    if (!(fov > 0 && fov < 180)) {
+      bad("fov_deg", "is " + Num(fov) + " degrees; expected a field of view in (0, 180)");
+      break;
+    }
+  }
+  if (!Contains(PixelFormats(), pixel_format)) bad("pixel_format", "must be \"rgb\" or \"gray\"");
+  if (bit_depth != 8 && bit_depth != 16) bad("bit_depth", "must be 8 or 16");
+  int r = orientation.rotate_deg;
+  if (r != 0 && r != 90 && r != 180 && r != 270) {
+    bad("orientation.rotate_deg", "is " + std::to_string(r) + "; expected 0, 90, 180 or 270");
+  }
+  if (!Contains(FileFormats(), file_format)) {
+    bad("files.format", "must be \"tiff\", \"png\" or \"exr\"");
+  } else if (!Contains(CompressionsFor(file_format), compression)) {
+    std::string valid;
+    for (const auto& c : CompressionsFor(file_format)) valid += (valid.empty() ? "" : ", ") + c;
+    bad("files.compression", "is \"" + compression + "\", which " + file_format +
+                                 " files do not support; expected one of " + valid);
+  }
+  if (file_format == "exr" && bit_depth != 16) {
+    bad("bit_depth", "must be 16 for exr files (half float)");
+  }
+  if (layout == "per_row" && file_format != "tiff") {
+    bad("files.layout", "\"per_row\" writes multi-page TIFF files; it needs format = \"tiff\"");
+  }
+  PatternFields fields;
+  std::string pattern_error = ParsePattern(file_pattern, &fields);
+  if (!pattern_error.empty()) {
+    bad("files.pattern", "\"" + file_pattern + "\" " + pattern_error);
+  } else if (layout == "per_row" && !fields.has_row) {
+    bad("files.pattern", "must name {row} for the per_row layout (one file per hogel row)");
+  } else if (layout == "per_hogel" && !(fields.has_col && fields.has_row) && !fields.has_index) {
+    bad("files.pattern", "must name {col} and {row}, or {index}, so that every hogel gets its "
+                         "own file");
+  }
+  return issues;
+}
+
+PrinterProfile ReadPrinter(ConfigTable& t) {
+  PrinterProfile p;
+  p.name = t.String("name", "");
+  p.description = t.String("description", "");
+  p.hogel_pitch_mm = t.Number("hogel_pitch_mm", p.hogel_pitch_mm, 1e-6, kMaxPitchMm);
+  if (!t.Has("hogel_pitch_mm")) t.Error("hogel_pitch_mm", "is missing; expected the pitch in mm");
+  auto max = t.Integers("max_hogels", {1, 1}, 2, 1, kMaxHogelsPerAxis);
+  p.max_hogels_x = int(max[0]);
+  p.max_hogels_y = int(max[1]);
+  auto slm = t.Integers("slm_resolution_px", {1, 1}, 2, 1, kMaxSlmPx);
+  if (!t.Has("slm_resolution_px")) t.Error("slm_resolution_px", "is missing; expected [W, H]");
+  p.slm_width_px = int(slm[0]);
+  p.slm_height_px = int(slm[1]);
+  auto fov = t.Numbers("fov_deg", {90, 90}, 2, -1e9, 1e9);
+  if (!t.Has("fov_deg")) t.Error("fov_deg", "is missing; expected [horizontal, vertical] degrees");
+  p.fov_x_deg = fov[0];
+  p.fov_y_deg = fov[1];
+  p.pixel_format = t.String("pixel_format", p.pixel_format, PixelFormats());
+  p.bit_depth = int(t.Integer("bit_depth", p.bit_depth, 1, 64));
+  if (auto o = t.Table("orientation")) {
+    p.orientation.flip_x = o->Bool("flip_x", false);
+    p.orientation.flip_y = o->Bool("flip_y", false);
+    p.orientation.rotate_deg = int(o->Integer("rotate_deg", 0, -360, 360));
+  }
+  if (auto f = t.Table("files")) {
+    p.layout = f->String("layout", p.layout, Layouts());
+    p.file_pattern = f->String("pattern", p.file_pattern);
+    p.file_format = f->String("format", p.file_format, FileFormats());
+    p.compression = f->String("compression", p.compression);
+  }
+  for (const auto& [key, message] : p.Check()) t.Error(key, message);
+  return p;
+}
+
+PrinterProfile LoadPrinter(const std::string& path) {
+  Diagnostics diags;
+  std::optional<ConfigTable> table = ConfigTable::ParseFile(path, &diags);
+  PrinterProfile profile;
+  if (table) {
+    profile = ReadPrinter(*table);
+    table->ReportUnused();
+  }
+  diags.ThrowIfAny();
+  return profile;
+}
+
+std::string PrinterToToml(const PrinterProfile& p) {
+  std::ostringstream out;
+  out << "name = " << Quote(p.name) << "\n";
+  if (!p.description.empty()) out << "description = " << Quote(p.description) << "\n";
+  out << "hogel_pitch_mm = " << Num(p.hogel_pitch_mm) << "\n"
+      << "max_hogels = [" << p.max_hogels_x << ", " << p.max_hogels_y << "]\n"
+      << "slm_resolution_px = [" << p.slm_width_px << ", " << p.slm_height_px << "]\n"
+      << "fov_deg = [" << Num(p.fov_x_deg) << ", " << Num(p.fov_y_deg) << "]\n"
+      << "pixel_format = " << Quote(p.pixel_format) << "\n"
+      << "bit_depth = " << p.bit_depth << "\n"
+      << "orientation = { flip_x = " << (p.orientation.flip_x ? "true" : "false")
+      << ", flip_y = " << (p.orientation.flip_y ? "true" : "false")
+      << ", rotate_deg = " << p.orientation.rotate_deg << " }\n"
+      << "files = { layout = " << Quote(p.layout) << ", pattern = " << Quote(p.file_pattern)
+      << ", format = " << Quote(p.file_format) << ", compression = " << Quote(p.compression)
+      << " }\n";
+  return out.str();
+}
+
+std::string FindPrinterFile(const std::string& name_or_path, const std::string& base_dir) {
+  namespace fs = std::filesystem;
+  bool looks_like_path = name_or_path.find('/') != std::string::npos ||
+                         fs::path(name_or_path).extension() == ".toml";
+  if (looks_like_path) {
+    fs::path p(name_or_path);
+    if (p.is_relative()) p = fs::path(base_dir) / p;
+    return fs::exists(p) ? p.lexically_normal().string() : "";
+  }
+  fs::path shipped = fs::path(HOGEL_SOURCE_DIR) / "printers" / (name_or_path + ".toml");
+  return fs::exists(shipped) ? shipped.string() : "";
+}
+
+std::vector<std::string> ShippedPrinters() {
+  namespace fs = std::filesystem;
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(fs::path(HOGEL_SOURCE_DIR) / "printers", ec)) {
+    if (e.path().extension() == ".toml") names.push_back(e.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+}  // namespace hogel

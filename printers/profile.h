@@ -1,0 +1,68 @@
+// Printer profiles: what a one-step printer expects, read from printers/*.toml. Every field has its
+// unit in its name. A profile is plain data with a Check() that lists every problem; LoadPrinter()
+// reports them with file:line.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "common/config.h"
+
+namespace hogel {
+
+// Applied only when a hogel image is written (DESIGN.md section 3): first the mirror flips of the
+// canonical image, then a clockwise rotation.
+struct Orientation {
+  bool flip_x = false;  // mirror left-right (column c -> W-1-c)
+  bool flip_y = false;  // mirror top-bottom (row r -> H-1-r)
+  int rotate_deg = 0;   // clockwise: 0, 90, 180 or 270
+  bool operator==(const Orientation&) const = default;
+};
+
+struct PrinterProfile {
+  std::string name;
+  std::string description;
+  double hogel_pitch_mm = 1.0;  // centre-to-centre hogel spacing, both axes
+  int max_hogels_x = 1;         // largest hogel grid the printer can expose
+  int max_hogels_y = 1;
+  int slm_width_px = 1;  // hogel image size: columns (horizontal directions)
+  int slm_height_px = 1;
+  double fov_x_deg = 90.0;  // full horizontal field of view of the hogel window, degrees
+  double fov_y_deg = 90.0;
+  std::string pixel_format = "rgb";  // "rgb" or "gray"
+  int bit_depth = 8;                 // 8 or 16 (16 = half float for EXR)
+  Orientation orientation;
+  std::string layout = "per_hogel";  // "per_hogel" files, or "per_row" multi-page TIFFs
+  // Relative path of each file; fields {col}, {row}, {index}, {ext}, with optional zero padding as
+  // in {row:04}. Per-hogel layouts must name {col} and {row} (or {index}); per-row ones {row}.
+  std::string file_pattern = "row_{row:04}/hogel_{row:04}_{col:04}.{ext}";
+  std::string file_format = "tiff";  // "tiff", "png" or "exr"
+  std::string compression = "lzw";   // tiff: none|lzw|deflate; png: deflate; exr: none|zip
+
+  // Every problem as (key, message); empty when the profile is usable.
+  std::vector<std::pair<std::string, std::string>> Check() const;
+  bool operator==(const PrinterProfile&) const = default;
+};
+
+// The valid names for the string fields, for parsers and messages.
+const std::vector<std::string>& PixelFormats();
+const std::vector<std::string>& FileFormats();
+const std::vector<std::string>& Layouts();
+const std::vector<std::string>& CompressionsFor(const std::string& file_format);
+
+// Reads a profile from a TOML table (a file's root or a job's inline [printer]); problems go to the
+// table's diagnostics. Does not call ReportUnused().
+PrinterProfile ReadPrinter(ConfigTable& table);
+// Reads and checks a profile file; throws InputError listing every problem with file:line.
+PrinterProfile LoadPrinter(const std::string& path);
+// A profile as TOML text that ReadPrinter() reads back to an equal profile.
+std::string PrinterToToml(const PrinterProfile& profile);
+
+// Resolves a job's `printer = "..."`: an existing path (relative to `base_dir`), or the name of a
+// shipped profile in the printers/ folder. Returns "" when nothing matches.
+std::string FindPrinterFile(const std::string& name_or_path, const std::string& base_dir);
+// Names of the shipped profiles.
+std::vector<std::string> ShippedPrinters();
+
+}  // namespace hogel
