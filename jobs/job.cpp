@@ -58,9 +58,14 @@ void ReadScene(ConfigTable& t, const std::string& base_dir, SceneSpec* s) {
   s->builtin = t.String("builtin", "", BuiltinScenes());
   for (ConfigTable& o : t.Tables("objects")) s->objects.push_back(ReadObject(o));
   int sources = !s->mesh.empty() + !s->builtin.empty() + !s->objects.empty();
-  if (sources != 1) {
-    t.Error("mesh", "— give exactly one scene source: mesh = \"file\", builtin = \"demo\", or "
-                    "[[scene.objects]] (found " + std::to_string(sources) + ")");
+  if (sources == 0) {
+    t.Error("mesh", "is missing; give one scene source: mesh = \"file\", builtin = \"demo\" or "
+                    "[[scene.objects]]");
+  } else if (sources > 1) {
+    const char* key = t.Has("builtin") ? "builtin" : "mesh";
+    t.Error(key, "is one of " + std::to_string(sources) +
+                     " scene sources; give exactly one scene source: mesh, builtin or "
+                     "[[scene.objects]]");
   }
   if (!s->mesh.empty() && !fs::is_regular_file(s->mesh)) {
     t.Error("mesh", "names \"" + s->mesh + "\", which does not exist");
@@ -194,7 +199,7 @@ Job ParseJob(const std::string& text, const std::string& file, const std::string
     LightSpec light;
     glm::dvec3 d = Vec3(l, "direction", light.direction, -1e6, 1e6);
     if (!(glm::length(d) > 0)) l.Error("direction", "must not be the zero vector");
-    light.direction = glm::length(d) > 0 ? glm::normalize(d) : light.direction;
+    if (glm::length(d) > 0) light.direction = d;  // normalised in BuildScene: keeps round trips exact
     light.color = Vec3(l, "color", light.color, 0.0, 1e3);
     light.intensity = l.Number("intensity", light.intensity, 0.0, 1e6);
     job.lights.push_back(light);

@@ -37,7 +37,7 @@ struct SceneSpec {
 };
 
 struct LightSpec {
-  glm::dvec3 direction{0, 0, 1};  // toward the light, hologram frame (normalised when read)
+  glm::dvec3 direction{0, 0, 1};  // toward the light, hologram frame (any length > 0)
   glm::dvec3 color{1.0};
   double intensity = 1.0;
   bool operator==(const LightSpec&) const = default;

@@ -1,5 +1,6 @@
 #include "jobs/scene_setup.h"
 
+#include <glm/geometric.hpp>
 #include <glm/mat4x4.hpp>
 
 #include "formats/texture.h"
@@ -35,7 +36,7 @@ SceneDesc BuildScene(const Job& job) {
     TransformScene(m, &scene);
   }
   for (const LightSpec& l : job.lights) {
-    scene.lights.push_back({glm::vec3(l.direction), glm::vec3(l.color), float(l.intensity)});
+    scene.lights.push_back({glm::vec3(glm::normalize(l.direction)), glm::vec3(l.color), float(l.intensity)});
   }
   scene.background = glm::vec3(spec.background);
   scene.ambient = float(spec.ambient);

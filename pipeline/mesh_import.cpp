@@ -68,10 +68,13 @@ SceneDesc ImportMesh(const std::string& path, const TextureDecoder& decode) {
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   const aiScene* scene = importer.ReadFile(
       path, aiProcess_PreTransformVertices | aiProcess_Triangulate |
-                aiProcess_JoinIdenticalVertices | aiProcess_SortByPType |
-                aiProcess_FindDegenerates | aiProcess_FindInvalidData);
+                aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
   if (!scene) {
-    throw InputError(path, std::string("cannot read mesh: ") + importer.GetErrorString());
+    std::string why = importer.GetErrorString();
+    if (why.find("No meshes remaining") != std::string::npos) {
+      throw InputError(path, "the mesh file contains no triangles (only points or lines)");
+    }
+    throw InputError(path, "cannot read mesh: " + why);
   }
   SceneDesc out;
   std::map<std::string, int> texture_cache;

@@ -1,1 +1,22 @@
+# One gtest binary per area, each registered once with ctest as "module/name". A binary runs all its
+# cases in one process: loading OpenImageIO costs ~0.5 s per process (STACK.md gotcha 2).
+function(hogel_add_test module name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  set(target test_${module}_${name})
+  add_executable(${target} ${T_SOURCES} test_util.cpp)
+  target_link_libraries(${target} PRIVATE ${T_LIBS} hogel_warnings GTest::gtest_main)
+  target_compile_definitions(${target} PRIVATE
+    HOGEL_BIN="$<TARGET_FILE:hogel>"
+    HOGEL_TEST_MODELS="/usr/share/assimp/models")
+  add_test(NAME ${module}/${name} COMMAND ${target})
+  set_tests_properties(${module}/${name} PROPERTIES TIMEOUT 600)
+endfunction()
 
+hogel_add_test(common config SOURCES config_test.cpp LIBS hogel_common)
+hogel_add_test(printers profile SOURCES printer_test.cpp LIBS hogel_printers)
+hogel_add_test(jobs job_file SOURCES job_test.cpp LIBS hogel_jobs)
+hogel_add_test(pipeline geometry SOURCES geometry_test.cpp LIBS hogel_pipeline)
+hogel_add_test(pipeline resample SOURCES resample_test.cpp LIBS hogel_pipeline OpenImageIO::OpenImageIO)
+hogel_add_test(formats files SOURCES formats_test.cpp LIBS hogel_formats OpenImageIO::OpenImageIO)
+hogel_add_test(jobs end_to_end SOURCES end_to_end_test.cpp LIBS hogel_jobs OpenImageIO::OpenImageIO)
+add_dependencies(test_jobs_end_to_end hogel)

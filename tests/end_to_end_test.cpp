@@ -1,0 +1,285 @@
+// End to end: real jobs on real meshes from Debian's assimp-testmodels through the whole pipeline,
+// files read back and checked against the manifest; thread-count independence; resume after an
+// interruption; orientation at write time; and the CLI's handling of bad input.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <thread>
+
+#include <OpenImageIO/imageio.h>
+#include <nlohmann/json.hpp>
+
+#include "common/error.h"
+#include "common/hash.h"
+#include "formats/manifest.h"
+#include "formats/stats_file.h"
+#include "jobs/job.h"
+#include "jobs/runner.h"
+#include "tests/test_util.h"
+
+namespace hogel {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string MeshJob(const std::string& mesh, const std::string& out, const std::string& extra = "") {
+  return "[scene]\nmesh = \"" + mesh + "\"\nfit = { center_mm = [0.0, 0.0, -1.0], radius_mm = 4.0 }\n"
+         "background = [0.05, 0.05, 0.1]\n\n[hologram]\nhogels = [6, 5]\nprinter = \"tiny\"\n\n"
+         "[method]\nname = \"2pp\"\nwindow = [32, 24]\nfilter = \"lanczos3\"\n\n[output]\ndir = \"" +
+         out + "\"\n" + extra;
+}
+
+const std::string kDuck = std::string(HOGEL_TEST_MODELS) + "/Collada/duck.dae";
+
+RunStats RunQuiet(const Job& job, int threads, bool resume = false, Progress* progress = nullptr) {
+  RunOptions o;
+  o.threads = threads;
+  o.resume = resume;
+  o.show_progress = false;
+  o.log = false;
+  Progress local;
+  return RunJob(job, o, progress ? progress : &local);
+}
+
+nlohmann::json Manifest(const std::string& dir) {
+  return nlohmann::json::parse(test::ReadText(dir + "/" + kManifestName));
+}
+
+// Every manifest entry's file exists with its size and checksum, reads back as an image of the
+// printer's size, and nothing else but the manifest's files is in the folder.
+void ExpectOutputMatchesManifest(const std::string& dir, int expected_files) {
+  nlohmann::json m = Manifest(dir);
+  ASSERT_EQ(int(m["files"].size()), expected_files);
+  std::set<std::string> listed{kManifestName, kStatsName, "job.resolved.toml"};
+  for (const auto& f : m["files"]) {
+    std::string path = dir + "/" + f["path"].get<std::string>();
+    listed.insert(f["path"].get<std::string>());
+    ASSERT_TRUE(fs::exists(path)) << path;
+    EXPECT_EQ(int64_t(fs::file_size(path)), f["bytes"].get<int64_t>());
+    EXPECT_EQ(HashHex(HashFile(path)), f["xxh3"].get<std::string>());
+    auto in = OIIO::ImageInput::open(path);
+    ASSERT_TRUE(in) << path;
+    EXPECT_EQ(in->spec().width, m["geometry"]["file_size_px"][0].get<int>());
+    EXPECT_EQ(in->spec().height, m["geometry"]["file_size_px"][1].get<int>());
+  }
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file()) {
+      EXPECT_TRUE(listed.count(fs::relative(e.path(), dir).string())) << e.path();
+    }
+  }
+}
+
+std::vector<std::string> Checksums(const std::string& dir) {
+  std::vector<std::string> out;
+  for (const auto& f : Manifest(dir)["files"]) out.push_back(f["path"].get<std::string>() + " " + f["xxh3"].get<std::string>());
+  return out;
+}
+
+TEST(EndToEnd, TexturedMeshJobWritesWhatTheManifestSays) {
+  test::TempDir dir;
+  std::string out = dir.File("out");
+  Job job = ParseJob(MeshJob(kDuck, out), "job.toml", dir.Path());
+  RunStats s = RunQuiet(job, 2);
+  EXPECT_EQ(s.hogels, 30);
+  EXPECT_EQ(s.files, 30);
+  EXPECT_EQ(s.samples_per_hogel, 32 * 24);
+  EXPECT_EQ(s.samples_traced + s.lines_culled, 30 * 32 * 24);
+  EXPECT_EQ(s.printer_pixels, 30 * 64 * 48);
+  EXPECT_GT(s.triangles, 1000);
+  ExpectOutputMatchesManifest(out, 30);
+  RunStats back = ReadStats(out + "/" + kStatsName);
+  EXPECT_EQ(back.samples_traced, s.samples_traced);
+  EXPECT_EQ(back.job_hash, JobHash(job));
+  // The resolved job next to the outputs reads back to the same job.
+  EXPECT_EQ(LoadJob(out + "/job.resolved.toml"), job);
+  // The duck is textured and yellow: the middle hogel is not just background.
+  auto in = OIIO::ImageInput::open(out + "/02/03.png");
+  ASSERT_TRUE(in);
+  std::vector<uint8_t> px(64 * 48 * 3);
+  in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data());
+  int bright = 0;
+  for (size_t i = 0; i < px.size(); i += 3) bright += px[i] > 100 && px[i + 1] > 80;
+  EXPECT_GT(bright, 200);
+}
+
+TEST(EndToEnd, SameBytesForOneAndTwoThreads) {
+  test::TempDir dir;
+  for (const std::string& mesh : {kDuck, std::string(HOGEL_TEST_MODELS) + "/PLY/Wuson.ply"}) {
+    Job one = ParseJob(MeshJob(mesh, dir.File("one"), "format = \"tiff\"\ncompression = \"lzw\"\n"), "job.toml", dir.Path());
+    Job two = ParseJob(MeshJob(mesh, dir.File("two"), "format = \"tiff\"\ncompression = \"lzw\"\n"), "job.toml", dir.Path());
+    RunQuiet(one, 1);
+    RunQuiet(two, 2);
+    EXPECT_EQ(Checksums(dir.File("one")), Checksums(dir.File("two"))) << mesh;
+  }
+}
+
+TEST(EndToEnd, InterruptedJobResumesToIdenticalOutput) {
+  test::TempDir dir;
+  Job reference = ParseJob(MeshJob(kDuck, dir.File("ref")), "job.toml", dir.Path());
+  RunQuiet(reference, 2);
+  Job job = ParseJob(MeshJob(kDuck, dir.File("out")), "job.toml", dir.Path());
+  Progress progress;
+  std::thread canceller([&] {
+    while (progress.Done() < 10) std::this_thread::yield();
+    progress.Cancel();
+  });
+  EXPECT_THROW(RunQuiet(job, 2, false, &progress), RuntimeError);
+  canceller.join();
+  // Interrupted: complete files and a journal, but nothing that looks finished.
+  EXPECT_FALSE(fs::exists(dir.File("out/manifest.json")));
+  EXPECT_FALSE(fs::exists(dir.File("out/stats.json")));
+  EXPECT_TRUE(fs::exists(dir.File("out/manifest.journal")));
+  // Damage one finished file: resume must notice and render it again.
+  std::vector<ManifestEntry> done = ReadJournal(dir.File("out/manifest.journal"), JobHash(job));
+  ASSERT_GE(done.size(), 10u);
+  ASSERT_LT(done.size(), 30u);
+  test::WriteText(dir.File("out/" + done[0].path), "garbage");
+  RunStats s = RunQuiet(job, 1, /*resume=*/true);
+  EXPECT_EQ(s.hogels_resumed, int64_t(done.size()) - 1);
+  EXPECT_EQ(s.hogels + s.hogels_resumed, 30);
+  EXPECT_EQ(Checksums(dir.File("out")), Checksums(dir.File("ref")));
+  ExpectOutputMatchesManifest(dir.File("out"), 30);
+  // Resuming a finished job renders nothing; resuming into another job's folder is refused.
+  EXPECT_EQ(RunQuiet(job, 2, true).hogels, 0);
+  Job other = ParseJob(MeshJob(kDuck, dir.File("out"), "bit_depth = 16\n"), "job.toml", dir.Path());
+  EXPECT_THROW(RunQuiet(other, 2, true), RuntimeError);
+}
+
+TEST(EndToEnd, ProfileFlipWritesTheFlippedImage) {
+  test::TempDir dir;
+  std::string tiny = test::ReadText(test::SourcePath("printers/tiny.toml"));
+  std::string flipped = tiny;
+  flipped.replace(flipped.find("flip_x = false"), 14, "flip_x = true");
+  test::WriteText(dir.File("flipped.toml"), flipped);
+  std::string base = MeshJob(kDuck, "plain");
+  std::string flip_job = base;
+  flip_job.replace(flip_job.find("\"tiny\""), 6, "\"flipped.toml\"");
+  flip_job.replace(flip_job.find("\"plain\""), 7, "\"flip\"");
+  RunQuiet(ParseJob(base, "a.toml", dir.Path()), 2);
+  RunQuiet(ParseJob(flip_job, "b.toml", dir.Path()), 2);
+  auto read = [](const std::string& path) {
+    auto in = OIIO::ImageInput::open(path);
+    std::vector<uint8_t> px(64 * 48 * 3);
+    in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data());
+    return px;
+  };
+  std::vector<uint8_t> a = read(dir.File("plain/02/03.png")), b = read(dir.File("flip/02/03.png"));
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 64; ++x)
+      for (int k = 0; k < 3; ++k)
+        ASSERT_EQ(b[(y * 64 + x) * 3 + k], a[(y * 64 + 63 - x) * 3 + k]) << x << "," << y;
+}
+
+TEST(EndToEnd, PerRowLayoutAndSubRectangle) {
+  test::TempDir dir;
+  std::string job = MeshJob(kDuck, "out") +
+                    "\n[printer]\nname = \"rows\"\nhogel_pitch_mm = 1.0\nmax_hogels = [16, 16]\n"
+                    "slm_resolution_px = [40, 30]\nfov_deg = [90.0, 73.7397952917]\n"
+                    "files = { layout = \"per_row\", pattern = \"row_{row:02}.{ext}\", "
+                    "format = \"tiff\", compression = \"deflate\" }\n";
+  job.replace(job.find("printer = \"tiny\"\n"), 17, "");
+  job.replace(job.find("window = [32, 24]"), 17, "window = [20, 15]");
+  Job parsed = ParseJob(job, "job.toml", dir.Path());
+  RunOptions o;
+  o.hogels = HogelRect{1, 1, 4, 3};
+  o.show_progress = o.log = false;
+  Progress progress;
+  RunStats s = RunJob(parsed, o, &progress);
+  EXPECT_EQ(s.hogels, 6);
+  EXPECT_EQ(s.files, 2);
+  ExpectOutputMatchesManifest(dir.File("out"), 2);
+  auto in = OIIO::ImageInput::open(dir.File("out/row_01.tif"));
+  ASSERT_TRUE(in);
+  int pages = 0;
+  while (in->seek_subimage(pages, 0)) ++pages;
+  EXPECT_EQ(pages, 3);
+  o.hogels = HogelRect{0, 0, 7, 1};
+  EXPECT_THROW(RunJob(parsed, o, &progress), InputError);
+}
+
+// ---- the CLI ----------------------------------------------------------------------------------
+
+void ExpectCliError(const std::string& args, int code, const std::string& fragment,
+                    const std::string& out_dir = "") {
+  test::CommandResult r = test::RunHogel(args);
+  EXPECT_EQ(r.exit_code, code) << r.output;
+  EXPECT_NE(r.output.find(fragment), std::string::npos) << r.output;
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << "one message: " << r.output;
+  if (!out_dir.empty()) {
+    EXPECT_FALSE(fs::exists(out_dir + "/" + kManifestName));
+    EXPECT_FALSE(fs::exists(out_dir + "/" + kStatsName));
+  }
+}
+
+TEST(Cli, BadInputGivesOneClearMessage) {
+  test::TempDir dir;
+  auto job_file = [&](const std::string& name, const std::string& text) {
+    test::WriteText(dir.File(name), text);
+    return dir.File(name);
+  };
+  std::string out = dir.File("out");
+  // A corrupt mesh: an OBJ that is not one.
+  test::WriteText(dir.File("corrupt.obj"), "v 1 2\nf 1 2 x\n\x01\x02 garbage\n");
+  ExpectCliError("run --quiet " + job_file("corrupt.toml", MeshJob(dir.File("corrupt.obj"), out)), 2,
+                 "corrupt.obj", out);
+  // An empty scene: a mesh file with points only.
+  test::WriteText(dir.File("points.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\np 1\np 2\n");
+  ExpectCliError("run --quiet " + job_file("points.toml", MeshJob(dir.File("points.obj"), out)), 2,
+                 "no triangles", out);
+  // NaN vertices.
+  test::WriteText(dir.File("nan.obj"), "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
+  ExpectCliError("run --quiet " + job_file("nan.toml", MeshJob(dir.File("nan.obj"), out)), 2,
+                 "not finite", out);
+  // A missing mesh is caught when the job is read, with its line.
+  ExpectCliError("check " + job_file("missing.toml", MeshJob(dir.File("nope.glb"), out)), 2,
+                 "missing.toml:2:");
+  // A grid beyond the printer's maximum.
+  std::string big = MeshJob(kDuck, out);
+  big.replace(big.find("hogels = [6, 5]"), 15, "hogels = [65, 5]");
+  ExpectCliError("plan " + job_file("big.toml", big), 2, "at most [64, 64]");
+  // A printer profile with fov >= 180 and pitch <= 0: both reported, with the profile's lines.
+  std::string tiny = test::ReadText(test::SourcePath("printers/tiny.toml"));
+  tiny.replace(tiny.find("hogel_pitch_mm = 1.0"), 20, "hogel_pitch_mm = 0.0");
+  tiny.replace(tiny.find("fov_deg = [90.0"), 15, "fov_deg = [180.0");
+  test::WriteText(dir.File("badprinter.toml"), tiny);
+  std::string job = MeshJob(kDuck, out);
+  job.replace(job.find("\"tiny\""), 6, "\"badprinter.toml\"");
+  test::CommandResult r = test::RunHogel("check " + job_file("bp.toml", job));
+  EXPECT_EQ(r.exit_code, 2);
+  auto line_of = [&](const std::string& needle) {
+    size_t at = tiny.find(needle);
+    return std::to_string(1 + std::count(tiny.begin(), tiny.begin() + at, '\n'));
+  };
+  EXPECT_NE(r.output.find("badprinter.toml:" + line_of("hogel_pitch_mm") + ":"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("badprinter.toml:" + line_of("fov_deg") + ":"), std::string::npos) << r.output;
+  // An unwritable output folder (a path below a regular file).
+  test::WriteText(dir.File("file"), "x");
+  ExpectCliError("run --quiet " + job_file("unwritable.toml", MeshJob(kDuck, dir.File("file/out"))),
+                 1, "cannot create the output folder");
+  // A bad --hogels rectangle.
+  ExpectCliError("run --quiet --hogels 0,0,9,9 " + job_file("ok.toml", MeshJob(kDuck, out)), 2,
+                 "--hogels");
+  ExpectCliError("run --quiet " + dir.File("no-such-job.toml"), 2, "no-such-job.toml");
+}
+
+TEST(Cli, CommandsAndHelp) {
+  test::TempDir dir;
+  test::WriteText(dir.File("job.toml"), MeshJob(kDuck, dir.File("out")));
+  test::CommandResult help = test::RunHogel("--help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.output.find("Examples:"), std::string::npos);
+  test::CommandResult check = test::RunHogel("check " + dir.File("job.toml"));
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+  test::CommandResult plan = test::RunHogel("plan " + dir.File("job.toml"));
+  EXPECT_EQ(plan.exit_code, 0);
+  EXPECT_NE(plan.output.find("768 samples per hogel"), std::string::npos) << plan.output;
+  EXPECT_FALSE(fs::exists(dir.File("out")));  // plan renders nothing
+  test::CommandResult run = test::RunHogel("run --hogels 0,0,2,2 " + dir.File("job.toml"));
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("done: 4 hogels"), std::string::npos) << run.output;
+  ExpectOutputMatchesManifest(dir.File("out"), 4);
+}
+
+}  // namespace
+}  // namespace hogel

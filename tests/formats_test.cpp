@@ -1,0 +1,243 @@
+// Hogel files written and read back (through OpenImageIO, an independent reader), orientation at
+// write time, sRGB quantisation, atomic writes, manifests, journals and stats.
+#include <gtest/gtest.h>
+
+#include <sys/mount.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include <OpenImageIO/imageio.h>
+
+#include "common/error.h"
+#include "common/hash.h"
+#include "formats/atomic_file.h"
+#include "formats/encode.h"
+#include "formats/image_files.h"
+#include "formats/manifest.h"
+#include "formats/stats_file.h"
+#include "tests/test_util.h"
+
+namespace hogel {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A canonical image whose every pixel is distinguishable: red = column, green = row.
+ImageF Labelled(int w, int h) {
+  ImageF img(w, h, 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float* p = img.Pixel(x, y);
+      p[0] = SrgbToLinear((x + 1) / 255.0f);
+      p[1] = SrgbToLinear((y + 1) / 255.0f);
+      p[2] = 0.5f;
+    }
+  return img;
+}
+
+struct Read {
+  int width = 0, height = 0, channels = 0, subimages = 0;
+  std::vector<uint16_t> pixels;  // as 16-bit (8-bit values scaled by OIIO to 0..65535)
+  std::vector<float> floats;
+};
+
+Read ReadBack(const std::string& path) {
+  Read r;
+  auto in = OIIO::ImageInput::open(path);
+  EXPECT_TRUE(in) << OIIO::geterror();
+  if (!in) return r;
+  const OIIO::ImageSpec& spec = in->spec();
+  r.width = spec.width;
+  r.height = spec.height;
+  r.channels = spec.nchannels;
+  r.pixels.resize(size_t(r.width) * r.height * r.channels);
+  r.floats.resize(r.pixels.size());
+  in->read_image(0, 0, 0, r.channels, OIIO::TypeDesc::UINT16, r.pixels.data());
+  in->read_image(0, 0, 0, r.channels, OIIO::TypeDesc::FLOAT, r.floats.data());
+  while (in->seek_subimage(r.subimages, 0)) ++r.subimages;
+  return r;
+}
+
+TEST(Encode, QuantisationMatchesTheSrgbCurve) {
+  for (int bits : {8, 16}) {
+    EncodeSpec spec;
+    spec.bit_depth = bits;
+    ImageF img(1000, 1, 3);
+    for (int i = 0; i < 3000; ++i) img.pixels[i] = std::pow(i / 2999.0f, 2.2f) * 1.05f - 0.01f;
+    EncodedImage e = Encode(img, spec);
+    const float max_code = bits == 16 ? 65535.0f : 255.0f;
+    for (int i = 0; i < 3000; ++i) {
+      int expected = int(std::round(LinearToSrgb(img.pixels[i]) * max_code));
+      int got = bits == 16 ? reinterpret_cast<const uint16_t*>(e.bytes.data())[i] : e.bytes[i];
+      ASSERT_LE(std::abs(got - expected), 1) << bits << "-bit value " << img.pixels[i];
+    }
+  }
+}
+
+TEST(Encode, FlipsAndRotationsMoveThePixelsTheProfileSays) {
+  const int w = 5, h = 3;
+  ImageF img = Labelled(w, h);
+  struct Case {
+    Orientation o;
+    int fw, fh;
+    std::function<std::pair<int, int>(int, int)> canonical_of;  // file (x, y) -> canonical (c, r)
+  };
+  std::vector<Case> cases = {
+      {{false, false, 0}, w, h, [](int x, int y) { return std::pair{x, y}; }},
+      {{true, false, 0}, w, h, [&](int x, int y) { return std::pair{w - 1 - x, y}; }},
+      {{false, true, 0}, w, h, [&](int x, int y) { return std::pair{x, h - 1 - y}; }},
+      {{false, false, 180}, w, h, [&](int x, int y) { return std::pair{w - 1 - x, h - 1 - y}; }},
+      // Clockwise 90: the file's top row is the canonical left column read bottom to top.
+      {{false, false, 90}, h, w, [&](int x, int y) { return std::pair{y, h - 1 - x}; }},
+      {{false, false, 270}, h, w, [&](int x, int y) { return std::pair{w - 1 - y, x}; }},
+      {{true, false, 90}, h, w, [&](int x, int y) { return std::pair{w - 1 - y, h - 1 - x}; }},
+  };
+  for (const Case& c : cases) {
+    EncodeSpec spec;
+    spec.orientation = c.o;
+    EncodedImage e = Encode(img, spec);
+    ASSERT_EQ(e.width, c.fw);
+    ASSERT_EQ(e.height, c.fh);
+    for (int y = 0; y < c.fh; ++y)
+      for (int x = 0; x < c.fw; ++x) {
+        auto [col, row] = c.canonical_of(x, y);
+        const uint8_t* p = &e.bytes[(size_t(y) * c.fw + x) * 3];
+        EXPECT_EQ(p[0], col + 1) << "rotate " << c.o.rotate_deg << " flip_x " << c.o.flip_x;
+        EXPECT_EQ(p[1], row + 1);
+      }
+  }
+}
+
+TEST(Files, EveryFormatReadsBackExactly) {
+  test::TempDir dir;
+  ImageF img = Labelled(40, 30);
+  struct Case {
+    std::string format, compression;
+    int bits;
+  };
+  for (Case c : {Case{"tiff", "none", 8}, Case{"tiff", "lzw", 8}, Case{"tiff", "deflate", 16},
+                 Case{"png", "deflate", 8}, Case{"png", "deflate", 16}, Case{"exr", "zip", 16},
+                 Case{"exr", "none", 16}}) {
+    EncodeSpec spec;
+    spec.bit_depth = c.bits;
+    spec.half_float = c.format == "exr";
+    EncodedImage e = Encode(img, spec);
+    std::string path = dir.File("img_" + c.compression + std::to_string(c.bits) + "." + FormatExtension(c.format));
+    WriteImageFile(path, e, c.format, c.compression);
+    Read r = ReadBack(path);
+    ASSERT_EQ(r.width, 40);
+    ASSERT_EQ(r.height, 30);
+    ASSERT_EQ(r.channels, 3);
+    for (size_t i = 0; i < r.pixels.size(); ++i) {
+      if (c.format == "exr") {
+        ASSERT_NEAR(r.floats[i], img.pixels[i], 2e-3f * img.pixels[i] + 1e-4f);
+      } else if (c.bits == 8) {
+        ASSERT_EQ(r.pixels[i], e.bytes[i] * 257) << c.format << " " << c.compression;
+      } else {
+        ASSERT_EQ(r.pixels[i], reinterpret_cast<const uint16_t*>(e.bytes.data())[i]);
+      }
+    }
+    // Deterministic: the same image gives the same bytes.
+    std::string again = path + ".again." + FormatExtension(c.format);
+    WriteImageFile(again, e, c.format, c.compression);
+    EXPECT_EQ(HashFile(path), HashFile(again)) << c.format;
+  }
+}
+
+TEST(Files, GrayAndMultiPage) {
+  test::TempDir dir;
+  EncodeSpec spec;
+  spec.gray = true;
+  std::vector<EncodedImage> pages;
+  for (int i = 0; i < 5; ++i) pages.push_back(Encode(Labelled(8 + 0, 6), spec));
+  WriteMultiPageTiff(dir.File("row.tif"), pages, "lzw");
+  Read r = ReadBack(dir.File("row.tif"));
+  EXPECT_EQ(r.channels, 1);
+  EXPECT_EQ(r.subimages, 5);
+}
+
+TEST(Files, FailedWritesLeaveNoFinalFile) {
+  test::TempDir dir;
+  EncodedImage e = Encode(Labelled(8, 8), EncodeSpec{});
+  // An unwritable folder (root ignores permissions, so use a path under a regular file).
+  test::WriteText(dir.File("plain"), "x");
+  EXPECT_THROW(WriteImageFile(dir.File("plain/sub/h.tif"), e, "tiff", "none"), RuntimeError);
+  EXPECT_THROW(WriteImageFile(dir.File("plain/h.png"), e, "png", "deflate"), RuntimeError);
+  EXPECT_THROW(WriteFileAtomically(dir.File("plain/m.json"), "{}"), RuntimeError);
+}
+
+TEST(Files, FullDiskIsAnErrorAndLeavesNothing) {
+  test::TempDir dir;
+  std::string mnt = dir.File("small");
+  fs::create_directories(mnt);
+  if (mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=256k") != 0) {
+    GTEST_SKIP() << "cannot mount a small tmpfs here (needs root); full-disk test skipped";
+  }
+  // Noise, so that no format can compress it below the 256 kB of the disk.
+  ImageF noise(400, 400, 3);
+  uint32_t state = 12345;
+  for (float& v : noise.pixels) {
+    state = state * 1664525u + 1013904223u;
+    v = float(state >> 8) / float(1 << 24);
+  }
+  for (const std::string& format : {"tiff", "png", "exr"}) {
+    EncodeSpec spec;
+    spec.half_float = format == "exr";
+    EncodedImage e = Encode(noise, spec);
+    std::string path = mnt + "/h." + FormatExtension(format);
+    try {
+      WriteImageFile(path, e, format, "none");
+      ADD_FAILURE() << format << " write to a full disk succeeded";
+    } catch (const RuntimeError& err) {
+      EXPECT_NE(std::string(err.what()).find(path), std::string::npos) << err.what();
+    }
+    EXPECT_FALSE(fs::exists(path));
+    EXPECT_FALSE(fs::exists(path + kTempSuffix));
+  }
+  umount(mnt.c_str());
+}
+
+TEST(Manifest, JournalRoundTripsAndSurvivesATornLine) {
+  test::TempDir dir;
+  std::string path = dir.File(kJournalName);
+  ManifestEntry a{"r0/h0.tif", 0, 0, 1, 1234, "0123456789abcdef"};
+  ManifestEntry b{"row1.tif", 1, 2, 9, 99, "fedcba9876543210"};
+  {
+    Journal j(path, "hash1", false);
+    j.Append(a);
+    j.Append(b);
+  }
+  std::string text = test::ReadText(path);
+  test::WriteText(path, text + "{\"path\": \"torn");
+  EXPECT_EQ(ReadJournal(path, "hash1"), (std::vector<ManifestEntry>{a, b}));
+  EXPECT_THROW(ReadJournal(path, "other"), RuntimeError);
+  WriteManifest(dir.File(kManifestName), {{"job_hash", "hash1"}}, {b, a});
+  EXPECT_EQ(ReadManifestEntries(dir.File(kManifestName), "hash1"),
+            (std::vector<ManifestEntry>{a, b}));
+  EXPECT_THROW(ReadManifestEntries(dir.File(kManifestName), "other"), RuntimeError);
+  EXPECT_TRUE(ReadJournal(dir.File("none"), "x").empty());
+}
+
+TEST(Stats, RoundTripsAndRejectsOtherVersions) {
+  test::TempDir dir;
+  RunStats s;
+  s.job_hash = "abc";
+  s.method = "2pp";
+  s.hogels = 42;
+  s.samples_traced = 1 << 30;
+  s.trace_thread_s = 1.25;
+  WriteStats(dir.File(kStatsName), s);
+  RunStats back = ReadStats(dir.File(kStatsName));
+  EXPECT_EQ(back.hogels, 42);
+  EXPECT_EQ(back.samples_traced, 1 << 30);
+  EXPECT_DOUBLE_EQ(back.trace_thread_s, 1.25);
+  test::WriteText(dir.File("v2.json"), "{\"stats_version\": 2}");
+  EXPECT_THROW(ReadStats(dir.File("v2.json")), RuntimeError);
+  test::WriteText(dir.File("bad.json"), "{\"stats_version\": 1}");
+  EXPECT_THROW(ReadStats(dir.File("bad.json")), RuntimeError);
+}
+
+}  // namespace
+}  // namespace hogel

@@ -1,0 +1,302 @@
+// The geometry conventions of DESIGN.md section 3, pinned by scenes with analytic answers, through
+// the real Embree renderer with both methods.
+//
+// A small sphere at S is seen by hogel p in direction d with window coordinates
+// (tx, ty) = ((S.x - p.x) / S.z, (S.y - p.y) / S.z), whether S is in front of (S.z > 0) or behind
+// (S.z < 0) the plate: the hogel emits along the whole line through p. A plane lying on the plate is
+// met at p by every line through p, so each hogel image is one constant colour.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include <glm/geometric.hpp>
+
+#include "common/parallel.h"
+#include "common/progress.h"
+#include "pipeline/method.h"
+#include "pipeline/procedural.h"
+#include "pipeline/render.h"
+#include "printers/geometry.h"
+
+namespace hogel {
+namespace {
+
+// Keeps every hogel image in memory.
+class CollectSink : public HogelSink {
+ public:
+  void Consume(HogelIndex h, const ImageF& image) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    images[{h.col, h.row}] = image;
+  }
+  std::map<std::pair<int, int>, ImageF> images;
+
+ private:
+  std::mutex mutex_;
+};
+
+// The tiny printer: 64 x 48 pixels over 90 x 73.74 degrees (square pixels), 1 mm hogels.
+Window TinyWindow() { return Window::FromFov(90.0, 2 * std::atan(0.75) * 180 / M_PI, 64, 48); }
+
+SceneDesc FlatSphere(glm::vec3 center, float radius) {
+  SceneDesc scene;
+  Material m;
+  m.base_color = glm::vec3(1.0f);
+  m.specular = 0;
+  scene.materials.push_back(m);
+  scene.spheres.push_back({center, radius, 0});
+  scene.ambient = 1.0f;  // no lights: the sphere is flat white, the background black
+  return scene;
+}
+
+std::map<std::pair<int, int>, ImageF> RenderAll(const SceneDesc& desc, const MethodOptions& options,
+                                                const Window& window, const HogelGrid& grid) {
+  RayScene scene(desc);
+  std::unique_ptr<Method> method = Method::Create(options, scene, window);
+  std::vector<HogelIndex> hogels;
+  for (int r = 0; r < grid.ny; ++r)
+    for (int c = 0; c < grid.nx; ++c) hogels.push_back({c, r});
+  CollectSink sink;
+  Progress progress;
+  RenderHogels(*method, grid, hogels, &sink, &progress);
+  return sink.images;
+}
+
+struct Centroid {
+  double x = 0, y = 0, mass = 0;
+};
+
+Centroid Measure(const ImageF& img) {
+  Centroid c;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      double v = img.Pixel(x, y)[0];
+      c.x += v * x;
+      c.y += v * y;
+      c.mass += v;
+    }
+  if (c.mass > 0) {
+    c.x /= c.mass;
+    c.y /= c.mass;
+  }
+  return c;
+}
+
+// Every hogel whose predicted pixel is well inside the window shows the sphere there, within half
+// a pixel; hogels whose prediction is far outside show nothing.
+void ExpectSphereAtPredictedPixel(glm::dvec3 s, const MethodOptions& options) {
+  const Window window = TinyWindow();
+  const HogelGrid grid{8, 8, 1.0};
+  const double radius = 0.3;
+  auto images = RenderAll(FlatSphere(glm::vec3(s), float(radius)), options, window, grid);
+  int checked = 0, empty = 0;
+  for (const auto& [index, image] : images) {
+    glm::dvec3 p = grid.Center(index.first, index.second);
+    glm::dvec2 t((s.x - p.x) / s.z, (s.y - p.y) / s.z);
+    glm::dvec2 predicted = window.TanToPixel(t);
+    const double margin = 4;  // the sphere's image is ~3 pixels across
+    Centroid c = Measure(image);
+    if (predicted.x > margin && predicted.x < window.width - 1 - margin && predicted.y > margin &&
+        predicted.y < window.height - 1 - margin) {
+      ASSERT_GT(c.mass, 0.5) << "hogel " << index.first << "," << index.second << " sees nothing";
+      EXPECT_NEAR(c.x, predicted.x, 0.5) << "hogel " << index.first << "," << index.second;
+      EXPECT_NEAR(c.y, predicted.y, 0.5) << "hogel " << index.first << "," << index.second;
+      ++checked;
+    } else if (predicted.x < -margin || predicted.x > window.width + margin ||
+               predicted.y < -margin || predicted.y > window.height + margin) {
+      EXPECT_EQ(c.mass, 0.0) << "hogel " << index.first << "," << index.second;
+      ++empty;
+    }
+  }
+  EXPECT_GE(checked, 20);  // most hogels see it
+}
+
+MethodOptions Direct(int supersample) {
+  MethodOptions o;
+  o.name = "direct";
+  o.supersample = supersample;
+  return o;
+}
+
+MethodOptions TwoPlane(int w, int h, const std::string& filter, int supersample) {
+  MethodOptions o;
+  o.name = "2pp";
+  o.window_x = w;
+  o.window_y = h;
+  o.filter = filter;
+  o.supersample = supersample;
+  return o;
+}
+
+TEST(Geometry, SphereInFrontLandsOnPredictedPixel) {
+  ExpectSphereAtPredictedPixel({0.7, -0.4, 6.0}, Direct(4));
+  ExpectSphereAtPredictedPixel({0.7, -0.4, 6.0}, TwoPlane(32, 24, "bilinear", 4));
+  ExpectSphereAtPredictedPixel({0.7, -0.4, 6.0}, TwoPlane(32, 24, "lanczos3", 4));
+}
+
+TEST(Geometry, SphereBehindLandsOnPredictedPixel) {
+  // Behind the plate the image is mirrored: tx = (S.x - p.x) / S.z with S.z < 0.
+  ExpectSphereAtPredictedPixel({-0.5, 0.3, -5.0}, Direct(4));
+  ExpectSphereAtPredictedPixel({-0.5, 0.3, -5.0}, TwoPlane(32, 24, "catmull-rom", 4));
+}
+
+// Pixel by pixel, the rendered sphere mask equals the analytic one: the line through p with the
+// pixel's direction passes within the radius of the centre. Pixels within a small band of the
+// silhouette are not judged.
+void ExpectExactMask(glm::dvec3 s, double radius) {
+  const Window window = TinyWindow();
+  const HogelGrid grid{8, 8, 1.0};
+  auto images = RenderAll(FlatSphere(glm::vec3(s), float(radius)), Direct(1), window, grid);
+  int64_t hits = 0, judged = 0;
+  for (const auto& [index, image] : images) {
+    glm::dvec3 p = grid.Center(index.first, index.second);
+    for (int r = 0; r < window.height; ++r)
+      for (int c = 0; c < window.width; ++c) {
+        glm::dvec3 d = Window::Direction(window.PixelToTan(c, r));
+        double distance = glm::length(glm::cross(s - p, d));
+        if (std::abs(distance - radius) < 1e-3 * radius) continue;
+        bool expected = distance < radius;
+        bool rendered = image.Pixel(c, r)[0] > 0.5f;
+        ASSERT_EQ(rendered, expected) << "hogel " << index.first << "," << index.second
+                                      << " pixel " << c << "," << r;
+        hits += expected;
+        ++judged;
+      }
+  }
+  EXPECT_GT(hits, 0);
+  EXPECT_GT(judged, 8 * 8 * 64 * 48 * 9 / 10);
+}
+
+TEST(Geometry, SphereMaskIsExactInFrontOnAndBehindThePlate) {
+  ExpectExactMask({0.7, -0.4, 6.0}, 0.8);
+  ExpectExactMask({-0.5, 0.3, -5.0}, 0.8);
+  // Across the plate: centred on hogel (4, 3)'s centre. That hogel sees it in every direction;
+  // every line through another hogel passes it at a distance > |S - p| * cos(51 deg) > radius.
+  ExpectExactMask({0.5, 0.5, 0.0}, 0.3);
+  const HogelGrid grid{8, 8, 1.0};
+  auto images = RenderAll(FlatSphere({0.5f, 0.5f, 0.0f}, 0.3f), Direct(1), TinyWindow(), grid);
+  for (const auto& [index, image] : images) {
+    double mass = Measure(image).mass;
+    if (index == std::pair<int, int>{4, 3}) {
+      EXPECT_NEAR(mass, 64.0 * 48.0, 1e-3);
+    } else {
+      EXPECT_EQ(mass, 0.0) << index.first << "," << index.second;
+    }
+  }
+}
+
+TEST(Geometry, PlaneOnThePlateGivesConstantHogels) {
+  SceneDesc desc;
+  ObjectSpec plane;
+  plane.type = "rect";
+  plane.center_mm = {0, 0, 0};
+  plane.size_mm = {20, 20, 0};
+  plane.color = {0.9, 0.6, 0.3};
+  plane.specular = 0;  // diffuse: the radiance does not depend on direction
+  plane.checker = 5;
+  AddObject(plane, &desc);
+  desc.lights.push_back({glm::normalize(glm::vec3(-0.3f, 0.5f, 1.0f)), glm::vec3(1.0f), 0.9f});
+  const HogelGrid grid{8, 8, 1.0};
+  for (const MethodOptions& o : {Direct(1), TwoPlane(16, 12, "lanczos3", 1)}) {
+    auto images = RenderAll(desc, o, TinyWindow(), grid);
+    std::set<float> distinct;
+    for (const auto& [index, image] : images) {
+      const float* first = image.Pixel(0, 0);
+      ASSERT_GT(first[0], 0.01f);
+      for (size_t i = 0; i < image.pixels.size(); ++i) {
+        ASSERT_NEAR(image.pixels[i], first[i % 3], 2e-4f)
+            << o.name << " hogel " << index.first << "," << index.second;
+      }
+      distinct.insert(std::round(first[0] * 100) / 100);
+    }
+    EXPECT_GE(distinct.size(), 2u) << "the checker should vary between hogels";
+  }
+}
+
+TEST(Geometry, SpecularMakesTheLightFieldDirectional) {
+  SceneDesc desc;
+  ObjectSpec plane;
+  plane.type = "rect";
+  plane.size_mm = {20, 20, 0};
+  plane.specular = 1.0;
+  AddObject(plane, &desc);
+  desc.lights.push_back({glm::normalize(glm::vec3(0.5f, 0.0f, 1.0f)), glm::vec3(1.0f), 1.0f});
+  auto images = RenderAll(desc, Direct(1), TinyWindow(), HogelGrid{1, 1, 1.0});
+  const ImageF& img = images.begin()->second;
+  // The highlight is at the mirror direction of the light: (-0.5, 0, 1) in window coordinates.
+  int best_x = 0;
+  float best = 0;
+  for (int x = 0; x < img.width; ++x) {
+    if (img.Pixel(x, 24)[0] > best) {
+      best = img.Pixel(x, 24)[0];
+      best_x = x;
+    }
+  }
+  EXPECT_NEAR(best_x, TinyWindow().TanToPixel({-0.5, 0.0}).x, 1.5);
+}
+
+TEST(Geometry, LinesMissingTheBoundsAreCulled) {
+  // A sphere far to the right: most lines of a hogel at the origin miss its bounding sphere.
+  RayScene scene(FlatSphere({30.0f, 0.0f, 5.0f}, 1.0f));
+  WindowTracer tracer(scene, TinyWindow(), 1);
+  ImageF img;
+  TraceCounters counters;
+  tracer.Render({0, 0, 0}, &img, &counters);
+  EXPECT_EQ(counters.traced + counters.culled, 64 * 48);
+  EXPECT_GT(counters.culled, 64 * 48 * 9 / 10);
+}
+
+TEST(Geometry, PacketsAgreeWithSingleRays) {
+  SceneDesc desc;
+  for (const ObjectSpec& o : BuiltinSceneObjects("demo")) AddObject(o, &desc);
+  desc.lights.push_back({glm::normalize(glm::vec3(-0.5f, 0.7f, 1.0f)), glm::vec3(1.0f), 0.8f});
+  RayScene scene(desc);
+  const Window window = TinyWindow();
+  int64_t differing = 0, total = 0;
+  for (int hogel = 0; hogel < 16; ++hogel) {
+    // Off the box's edges: a hogel exactly on an edge sees faces edge-on, where packet and
+    // single-ray intersectors legitimately disagree.
+    glm::dvec3 p((hogel % 4 - 1.5) * 4 + 0.3, (hogel / 4 - 1.5) * 4 + 0.3, 0);
+    for (int y = 0; y < window.height; y += 4)
+      for (int x = 0; x < window.width; x += 4) {
+        LinePacket packet;
+        for (int k = 0; k < 16; ++k)
+          scene.SetLine(p, Window::Direction(window.PixelToTan(x + (k & 3), y + (k >> 2))), k,
+                        &packet);
+        glm::vec3 a[16], b[16];
+        scene.Trace16(packet, a);
+        scene.Trace1(packet, b);
+        for (int k = 0; k < 16; ++k) {
+          ++total;
+          differing += glm::length(a[k] - b[k]) > 1e-4f;
+        }
+      }
+  }
+  // Coherent packets may differ from single rays on a handful of silhouette pixels (STACK.md).
+  EXPECT_LE(differing, total / 1000) << differing << " of " << total;
+}
+
+TEST(Geometry, OutputDoesNotDependOnThreadCount) {
+  SceneDesc desc;
+  for (const ObjectSpec& o : BuiltinSceneObjects("demo")) AddObject(o, &desc);
+  desc.lights.push_back({glm::normalize(glm::vec3(-0.5f, 0.7f, 1.0f)), glm::vec3(1.0f), 0.8f});
+  const HogelGrid grid{6, 5, 2.0};
+  std::map<std::pair<int, int>, ImageF> one, two;
+  {
+    ThreadLimit limit(1);
+    one = RenderAll(desc, TwoPlane(32, 24, "lanczos3", 2), TinyWindow(), grid);
+  }
+  {
+    ThreadLimit limit(2);
+    two = RenderAll(desc, TwoPlane(32, 24, "lanczos3", 2), TinyWindow(), grid);
+  }
+  ASSERT_EQ(one.size(), two.size());
+  for (const auto& [index, image] : one) {
+    EXPECT_EQ(image.pixels, two.at(index).pixels) << index.first << "," << index.second;
+  }
+}
+
+}  // namespace
+}  // namespace hogel

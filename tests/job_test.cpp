@@ -1,0 +1,195 @@
+// Job files: every validation rule rejected with file, line and key; all problems at once; the
+// resolved job reads back equal.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include <glm/geometric.hpp>
+
+#include "jobs/job.h"
+#include "tests/test_util.h"
+
+namespace hogel {
+namespace {
+
+const char* kJob = R"([scene]
+background = [0.0, 0.0, 0.1]
+[[scene.objects]]
+type = "sphere"
+center_mm = [0.0, 0.0, 5.0]
+radius_mm = 1.0
+color = [1.0, 0.5, 0.2]
+
+[[lights]]
+direction = [0.0, 1.0, 1.0]
+intensity = 0.8
+
+[hologram]
+hogels = [8, 6]
+printer = "tiny"
+
+[method]
+name = "2pp"
+window = [32, 24]
+filter = "bilinear"
+
+[output]
+dir = "out"
+)";
+
+int LineOf(const std::string& text, const std::string& needle) {
+  size_t at = text.find(needle);
+  EXPECT_NE(at, std::string::npos) << needle;
+  return 1 + int(std::count(text.begin(), text.begin() + at, '\n'));
+}
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+std::vector<Diagnostic> Rejections(const std::string& text) {
+  try {
+    ParseJob(text, "job.toml", "/tmp");
+  } catch (const InputError& e) {
+    return e.Items();
+  }
+  return {};
+}
+
+// Expects a rejection naming job.toml, the line holding `at` and the key.
+void ExpectRejected(const std::string& text, const std::string& at, const std::string& key,
+                    const std::string& fragment = "") {
+  std::vector<Diagnostic> items = Rejections(text);
+  ASSERT_FALSE(items.empty()) << "accepted: " << at;
+  bool found = false;
+  for (const Diagnostic& d : items) {
+    if (d.file == "job.toml" && d.line == LineOf(text, at) &&
+        d.message.find(key) != std::string::npos &&
+        d.message.find(fragment) != std::string::npos) {
+      found = true;
+    }
+  }
+  std::string all;
+  for (const Diagnostic& d : items) all += d.Format() + "\n";
+  EXPECT_TRUE(found) << "expected '" << key << "' at line " << LineOf(text, at) << ", got\n" << all;
+}
+
+TEST(Job, ParsesAndFillsDefaults) {
+  Job job = ParseJob(kJob, "job.toml", "/data/jobs");
+  EXPECT_EQ(job.hogels_x, 8);
+  EXPECT_EQ(job.hogels_y, 6);
+  EXPECT_EQ(job.printer.name, "tiny");
+  EXPECT_EQ(job.method.window_x, 32);
+  EXPECT_EQ(job.method.filter, "bilinear");
+  EXPECT_EQ(job.output.dir, "/data/jobs/out");  // relative to the job file's folder
+  EXPECT_EQ(job.output.format, job.printer.file_format);
+  ASSERT_EQ(job.lights.size(), 1u);
+  EXPECT_EQ(job.lights[0].direction, glm::dvec3(0.0, 1.0, 1.0));
+  ASSERT_EQ(job.scene.objects.size(), 1u);
+}
+
+TEST(Job, DefaultLightsWhenNoneGiven) {
+  std::string text = Replace(kJob, "[[lights]]\ndirection = [0.0, 1.0, 1.0]\nintensity = 0.8\n", "");
+  Job job = ParseJob(text, "job.toml", "/tmp");
+  EXPECT_EQ(job.lights.size(), 2u);
+}
+
+TEST(Job, ResolvedJobReadsBackEqual) {
+  for (const std::string& method : {"2pp", "direct"}) {
+    std::string text = method == "direct" ? Replace(Replace(Replace(kJob, "name = \"2pp\"", "name = \"direct\"\nsupersample = 3"), "window = [32, 24]\n", ""), "filter = \"bilinear\"\n", "") : std::string(kJob);
+    Job job = ParseJob(text, "job.toml", "/tmp/j");
+    std::string resolved = JobToToml(job);
+    Job again = ParseJob(resolved, "resolved.toml", "/elsewhere");
+    EXPECT_EQ(again, job) << resolved;
+    EXPECT_EQ(JobToToml(again), resolved);
+    EXPECT_EQ(JobHash(again), JobHash(job));
+  }
+  // The demo job and a mesh job with placement too.
+  Job demo = LoadJob(test::SourcePath("jobs/demo.toml"));
+  EXPECT_EQ(ParseJob(JobToToml(demo), "r.toml", "/"), demo);
+  std::string mesh = Replace(kJob, "[[scene.objects]]\ntype = \"sphere\"\ncenter_mm = [0.0, 0.0, 5.0]\nradius_mm = 1.0\ncolor = [1.0, 0.5, 0.2]\n",
+                             "mesh = \"" HOGEL_TEST_MODELS "/PLY/Wuson.ply\"\nfit = { center_mm = [0.1, 0.2, -3.0], radius_mm = 7.5 }\n");
+  Job mesh_job = ParseJob(mesh, "job.toml", "/tmp");
+  EXPECT_EQ(mesh_job.scene.placement, "fit");
+  EXPECT_EQ(ParseJob(JobToToml(mesh_job), "r.toml", "/"), mesh_job);
+}
+
+TEST(Job, HashDependsOnWhatIsRendered) {
+  Job a = ParseJob(kJob, "job.toml", "/tmp");
+  Job b = ParseJob(Replace(kJob, "radius_mm = 1.0", "radius_mm = 1.5"), "job.toml", "/tmp");
+  Job c = ParseJob(kJob, "job.toml", "/other");  // only the output folder differs
+  EXPECT_NE(JobHash(a), JobHash(b));
+  EXPECT_EQ(JobHash(a), JobHash(c));
+}
+
+TEST(Job, RejectsEachBadValue) {
+  ExpectRejected(Replace(kJob, "hogels = [8, 6]", "hogels = [65, 6]"), "hogels", "hologram.hogels",
+                 "at most [64, 64]");
+  ExpectRejected(Replace(kJob, "hogels = [8, 6]", "hogels = [0, 6]"), "hogels", "hologram.hogels");
+  ExpectRejected(Replace(kJob, "hogels = [8, 6]", "hogels = \"8x6\""), "hogels", "hologram.hogels");
+  ExpectRejected(Replace(kJob, "window = [32, 24]", "window = [65, 24]"), "window",
+                 "method.window", "may not exceed");
+  ExpectRejected(Replace(kJob, "name = \"2pp\"", "name = \"dpp\""), "name = \"dpp\"",
+                 "method.name", "\"direct\", \"2pp\"");
+  ExpectRejected(Replace(kJob, "filter = \"bilinear\"", "filter = \"gauss\""), "filter",
+                 "method.filter", "lanczos3");
+  ExpectRejected(Replace(kJob, "radius_mm = 1.0", "radius_mm = -1.0"), "radius_mm",
+                 "scene.objects[0].radius_mm");
+  ExpectRejected(Replace(kJob, "type = \"sphere\"", "type = \"cone\""), "type",
+                 "scene.objects[0].type");
+  ExpectRejected(Replace(kJob, "intensity = 0.8", "intensity = 0.8\nintensty = 1"), "intensty",
+                 "lights[0].intensty", "unknown key");
+  ExpectRejected(Replace(kJob, "direction = [0.0, 1.0, 1.0]", "direction = [0.0, 0.0, 0.0]"),
+                 "direction", "lights[0].direction", "zero vector");
+  ExpectRejected(Replace(kJob, "printer = \"tiny\"", "printer = \"nosuch\""), "printer",
+                 "hologram.printer", "neither a profile file");
+  ExpectRejected(Replace(kJob, "[output]", "[output]\nbit_depth = 12"), "bit_depth",
+                 "output.bit_depth");
+  ExpectRejected(Replace(kJob, "[output]", "[output]\ncompression = \"lzw\""), "compression",
+                 "output.compression", "png files do not support");
+  ExpectRejected(Replace(kJob, "[output]", "[output]\nformat = \"exr\"\nbit_depth = 8"), "bit_depth = 8",
+                 "output.bit_depth", "16 for exr");
+  ExpectRejected(Replace(kJob, "[scene]", "[scene]\nmesh = \"/no/such/mesh.obj\""), "mesh =",
+                 "scene.mesh", "does not exist");
+  ExpectRejected(Replace(kJob, "[scene]", "[scene]\nbuiltin = \"demo\""), "builtin",
+                 "scene.builtin", "exactly one scene source");
+  ExpectRejected(Replace(kJob, "[scene]", "[scene]\ntransform = [1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]"),
+                 "transform", "scene.transform", "invertible");
+  ExpectRejected(Replace(kJob, "[scene]", "[scene]\nfit = { radius_mm = 0.0 }"), "fit",
+                 "scene.fit.radius_mm");
+  ExpectRejected(Replace(kJob, "[method]", "[method]\nsupersample = 0"), "supersample",
+                 "method.supersample");
+  ExpectRejected(Replace(kJob, "[output]", "[outptu]"), "[outptu]", "unknown key 'outptu'");
+  // toml++ notices the unclosed array where the next line starts.
+  ExpectRejected(Replace(kJob, "hogels = [8, 6]", "hogels = [8, 6"), "printer = \"tiny\"",
+                 "not valid TOML");
+}
+
+TEST(Job, ReportsAllProblemsAtOnce) {
+  std::string text = Replace(kJob, "radius_mm = 1.0", "radius_mm = -1.0");
+  text = Replace(text, "filter = \"bilinear\"", "filter = 3");
+  text = Replace(text, "[output]", "[output]\nbogus = true");
+  EXPECT_EQ(Rejections(text).size(), 3u);
+}
+
+TEST(Job, PrinterProblemsNameThePrinterFile) {
+  test::TempDir dir;
+  test::WriteText(dir.File("bad.toml"),
+                  "name = \"bad\"\nhogel_pitch_mm = -1.0\nmax_hogels = [10, 10]\n"
+                  "slm_resolution_px = [8, 8]\nfov_deg = [90.0, 190.0]\n");
+  std::string job = Replace(kJob, "printer = \"tiny\"", "printer = \"" + dir.File("bad.toml") + "\"");
+  std::vector<Diagnostic> items = Rejections(job);
+  ASSERT_EQ(items.size(), 2u);
+  EXPECT_EQ(items[0].file, dir.File("bad.toml"));
+  EXPECT_EQ(items[0].line, 2);
+  EXPECT_EQ(items[1].line, 5);
+}
+
+TEST(Job, MissingJobFile) {
+  EXPECT_THROW(LoadJob("/no/such/job.toml"), InputError);
+}
+
+}  // namespace
+}  // namespace hogel
