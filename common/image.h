@@ -20,6 +20,15 @@ struct ImageF {
   const float* Pixel(int x, int y) const {
     return pixels.data() + (size_t(y) * width + x) * channels;
   }
+  // Sets the size without clearing: the contents are unspecified (for writers that set every
+  // pixel). Reuses the allocation when the size is unchanged.
+  void Reshape(int w, int h, int c = 3) {
+    width = w;
+    height = h;
+    channels = c;
+    pixels.resize(size_t(w) * h * c);
+  }
+  // Sets the size and clears every pixel to 0.
   void Resize(int w, int h, int c = 3) {
     width = w;
     height = h;

@@ -64,9 +64,29 @@ class SrgbQuantizer {
       bin_code_.push_back(uint16_t(
           std::upper_bound(thresholds_.begin(), thresholds_.end() - 1, start) - thresholds_.begin()));
     }
+    if (bits == 8) {
+      for (uint32_t b = 0; b <= (0x3F800000u >> 15); ++b) {
+        uint32_t start_bits = b << 15;
+        float start;
+        std::memcpy(&start, &start_bits, 4);
+        byte_code_.push_back(uint8_t(std::upper_bound(thresholds_.begin(), thresholds_.end() - 1,
+                                                      start) - thresholds_.begin()));
+      }
+    }
+    byte_code_data_ = byte_code_.data();
+    thresholds_data_ = thresholds_.data();
   }
   uint16_t operator()(float v) const {
     if (!(v > 0.0f)) return 0;  // also NaN
+    if (byte_code_data_) {
+      // 8-bit: bins by the float's exponent and top 8 mantissa bits are narrower (0.4%, relative)
+      // than the gap between any two thresholds (>= 0.9%), so one comparison finishes.
+      uint32_t bits;
+      v = std::min(v, 1.0f);
+      std::memcpy(&bits, &v, 4);
+      const uint8_t code = byte_code_data_[bits >> 15];
+      return uint16_t(code + (v >= thresholds_data_[code]));
+    }
     v = std::min(v, 1.0f);
     int bin = std::min(bins_ - 1, int(v * float(bins_)));
     uint16_t code = bin_code_[bin];
@@ -78,6 +98,9 @@ class SrgbQuantizer {
   int bins_;
   std::vector<float> thresholds_;
   std::vector<uint16_t> bin_code_;
+  std::vector<uint8_t> byte_code_;  // 8-bit only: code at the start of each float-bits bin
+  const uint8_t* byte_code_data_ = nullptr;
+  const float* thresholds_data_ = nullptr;
 };
 
 const SrgbQuantizer& Quantizer(int bits) {
@@ -98,23 +121,37 @@ EncodedImage Encode(const ImageF& img, const EncodeSpec& spec) {
   out.half_float = spec.half_float;
   out.bytes.resize(size_t(out.width) * out.height * out.channels * (out.bit_depth / 8));
   const SrgbQuantizer& quantize = Quantizer(spec.bit_depth);
-  auto* u8 = out.bytes.data();
-  auto* u16 = reinterpret_cast<uint16_t*>(out.bytes.data());
+  // Locals, not spec fields: byte stores may alias anything, so the compiler would reload fields.
+  const bool gray = spec.gray, half = spec.half_float, wide = spec.bit_depth == 16;
+  const int channels = out.channels;
+  uint8_t* const u8 = out.bytes.data();
+  uint16_t* const u16 = reinterpret_cast<uint16_t*>(out.bytes.data());
   for (int y = 0; y < out.height; ++y) {
     // Along a file row the canonical pixel moves by a constant step.
     int c0, r0, c1 = 0, r1 = 0;
     FileToCanonical(o, img.width, img.height, 0, y, &c0, &r0);
     if (out.width > 1) FileToCanonical(o, img.width, img.height, 1, y, &c1, &r1);
-    const ptrdiff_t step = out.width > 1 ? (ptrdiff_t(r1 - r0) * img.width + (c1 - c0)) * img.channels : 0;
+    const ptrdiff_t step =
+        out.width > 1 ? (ptrdiff_t(r1 - r0) * img.width + (c1 - c0)) * img.channels : 0;
     const float* p = img.Pixel(c0, r0);
-    size_t o_index = size_t(y) * out.width * out.channels;
+    const size_t row_start = size_t(y) * out.width * channels;
+    if (!gray && !half && !wide) {  // the common case: 8-bit RGB
+      uint8_t* dst = u8 + row_start;
+      for (int x = 0; x < out.width; ++x, p += step, dst += 3) {
+        dst[0] = uint8_t(quantize(p[0]));
+        dst[1] = uint8_t(quantize(p[1]));
+        dst[2] = uint8_t(quantize(p[2]));
+      }
+      continue;
+    }
+    size_t o_index = row_start;
     for (int x = 0; x < out.width; ++x, p += step) {
       float v[3] = {p[0], p[1], p[2]};
-      if (spec.gray) v[0] = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
-      for (int k = 0; k < out.channels; ++k, ++o_index) {
-        if (spec.half_float) {
+      if (gray) v[0] = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
+      for (int k = 0; k < channels; ++k, ++o_index) {
+        if (half) {
           u16[o_index] = Imath::half(std::max(0.0f, v[k])).bits();
-        } else if (spec.bit_depth == 16) {
+        } else if (wide) {
           u16[o_index] = quantize(v[k]);
         } else {
           u8[o_index] = uint8_t(quantize(v[k]));

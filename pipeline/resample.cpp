@@ -90,30 +90,48 @@ size_t Resampler::TableBytes() const {
 
 void Resampler::Apply(const ImageF& src, ImageF* dst, std::vector<float>* scratch) const {
   const int c = src.channels;
-  // Horizontal pass: src_w x src_h -> dst_w x src_h.
-  scratch->assign(size_t(dst_w_) * src_h_ * c, 0.0f);
+  // Horizontal pass: src_w x src_h -> dst_w x src_h. Every output value is written once.
+  scratch->resize(size_t(dst_w_) * src_h_ * c);
+  const int xt = x_.taps;
   for (int y = 0; y < src_h_; ++y) {
     const float* row = src.Pixel(0, y);
     float* out = scratch->data() + size_t(y) * dst_w_ * c;
-    for (int x = 0; x < dst_w_; ++x) {
-      const int* idx = &x_.index[size_t(x) * x_.taps];
-      const float* w = &x_.weight[size_t(x) * x_.taps];
-      for (int t = 0; t < x_.taps; ++t) {
-        const float* p = row + size_t(idx[t]) * c;
-        for (int k = 0; k < c; ++k) out[x * c + k] += w[t] * p[k];
+    for (int x = 0; x < dst_w_; ++x, out += c) {
+      const int* idx = &x_.index[size_t(x) * xt];
+      const float* w = &x_.weight[size_t(x) * xt];
+      if (c == 3) {
+        float r = 0, g = 0, b = 0;
+        for (int t = 0; t < xt; ++t) {
+          const float* p = row + size_t(idx[t]) * 3;
+          r += w[t] * p[0];
+          g += w[t] * p[1];
+          b += w[t] * p[2];
+        }
+        out[0] = r;
+        out[1] = g;
+        out[2] = b;
+      } else {
+        for (int k = 0; k < c; ++k) {
+          float sum = 0;
+          for (int t = 0; t < xt; ++t) sum += w[t] * row[size_t(idx[t]) * c + k];
+          out[k] = sum;
+        }
       }
     }
   }
-  // Vertical pass: dst_w x src_h -> dst_w x dst_h.
-  dst->Resize(dst_w_, dst_h_, c);
+  // Vertical pass: dst_w x src_h -> dst_w x dst_h, whole rows at a time (vectorises).
+  dst->Reshape(dst_w_, dst_h_, c);
   const size_t row_floats = size_t(dst_w_) * c;
   for (int y = 0; y < dst_h_; ++y) {
     float* out = dst->Pixel(0, y);
     const int* idx = &y_.index[size_t(y) * y_.taps];
     const float* w = &y_.weight[size_t(y) * y_.taps];
-    for (int t = 0; t < y_.taps; ++t) {
+    const float* first = scratch->data() + size_t(idx[0]) * row_floats;
+    for (size_t i = 0; i < row_floats; ++i) out[i] = w[0] * first[i];
+    for (int t = 1; t < y_.taps; ++t) {
       const float* in = scratch->data() + size_t(idx[t]) * row_floats;
-      for (size_t i = 0; i < row_floats; ++i) out[i] += w[t] * in[i];
+      const float wt = w[t];
+      for (size_t i = 0; i < row_floats; ++i) out[i] += wt * in[i];
     }
     for (size_t i = 0; i < row_floats; ++i) out[i] = std::max(0.0f, out[i]);
   }
