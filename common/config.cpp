@@ -132,15 +132,17 @@ void ConfigTable::TypeError(std::string_view key, const toml::node& node, const 
 
 void ConfigTable::Error(std::string_view key, const std::string& message) {
   // Walk a dotted path down from this table to find the node's location.
+  // Missing keys are located at the deepest table of the path that exists.
   const toml::node* node = shared_->entries[entry_].table;
   std::string_view rest = key;
-  while (node && !rest.empty()) {
+  while (!rest.empty()) {
     size_t dot = rest.find('.');
     std::string_view part = rest.substr(0, dot);
-    node = node->is_table() ? node->as_table()->get(part) : nullptr;
+    const toml::node* next = node->is_table() ? node->as_table()->get(part) : nullptr;
+    if (!next) break;
+    node = next;
     rest = dot == std::string_view::npos ? std::string_view{} : rest.substr(dot + 1);
   }
-  if (!node) node = shared_->entries[entry_].table;
   const auto& src = node->source();
   shared_->diags->Add(shared_->file, static_cast<int>(src.begin.line),
                       static_cast<int>(src.begin.column), "'" + KeyName(key) + "' " + message);

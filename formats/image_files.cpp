@@ -8,6 +8,7 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfOutputFile.h>
 
+#include <cerrno>
 #include <csetjmp>
 #include <cstdarg>
 #include <cstdio>
@@ -19,6 +20,14 @@
 
 namespace hogel {
 namespace {
+
+// What the OS said about a failed write, when it says something useful (a full disk above all).
+std::string IoHint() {
+  if (errno == ENOSPC) return " (no space left on device)";
+  if (errno == EDQUOT) return " (disk quota exceeded)";
+  if (errno == EACCES || errno == EROFS) return std::string(" (") + std::strerror(errno) + ")";
+  return "";
+}
 
 // libtiff reports errors through a global handler; keep the last message per thread.
 thread_local std::string tiff_error;
@@ -75,15 +84,16 @@ void WriteTiff(const std::string& path, const std::vector<const EncodedImage*>& 
   InstallTiffHandlers();
   AtomicPath out(path);
   tiff_error.clear();
+  errno = 0;
   TIFF* tif = TIFFOpen(out.Temp().c_str(), "w");
-  if (!tif) throw RuntimeError(path + ": cannot create TIFF file: " + tiff_error);
+  if (!tif) throw RuntimeError(path + ": cannot create TIFF file: " + tiff_error + IoHint());
   bool ok = true;
   for (size_t i = 0; i < pages.size() && ok; ++i) {
     ok = WriteTiffPage(tif, *pages[i], TiffCompression(compression), int(i), int(pages.size()));
   }
   ok = ok && TIFFFlush(tif) == 1;
   TIFFClose(tif);
-  if (!ok) throw RuntimeError(path + ": TIFF write failed (disk full?): " + tiff_error);
+  if (!ok) throw RuntimeError(path + ": TIFF write failed: " + tiff_error + IoHint());
   out.Commit();
 }
 
@@ -102,6 +112,7 @@ void PngWarning(png_structp, png_const_charp) {}
 
 void WritePng(const std::string& path, const EncodedImage& img) {
   AtomicPath out(path);
+  errno = 0;
   FILE* f = std::fopen(out.Temp().c_str(), "wb");
   if (!f) throw RuntimeError(path + ": cannot create PNG file: " + std::strerror(errno));
   PngErrorState state;
@@ -110,7 +121,7 @@ void WritePng(const std::string& path, const EncodedImage& img) {
   if (!png || !info || setjmp(state.jump)) {
     png_destroy_write_struct(&png, &info);
     std::fclose(f);
-    throw RuntimeError(path + ": PNG write failed: " + state.message);
+    throw RuntimeError(path + ": PNG write failed: " + state.message + IoHint());
   }
   png_init_io(png, f);
   png_set_IHDR(png, info, uint32_t(img.width), uint32_t(img.height), img.bit_depth,
@@ -126,7 +137,7 @@ void WritePng(const std::string& path, const EncodedImage& img) {
   png_destroy_write_struct(&png, &info);
   bool ok = std::fflush(f) == 0 && !std::ferror(f);
   ok = (std::fclose(f) == 0) && ok;
-  if (!ok) throw RuntimeError(path + ": PNG write failed (disk full?): " + std::strerror(errno));
+  if (!ok) throw RuntimeError(path + ": PNG write failed: " + std::strerror(errno));
   out.Commit();
 }
 
@@ -149,7 +160,7 @@ void WriteExr(const std::string& path, const EncodedImage& img, const std::strin
     file.setFrameBuffer(fb);
     file.writePixels(img.height);
   } catch (const std::exception& e) {
-    throw RuntimeError(path + ": EXR write failed: " + e.what());
+    throw RuntimeError(path + ": EXR write failed: " + e.what() + IoHint());
   }
   out.Commit();
 }

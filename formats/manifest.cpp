@@ -1,6 +1,8 @@
 #include "formats/manifest.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 
 #include "common/error.h"
@@ -58,7 +60,7 @@ void Journal::Append(const ManifestEntry& entry) {
   std::string line = EntryToJson(entry).dump() + "\n";
   std::lock_guard<std::mutex> lock(mutex_);
   if (std::fputs(line.c_str(), file_) < 0 || std::fflush(file_) != 0) {
-    throw RuntimeError(path_ + ": cannot append to the journal (disk full?)");
+    throw RuntimeError(path_ + ": cannot append to the journal: " + std::strerror(errno));
   }
 }
 
@@ -76,7 +78,7 @@ std::vector<ManifestEntry> ReadJournal(const std::string& path, const std::strin
     if (first) {
       first = false;
       std::string hash = j.value("job_hash", "");
-      if (hash != job_hash) {
+      if (job_hash != kAnyJob && hash != job_hash) {
         throw RuntimeError(path + ": this output folder holds a different job (hash " + hash +
                            ", this job is " + job_hash +
                            "); write to another folder, or run without --resume");
@@ -96,7 +98,7 @@ std::vector<ManifestEntry> ReadManifestEntries(const std::string& path,
   nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
   if (j.is_discarded()) throw RuntimeError(path + ": not valid JSON");
   std::string hash = j.value("job_hash", "");
-  if (hash != job_hash) {
+  if (job_hash != kAnyJob && hash != job_hash) {
     throw RuntimeError(path + ": this output folder holds a different job (hash " + hash +
                        ", this job is " + job_hash +
                        "); write to another folder, or run without --resume");

@@ -50,6 +50,9 @@ class Journal {
   std::mutex mutex_;
 };
 
+// Pass as job_hash to read the entries of whatever job wrote the file.
+inline constexpr const char* kAnyJob = "*";
+
 // Entries of a journal or manifest.json written for `job_hash`. A missing file gives no entries; a
 // file written for another job throws RuntimeError; a torn last journal line (a crash mid-write) is
 // ignored.

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <set>
 
@@ -52,11 +53,31 @@ void PrepareOutputDir(const std::string& dir, bool resume) {
     throw RuntimeError(dir + ": the output folder is not writable");
   }
   std::remove(probe.c_str());
-  if (!resume) {
-    for (const char* name : {kManifestName, kStatsName, kJournalName}) {
-      fs::remove(fs::path(dir) / name, ec);
+  // Temporary files of an interrupted write are never complete.
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::end(it);
+       it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (it->is_regular_file(ec) && name.size() > std::strlen(kTempSuffix) &&
+        name.compare(name.size() - std::strlen(kTempSuffix), std::string::npos, kTempSuffix) == 0) {
+      fs::remove(it->path(), ec);
     }
   }
+  if (resume) return;
+  // A fresh run: the files of the previous run (whatever job it was) go, with its manifest, stats
+  // and journal, so that nothing stale is taken for this run's output. Other files are left alone.
+  const fs::path d(dir);
+  std::vector<ManifestEntry> old;
+  try {
+    old = ReadManifestEntries((d / kManifestName).string(), kAnyJob);
+    for (ManifestEntry& e : ReadJournal((d / kJournalName).string(), kAnyJob)) old.push_back(e);
+  } catch (const RuntimeError&) {
+    // An unreadable old manifest: remove it below and leave its files.
+  }
+  for (const ManifestEntry& e : old) {
+    const fs::path rel(e.path);
+    if (rel.is_relative() && e.path.find("..") == std::string::npos) fs::remove(d / rel, ec);
+  }
+  for (const char* name : {kManifestName, kStatsName, kJournalName}) fs::remove(d / name, ec);
 }
 
 // Refuses jobs whose working set cannot fit in memory, or whose uncompressed output cannot fit on

@@ -118,7 +118,7 @@ PrinterProfile ReadPrinter(ConfigTable& t) {
   PrinterProfile p;
   p.name = t.String("name", "");
   p.description = t.String("description", "");
-  p.hogel_pitch_mm = t.Number("hogel_pitch_mm", p.hogel_pitch_mm, 1e-6, kMaxPitchMm);
+  p.hogel_pitch_mm = t.Number("hogel_pitch_mm", p.hogel_pitch_mm, -1e300, 1e300);  // Check() ranges it
   if (!t.Has("hogel_pitch_mm")) t.Error("hogel_pitch_mm", "is missing; expected the pitch in mm");
   auto max = t.Integers("max_hogels", {1, 1}, 2, 1, kMaxHogelsPerAxis);
   p.max_hogels_x = int(max[0]);

@@ -3,6 +3,8 @@
 // interruption; orientation at write time; and the CLI's handling of bad input.
 #include <gtest/gtest.h>
 
+#include <sys/mount.h>
+
 #include <atomic>
 #include <filesystem>
 #include <thread>
@@ -198,6 +200,23 @@ TEST(EndToEnd, PerRowLayoutAndSubRectangle) {
   EXPECT_THROW(RunJob(parsed, o, &progress), InputError);
 }
 
+TEST(EndToEnd, FreshRunReplacesThePreviousRunsFiles) {
+  test::TempDir dir;
+  std::string out = dir.File("out");
+  RunQuiet(ParseJob(MeshJob(kDuck, out), "job.toml", dir.Path()), 2);
+  test::WriteText(out + "/notes.txt", "the user's own file");
+  test::WriteText(out + "/00/00.png.partial", "a torn temporary file");
+  // A smaller job into the same folder: the old hogel files must not look like part of it.
+  std::string smaller = MeshJob(kDuck, out);
+  smaller.replace(smaller.find("hogels = [6, 5]"), 15, "hogels = [2, 2]");
+  RunQuiet(ParseJob(smaller, "job.toml", dir.Path()), 2);
+  EXPECT_FALSE(fs::exists(out + "/04/05.png"));
+  EXPECT_FALSE(fs::exists(out + "/00/00.png.partial"));
+  EXPECT_TRUE(fs::exists(out + "/notes.txt"));
+  fs::remove(out + "/notes.txt");
+  ExpectOutputMatchesManifest(out, 4);
+}
+
 // ---- the CLI ----------------------------------------------------------------------------------
 
 void ExpectCliError(const std::string& args, int code, const std::string& fragment,
@@ -261,6 +280,48 @@ TEST(Cli, BadInputGivesOneClearMessage) {
   ExpectCliError("run --quiet --hogels 0,0,9,9 " + job_file("ok.toml", MeshJob(kDuck, out)), 2,
                  "--hogels");
   ExpectCliError("run --quiet " + dir.File("no-such-job.toml"), 2, "no-such-job.toml");
+}
+
+TEST(Cli, JobTooBigForMemoryIsRefusedUpFront) {
+  test::TempDir dir;
+  // Per-row files of 2000 hogels of 16384 x 16384 RGB: a row alone is 1.6 TB.
+  std::string job = MeshJob(kDuck, dir.File("out")) +
+                    "\n[printer]\nname = \"huge\"\nhogel_pitch_mm = 0.1\nmax_hogels = [2000, 10]\n"
+                    "slm_resolution_px = [16384, 16384]\nfov_deg = [90.0, 90.0]\n"
+                    "files = { layout = \"per_row\", pattern = \"r{row}.{ext}\", format = \"tiff\", "
+                    "compression = \"lzw\" }\n";
+  job.replace(job.find("printer = \"tiny\"\n"), 17, "");
+  job.replace(job.find("hogels = [6, 5]"), 15, "hogels = [2000, 1]");
+  job.replace(job.find("[output]\n"), 9, "[output]\nformat = \"tiff\"\n");
+  test::WriteText(dir.File("huge.toml"), job);
+  ExpectCliError("run --quiet " + dir.File("huge.toml"), 1, "working memory", dir.File("out"));
+  EXPECT_FALSE(fs::exists(dir.File("out/r0.tif")));
+}
+
+TEST(Cli, FullDiskFailsCleanly) {
+  test::TempDir dir;
+  std::string mnt = dir.File("small");
+  fs::create_directories(mnt);
+  if (mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=64k") != 0) {
+    GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
+  }
+  // Uncompressed output that cannot fit is refused before rendering.
+  test::WriteText(dir.File("none.toml"),
+                  MeshJob(kDuck, mnt + "/out", "format = \"tiff\"\ncompression = \"none\"\n"));
+  ExpectCliError("run --quiet " + dir.File("none.toml"), 1, "are free", mnt + "/out");
+  // Compressed output runs until the disk fills, then stops with the file that failed.
+  std::string job = MeshJob(kDuck, mnt + "/out", "format = \"tiff\"\ncompression = \"deflate\"\n");
+  job.replace(job.find("hogels = [6, 5]"), 15, "hogels = [40, 40]");
+  test::WriteText(dir.File("job.toml"), job);
+  test::CommandResult r = test::RunHogel("run --quiet " + dir.File("job.toml"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("no space left on device"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(mnt + "/out/manifest.json"));
+  EXPECT_FALSE(fs::exists(mnt + "/out/stats.json"));
+  for (const auto& e : fs::recursive_directory_iterator(mnt)) {
+    EXPECT_EQ(e.path().string().find(".partial"), std::string::npos) << e.path();
+  }
+  umount(mnt.c_str());
 }
 
 TEST(Cli, CommandsAndHelp) {

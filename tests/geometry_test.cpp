@@ -176,13 +176,15 @@ TEST(Geometry, SphereMaskIsExactInFrontOnAndBehindThePlate) {
   // every line through another hogel passes it at a distance > |S - p| * cos(51 deg) > radius.
   ExpectExactMask({0.5, 0.5, 0.0}, 0.3);
   const HogelGrid grid{8, 8, 1.0};
-  auto images = RenderAll(FlatSphere({0.5f, 0.5f, 0.0f}, 0.3f), Direct(1), TinyWindow(), grid);
-  for (const auto& [index, image] : images) {
-    double mass = Measure(image).mass;
-    if (index == std::pair<int, int>{4, 3}) {
-      EXPECT_NEAR(mass, 64.0 * 48.0, 1e-3);
-    } else {
-      EXPECT_EQ(mass, 0.0) << index.first << "," << index.second;
+  for (const MethodOptions& o : {Direct(1), TwoPlane(32, 24, "lanczos3", 1)}) {
+    auto images = RenderAll(FlatSphere({0.5f, 0.5f, 0.0f}, 0.3f), o, TinyWindow(), grid);
+    for (const auto& [index, image] : images) {
+      double mass = Measure(image).mass;
+      if (index == std::pair<int, int>{4, 3}) {
+        EXPECT_NEAR(mass, 64.0 * 48.0, 1e-2) << o.name;
+      } else {
+        EXPECT_EQ(mass, 0.0) << o.name << " " << index.first << "," << index.second;
+      }
     }
   }
 }

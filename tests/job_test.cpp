@@ -162,9 +162,48 @@ TEST(Job, RejectsEachBadValue) {
   ExpectRejected(Replace(kJob, "[method]", "[method]\nsupersample = 0"), "supersample",
                  "method.supersample");
   ExpectRejected(Replace(kJob, "[output]", "[outptu]"), "[outptu]", "unknown key 'outptu'");
+  ExpectRejected(Replace(kJob, "window = [32, 24]", "window = 32"), "window", "method.window",
+                 "2 integers");
+  ExpectRejected(Replace(kJob, "[scene]", "[scene]\nplacement = \"scaled\""), "placement",
+                 "scene.placement", "\"none\", \"fit\", \"transform\"");
+  ExpectRejected(Replace(kJob, "[scene]", "[scene]\nambient = -0.5"), "ambient", "scene.ambient");
+  ExpectRejected(Replace(kJob, "background = [0.0, 0.0, 0.1]", "background = [0.0, 0.0]"),
+                 "background", "scene.background", "3 numbers");
+  ExpectRejected(Replace(kJob, "color = [1.0, 0.5, 0.2]", "color = [1.0, -0.5, 0.2]"), "color",
+                 "scene.objects[0].color");
+  ExpectRejected(Replace(kJob, "intensity = 0.8", "intensity = 0.8\ncolor = \"white\""),
+                 "color = \"white\"", "lights[0].color");
+  ExpectRejected(Replace(kJob, "[output]", "[output]\nformat = \"bmp\""), "format", "output.format",
+                 "\"tiff\", \"png\", \"exr\"");
+  ExpectRejected(Replace(kJob, "dir = \"out\"", "dir = 3"), "dir = 3", "output.dir", "a string");
+  ExpectRejected(Replace(kJob, "[scene]", "[scene]\ntransform = [1, 0]"), "transform",
+                 "scene.transform", "16 numbers");
+  ExpectRejected(Replace(kJob, "[scene]", "[scene]\nfit = { center_mm = [0, 0, 0] }"), "fit",
+                 "scene.fit.radius_mm", "is missing");
+  ExpectRejected(Replace(kJob, "[scene]", "[scene]\nfit = { radius_mm = 2.0 }\ntransform = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]"),
+                 "transform", "scene.transform", "cannot be combined");
+  ExpectRejected(Replace(kJob, "hogels = [8, 6]\n", ""), "[hologram]", "hologram.hogels", "is missing");
+  ExpectRejected(Replace(kJob, "printer = \"tiny\"\n", ""), "[hologram]", "hologram.printer",
+                 "is missing");
   // toml++ notices the unclosed array where the next line starts.
   ExpectRejected(Replace(kJob, "hogels = [8, 6]", "hogels = [8, 6"), "printer = \"tiny\"",
                  "not valid TOML");
+}
+
+TEST(Job, MissingTablesAreReported) {
+  std::vector<Diagnostic> items = Rejections("[method]\nname = \"direct\"\n");
+  std::string all;
+  for (const Diagnostic& d : items) all += d.Format() + "\n";
+  EXPECT_NE(all.find("'scene' is missing"), std::string::npos) << all;
+  EXPECT_NE(all.find("'hologram' is missing"), std::string::npos) << all;
+}
+
+TEST(Job, PerRowPrinterNeedsTiff) {
+  std::string text = Replace(kJob, "printer = \"tiny\"\n", "");
+  text += "format = \"png\"\n[printer]\nname = \"rows\"\nhogel_pitch_mm = 1.0\nmax_hogels = [16, 16]\n"
+          "slm_resolution_px = [64, 48]\nfov_deg = [90.0, 70.0]\n"
+          "files = { layout = \"per_row\", pattern = \"r{row}.{ext}\", format = \"tiff\", compression = \"lzw\" }\n";
+  ExpectRejected(text, "format = \"png\"", "output.format", "multi-page TIFF");
 }
 
 TEST(Job, ReportsAllProblemsAtOnce) {

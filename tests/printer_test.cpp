@@ -92,7 +92,7 @@ TEST(Profile, RoundTripsThroughToml) {
 
 TEST(Profile, RejectsEachBadField) {
   ExpectRejected(With("hogel_pitch_mm", "hogel_pitch_mm = 0.0"), "hogel_pitch_mm",
-                 "hogel_pitch_mm", "expected a number in");
+                 "hogel_pitch_mm", "expected a pitch in (0, 100] mm");
   ExpectRejected(With("hogel_pitch_mm", "hogel_pitch_mm = -2.0"), "hogel_pitch_mm",
                  "hogel_pitch_mm", "expected");
   ExpectRejected(With("fov_deg", "fov_deg = [180.0, 98.0]"), "fov_deg", "fov_deg", "(0, 180)");
@@ -122,6 +122,26 @@ TEST(Profile, RejectsEachBadField) {
   ExpectRejected(With("compression", "compression = \"zip\"", With("format", "format = \"exr\"")), "bit_depth", "bit_depth", "16 for exr");
   ExpectRejected(With("hogel_pitch_mm", "hogel_pitch_mm = \"2mm\""), "hogel_pitch_mm",
                  "hogel_pitch_mm", "is a string");
+  ExpectRejected(With("name", "name = \"\""), "name", "name", "needs a name");
+  ExpectRejected(With("hogel_pitch_mm", "hogel_pitch_mm = 1e300"), "hogel_pitch_mm",
+                 "hogel_pitch_mm", "(0, 100]");
+  ExpectRejected(With("layout", "layout = \"per_row\"", With("format", "format = \"png\"", With("compression", "compression = \"deflate\""))),
+                 "files.layout", "layout", "needs format = \"tiff\"");
+  ExpectRejected(With("layout", "layout = \"per_hex\""), "files.layout", "layout", "\"per_hogel\", \"per_row\"");
+}
+
+TEST(Profile, MissingRequiredFields) {
+  test::TempDir dir;
+  test::WriteText(dir.File("p.toml"), "name = \"p\"\n");
+  try {
+    LoadPrinter(dir.File("p.toml"));
+    FAIL();
+  } catch (const InputError& e) {
+    std::string all = e.what();
+    for (const char* key : {"hogel_pitch_mm", "slm_resolution_px", "fov_deg"}) {
+      EXPECT_NE(all.find(std::string("'") + key + "' is missing"), std::string::npos) << all;
+    }
+  }
 }
 
 TEST(Profile, ReportsAllProblemsAtOnce) {
