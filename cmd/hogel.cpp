@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
     }
     std::optional<hogel::HogelRect> rect = ParseRect(hogels_text);
     if (plan->parsed()) {
-      std::printf("%s\n", hogel::FormatPlan(job, hogel::PlanJob(job, rect)).c_str());
+      std::printf("%s\n", hogel::FormatPlan(job, hogel::PlanJob(job, rect, /*detailed=*/true)).c_str());
       return 0;
     }
     hogel::RunOptions options;

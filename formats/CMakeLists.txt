@@ -4,6 +4,7 @@ add_library(hogel_formats STATIC
   encode.cpp
   hogel_writer.cpp
   image_files.cpp
+  lightfield.cpp
   manifest.cpp
   stats_file.cpp)
 target_link_libraries(hogel_formats

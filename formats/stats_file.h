@@ -29,6 +29,13 @@ struct RunStats {
   int64_t bytes_uncompressed = 0; // encoded pixel bytes before compression
   int64_t bytes_on_disk = 0;      // bytes of the files written
   int64_t table_bytes = 0;        // precomputed resampling tables
+  double table_build_s = 0;       // seconds to build them (dpp)
+  int dpp_level = -1;             // dpp: subdivision level (-1 for other methods)
+  int64_t directions = 0;         // dpp: D, selected isotropic samples per hogel
+  int64_t directions_inside_window = 0;  // dpp: of those, inside the printer window
+  int64_t directions_margin = 0;         // dpp: outside it (kernel support or cone)
+  double cone_half_angle_deg = 0;        // dpp cone selections
+  int64_t lightfield_bytes = 0;          // dpp keep_lightfield: bytes of sample files
   int64_t triangles = 0, spheres = 0;
   // Seconds. Wall clock for the run's stages; thread time (summed over workers) for the per-hogel
   // stages, whose wall times overlap.

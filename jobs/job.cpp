@@ -11,6 +11,8 @@
 #include <glm/matrix.hpp>
 
 #include "common/hash.h"
+#include "pipeline/direction_set.h"
+#include "pipeline/dpp_table.h"
 #include "pipeline/resample.h"
 
 namespace hogel {
@@ -104,6 +106,22 @@ void ReadMethod(ConfigTable& t, MethodOptions* m) {
     m->window_y = int(w[1]);
     m->filter = t.String("filter", m->filter, FilterNames());
   }
+  if (m->name == "dpp") {
+    m->level = int(t.Integer("level", m->level, 0, DirectionSet::kMaxLevel));
+    auto match = t.Integers("match_2pp", {m->match_2pp_x, m->match_2pp_y}, 2, 1, kMaxWindowPx);
+    m->match_2pp_x = int(match[0]);
+    m->match_2pp_y = int(match[1]);
+    if (t.Has("level") && t.Has("match_2pp")) {
+      t.Error("match_2pp", "cannot be combined with level; give one of them");
+    }
+    m->selection = t.String("selection", m->selection, DppSelections());
+    m->cone_half_angle_deg = t.NumberOpen("cone_half_angle_deg", m->cone_half_angle_deg, 0, 180);
+    if (t.Has("cone_half_angle_deg") && m->selection != "cone") {
+      t.Error("cone_half_angle_deg", "needs selection = \"cone\"");
+    }
+    m->kernel = t.String("kernel", m->kernel, DppKernels());
+    m->keep_lightfield = t.Bool("keep_lightfield", m->keep_lightfield);
+  }
 }
 
 void ReadPrinterOf(ConfigTable& root, std::optional<ConfigTable>& hologram, const std::string& base,
@@ -155,6 +173,14 @@ std::vector<std::pair<std::string, std::string>> Job::Check() const {
                             "]; the 2PP window may not exceed the printer's [" +
                             std::to_string(p.slm_width_px) + ", " +
                             std::to_string(p.slm_height_px) + "]");
+  }
+  if (method.name == "dpp" && method.level < 0) {
+    Window printer_window = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
+    if (ResolveDppLevel(method, printer_window) < 0) {
+      issues.emplace_back("method.match_2pp",
+                          "asks for samples finer than level 9 can give; use a smaller 2PP window "
+                          "or an explicit level");
+    }
   }
   const auto& valid = CompressionsFor(output.format);
   if (std::find(valid.begin(), valid.end(), output.compression) == valid.end()) {

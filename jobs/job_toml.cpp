@@ -71,6 +71,19 @@ std::string JobToToml(const Job& job) {
     out << "window = [" << m.window_x << ", " << m.window_y << "]\nfilter = " << Str(m.filter)
         << "\n";
   }
+  if (m.name == "dpp") {
+    if (m.level >= 0) {
+      out << "level = " << m.level << "\n";
+    } else {
+      out << "match_2pp = [" << m.match_2pp_x << ", " << m.match_2pp_y << "]\n";
+    }
+    out << "selection = " << Str(m.selection) << "\n";
+    if (m.selection == "cone" && m.cone_half_angle_deg > 0) {
+      out << "cone_half_angle_deg = " << Num(m.cone_half_angle_deg) << "\n";
+    }
+    out << "kernel = " << Str(m.kernel) << "\nkeep_lightfield = "
+        << (m.keep_lightfield ? "true" : "false") << "\n";
+  }
   out << "\n[output]\ndir = " << Str(job.output.dir) << "\nformat = " << Str(job.output.format)
       << "\nbit_depth = " << job.output.bit_depth
       << "\ncompression = " << Str(job.output.compression) << "\n";

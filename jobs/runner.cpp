@@ -16,7 +16,10 @@
 #include "formats/hogel_writer.h"
 #include "formats/image_files.h"
 #include "formats/manifest.h"
+#include "jobs/lightfield_keeper.h"
 #include "jobs/scene_setup.h"
+#include "pipeline/direction_set.h"
+#include "pipeline/dpp_table.h"
 #include "pipeline/render.h"
 
 namespace hogel {
@@ -78,6 +81,7 @@ void PrepareOutputDir(const std::string& dir, bool resume) {
     if (rel.is_relative() && e.path.find("..") == std::string::npos) fs::remove(d / rel, ec);
   }
   for (const char* name : {kManifestName, kStatsName, kJournalName}) fs::remove(d / name, ec);
+  fs::remove_all(d / kLightFieldDir, ec);
 }
 
 // Refuses jobs whose working set cannot fit in memory, or whose uncompressed output cannot fit on
@@ -166,6 +170,11 @@ nlohmann::json ManifestInfo(const Job& job, const std::string& hash, const Hogel
         {"rotate_deg_clockwise", p.orientation.rotate_deg},
         {"order", "canonical image mirrored (flip_x, flip_y), then rotated clockwise"}}},
       {"file_size_px", {swap ? w.height : w.width, swap ? w.width : w.height}}};
+  if (job.method.name == "dpp" && job.method.keep_lightfield) {
+    j["lightfield"] = {{"directions", kDirectionTableName},
+                       {"samples", std::string(kLightFieldDir) + "/{row:04}/{col:04}.hls"},
+                       {"format", "hogel light field, version 1 (formats/lightfield.h)"}};
+  }
   j["pixels"] = {{"format", job.output.format},
                  {"channels", p.pixel_format},
                  {"bit_depth", job.output.bit_depth},
@@ -209,14 +218,54 @@ HogelRect ResolveRect(const Job& job, const std::optional<HogelRect>& hogels) {
   return r;
 }
 
-JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels) {
+namespace {
+
+JobPlan::Dpp PlanDpp(const Job& job) {
+  const PrinterProfile& p = job.printer;
+  const MethodOptions& m = job.method;
+  Window printer = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
+  JobPlan::Dpp d;
+  d.level = ResolveDppLevel(m, printer);
+  DirectionSet set(d.level);
+  DppTable table = BuildDppTable(set, printer, m.kernel, m.selection, m.cone_half_angle_deg);
+  d.directions = table.Directions();
+  d.inside_window = table.inside_window;
+  d.margin = table.margin;
+  d.table_seconds = table.build_seconds;
+  d.max_sample_sr = set.MaxSolidAngle();
+  if (m.level < 0) {
+    d.n2 = int64_t(m.match_2pp_x) * m.match_2pp_y;
+  } else {
+    // The 2PP window whose centre pixel is as large as this level's largest sample.
+    d.n2 = int64_t(std::llround(4 * printer.tan_half_x * printer.tan_half_y / d.max_sample_sr));
+  }
+  d.ratio = double(d.directions) / double(d.n2);
+  d.predicted_seed = PredictedDppRatio(SeedWindowSolidAngle(p.fov_x_deg, p.fov_y_deg), p.fov_x_deg, p.fov_y_deg);
+  d.predicted_exact = PredictedDppRatio(ExactWindowSolidAngle(p.fov_x_deg, p.fov_y_deg), p.fov_x_deg, p.fov_y_deg);
+  return d;
+}
+
+}  // namespace
+
+JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool detailed) {
   HogelRect rect = ResolveRect(job, hogels);
   const PrinterProfile& p = job.printer;
   const MethodOptions& m = job.method;
   JobPlan plan;
   plan.hogels = rect.Count();
-  int64_t window_px = m.name == "2pp" ? int64_t(m.window_x) * m.window_y
-                                      : int64_t(p.slm_width_px) * p.slm_height_px;
+  const int64_t printer_px_all = int64_t(p.slm_width_px) * p.slm_height_px;
+  int64_t window_px = m.name == "2pp" ? int64_t(m.window_x) * m.window_y : printer_px_all;
+  if (m.name == "dpp") {
+    if (detailed) {
+      plan.dpp = PlanDpp(job);
+      window_px = plan.dpp->directions;
+    } else {
+      // Without the table: the window's solid angle over the mean sample size, plus a margin.
+      int level = ResolveDppLevel(m, Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px));
+      double mean = 4 * M_PI / double(DirectionSet::TriangleCount(std::max(0, level)));
+      window_px = int64_t(1.3 * ExactWindowSolidAngle(p.fov_x_deg, p.fov_y_deg) / mean) + 1;
+    }
+  }
   plan.samples_per_hogel = window_px * m.supersample * m.supersample;
   plan.samples_total = plan.samples_per_hogel * plan.hogels;
   const int64_t printer_px = int64_t(p.slm_width_px) * p.slm_height_px;
@@ -230,6 +279,9 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels) {
   int64_t per_thread = printer_px * 3 * 4 * 2 + encoded + window_px * 3 * 4 +
                        int64_t(p.slm_width_px) * (m.name == "2pp" ? m.window_y : 0) * 3 * 4;
   plan.working_memory_bytes = per_thread * ThreadsInUse();
+  if (m.name == "dpp") {  // the gather table (up to 6 taps of 8 bytes per pixel) and directions
+    plan.working_memory_bytes += printer_px_all * 6 * 8 + plan.samples_per_hogel * 24;
+  }
   if (p.layout == "per_row") plan.working_memory_bytes += encoded * (rect.col1 - rect.col0) * 2;
   return plan;
 }
@@ -252,7 +304,25 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
                 job.output.bit_depth, job.output.compression.c_str(), job.output.dir.c_str(),
                 double(plan.printer_pixels), FormatBytes(double(plan.bytes_uncompressed)).c_str(),
                 FormatBytes(double(plan.working_memory_bytes)).c_str());
-  return buf;
+  std::string out = buf;
+  if (plan.dpp) {
+    const JobPlan::Dpp& d = *plan.dpp;
+    std::snprintf(buf, sizeof buf,
+                  "\ndpp          level %d (%lld triangles, largest sample %.4g sr), %s, %s kernel\n"
+                  "             D = %lld directions: %lld inside the window, %lld margin\n"
+                  "             N^2 = %lld (2PP %s), D/N^2 = %.3f\n"
+                  "             seed Table 6.1 prediction D/N^2 = %.3f (2 fov sin(fov/2)), "
+                  "%.3f (exact window solid angle)",
+                  d.level, (long long)DirectionSet::TriangleCount(d.level), d.max_sample_sr,
+                  job.method.selection.c_str(), job.method.kernel.c_str(), (long long)d.directions,
+                  (long long)d.inside_window, (long long)d.margin, (long long)d.n2,
+                  job.method.level < 0 ? (std::to_string(job.method.match_2pp_x) + "x" +
+                                          std::to_string(job.method.match_2pp_y) + ", matched").c_str()
+                                       : "window with pixels as large as the level's samples",
+                  d.ratio, d.predicted_seed, d.predicted_exact);
+    out += buf;
+  }
+  return out;
 }
 
 RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
@@ -288,13 +358,36 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
 
   const PrinterProfile& p = job.printer;
   Window printer = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
-  std::unique_ptr<Method> method = Method::Create(job.method, scene, printer);
-  Window sampled = method->SampleWindow();
-  stats.window_w = sampled.width;
-  stats.window_h = sampled.height;
+  std::unique_ptr<LightFieldKeeper> keeper;
+  if (job.method.name == "dpp" && job.method.keep_lightfield) {
+    keeper = std::make_unique<LightFieldKeeper>(job.output.dir);
+  }
+  std::unique_ptr<Method> method;
+  try {
+    method = Method::Create(job.method, scene, printer, keeper.get());
+  } catch (const std::invalid_argument& e) {
+    throw InputError("[method]", e.what());
+  }
+  const MethodReport report = method->Report();
+  stats.window_w = report.traced_w;
+  stats.window_h = report.traced_h;
   stats.supersample = job.method.supersample;
-  stats.samples_per_hogel = method->LinesPerHogel();
-  stats.table_bytes = int64_t(method->TableBytes());
+  stats.samples_per_hogel = report.lines_per_hogel;
+  stats.table_bytes = int64_t(report.table_bytes);
+  stats.table_build_s = report.table_seconds;
+  stats.dpp_level = report.dpp_level;
+  stats.directions = report.directions;
+  stats.directions_inside_window = report.directions_inside_window;
+  stats.directions_margin = report.directions_margin;
+  stats.cone_half_angle_deg = report.cone_half_angle_deg;
+  if (report.dpp_level >= 0) {
+    Log(o, "DPP level " + std::to_string(report.dpp_level) + ": " +
+               std::to_string(report.directions) + " directions (" +
+               std::to_string(report.directions_inside_window) + " inside the window, " +
+               std::to_string(report.directions_margin) + " margin), table " +
+               FormatBytes(double(report.table_bytes)) + " in " + Fixed(report.table_seconds) +
+               " s");
+  }
 
   // Resume: keep the files that are intact, render the rest.
   std::vector<ManifestEntry> kept = o.resume ? VerifiedEntries(job, hash) : std::vector<ManifestEntry>{};
@@ -348,6 +441,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   stats.trace_thread_s = t.trace_seconds;
   stats.resample_thread_s = t.resample_seconds;
   stats.encode_write_thread_s = t.sink_seconds;
+  stats.lightfield_bytes = keeper ? keeper->Bytes() : 0;
   stats.peak_rss_bytes = PeakRssBytes();
   stats.total_wall_s = total.Seconds();
   WriteStats((dir / kStatsName).string(), stats);

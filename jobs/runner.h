@@ -27,6 +27,18 @@ struct RunOptions {
 RunStats RunJob(const Job& job, const RunOptions& options, Progress* progress);
 
 struct JobPlan {
+  // dpp, when planned in detail: the level, the selection and the seed's Table 6.1 comparison.
+  struct Dpp {
+    int level = -1;
+    int64_t directions = 0, inside_window = 0, margin = 0;
+    double max_sample_sr = 0;        // the level's largest sample solid angle
+    int64_t n2 = 0;                  // the 2PP window it is compared with (M x N)
+    double ratio = 0;                // directions / n2
+    double predicted_seed = 0;       // Table 6.1 with the seed's 2 fov sin(fov/2)
+    double predicted_exact = 0;      // Table 6.1 with the exact planar-window solid angle
+    double table_seconds = 0;
+  };
+  std::optional<Dpp> dpp;
   int64_t hogels = 0;
   int64_t samples_per_hogel = 0;
   int64_t samples_total = 0;
@@ -36,7 +48,8 @@ struct JobPlan {
   int64_t working_memory_bytes = 0;  // estimate of the render's peak working set
 };
 
-JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels);
+// `detailed` also builds DPP tables to count the selected directions exactly (a second or two).
+JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool detailed = false);
 std::string FormatPlan(const Job& job, const JobPlan& plan);
 // Checks a --hogels rectangle against the grid; throws InputError.
 HogelRect ResolveRect(const Job& job, const std::optional<HogelRect>& hogels);

@@ -1,4 +1,6 @@
 add_library(hogel_pipeline STATIC
+  direction_set.cpp
+  dpp_table.cpp
   mesh_import.cpp
   methods.cpp
   procedural.cpp

@@ -3,6 +3,8 @@
 //
 //   direct  every printer pixel traced, optionally n x n supersampled: the reference.
 //   2pp     an M x N front window traced, resampled to the printer's W x H with a named filter.
+//   dpp     the isotropic icosahedral samples the printer needs, traced in space-filling order and
+//           gathered into the printer's window through a per-job table (pipeline/dpp_table.h).
 #pragma once
 
 #include <memory>
@@ -17,17 +19,50 @@
 namespace hogel {
 
 struct MethodOptions {
-  std::string name = "2pp";          // "direct" or "2pp"
-  int supersample = 1;               // directions per pixel axis (direct: printer pixels; 2pp: window)
+  std::string name = "2pp";          // "direct", "2pp" or "dpp"
+  int supersample = 1;               // directions per pixel axis (dpp: n x n per pencil)
   int window_x = 320;                // 2pp: traced window size, columns
   int window_y = 256;                // 2pp: rows
   std::string filter = "lanczos3";   // 2pp: resampling filter, see FilterNames()
+  int level = -1;                    // dpp: subdivision level 0..9, or -1 to use match_2pp
+  int match_2pp_x = 320;             // dpp: the 2PP window whose largest pixel solid angle the
+  int match_2pp_y = 256;             //      level's largest sample must not exceed (seed's rule)
+  std::string selection = "window";  // dpp: "window" or "cone"
+  double cone_half_angle_deg = 0;    // dpp cone: half-angle around +z, 0 = as narrow as possible
+  std::string kernel = "linear";     // dpp: "constant" or "linear"
+  bool keep_lightfield = false;      // dpp: also write the samples (formats/lightfield.h)
   bool operator==(const MethodOptions&) const = default;
+};
+
+// The DPP level a job uses: the explicit one, or the seed's rule against match_2pp over the
+// printer's window. -1 when no level up to 9 is fine enough.
+int ResolveDppLevel(const MethodOptions& options, const Window& printer);
+
+// Receives the raw DPP samples of each hogel (keep_lightfield). Called from worker threads.
+class SampleSink {
+ public:
+  virtual ~SampleSink() = default;
+  // Called once, before any samples: the level and the selected samples' triangle indices.
+  virtual void BeginDirections(int level, const std::vector<int64_t>& triangles) = 0;
+  // `rgb`: 3 linear floats per selected direction, in the table's order.
+  virtual void ConsumeSamples(HogelIndex hogel, const std::vector<float>& rgb) = 0;
 };
 
 const std::vector<std::string>& MethodNames();
 
 // Per-hogel work counters, summed by the render loop.
+// What a method reports about itself for stats.json.
+struct MethodReport {
+  int64_t lines_per_hogel = 0;  // lines per hogel before culling (samples x supersampling)
+  int traced_w = 0, traced_h = 0;  // traced window (direct, 2pp); dpp: D x 1
+  size_t table_bytes = 0;       // precomputed resampling tables
+  double table_seconds = 0;     // time to build them
+  int dpp_level = -1;
+  int64_t directions = 0;       // dpp: D, the selected samples
+  int64_t directions_inside_window = 0, directions_margin = 0;
+  double cone_half_angle_deg = 0;
+};
+
 struct HogelCounters {
   TraceCounters trace;
   double trace_seconds = 0;     // thread time
@@ -39,18 +74,14 @@ class Method {
   virtual ~Method() = default;
   // Renders the printer image of the hogel centred at `p` into `out` (linear RGB, printer W x H).
   // Thread-safe when every concurrent caller passes its own `slot` (< MaxWorkerSlots()).
-  virtual void RenderHogel(const glm::dvec3& p, ImageF* out, int slot,
+  virtual void RenderHogel(HogelIndex hogel, const glm::dvec3& p, ImageF* out, int slot,
                            HogelCounters* counters) = 0;
-  // Lines per hogel before culling (samples x supersampling).
-  virtual int64_t LinesPerHogel() const = 0;
-  // Size of the traced window (what 2PP stores per hogel before resampling).
-  virtual Window SampleWindow() const = 0;
-  // Bytes of per-job precomputed tables (resampling weights).
-  virtual size_t TableBytes() const { return 0; }
+  virtual MethodReport Report() const = 0;
 
-  // Throws std::invalid_argument naming the valid methods for an unknown name.
+  // Throws std::invalid_argument naming the valid methods for an unknown name, or describing a
+  // DPP configuration that cannot work. `keep` receives DPP samples when keep_lightfield is set.
   static std::unique_ptr<Method> Create(const MethodOptions& options, const RayScene& scene,
-                                        const Window& printer_window);
+                                        const Window& printer_window, SampleSink* keep = nullptr);
 };
 
 }  // namespace hogel

@@ -2,6 +2,8 @@
 
 #include "common/parallel.h"
 #include "common/stats.h"
+#include "pipeline/direction_set.h"
+#include "pipeline/dpp_table.h"
 #include "pipeline/method.h"
 #include "pipeline/resample.h"
 
@@ -14,13 +16,18 @@ class DirectMethod : public Method {
   DirectMethod(const RayScene& scene, const Window& printer, int supersample)
       : tracer_(scene, printer, supersample) {}
 
-  void RenderHogel(const glm::dvec3& p, ImageF* out, int, HogelCounters* c) override {
+  void RenderHogel(HogelIndex, const glm::dvec3& p, ImageF* out, int, HogelCounters* c) override {
     Stopwatch watch;
     tracer_.Render(p, out, &c->trace);
     c->trace_seconds += watch.Seconds();
   }
-  int64_t LinesPerHogel() const override { return tracer_.LinesPerHogel(); }
-  Window SampleWindow() const override { return tracer_.GetWindow(); }
+  MethodReport Report() const override {
+    MethodReport r;
+    r.lines_per_hogel = tracer_.LinesPerHogel();
+    r.traced_w = tracer_.GetWindow().width;
+    r.traced_h = tracer_.GetWindow().height;
+    return r;
+  }
 
  private:
   WindowTracer tracer_;
@@ -35,7 +42,8 @@ class TwoPlaneMethod : public Method {
         resampler_(o.window_x, o.window_y, printer.width, printer.height, o.filter),
         scratch_(MaxWorkerSlots()) {}
 
-  void RenderHogel(const glm::dvec3& p, ImageF* out, int slot, HogelCounters* c) override {
+  void RenderHogel(HogelIndex, const glm::dvec3& p, ImageF* out, int slot,
+                   HogelCounters* c) override {
     Scratch& s = scratch_[slot];
     Stopwatch trace;
     tracer_.Render(p, &s.window, &c->trace);
@@ -44,9 +52,14 @@ class TwoPlaneMethod : public Method {
     resampler_.Apply(s.window, out, &s.rows);
     c->resample_seconds += resample.Seconds();
   }
-  int64_t LinesPerHogel() const override { return tracer_.LinesPerHogel(); }
-  Window SampleWindow() const override { return tracer_.GetWindow(); }
-  size_t TableBytes() const override { return resampler_.TableBytes(); }
+  MethodReport Report() const override {
+    MethodReport r;
+    r.lines_per_hogel = tracer_.LinesPerHogel();
+    r.traced_w = tracer_.GetWindow().width;
+    r.traced_h = tracer_.GetWindow().height;
+    r.table_bytes = resampler_.TableBytes();
+    return r;
+  }
 
  private:
   struct Scratch {
@@ -58,18 +71,136 @@ class TwoPlaneMethod : public Method {
   std::vector<Scratch> scratch_;
 };
 
+// dpp: trace the selected isotropic samples, gather them into the printer window.
+class DppMethod : public Method {
+ public:
+  DppMethod(const RayScene& scene, const Window& printer, const MethodOptions& o, int level,
+            SampleSink* keep)
+      : scene_(scene), printer_(printer), supersample_(std::max(1, o.supersample)), keep_(keep),
+        scratch_(MaxWorkerSlots()) {
+    Stopwatch watch;
+    DirectionSet set(level);
+    table_ = BuildDppTable(set, printer, o.kernel, o.selection, o.cone_half_angle_deg);
+    // Directions in table order; with supersampling, sub-direction s of every sample in row s.
+    const int n2 = supersample_ * supersample_;
+    directions_.assign(size_t(n2), {});
+    for (int64_t t : table_.triangles) {
+      std::vector<glm::dvec3> pencil = PencilDirections(set, t, supersample_);
+      for (int s = 0; s < n2; ++s) directions_[s].push_back(pencil[s]);
+    }
+    table_.build_seconds = watch.Seconds();
+    if (keep_) keep_->BeginDirections(level, table_.triangles);
+  }
+
+  void RenderHogel(HogelIndex h, const glm::dvec3& p, ImageF* out, int slot,
+                   HogelCounters* c) override {
+    Scratch& scratch = scratch_[slot];
+    std::vector<float>& samples = scratch.samples;
+    Stopwatch trace;
+    TraceSamples(p, &samples, &c->trace);
+    c->trace_seconds += trace.Seconds();
+    if (keep_) keep_->ConsumeSamples(h, samples);
+    Stopwatch gather;
+    Gather(samples, &scratch.vertices, out);
+    c->resample_seconds += gather.Seconds();
+  }
+
+  MethodReport Report() const override {
+    MethodReport r;
+    r.lines_per_hogel = table_.Directions() * supersample_ * supersample_;
+    r.traced_w = int(table_.Directions());
+    r.traced_h = 1;
+    r.table_bytes = table_.Bytes();
+    r.table_seconds = table_.build_seconds;
+    r.dpp_level = table_.level;
+    r.directions = table_.Directions();
+    r.directions_inside_window = table_.inside_window;
+    r.directions_margin = table_.margin;
+    r.cone_half_angle_deg = table_.cone_half_angle_deg;
+    return r;
+  }
+
+ private:
+  // Traces every selected direction (and sub-direction) in packets of 16 consecutive samples:
+  // the hierarchical order keeps them neighbours on the sphere.
+  void TraceSamples(const glm::dvec3& p, std::vector<float>* out, TraceCounters* counters) const {
+    const size_t d = size_t(table_.Directions());
+    out->assign(d * 3, 0.0f);
+    const float weight = 1.0f / float(directions_.size());
+    LinePacket packet;
+    glm::vec3 radiance[16];
+    for (const std::vector<glm::dvec3>& dirs : directions_) {
+      for (size_t base = 0; base < d; base += 16) {
+        int any = 0;
+        for (int k = 0; k < 16; ++k) {
+          if (base + k >= d) {
+            packet.valid[k] = 0;
+          } else if (scene_.SetLine(p, dirs[base + k], k, &packet)) {
+            ++any;
+          } else {
+            ++counters->culled;
+          }
+        }
+        if (any > 0) {
+          scene_.Trace16(packet, radiance);
+          counters->traced += any;
+        } else {
+          std::fill_n(radiance, 16, scene_.Background());
+        }
+        for (int k = 0; k < 16 && base + k < d; ++k) {
+          float* o = &(*out)[(base + k) * 3];
+          o[0] += weight * radiance[k].r;
+          o[1] += weight * radiance[k].g;
+          o[2] += weight * radiance[k].b;
+        }
+      }
+    }
+  }
+
+  void Gather(const std::vector<float>& samples, std::vector<float>* vertices, ImageF* out) const {
+    out->Reshape(printer_.width, printer_.height, 3);
+    table_.Gather(samples.data(), vertices, out->pixels.data(),
+                  size_t(printer_.width) * printer_.height);
+  }
+
+  const RayScene& scene_;
+  Window printer_;
+  int supersample_;
+  SampleSink* keep_;
+  DppTable table_;
+  std::vector<std::vector<glm::dvec3>> directions_;
+  struct Scratch {
+    std::vector<float> samples, vertices;
+  };
+  std::vector<Scratch> scratch_;
+};
+
 }  // namespace
 
 const std::vector<std::string>& MethodNames() {
-  static const std::vector<std::string> v{"direct", "2pp"};
+  static const std::vector<std::string> v{"direct", "2pp", "dpp"};
   return v;
 }
 
+int ResolveDppLevel(const MethodOptions& o, const Window& printer) {
+  if (o.level >= 0) return o.level;
+  return MatchLevel(Window{printer.tan_half_x, printer.tan_half_y, o.match_2pp_x, o.match_2pp_y});
+}
+
 std::unique_ptr<Method> Method::Create(const MethodOptions& o, const RayScene& scene,
-                                       const Window& printer) {
+                                       const Window& printer, SampleSink* keep) {
   if (o.name == "direct") return std::make_unique<DirectMethod>(scene, printer, o.supersample);
   if (o.name == "2pp") return std::make_unique<TwoPlaneMethod>(scene, printer, o);
-  throw std::invalid_argument("unknown method '" + o.name + "'; the methods are direct, 2pp");
+  if (o.name == "dpp") {
+    int level = ResolveDppLevel(o, printer);
+    if (level < 0) {
+      throw std::invalid_argument("no DPP level up to 9 has samples as fine as a pixel of a " +
+                                  std::to_string(o.match_2pp_x) + "x" +
+                                  std::to_string(o.match_2pp_y) + " 2PP window; give a level");
+    }
+    return std::make_unique<DppMethod>(scene, printer, o, level, keep);
+  }
+  throw std::invalid_argument("unknown method '" + o.name + "'; the methods are direct, 2pp, dpp");
 }
 
 }  // namespace hogel

@@ -24,7 +24,7 @@ RenderTotals RenderHogels(Method& method, const HogelGrid& grid,
     for (size_t i = begin; i < end; ++i) {
       if (progress->Cancelled()) return;
       const HogelIndex h = hogels[i];
-      method.RenderHogel(grid.Center(h.col, h.row), &slot.image, slot_index, &slot.counters);
+      method.RenderHogel(h, grid.Center(h.col, h.row), &slot.image, slot_index, &slot.counters);
       Stopwatch write;
       sink->Consume(h, slot.image);
       slot.sink_seconds += write.Seconds();

@@ -1,0 +1,49 @@
+// Kept DPP light fields: the raw per-hogel samples and their direction table, so one render can be
+// resampled to another printer window or previewed without tracing again.
+//
+// Both files are little-endian, versioned and checksummed:
+//
+//   directions.hdt   magic "HGLDIRS\0" (8 bytes) | u32 version = 1 | u32 level | u64 count D |
+//                    D records of { u64 triangle index, f32 x, f32 y, f32 z, f64 solid angle sr } |
+//                    u64 XXH3-64 of all preceding bytes
+//   <hogel>.hls      magic "HGLSAMP\0" | u32 version = 1 | u32 channels = 3 | i32 col | i32 row |
+//                    u64 count D | u64 checksum of the direction table it belongs to |
+//                    D * channels f32 linear radiances, in the table's order |
+//                    u64 XXH3-64 of all preceding bytes
+//
+// Triangle indices are those of pipeline/direction_set.h at `level` (hierarchical order), so the
+// directions can also be recomputed exactly. Readers check the magic ("not a ... file"), the
+// version, every size against the bytes present (no trailing bytes) and the checksum ("corrupt").
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hogel {
+
+inline constexpr uint32_t kLightFieldVersion = 1;
+
+struct DirectionTable {
+  int level = 0;
+  std::vector<int64_t> triangles;
+  std::vector<float> xyz;            // 3 per direction
+  std::vector<double> solid_angles;  // steradians
+  bool operator==(const DirectionTable&) const = default;
+};
+
+struct HogelSamples {
+  int col = 0, row = 0;
+  uint64_t table_checksum = 0;
+  std::vector<float> rgb;  // 3 per direction
+  bool operator==(const HogelSamples&) const = default;
+};
+
+// Write atomically; return the file's trailing checksum. Throw RuntimeError on I/O failure.
+uint64_t WriteDirectionTable(const std::string& path, const DirectionTable& table);
+void WriteHogelSamples(const std::string& path, const HogelSamples& samples);
+// Read and validate; throw InputError naming the file and what is wrong.
+DirectionTable ReadDirectionTable(const std::string& path, uint64_t* checksum = nullptr);
+HogelSamples ReadHogelSamples(const std::string& path);
+
+}  // namespace hogel

@@ -1,0 +1,360 @@
+#include "pipeline/dpp_table.h"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+#include <unordered_map>
+
+#include <glm/geometric.hpp>
+
+#include "common/parallel.h"
+#include "common/stats.h"
+
+namespace hogel {
+namespace {
+
+using Corners = std::array<glm::dvec3, 3>;
+
+int CornerIndex(const Corners& c, const glm::dvec3& w) {
+  for (int i = 0; i < 3; ++i)
+    if (c[i] == w) return i;
+  return -1;
+}
+
+// Adjacency queries on one direction set, memoised (one instance per worker thread).
+class Adjacency {
+ public:
+  explicit Adjacency(const DirectionSet& set) : set_(set) {}
+
+  // The triangle across edge (corner e, corner e+1) of t.
+  int64_t Neighbour(int64_t t, int e) {
+    auto [it, fresh] = neighbours_.try_emplace(t * 3 + e, -1);
+    if (!fresh) return it->second;
+    const Corners c = set_.Corners(t);
+    const glm::dvec3 &u = c[e], &v = c[(e + 1) % 3];
+    const glm::dvec3 n = glm::normalize(glm::cross(u, v));
+    const glm::dvec3 centre = set_.Sample(t);
+    const int64_t nb = set_.Locate(glm::normalize(centre - 2 * glm::dot(centre, n) * n));
+    const Corners nc = set_.Corners(nb);
+    if (nb == t || CornerIndex(nc, u) < 0 || CornerIndex(nc, v) < 0) {
+      throw std::logic_error("DPP adjacency: no neighbour found across an edge of triangle " +
+                             std::to_string(t));
+    }
+    return it->second = nb;
+  }
+
+  // The triangles around vertex `w`, which is a corner of t (5 or 6 of them).
+  const std::vector<int64_t>& Ring(int64_t t, const glm::dvec3& w) {
+    auto [it, fresh] = rings_.try_emplace(Key(w));
+    if (!fresh) return it->second;
+    std::vector<int64_t>& ring = it->second;
+    int64_t x = t;
+    for (int step = 0; step < 7; ++step) {
+      ring.push_back(x);
+      int j = CornerIndex(set_.Corners(x), w);
+      x = Neighbour(x, j);  // across (w, next corner): always the same way round w
+      if (x == t) break;
+    }
+    if (x != t || ring.size() < 5) throw std::logic_error("DPP adjacency: broken vertex ring");
+    std::sort(ring.begin(), ring.end());
+    return ring;
+  }
+
+ private:
+  struct VecKey {
+    double x, y, z;
+    bool operator<(const VecKey& o) const {
+      return std::tie(x, y, z) < std::tie(o.x, o.y, o.z);
+    }
+  };
+  static VecKey Key(const glm::dvec3& w) { return {w.x, w.y, w.z}; }
+
+  const DirectionSet& set_;
+  std::unordered_map<int64_t, int64_t> neighbours_;
+  std::map<VecKey, std::vector<int64_t>> rings_;
+};
+
+double Det(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
+  return glm::dot(a, glm::cross(b, c));
+}
+
+// One pixel's linear-kernel taps before compaction: samples t and n and the ring of vertex w.
+struct PixelTaps {
+  int64_t t = 0, n = 0;
+  const std::vector<int64_t>* ring = nullptr;  // owned by the Adjacency cache; null: constant
+  double l[3] = {1, 0, 0};                      // weights of t, n and the vertex
+};
+
+// Linear-kernel taps of direction d (see the header).
+PixelTaps LinearTaps(const DirectionSet& set, Adjacency& adj, const glm::dvec3& d) {
+  const int64_t t = set.Locate(d);
+  const Corners c = set.Corners(t);
+  const glm::dvec3& ct = set.Sample(t);
+  // The part of T at edge (c[e], c[e+1]): d between the arcs ct-c[e] and ct-c[e+1].
+  int edge = 0;
+  double best = -1e300;
+  for (int e = 0; e < 3; ++e) {
+    double s0 = glm::dot(d, glm::cross(ct, c[e]));
+    double s1 = -glm::dot(d, glm::cross(ct, c[(e + 1) % 3]));
+    double score = std::min(s0, s1);
+    if (score > best) {
+      best = score;
+      edge = e;
+    }
+  }
+  PixelTaps p;
+  p.t = t;
+  p.n = adj.Neighbour(t, edge);
+  const glm::dvec3& cn = set.Sample(p.n);
+  const glm::dvec3 &u = c[edge], &v = c[(edge + 1) % 3];
+  const glm::dvec3 split = glm::cross(ct, cn);
+  const double side_d = glm::dot(d, split), side_u = glm::dot(u, split);
+  const glm::dvec3& w = (side_d == 0 || (side_d > 0) == (side_u > 0)) ? u : v;
+  // Gnomonic barycentric coordinates of d in (ct, cn, w).
+  const double total = Det(ct, cn, w);
+  p.l[0] = Det(d, cn, w) / total;
+  p.l[1] = Det(ct, d, w) / total;
+  p.l[2] = Det(ct, cn, d) / total;
+  double sum = 0;
+  for (double& x : p.l) sum += (x = std::max(0.0, x));
+  for (double& x : p.l) x /= sum;
+  p.ring = &adj.Ring(t, w);
+  return p;
+}
+
+uint32_t IndexOf(const std::vector<int64_t>& sorted, int64_t t) {
+  return uint32_t(std::lower_bound(sorted.begin(), sorted.end(), t) - sorted.begin());
+}
+
+}  // namespace
+
+const std::vector<std::string>& DppKernels() {
+  static const std::vector<std::string> v{"constant", "linear"};
+  return v;
+}
+
+const std::vector<std::string>& DppSelections() {
+  static const std::vector<std::string> v{"window", "cone"};
+  return v;
+}
+
+std::vector<std::pair<uint32_t, double>> DppTable::SampleWeights(size_t pixel) const {
+  std::map<uint32_t, double> w;
+  const uint32_t d = uint32_t(triangles.size());
+  for (int k = 0; k < taps_per_pixel; ++k) {
+    uint32_t index = taps[pixel * taps_per_pixel + k];
+    double weight = weights[pixel * taps_per_pixel + k];
+    if (index < d) {
+      w[index] += weight;
+      continue;
+    }
+    const uint32_t v = index - d, begin = ring_offsets[v], end = ring_offsets[v + 1];
+    for (uint32_t m = begin; m < end; ++m) w[ring_members[m]] += weight / double(end - begin);
+  }
+  return {w.begin(), w.end()};
+}
+
+void DppTable::Gather(const float* samples, std::vector<float>* vertices, float* out,
+                      size_t pixels) const {
+  const size_t d = triangles.size();
+  // Samples first, then the vertex values, in one array the taps index.
+  vertices->resize((d + size_t(Vertices())) * 3);
+  float* ext = vertices->data();
+  std::copy(samples, samples + d * 3, ext);
+  for (int64_t v = 0; v < Vertices(); ++v) {
+    float r = 0, g = 0, b = 0;
+    const uint32_t begin = ring_offsets[v], end = ring_offsets[v + 1];
+    for (uint32_t m = begin; m < end; ++m) {
+      const float* s = samples + size_t(ring_members[m]) * 3;
+      r += s[0];
+      g += s[1];
+      b += s[2];
+    }
+    const float inv = 1.0f / float(end - begin);
+    float* o = ext + (d + size_t(v)) * 3;
+    o[0] = r * inv;
+    o[1] = g * inv;
+    o[2] = b * inv;
+  }
+  const int n = taps_per_pixel;
+  const uint32_t* idx = taps.data();
+  const float* w = weights.data();
+  for (size_t i = 0; i < pixels; ++i, out += 3, idx += n, w += n) {
+    float r = 0, g = 0, b = 0;
+    for (int k = 0; k < n; ++k) {
+      const float* s = ext + size_t(idx[k]) * 3;
+      r += w[k] * s[0];
+      g += w[k] * s[1];
+      b += w[k] * s[2];
+    }
+    out[0] = r;
+    out[1] = g;
+    out[2] = b;
+  }
+}
+
+DppTable BuildDppTable(const DirectionSet& set, const Window& w, const std::string& kernel,
+                       const std::string& selection, double cone_half_angle_deg) {
+  Stopwatch watch;
+  const bool linear = kernel == "linear";
+  if (!linear && kernel != "constant") throw std::invalid_argument("unknown DPP kernel " + kernel);
+  DppTable table;
+  table.level = set.Level();
+  table.taps_per_pixel = linear ? 3 : 1;
+  // Per pixel taps, in parallel over rows; each pixel's result depends only on its direction,
+  // so the table is the same for any thread count. Ring pointers stay valid: every Adjacency
+  // lives until the end of this function.
+  const size_t pixels = size_t(w.width) * w.height;
+  std::vector<PixelTaps> pixel_taps(pixels);
+  std::vector<std::unique_ptr<Adjacency>> adjacency(MaxWorkerSlots());
+  ParallelFor(size_t(w.height), 4, [&](size_t begin, size_t end, int slot) {
+    if (!adjacency[slot]) adjacency[slot] = std::make_unique<Adjacency>(set);
+    for (size_t r = begin; r < end; ++r) {
+      for (int c = 0; c < w.width; ++c) {
+        glm::dvec3 d = Window::Direction(w.PixelToTan(c, double(r)));
+        PixelTaps& p = pixel_taps[r * w.width + c];
+        if (linear) {
+          p = LinearTaps(set, *adjacency[slot], d);
+        } else {
+          p.t = set.Locate(d);
+        }
+      }
+    }
+  });
+  // The samples the window needs (every ring member too), and the vertices, numbered by their
+  // sorted rings so that the numbering does not depend on the thread count.
+  std::vector<int64_t> needed;
+  std::map<std::vector<int64_t>, uint32_t> vertex_ids;
+  for (const PixelTaps& p : pixel_taps) {
+    needed.push_back(p.t);
+    if (!p.ring) continue;
+    needed.push_back(p.n);
+    needed.insert(needed.end(), p.ring->begin(), p.ring->end());
+    vertex_ids.emplace(*p.ring, 0);
+  }
+  std::sort(needed.begin(), needed.end());
+  needed.erase(std::unique(needed.begin(), needed.end()), needed.end());
+  double needed_deg = 0;
+  for (int64_t t : needed) {
+    needed_deg = std::max(needed_deg, std::acos(std::clamp(set.Sample(t).z, -1.0, 1.0)) * 180 / M_PI);
+  }
+  if (selection == "window") {
+    table.triangles = needed;
+  } else if (selection == "cone") {
+    double half = cone_half_angle_deg > 0 ? cone_half_angle_deg : needed_deg;
+    if (half < needed_deg) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "a cone of half-angle %.3f deg misses samples the printer window needs; the "
+                    "window needs at least %.3f deg at level %d",
+                    half, needed_deg, set.Level());
+      throw std::invalid_argument(buf);
+    }
+    const double cos_half = std::cos(half * M_PI / 180);
+    for (int64_t t = 0; t < set.Size(); ++t) {
+      if (set.Sample(t).z >= cos_half || std::binary_search(needed.begin(), needed.end(), t)) {
+        table.triangles.push_back(t);
+      }
+    }
+    table.cone_half_angle_deg = half;
+  } else {
+    throw std::invalid_argument("unknown DPP selection " + selection);
+  }
+  for (int64_t t : table.triangles) {
+    const glm::dvec3& s = set.Sample(t);
+    bool inside = s.z > 0 && std::abs(s.x / s.z) <= w.tan_half_x && std::abs(s.y / s.z) <= w.tan_half_y;
+    (inside ? table.inside_window : table.margin) += 1;
+  }
+  const uint32_t d = uint32_t(table.triangles.size());
+  for (auto& [ring, id] : vertex_ids) {
+    id = uint32_t(table.ring_offsets.size() - 1);
+    for (int64_t t : ring) table.ring_members.push_back(IndexOf(table.triangles, t));
+    table.ring_offsets.push_back(uint32_t(table.ring_members.size()));
+  }
+  table.taps.reserve(pixels * table.taps_per_pixel);
+  table.weights.reserve(pixels * table.taps_per_pixel);
+  for (const PixelTaps& p : pixel_taps) {
+    table.taps.push_back(IndexOf(table.triangles, p.t));
+    table.weights.push_back(float(p.l[0]));
+    if (!linear) continue;
+    table.taps.push_back(IndexOf(table.triangles, p.n));
+    table.weights.push_back(float(p.l[1]));
+    table.taps.push_back(d + vertex_ids.at(*p.ring));
+    table.weights.push_back(float(p.l[2]));
+  }
+  table.build_seconds = watch.Seconds();
+  return table;
+}
+
+double RectangleSolidAngle(double x0, double x1, double y0, double y1) {
+  auto f = [](double x, double y) { return std::atan(x * y / std::sqrt(1 + x * x + y * y)); };
+  return f(x1, y1) - f(x0, y1) - f(x1, y0) + f(x0, y0);
+}
+
+double MaxPixelSolidAngle(const Window& w) {
+  // The pixel solid angle falls off with distance from the centre: check the pixels around it.
+  double best = 0;
+  const glm::dvec2 size = w.PixelSizeTan();
+  for (int c = std::max(0, w.width / 2 - 1); c <= std::min(w.width - 1, w.width / 2); ++c)
+    for (int r = std::max(0, w.height / 2 - 1); r <= std::min(w.height - 1, w.height / 2); ++r) {
+      glm::dvec2 t = w.PixelToTan(c, r);
+      best = std::max(best, RectangleSolidAngle(t.x - size.x / 2, t.x + size.x / 2,
+                                                t.y - size.y / 2, t.y + size.y / 2));
+    }
+  return best;
+}
+
+double SeedWindowSolidAngle(double fov_x_deg, double fov_y_deg) {
+  const double deg = M_PI / 180;
+  return 2 * fov_x_deg * deg * std::sin(0.5 * fov_y_deg * deg);
+}
+
+double ExactWindowSolidAngle(double fov_x_deg, double fov_y_deg) {
+  const double deg = M_PI / 180;
+  return 4 * std::asin(std::sin(0.5 * fov_x_deg * deg) * std::sin(0.5 * fov_y_deg * deg));
+}
+
+double PredictedDppRatio(double window_solid_angle, double fov_x_deg, double fov_y_deg) {
+  const double deg = M_PI / 180;
+  return window_solid_angle /
+         (4 * std::tan(0.5 * fov_x_deg * deg) * std::tan(0.5 * fov_y_deg * deg));
+}
+
+double LevelMaxSolidAngle(int level) {
+  // Pure geometry, the same for every job: computed once per level and kept.
+  static std::array<std::atomic<double>, DirectionSet::kMaxLevel + 1> cache{};
+  double v = cache[level].load();
+  if (v == 0) {
+    v = DirectionSet(level).MaxSolidAngle();
+    cache[level].store(v);
+  }
+  return v;
+}
+
+int MatchLevel(const Window& window) {
+  const double target = MaxPixelSolidAngle(window);
+  for (int level = 0; level <= DirectionSet::kMaxLevel; ++level) {
+    if (LevelMaxSolidAngle(level) <= target) return level;
+  }
+  return -1;
+}
+
+std::vector<glm::dvec3> PencilDirections(const DirectionSet& set, int64_t triangle, int n) {
+  if (n <= 1) return {set.Sample(triangle)};
+  const auto c = set.Corners(triangle);
+  auto point = [&](double i, double j) { return c[0] + (c[1] - c[0]) * (i / n) + (c[2] - c[0]) * (j / n); };
+  std::vector<glm::dvec3> out;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; i + j < n; ++j) {
+      out.push_back(glm::normalize(point(i, j) + point(i + 1, j) + point(i, j + 1)));
+      if (i + j < n - 1) {
+        out.push_back(glm::normalize(point(i + 1, j) + point(i + 1, j + 1) + point(i, j + 1)));
+      }
+    }
+  return out;
+}
+
+}  // namespace hogel
