@@ -131,8 +131,8 @@ TEST(Job, RejectsEachBadValue) {
   ExpectRejected(Replace(kJob, "hogels = [8, 6]", "hogels = \"8x6\""), "hogels", "hologram.hogels");
   ExpectRejected(Replace(kJob, "window = [32, 24]", "window = [65, 24]"), "window",
                  "method.window", "may not exceed");
-  ExpectRejected(Replace(kJob, "name = \"2pp\"", "name = \"dpp\""), "name = \"dpp\"",
-                 "method.name", "\"direct\", \"2pp\"");
+  ExpectRejected(Replace(kJob, "name = \"2pp\"", "name = \"ddp\""), "name = \"ddp\"",
+                 "method.name", "\"direct\", \"2pp\", \"dpp\"");
   ExpectRejected(Replace(kJob, "filter = \"bilinear\"", "filter = \"gauss\""), "filter",
                  "method.filter", "lanczos3");
   ExpectRejected(Replace(kJob, "radius_mm = 1.0", "radius_mm = -1.0"), "radius_mm",
