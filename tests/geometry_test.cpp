@@ -130,16 +130,30 @@ MethodOptions TwoPlane(int w, int h, const std::string& filter, int supersample)
   return o;
 }
 
+MethodOptions Dpp(int level, const std::string& kernel, int supersample) {
+  MethodOptions o;
+  o.name = "dpp";
+  o.level = level;
+  o.kernel = kernel;
+  o.supersample = supersample;
+  return o;
+}
+
 TEST(Geometry, SphereInFrontLandsOnPredictedPixel) {
   ExpectSphereAtPredictedPixel({0.7, -0.4, 6.0}, Direct(4));
   ExpectSphereAtPredictedPixel({0.7, -0.4, 6.0}, TwoPlane(32, 24, "bilinear", 4));
   ExpectSphereAtPredictedPixel({0.7, -0.4, 6.0}, TwoPlane(32, 24, "lanczos3", 4));
+  // DPP at level 6: samples 0.014 rad apart, under half the 0.031 rad printer pixel, so the
+  // half-pixel tolerance holds for the interpolating kernel.
+  ExpectSphereAtPredictedPixel({0.7, -0.4, 6.0}, Dpp(6, "linear", 4));
 }
 
 TEST(Geometry, SphereBehindLandsOnPredictedPixel) {
   // Behind the plate the image is mirrored: tx = (S.x - p.x) / S.z with S.z < 0.
   ExpectSphereAtPredictedPixel({-0.5, 0.3, -5.0}, Direct(4));
   ExpectSphereAtPredictedPixel({-0.5, 0.3, -5.0}, TwoPlane(32, 24, "catmull-rom", 4));
+  ExpectSphereAtPredictedPixel({-0.5, 0.3, -5.0}, Dpp(6, "linear", 4));
+  ExpectSphereAtPredictedPixel({-0.5, 0.3, -5.0}, Dpp(6, "constant", 4));
 }
 
 // Pixel by pixel, the rendered sphere mask equals the analytic one: the line through p with the
@@ -176,7 +190,7 @@ TEST(Geometry, SphereMaskIsExactInFrontOnAndBehindThePlate) {
   // every line through another hogel passes it at a distance > |S - p| * cos(51 deg) > radius.
   ExpectExactMask({0.5, 0.5, 0.0}, 0.3);
   const HogelGrid grid{8, 8, 1.0};
-  for (const MethodOptions& o : {Direct(1), TwoPlane(32, 24, "lanczos3", 1)}) {
+  for (const MethodOptions& o : {Direct(1), TwoPlane(32, 24, "lanczos3", 1), Dpp(4, "linear", 1)}) {
     auto images = RenderAll(FlatSphere({0.5f, 0.5f, 0.0f}, 0.3f), o, TinyWindow(), grid);
     for (const auto& [index, image] : images) {
       double mass = Measure(image).mass;
@@ -201,7 +215,8 @@ TEST(Geometry, PlaneOnThePlateGivesConstantHogels) {
   AddObject(plane, &desc);
   desc.lights.push_back({glm::normalize(glm::vec3(-0.3f, 0.5f, 1.0f)), glm::vec3(1.0f), 0.9f});
   const HogelGrid grid{8, 8, 1.0};
-  for (const MethodOptions& o : {Direct(1), TwoPlane(16, 12, "lanczos3", 1)}) {
+  for (const MethodOptions& o : {Direct(1), TwoPlane(16, 12, "lanczos3", 1), Dpp(4, "linear", 1),
+                                 Dpp(3, "constant", 1)}) {
     auto images = RenderAll(desc, o, TinyWindow(), grid);
     std::set<float> distinct;
     for (const auto& [index, image] : images) {
@@ -237,6 +252,38 @@ TEST(Geometry, SpecularMakesTheLightFieldDirectional) {
     }
   }
   EXPECT_NEAR(best_x, TinyWindow().TanToPixel({-0.5, 0.0}).x, 1.5);
+}
+
+double Psnr(const ImageF& a, const ImageF& b) {
+  double se = 0;
+  for (size_t i = 0; i < a.pixels.size(); ++i) {
+    double d = std::min(1.0f, a.pixels[i]) - std::min(1.0f, b.pixels[i]);
+    se += d * d;
+  }
+  return 10 * std::log10(double(a.pixels.size()) / se);
+}
+
+TEST(Geometry, SmoothSceneDppIsCloseToTheReference) {
+  // A large sphere behind the plate, seen from outside, filling every window: smooth shading and
+  // a broad highlight, no silhouettes.
+  SceneDesc desc;
+  Material m;
+  m.base_color = glm::vec3(0.8f, 0.6f, 0.4f);
+  m.specular = 0.5f;
+  m.shininess = 20;
+  desc.materials.push_back(m);
+  desc.spheres.push_back({glm::vec3(0, 0, -60), 55.0f, 0});
+  desc.lights.push_back({glm::normalize(glm::vec3(-0.5f, 0.7f, 1.0f)), glm::vec3(1.0f), 0.8f});
+  const HogelGrid grid{4, 4, 1.0};
+  auto reference = RenderAll(desc, Direct(3), TinyWindow(), grid);
+  auto linear = RenderAll(desc, Dpp(6, "linear", 1), TinyWindow(), grid);
+  auto constant = RenderAll(desc, Dpp(6, "constant", 1), TinyWindow(), grid);
+  for (const auto& [index, image] : reference) {
+    double p_linear = Psnr(linear.at(index), image), p_constant = Psnr(constant.at(index), image);
+    // Stated bound: 60 dB (measured ~87 dB for linear, ~56 dB for constant at level 6).
+    EXPECT_GT(p_linear, 60.0) << index.first << "," << index.second;
+    EXPECT_GT(p_linear, p_constant + 20.0);  // interpolation beats the nearest pencil by far
+  }
 }
 
 TEST(Geometry, LinesMissingTheBoundsAreCulled) {
@@ -289,10 +336,14 @@ TEST(Geometry, OutputDoesNotDependOnThreadCount) {
   {
     ThreadLimit limit(1);
     one = RenderAll(desc, TwoPlane(32, 24, "lanczos3", 2), TinyWindow(), grid);
+    auto dpp = RenderAll(desc, Dpp(5, "linear", 2), TinyWindow(), grid);
+    for (auto& [k, v] : dpp) one[{k.first + 100, k.second}] = v;
   }
   {
     ThreadLimit limit(2);
     two = RenderAll(desc, TwoPlane(32, 24, "lanczos3", 2), TinyWindow(), grid);
+    auto dpp = RenderAll(desc, Dpp(5, "linear", 2), TinyWindow(), grid);
+    for (auto& [k, v] : dpp) two[{k.first + 100, k.second}] = v;
   }
   ASSERT_EQ(one.size(), two.size());
   for (const auto& [index, image] : one) {
