@@ -14,10 +14,14 @@
 
 #include "common/error.h"
 #include "common/hash.h"
+#include "formats/encode.h"
+#include "formats/lightfield.h"
 #include "formats/manifest.h"
 #include "formats/stats_file.h"
 #include "jobs/job.h"
 #include "jobs/runner.h"
+#include "pipeline/direction_set.h"
+#include "pipeline/dpp_table.h"
 #include "tests/test_util.h"
 
 namespace hogel {
@@ -66,8 +70,9 @@ void ExpectOutputMatchesManifest(const std::string& dir, int expected_files) {
     EXPECT_EQ(in->spec().height, m["geometry"]["file_size_px"][1].get<int>());
   }
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
-    if (e.is_regular_file()) {
-      EXPECT_TRUE(listed.count(fs::relative(e.path(), dir).string())) << e.path();
+    const std::string rel = fs::relative(e.path(), dir).string();
+    if (e.is_regular_file() && rel.rfind("lightfield/", 0) != 0) {
+      EXPECT_TRUE(listed.count(rel)) << e.path();
     }
   }
 }
@@ -215,6 +220,70 @@ TEST(EndToEnd, FreshRunReplacesThePreviousRunsFiles) {
   EXPECT_TRUE(fs::exists(out + "/notes.txt"));
   fs::remove(out + "/notes.txt");
   ExpectOutputMatchesManifest(out, 4);
+}
+
+std::string DppJob(const std::string& out, const std::string& method_keys) {
+  std::string job = MeshJob(kDuck, out);
+  const std::string two_plane = "name = \"2pp\"\nwindow = [32, 24]\nfilter = \"lanczos3\"\n";
+  job.replace(job.find(two_plane), two_plane.size(), "name = \"dpp\"\n" + method_keys);
+  return job;
+}
+
+TEST(EndToEnd, DppKeepsALightFieldThatResamplesWithoutRendering) {
+  test::TempDir dir;
+  std::string out = dir.File("out");
+  Job job = ParseJob(DppJob(out, "match_2pp = [32, 24]\nkernel = \"linear\"\nkeep_lightfield = true\n"),
+                     "job.toml", dir.Path());
+  RunStats s = RunQuiet(job, 2);
+  EXPECT_EQ(s.method, "dpp");
+  EXPECT_GE(s.dpp_level, 3);
+  EXPECT_EQ(s.directions, s.directions_inside_window + s.directions_margin);
+  EXPECT_EQ(s.samples_per_hogel, s.directions);
+  EXPECT_EQ(s.samples_traced + s.lines_culled, 30 * s.directions);
+  EXPECT_GT(s.lightfield_bytes, 30 * s.directions * 12);
+  ExpectOutputMatchesManifest(out, 30);
+  EXPECT_EQ(Manifest(out)["lightfield"]["directions"], "lightfield/directions.hdt");
+  // The kept samples, gathered again through a table built from the kept direction table's level,
+  // give exactly the printed hogel.
+  uint64_t checksum = 0;
+  DirectionTable directions = ReadDirectionTable(out + "/lightfield/directions.hdt", &checksum);
+  EXPECT_EQ(directions.level, s.dpp_level);
+  ASSERT_EQ(int64_t(directions.triangles.size()), s.directions);
+  HogelSamples samples = ReadHogelSamples(out + "/lightfield/0002/0003.hls");
+  EXPECT_EQ(samples.table_checksum, checksum);
+  EXPECT_EQ(samples.col, 3);
+  const Window tiny = Window::FromFov(90.0, job.printer.fov_y_deg, 64, 48);
+  DppTable table = BuildDppTable(DirectionSet(directions.level), tiny, "linear", "window", 0);
+  ASSERT_EQ(table.triangles, directions.triangles);
+  std::vector<float> pixels(64 * 48 * 3), scratch;
+  table.Gather(samples.rgb.data(), &scratch, pixels.data(), 64 * 48);
+  ImageF image(64, 48, 3);
+  image.pixels = pixels;
+  EncodedImage encoded = Encode(image, EncodeSpec{});
+  auto in = OIIO::ImageInput::open(out + "/02/03.png");
+  ASSERT_TRUE(in);
+  std::vector<uint8_t> printed(64 * 48 * 3);
+  in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, printed.data());
+  EXPECT_EQ(printed, encoded.bytes);
+}
+
+TEST(EndToEnd, DppIsDeterministicAndResumes) {
+  test::TempDir dir;
+  const std::string keys = "level = 4\nselection = \"cone\"\nkernel = \"constant\"\nsupersample = 2\n";
+  Job one = ParseJob(DppJob(dir.File("one"), keys), "job.toml", dir.Path());
+  Job two = ParseJob(DppJob(dir.File("two"), keys), "job.toml", dir.Path());
+  RunStats s = RunQuiet(one, 1);
+  EXPECT_EQ(s.samples_per_hogel, 4 * s.directions);
+  EXPECT_GT(s.cone_half_angle_deg, 45.0);
+  Progress progress;
+  std::thread canceller([&] {
+    while (progress.Done() < 8) std::this_thread::yield();
+    progress.Cancel();
+  });
+  EXPECT_THROW(RunQuiet(two, 2, false, &progress), RuntimeError);
+  canceller.join();
+  RunQuiet(two, 2, /*resume=*/true);
+  EXPECT_EQ(Checksums(dir.File("one")), Checksums(dir.File("two")));
 }
 
 // ---- the CLI ----------------------------------------------------------------------------------

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <functional>
 #include <filesystem>
 
 #include <OpenImageIO/imageio.h>
@@ -15,6 +16,7 @@
 #include "formats/atomic_file.h"
 #include "formats/encode.h"
 #include "formats/image_files.h"
+#include "formats/lightfield.h"
 #include "formats/manifest.h"
 #include "formats/stats_file.h"
 #include "tests/test_util.h"
@@ -237,6 +239,75 @@ TEST(Stats, RoundTripsAndRejectsOtherVersions) {
   EXPECT_THROW(ReadStats(dir.File("v2.json")), RuntimeError);
   test::WriteText(dir.File("bad.json"), "{\"stats_version\": 1}");
   EXPECT_THROW(ReadStats(dir.File("bad.json")), RuntimeError);
+}
+
+DirectionTable SomeTable() {
+  DirectionTable t;
+  t.level = 3;
+  for (int i = 0; i < 50; ++i) {
+    t.triangles.push_back(i * 7);
+    t.xyz.insert(t.xyz.end(), {0.1f * i, -0.5f, 0.25f});
+    t.solid_angles.push_back(0.01 + i * 1e-5);
+  }
+  return t;
+}
+
+TEST(LightField, FilesRoundTripExactly) {
+  test::TempDir dir;
+  DirectionTable table = SomeTable();
+  uint64_t sum = WriteDirectionTable(dir.File("d.hdt"), table);
+  uint64_t read_sum = 0;
+  EXPECT_EQ(ReadDirectionTable(dir.File("d.hdt"), &read_sum), table);
+  EXPECT_EQ(read_sum, sum);
+  HogelSamples s{12, 34, sum, {}};
+  for (int i = 0; i < 150; ++i) s.rgb.push_back(std::ldexp(float(i), -7) + 1e-9f * i);
+  WriteHogelSamples(dir.File("h.hls"), s);
+  EXPECT_EQ(ReadHogelSamples(dir.File("h.hls")), s);
+}
+
+// Expects `path` to be rejected with a message naming it and containing `fragment`.
+template <typename Read>
+void ExpectRejected(Read read, const std::string& path, const std::string& fragment) {
+  try {
+    read(path);
+    ADD_FAILURE() << "accepted " << path;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+
+TEST(LightField, TruncatedOrAlteredFilesAreRejected) {
+  test::TempDir dir;
+  uint64_t sum = WriteDirectionTable(dir.File("d.hdt"), SomeTable());
+  WriteHogelSamples(dir.File("h.hls"), HogelSamples{1, 2, sum, std::vector<float>(30, 0.5f)});
+  auto read_table = [](const std::string& p) { ReadDirectionTable(p); };
+  auto read_samples = [](const std::string& p) { ReadHogelSamples(p); };
+  for (const std::string& name : {"d.hdt", "h.hls"}) {
+    const std::string bytes = test::ReadText(dir.File(name));
+    auto read = name == "d.hdt" ? std::function<void(const std::string&)>(read_table)
+                                : std::function<void(const std::string&)>(read_samples);
+    test::WriteText(dir.File("cut"), bytes.substr(0, bytes.size() - 5));
+    ExpectRejected(read, dir.File("cut"), "size mismatch");
+    test::WriteText(dir.File("header"), bytes.substr(0, 14));
+    ExpectRejected(read, dir.File("header"), "truncated");
+    test::WriteText(dir.File("long"), bytes + "x");
+    ExpectRejected(read, dir.File("long"), "trailing bytes");
+    std::string flipped = bytes;
+    flipped[40] ^= 0x10;
+    test::WriteText(dir.File("flipped"), flipped);
+    ExpectRejected(read, dir.File("flipped"), "corrupt");
+    std::string version = bytes;
+    version[8] = 9;
+    test::WriteText(dir.File("version"), version);
+    ExpectRejected(read, dir.File("version"), "version 9");
+    test::WriteText(dir.File("other"), "P6\n1 1\n255\nabc");
+    ExpectRejected(read, dir.File("other"), "bad magic");
+    ExpectRejected(read, dir.File("missing"), "cannot open");
+  }
+  // A sample file is not a direction table and vice versa.
+  ExpectRejected(read_table, dir.File("h.hls"), "bad magic");
+  ExpectRejected(read_samples, dir.File("d.hdt"), "bad magic");
 }
 
 }  // namespace

@@ -190,6 +190,39 @@ TEST(Job, RejectsEachBadValue) {
                  "not valid TOML");
 }
 
+std::string DppJob(const std::string& method_keys) {
+  std::string text = Replace(kJob, "name = \"2pp\"\nwindow = [32, 24]\nfilter = \"bilinear\"\n",
+                             "name = \"dpp\"\n" + method_keys);
+  return text;
+}
+
+TEST(Job, DppKeys) {
+  Job job = ParseJob(DppJob("level = 4\nselection = \"cone\"\ncone_half_angle_deg = 60.0\n"
+                            "kernel = \"constant\"\nkeep_lightfield = true\nsupersample = 2\n"),
+                     "job.toml", "/tmp");
+  EXPECT_EQ(job.method.level, 4);
+  EXPECT_EQ(job.method.selection, "cone");
+  EXPECT_DOUBLE_EQ(job.method.cone_half_angle_deg, 60.0);
+  EXPECT_TRUE(job.method.keep_lightfield);
+  EXPECT_EQ(ParseJob(JobToToml(job), "r.toml", "/"), job);
+  Job matched = ParseJob(DppJob("match_2pp = [32, 24]\n"), "job.toml", "/tmp");
+  EXPECT_EQ(matched.method.level, -1);
+  EXPECT_EQ(matched.method.match_2pp_x, 32);
+  EXPECT_EQ(ParseJob(JobToToml(matched), "r.toml", "/"), matched);
+  ExpectRejected(DppJob("level = 10\n"), "level", "method.level", "[0, 9]");
+  ExpectRejected(DppJob("level = 3\nmatch_2pp = [32, 24]\n"), "match_2pp", "method.match_2pp",
+                 "cannot be combined");
+  ExpectRejected(DppJob("cone_half_angle_deg = 50.0\n"), "cone_half_angle_deg",
+                 "method.cone_half_angle_deg", "needs selection");
+  ExpectRejected(DppJob("selection = \"cone\"\ncone_half_angle_deg = 180.0\n"),
+                 "cone_half_angle_deg", "method.cone_half_angle_deg", "(0, 180)");
+  ExpectRejected(DppJob("kernel = \"cubic\"\n"), "kernel", "method.kernel", "\"constant\", \"linear\"");
+  ExpectRejected(DppJob("selection = \"all\"\n"), "selection", "method.selection");
+  ExpectRejected(DppJob("window = [32, 24]\n"), "window", "unknown key 'method.window'");
+  ExpectRejected(DppJob("match_2pp = [16384, 16384]\n"), "match_2pp", "method.match_2pp",
+                 "finer than level 9");
+}
+
 TEST(Job, MissingTablesAreReported) {
   std::vector<Diagnostic> items = Rejections("[method]\nname = \"direct\"\n");
   std::string all;
