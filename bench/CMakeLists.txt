@@ -1,3 +1,5 @@
 # Benchmarks: ratios measured in one process (ours vs raw Embree, method A vs B), not tests.
 add_executable(hogel_bench_trace trace_vs_embree.cpp)
 target_link_libraries(hogel_bench_trace PRIVATE hogel_jobs hogel_textures hogel_warnings embree)
+add_executable(hogel_bench_dpp dpp_vs_2pp.cpp)
+target_link_libraries(hogel_bench_dpp PRIVATE hogel_jobs hogel_warnings)

@@ -1,0 +1,151 @@
+// Benchmark: DPP against 2PP in one process, interleaved (STACK.md, gotcha 9).
+//
+//   hogel_bench_dpp [MESH] [--hogels N]
+//
+//  1. Direction-set build time per level (level 9: 5.2 M triangles).
+//  2. The seed printer's resampling: DPP gather (constant, linear) and 2PP Lanczos-3, in printer
+//     pixels/s, against a plain memcpy of the same output bytes.
+//  3. DPP at the seed's rule against 2PP 320 x 256 on the same job: traced samples, trace time,
+//     whole-run time, next to D/N^2 and the Table 6.1 prediction.
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "common/parallel.h"
+#include "common/progress.h"
+#include "common/stats.h"
+#include "jobs/job.h"
+#include "jobs/runner.h"
+#include "pipeline/direction_set.h"
+#include "pipeline/dpp_table.h"
+#include "pipeline/resample.h"
+#include "printers/geometry.h"
+
+namespace hogel {
+namespace {
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+template <typename F>
+double PixelsPerSecond(F&& f, int repeats, double pixels) {
+  Stopwatch w;
+  for (int i = 0; i < repeats; ++i) f();
+  return pixels * repeats / w.Seconds();
+}
+
+void ResamplingThroughput() {
+  const Window seed = Window::FromFov(110, 98, 1280, 1024);
+  const size_t pixels = size_t(seed.width) * seed.height;
+  const int level = MatchLevel(Window{seed.tan_half_x, seed.tan_half_y, 320, 256});
+  DirectionSet set(level);
+  std::printf("\nresampling to the seed printer (1280x1024 px, one thread)\n");
+  std::vector<float> src(pixels * 3, 0.5f), dst(pixels * 3), scratch;
+  struct Case {
+    std::string name;
+    std::function<void()> run;
+  };
+  std::vector<DppTable> tables;
+  for (const std::string& k : DppKernels()) {
+    tables.push_back(BuildDppTable(set, seed, k, "window", 0));
+    std::printf("  dpp %-9s table: level %d, D = %lld, %.1f MB, built in %.2f s\n", k.c_str(), level,
+                (long long)tables.back().Directions(), tables.back().Bytes() / 1e6,
+                tables.back().build_seconds);
+  }
+  std::vector<float> samples(size_t(tables[0].Directions()) * 3 + 3 * size_t(tables[1].Directions()), 0.25f);
+  Resampler lanczos(320, 256, 1280, 1024, "lanczos3");
+  ImageF window(320, 256, 3), out;
+  std::vector<Case> cases = {
+      {"memcpy of the output", [&] { std::memcpy(dst.data(), src.data(), pixels * 12); }},
+      {"dpp constant gather", [&] { tables[0].Gather(samples.data(), &scratch, dst.data(), pixels); }},
+      {"dpp linear gather", [&] { tables[1].Gather(samples.data(), &scratch, dst.data(), pixels); }},
+      {"2pp lanczos3 resample", [&] { lanczos.Apply(window, &out, &scratch); }},
+  };
+  std::vector<std::vector<double>> rates(cases.size());
+  for (int round = 0; round < 5; ++round)
+    for (size_t c = 0; c < cases.size(); ++c) rates[c].push_back(PixelsPerSecond(cases[c].run, 5, double(pixels)));
+  const double memcpy_rate = Median(rates[0]);
+  for (size_t c = 0; c < cases.size(); ++c) {
+    std::printf("  %-24s %8.1f Mpx/s  (%.2f x memcpy)\n", cases[c].name.c_str(), Median(rates[c]) / 1e6,
+                Median(rates[c]) / memcpy_rate);
+  }
+}
+
+void DirectionSetBuild() {
+  std::printf("direction sets (all threads)\n");
+  for (int level = 5; level <= DirectionSet::kMaxLevel; ++level) {
+    Stopwatch w;
+    DirectionSet set(level);
+    std::printf("  level %d: %8lld triangles in %.3f s, max/min solid angle %.4f\n", level,
+                (long long)set.Size(), w.Seconds(), set.MaxSolidAngle() / set.MinSolidAngle());
+  }
+}
+
+RunStats RunMethod(const std::string& mesh, int hogels, const std::string& method_keys) {
+  namespace fs = std::filesystem;
+  fs::path out = fs::temp_directory_path() / "hogel-bench-dpp";
+  std::string text = "[scene]\nmesh = \"" + mesh + "\"\nfit = { center_mm = [0.0, 0.0, -14.0], radius_mm = 12.0 }\n"
+                     "[hologram]\nhogels = [" + std::to_string(hogels) + ", " + std::to_string(hogels) +
+                     "]\nprinter = \"seed-2mm\"\n[method]\n" + method_keys + "[output]\ndir = \"" +
+                     out.string() + "\"\n";
+  Job job = ParseJob(text, "bench.toml", ".");
+  RunOptions o;
+  o.show_progress = o.log = false;
+  Progress progress;
+  RunStats s = RunJob(job, o, &progress);
+  fs::remove_all(out);
+  return s;
+}
+
+void DppAgainst2pp(const std::string& mesh, int hogels) {
+  std::printf("\nDPP at the seed's rule vs 2PP 320x256, seed printer, %dx%d hogels, %s\n", hogels,
+              hogels, mesh.c_str());
+  const std::string two = "name = \"2pp\"\nwindow = [320, 256]\nfilter = \"lanczos3\"\n";
+  const std::string dpp = "name = \"dpp\"\nmatch_2pp = [320, 256]\nkernel = \"linear\"\n";
+  std::vector<double> trace_ratio, wall_ratio;
+  RunStats a, b;
+  for (int round = 0; round < 3; ++round) {
+    a = RunMethod(mesh, hogels, two);
+    b = RunMethod(mesh, hogels, dpp);
+    trace_ratio.push_back(b.trace_thread_s / a.trace_thread_s);
+    wall_ratio.push_back(b.render_wall_s / a.render_wall_s);
+  }
+  const double ratio = double(b.directions) / (320.0 * 256.0);
+  std::printf("  2pp: %lld samples/hogel, trace %.2f s, resample %.2f s, render %.2f s (thread s)\n",
+              (long long)a.samples_per_hogel, a.trace_thread_s, a.resample_thread_s, a.render_wall_s);
+  std::printf("  dpp: level %d, D = %lld samples/hogel, trace %.2f s, gather %.2f s, render %.2f s, "
+              "table %.2f s\n", b.dpp_level, (long long)b.directions, b.trace_thread_s,
+              b.resample_thread_s, b.render_wall_s, b.table_build_s);
+  std::printf("  D/N^2 = %.3f; trace time dpp/2pp = %.2f; render wall dpp/2pp = %.2f "
+              "(Table 6.1 predicts %.3f for a continuous level)\n",
+              ratio, Median(trace_ratio), Median(wall_ratio),
+              PredictedDppRatio(SeedWindowSolidAngle(110, 98), 110, 98));
+}
+
+int Main(int argc, char** argv) {
+  std::string mesh = "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
+  int hogels = 8;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--hogels" && i + 1 < argc) hogels = std::stoi(argv[++i]);
+    else mesh = a;
+  }
+  std::printf("threads: %d\n", ThreadsInUse());
+  DirectionSetBuild();
+  {
+    ThreadLimit one(1);
+    ResamplingThroughput();
+  }
+  DppAgainst2pp(mesh, hogels);
+  return 0;
+}
+
+}  // namespace
+}  // namespace hogel
+
+int main(int argc, char** argv) { return hogel::Main(argc, argv); }
