@@ -86,7 +86,8 @@ Centroid Measure(const ImageF& img) {
 
 // Every hogel whose predicted pixel is well inside the window shows the sphere there, within half
 // a pixel; hogels whose prediction is far outside show nothing.
-void ExpectSphereAtPredictedPixel(glm::dvec3 s, const MethodOptions& options) {
+void ExpectSphereAtPredictedPixel(glm::dvec3 s, const MethodOptions& options,
+                                  double tolerance_px = 0.5) {
   const Window window = TinyWindow();
   const HogelGrid grid{8, 8, 1.0};
   const double radius = 0.3;
@@ -101,8 +102,8 @@ void ExpectSphereAtPredictedPixel(glm::dvec3 s, const MethodOptions& options) {
     if (predicted.x > margin && predicted.x < window.width - 1 - margin && predicted.y > margin &&
         predicted.y < window.height - 1 - margin) {
       ASSERT_GT(c.mass, 0.5) << "hogel " << index.first << "," << index.second << " sees nothing";
-      EXPECT_NEAR(c.x, predicted.x, 0.5) << "hogel " << index.first << "," << index.second;
-      EXPECT_NEAR(c.y, predicted.y, 0.5) << "hogel " << index.first << "," << index.second;
+      EXPECT_NEAR(c.x, predicted.x, tolerance_px) << "hogel " << index.first << "," << index.second;
+      EXPECT_NEAR(c.y, predicted.y, tolerance_px) << "hogel " << index.first << "," << index.second;
       ++checked;
     } else if (predicted.x < -margin || predicted.x > window.width + margin ||
                predicted.y < -margin || predicted.y > window.height + margin) {
@@ -154,6 +155,18 @@ TEST(Geometry, SphereBehindLandsOnPredictedPixel) {
   ExpectSphereAtPredictedPixel({-0.5, 0.3, -5.0}, TwoPlane(32, 24, "catmull-rom", 4));
   ExpectSphereAtPredictedPixel({-0.5, 0.3, -5.0}, Dpp(6, "linear", 4));
   ExpectSphereAtPredictedPixel({-0.5, 0.3, -5.0}, Dpp(6, "constant", 4));
+}
+
+TEST(Geometry, DppSphereToleranceFollowsTheSampleSpacing) {
+  // Coarser levels: samples further apart than a printer pixel. The tolerance is half the sample
+  // spacing (sqrt of the mean sample solid angle) in printer pixels, and never under half a pixel.
+  const double pixel_rad = 2.0 / 64;  // the tiny printer's centre pixel, radians
+  for (int level : {4, 5}) {
+    const double spacing_rad = std::sqrt(4 * M_PI / (20.0 * std::pow(4.0, level)));
+    const double tolerance = std::max(0.5, 0.5 * spacing_rad / pixel_rad);
+    ExpectSphereAtPredictedPixel({0.7, -0.4, 6.0}, Dpp(level, "linear", 4), tolerance);
+    ExpectSphereAtPredictedPixel({-0.5, 0.3, -5.0}, Dpp(level, "linear", 4), tolerance);
+  }
 }
 
 // Pixel by pixel, the rendered sphere mask equals the analytic one: the line through p with the
