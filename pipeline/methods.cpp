@@ -127,32 +127,12 @@ class DppMethod : public Method {
     const size_t d = size_t(table_.Directions());
     out->assign(d * 3, 0.0f);
     const float weight = 1.0f / float(directions_.size());
-    LinePacket packet;
-    glm::vec3 radiance[16];
+    float* outs[16];
     for (const std::vector<glm::dvec3>& dirs : directions_) {
       for (size_t base = 0; base < d; base += 16) {
-        int any = 0;
-        for (int k = 0; k < 16; ++k) {
-          if (base + k >= d) {
-            packet.valid[k] = 0;
-          } else if (scene_.SetLine(p, dirs[base + k], k, &packet)) {
-            ++any;
-          } else {
-            ++counters->culled;
-          }
-        }
-        if (any > 0) {
-          scene_.Trace16(packet, radiance);
-          counters->traced += any;
-        } else {
-          std::fill_n(radiance, 16, scene_.Background());
-        }
-        for (int k = 0; k < 16 && base + k < d; ++k) {
-          float* o = &(*out)[(base + k) * 3];
-          o[0] += weight * radiance[k].r;
-          o[1] += weight * radiance[k].g;
-          o[2] += weight * radiance[k].b;
-        }
+        const int lanes = int(std::min<size_t>(16, d - base));
+        for (int k = 0; k < lanes; ++k) outs[k] = &(*out)[(base + k) * 3];
+        TracePacket(scene_, p, &dirs[base], lanes, weight, outs, counters);
       }
     }
   }

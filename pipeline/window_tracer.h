@@ -19,6 +19,12 @@ struct TraceCounters {
   int64_t culled = 0;  // lines that miss the scene bounds, never traced
 };
 
+// Traces up to 16 lines through hogel centre `p`: lane k (k < lanes) has emitted direction
+// dirs[k] and adds weight x radiance to the 3 floats at outs[k]. Lines that miss the scene bounds
+// get the background without being traced. The one packet loop of all methods.
+void TracePacket(const RayScene& scene, const glm::dvec3& p, const glm::dvec3* dirs, int lanes,
+                 float weight, float* const* outs, TraceCounters* counters);
+
 class WindowTracer {
  public:
   // `supersample` >= 1 directions per pixel axis.
