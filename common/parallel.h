@@ -27,6 +27,9 @@ int ThreadsInUse();
 // An upper bound on the `slot` a ParallelFor body receives (size per-thread scratch with it).
 int MaxWorkerSlots();
 
+// Flushes denormals to zero on the calling thread (x86); ParallelFor does it on every worker.
+void SetFastFloatMode();
+
 // Calls body(begin, end, slot) over [0, count) in chunks of at most `grain`. slot is the calling
 // thread's index in [0, MaxWorkerSlots()). Chunks run in any order on any thread.
 void ParallelFor(size_t count, size_t grain,

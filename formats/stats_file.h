@@ -36,6 +36,14 @@ struct RunStats {
   int64_t directions_margin = 0;         // dpp: outside it (kernel support or cone)
   double cone_half_angle_deg = 0;        // dpp cone selections
   int64_t lightfield_bytes = 0;          // dpp keep_lightfield: bytes of sample files
+  std::string planes = "per_hogel";      // "per_hogel" or "orthogonal"
+  int64_t ortho_lattice_samples = 0;     // orthogonal: orthographic samples set up (traced+culled)
+  int64_t ortho_per_hogel_samples = 0;   // orthogonal: what per-hogel planes would set up
+  double positional_saving = 0;          // orthogonal: 1 - lattice / per-hogel samples, measured
+  double positional_saving_predicted = 0;  // Table 6.2: 1 - mean cos over the printer window
+  int64_t ortho_tiles = 0;               // orthogonal: hogel tiles rendered
+  int ortho_tile_w = 0, ortho_tile_h = 0;  // orthogonal: tile size, hogels
+  int64_t ortho_tile_buffer_bytes = 0;   // orthogonal: largest light-field tile buffer
   int64_t triangles = 0, spheres = 0;
   // Seconds. Wall clock for the run's stages; thread time (summed over workers) for the per-hogel
   // stages, whose wall times overlap.

@@ -122,6 +122,16 @@ void ReadMethod(ConfigTable& t, MethodOptions* m) {
     m->kernel = t.String("kernel", m->kernel, DppKernels());
     m->keep_lightfield = t.Bool("keep_lightfield", m->keep_lightfield);
   }
+  m->planes = t.String("planes", m->planes, {"per_hogel", "orthogonal"});
+  if (m->planes == "orthogonal") {
+    m->ortho_spacing = t.NumberOpen("ortho_spacing", m->ortho_spacing, 0, 16.0001);
+    m->ortho_reconstruction =
+        t.String("ortho_reconstruction", m->ortho_reconstruction, {"bilinear", "nearest"});
+    m->memory_budget_mb = t.Integer("memory_budget_mb", m->memory_budget_mb, 1, 16 << 20);
+    if (m->supersample != 1) {
+      t.Error("supersample", "must be 1 with planes = \"orthogonal\" (not supported yet)");
+    }
+  }
 }
 
 void ReadPrinterOf(ConfigTable& root, std::optional<ConfigTable>& hologram, const std::string& base,

@@ -84,6 +84,11 @@ std::string JobToToml(const Job& job) {
     out << "kernel = " << Str(m.kernel) << "\nkeep_lightfield = "
         << (m.keep_lightfield ? "true" : "false") << "\n";
   }
+  out << "planes = " << Str(m.planes) << "\n";
+  if (m.planes == "orthogonal") {
+    out << "ortho_spacing = " << Num(m.ortho_spacing) << "\northo_reconstruction = "
+        << Str(m.ortho_reconstruction) << "\nmemory_budget_mb = " << m.memory_budget_mb << "\n";
+  }
   out << "\n[output]\ndir = " << Str(job.output.dir) << "\nformat = " << Str(job.output.format)
       << "\nbit_depth = " << job.output.bit_depth
       << "\ncompression = " << Str(job.output.compression) << "\n";

@@ -20,6 +20,7 @@
 #include "jobs/scene_setup.h"
 #include "pipeline/direction_set.h"
 #include "pipeline/dpp_table.h"
+#include "pipeline/ortho.h"
 #include "pipeline/render.h"
 
 namespace hogel {
@@ -279,6 +280,7 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
   int64_t per_thread = printer_px * 3 * 4 * 2 + encoded + window_px * 3 * 4 +
                        int64_t(p.slm_width_px) * (m.name == "2pp" ? m.window_y : 0) * 3 * 4;
   plan.working_memory_bytes = per_thread * ThreadsInUse();
+  if (m.planes == "orthogonal") plan.working_memory_bytes += m.memory_budget_mb << 20;
   if (m.name == "dpp") {  // the gather table (up to 6 taps of 8 bytes per pixel) and directions
     plan.working_memory_bytes += printer_px_all * 6 * 8 + plan.samples_per_hogel * 24;
   }
@@ -413,11 +415,45 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
              std::to_string(stats.threads) + " threads");
   progress->SetTotal(int64_t(todo.size()));
   RenderTotals t;
+  const HogelGrid grid{job.hogels_x, job.hogels_y, p.hogel_pitch_mm};
+  stats.planes = job.method.planes;
   {
     std::optional<ProgressDisplay> display;
     if (o.show_progress) display.emplace(*progress, "hogels", ProgressDisplay::StderrIsTerminal());
-    t = RenderHogels(*method, HogelGrid{job.hogels_x, job.hogels_y, p.hogel_pitch_mm}, todo,
-                     &writer, progress);
+    if (job.method.planes == "orthogonal") {
+      OrthoOptions ortho;
+      ortho.spacing_factor = job.method.ortho_spacing;
+      ortho.nearest = job.method.ortho_reconstruction == "nearest";
+      ortho.memory_budget_bytes = job.method.memory_budget_mb << 20;
+      OrthoTotals ot;
+      try {
+        ot = RenderHogelsOrthogonal(*method, scene, grid, rect, todo, ortho, &writer, progress);
+      } catch (const std::invalid_argument& e) {
+        throw InputError("[method]", e.what());
+      }
+      t = ot.render;
+      stats.ortho_lattice_samples = ot.lattice_samples;
+      stats.ortho_per_hogel_samples = ot.per_hogel_samples;
+      stats.positional_saving =
+          ot.per_hogel_samples > 0 ? 1.0 - double(ot.lattice_samples) / double(ot.per_hogel_samples) : 0;
+      stats.positional_saving_predicted = PredictedPositionalSaving(WindowDirections(printer));
+      stats.ortho_tiles = ot.tiles;
+      stats.ortho_tile_w = ot.tile_w;
+      stats.ortho_tile_h = ot.tile_h;
+      stats.ortho_tile_buffer_bytes = ot.tile_buffer_bytes;
+    } else {
+      t = RenderHogels(*method, grid, todo, &writer, progress);
+    }
+  }
+  if (job.method.planes == "orthogonal") {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "orthogonal planes: %lld lattice samples against %lld per hogel: saving %.1f%% "
+                  "(Table 6.2 predicts %.1f%%), %lld tiles of %dx%d hogels",
+                  (long long)stats.ortho_lattice_samples, (long long)stats.ortho_per_hogel_samples,
+                  100 * stats.positional_saving, 100 * stats.positional_saving_predicted,
+                  (long long)stats.ortho_tiles, stats.ortho_tile_w, stats.ortho_tile_h);
+    Log(o, buf);
   }
   if (progress->Cancelled()) {
     throw RuntimeError("interrupted after " + std::to_string(t.hogels) + " of " +

@@ -31,6 +31,12 @@ struct MethodOptions {
   double cone_half_angle_deg = 0;    // dpp cone: half-angle around +z, 0 = as narrow as possible
   std::string kernel = "linear";     // dpp: "constant" or "linear"
   bool keep_lightfield = false;      // dpp: also write the samples (formats/lightfield.h)
+  // "per_hogel": a pinhole view from every hogel; "orthogonal": one orthographic image per
+  // direction on a plane orthogonal to it (pipeline/ortho.h).
+  std::string planes = "per_hogel";
+  double ortho_spacing = 1.0;                 // orthogonal: sample spacing in hogel pitches
+  std::string ortho_reconstruction = "bilinear";  // orthogonal: "bilinear" or "nearest"
+  int64_t memory_budget_mb = 1024;            // orthogonal: bound on the light-field tile buffer
   bool operator==(const MethodOptions&) const = default;
 };
 
@@ -49,6 +55,9 @@ class SampleSink {
 };
 
 const std::vector<std::string>& MethodNames();
+
+// The pixel-centre directions of a window, row-major (row 0 at the top).
+std::vector<glm::dvec3> WindowDirections(const Window& window);
 
 // Per-hogel work counters, summed by the render loop.
 // What a method reports about itself for stats.json.
@@ -77,6 +86,14 @@ class Method {
   virtual void RenderHogel(HogelIndex hogel, const glm::dvec3& p, ImageF* out, int slot,
                            HogelCounters* counters) = 0;
   virtual MethodReport Report() const = 0;
+
+  // For direction-orthogonal planes (pipeline/ortho.h), which trace direction by direction: the
+  // directions one hogel samples (supersampling aside), in the method's order...
+  virtual std::vector<glm::dvec3> SampleDirections() const = 0;
+  // ... and the rest of RenderHogel for samples traced elsewhere: `samples` holds 3 linear floats
+  // per SampleDirections() entry; `out` gets the printer image. Thread-safe per slot.
+  virtual void FinishHogel(HogelIndex hogel, const std::vector<float>& samples, ImageF* out,
+                           int slot, HogelCounters* counters) = 0;
 
   // Throws std::invalid_argument naming the valid methods for an unknown name, or describing a
   // DPP configuration that cannot work. `keep` receives DPP samples when keep_lightfield is set.

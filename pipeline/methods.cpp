@@ -8,6 +8,9 @@
 #include "pipeline/resample.h"
 
 namespace hogel {
+
+std::vector<glm::dvec3> WindowDirections(const Window& w);
+
 namespace {
 
 // direct: the window tracer at the printer's resolution.
@@ -27,6 +30,15 @@ class DirectMethod : public Method {
     r.traced_w = tracer_.GetWindow().width;
     r.traced_h = tracer_.GetWindow().height;
     return r;
+  }
+  std::vector<glm::dvec3> SampleDirections() const override {
+    return WindowDirections(tracer_.GetWindow());
+  }
+  void FinishHogel(HogelIndex, const std::vector<float>& samples, ImageF* out, int,
+                   HogelCounters*) override {
+    const Window& w = tracer_.GetWindow();
+    out->Reshape(w.width, w.height, 3);
+    std::copy(samples.begin(), samples.end(), out->pixels.begin());
   }
 
  private:
@@ -59,6 +71,19 @@ class TwoPlaneMethod : public Method {
     r.traced_h = tracer_.GetWindow().height;
     r.table_bytes = resampler_.TableBytes();
     return r;
+  }
+  std::vector<glm::dvec3> SampleDirections() const override {
+    return WindowDirections(tracer_.GetWindow());
+  }
+  void FinishHogel(HogelIndex, const std::vector<float>& samples, ImageF* out, int slot,
+                   HogelCounters* c) override {
+    Scratch& s = scratch_[slot];
+    const Window& w = tracer_.GetWindow();
+    s.window.Reshape(w.width, w.height, 3);
+    std::copy(samples.begin(), samples.end(), s.window.pixels.begin());
+    Stopwatch resample;
+    resampler_.Apply(s.window, out, &s.rows);
+    c->resample_seconds += resample.Seconds();
   }
 
  private:
@@ -95,13 +120,19 @@ class DppMethod : public Method {
   void RenderHogel(HogelIndex h, const glm::dvec3& p, ImageF* out, int slot,
                    HogelCounters* c) override {
     Scratch& scratch = scratch_[slot];
-    std::vector<float>& samples = scratch.samples;
     Stopwatch trace;
-    TraceSamples(p, &samples, &c->trace);
+    TraceSamples(p, &scratch.samples, &c->trace);
     c->trace_seconds += trace.Seconds();
+    FinishHogel(h, scratch.samples, out, slot, c);
+  }
+
+  std::vector<glm::dvec3> SampleDirections() const override { return directions_[0]; }
+
+  void FinishHogel(HogelIndex h, const std::vector<float>& samples, ImageF* out, int slot,
+                   HogelCounters* c) override {
     if (keep_) keep_->ConsumeSamples(h, samples);
     Stopwatch gather;
-    Gather(samples, &scratch.vertices, out);
+    Gather(samples, &scratch_[slot].vertices, out);
     c->resample_seconds += gather.Seconds();
   }
 
@@ -156,6 +187,14 @@ class DppMethod : public Method {
 };
 
 }  // namespace
+
+std::vector<glm::dvec3> WindowDirections(const Window& w) {
+  std::vector<glm::dvec3> dirs;
+  dirs.reserve(size_t(w.width) * w.height);
+  for (int r = 0; r < w.height; ++r)
+    for (int c = 0; c < w.width; ++c) dirs.push_back(Window::Direction(w.PixelToTan(c, r)));
+  return dirs;
+}
 
 const std::vector<std::string>& MethodNames() {
   static const std::vector<std::string> v{"direct", "2pp", "dpp"};

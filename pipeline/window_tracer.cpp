@@ -7,15 +7,19 @@ namespace hogel {
 WindowTracer::WindowTracer(const RayScene& scene, const Window& window, int supersample)
     : scene_(scene), window_(window), supersample_(std::max(1, supersample)) {}
 
-void TracePacket(const RayScene& scene, const glm::dvec3& p, const glm::dvec3* dirs, int lanes,
-                 float weight, float* const* outs, TraceCounters* counters) {
+namespace {
+
+// The packet loop: lane k is the line through point(k) with emitted direction dir(k).
+template <typename Point, typename Dir>
+void TraceLanes(const RayScene& scene, Point point, Dir dir, int lanes, float weight,
+                float* const* outs, bool add, TraceCounters* counters) {
   LinePacket packet;
   glm::vec3 radiance[16];
   int any = 0;
   for (int k = 0; k < 16; ++k) {
     if (k >= lanes) {
       packet.valid[k] = 0;
-    } else if (scene.SetLine(p, dirs[k], k, &packet)) {
+    } else if (scene.SetLine(point(k), dir(k), k, &packet)) {
       ++any;
     } else {
       ++counters->culled;
@@ -28,10 +32,26 @@ void TracePacket(const RayScene& scene, const glm::dvec3& p, const glm::dvec3* d
     std::fill_n(radiance, 16, scene.Background());
   }
   for (int k = 0; k < lanes; ++k) {
+    if (!add) outs[k][0] = outs[k][1] = outs[k][2] = 0.0f;
     outs[k][0] += weight * radiance[k].r;
     outs[k][1] += weight * radiance[k].g;
     outs[k][2] += weight * radiance[k].b;
   }
+}
+
+}  // namespace
+
+void TracePacket(const RayScene& scene, const glm::dvec3& p, const glm::dvec3* dirs, int lanes,
+                 float weight, float* const* outs, TraceCounters* counters) {
+  TraceLanes(scene, [&](int) -> const glm::dvec3& { return p; },
+             [&](int k) -> const glm::dvec3& { return dirs[k]; }, lanes, weight, outs, true,
+             counters);
+}
+
+void TraceParallelLines(const RayScene& scene, const glm::dvec3* points, const glm::dvec3& d,
+                        int lanes, float* const* outs, TraceCounters* counters) {
+  TraceLanes(scene, [&](int k) -> const glm::dvec3& { return points[k]; },
+             [&](int) -> const glm::dvec3& { return d; }, lanes, 1.0f, outs, false, counters);
 }
 
 void WindowTracer::Render(const glm::dvec3& p, ImageF* out, TraceCounters* counters) const {

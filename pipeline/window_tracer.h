@@ -24,6 +24,10 @@ struct TraceCounters {
 // get the background without being traced. The one packet loop of all methods.
 void TracePacket(const RayScene& scene, const glm::dvec3& p, const glm::dvec3* dirs, int lanes,
                  float weight, float* const* outs, TraceCounters* counters);
+// The same for parallel lines (orthographic images): lane k passes through points[k], all with
+// emitted direction d, and writes (not adds) its radiance to outs[k].
+void TraceParallelLines(const RayScene& scene, const glm::dvec3* points, const glm::dvec3& d,
+                        int lanes, float* const* outs, TraceCounters* counters);
 
 class WindowTracer {
  public:
