@@ -1,6 +1,7 @@
 #include "pipeline/ortho.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <map>
 #include <set>
@@ -30,13 +31,21 @@ OrthoLattice::OrthoLattice(const glm::dvec3& d, const HogelGrid& grid, double sp
 }
 
 std::vector<OrthoLattice::Span> OrthoLattice::Needed(const HogelRect& rect, bool nearest) const {
-  std::map<int64_t, std::pair<int64_t, int64_t>> rows;
-  auto need = [&](int64_t n, int64_t m0, int64_t m1) {
-    auto [it, fresh] = rows.try_emplace(n, m0, m1);
-    if (!fresh) {
-      it->second.first = std::min(it->second.first, m0);
-      it->second.second = std::max(it->second.second, m1);
+  // The lattice rows the rect can touch: beta is affine in (col, row), so its extremes are at the
+  // rect's corners.
+  double beta_lo = 1e300, beta_hi = -1e300;
+  for (int row : {rect.row0, rect.row1 - 1})
+    for (int col : {rect.col0, rect.col1 - 1}) {
+      beta_lo = std::min(beta_lo, HogelCoords(col, row).y);
+      beta_hi = std::max(beta_hi, HogelCoords(col, row).y);
     }
+  const int64_t first = int64_t(std::floor(beta_lo)) - 1;
+  const size_t count = size_t(int64_t(std::floor(beta_hi)) + 3 - first);
+  std::vector<Span> rows(count, Span{0, INT64_MAX, INT64_MIN});
+  auto need = [&](int64_t n, int64_t m0, int64_t m1) {
+    Span& s = rows[size_t(n - first)];
+    s.m0 = std::min(s.m0, m0);
+    s.m1 = std::max(s.m1, m1);
   };
   for (int row = rect.row0; row < rect.row1; ++row) {
     // One hogel row is a segment in lattice coordinates; take its bounding box.
@@ -53,9 +62,10 @@ std::vector<OrthoLattice::Span> OrthoLattice::Needed(const HogelRect& rect, bool
       }
     }
   }
-  std::vector<Span> spans;
-  for (const auto& [n, m] : rows) spans.push_back({n, m.first, m.second});
-  return spans;
+  // Every row from the first to the last, empty ones (m0 > m1) included, so that row n is
+  // spans[n - spans.front().n].
+  for (size_t i = 0; i < rows.size(); ++i) rows[i].n = first + int64_t(i);
+  return rows;
 }
 
 int64_t CountOrthoSamples(const std::vector<glm::dvec3>& dirs, const HogelGrid& grid,
@@ -64,7 +74,9 @@ int64_t CountOrthoSamples(const std::vector<glm::dvec3>& dirs, const HogelGrid& 
   ParallelFor(dirs.size(), 256, [&](size_t begin, size_t end, int slot) {
     for (size_t k = begin; k < end; ++k) {
       OrthoLattice lattice(dirs[k], grid, grid.pitch_mm * o.spacing_factor);
-      for (const auto& s : lattice.Needed(rect, o.nearest)) per_slot[slot] += s.m1 - s.m0 + 1;
+      for (const auto& s : lattice.Needed(rect, o.nearest)) {
+        per_slot[slot] += std::max<int64_t>(0, s.m1 - s.m0 + 1);
+      }
     }
   });
   int64_t total = 0;
@@ -98,7 +110,7 @@ int64_t TraceLattice(const RayScene& scene, const OrthoLattice& lattice, const g
   size_t total = 0;
   for (size_t r = 0; r < image->spans.size(); ++r) {
     image->row_start.push_back(total);
-    total += size_t(image->spans[r].m1 - image->spans[r].m0 + 1);
+    total += size_t(std::max<int64_t>(0, image->spans[r].m1 - image->spans[r].m0 + 1));
   }
   image->rgb.assign(total * 3, 0.0f);
   glm::dvec3 points[16];
@@ -183,7 +195,9 @@ OrthoTotals RenderHogelsOrthogonal(Method& method, const RayScene& scene, const 
   }
   OrthoTotals totals;
   const int width = rect.col1 - rect.col0, height = rect.row1 - rect.row0;
-  totals.tile_w = int(std::min<int64_t>(width, tile_hogels));
+  // Square-ish tiles: the re-traced margin of a tile grows with its perimeter.
+  const int64_t side = std::max<int64_t>(1, int64_t(std::sqrt(double(tile_hogels))));
+  totals.tile_w = int(std::min<int64_t>(width, side));
   totals.tile_h = int(std::max<int64_t>(1, std::min<int64_t>(height, tile_hogels / totals.tile_w)));
   std::set<std::pair<int, int>> todo;
   for (HogelIndex h : hogels) todo.insert({h.row, h.col});

@@ -48,11 +48,11 @@ class OrthoLattice {
   // A point on the line of lattice sample (m, n).
   glm::dvec3 Point(int64_t m, int64_t n) const { return origin_ + double(m) * su_ + double(n) * sv_; }
 
-  // Lattice row n needs samples m0..m1 (inclusive).
+  // Lattice row n needs samples m0..m1 (inclusive; none when m0 > m1).
   struct Span {
     int64_t n, m0, m1;
   };
-  // The samples needed to reconstruct every hogel of `rect`, by increasing n.
+  // The samples needed to reconstruct every hogel of `rect`: consecutive rows n by increasing n.
   std::vector<Span> Needed(const HogelRect& rect, bool nearest) const;
 
  private:

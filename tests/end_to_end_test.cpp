@@ -393,6 +393,42 @@ TEST(Cli, FullDiskFailsCleanly) {
   umount(mnt.c_str());
 }
 
+TEST(Cli, OrthogonalPlanesStayWithinTheMemoryBudget) {
+  // 40 x 40 hogels of a 64 x 48 window: a 2PP light field of 40*40*3072*12 bytes = 59 MB. Under an
+  // 8 MB budget it is rendered in tiles, with the same files as one in-memory tile.
+  test::TempDir dir;
+  auto job = [&](const std::string& out, int budget_mb) {
+    std::string text = MeshJob(kDuck, dir.File(out));
+    text.replace(text.find("hogels = [6, 5]"), 15, "hogels = [40, 40]");
+    text.replace(text.find("window = [32, 24]"), 17,
+                 "window = [64, 48]\nplanes = \"orthogonal\"\nmemory_budget_mb = " + std::to_string(budget_mb));
+    test::WriteText(dir.File(out + ".toml"), text);
+    return dir.File(out + ".toml");
+  };
+  test::CommandResult small = test::RunHogel("run --quiet " + job("small", 8));
+  ASSERT_EQ(small.exit_code, 0) << small.output;
+  test::CommandResult big = test::RunHogel("run --quiet " + job("big", 4096));
+  ASSERT_EQ(big.exit_code, 0) << big.output;
+  RunStats s = ReadStats(dir.File("small/stats.json")), b = ReadStats(dir.File("big/stats.json"));
+  EXPECT_LE(s.ortho_tile_buffer_bytes, int64_t(8) << 20);
+  EXPECT_GT(s.ortho_tiles, 7);
+  EXPECT_EQ(b.ortho_tiles, 1);
+  EXPECT_GT(b.ortho_tile_buffer_bytes, int64_t(50) << 20);
+  // Peak RSS: the in-memory run holds the whole light field, the budgeted one does not.
+  EXPECT_LT(s.peak_rss_bytes + (int64_t(40) << 20), b.peak_rss_bytes)
+      << s.peak_rss_bytes << " vs " << b.peak_rss_bytes;
+  EXPECT_EQ(Checksums(dir.File("small")), Checksums(dir.File("big")));
+  // One tile saves samples; small tiles re-trace their margins and save less (or nothing).
+  EXPECT_GT(b.positional_saving, 0.05);
+  EXPECT_LT(b.ortho_lattice_samples, b.ortho_per_hogel_samples);
+  EXPECT_LT(s.positional_saving, b.positional_saving);
+  // A budget below one hogel's light field (a DPP level-9 cone: ~0.7 M directions) is refused.
+  std::string fine = DppJob(dir.File("fine"), "level = 9\nselection = \"cone\"\nplanes = \"orthogonal\"\nmemory_budget_mb = 1\n");
+  test::WriteText(dir.File("fine.toml"), fine);
+  ExpectCliError("run --quiet " + dir.File("fine.toml"), 2, "memory_budget_mb is too small",
+                 dir.File("fine"));
+}
+
 TEST(Cli, CommandsAndHelp) {
   test::TempDir dir;
   test::WriteText(dir.File("job.toml"), MeshJob(kDuck, dir.File("out")));

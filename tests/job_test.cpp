@@ -223,6 +223,30 @@ TEST(Job, DppKeys) {
                  "finer than level 9");
 }
 
+TEST(Job, OrthogonalPlanesKeys) {
+  std::string text = Replace(kJob, "filter = \"bilinear\"\n",
+                             "filter = \"bilinear\"\nplanes = \"orthogonal\"\northo_spacing = 1.5\n"
+                             "ortho_reconstruction = \"nearest\"\nmemory_budget_mb = 64\n");
+  Job job = ParseJob(text, "job.toml", "/tmp");
+  EXPECT_EQ(job.method.planes, "orthogonal");
+  EXPECT_DOUBLE_EQ(job.method.ortho_spacing, 1.5);
+  EXPECT_EQ(job.method.memory_budget_mb, 64);
+  EXPECT_EQ(ParseJob(JobToToml(job), "r.toml", "/"), job);
+  ExpectRejected(Replace(text, "planes = \"orthogonal\"", "planes = \"ortho\""), "planes",
+                 "method.planes", "\"per_hogel\", \"orthogonal\"");
+  ExpectRejected(Replace(text, "ortho_spacing = 1.5", "ortho_spacing = 0.0"), "ortho_spacing",
+                 "method.ortho_spacing");
+  ExpectRejected(Replace(text, "memory_budget_mb = 64", "memory_budget_mb = 0"), "memory_budget_mb",
+                 "method.memory_budget_mb");
+  ExpectRejected(Replace(text, "ortho_reconstruction = \"nearest\"", "ortho_reconstruction = \"cubic\""),
+                 "ortho_reconstruction", "method.ortho_reconstruction");
+  ExpectRejected(Replace(text, "[method]", "[method]\nsupersample = 2"), "supersample",
+                 "method.supersample", "not supported yet");
+  // The ortho keys mean nothing with per-hogel planes.
+  ExpectRejected(Replace(kJob, "filter = \"bilinear\"\n", "filter = \"bilinear\"\nmemory_budget_mb = 64\n"),
+                 "memory_budget_mb", "unknown key 'method.memory_budget_mb'");
+}
+
 TEST(Job, MissingTablesAreReported) {
   std::vector<Diagnostic> items = Rejections("[method]\nname = \"direct\"\n");
   std::string all;
