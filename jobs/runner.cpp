@@ -268,6 +268,29 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
     }
   }
   plan.samples_per_hogel = window_px * m.supersample * m.supersample;
+  if (detailed && m.planes == "orthogonal") {
+    const Window printer = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
+    std::vector<glm::dvec3> dirs;
+    if (m.name == "2pp") {
+      dirs = WindowDirections(Window{printer.tan_half_x, printer.tan_half_y, m.window_x, m.window_y});
+    } else if (m.name == "direct") {
+      dirs = WindowDirections(printer);
+    } else {
+      DirectionSet set(plan.dpp->level);
+      DppTable table = BuildDppTable(set, printer, m.kernel, m.selection, m.cone_half_angle_deg);
+      for (int64_t t : table.triangles) dirs.push_back(set.Sample(t));
+    }
+    OrthoOptions o;
+    o.spacing_factor = m.ortho_spacing;
+    o.nearest = m.ortho_reconstruction == "nearest";
+    JobPlan::Ortho ortho;
+    ortho.lattice_samples = CountOrthoSamples(dirs, HogelGrid{job.hogels_x, job.hogels_y, p.hogel_pitch_mm}, rect, o);
+    ortho.per_hogel_samples = int64_t(dirs.size()) * rect.Count();
+    ortho.saving = 1.0 - double(ortho.lattice_samples) / double(ortho.per_hogel_samples);
+    ortho.predicted = PredictedPositionalSaving(WindowDirections(printer));
+    ortho.tile_hogels = (m.memory_budget_mb << 20) / (int64_t(dirs.size()) * 12);
+    plan.ortho = ortho;
+  }
   plan.samples_total = plan.samples_per_hogel * plan.hogels;
   const int64_t printer_px = int64_t(p.slm_width_px) * p.slm_height_px;
   plan.printer_pixels = printer_px * plan.hogels;
@@ -322,6 +345,16 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
                                           std::to_string(job.method.match_2pp_y) + ", matched").c_str()
                                        : "window with pixels as large as the level's samples",
                   d.ratio, d.predicted_seed, d.predicted_exact);
+    out += buf;
+  }
+  if (plan.ortho) {
+    const JobPlan::Ortho& o = *plan.ortho;
+    std::snprintf(buf, sizeof buf,
+                  "\northogonal   %.4g lattice samples against %.4g per hogel: saving %.1f%% on this "
+                  "grid, without tile margins (Table 6.2 for the printer window: %.1f%%)\n"
+                  "             %lld hogels per tile under memory_budget_mb = %lld",
+                  double(o.lattice_samples), double(o.per_hogel_samples), 100 * o.saving,
+                  100 * o.predicted, (long long)o.tile_hogels, (long long)job.method.memory_budget_mb);
     out += buf;
   }
   return out;

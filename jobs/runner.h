@@ -39,6 +39,13 @@ struct JobPlan {
     double table_seconds = 0;
   };
   std::optional<Dpp> dpp;
+  // orthogonal planes, when planned in detail: lattice samples against per-hogel samples.
+  struct Ortho {
+    int64_t lattice_samples = 0, per_hogel_samples = 0;
+    double saving = 0, predicted = 0;  // measured on this grid; Table 6.2 for the printer window
+    int64_t tile_hogels = 0;           // hogels per tile under the memory budget
+  };
+  std::optional<Ortho> ortho;
   int64_t hogels = 0;
   int64_t samples_per_hogel = 0;
   int64_t samples_total = 0;

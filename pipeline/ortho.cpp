@@ -113,17 +113,28 @@ int64_t TraceLattice(const RayScene& scene, const OrthoLattice& lattice, const g
     total += size_t(std::max<int64_t>(0, image->spans[r].m1 - image->spans[r].m0 + 1));
   }
   image->rgb.assign(total * 3, 0.0f);
+  // 4 x 4 blocks of lattice samples per packet: compact footprints keep the traversal coherent
+  // (16 samples of one row would spread over 16 pitches).
   glm::dvec3 points[16];
   float* outs[16];
-  for (size_t r = 0; r < image->spans.size(); ++r) {
-    const auto& span = image->spans[r];
-    for (int64_t m = span.m0; m <= span.m1; m += 16) {
-      const int lanes = int(std::min<int64_t>(16, span.m1 - m + 1));
-      for (int k = 0; k < lanes; ++k) {
-        points[k] = lattice.Point(m + k, span.n);
-        outs[k] = &image->rgb[(image->row_start[r] + size_t(m + k - span.m0)) * 3];
+  const auto& spans = image->spans;
+  for (size_t r0 = 0; r0 < spans.size(); r0 += 4) {
+    const size_t r1 = std::min(spans.size(), r0 + 4);
+    int64_t lo = INT64_MAX, hi = INT64_MIN;
+    for (size_t r = r0; r < r1; ++r) {
+      if (spans[r].m0 > spans[r].m1) continue;
+      lo = std::min(lo, spans[r].m0);
+      hi = std::max(hi, spans[r].m1);
+    }
+    for (int64_t m0 = lo; m0 <= hi; m0 += 4) {
+      int lanes = 0;
+      for (size_t r = r0; r < r1; ++r) {
+        for (int64_t m = std::max(m0, spans[r].m0); m <= std::min(m0 + 3, spans[r].m1); ++m) {
+          points[lanes] = lattice.Point(m, spans[r].n);
+          outs[lanes++] = &image->rgb[(image->row_start[r] + size_t(m - spans[r].m0)) * 3];
+        }
       }
-      TraceParallelLines(scene, points, d, lanes, outs, counters);
+      if (lanes > 0) TraceParallelLines(scene, points, d, lanes, outs, counters);
     }
   }
   return int64_t(total);
@@ -197,8 +208,12 @@ OrthoTotals RenderHogelsOrthogonal(Method& method, const RayScene& scene, const 
   const int width = rect.col1 - rect.col0, height = rect.row1 - rect.row0;
   // Square-ish tiles: the re-traced margin of a tile grows with its perimeter.
   const int64_t side = std::max<int64_t>(1, int64_t(std::sqrt(double(tile_hogels))));
-  totals.tile_w = int(std::min<int64_t>(width, side));
-  totals.tile_h = int(std::max<int64_t>(1, std::min<int64_t>(height, tile_hogels / totals.tile_w)));
+  // Balanced: equal tiles rather than full ones plus a thin remainder.
+  const int64_t tiles_x = (width + std::min<int64_t>(width, side) - 1) / std::min<int64_t>(width, side);
+  totals.tile_w = int((width + tiles_x - 1) / tiles_x);
+  const int64_t rows = std::max<int64_t>(1, std::min<int64_t>(height, tile_hogels / totals.tile_w));
+  const int64_t tiles_y = (height + rows - 1) / rows;
+  totals.tile_h = int((height + tiles_y - 1) / tiles_y);
   std::set<std::pair<int, int>> todo;
   for (HogelIndex h : hogels) todo.insert({h.row, h.col});
   std::vector<float> buffer;
