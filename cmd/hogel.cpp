@@ -1,16 +1,19 @@
 // hogel: the command line. Parses arguments, calls into jobs/, reports errors. Every error reaches
 // the user as one clear message and a non-zero exit: 2 for bad input, 1 for runtime failures,
 // 130 when interrupted.
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
+#include <glm/vec3.hpp>
 
 #include "common/error.h"
 #include "common/progress.h"
 #include "jobs/job.h"
 #include "jobs/runner.h"
+#include "preview/preview_command.h"
 
 namespace {
 
@@ -39,7 +42,32 @@ Examples:
   hogel run job.toml --resume               continue an interrupted run
   hogel plan job.toml                       hogels, samples and bytes, without rendering
   hogel check job.toml                      validate the job and its printer profile
+  hogel preview out/demo                    the view from on axis, with ground truth and error
+  hogel preview out/demo --eye 40,0,300 --pupil 4 -o left.png
+  hogel preview out/demo --sweep            views across the viewing zone: sheet, GIF, page, table
+  hogel preview out/demo --hogel 8,8 --scale 1   one hogel image (DPP: with pencil boundaries)
 )";
+
+// "X,Y,Z" -> numbers; throws InputError naming the option.
+std::vector<double> ParseNumbers(const std::string& option, const std::string& text, size_t count) {
+  std::vector<double> v;
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t comma = text.find(',', start);
+    std::string part = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    char* end = nullptr;
+    double x = std::strtod(part.c_str(), &end);
+    if (part.empty() || *end != 0 || !std::isfinite(x)) break;
+    v.push_back(x);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  if (v.size() != count) {
+    throw hogel::InputError(option, "is \"" + text + "\"; expected " + std::to_string(count) +
+                                        " comma-separated numbers");
+  }
+  return v;
+}
 
 }  // namespace
 
@@ -65,8 +93,58 @@ int main(int argc, char** argv) {
   CLI::App* check = app.add_subcommand("check", "Validate a job and its printer profile");
   check->add_option("JOB", job_path, "job file (TOML)")->required();
 
+  CLI::App* preview = app.add_subcommand("preview", "What a viewer sees, and how far it is from ground truth");
+  std::string out_dir, eye_text, hogel_text, grid_text = "7x5", output, sweep_dir;
+  double pupil = 0, distance = 0;
+  int pupil_samples = 16, scale = 0;
+  bool sweep = false, no_truth = false;
+  preview->add_option("OUTDIR", out_dir, "output folder of a finished run")->required();
+  preview->add_option("--eye", eye_text, "eye position X,Y,Z in mm (default on axis, 4 plate widths away)");
+  preview->add_option("--pupil", pupil, "pupil diameter, mm (default 0: a pinhole)")->check(CLI::Range(0.0, 100.0));
+  preview->add_option("--pupil-samples", pupil_samples, "points over the pupil")->check(CLI::Range(1, 1024));
+  preview->add_option("--scale", scale, "image pixels per hogel (default: ~512 px wide)")->check(CLI::Range(0, 64));
+  preview->add_option("-o,--output", output, "view image (default OUTDIR/preview.png)");
+  preview->add_flag("--no-truth", no_truth, "skip ground truth and metrics");
+  preview->add_flag("--sweep", sweep, "a grid of eye positions across the viewing zone");
+  preview->add_option("--distance", distance, "sweep distance, mm")->check(CLI::Range(1.0, 1e7));
+  preview->add_option("--grid", grid_text, "sweep grid COLSxROWS (default 7x5)");
+  preview->add_option("--out-dir", sweep_dir, "sweep folder (default OUTDIR/preview)");
+  preview->add_option("--hogel", hogel_text, "show hogel COL,ROW instead of a view");
+  preview->add_flag("--quiet", quiet, "no progress display");
+
   CLI11_PARSE(app, argc, argv);
   try {
+    if (preview->parsed()) {
+      hogel::PreviewOptions po;
+      po.dir = out_dir;
+      if (!eye_text.empty()) {
+        auto e = ParseNumbers("--eye", eye_text, 3);
+        po.eye = glm::dvec3(e[0], e[1], e[2]);
+      }
+      if (!hogel_text.empty()) {
+        auto h = ParseNumbers("--hogel", hogel_text, 2);
+        po.hogel = hogel::HogelIndex{int(h[0]), int(h[1])};
+      }
+      int cols = 0, rows = 0;
+      char tail = 0;
+      if (std::sscanf(grid_text.c_str(), "%dx%d%c", &cols, &rows, &tail) != 2 || cols < 1 ||
+          rows < 1 || cols * rows > 400) {
+        throw hogel::InputError("--grid", "is \"" + grid_text + "\"; expected COLSxROWS, e.g. 7x5");
+      }
+      po.sweep_columns = cols;
+      po.sweep_rows = rows;
+      po.pupil_mm = pupil;
+      po.pupil_samples = pupil_samples;
+      po.scale = scale;
+      po.output = output;
+      po.truth = !no_truth;
+      po.sweep = sweep;
+      po.distance_mm = distance;
+      po.sweep_dir = sweep_dir;
+      po.show_progress = !quiet;
+      hogel::RunPreview(po);
+      return 0;
+    }
     hogel::Job job = hogel::LoadJob(job_path);
     if (check->parsed()) {
       std::printf("%s: ok (printer %s, %dx%d hogels, method %s)\n", job_path.c_str(),

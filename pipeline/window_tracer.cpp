@@ -54,6 +54,13 @@ void TraceParallelLines(const RayScene& scene, const glm::dvec3* points, const g
              [&](int) -> const glm::dvec3& { return d; }, lanes, 1.0f, outs, false, counters);
 }
 
+void TraceLines(const RayScene& scene, const glm::dvec3* points, const glm::dvec3* dirs, int lanes,
+                float weight, float* const* outs, TraceCounters* counters) {
+  TraceLanes(scene, [&](int k) -> const glm::dvec3& { return points[k]; },
+             [&](int k) -> const glm::dvec3& { return dirs[k]; }, lanes, weight, outs, true,
+             counters);
+}
+
 void WindowTracer::Render(const glm::dvec3& p, ImageF* out, TraceCounters* counters) const {
   const int w = window_.width, h = window_.height, n = supersample_;
   out->Resize(w, h, 3);

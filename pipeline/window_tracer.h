@@ -29,6 +29,11 @@ void TracePacket(const RayScene& scene, const glm::dvec3& p, const glm::dvec3* d
 void TraceParallelLines(const RayScene& scene, const glm::dvec3* points, const glm::dvec3& d,
                         int lanes, float* const* outs, TraceCounters* counters);
 
+// General lanes: lane k is the line through points[k] with emitted direction dirs[k]; adds
+// weight x radiance to outs[k].
+void TraceLines(const RayScene& scene, const glm::dvec3* points, const glm::dvec3* dirs, int lanes,
+                float weight, float* const* outs, TraceCounters* counters);
+
 class WindowTracer {
  public:
   // `supersample` >= 1 directions per pixel axis.

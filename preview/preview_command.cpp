@@ -1,0 +1,228 @@
+#include "preview/preview_command.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include <glm/geometric.hpp>
+
+#include "common/error.h"
+#include "common/progress.h"
+#include <nlohmann/json.hpp>
+
+#include "formats/atomic_file.h"
+#include "formats/lightfield.h"
+#include "formats/stats_file.h"
+#include "jobs/job.h"
+#include "jobs/lightfield_keeper.h"
+#include "jobs/scene_setup.h"
+#include "pipeline/direction_set.h"
+#include "pipeline/dpp_table.h"
+#include "pipeline/ray_scene.h"
+#include "preview/hologram.h"
+#include "preview/outputs.h"
+#include "preview/views.h"
+
+namespace hogel {
+namespace {
+
+namespace fs = std::filesystem;
+
+double PlateSize(const HogelGrid& g) { return std::max(g.nx, g.ny) * g.pitch_mm; }
+
+int AutoScale(const HogelGrid& g, int requested) {
+  if (requested > 0) return requested;
+  return std::max(1, 512 / std::max(g.nx, g.ny));
+}
+
+std::unique_ptr<RayScene> LoadTruthScene(const std::string& dir) {
+  const std::string job_path = (fs::path(dir) / "job.resolved.toml").string();
+  if (!fs::exists(job_path)) {
+    throw InputError(job_path, "missing: ground truth needs the job (or use --no-truth)");
+  }
+  Job job = LoadJob(job_path);
+  return std::make_unique<RayScene>(BuildScene(job));
+}
+
+SweepEntry Describe(const glm::dvec3& eye) {
+  SweepEntry e;
+  e.eye = eye;
+  e.angle_x_deg = std::atan2(eye.x, eye.z) * 180 / M_PI;
+  e.angle_y_deg = std::atan2(eye.y, eye.z) * 180 / M_PI;
+  e.angle_deg = std::acos(glm::normalize(eye).z) * 180 / M_PI;
+  return e;
+}
+
+// The hogel image, and for DPP output the boundaries of the sample pencils over it; with a kept
+// light field, the kept samples shown through the constant kernel beside it.
+void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
+  const HogelIndex hi = *o.hogel;
+  if (hi.col < 0 || hi.row < 0 || hi.col >= h.Grid().nx || hi.row >= h.Grid().ny) {
+    throw InputError("--hogel", "is " + std::to_string(hi.col) + "," + std::to_string(hi.row) +
+                                    "; the grid is " + std::to_string(h.Grid().nx) + "x" +
+                                    std::to_string(h.Grid().ny));
+  }
+  ImageF image = h.DecodeHogel(hi);
+  const int scale = o.scale > 0 ? o.scale : 1;
+  const std::string base = o.output.empty()
+      ? (fs::path(o.dir) / ("hogel_" + std::to_string(hi.col) + "_" + std::to_string(hi.row))).string()
+      : fs::path(o.output).replace_extension("").string();
+  std::printf("hogel %d,%d: %s\n", hi.col, hi.row, h.FileOf(hi).first.c_str());
+  const std::string stats_path = (fs::path(o.dir) / kStatsName).string();
+  if (h.Method() == "dpp" && fs::exists(stats_path)) {
+    RunStats s = ReadStats(stats_path);
+    DirectionSet set(s.dpp_level);
+    const Window& w = h.CanonicalWindow();
+    std::vector<int64_t> owner(size_t(w.width) * w.height);
+    for (int r = 0; r < w.height; ++r)
+      for (int c = 0; c < w.width; ++c)
+        owner[size_t(r) * w.width + c] = set.Locate(Window::Direction(w.PixelToTan(c, r)));
+    ImageF outlined = image;
+    for (int r = 0; r + 1 < w.height; ++r)
+      for (int c = 0; c + 1 < w.width; ++c) {
+        int64_t t = owner[size_t(r) * w.width + c];
+        if (t != owner[size_t(r) * w.width + c + 1] || t != owner[size_t(r + 1) * w.width + c]) {
+          float* p = outlined.Pixel(c, r);
+          p[0] = 1.0f;
+          p[1] = 0.1f;
+          p[2] = 0.1f;
+        }
+      }
+    WriteViewPng(base + ".pencils.png", outlined, scale);
+    std::printf("  with the level-%d pencil boundaries: %s.pencils.png\n", s.dpp_level, base.c_str());
+    const std::string kept = (fs::path(o.dir) / HogelSamplesPath(hi)).string();
+    if (fs::exists(kept)) {
+      DirectionTable table = ReadDirectionTable((fs::path(o.dir) / kDirectionTableName).string());
+      HogelSamples samples = ReadHogelSamples(kept);
+      DppTable constant = BuildDppTable(DirectionSet(table.level), w, "constant", "window", 0);
+      ImageF lf(w.width, w.height, 3);
+      std::vector<float> scratch;
+      // The kept samples are in the job's selection order; map the constant kernel's onto them.
+      std::vector<float> reordered;
+      for (int64_t t : constant.triangles) {
+        auto at = std::lower_bound(table.triangles.begin(), table.triangles.end(), t);
+        size_t k = size_t(at - table.triangles.begin());
+        reordered.insert(reordered.end(), samples.rgb.begin() + k * 3, samples.rgb.begin() + k * 3 + 3);
+      }
+      constant.Gather(reordered.data(), &scratch, lf.pixels.data(), size_t(w.width) * w.height);
+      WriteViewPng(base + ".lightfield.png", lf, scale);
+      std::printf("  the kept light field (%zu samples, constant kernel): %s.lightfield.png\n",
+                  table.triangles.size(), base.c_str());
+    }
+  }
+  WriteViewPng(base + ".png", image, scale);
+  std::printf("  image: %s.png\n", base.c_str());
+}
+
+void Sweep(const PrintedHologram& h, const PreviewOptions& o, double distance, const RayScene* truth) {
+  const Window& w = h.CanonicalWindow();
+  std::vector<glm::dvec3> eyes;
+  for (int r = 0; r < o.sweep_rows; ++r)
+    for (int c = 0; c < o.sweep_columns; ++c) {
+      double fx = o.sweep_columns > 1 ? 2.0 * c / (o.sweep_columns - 1) - 1 : 0;
+      double fy = o.sweep_rows > 1 ? 1 - 2.0 * r / (o.sweep_rows - 1) : 0;
+      glm::dvec2 t(0.95 * w.tan_half_x * fx, 0.95 * w.tan_half_y * fy);
+      eyes.push_back(distance * Window::Direction(t));
+    }
+  ViewOptions vo{o.pupil_mm, o.pupil_samples};
+  Progress progress(int64_t(h.Grid().nx) * h.Grid().ny);
+  std::vector<ImageF> views;
+  {
+    std::optional<ProgressDisplay> display;
+    if (o.show_progress) display.emplace(progress, "hogels read", ProgressDisplay::StderrIsTerminal());
+    views = SynthesizeViews(h, eyes, vo, &progress);
+  }
+  std::vector<SweepEntry> entries;
+  std::vector<ImageF> truths;
+  if (truth) truths = GroundTruthViews(*truth, h.Grid(), w, eyes, vo);
+  for (size_t i = 0; i < eyes.size(); ++i) {
+    SweepEntry e = Describe(eyes[i]);
+    if (truth) {
+      e.has_truth = true;
+      e.metrics = CompareViews(views[i], truths[i]);
+    }
+    entries.push_back(e);
+  }
+  const std::string dir = o.sweep_dir.empty() ? (fs::path(o.dir) / "preview").string() : o.sweep_dir;
+  fs::create_directories(dir);
+  const int scale = AutoScale(h.Grid(), o.scale);
+  const int small = std::max(1, scale / 2);
+  WriteContactSheet((fs::path(dir) / "contact.png").string(), views, o.sweep_columns, small);
+  // Serpentine order: the eye moves smoothly across the zone.
+  std::vector<ImageF> frames;
+  for (int r = 0; r < o.sweep_rows; ++r)
+    for (int k = 0; k < o.sweep_columns; ++k) {
+      int c = r % 2 == 0 ? k : o.sweep_columns - 1 - k;
+      frames.push_back(views[size_t(r) * o.sweep_columns + c]);
+    }
+  WriteSweepGif((fs::path(dir) / "sweep.gif").string(), frames, scale, 6);
+  WriteSweepTables(dir, entries, h.Method());
+  WriteSweepPage((fs::path(dir) / "index.html").string(), views, entries, o.sweep_columns,
+                 o.sweep_rows, scale, "hogel preview: " + fs::path(o.dir).filename().string());
+  if (truth) WriteContactSheet((fs::path(dir) / "truth.png").string(), truths, o.sweep_columns, small);
+  std::printf("sweep: %zu eye positions at %.0f mm over the viewing zone -> %s/\n", eyes.size(),
+              distance, dir.c_str());
+  std::printf("  contact.png%s, sweep.gif, metrics.csv, metrics.json, index.html (open it in a browser)\n",
+              truth ? ", truth.png" : "");
+  if (truth) {
+    std::printf("  %8s %8s %8s %9s %7s %8s\n", "x deg", "y deg", "off deg", "PSNR dB", "SSIM", "max err");
+    for (const SweepEntry& e : entries) {
+      std::printf("  %8.1f %8.1f %8.1f %9.2f %7.4f %8.4f\n", e.angle_x_deg, e.angle_y_deg,
+                  e.angle_deg, e.metrics.psnr_db, e.metrics.ssim, e.metrics.max_abs);
+    }
+  }
+}
+
+}  // namespace
+
+void RunPreview(const PreviewOptions& o) {
+  PrintedHologram h = PrintedHologram::Open(o.dir);
+  if (o.hogel) {
+    ShowHogel(h, o);
+    return;
+  }
+  const double distance = o.distance_mm > 0 ? o.distance_mm
+                          : o.eye ? glm::length(*o.eye)
+                                  : std::max(300.0, 4 * PlateSize(h.Grid()));
+  std::unique_ptr<RayScene> truth = o.truth ? LoadTruthScene(o.dir) : nullptr;
+  if (o.sweep) {
+    Sweep(h, o, distance, truth.get());
+    return;
+  }
+  const glm::dvec3 eye = o.eye ? *o.eye : glm::dvec3(0, 0, distance);
+  if (!(eye.z > 0)) throw InputError("--eye", "must be in front of the plate (z > 0)");
+  ViewOptions vo{o.pupil_mm, o.pupil_samples};
+  Progress progress(int64_t(h.Grid().nx) * h.Grid().ny);
+  std::vector<ImageF> views;
+  {
+    std::optional<ProgressDisplay> display;
+    if (o.show_progress) display.emplace(progress, "hogels read", ProgressDisplay::StderrIsTerminal());
+    views = SynthesizeViews(h, {eye}, vo, &progress);
+  }
+  const std::string out = o.output.empty() ? (fs::path(o.dir) / "preview.png").string() : o.output;
+  const std::string stem = fs::path(out).replace_extension("").string();
+  const int scale = AutoScale(h.Grid(), o.scale);
+  WriteViewPng(out, views[0], scale);
+  std::printf("view from (%.1f, %.1f, %.1f) mm%s: %s\n", eye.x, eye.y, eye.z,
+              o.pupil_mm > 0 ? (", pupil " + std::to_string(o.pupil_mm) + " mm").c_str() : "",
+              out.c_str());
+  if (truth) {
+    ImageF t = GroundTruthViews(*truth, h.Grid(), h.CanonicalWindow(), {eye}, vo)[0];
+    ViewMetrics m = CompareViews(views[0], t);
+    WriteViewPng(stem + ".truth.png", t, scale);
+    WriteViewPng(stem + ".error.png", ErrorMap(views[0], t, 4.0f), scale);
+    std::printf("ground truth: %s.truth.png, error x4: %s.error.png\n", stem.c_str(), stem.c_str());
+    std::printf("PSNR %.2f dB, SSIM %.4f, max error %.4f (sRGB, 0..1)\n", m.psnr_db, m.ssim, m.max_abs);
+    SweepEntry e = Describe(eye);
+    nlohmann::json j = {{"method", h.Method()},
+                        {"eye_mm", {eye.x, eye.y, eye.z}},
+                        {"angle_deg", e.angle_deg},
+                        {"pupil_mm", o.pupil_mm},
+                        {"psnr_db", m.psnr_db},
+                        {"ssim", m.ssim},
+                        {"max_abs", m.max_abs}};
+    WriteFileAtomically(stem + ".json", j.dump(1) + "\n");
+  }
+}
+
+}  // namespace hogel
