@@ -14,6 +14,10 @@
 #include "jobs/job.h"
 #include "jobs/runner.h"
 #include "preview/preview_command.h"
+#include "printers/profile.h"
+#include "reports/compare.h"
+#include "reports/sample_counts.h"
+#include "reports/stability.h"
 
 namespace {
 
@@ -46,6 +50,9 @@ Examples:
   hogel preview out/demo --eye 40,0,300 --pupil 4 -o left.png
   hogel preview out/demo --sweep            views across the viewing zone: sheet, GIF, page, table
   hogel preview out/demo --hogel 8,8 --scale 1   one hogel image (DPP: with pencil boundaries)
+  hogel report sample-counts --printer seed-2mm  Tables 6.1 and 6.2, analytic and measured
+  hogel report compare jobs/duck.toml       2PP vs DPP configurations: accuracy against cost
+  hogel report stability                    where the methods break down, and the refusals
 )";
 
 // "X,Y,Z" -> numbers; throws InputError naming the option.
@@ -112,8 +119,54 @@ int main(int argc, char** argv) {
   preview->add_option("--hogel", hogel_text, "show hogel COL,ROW instead of a view");
   preview->add_flag("--quiet", quiet, "no progress display");
 
+  CLI::App* report = app.add_subcommand("report", "Tables and charts comparing the sampling methods");
+  report->require_subcommand(1);
+  std::string report_dir, printer_name;
+  CLI::App* counts = report->add_subcommand("sample-counts", "Seed Tables 6.1 and 6.2, analytic and measured");
+  counts->add_option("--printer", printer_name, "also a printer profile's own window");
+  counts->add_option("--out", report_dir, "report folder (default out/report-sample-counts)");
+  CLI::App* compare = report->add_subcommand("compare", "Run a job under many configurations: accuracy against cost");
+  compare->add_option("JOB", job_path, "job file (TOML)")->required();
+  compare->add_option("--out", report_dir, "report folder (default OUTPUT_DIR-compare)");
+  compare->add_flag("--quiet", quiet, "no progress display");
+  CLI::App* stability = report->add_subcommand("stability", "Sweep the parameters where methods break down");
+  stability->add_option("--out", report_dir, "report folder (default out/report-stability)");
+
   CLI11_PARSE(app, argc, argv);
   try {
+    if (counts->parsed()) {
+      std::optional<hogel::PrinterProfile> printer;
+      if (!printer_name.empty()) {
+        std::string path = hogel::FindPrinterFile(printer_name, ".");
+        if (path.empty()) throw hogel::InputError("--printer", "names \"" + printer_name + "\", which is no profile");
+        printer = hogel::LoadPrinter(path);
+      }
+      std::string dir = report_dir.empty() ? "out/report-sample-counts" : report_dir;
+      hogel::WriteSampleCountsReport(dir, printer);
+      std::printf("sample counts report: %s/index.html (table61.csv, table62.csv, sample_counts.json)\n", dir.c_str());
+      return 0;
+    }
+    if (stability->parsed()) {
+      std::string dir = report_dir.empty() ? "out/report-stability" : report_dir;
+      auto rows = hogel::RunStabilityReport(dir);
+      int refused = 0;
+      for (const auto& r : rows) refused += r.refused;
+      std::printf("stability report: %zu configurations, %d refused: %s/index.html\n", rows.size(), refused, dir.c_str());
+      return 0;
+    }
+    if (compare->parsed()) {
+      hogel::Job job = hogel::LoadJob(job_path);
+      std::string dir = report_dir.empty() ? job.output.dir + "-compare" : report_dir;
+      auto rows = hogel::RunCompareReport(job, dir, !quiet);
+      std::printf("%-34s %12s %8s %12s %9s %9s %s\n", "configuration", "samples", "wall s", "bytes", "view dB", "hogel dB", "Pareto");
+      for (const auto& r : rows) {
+        std::printf("%-34s %12lld %8.2f %12lld %9.2f %9.2f %s\n", r.name.c_str(), (long long)r.samples,
+                    r.stats.total_wall_s, (long long)r.stats.bytes_on_disk, r.view_psnr_db, r.hogel_psnr_db,
+                    r.pareto ? "*" : "");
+      }
+      std::printf("compare report: %s/index.html\n", dir.c_str());
+      return 0;
+    }
     if (preview->parsed()) {
       hogel::PreviewOptions po;
       po.dir = out_dir;

@@ -1,0 +1,71 @@
+// Benchmark: preview views per second for a 150 x 150-hogel hologram at the seed printer's
+// 1280 x 1024, with and without pupil sampling. The hologram is rendered once into a cache folder
+// (2PP 320 x 256 on the duck, LZW TIFF; ~2 GB) and reused.
+//
+//   hogel_bench_preview [--hogels N] [--cache DIR]
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "common/parallel.h"
+#include "common/progress.h"
+#include "common/stats.h"
+#include "jobs/job.h"
+#include "jobs/runner.h"
+#include "preview/hologram.h"
+#include "preview/views.h"
+
+namespace hogel {
+namespace {
+
+int Main(int argc, char** argv) {
+  int n = 150;
+  std::string cache = (std::filesystem::temp_directory_path() / "hogel-bench-preview").string();
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--hogels" && i + 1 < argc) n = std::stoi(argv[++i]);
+    else if (a == "--cache" && i + 1 < argc) cache = argv[++i];
+  }
+  cache += "-" + std::to_string(n);
+  if (!std::filesystem::exists(cache + "/manifest.json")) {
+    std::printf("rendering the %dx%d hologram into %s (once)...\n", n, n, cache.c_str());
+    std::string text =
+        "[scene]\nmesh = \"/usr/share/assimp/models/Collada/duck.dae\"\n"
+        "fit = { center_mm = [0.0, 0.0, -20.0], radius_mm = " + std::to_string(0.4 * n) + " }\n"
+        "[hologram]\nhogels = [" + std::to_string(n) + ", " + std::to_string(n) +
+        "]\nprinter = \"seed-2mm\"\n[method]\nname = \"2pp\"\nwindow = [320, 256]\n"
+        "[output]\ndir = \"" + cache + "\"\n";
+    Job job = ParseJob(text, "bench.toml", ".");
+    RunOptions o;
+    o.log = false;
+    Progress progress;
+    RunStats s = RunJob(job, o, &progress);
+    std::printf("rendered in %.0f s, %.2f GB on disk\n", s.total_wall_s, s.bytes_on_disk / 1e9);
+  }
+  PrintedHologram h = PrintedHologram::Open(cache);
+  std::printf("%dx%d hogels of 1280x1024, %d threads; every view reads every hogel once per batch\n",
+              n, n, ThreadsInUse());
+  std::vector<glm::dvec3> sweep;
+  for (int r = 0; r < 5; ++r)
+    for (int c = 0; c < 7; ++c) sweep.push_back({(c - 3) * 150.0, (r - 2) * 150.0, 1500.0});
+  struct Case {
+    const char* name;
+    std::vector<glm::dvec3> eyes;
+    ViewOptions options;
+  };
+  for (const Case& c : {Case{"1 view, pinhole", {{0, 0, 1500}}, {0, 1}},
+                        Case{"1 view, 4 mm pupil x 16", {{0, 0, 1500}}, {4, 16}},
+                        Case{"35 views, pinhole", sweep, {0, 1}},
+                        Case{"35 views, 4 mm pupil x 16", sweep, {4, 16}}}) {
+    Stopwatch w;
+    SynthesizeViews(h, c.eyes, c.options, nullptr);
+    double s = w.Seconds();
+    std::printf("  %-26s %7.1f s  %.3f views/s\n", c.name, s, c.eyes.size() / s);
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace hogel
+
+int main(int argc, char** argv) { return hogel::Main(argc, argv); }

@@ -1,0 +1,122 @@
+#include "reports/charts.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "common/error.h"
+#include "formats/atomic_file.h"
+
+namespace hogel {
+namespace {
+
+std::string Escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else out += c;
+  }
+  return out;
+}
+
+std::string Quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? '\'' : c;
+  return out + "\"";
+}
+
+}  // namespace
+
+std::string Fmt(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+void WriteCsv(const std::string& path, const std::vector<std::vector<std::string>>& rows) {
+  std::ostringstream out;
+  for (const auto& row : rows) {
+    for (size_t i = 0; i < row.size(); ++i) out << (i ? "," : "") << row[i];
+    out << "\n";
+  }
+  WriteFileAtomically(path, out.str());
+}
+
+std::string HtmlTable(const std::vector<std::vector<std::string>>& rows) {
+  std::ostringstream out;
+  out << "<table>";
+  for (size_t r = 0; r < rows.size(); ++r) {
+    out << "<tr>";
+    for (const std::string& cell : rows[r]) {
+      out << (r == 0 ? "<th>" : "<td>") << Escape(cell) << (r == 0 ? "</th>" : "</td>");
+    }
+    out << "</tr>";
+  }
+  out << "</table>";
+  return out.str();
+}
+
+std::string RenderChart(const std::string& dir, const Chart& c) {
+  namespace fs = std::filesystem;
+  std::vector<std::vector<std::string>> rows{{"series", c.x_label, c.y_label}};
+  for (const Series& s : c.series)
+    for (size_t i = 0; i < s.x.size(); ++i) rows.push_back({s.title, Fmt(s.x[i], 6), Fmt(s.y[i], 6)});
+  WriteCsv((fs::path(dir) / (c.name + ".csv")).string(), rows);
+  const std::string svg = (fs::path(dir) / (c.name + ".svg")).string();
+  std::ostringstream script;
+  script << "set terminal svg size 760,460 dynamic font 'sans,12' background '#ffffff'\n"
+         << "set output " << Quoted(svg + ".partial") << "\n"
+         << "set title " << Quoted(c.title) << "\nset xlabel " << Quoted(c.x_label)
+         << "\nset ylabel " << Quoted(c.y_label) << "\nset grid\nset key outside right top\n";
+  if (c.log_x) script << "set logscale x\n";
+  if (c.log_y) script << "set logscale y\n";
+  script << "plot ";
+  for (size_t i = 0; i < c.series.size(); ++i) {
+    script << (i ? ", " : "") << "'-' using 1:2 with " << c.series[i].style << " title "
+           << Quoted(c.series[i].title);
+  }
+  script << "\n";
+  for (const Series& s : c.series) {
+    for (size_t i = 0; i < s.x.size(); ++i) script << Fmt(s.x[i], 9) << " " << Fmt(s.y[i], 9) << "\n";
+    script << "e\n";
+  }
+  const std::string script_path = svg + ".gp";
+  WriteFileAtomically(script_path, script.str());
+  const std::string command = "gnuplot " + Quoted(script_path) + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) throw RuntimeError("cannot run gnuplot (scripts/deps.sh installs gnuplot-nox)");
+  std::string output;
+  char buf[512];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) output.append(buf, n);
+  int status = pclose(pipe);
+  if (status != 0 || !fs::exists(svg + ".partial")) {
+    throw RuntimeError("gnuplot failed on " + script_path + ": " + output +
+                       " (is gnuplot installed? scripts/deps.sh installs gnuplot-nox)");
+  }
+  fs::rename(svg + ".partial", svg);
+  std::ifstream in(svg);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void WriteReportPage(const std::string& path, const std::string& title,
+                     const std::vector<std::pair<std::string, std::string>>& sections) {
+  std::ostringstream html;
+  html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << Escape(title)
+       << "</title>\n<style>body{font:14px sans-serif;margin:24px;max-width:1100px}"
+          "table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #ccc;padding:3px 8px;"
+          "text-align:right}th{background:#eee}h2{margin-top:28px}svg{max-width:100%;height:auto}"
+          "</style></head><body>\n<h1 id=\"report-title\">" << Escape(title) << "</h1>\n";
+  for (const auto& [heading, body] : sections) {
+    html << "<h2>" << Escape(heading) << "</h2>\n" << body << "\n";
+  }
+  html << "</body></html>\n";
+  WriteFileAtomically(path, html.str());
+}
+
+}  // namespace hogel

@@ -1,0 +1,22 @@
+// `hogel report stability`: the parameters where methods break down — fields of view towards
+// 180 degrees, very low and very high levels and resolutions, scenes far from the plate or beside
+// it — and what happens: counts, accuracy proxies, refusals. Every configuration goes through
+// the real job reader, planner and (for the small ones) runner; refusals are their messages.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace hogel {
+
+struct StabilityRow {
+  std::string group;    // "fov", "level", "resolution", "scene", "refusal"
+  std::string config;   // what was asked
+  bool refused = false;
+  std::string outcome;  // the counts, or the refusal message
+  double x = 0, y2pp = 0, ydpp = 0;  // chart data where it applies
+};
+
+std::vector<StabilityRow> RunStabilityReport(const std::string& dir);
+
+}  // namespace hogel

@@ -1,0 +1,137 @@
+// Reports: the seed's tables to their printed digits, a compare run whose numbers are its stats
+// files', the documented refusals of the stability sweep, and every page in headless Chromium.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "formats/stats_file.h"
+#include "jobs/job.h"
+#include "reports/compare.h"
+#include "reports/sample_counts.h"
+#include "reports/stability.h"
+#include "tests/test_util.h"
+
+namespace hogel {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string DumpDom(const std::string& page, const std::string& profile) {
+  const std::string command =
+      "timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic "
+      "--no-first-run --disable-background-networking --disable-component-update --disable-sync "
+      "--user-data-dir=" + profile + " --dump-dom 'file://" + page + "' 2>/dev/null";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string dom;
+  char buf[4096];
+  size_t n;
+  while (pipe && (n = fread(buf, 1, sizeof buf, pipe)) > 0) dom.append(buf, n);
+  if (pipe) pclose(pipe);
+  return dom;
+}
+
+void ExpectPageRenders(const std::string& page, const std::string& title, const test::TempDir& dir) {
+  ASSERT_TRUE(fs::exists("/usr/bin/chromium")) << "scripts/deps.sh installs chromium";
+  std::string dom = DumpDom(page, dir.File("chrome"));
+  EXPECT_NE(dom.find("id=\"report-title\">" + title), std::string::npos) << dom.substr(0, 300);
+  EXPECT_NE(dom.find("<svg"), std::string::npos) << "the charts are in the page";
+}
+
+TEST(Report, Table61MatchesTheSeed) {
+  std::vector<Table61Row> rows = Table61(32);
+  auto at = [&](double fov) {
+    for (const auto& r : rows)
+      if (r.fov_deg == fov) return r;
+    throw std::runtime_error("no row");
+  };
+  EXPECT_NEAR(at(90).ratio_seed, 0.555, 5e-4);
+  EXPECT_NEAR(at(110).ratio_seed, 0.386, 5e-4);
+  EXPECT_NEAR(at(90).n2_omega, 4.000, 5e-4);
+  EXPECT_NEAR(at(110).n2_omega, 8.158, 5e-4);
+  EXPECT_NEAR(at(90).d_omega_seed, 2.221, 5e-4);
+  EXPECT_NEAR(at(110).d_omega_seed, 3.145, 5e-4);
+  EXPECT_LT(at(110).ratio_exact, at(110).ratio_seed);  // the exact window is smaller
+  for (const auto& r : rows) {
+    EXPECT_GE(r.level, 0) << r.fov_deg;
+    EXPECT_GE(r.d_cone, r.d_window);
+  }
+}
+
+TEST(Report, Table62MatchesTheSeed) {
+  const int seed[] = {1, 2, 3, 5, 8, 11, 14, 18, 23, 28, 34, 42, 50, 60, 71, 84};
+  std::vector<Table62Row> rows = Table62(1280, 1024, 6);
+  ASSERT_EQ(rows.size(), 16u);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(std::lround(100 * rows[i].saving_2pp), seed[i]) << rows[i].fov_x_deg << " deg";
+    // DPP saves less (at narrow fields both save about nothing; there they agree within 0.1%).
+    if (rows[i].fov_x_deg >= 60) {
+      EXPECT_LT(rows[i].saving_dpp, rows[i].saving_2pp) << rows[i].fov_x_deg;
+    } else {
+      EXPECT_NEAR(rows[i].saving_dpp, rows[i].saving_2pp, 0.01) << rows[i].fov_x_deg;
+    }
+  }
+}
+
+TEST(Report, SampleCountsPage) {
+  test::TempDir dir;
+  WriteSampleCountsReport(dir.File("counts"), LoadPrinter(FindPrinterFile("seed-2mm", ".")));
+  for (const char* f : {"index.html", "table61.csv", "table62.csv", "sample_counts.json",
+                        "table61_ratio.svg", "table61_ratio.csv", "table62_savings.svg"}) {
+    EXPECT_TRUE(fs::exists(dir.File(std::string("counts/") + f))) << f;
+  }
+  ExpectPageRenders(dir.File("counts/index.html"), "hogel report: sample counts", dir);
+}
+
+TEST(Report, CompareNumbersAreTheStatsFiles) {
+  test::TempDir dir;
+  std::string text = test::ReadText(test::SourcePath("jobs/compare-small.toml"));
+  text.replace(text.find("hogels = [12, 12]"), 17, "hogels = [6, 6]");
+  Job job = ParseJob(text, "job.toml", dir.Path());
+  std::vector<CompareRow> rows = RunCompareReport(job, dir.File("cmp"), false);
+  ASSERT_EQ(rows.size(), CompareConfigurations(job).size());
+  nlohmann::json j = nlohmann::json::parse(test::ReadText(dir.File("cmp/compare.json")));
+  ASSERT_EQ(j.size(), rows.size());
+  int pareto = 0;
+  for (const auto& r : j) {
+    RunStats s = ReadStats(dir.File("cmp/" + r["stats"].get<std::string>()));
+    EXPECT_EQ(r["samples_traced"].get<int64_t>(), s.samples_traced) << r["name"];
+    EXPECT_EQ(r["bytes_on_disk"].get<int64_t>(), s.bytes_on_disk);
+    EXPECT_EQ(r["bytes_uncompressed"].get<int64_t>(), s.bytes_uncompressed);
+    EXPECT_DOUBLE_EQ(r["total_wall_s"].get<double>(), s.total_wall_s);
+    EXPECT_EQ(r["job_hash"], s.job_hash);
+    const int64_t expected = s.planes == "orthogonal" ? s.ortho_lattice_samples
+                                                      : s.samples_traced + s.lines_culled;
+    EXPECT_EQ(r["samples"].get<int64_t>(), expected);
+    EXPECT_GT(r["view_psnr_db"].get<double>(), 10.0);
+    pareto += r["pareto"].get<bool>();
+  }
+  EXPECT_GE(pareto, 1);
+  // A second run reads the outputs already there: the same numbers.
+  std::vector<CompareRow> again = RunCompareReport(job, dir.File("cmp"), false);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_DOUBLE_EQ(again[i].stats.total_wall_s, rows[i].stats.total_wall_s) << "reused";
+  }
+  ExpectPageRenders(dir.File("cmp/index.html"), "hogel report: compare", dir);
+}
+
+TEST(Report, StabilityRefusesTheDocumentedConfigurations) {
+  test::TempDir dir;
+  std::vector<StabilityRow> rows = RunStabilityReport(dir.File("stab"));
+  std::set<std::string> refused;
+  for (const StabilityRow& r : rows) {
+    if (r.refused) refused.insert(r.config);
+    EXPECT_EQ(r.outcome.find("nan"), std::string::npos) << r.config << ": " << r.outcome;
+  }
+  const std::set<std::string> documented = {
+      "square window 180.0 deg, DPP matched to 64x64", "DPP level 10", "2PP window 65x65",
+      "DPP matched to a 16384x16384 window", "cone narrower than the window",
+      "orthogonal planes, budget below one hogel", "field of view 200 deg", "pitch 0"};
+  EXPECT_EQ(refused, documented);
+  ExpectPageRenders(dir.File("stab/index.html"), "hogel report: stability", dir);
+}
+
+}  // namespace
+}  // namespace hogel
