@@ -289,6 +289,18 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, const std::stri
   return table;
 }
 
+std::vector<std::pair<int64_t, double>> DppWeightsAt(const DirectionSet& set, const glm::dvec3& d,
+                                                     const std::string& kernel) {
+  if (kernel != "linear") return {{set.Locate(d), 1.0}};
+  Adjacency adjacency(set);
+  PixelTaps p = LinearTaps(set, adjacency, d);
+  std::map<int64_t, double> w;
+  w[p.t] += p.l[0];
+  w[p.n] += p.l[1];
+  for (int64_t r : *p.ring) w[r] += p.l[2] / double(p.ring->size());
+  return {w.begin(), w.end()};
+}
+
 double RectangleSolidAngle(double x0, double x1, double y0, double y1) {
   auto f = [](double x, double y) { return std::atan(x * y / std::sqrt(1 + x * x + y * y)); };
   return f(x1, y1) - f(x0, y1) - f(x1, y0) + f(x0, y0);

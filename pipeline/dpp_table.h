@@ -68,6 +68,11 @@ struct DppTable {
 DppTable BuildDppTable(const DirectionSet& set, const Window& printer, const std::string& kernel,
                        const std::string& selection, double cone_half_angle_deg);
 
+// The kernel's weights for one direction, by triangle index (what a table row holds, expanded):
+// for probing directions on vertices, edges and poles.
+std::vector<std::pair<int64_t, double>> DppWeightsAt(const DirectionSet& set, const glm::dvec3& d,
+                                                     const std::string& kernel);
+
 // Exact solid angle (sr) of the window-coordinate rectangle [x0, x1] x [y0, y1] at distance 1.
 double RectangleSolidAngle(double x0, double x1, double y0, double y1);
 // The largest solid angle of a pixel of an M x N window (the pixel at the centre).

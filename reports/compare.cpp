@@ -140,8 +140,10 @@ std::vector<CompareRow> RunCompareReport(const Job& job, const std::string& dir,
   }
   // Charts and tables.
   auto chart = [&](const std::string& name, const std::string& title, const std::string& x_label,
-                   auto cost, bool log_x) {
-    Chart c{name, title, x_label, "view PSNR against direct (dB)"};
+                   auto cost, bool log_x, bool hogel_psnr = false) {
+    Chart c{name, title, x_label,
+            hogel_psnr ? "hogel-image PSNR against direct (dB)" : "view PSNR against direct (dB)"};
+    auto psnr = [&](const CompareRow& r) { return hogel_psnr ? r.hogel_psnr_db : r.view_psnr_db; };
     c.log_x = log_x;
     for (const std::string& family : {std::string("2pp"), std::string("dpp")}) {
       for (const std::string& planes : {std::string("per_hogel"), std::string("orthogonal")}) {
@@ -149,7 +151,7 @@ std::vector<CompareRow> RunCompareReport(const Job& job, const std::string& dir,
         for (const CompareRow& r : rows) {
           if (r.method.name == family && r.method.planes == planes) {
             s.x.push_back(cost(r));
-            s.y.push_back(r.view_psnr_db);
+            s.y.push_back(psnr(r));
           }
         }
         if (!s.x.empty()) c.series.push_back(s);
@@ -226,6 +228,9 @@ std::vector<CompareRow> RunCompareReport(const Job& job, const std::string& dir,
                   [](const CompareRow& r) { return r.stats.total_wall_s; }, false) +
             chart("psnr_vs_bytes", "Accuracy against bytes on disk", "bytes on disk",
                   [](const CompareRow& r) { return double(r.stats.bytes_on_disk); }, true) +
+            chart("hogel_psnr_vs_samples", "Hogel-image accuracy against samples traced",
+                  "samples (lines or lattice samples)",
+                  [](const CompareRow& r) { return double(r.samples); }, true, true) +
             HtmlTable(table)},
        {"Seed chapter 6: 2PP against DPP", ch6}});
   return rows;

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
@@ -111,6 +112,42 @@ std::vector<StabilityRow> RunStabilityReport(const std::string& dir) {
            {"sphere 1 m in front", "[0.0, 0.0, 1000.0]"}, {"sphere beside the plate (grazing)", "[200.0, 0.0, 1.0]"}}) {
     std::string scene = "[[scene.objects]]\ntype = \"sphere\"\ncenter_mm = " + center + "\nradius_mm = 3.0\n";
     rows.push_back(Try("scene", name, JobText(scene, two, Printer(90, 90, 64, 64), scratch), true));
+  }
+  // Directions exactly on vertices and edges of the tessellation, and a hair from the poles: the
+  // kernels still give one containing triangle and weights that are a partition of unity.
+  {
+    DirectionSet set(7);
+    const auto& v = DirectionSet::BaseVertices();
+    std::vector<std::pair<std::string, std::vector<glm::dvec3>>> probes(3);
+    probes[0].first = "directions on the 12 base vertices";
+    probes[0].second.assign(v.begin(), v.end());
+    probes[1].first = "directions on the midpoints of the 30 base edges (each from both faces)";
+    for (const auto& f : DirectionSet::BaseFaces())
+      for (int e = 0; e < 3; ++e) probes[1].second.push_back(glm::normalize(v[f[e]] + v[f[(e + 1) % 3]]));
+    probes[2].first = "directions 1e-12 rad from the poles";
+    for (int k = 0; k < 8; ++k)
+      for (double y : {1.0, -1.0})
+        probes[2].second.push_back(glm::normalize(glm::dvec3(1e-12 * std::cos(k), y, 1e-12 * std::sin(k))));
+    for (const auto& [name, dirs] : probes) {
+      StabilityRow r{"edges and poles", name + " (level 7, linear kernel)"};
+      double worst = 0;
+      bool finite = true;
+      for (const glm::dvec3& d : dirs) {
+        double sum = 0;
+        for (auto [t, w] : DppWeightsAt(set, d, "linear")) {
+          finite = finite && std::isfinite(w) && w >= 0;
+          sum += w;
+        }
+        worst = std::max(worst, std::abs(sum - 1));
+      }
+      r.refused = !finite;
+      char sum_text[64];
+      std::snprintf(sum_text, sizeof sum_text, "%.1e", worst);
+      r.outcome = std::to_string(dirs.size()) + " directions: weights " +
+                  (finite ? "finite and non-negative" : "NOT finite") + ", sums within " +
+                  sum_text + " of 1";
+      rows.push_back(r);
+    }
   }
   // Configurations that cannot work: refused up front.
   rows.push_back(Try("refusal", "DPP matched to a 16384x16384 window",
