@@ -97,23 +97,52 @@ ImageF PrintedHologram::DecodeHogel(HogelIndex h) const {
                                std::to_string(file_w_) + "x" + std::to_string(file_h_));
   }
   const int ch = spec.nchannels;
-  std::vector<float> raw(size_t(spec.width) * spec.height * ch);
-  if (!in->read_image(page, 0, 0, ch, OIIO::TypeDesc::FLOAT, raw.data())) {
+  // Integer files are sRGB-encoded: decode them through a table, not a pow per sample.
+  const bool integer = !linear_ && (spec.format == OIIO::TypeDesc::UINT8 || spec.format == OIIO::TypeDesc::UINT16);
+  const bool wide = spec.format == OIIO::TypeDesc::UINT16;
+  static const std::vector<float> lut8 = [] {
+    std::vector<float> t(256);
+    for (int i = 0; i < 256; ++i) t[i] = SrgbToLinear(i / 255.0f);
+    return t;
+  }();
+  static const std::vector<float> lut16 = [] {
+    std::vector<float> t(65536);
+    for (int i = 0; i < 65536; ++i) t[i] = SrgbToLinear(i / 65535.0f);
+    return t;
+  }();
+  const size_t samples = size_t(spec.width) * spec.height * ch;
+  std::vector<float> raw;
+  std::vector<uint8_t> codes8;
+  std::vector<uint16_t> codes16;
+  bool ok;
+  // Native integer reads: converting through OIIO's float path costs more than the decode.
+  if (integer && wide) {
+    codes16.resize(samples);
+    ok = in->read_image(page, 0, 0, ch, OIIO::TypeDesc::UINT16, codes16.data());
+  } else if (integer) {
+    codes8.resize(samples);
+    ok = in->read_image(page, 0, 0, ch, OIIO::TypeDesc::UINT8, codes8.data());
+  } else {
+    raw.resize(samples);
+    ok = in->read_image(page, 0, 0, ch, OIIO::TypeDesc::FLOAT, raw.data());
+  }
+  if (!ok) {
     throw InputError(path, HogelName(h) + ": cannot decode (truncated or corrupt?): " +
                                in->geterror());
   }
+  auto value = [&](size_t i) {
+    if (!integer) return linear_ ? raw[i] : SrgbToLinear(raw[i]);
+    return wide ? lut16[codes16[i]] : lut8[codes8[i]];
+  };
   // Back to the canonical orientation, in linear light.
   ImageF out(window_.width, window_.height, 3);
   for (int y = 0; y < file_h_; ++y)
     for (int x = 0; x < file_w_; ++x) {
       int c, r;
       FileToCanonical(orientation_, window_.width, window_.height, x, y, &c, &r);
-      const float* s = &raw[(size_t(y) * file_w_ + x) * ch];
+      const size_t base = (size_t(y) * file_w_ + x) * ch;
       float* d = out.Pixel(c, r);
-      for (int k = 0; k < 3; ++k) {
-        float v = s[ch >= 3 ? k : 0];
-        d[k] = linear_ ? v : SrgbToLinear(v);
-      }
+      for (int k = 0; k < 3; ++k) d[k] = value(base + (ch >= 3 ? k : 0));
     }
   return out;
 }
