@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <climits>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -16,7 +17,12 @@ class Progress {
  public:
   explicit Progress(int64_t total = 0) : total_(total) {}
   void SetTotal(int64_t total) { total_ = total; }
-  void Advance(int64_t n = 1) { done_.fetch_add(n, std::memory_order_relaxed); }
+  void Advance(int64_t n = 1) {
+    if (done_.fetch_add(n, std::memory_order_relaxed) + n >= stop_after_) cancelled_ = true;
+  }
+  // Cancels by itself once `n` units are done (an interruption at a chosen point, for tests and
+  // for trying resume).
+  void StopAfter(int64_t n) { stop_after_ = n; }
   int64_t Done() const { return done_.load(std::memory_order_relaxed); }
   int64_t Total() const { return total_.load(std::memory_order_relaxed); }
   void Cancel() { cancelled_ = true; }
@@ -26,6 +32,7 @@ class Progress {
   std::atomic<int64_t> done_{0};
   std::atomic<int64_t> total_{0};
   std::atomic<bool> cancelled_{false};
+  std::atomic<int64_t> stop_after_{INT64_MAX};
 };
 
 // Draws `progress` from a background thread until Finish() or destruction.

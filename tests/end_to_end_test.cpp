@@ -127,12 +127,8 @@ TEST(EndToEnd, InterruptedJobResumesToIdenticalOutput) {
   RunQuiet(reference, 2);
   Job job = ParseJob(MeshJob(kDuck, dir.File("out")), "job.toml", dir.Path());
   Progress progress;
-  std::thread canceller([&] {
-    while (progress.Done() < 10) std::this_thread::yield();
-    progress.Cancel();
-  });
+  progress.StopAfter(10);  // interrupted once 10 hogels are done
   EXPECT_THROW(RunQuiet(job, 2, false, &progress), RuntimeError);
-  canceller.join();
   // Interrupted: complete files and a journal, but nothing that looks finished.
   EXPECT_FALSE(fs::exists(dir.File("out/manifest.json")));
   EXPECT_FALSE(fs::exists(dir.File("out/stats.json")));
@@ -276,12 +272,8 @@ TEST(EndToEnd, DppIsDeterministicAndResumes) {
   EXPECT_EQ(s.samples_per_hogel, 4 * s.directions);
   EXPECT_GT(s.cone_half_angle_deg, 45.0);
   Progress progress;
-  std::thread canceller([&] {
-    while (progress.Done() < 8) std::this_thread::yield();
-    progress.Cancel();
-  });
+  progress.StopAfter(8);
   EXPECT_THROW(RunQuiet(two, 2, false, &progress), RuntimeError);
-  canceller.join();
   RunQuiet(two, 2, /*resume=*/true);
   EXPECT_EQ(Checksums(dir.File("one")), Checksums(dir.File("two")));
 }
