@@ -8,9 +8,6 @@
 #include "pipeline/resample.h"
 
 namespace hogel {
-
-std::vector<glm::dvec3> WindowDirections(const Window& w);
-
 namespace {
 
 // direct: the window tracer at the printer's resolution.
