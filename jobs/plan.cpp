@@ -1,0 +1,156 @@
+// `hogel plan`: what a job would produce — hogels, samples, bytes, memory, and for DPP and
+// orthogonal planes the counts against the seed's tables — without rendering.
+#include <cmath>
+#include <cstdio>
+
+#include "common/parallel.h"
+#include "jobs/runner.h"
+#include "pipeline/direction_set.h"
+#include "pipeline/dpp_table.h"
+#include "pipeline/method.h"
+#include "pipeline/ortho.h"
+
+namespace hogel {
+
+namespace {
+
+JobPlan::Dpp PlanDpp(const Job& job) {
+  const PrinterProfile& p = job.printer;
+  const MethodOptions& m = job.method;
+  Window printer = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
+  JobPlan::Dpp d;
+  d.level = ResolveDppLevel(m, printer);
+  DirectionSet set(d.level);
+  DppTable table = BuildDppTable(set, printer, m.kernel, m.selection, m.cone_half_angle_deg);
+  d.directions = table.Directions();
+  d.inside_window = table.inside_window;
+  d.margin = table.margin;
+  d.table_seconds = table.build_seconds;
+  d.max_sample_sr = set.MaxSolidAngle();
+  if (m.level < 0) {
+    d.n2 = int64_t(m.match_2pp_x) * m.match_2pp_y;
+  } else {
+    // The 2PP window whose centre pixel is as large as this level's largest sample.
+    d.n2 = int64_t(std::llround(4 * printer.tan_half_x * printer.tan_half_y / d.max_sample_sr));
+  }
+  d.ratio = double(d.directions) / double(d.n2);
+  d.predicted_seed = PredictedDppRatio(SeedWindowSolidAngle(p.fov_x_deg, p.fov_y_deg), p.fov_x_deg, p.fov_y_deg);
+  d.predicted_exact = PredictedDppRatio(ExactWindowSolidAngle(p.fov_x_deg, p.fov_y_deg), p.fov_x_deg, p.fov_y_deg);
+  return d;
+}
+
+}  // namespace
+
+JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool detailed) {
+  HogelRect rect = ResolveRect(job, hogels);
+  const PrinterProfile& p = job.printer;
+  const MethodOptions& m = job.method;
+  JobPlan plan;
+  plan.hogels = rect.Count();
+  const int64_t printer_px_all = int64_t(p.slm_width_px) * p.slm_height_px;
+  int64_t window_px = m.name == "2pp" ? int64_t(m.window_x) * m.window_y : printer_px_all;
+  if (m.name == "dpp") {
+    if (detailed) {
+      plan.dpp = PlanDpp(job);
+      window_px = plan.dpp->directions;
+    } else {
+      // Without the table: the window's solid angle over the mean sample size, plus a margin.
+      int level = ResolveDppLevel(m, Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px));
+      double mean = 4 * M_PI / double(DirectionSet::TriangleCount(std::max(0, level)));
+      window_px = int64_t(1.3 * ExactWindowSolidAngle(p.fov_x_deg, p.fov_y_deg) / mean) + 1;
+    }
+  }
+  plan.samples_per_hogel = window_px * m.supersample * m.supersample;
+  if (detailed && m.planes == "orthogonal") {
+    const Window printer = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
+    std::vector<glm::dvec3> dirs;
+    if (m.name == "2pp") {
+      dirs = WindowDirections(Window{printer.tan_half_x, printer.tan_half_y, m.window_x, m.window_y});
+    } else if (m.name == "direct") {
+      dirs = WindowDirections(printer);
+    } else {
+      DirectionSet set(plan.dpp->level);
+      DppTable table = BuildDppTable(set, printer, m.kernel, m.selection, m.cone_half_angle_deg);
+      for (int64_t t : table.triangles) dirs.push_back(set.Sample(t));
+    }
+    OrthoOptions o;
+    o.spacing_factor = m.ortho_spacing;
+    o.nearest = m.ortho_reconstruction == "nearest";
+    JobPlan::Ortho ortho;
+    ortho.lattice_samples = CountOrthoSamples(dirs, HogelGrid{job.hogels_x, job.hogels_y, p.hogel_pitch_mm}, rect, o);
+    ortho.per_hogel_samples = int64_t(dirs.size()) * rect.Count();
+    ortho.saving = 1.0 - double(ortho.lattice_samples) / double(ortho.per_hogel_samples);
+    ortho.predicted = PredictedPositionalSaving(WindowDirections(printer));
+    ortho.tile_hogels = (m.memory_budget_mb << 20) / (int64_t(dirs.size()) * 12);
+    plan.ortho = ortho;
+  }
+  plan.samples_total = plan.samples_per_hogel * plan.hogels;
+  const int64_t printer_px = int64_t(p.slm_width_px) * p.slm_height_px;
+  plan.printer_pixels = printer_px * plan.hogels;
+  const int channels = p.pixel_format == "gray" ? 1 : 3;
+  const int64_t encoded = printer_px * channels * (job.output.bit_depth / 8);
+  plan.bytes_uncompressed = encoded * plan.hogels;
+  plan.files = p.layout == "per_row" ? (rect.row1 - rect.row0) : plan.hogels;
+  // Per thread: the float hogel image, its oriented copy, the encoded bytes, the traced window
+  // and the resampler's intermediate rows. Per-row layouts also hold a row of encoded pages.
+  int64_t per_thread = printer_px * 3 * 4 * 2 + encoded + window_px * 3 * 4 +
+                       int64_t(p.slm_width_px) * (m.name == "2pp" ? m.window_y : 0) * 3 * 4;
+  plan.working_memory_bytes = per_thread * ThreadsInUse();
+  if (m.planes == "orthogonal") plan.working_memory_bytes += m.memory_budget_mb << 20;
+  if (m.name == "dpp") {  // the gather table (up to 6 taps of 8 bytes per pixel) and directions
+    plan.working_memory_bytes += printer_px_all * 6 * 8 + plan.samples_per_hogel * 24;
+  }
+  if (p.layout == "per_row") plan.working_memory_bytes += encoded * (rect.col1 - rect.col0) * 2;
+  return plan;
+}
+
+std::string FormatPlan(const Job& job, const JobPlan& plan) {
+  const PrinterProfile& p = job.printer;
+  char buf[1024];
+  std::snprintf(buf, sizeof buf,
+                "printer      %s: %dx%d px over %gx%g deg, %g mm hogels\n"
+                "hologram     %dx%d hogels (%lld in this run), %g x %g mm\n"
+                "method       %s, %lld samples per hogel, %.4g samples in all\n"
+                "output       %lld files (%s %d-bit, %s) in %s\n"
+                "             %.4g printer pixels, %s uncompressed\n"
+                "memory       about %s working set",
+                p.name.c_str(), p.slm_width_px, p.slm_height_px, p.fov_x_deg, p.fov_y_deg,
+                p.hogel_pitch_mm, job.hogels_x, job.hogels_y, (long long)plan.hogels,
+                job.hogels_x * p.hogel_pitch_mm, job.hogels_y * p.hogel_pitch_mm,
+                job.method.name.c_str(), (long long)plan.samples_per_hogel,
+                double(plan.samples_total), (long long)plan.files, job.output.format.c_str(),
+                job.output.bit_depth, job.output.compression.c_str(), job.output.dir.c_str(),
+                double(plan.printer_pixels), FormatBytes(double(plan.bytes_uncompressed)).c_str(),
+                FormatBytes(double(plan.working_memory_bytes)).c_str());
+  std::string out = buf;
+  if (plan.dpp) {
+    const JobPlan::Dpp& d = *plan.dpp;
+    std::snprintf(buf, sizeof buf,
+                  "\ndpp          level %d (%lld triangles, largest sample %.4g sr), %s, %s kernel\n"
+                  "             D = %lld directions: %lld inside the window, %lld margin\n"
+                  "             N^2 = %lld (2PP %s), D/N^2 = %.3f\n"
+                  "             seed Table 6.1 prediction D/N^2 = %.3f (2 fov sin(fov/2)), "
+                  "%.3f (exact window solid angle)",
+                  d.level, (long long)DirectionSet::TriangleCount(d.level), d.max_sample_sr,
+                  job.method.selection.c_str(), job.method.kernel.c_str(), (long long)d.directions,
+                  (long long)d.inside_window, (long long)d.margin, (long long)d.n2,
+                  job.method.level < 0 ? (std::to_string(job.method.match_2pp_x) + "x" +
+                                          std::to_string(job.method.match_2pp_y) + ", matched").c_str()
+                                       : "window with pixels as large as the level's samples",
+                  d.ratio, d.predicted_seed, d.predicted_exact);
+    out += buf;
+  }
+  if (plan.ortho) {
+    const JobPlan::Ortho& o = *plan.ortho;
+    std::snprintf(buf, sizeof buf,
+                  "\northogonal   %.4g lattice samples against %.4g per hogel: saving %.1f%% on this "
+                  "grid, without tile margins (Table 6.2 for the printer window: %.1f%%)\n"
+                  "             %lld hogels per tile under memory_budget_mb = %lld",
+                  double(o.lattice_samples), double(o.per_hogel_samples), 100 * o.saving,
+                  100 * o.predicted, (long long)o.tile_hogels, (long long)job.method.memory_budget_mb);
+    out += buf;
+  }
+  return out;
+}
+
+}  // namespace hogel
