@@ -62,12 +62,15 @@ void ProgressDisplay::Loop() {
 }
 
 void ProgressDisplay::Draw(bool final_line) {
-  int64_t done = progress_.Done();
-  int64_t total = progress_.Total();
+  const int64_t units = progress_.UnitsPerItem();
+  int64_t done_units = progress_.Done(), total_units = progress_.Total();
+  double fraction_units = total_units > 0 ? double(done_units) / double(total_units) : 1.0;
+  int64_t done = done_units / units;
+  int64_t total = total_units / units;
   double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  double fraction = total > 0 ? double(done) / double(total) : 1.0;
-  double eta = done > 0 ? elapsed * (double(total - done) / double(done)) : NAN;
+  double fraction = fraction_units;
+  double eta = done_units > 0 ? elapsed * (double(total_units - done_units) / double(done_units)) : NAN;
   if (interactive_) {
     const int width = 30;
     int filled = static_cast<int>(fraction * width);
@@ -78,7 +81,7 @@ void ProgressDisplay::Draw(bool final_line) {
                  FormatDuration(elapsed).c_str(),
                  final_line ? "0.0s" : FormatDuration(eta).c_str());
     if (final_line) std::fputc('\n', stderr);
-  } else if (!final_line || done != total) {
+  } else if (!final_line || done_units != total_units) {
     std::fprintf(stderr, "progress: %lld/%lld %s (%.1f%%), elapsed %s, ETA %s\n",
                  (long long)done, (long long)total, label_.c_str(), 100 * fraction,
                  FormatDuration(elapsed).c_str(), FormatDuration(eta).c_str());

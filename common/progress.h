@@ -25,6 +25,10 @@ class Progress {
   void StopAfter(int64_t n) { stop_after_ = n; }
   int64_t Done() const { return done_.load(std::memory_order_relaxed); }
   int64_t Total() const { return total_.load(std::memory_order_relaxed); }
+  // Work finer than the displayed items (e.g. directions within a tile of hogels): counts are in
+  // units, the display shows units / UnitsPerItem() items.
+  void SetUnitsPerItem(int64_t units) { units_per_item_ = units > 0 ? units : 1; }
+  int64_t UnitsPerItem() const { return units_per_item_.load(std::memory_order_relaxed); }
   void Cancel() { cancelled_ = true; }
   bool Cancelled() const { return cancelled_.load(std::memory_order_relaxed); }
 
@@ -33,6 +37,7 @@ class Progress {
   std::atomic<int64_t> total_{0};
   std::atomic<bool> cancelled_{false};
   std::atomic<int64_t> stop_after_{INT64_MAX};
+  std::atomic<int64_t> units_per_item_{1};
 };
 
 // Draws `progress` from a background thread until Finish() or destruction.

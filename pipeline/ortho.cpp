@@ -144,7 +144,7 @@ int64_t TraceLattice(const RayScene& scene, const OrthoLattice& lattice, const g
 
 int64_t TraceOrthoTile(const RayScene& scene, const HogelGrid& grid, const HogelRect& tile,
                        const std::vector<glm::dvec3>& dirs, const OrthoOptions& o,
-                       std::vector<float>* out, TraceCounters* counters) {
+                       std::vector<float>* out, TraceCounters* counters, Progress* progress) {
   const size_t d_count = dirs.size();
   const int tw = tile.col1 - tile.col0;
   out->assign(size_t(tile.Count()) * d_count * 3, 0.0f);
@@ -181,6 +181,7 @@ int64_t TraceOrthoTile(const RayScene& scene, const HogelGrid& grid, const Hogel
           }
         }
       }
+      if (progress) progress->Advance(tile.Count());
     }
   });
   int64_t samples = 0;
@@ -216,6 +217,11 @@ OrthoTotals RenderHogelsOrthogonal(Method& method, const RayScene& scene, const 
   totals.tile_h = int((height + tiles_y - 1) / tiles_y);
   std::set<std::pair<int, int>> todo;
   for (HogelIndex h : hogels) todo.insert({h.row, h.col});
+  // Units: 2 x D per hogel; a hogel's tile tracing one direction adds one unit per hogel, and
+  // finishing the hogel adds D.
+  const int64_t d_count = int64_t(dirs.size());
+  progress->SetUnitsPerItem(2 * d_count);
+  progress->SetTotal(int64_t(hogels.size()) * 2 * d_count);
   std::vector<float> buffer;
   struct Slot {
     std::vector<float> samples;
@@ -238,7 +244,10 @@ OrthoTotals RenderHogelsOrthogonal(Method& method, const RayScene& scene, const 
           if (todo.count({r, c})) in_tile.push_back({c, r});
       if (in_tile.empty()) continue;
       Stopwatch t;
-      totals.lattice_samples += TraceOrthoTile(scene, grid, tile, dirs, o, &buffer, &trace);
+      // Tiles with resumed hogels trace for all of them; count the work of this run's hogels.
+      totals.lattice_samples += TraceOrthoTile(scene, grid, tile, dirs, o, &buffer, &trace,
+                                               in_tile.size() == size_t(tile.Count()) ? progress : nullptr);
+      if (in_tile.size() != size_t(tile.Count())) progress->Advance(int64_t(in_tile.size()) * d_count);
       trace_seconds += t.Seconds() * ThreadsInUse();  // thread time, like the per-hogel path
       totals.tile_buffer_bytes = std::max(totals.tile_buffer_bytes, int64_t(buffer.size() * 4));
       ++totals.tiles;
@@ -255,7 +264,7 @@ OrthoTotals RenderHogelsOrthogonal(Method& method, const RayScene& scene, const 
           slot.sink_seconds += write.Seconds();
           ++slot.hogels;
           slot.pixels += int64_t(slot.image.width) * slot.image.height;
-          progress->Advance();
+          progress->Advance(d_count);
         }
       });
     }

@@ -69,9 +69,11 @@ double PredictedPositionalSaving(const std::vector<glm::dvec3>& dirs);
 // Traces the light field of the hogels of `tile` for `dirs`: (*out)[(h * D + k) * 3 ...] for hogel
 // h = (row - tile.row0) * width + (col - tile.col0) and direction k. Parallel over directions.
 // Returns the number of lattice samples set up (traced or culled).
+// `progress`, if given, advances by the tile's hogel count per direction traced.
 int64_t TraceOrthoTile(const RayScene& scene, const HogelGrid& grid, const HogelRect& tile,
                        const std::vector<glm::dvec3>& dirs, const OrthoOptions& options,
-                       std::vector<float>* out, TraceCounters* counters);
+                       std::vector<float>* out, TraceCounters* counters,
+                       Progress* progress = nullptr);
 
 struct OrthoTotals {
   RenderTotals render;
@@ -83,7 +85,9 @@ struct OrthoTotals {
 };
 
 // The ortho counterpart of RenderHogels: renders `hogels` (within `rect`) tile by tile through
-// `method` (SampleDirections / FinishHogel) into `sink`. Throws std::invalid_argument when the
+// `method` (SampleDirections / FinishHogel) into `sink`. Progress counts in units of
+// hogel x direction (tracing a tile's direction, then finishing each hogel, each count as half of
+// the hogel's 2 x D units), displayed as hogels. Throws std::invalid_argument when the
 // budget cannot hold one hogel's light field.
 OrthoTotals RenderHogelsOrthogonal(Method& method, const RayScene& scene, const HogelGrid& grid,
                                    const HogelRect& rect, const std::vector<HogelIndex>& hogels,
