@@ -124,10 +124,10 @@ int Main(int argc, char** argv) {
   dpp.name = "dpp";
   for (MethodOptions m : {two, dpp}) {
     Result per_hogel, ortho;
-    for (const std::string& planes : {"per_hogel", "orthogonal"}) {
+    for (const char* planes : {"per_hogel", "orthogonal"}) {
       m.planes = planes;
       Result r = Run(scene, m, grid, probes, reference.images);
-      (planes == "orthogonal" ? ortho : per_hogel) = r;
+      (std::string(planes) == "orthogonal" ? ortho : per_hogel) = r;
       std::printf("%-22s %14lld %10.2f %10.2f %9.2f\n", (m.name + " " + planes).c_str(),
                   (long long)r.samples, r.trace_s, r.wall_s, r.psnr);
     }

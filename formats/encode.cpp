@@ -31,20 +31,6 @@ void FileToCanonical(const Orientation& o, int cw, int ch, int x, int y, int* c,
   *r = o.flip_y ? ch - 1 - fy : fy;
 }
 
-ImageF Orient(const ImageF& in, const Orientation& o) {
-  if (!o.flip_x && !o.flip_y && o.rotate_deg == 0) return in;
-  const bool swap = o.rotate_deg == 90 || o.rotate_deg == 270;
-  ImageF out(swap ? in.height : in.width, swap ? in.width : in.height, in.channels);
-  for (int y = 0; y < out.height; ++y) {
-    for (int x = 0; x < out.width; ++x) {
-      int c, r;
-      FileToCanonical(o, in.width, in.height, x, y, &c, &r);
-      std::memcpy(out.Pixel(x, y), in.Pixel(c, r), sizeof(float) * in.channels);
-    }
-  }
-  return out;
-}
-
 namespace {
 
 // Exact sRGB quantisation without a pow per sample. Code k is chosen when the linear value lies

@@ -31,8 +31,6 @@ struct EncodedImage {
   size_t RowBytes() const { return size_t(width) * channels * (bit_depth / 8); }
 };
 
-// Applies the orientation to a canonical image (any channel count).
-ImageF Orient(const ImageF& canonical, const Orientation& orientation);
 // The canonical pixel (c, r) that ends up at file pixel (x, y) of an oriented image of size w x h.
 void FileToCanonical(const Orientation& o, int canonical_w, int canonical_h, int x, int y, int* c,
                      int* r);

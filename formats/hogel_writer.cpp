@@ -17,8 +17,6 @@ std::string HogelFilePath(const OutputSpec& spec, HogelIndex h) {
 HogelFileWriter::HogelFileWriter(OutputSpec spec, Journal* journal)
     : spec_(std::move(spec)), journal_(journal) {}
 
-double HogelFileWriter::EncodeSeconds() const { return double(encode_ns_.load()) * 1e-9; }
-
 void HogelFileWriter::WriteAndRecord(const std::string& rel, int row, int col0, int col1,
                                      const std::vector<EncodedImage>& pages) {
   const std::string path = (std::filesystem::path(spec_.dir) / rel).string();
@@ -41,9 +39,7 @@ void HogelFileWriter::WriteAndRecord(const std::string& rel, int row, int col0, 
 }
 
 void HogelFileWriter::Consume(HogelIndex h, const ImageF& image) {
-  Stopwatch encode;
   EncodedImage encoded = Encode(image, spec_.encode);
-  encode_ns_ += int64_t(encode.Seconds() * 1e9);
   const std::string rel = HogelFilePath(spec_, h);
   if (spec_.layout != "per_row") {
     WriteAndRecord(rel, h.row, h.col, h.col + 1, {std::move(encoded)});

@@ -38,7 +38,6 @@ class HogelFileWriter : public HogelSink {
   int64_t FilesWritten() const { return files_; }
   int64_t BytesOnDisk() const { return bytes_on_disk_; }
   int64_t BytesUncompressed() const { return bytes_uncompressed_; }
-  double EncodeSeconds() const;  // thread time spent encoding (the rest of the sink time is I/O)
 
  private:
   void WriteAndRecord(const std::string& rel_path, int row, int col0, int col1,
@@ -47,7 +46,6 @@ class HogelFileWriter : public HogelSink {
   OutputSpec spec_;
   Journal* journal_;
   std::atomic<int64_t> files_{0}, bytes_on_disk_{0}, bytes_uncompressed_{0};
-  std::atomic<int64_t> encode_ns_{0};
   std::mutex rows_mutex_;
   std::map<int, std::vector<EncodedImage>> pending_rows_;  // per_row: pages by column
   std::map<int, int> pending_count_;

@@ -184,7 +184,7 @@ TEST(Files, FullDiskIsAnErrorAndLeavesNothing) {
     state = state * 1664525u + 1013904223u;
     v = float(state >> 8) / float(1 << 24);
   }
-  for (const std::string& format : {"tiff", "png", "exr"}) {
+  for (const std::string format : {"tiff", "png", "exr"}) {
     EncodeSpec spec;
     spec.half_float = format == "exr";
     EncodedImage e = Encode(noise, spec);
@@ -283,7 +283,7 @@ TEST(LightField, TruncatedOrAlteredFilesAreRejected) {
   WriteHogelSamples(dir.File("h.hls"), HogelSamples{1, 2, sum, std::vector<float>(30, 0.5f)});
   auto read_table = [](const std::string& p) { ReadDirectionTable(p); };
   auto read_samples = [](const std::string& p) { ReadHogelSamples(p); };
-  for (const std::string& name : {"d.hdt", "h.hls"}) {
+  for (const std::string name : {"d.hdt", "h.hls"}) {
     const std::string bytes = test::ReadText(dir.File(name));
     auto read = name == "d.hdt" ? std::function<void(const std::string&)>(read_table)
                                 : std::function<void(const std::string&)>(read_samples);

@@ -97,7 +97,7 @@ TEST(Job, DefaultLightsWhenNoneGiven) {
 }
 
 TEST(Job, ResolvedJobReadsBackEqual) {
-  for (const std::string& method : {"2pp", "direct"}) {
+  for (const std::string method : {"2pp", "direct"}) {
     std::string text = method == "direct" ? Replace(Replace(Replace(kJob, "name = \"2pp\"", "name = \"direct\"\nsupersample = 3"), "window = [32, 24]\n", ""), "filter = \"bilinear\"\n", "") : std::string(kJob);
     Job job = ParseJob(text, "job.toml", "/tmp/j");
     std::string resolved = JobToToml(job);
