@@ -43,6 +43,10 @@ endif()
 # ---- warnings, in one interface target -----------------------------------------------------
 add_library(hogel_warnings INTERFACE)
 target_compile_options(hogel_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-missing-field-initializers)
+# GCC 12's -Wrestrict misfires inside libstdc++'s std::string (GCC bug 105651).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(hogel_warnings INTERFACE -Wno-restrict)
+endif()
 
 # Every module's headers are included as "module/file.h" from the top of the tree.
 add_library(hogel_includes INTERFACE)
