@@ -73,22 +73,27 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
     RunStats s = ReadStats(stats_path);
     DirectionSet set(s.dpp_level);
     const Window& w = h.CanonicalWindow();
-    std::vector<int64_t> owner(size_t(w.width) * w.height);
-    for (int r = 0; r < w.height; ++r)
-      for (int c = 0; c < w.width; ++c)
-        owner[size_t(r) * w.width + c] = set.Locate(Window::Direction(w.PixelToTan(c, r)));
-    ImageF outlined = image;
-    for (int r = 0; r + 1 < w.height; ++r)
-      for (int c = 0; c + 1 < w.width; ++c) {
-        int64_t t = owner[size_t(r) * w.width + c];
-        if (t != owner[size_t(r) * w.width + c + 1] || t != owner[size_t(r + 1) * w.width + c]) {
-          float* p = outlined.Pixel(c, r);
-          p[0] = 1.0f;
-          p[1] = 0.1f;
-          p[2] = 0.1f;
-        }
+    // Boundaries are drawn at the output resolution (at least 8 image pixels per hogel pixel), so
+    // that pencils only a pixel or two wide still show as thin lines, not solid colour.
+    const int k = std::max(scale, 8);
+    const int ow = w.width * k, oh = w.height * k;
+    std::vector<int64_t> owner(size_t(ow) * oh);
+    for (int y = 0; y < oh; ++y)
+      for (int x = 0; x < ow; ++x) {
+        glm::dvec2 t = w.PixelToTan((x + 0.5) / k - 0.5, (y + 0.5) / k - 0.5);
+        owner[size_t(y) * ow + x] = set.Locate(Window::Direction(t));
       }
-    WriteViewPng(base + ".pencils.png", outlined, scale);
+    ImageF outlined(ow, oh, 3);
+    for (int y = 0; y < oh; ++y)
+      for (int x = 0; x < ow; ++x) {
+        const int64_t t = owner[size_t(y) * ow + x];
+        const bool edge = (x + 1 < ow && t != owner[size_t(y) * ow + x + 1]) ||
+                          (y + 1 < oh && t != owner[size_t(y + 1) * ow + x]);
+        const float* src = image.Pixel(x / k, y / k);
+        float* p = outlined.Pixel(x, y);
+        for (int c = 0; c < 3; ++c) p[c] = edge ? (c == 0 ? 1.0f : 0.1f) : src[c];
+      }
+    WriteViewPng(base + ".pencils.png", outlined, 1);
     std::printf("  with the level-%d pencil boundaries: %s.pencils.png\n", s.dpp_level, base.c_str());
     const std::string kept = (fs::path(o.dir) / HogelSamplesPath(hi)).string();
     if (fs::exists(kept)) {

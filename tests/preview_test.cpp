@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include <glm/geometric.hpp>
+#include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
@@ -15,6 +16,7 @@
 #include "jobs/scene_setup.h"
 #include "preview/hologram.h"
 #include "preview/outputs.h"
+#include "preview/preview_command.h"
 #include "preview/views.h"
 #include "tests/test_util.h"
 
@@ -148,6 +150,46 @@ TEST(Preview, BadHogelFilesAreNamedWithTheirHogel) {
   }
   fs::remove(out + "/manifest.json");
   expect_error("no manifest", "");
+}
+
+TEST(Preview, OneDppHogelWithItsPencilsAndItsKeptLightField) {
+  test::TempDir dir;
+  const std::string out = dir.File("dpp");
+  RunText(SphereJob(out, "name = \"dpp\"\nlevel = 5\nkeep_lightfield = true\n"), dir.Path());
+  PreviewOptions o;
+  o.dir = out;
+  o.hogel = HogelIndex{16, 16};
+  o.scale = 4;
+  o.output = dir.File("h.png");
+  RunPreview(o);
+  for (const char* f : {"h.png", "h.pencils.png", "h.lightfield.png"}) {
+    ASSERT_TRUE(fs::exists(dir.File(f))) << f;
+  }
+  auto read = [](const std::string& path, int* w, int* h) {
+    auto in = OIIO::ImageInput::open(path);
+    *w = in->spec().width;
+    *h = in->spec().height;
+    std::vector<uint8_t> px(size_t(*w) * *h * 3);
+    in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data());
+    return px;
+  };
+  int w, h, pw, ph, lw, lh;
+  std::vector<uint8_t> image = read(dir.File("h.png"), &w, &h);
+  std::vector<uint8_t> pencils = read(dir.File("h.pencils.png"), &pw, &ph);
+  std::vector<uint8_t> kept = read(dir.File("h.lightfield.png"), &lw, &lh);
+  EXPECT_EQ(pw, 64 * 8);  // boundaries are drawn at 8 pixels per hogel pixel at least
+  EXPECT_EQ(ph, 48 * 8);
+  // Boundaries are thin lines over the image, not a solid fill: a level-5 pencil is several
+  // output pixels across.
+  int64_t red = 0;
+  for (size_t i = 0; i < pencils.size(); i += 3) red += pencils[i] == 255 && pencils[i + 1] > 80 && pencils[i + 1] < 100;  // linear (1, 0.1, 0.1)
+  EXPECT_GT(red, int64_t(pencils.size() / 3) / 20);
+  EXPECT_LT(red, int64_t(pencils.size() / 3) / 2);
+  // The kept samples through the constant kernel resemble the printed (linear) hogel.
+  ASSERT_EQ(kept.size(), image.size());
+  double se = 0;
+  for (size_t i = 0; i < kept.size(); ++i) se += std::pow((kept[i] - image[i]) / 255.0, 2);
+  EXPECT_GT(10 * std::log10(double(kept.size()) / se), 20.0);
 }
 
 TEST(Preview, PageWorksInHeadlessChromium) {
