@@ -20,6 +20,7 @@
 #include "pipeline/method.h"
 #include "pipeline/ortho.h"
 #include "pipeline/render.h"
+#include "preview/views.h"
 
 namespace hogel {
 namespace {
@@ -42,16 +43,6 @@ class KeepSome : public HogelSink {
   std::vector<HogelIndex> keep_;
   std::mutex mutex_;
 };
-
-// PSNR of the sRGB-encoded images (what the printer receives), peak 1.
-double Psnr(const ImageF& a, const ImageF& b) {
-  double se = 0;
-  for (size_t i = 0; i < a.pixels.size(); ++i) {
-    double d = LinearToSrgb(a.pixels[i]) - LinearToSrgb(b.pixels[i]);
-    se += d * d;
-  }
-  return 10 * std::log10(double(a.pixels.size()) / std::max(se, 1e-30));
-}
 
 struct Result {
   int64_t samples = 0;
@@ -82,7 +73,7 @@ Result Run(const RayScene& scene, const MethodOptions& m, const HogelGrid& grid,
     res.trace_s = t.trace_seconds;
     res.wall_s = t.wall_seconds;
   }
-  for (const auto& [index, image] : reference) res.psnr += Psnr(sink.images.at(index), image);
+  for (const auto& [index, image] : reference) res.psnr += SrgbPsnr(sink.images.at(index), image);
   res.psnr /= double(reference.size());
   return res;
 }

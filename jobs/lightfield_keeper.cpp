@@ -4,7 +4,6 @@
 #include <filesystem>
 
 #include "formats/lightfield.h"
-#include "pipeline/direction_set.h"
 
 namespace hogel {
 
@@ -14,16 +13,16 @@ std::string HogelSamplesPath(HogelIndex h) {
   return buf;
 }
 
-void LightFieldKeeper::BeginDirections(int level, const std::vector<int64_t>& triangles) {
-  DirectionSet set(level);
+void LightFieldKeeper::BeginDirections(int level, const std::vector<int64_t>& triangles,
+                                       const std::vector<glm::dvec3>& directions,
+                                       const std::vector<double>& solid_angles) {
   DirectionTable table;
   table.level = level;
   table.triangles = triangles;
-  for (int64_t t : triangles) {
-    const glm::dvec3& d = set.Sample(t);
+  for (const glm::dvec3& d : directions) {
     table.xyz.insert(table.xyz.end(), {float(d.x), float(d.y), float(d.z)});
-    table.solid_angles.push_back(set.SolidAngle(t));
   }
+  table.solid_angles = solid_angles;
   const std::string path = (std::filesystem::path(dir_) / kDirectionTableName).string();
   table_checksum_ = WriteDirectionTable(path, table);
   bytes_ += int64_t(std::filesystem::file_size(path));

@@ -19,7 +19,9 @@ class LightFieldKeeper : public SampleSink {
  public:
   explicit LightFieldKeeper(std::string out_dir) : dir_(std::move(out_dir)) {}
   // Writes the direction table.
-  void BeginDirections(int level, const std::vector<int64_t>& triangles) override;
+  void BeginDirections(int level, const std::vector<int64_t>& triangles,
+                       const std::vector<glm::dvec3>& directions,
+                       const std::vector<double>& solid_angles) override;
   void ConsumeSamples(HogelIndex hogel, const std::vector<float>& rgb) override;
   int64_t Bytes() const { return bytes_; }
 

@@ -48,8 +48,11 @@ int ResolveDppLevel(const MethodOptions& options, const Window& printer);
 class SampleSink {
  public:
   virtual ~SampleSink() = default;
-  // Called once, before any samples: the level and the selected samples' triangle indices.
-  virtual void BeginDirections(int level, const std::vector<int64_t>& triangles) = 0;
+  // Called once, before any samples: the level, and per selected sample its triangle index,
+  // direction and solid angle (sr), in the order of the samples.
+  virtual void BeginDirections(int level, const std::vector<int64_t>& triangles,
+                               const std::vector<glm::dvec3>& directions,
+                               const std::vector<double>& solid_angles) = 0;
   // `rgb`: 3 linear floats per selected direction, in the table's order.
   virtual void ConsumeSamples(HogelIndex hogel, const std::vector<float>& rgb) = 0;
 };

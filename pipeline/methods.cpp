@@ -111,7 +111,11 @@ class DppMethod : public Method {
       for (int s = 0; s < n2; ++s) directions_[s].push_back(pencil[s]);
     }
     table_.build_seconds = watch.Seconds();
-    if (keep_) keep_->BeginDirections(level, table_.triangles);
+    if (keep_) {
+      std::vector<double> solid_angles;
+      for (int64_t t : table_.triangles) solid_angles.push_back(set.SolidAngle(t));
+      keep_->BeginDirections(level, table_.triangles, WithoutSupersampling(set), solid_angles);
+    }
   }
 
   void RenderHogel(HogelIndex h, const glm::dvec3& p, ImageF* out, int slot,
@@ -123,6 +127,7 @@ class DppMethod : public Method {
     FinishHogel(h, scratch.samples, out, slot, c);
   }
 
+  // With supersampling, directions_[0] holds each pencil's first sub-direction, not its sample.
   std::vector<glm::dvec3> SampleDirections() const override { return directions_[0]; }
 
   void FinishHogel(HogelIndex h, const std::vector<float>& samples, ImageF* out, int slot,
@@ -169,6 +174,12 @@ class DppMethod : public Method {
     out->Reshape(printer_.width, printer_.height, 3);
     table_.Gather(samples.data(), vertices, out->pixels.data(),
                   size_t(printer_.width) * printer_.height);
+  }
+
+  std::vector<glm::dvec3> WithoutSupersampling(const DirectionSet& set) const {
+    std::vector<glm::dvec3> d;
+    for (int64_t t : table_.triangles) d.push_back(set.Sample(t));
+    return d;
   }
 
   const RayScene& scene_;

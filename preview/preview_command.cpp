@@ -75,12 +75,12 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
     const Window& w = h.CanonicalWindow();
     // Boundaries are drawn at the output resolution (at least 8 image pixels per hogel pixel), so
     // that pencils only a pixel or two wide still show as thin lines, not solid colour.
-    const int k = std::max(scale, 8);
-    const int ow = w.width * k, oh = w.height * k;
+    const int k_px = std::max(scale, 8);
+    const int ow = w.width * k_px, oh = w.height * k_px;
     std::vector<int64_t> owner(size_t(ow) * oh);
     for (int y = 0; y < oh; ++y)
       for (int x = 0; x < ow; ++x) {
-        glm::dvec2 t = w.PixelToTan((x + 0.5) / k - 0.5, (y + 0.5) / k - 0.5);
+        glm::dvec2 t = w.PixelToTan((x + 0.5) / k_px - 0.5, (y + 0.5) / k_px - 0.5);
         owner[size_t(y) * ow + x] = set.Locate(Window::Direction(t));
       }
     ImageF outlined(ow, oh, 3);
@@ -89,7 +89,7 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
         const int64_t t = owner[size_t(y) * ow + x];
         const bool edge = (x + 1 < ow && t != owner[size_t(y) * ow + x + 1]) ||
                           (y + 1 < oh && t != owner[size_t(y + 1) * ow + x]);
-        const float* src = image.Pixel(x / k, y / k);
+        const float* src = image.Pixel(x / k_px, y / k_px);
         float* p = outlined.Pixel(x, y);
         for (int c = 0; c < 3; ++c) p[c] = edge ? (c == 0 ? 1.0f : 0.1f) : src[c];
       }

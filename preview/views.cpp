@@ -111,15 +111,21 @@ std::vector<ImageF> GroundTruthViews(const RayScene& scene, const HogelGrid& g, 
   return views;
 }
 
-ViewMetrics CompareViews(const ImageF& a, const ImageF& b) {
-  ViewMetrics m;
+double SrgbPsnr(const ImageF& a, const ImageF& b) {
   double se = 0;
   for (size_t i = 0; i < a.pixels.size(); ++i) {
     double d = double(LinearToSrgb(a.pixels[i])) - LinearToSrgb(b.pixels[i]);
     se += d * d;
-    m.max_abs = std::max(m.max_abs, std::abs(d));
   }
-  m.psnr_db = se > 0 ? std::min(99.0, 10 * std::log10(double(a.pixels.size()) / se)) : 99.0;
+  return se > 0 ? std::min(99.0, 10 * std::log10(double(a.pixels.size()) / se)) : 99.0;
+}
+
+ViewMetrics CompareViews(const ImageF& a, const ImageF& b) {
+  ViewMetrics m;
+  for (size_t i = 0; i < a.pixels.size(); ++i) {
+    m.max_abs = std::max(m.max_abs, std::abs(double(LinearToSrgb(a.pixels[i])) - LinearToSrgb(b.pixels[i])));
+  }
+  m.psnr_db = SrgbPsnr(a, b);
   // SSIM of the luma over 7 x 7 windows (the whole image when it is smaller).
   const int wx = std::min(7, a.width), wy = std::min(7, a.height);
   const double c1 = 0.01 * 0.01, c2 = 0.03 * 0.03;

@@ -45,6 +45,9 @@ struct ViewMetrics {
   double max_abs = 0;   // largest sRGB difference of any channel, 0..1
 };
 ViewMetrics CompareViews(const ImageF& view, const ImageF& truth);
+// PSNR of two linear images of the same size, compared as sRGB-encoded values with peak 1 (99 dB
+// when identical): the PSNR of CompareViews, for any image (views or hogel images).
+double SrgbPsnr(const ImageF& a, const ImageF& b);
 // |view - truth| (largest channel, sRGB) x gain, as a grey image.
 ImageF ErrorMap(const ImageF& view, const ImageF& truth, float gain);
 

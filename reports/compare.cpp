@@ -8,7 +8,6 @@
 
 #include "common/progress.h"
 #include "formats/atomic_file.h"
-#include "formats/encode.h"
 #include "jobs/runner.h"
 #include "preview/hologram.h"
 #include "preview/views.h"
@@ -18,15 +17,6 @@ namespace hogel {
 namespace {
 
 namespace fs = std::filesystem;
-
-double SrgbPsnr(const ImageF& a, const ImageF& b) {
-  double se = 0;
-  for (size_t i = 0; i < a.pixels.size(); ++i) {
-    double d = double(LinearToSrgb(a.pixels[i])) - LinearToSrgb(b.pixels[i]);
-    se += d * d;
-  }
-  return se > 0 ? std::min(99.0, 10 * std::log10(double(a.pixels.size()) / se)) : 99.0;
-}
 
 RunStats RunOrReuse(Job job, const std::string& out, bool show_progress) {
   job.output.dir = out;
@@ -110,6 +100,8 @@ std::vector<CompareRow> RunCompareReport(const Job& job, const std::string& dir,
   const std::vector<HogelIndex> probes = ProbeHogels(job.hogels_x, job.hogels_y);
   const std::vector<glm::dvec3> eyes = ProbeEyes(reference);
   const std::vector<ImageF> ref_views = SynthesizeViews(reference, eyes, {}, nullptr);
+  std::vector<ImageF> ref_hogels;  // decoded once, compared with every configuration
+  for (HogelIndex p : probes) ref_hogels.push_back(reference.DecodeHogel(p));
   std::vector<CompareRow> rows;
   for (const auto& [name, method] : CompareConfigurations(job)) {
     Job j = job;
@@ -125,7 +117,9 @@ std::vector<CompareRow> RunCompareReport(const Job& job, const std::string& dir,
     std::vector<ImageF> views = SynthesizeViews(h, eyes, {}, nullptr);
     for (size_t e = 0; e < eyes.size(); ++e) row.view_psnr_db += SrgbPsnr(views[e], ref_views[e]);
     row.view_psnr_db /= double(eyes.size());
-    for (HogelIndex p : probes) row.hogel_psnr_db += SrgbPsnr(h.DecodeHogel(p), reference.DecodeHogel(p));
+    for (size_t i = 0; i < probes.size(); ++i) {
+      row.hogel_psnr_db += SrgbPsnr(h.DecodeHogel(probes[i]), ref_hogels[i]);
+    }
     row.hogel_psnr_db /= double(probes.size());
     rows.push_back(row);
   }
