@@ -14,7 +14,8 @@ namespace hogel {
 
 namespace {
 
-JobPlan::Dpp PlanDpp(const Job& job) {
+// `directions` receives the selected samples' directions (for planning orthogonal planes).
+JobPlan::Dpp PlanDpp(const Job& job, std::vector<glm::dvec3>* directions) {
   const PrinterProfile& p = job.printer;
   const MethodOptions& m = job.method;
   Window printer = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
@@ -23,6 +24,7 @@ JobPlan::Dpp PlanDpp(const Job& job) {
   DirectionSet set(d.level);
   DppTable table = BuildDppTable(set, printer, m.kernel, m.selection, m.cone_half_angle_deg);
   d.directions = table.Directions();
+  for (int64_t t : table.triangles) directions->push_back(set.Sample(t));
   d.inside_window = table.inside_window;
   d.margin = table.margin;
   d.table_seconds = table.build_seconds;
@@ -49,9 +51,10 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
   plan.hogels = rect.Count();
   const int64_t printer_px_all = int64_t(p.slm_width_px) * p.slm_height_px;
   int64_t window_px = m.name == "2pp" ? int64_t(m.window_x) * m.window_y : printer_px_all;
+  std::vector<glm::dvec3> dpp_directions;
   if (m.name == "dpp") {
     if (detailed) {
-      plan.dpp = PlanDpp(job);
+      plan.dpp = PlanDpp(job, &dpp_directions);
       window_px = plan.dpp->directions;
     } else {
       // Without the table: the window's solid angle over the mean sample size, plus a margin.
@@ -69,9 +72,7 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
     } else if (m.name == "direct") {
       dirs = WindowDirections(printer);
     } else {
-      DirectionSet set(plan.dpp->level);
-      DppTable table = BuildDppTable(set, printer, m.kernel, m.selection, m.cone_half_angle_deg);
-      for (int64_t t : table.triangles) dirs.push_back(set.Sample(t));
+      dirs = dpp_directions;  // the DPP plan's selection, not built twice
     }
     OrthoOptions o;
     o.spacing_factor = m.ortho_spacing;
@@ -130,14 +131,15 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
                   "             D = %lld directions: %lld inside the window, %lld margin\n"
                   "             N^2 = %lld (2PP %s), D/N^2 = %.3f\n"
                   "             seed Table 6.1 prediction D/N^2 = %.3f (2 fov sin(fov/2)), "
-                  "%.3f (exact window solid angle)",
+                  "%.3f (exact window solid angle)\n"
+                  "             resampling table built in %.2f s",
                   d.level, (long long)DirectionSet::TriangleCount(d.level), d.max_sample_sr,
                   job.method.selection.c_str(), job.method.kernel.c_str(), (long long)d.directions,
                   (long long)d.inside_window, (long long)d.margin, (long long)d.n2,
                   job.method.level < 0 ? (std::to_string(job.method.match_2pp_x) + "x" +
                                           std::to_string(job.method.match_2pp_y) + ", matched").c_str()
                                        : "window with pixels as large as the level's samples",
-                  d.ratio, d.predicted_seed, d.predicted_exact);
+                  d.ratio, d.predicted_seed, d.predicted_exact, d.table_seconds);
     out += buf;
   }
   if (plan.ortho) {

@@ -33,7 +33,6 @@ class RayScene {
   glm::dvec3 BoundCenter() const { return bound_center_; }
   double BoundRadius() const { return bound_radius_; }
   const glm::vec3& Background() const { return scene_.background; }
-  const SceneDesc& Desc() const { return scene_; }
   double BuildSeconds() const { return build_seconds_; }
 
   // Where the line through `p` with emitted direction `d` (unit) enters the bounding sphere from
