@@ -1,6 +1,8 @@
 #include "cmd/commands.h"
 
 #include <cmath>
+#include <unistd.h>
+
 #include <csignal>
 #include <cstdio>
 #include <memory>
@@ -21,10 +23,21 @@ namespace hogel::cmd {
 namespace {
 
 Progress* g_progress = nullptr;
+volatile std::sig_atomic_t g_writing = 0;
 
+// Before a run touches its output folder there is nothing to keep: stop at once, even inside a
+// mesh importer's loop. Once it writes, stop after the hogels in flight so that every file on
+// disk is complete and the run can be resumed; a second Ctrl-C kills at once.
 extern "C" void OnInterrupt(int) {
+  if (!g_writing) {
+    static const char kMessage[] = "hogel: interrupted before writing anything\n";
+    ssize_t ignored = ::write(2, kMessage, sizeof kMessage - 1);
+    (void)ignored;
+    ::_exit(130);
+  }
   if (g_progress) g_progress->Cancel();
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C kills at once
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
 }
 
 std::optional<HogelRect> ParseRect(const std::string& text) {
@@ -85,16 +98,17 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
   return {
       {run,
        [a] {
+         std::signal(SIGINT, OnInterrupt);
+         std::signal(SIGTERM, OnInterrupt);
          Job job = LoadJob(a->job);
          RunOptions options;
          options.resume = a->resume;
          options.hogels = ParseRect(a->hogels);
          options.threads = a->threads;
          options.show_progress = options.log = !a->quiet;
+         options.before_writing = [] { g_writing = 1; };
          static Progress progress;
          g_progress = &progress;
-         std::signal(SIGINT, OnInterrupt);
-         std::signal(SIGTERM, OnInterrupt);
          RunJob(job, options, &progress);
          return 0;
        }},

@@ -1,6 +1,10 @@
 #include "common/hash.h"
 
+#include <unistd.h>
 #include <xxhash.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <cstdio>
 #include <memory>
@@ -30,6 +34,24 @@ uint64_t HashFile(const std::string& path) {
     XXH3_64bits_update(state.get(), buf.data(), n);
   }
   if (std::ferror(f.get())) throw RuntimeError(path + ": read error");
+  return XXH3_64bits_digest(state.get());
+}
+
+uint64_t HashFd(int fd, const std::string& path) {
+  std::unique_ptr<XXH3_state_t, XXH_errorcode (*)(XXH3_state_t*)> state(XXH3_createState(),
+                                                                         &XXH3_freeState);
+  XXH3_64bits_reset(state.get());
+  // A small buffer that stays hot in the cache; the file itself is in the page cache.
+  std::vector<char> buf(256 << 10);
+  off_t offset = 0;
+  for (;;) {
+    ssize_t n = ::pread(fd, buf.data(), buf.size(), offset);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw RuntimeError(path + ": read error: " + std::strerror(errno));
+    if (n == 0) break;
+    XXH3_64bits_update(state.get(), buf.data(), size_t(n));
+    offset += n;
+  }
   return XXH3_64bits_digest(state.get());
 }
 

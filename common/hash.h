@@ -14,5 +14,8 @@ inline uint64_t Hash64(std::string_view s) { return Hash64(s.data(), s.size()); 
 std::string HashHex(uint64_t hash);
 // The checksum of a whole file; throws RuntimeError when it cannot be read.
 uint64_t HashFile(const std::string& path);
+// The checksum of the whole file open on `fd` (read with pread, so the offset is unchanged); `path`
+// names it in messages.
+uint64_t HashFd(int fd, const std::string& path);
 
 }  // namespace hogel

@@ -1,11 +1,11 @@
 # Hogel files, manifests and stats (lean: libtiff, libpng, OpenEXR, nlohmann-json).
 add_library(hogel_formats STATIC
-  atomic_file.cpp
   encode.cpp
   hogel_writer.cpp
   image_files.cpp
   lightfield.cpp
   manifest.cpp
+  output_dir.cpp
   stats_file.cpp)
 target_link_libraries(hogel_formats
   PUBLIC hogel_common hogel_printers nlohmann_json::nlohmann_json

@@ -1,10 +1,6 @@
 #include "formats/hogel_writer.h"
 
-#include <filesystem>
-
 #include "common/hash.h"
-#include "common/stats.h"
-#include "formats/image_files.h"
 #include "printers/file_pattern.h"
 
 namespace hogel {
@@ -14,24 +10,37 @@ std::string HogelFilePath(const OutputSpec& spec, HogelIndex h) {
   return ExpandPattern(spec.pattern, h.col, h.row, index, FormatExtension(spec.format));
 }
 
-HogelFileWriter::HogelFileWriter(OutputSpec spec, Journal* journal)
-    : spec_(std::move(spec)), journal_(journal) {}
+FileTags HogelTags(const OutputSpec& spec, HogelIndex h) {
+  FileTags tags;
+  tags.software = spec.software;
+  tags.fields = {{"job_hash", spec.job_hash},
+                 {"hogel_col", std::to_string(h.col)},
+                 {"hogel_row", std::to_string(h.row)},
+                 {"hogel_index", std::to_string((long long)h.row * spec.grid_nx + h.col)}};
+  return tags;
+}
+
+HogelFileWriter::HogelFileWriter(OutputSpec spec, const OutputDir& dir, Journal* journal)
+    : spec_(std::move(spec)), dir_(dir), journal_(journal) {}
 
 void HogelFileWriter::WriteAndRecord(const std::string& rel, int row, int col0, int col1,
                                      const std::vector<EncodedImage>& pages) {
-  const std::string path = (std::filesystem::path(spec_.dir) / rel).string();
-  if (pages.size() == 1 && spec_.layout != "per_row") {
-    WriteImageFile(path, pages[0], spec_.format, spec_.compression);
+  PendingFile file = dir_.Create(rel);
+  if (spec_.layout != "per_row") {
+    WriteImage(file, pages[0], spec_.format, spec_.compression, HogelTags(spec_, {col0, row}));
   } else {
-    WriteMultiPageTiff(path, pages, spec_.compression);
+    std::vector<FileTags> tags;
+    for (int c = col0; c < col1; ++c) tags.push_back(HogelTags(spec_, {c, row}));
+    WriteMultiPageTiff(file, pages, spec_.compression, tags);
   }
   ManifestEntry e;
   e.path = rel;
   e.row = row;
   e.col0 = col0;
   e.col1 = col1;
-  e.bytes = int64_t(std::filesystem::file_size(path));
-  e.xxh3 = HashHex(HashFile(path));
+  e.bytes = file.Size();
+  e.xxh3 = HashHex(file.Hash());
+  file.Commit();
   journal_->Append(e);
   ++files_;
   bytes_on_disk_ += e.bytes;
@@ -40,9 +49,11 @@ void HogelFileWriter::WriteAndRecord(const std::string& rel, int row, int col0, 
 
 void HogelFileWriter::Consume(HogelIndex h, const ImageF& image) {
   EncodedImage encoded = Encode(image, spec_.encode);
-  const std::string rel = HogelFilePath(spec_, h);
   if (spec_.layout != "per_row") {
-    WriteAndRecord(rel, h.row, h.col, h.col + 1, {std::move(encoded)});
+    const std::string rel = HogelFilePath(spec_, h);
+    std::vector<EncodedImage> pages;
+    pages.push_back(std::move(encoded));
+    WriteAndRecord(rel, h.row, h.col, h.col + 1, pages);
     return;
   }
   const int width = spec_.rect.col1 - spec_.rect.col0;
@@ -57,7 +68,9 @@ void HogelFileWriter::Consume(HogelIndex h, const ImageF& image) {
     pending_rows_.erase(h.row);
     pending_count_.erase(h.row);
   }
-  WriteAndRecord(rel, h.row, spec_.rect.col0, spec_.rect.col1, pages);
+  // A row's file is named after its first column, whichever hogel completes it.
+  WriteAndRecord(HogelFilePath(spec_, {spec_.rect.col0, h.row}), h.row, spec_.rect.col0,
+                 spec_.rect.col1, pages);
 }
 
 }  // namespace hogel

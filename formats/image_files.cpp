@@ -6,7 +6,10 @@
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfIO.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStringAttribute.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <csetjmp>
@@ -16,18 +19,11 @@
 #include <mutex>
 
 #include "common/error.h"
-#include "formats/atomic_file.h"
+#include "common/file_io.h"
+#include "formats/output_dir.h"
 
 namespace hogel {
 namespace {
-
-// What the OS said about a failed write, when it says something useful (a full disk above all).
-std::string IoHint() {
-  if (errno == ENOSPC) return " (no space left on device)";
-  if (errno == EDQUOT) return " (disk quota exceeded)";
-  if (errno == EACCES || errno == EROFS) return std::string(" (") + std::strerror(errno) + ")";
-  return "";
-}
 
 // libtiff reports errors through a global handler; keep the last message per thread.
 thread_local std::string tiff_error;
@@ -53,7 +49,14 @@ uint16_t TiffCompression(const std::string& c) {
 }
 
 // Writes one page (directory) into an open TIFF.
-bool WriteTiffPage(TIFF* tif, const EncodedImage& img, uint16_t compression, int page, int pages) {
+std::string Description(const FileTags& tags) {
+  std::string out;
+  for (const auto& [k, v] : tags.fields) out += (out.empty() ? "" : "; ") + k + "=" + v;
+  return out;
+}
+
+bool WriteTiffPage(TIFF* tif, const EncodedImage& img, uint16_t compression, int page, int pages,
+                   const FileTags& tags) {
   TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, uint32_t(img.width));
   TIFFSetField(tif, TIFFTAG_IMAGELENGTH, uint32_t(img.height));
   TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, uint16_t(img.channels));
@@ -63,7 +66,8 @@ bool WriteTiffPage(TIFF* tif, const EncodedImage& img, uint16_t compression, int
   TIFFSetField(tif, TIFFTAG_COMPRESSION, compression);
   if (compression != COMPRESSION_NONE) TIFFSetField(tif, TIFFTAG_PREDICTOR, PREDICTOR_HORIZONTAL);
   TIFFSetField(tif, TIFFTAG_ORIENTATION, ORIENTATION_TOPLEFT);
-  TIFFSetField(tif, TIFFTAG_SOFTWARE, "hogel");
+  TIFFSetField(tif, TIFFTAG_SOFTWARE, tags.software.empty() ? "hogel" : tags.software.c_str());
+  if (!tags.fields.empty()) TIFFSetField(tif, TIFFTAG_IMAGEDESCRIPTION, Description(tags).c_str());
   if (pages > 1) {
     TIFFSetField(tif, TIFFTAG_SUBFILETYPE, FILETYPE_PAGE);
     TIFFSetField(tif, TIFFTAG_PAGENUMBER, uint16_t(page), uint16_t(pages));
@@ -79,22 +83,30 @@ bool WriteTiffPage(TIFF* tif, const EncodedImage& img, uint16_t compression, int
   return TIFFWriteDirectory(tif) == 1;
 }
 
-void WriteTiff(const std::string& path, const std::vector<const EncodedImage*>& pages,
-               const std::string& compression) {
+void WriteTiff(const PendingFile& file, const std::vector<const EncodedImage*>& pages,
+               const std::string& compression, const std::vector<FileTags>& tags) {
   InstallTiffHandlers();
-  AtomicPath out(path);
   tiff_error.clear();
+  // libtiff closes the descriptor it is given: give it a duplicate.
+  int fd = ::dup(file.FileFd());
   errno = 0;
-  TIFF* tif = TIFFOpen(out.Temp().c_str(), "w");
-  if (!tif) throw RuntimeError(path + ": cannot create TIFF file: " + tiff_error + IoHint());
+  TIFF* tif = fd >= 0 ? TIFFFdOpen(fd, file.Path().c_str(), "w") : nullptr;
+  if (!tif) {
+    const int e = errno;
+    if (fd >= 0) ::close(fd);
+    throw RuntimeError(file.Path() + ": cannot create TIFF file: " + tiff_error + IoHint(e));
+  }
+  errno = 0;
   bool ok = true;
+  static const FileTags kNone;
   for (size_t i = 0; i < pages.size() && ok; ++i) {
-    ok = WriteTiffPage(tif, *pages[i], TiffCompression(compression), int(i), int(pages.size()));
+    ok = WriteTiffPage(tif, *pages[i], TiffCompression(compression), int(i), int(pages.size()),
+                       i < tags.size() ? tags[i] : kNone);
   }
   ok = ok && TIFFFlush(tif) == 1;
+  const int e = errno;
   TIFFClose(tif);
-  if (!ok) throw RuntimeError(path + ": TIFF write failed: " + tiff_error + IoHint());
-  out.Commit();
+  if (!ok) throw RuntimeError(file.Path() + ": TIFF write failed: " + tiff_error + IoHint(e));
 }
 
 struct PngErrorState {
@@ -110,24 +122,41 @@ void PngError(png_structp png, png_const_charp msg) {
 
 void PngWarning(png_structp, png_const_charp) {}
 
-void WritePng(const std::string& path, const EncodedImage& img) {
-  AtomicPath out(path);
-  errno = 0;
-  FILE* f = std::fopen(out.Temp().c_str(), "wb");
-  if (!f) throw RuntimeError(path + ": cannot create PNG file: " + std::strerror(errno));
+void PngAppend(png_structp png, png_bytep data, png_size_t n) {
+  static_cast<std::string*>(png_get_io_ptr(png))->append(reinterpret_cast<const char*>(data), n);
+}
+
+void PngFlush(png_structp) {}
+
+}  // namespace
+
+std::string EncodePng(const EncodedImage& img, const FileTags& tags) {
+  std::string out;
   PngErrorState state;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, PngError, PngWarning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
+  // Kept alive until png_write_info has copied them.
+  std::vector<std::pair<std::string, std::string>> text;
+  if (!tags.software.empty()) text.emplace_back("Software", tags.software);
+  for (const auto& kv : tags.fields) text.push_back(kv);
+  std::vector<png_text> chunks(text.size());
   if (!png || !info || setjmp(state.jump)) {
     png_destroy_write_struct(&png, &info);
-    std::fclose(f);
-    throw RuntimeError(path + ": PNG write failed: " + state.message + IoHint());
+    throw RuntimeError(std::string("PNG encoding failed: ") + state.message);
   }
-  png_init_io(png, f);
+  png_set_write_fn(png, &out, PngAppend, PngFlush);
   png_set_IHDR(png, info, uint32_t(img.width), uint32_t(img.height), img.bit_depth,
                img.channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+  for (size_t i = 0; i < text.size(); ++i) {
+    chunks[i] = png_text{};
+    chunks[i].compression = PNG_TEXT_COMPRESSION_NONE;
+    chunks[i].key = text[i].first.data();
+    chunks[i].text = text[i].second.data();
+    chunks[i].text_length = text[i].second.size();
+  }
+  if (!chunks.empty()) png_set_text(png, info, chunks.data(), int(chunks.size()));
   png_write_info(png, info);
   if (img.bit_depth == 16) png_set_swap(png);  // our 16-bit samples are little-endian
   for (int y = 0; y < img.height; ++y) {
@@ -135,17 +164,43 @@ void WritePng(const std::string& path, const EncodedImage& img) {
   }
   png_write_end(png, info);
   png_destroy_write_struct(&png, &info);
-  bool ok = std::fflush(f) == 0 && !std::ferror(f);
-  ok = (std::fclose(f) == 0) && ok;
-  if (!ok) throw RuntimeError(path + ": PNG write failed: " + std::strerror(errno));
-  out.Commit();
+  return out;
 }
 
-void WriteExr(const std::string& path, const EncodedImage& img, const std::string& compression) {
-  AtomicPath out(path);
+namespace {
+
+void WritePng(const PendingFile& file, const EncodedImage& img, const FileTags& tags) {
+  const std::string bytes = EncodePng(img, tags);
+  WriteAll(file.FileFd(), bytes.data(), bytes.size(), file.Path());
+}
+
+// OpenEXR writes through a stream: this one writes to the pending file's descriptor.
+class FdStream : public Imf::OStream {
+ public:
+  FdStream(int fd, const std::string& path) : Imf::OStream(path.c_str()), fd_(fd), path_(path) {}
+  void write(const char c[], int n) override {
+    WriteAll(fd_, c, size_t(n), path_);
+    pos_ += uint64_t(n);
+  }
+  uint64_t tellp() override { return pos_; }
+  void seekp(uint64_t pos) override {
+    if (::lseek(fd_, off_t(pos), SEEK_SET) < 0) throw RuntimeError(path_ + ": seek failed");
+    pos_ = pos;
+  }
+
+ private:
+  int fd_;
+  std::string path_;
+  uint64_t pos_ = 0;
+};
+
+void WriteExr(const PendingFile& file, const EncodedImage& img, const std::string& compression,
+              const FileTags& tags) {
   try {
     Imf::Header header(img.width, img.height);
     header.compression() = compression == "zip" ? Imf::ZIP_COMPRESSION : Imf::NO_COMPRESSION;
+    if (!tags.software.empty()) header.insert("software", Imf::StringAttribute(tags.software));
+    for (const auto& [k, v] : tags.fields) header.insert("hogel:" + k, Imf::StringAttribute(v));
     const char* rgb[] = {"R", "G", "B"};
     const char* gray[] = {"Y"};
     const char** names = img.channels == 1 ? gray : rgb;
@@ -156,13 +211,15 @@ void WriteExr(const std::string& path, const EncodedImage& img, const std::strin
       char* base = reinterpret_cast<char*>(const_cast<uint8_t*>(img.bytes.data())) + c * 2;
       fb.insert(names[c], Imf::Slice(Imf::HALF, base, px, px * img.width));
     }
-    Imf::OutputFile file(out.Temp().c_str(), header, 0);  // 0: no EXR threads; we parallelise over hogels
-    file.setFrameBuffer(fb);
-    file.writePixels(img.height);
+    FdStream stream(file.FileFd(), file.Path());
+    Imf::OutputFile out(stream, header, 0);  // 0: no EXR threads; we parallelise over hogels
+    out.setFrameBuffer(fb);
+    out.writePixels(img.height);
+  } catch (const RuntimeError&) {
+    throw;
   } catch (const std::exception& e) {
-    throw RuntimeError(path + ": EXR write failed: " + e.what() + IoHint());
+    throw RuntimeError(file.Path() + ": EXR write failed: " + e.what());
   }
-  out.Commit();
 }
 
 }  // namespace
@@ -172,24 +229,38 @@ std::string FormatExtension(const std::string& format) {
   return format;
 }
 
-void WriteImageFile(const std::string& path, const EncodedImage& image, const std::string& format,
-                    const std::string& compression) {
+void WriteImage(const PendingFile& file, const EncodedImage& image, const std::string& format,
+                const std::string& compression, const FileTags& tags) {
   if (format == "tiff") {
-    WriteTiff(path, {&image}, compression);
+    WriteTiff(file, {&image}, compression, {tags});
   } else if (format == "png") {
-    WritePng(path, image);
+    WritePng(file, image, tags);
   } else if (format == "exr") {
-    WriteExr(path, image, compression);
+    WriteExr(file, image, compression, tags);
   } else {
-    throw RuntimeError(path + ": unknown file format '" + format + "'");
+    throw RuntimeError(file.Path() + ": unknown file format '" + format + "'");
   }
+}
+
+void WriteMultiPageTiff(const PendingFile& file, const std::vector<EncodedImage>& pages,
+                        const std::string& compression, const std::vector<FileTags>& page_tags) {
+  std::vector<const EncodedImage*> ptrs;
+  for (const EncodedImage& p : pages) ptrs.push_back(&p);
+  WriteTiff(file, ptrs, compression, page_tags);
+}
+
+void WriteImageFile(const std::string& path, const EncodedImage& image, const std::string& format,
+                    const std::string& compression, const FileTags& tags) {
+  PendingFile file = OutputDir::CreateAtPath(path);
+  WriteImage(file, image, format, compression, tags);
+  file.Commit();
 }
 
 void WriteMultiPageTiff(const std::string& path, const std::vector<EncodedImage>& pages,
                         const std::string& compression) {
-  std::vector<const EncodedImage*> ptrs;
-  for (const EncodedImage& p : pages) ptrs.push_back(&p);
-  WriteTiff(path, ptrs, compression);
+  PendingFile file = OutputDir::CreateAtPath(path);
+  WriteMultiPageTiff(file, pages, compression);
+  file.Commit();
 }
 
 }  // namespace hogel

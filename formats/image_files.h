@@ -1,22 +1,42 @@
 // Hogel image files: TIFF (libtiff: 8/16-bit, none/LZW/deflate, single- or multi-page), PNG (libpng,
 // 8/16-bit) and OpenEXR (half, none/ZIP). Written with the libraries directly rather than through
-// OIIO: lean, fast, and byte-deterministic (no timestamps). Every write is atomic; failures (a full
-// disk, an unwritable folder) throw RuntimeError naming the file. Thread-safe.
+// OIIO: lean, fast, and byte-deterministic (no timestamps). Every write goes into a PendingFile (a
+// temporary file, renamed into place by the caller); failures (a full disk, an unwritable folder)
+// throw RuntimeError naming the file. Thread-safe.
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "formats/encode.h"
+#include "formats/output_dir.h"
 
 namespace hogel {
 
+// What a file says about itself (no timestamps: bytes stay deterministic). TIFF: Software and
+// ImageDescription ("key=value; ..."); PNG: tEXt chunks; EXR: string attributes "hogel:key".
+struct FileTags {
+  std::string software;                                      // e.g. "hogel 0.2.0"
+  std::vector<std::pair<std::string, std::string>> fields;   // e.g. {"job_hash", "..."}
+  bool operator==(const FileTags&) const = default;
+};
+
 // The file name extension for a format ("tif", "png", "exr").
 std::string FormatExtension(const std::string& format);
-// Writes one image; `format` is "tiff", "png" or "exr", `compression` as in the printer profile.
+// Writes one image into `file`; `format` is "tiff", "png" or "exr", `compression` as in the printer
+// profile. `file` is not committed.
+void WriteImage(const PendingFile& file, const EncodedImage& image, const std::string& format,
+                const std::string& compression, const FileTags& tags = {});
+// A multi-page TIFF, one page per image (all the same size), in the given order; `page_tags` has
+// one entry per page (or is empty).
+void WriteMultiPageTiff(const PendingFile& file, const std::vector<EncodedImage>& pages,
+                        const std::string& compression, const std::vector<FileTags>& page_tags = {});
+// A PNG file's bytes, in memory (for files and for images embedded in pages).
+std::string EncodePng(const EncodedImage& image, const FileTags& tags = {});
+// The same, written atomically to a path (for tools and tests).
 void WriteImageFile(const std::string& path, const EncodedImage& image, const std::string& format,
-                    const std::string& compression);
-// Writes a multi-page TIFF, one page per image (all the same size), in the given order.
+                    const std::string& compression, const FileTags& tags = {});
 void WriteMultiPageTiff(const std::string& path, const std::vector<EncodedImage>& pages,
                         const std::string& compression);
 

@@ -6,8 +6,9 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/file_io.h"
 #include "common/hash.h"
-#include "formats/atomic_file.h"
+#include "formats/output_dir.h"
 
 namespace hogel {
 namespace {
@@ -46,13 +47,8 @@ class Reader {
   size_t pos_ = 0;
 };
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open (does it exist?)");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+// The largest light-field file: a level-9 table (5.2 M records of 32 bytes).
+constexpr int64_t kMaxFileBytes = (int64_t(20) << 18) * 32 + 4096;
 
 void CheckMagic(Reader& r, const char (&magic)[8], const char* kind) {
   if (r.Left() < 8 || std::memcmp(r.Bytes().data(), magic, 8) != 0) {
@@ -80,16 +76,15 @@ void CheckRest(Reader& r, uint64_t payload) {
   if (stored != expected) r.Fail("corrupt: checksum mismatch");
 }
 
-uint64_t Finish(const std::string& path, std::string* bytes) {
+uint64_t Finish(std::string* bytes) {
   uint64_t sum = Hash64(bytes->data(), bytes->size());
   Put(bytes, sum);
-  WriteFileAtomically(path, *bytes);
   return sum;
 }
 
 }  // namespace
 
-uint64_t WriteDirectionTable(const std::string& path, const DirectionTable& t) {
+std::string EncodeDirectionTable(const DirectionTable& t, uint64_t* checksum) {
   std::string out(kDirsMagic, 8);
   Put(&out, kLightFieldVersion);
   Put(&out, uint32_t(t.level));
@@ -99,10 +94,12 @@ uint64_t WriteDirectionTable(const std::string& path, const DirectionTable& t) {
     for (int k = 0; k < 3; ++k) Put(&out, t.xyz[i * 3 + k]);
     Put(&out, t.solid_angles[i]);
   }
-  return Finish(path, &out);
+  const uint64_t sum = Finish(&out);
+  if (checksum) *checksum = sum;
+  return out;
 }
 
-void WriteHogelSamples(const std::string& path, const HogelSamples& s) {
+std::string EncodeHogelSamples(const HogelSamples& s) {
   std::string out(kSampMagic, 8);
   Put(&out, kLightFieldVersion);
   Put(&out, uint32_t(3));
@@ -111,11 +108,12 @@ void WriteHogelSamples(const std::string& path, const HogelSamples& s) {
   Put(&out, uint64_t(s.rgb.size() / 3));
   Put(&out, s.table_checksum);
   out.append(reinterpret_cast<const char*>(s.rgb.data()), s.rgb.size() * sizeof(float));
-  Finish(path, &out);
+  Finish(&out);
+  return out;
 }
 
-DirectionTable ReadDirectionTable(const std::string& path, uint64_t* checksum) {
-  Reader r(path, Slurp(path));
+DirectionTable DecodeDirectionTable(std::string bytes, const std::string& path, uint64_t* checksum) {
+  Reader r(path, std::move(bytes));
   CheckMagic(r, kDirsMagic, "direction-table");
   DirectionTable t;
   t.level = int(r.Get<uint32_t>("the level"));
@@ -132,8 +130,8 @@ DirectionTable ReadDirectionTable(const std::string& path, uint64_t* checksum) {
   return t;
 }
 
-HogelSamples ReadHogelSamples(const std::string& path) {
-  Reader r(path, Slurp(path));
+HogelSamples DecodeHogelSamples(std::string bytes, const std::string& path) {
+  Reader r(path, std::move(bytes));
   CheckMagic(r, kSampMagic, "light-field sample");
   HogelSamples s;
   uint32_t channels = r.Get<uint32_t>("the channel count");
@@ -147,6 +145,24 @@ HogelSamples ReadHogelSamples(const std::string& path) {
   s.rgb.resize(count * 3);
   std::memcpy(s.rgb.data(), r.Bytes().data() + r.Pos(), s.rgb.size() * sizeof(float));
   return s;
+}
+
+uint64_t WriteDirectionTable(const std::string& path, const DirectionTable& table) {
+  uint64_t sum = 0;
+  WriteFileAtomically(path, EncodeDirectionTable(table, &sum));
+  return sum;
+}
+
+void WriteHogelSamples(const std::string& path, const HogelSamples& samples) {
+  WriteFileAtomically(path, EncodeHogelSamples(samples));
+}
+
+DirectionTable ReadDirectionTable(const std::string& path, uint64_t* checksum) {
+  return DecodeDirectionTable(ReadInputFile(path, kMaxFileBytes, "direction table"), path, checksum);
+}
+
+HogelSamples ReadHogelSamples(const std::string& path) {
+  return DecodeHogelSamples(ReadInputFile(path, kMaxFileBytes, "light-field sample file"), path);
 }
 
 }  // namespace hogel

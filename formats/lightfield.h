@@ -39,6 +39,13 @@ struct HogelSamples {
   bool operator==(const HogelSamples&) const = default;
 };
 
+// The bytes of the files; `checksum` receives the table's trailing checksum.
+std::string EncodeDirectionTable(const DirectionTable& table, uint64_t* checksum = nullptr);
+std::string EncodeHogelSamples(const HogelSamples& samples);
+// Validate and decode file bytes; throw InputError naming `path` and what is wrong.
+DirectionTable DecodeDirectionTable(std::string bytes, const std::string& path,
+                                    uint64_t* checksum = nullptr);
+HogelSamples DecodeHogelSamples(std::string bytes, const std::string& path);
 // Write atomically; return the file's trailing checksum. Throw RuntimeError on I/O failure.
 uint64_t WriteDirectionTable(const std::string& path, const DirectionTable& table);
 void WriteHogelSamples(const std::string& path, const HogelSamples& samples);

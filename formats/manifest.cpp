@@ -3,122 +3,264 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <fstream>
+#include <map>
+#include <sstream>
 
 #include "common/error.h"
-#include "formats/atomic_file.h"
+#include "common/file_io.h"
 
 namespace hogel {
+namespace {
+
+constexpr size_t kMaxPathChars = 4096;
+
+const char* KindName(FileKind k) {
+  switch (k) {
+    case FileKind::kHogelImage: return "hogel";
+    case FileKind::kLightFieldSamples: return "samples";
+    case FileKind::kDirectionTable: return "directions";
+  }
+  return "hogel";
+}
+
+// An integer field in [lo, hi]; anything else (a float such as 2e9, a string, out of range)
+// throws naming the field.
+int64_t IntField(const nlohmann::json& j, const char* key, int64_t lo, int64_t hi,
+                 const std::string& where) {
+  const nlohmann::json& v = j.at(key);
+  if (!v.is_number_integer()) {
+    throw RuntimeError(where + ": '" + key + "' is " + v.dump().substr(0, 40) + "; expected an integer");
+  }
+  const int64_t x = v.get<int64_t>();
+  if (x < lo || x > hi) {
+    throw RuntimeError(where + ": '" + key + "' is " + std::to_string(x) + "; expected " +
+                       std::to_string(lo) + ".." + std::to_string(hi));
+  }
+  return x;
+}
+
+bool PlainRelativePath(const std::string& p) {
+  if (p.empty() || p.size() > kMaxPathChars || p.front() == '/') return false;
+  std::istringstream parts(p);
+  std::string part;
+  size_t count = 0;
+  while (std::getline(parts, part, '/')) {
+    if (part.empty() || part == "." || part == "..") return false;
+    ++count;
+  }
+  return count > 0 && p.back() != '/';
+}
+
+}  // namespace
 
 nlohmann::json EntryToJson(const ManifestEntry& e) {
-  nlohmann::json j = {{"path", e.path}, {"row", e.row}};
-  if (e.col1 == e.col0 + 1) {
-    j["col"] = e.col0;
-  } else {
-    j["cols"] = {e.col0, e.col1};
+  nlohmann::json j = {{"path", e.path}};
+  if (e.kind != FileKind::kHogelImage) j["kind"] = KindName(e.kind);
+  if (e.kind != FileKind::kDirectionTable) {
+    j["row"] = e.row;
+    if (e.col1 == e.col0 + 1) {
+      j["col"] = e.col0;
+    } else {
+      j["cols"] = {e.col0, e.col1};
+    }
   }
   j["bytes"] = e.bytes;
   j["xxh3"] = e.xxh3;
   return j;
 }
 
-ManifestEntry EntryFromJson(const nlohmann::json& j, const std::string& where) {
+ManifestEntry EntryFromJson(const nlohmann::json& j, const std::string& where,
+                            const GridBounds& b) {
   try {
+    if (!j.is_object()) throw RuntimeError(where + ": a file entry must be a JSON object");
     ManifestEntry e;
     e.path = j.at("path").get<std::string>();
-    e.row = j.at("row").get<int>();
-    if (j.contains("col")) {
-      e.col0 = j.at("col").get<int>();
-      e.col1 = e.col0 + 1;
-    } else {
-      e.col0 = j.at("cols").at(0).get<int>();
-      e.col1 = j.at("cols").at(1).get<int>();
+    if (!PlainRelativePath(e.path)) {
+      throw RuntimeError(where + ": path \"" + e.path.substr(0, 80) +
+                         "\" is not a plain relative path inside the output folder");
     }
-    e.bytes = j.at("bytes").get<int64_t>();
+    const std::string kind = j.value("kind", std::string("hogel"));
+    if (kind == "hogel") {
+      e.kind = FileKind::kHogelImage;
+    } else if (kind == "samples") {
+      e.kind = FileKind::kLightFieldSamples;
+    } else if (kind == "directions") {
+      e.kind = FileKind::kDirectionTable;
+    } else {
+      throw RuntimeError(where + ": kind \"" + kind.substr(0, 40) + "\" is not hogel, samples or directions");
+    }
+    if (e.kind != FileKind::kDirectionTable) {
+      e.row = int(IntField(j, "row", 0, b.ny - 1, where));
+      if (j.contains("col")) {
+        e.col0 = int(IntField(j, "col", 0, b.nx - 1, where));
+        e.col1 = e.col0 + 1;
+      } else {
+        const nlohmann::json& cols = j.at("cols");
+        if (!cols.is_array() || cols.size() != 2) {
+          throw RuntimeError(where + ": 'cols' must be [first, end]");
+        }
+        nlohmann::json pair = {{"first", cols[0]}, {"end", cols[1]}};
+        e.col0 = int(IntField(pair, "first", 0, b.nx - 1, where + " cols"));
+        e.col1 = int(IntField(pair, "end", e.col0 + 1, b.nx, where + " cols"));
+      }
+      if (e.kind == FileKind::kLightFieldSamples && e.col1 != e.col0 + 1) {
+        throw RuntimeError(where + ": a sample file holds one hogel");
+      }
+    }
+    e.bytes = IntField(j, "bytes", 0, int64_t(1) << 50, where);
     e.xxh3 = j.at("xxh3").get<std::string>();
+    if (e.xxh3.size() != 16 || e.xxh3.find_first_not_of("0123456789abcdef") != std::string::npos) {
+      throw RuntimeError(where + ": xxh3 \"" + e.xxh3.substr(0, 40) + "\" is not 16 hex digits");
+    }
     return e;
   } catch (const nlohmann::json::exception& ex) {
-    throw RuntimeError(where + ": bad manifest entry: " + ex.what());
+    throw RuntimeError(where + ": bad file entry: " + ex.what());
   }
 }
 
-Journal::Journal(const std::string& path, const std::string& job_hash, bool append) : path_(path) {
-  bool exists = append && std::ifstream(path).good();
-  file_ = std::fopen(path.c_str(), exists ? "a" : "w");
-  if (!file_) throw RuntimeError(path + ": cannot open the journal for writing");
-  if (!exists) {
-    std::fprintf(file_, "%s\n", nlohmann::json({{"job_hash", job_hash}}).dump().c_str());
-    std::fflush(file_);
-  }
-}
-
-Journal::~Journal() {
-  if (file_) std::fclose(file_);
+Journal::Journal(const OutputDir& dir, const std::string& name, const std::string& job_hash)
+    : path_(dir.Display(name)), fd_(dir.OpenForAppend(name, /*truncate=*/true)) {
+  const std::string header = nlohmann::json({{"job_hash", job_hash}}).dump() + "\n";
+  WriteAll(fd_.Get(), header.data(), header.size(), path_);
 }
 
 void Journal::Append(const ManifestEntry& entry) {
-  std::string line = EntryToJson(entry).dump() + "\n";
+  const std::string line = EntryToJson(entry).dump() + "\n";
   std::lock_guard<std::mutex> lock(mutex_);
-  if (std::fputs(line.c_str(), file_) < 0 || std::fflush(file_) != 0) {
-    throw RuntimeError(path_ + ": cannot append to the journal: " + std::strerror(errno));
-  }
+  WriteAll(fd_.Get(), line.data(), line.size(), path_);
 }
 
-std::vector<ManifestEntry> ReadJournal(const std::string& path, const std::string& job_hash) {
-  std::vector<ManifestEntry> entries;
-  std::ifstream in(path);
-  if (!in) return entries;
-  std::string line;
-  bool first = true;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
-    if (j.is_discarded()) continue;  // torn line from an interrupted write
-    if (first) {
-      first = false;
-      std::string hash = j.value("job_hash", "");
-      if (job_hash != kAnyJob && hash != job_hash) {
-        throw RuntimeError(path + ": this output folder holds a different job (hash " + hash +
-                           ", this job is " + job_hash +
-                           "); write to another folder, or run without --resume");
-      }
-      continue;
-    }
-    entries.push_back(EntryFromJson(j, path + ":" + std::to_string(number)));
-  }
-  return entries;
+std::string ParsedJobHash(const nlohmann::json& header) {
+  if (!header.is_object() || !header.contains("job_hash") || !header["job_hash"].is_string()) return "";
+  return header["job_hash"].get<std::string>();
 }
 
-std::vector<ManifestEntry> ReadManifestEntries(const std::string& path,
-                                               const std::string& job_hash) {
-  std::vector<ManifestEntry> entries;
-  std::ifstream in(path);
-  if (!in) return entries;
-  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded()) throw RuntimeError(path + ": not valid JSON");
-  std::string hash = j.value("job_hash", "");
-  if (job_hash != kAnyJob && hash != job_hash) {
-    throw RuntimeError(path + ": this output folder holds a different job (hash " + hash +
-                       ", this job is " + job_hash +
+namespace {
+
+void CheckHash(const std::string& found, const std::string& wanted, const std::string& where) {
+  if (wanted != kAnyJob && found != wanted) {
+    throw RuntimeError(where + ": this output folder holds a different job (hash " +
+                       (found.empty() ? std::string("none") : found.substr(0, 40)) +
+                       ", this job is " + wanted +
                        "); write to another folder, or run without --resume");
   }
-  for (const auto& e : j.value("files", nlohmann::json::array())) {
-    entries.push_back(EntryFromJson(e, path));
+}
+
+}  // namespace
+
+std::vector<ManifestEntry> ParseJournal(const std::string& text, const std::string& where,
+                                        const std::string& job_hash, const GridBounds& bounds) {
+  std::vector<ManifestEntry> entries;
+  size_t start = 0;
+  int number = 0;
+  while (start < text.size()) {
+    size_t end = text.find('\n', start);
+    const bool complete = end != std::string::npos;
+    if (!complete) end = text.size();
+    const std::string line = text.substr(start, end - start);
+    start = end + 1;
+    ++number;
+    nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+    if (j.is_discarded()) {
+      if (!complete) break;  // torn last line from an interrupted write
+      throw RuntimeError(where + ":" + std::to_string(number) + ": not a journal line (corrupt?)");
+    }
+    if (number == 1) {
+      const std::string hash = ParsedJobHash(j);
+      if (hash.empty()) throw RuntimeError(where + ": not a hogel journal (no job hash on line 1)");
+      CheckHash(hash, job_hash, where);
+      continue;
+    }
+    entries.push_back(EntryFromJson(j, where + ":" + std::to_string(number), bounds));
   }
   return entries;
 }
 
-void WriteManifest(const std::string& path, nlohmann::json info,
-                   std::vector<ManifestEntry> entries) {
+std::vector<ManifestEntry> ParseManifest(const std::string& text, const std::string& where,
+                                         const std::string& job_hash, const GridBounds& bounds) {
+  nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) throw RuntimeError(where + ": not valid JSON");
+  CheckHash(ParsedJobHash(j), job_hash, where);
+  std::vector<ManifestEntry> entries;
+  auto read_list = [&](const nlohmann::json& list, const std::string& at) {
+    if (!list.is_array()) throw RuntimeError(where + ": '" + at + "' must be a list");
+    for (size_t i = 0; i < list.size(); ++i) {
+      entries.push_back(EntryFromJson(list[i], where + ": " + at + "[" + std::to_string(i) + "]", bounds));
+    }
+  };
+  if (j.contains("files")) read_list(j["files"], "files");
+  if (j.contains("lightfield") && j["lightfield"].is_object() && j["lightfield"].contains("files")) {
+    read_list(j["lightfield"]["files"], "lightfield.files");
+  }
+  return entries;
+}
+
+nlohmann::json Coverage(const std::vector<ManifestEntry>& entries) {
+  // Runs of columns per row, then runs of rows with the same columns: the rectangles the files
+  // cover, derived from the files themselves so that the description cannot disagree with them.
+  std::map<int, std::vector<std::pair<int, int>>> rows;
+  int64_t count = 0;
+  for (const ManifestEntry& e : entries) {
+    if (e.kind != FileKind::kHogelImage) continue;
+    rows[e.row].emplace_back(e.col0, e.col1);
+    count += e.col1 - e.col0;
+  }
+  struct Rect {
+    int c0, c1, r0, r1;
+  };
+  std::vector<Rect> done, open;
+  for (auto& [row, runs] : rows) {
+    std::sort(runs.begin(), runs.end());
+    std::vector<std::pair<int, int>> merged;
+    for (const auto& run : runs) {
+      if (!merged.empty() && merged.back().second >= run.first) {
+        merged.back().second = std::max(merged.back().second, run.second);
+      } else {
+        merged.push_back(run);
+      }
+    }
+    std::vector<Rect> next;
+    for (const auto& [c0, c1] : merged) {
+      auto it = std::find_if(open.begin(), open.end(), [&](const Rect& r) {
+        return r.c0 == c0 && r.c1 == c1 && r.r1 == row;
+      });
+      if (it != open.end()) {
+        next.push_back({c0, c1, it->r0, row + 1});
+        open.erase(it);
+      } else {
+        next.push_back({c0, c1, row, row + 1});
+      }
+    }
+    for (const Rect& r : open) done.push_back(r);
+    open = std::move(next);
+  }
+  for (const Rect& r : open) done.push_back(r);
+  std::sort(done.begin(), done.end(), [](const Rect& a, const Rect& b) {
+    return std::tie(a.r0, a.c0) < std::tie(b.r0, b.c0);
+  });
+  nlohmann::json rects = nlohmann::json::array();
+  for (const Rect& r : done) rects.push_back({{"cols", {r.c0, r.c1}}, {"rows", {r.r0, r.r1}}});
+  return {{"hogels", count}, {"rectangles", rects}};
+}
+
+std::string ManifestText(nlohmann::json info, std::vector<ManifestEntry> entries) {
   std::sort(entries.begin(), entries.end(), [](const ManifestEntry& a, const ManifestEntry& b) {
-    return std::tie(a.row, a.col0) < std::tie(b.row, b.col0);
+    return std::tie(a.kind, a.row, a.col0, a.path) < std::tie(b.kind, b.row, b.col0, b.path);
   });
   info["manifest_version"] = kManifestVersion;
-  nlohmann::json files = nlohmann::json::array();
-  for (const ManifestEntry& e : entries) files.push_back(EntryToJson(e));
+  info["hogels_in_this_output"] = Coverage(entries);
+  nlohmann::json files = nlohmann::json::array(), kept = nlohmann::json::array();
+  for (const ManifestEntry& e : entries) {
+    (e.kind == FileKind::kHogelImage ? files : kept).push_back(EntryToJson(e));
+  }
   info["files"] = std::move(files);
-  WriteFileAtomically(path, info.dump(1) + "\n");
+  if (!kept.empty()) info["lightfield"]["files"] = std::move(kept);
+  return info.dump(1) + "\n";
+}
+
+int64_t MaxManifestBytes(const GridBounds& b) {
+  // Two files per hogel at most (image and samples), each entry well under 8 kB, plus the header.
+  return (int64_t(b.nx) * b.ny * 2 + 64) * 8192;
 }
 
 }  // namespace hogel

@@ -1,22 +1,35 @@
 // manifest.json: every output file with its hogels, size and checksum, plus the geometry needed to
 // interpret them, so an output folder explains itself. While a job runs, each finished file is
-// appended to a journal (manifest.journal, JSON lines, flushed per line); `hogel run --resume`
-// trusts only journal or manifest entries whose file still has the recorded size and checksum.
+// appended to a journal (manifest.journal, JSON lines, written per line); `hogel run --resume`
+// trusts only journal or manifest entries whose file still has the recorded size and checksum and
+// is the file this job would write for those hogels.
+//
+// Readers trust nothing: every count, index and path read from a manifest or journal is checked
+// against the grid it claims to describe before it is used (a journal line `cols: [0, 2e9]` is an
+// error, not a loop of two billion).
 #pragma once
 
 #include <cstdint>
-#include <cstdio>
 #include <mutex>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "formats/output_dir.h"
+
 namespace hogel {
 
-inline constexpr int kManifestVersion = 1;
+inline constexpr int kManifestVersion = 2;
 inline constexpr const char* kManifestName = "manifest.json";
 inline constexpr const char* kJournalName = "manifest.journal";
+
+// What an output file is.
+enum class FileKind {
+  kHogelImage,         // a printer file: hogels [col0, col1) of `row`
+  kLightFieldSamples,  // a kept DPP light field: the samples of hogel (col0, row)
+  kDirectionTable,     // a kept DPP light field's direction table (row, cols unused)
+};
 
 // One output file: hogels [col0, col1) of `row` (one hogel for per-hogel layouts, pages in column
 // order for per-row TIFFs).
@@ -27,41 +40,58 @@ struct ManifestEntry {
   int col1 = 1;
   int64_t bytes = 0;
   std::string xxh3;  // XXH3-64 of the file, 16 hex digits
+  FileKind kind = FileKind::kHogelImage;
   bool operator==(const ManifestEntry&) const = default;
 };
 
-nlohmann::json EntryToJson(const ManifestEntry& e);
-// Throws RuntimeError (naming `where`) when a field is missing or of the wrong type.
-ManifestEntry EntryFromJson(const nlohmann::json& j, const std::string& where);
+// The grid a manifest or journal may describe: every row and column read is checked against it.
+struct GridBounds {
+  int nx = 1, ny = 1;
+};
+// The largest grid any printer profile allows, for reading files of unknown jobs.
+inline constexpr GridBounds kAnyGrid{100000, 100000};
 
-// Append-only, thread-safe log of finished files.
+nlohmann::json EntryToJson(const ManifestEntry& e);
+// Throws RuntimeError (naming `where`) when a field is missing, of the wrong type, or outside
+// `bounds`, or the path is not a plain relative path.
+ManifestEntry EntryFromJson(const nlohmann::json& j, const std::string& where,
+                            const GridBounds& bounds);
+
+// Append-only, thread-safe log of finished files, in an output folder.
 class Journal {
  public:
-  // Creates (or, with `append`, continues) the journal; the first line records the job hash.
-  Journal(const std::string& path, const std::string& job_hash, bool append);
-  ~Journal();
+  // Creates (truncating) the journal `name` in `dir`; the first line records the job hash.
+  Journal(const OutputDir& dir, const std::string& name, const std::string& job_hash);
   Journal(const Journal&) = delete;
   Journal& operator=(const Journal&) = delete;
   void Append(const ManifestEntry& entry);
 
  private:
   std::string path_;
-  std::FILE* file_ = nullptr;
+  Fd fd_;
   std::mutex mutex_;
 };
 
 // Pass as job_hash to read the entries of whatever job wrote the file.
 inline constexpr const char* kAnyJob = "*";
 
-// Entries of a journal or manifest.json written for `job_hash`. A missing file gives no entries; a
-// file written for another job throws RuntimeError; a torn last journal line (a crash mid-write) is
-// ignored.
-std::vector<ManifestEntry> ReadJournal(const std::string& path, const std::string& job_hash);
-std::vector<ManifestEntry> ReadManifestEntries(const std::string& path,
-                                               const std::string& job_hash);
+// The entries of journal text (`where` names it in messages) written for `job_hash`. A journal of
+// another job throws RuntimeError; a torn last line (a crash mid-write) is ignored.
+std::vector<ManifestEntry> ParseJournal(const std::string& text, const std::string& where,
+                                        const std::string& job_hash, const GridBounds& bounds);
+// The entries of manifest.json text (printer files and kept light-field files).
+std::vector<ManifestEntry> ParseManifest(const std::string& text, const std::string& where,
+                                         const std::string& job_hash, const GridBounds& bounds);
+// The job hash a manifest or journal was written for ("" when it has none).
+std::string ParsedJobHash(const nlohmann::json& header);
 
-// Writes manifest.json atomically: `info` (geometry, job) plus the entries sorted by (row, col0).
-void WriteManifest(const std::string& path, nlohmann::json info,
-                   std::vector<ManifestEntry> entries);
+// The hogels the printer files among `entries` cover: {"hogels": N, "rectangles": [{"cols": [c0,
+// c1], "rows": [r0, r1]}, ...]} (half-open, disjoint, sorted by row then column).
+nlohmann::json Coverage(const std::vector<ManifestEntry>& entries);
+// manifest.json text: `info` (geometry, job) plus the printer files sorted by (row, col0) under
+// "files" and the kept light-field files under "lightfield.files", and "hogels_in_this_output" = Coverage(entries).
+std::string ManifestText(nlohmann::json info, std::vector<ManifestEntry> entries);
+// The largest manifest or journal text a grid can justify, in bytes (for bounded reads).
+int64_t MaxManifestBytes(const GridBounds& bounds);
 
 }  // namespace hogel

@@ -3,7 +3,7 @@
 #include <fstream>
 
 #include "common/error.h"
-#include "formats/atomic_file.h"
+#include "formats/output_dir.h"
 
 namespace hogel {
 

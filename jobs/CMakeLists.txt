@@ -2,6 +2,7 @@ add_library(hogel_jobs STATIC
   job.cpp
   job_toml.cpp
   lightfield_keeper.cpp
+  output_folder.cpp
   plan.cpp
   runner.cpp
   scene_setup.cpp)

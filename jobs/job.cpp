@@ -1,5 +1,7 @@
 #include "jobs/job.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -11,6 +13,8 @@
 #include <glm/matrix.hpp>
 
 #include "common/hash.h"
+#include "formats/image_files.h"
+#include "printers/file_pattern.h"
 #include "pipeline/direction_set.h"
 #include "pipeline/dpp_table.h"
 #include "pipeline/resample.h"
@@ -203,6 +207,24 @@ std::vector<std::pair<std::string, std::string>> Job::Check() const {
   if (p.layout == "per_row" && output.format != "tiff") {
     issues.emplace_back("output.format", "must be \"tiff\": printer '" + p.name +
                                              "' writes one multi-page TIFF per hogel row");
+  }
+  if (p.Check().empty()) {
+    // Checked over this job's grid and output folder: the profile alone cannot know either.
+    size_t max_name = 255, max_path = 4096;
+    fs::path existing(output.dir);
+    std::error_code ec;
+    while (!existing.empty() && !fs::exists(existing, ec) && existing != existing.parent_path()) {
+      existing = existing.parent_path();
+    }
+    if (long n = pathconf(existing.c_str(), _PC_NAME_MAX); n > 0) max_name = size_t(n);
+    const size_t dir_chars = output.dir.size() + 1;
+    const std::string problem =
+        CheckPatternOnGrid(p.file_pattern, FormatExtension(output.format), hogels_x, hogels_y,
+                           p.layout == "per_row", max_name, max_path > dir_chars ? max_path - dir_chars : 0);
+    if (!problem.empty()) {
+      issues.emplace_back("hologram.hogels", "with printer '" + p.name + "', whose file pattern \"" +
+                                                 p.file_pattern + "\" " + problem);
+    }
   }
   if (scene.placement == "transform") {
     glm::dmat4 m;

@@ -1,8 +1,10 @@
 #include "jobs/lightfield_keeper.h"
 
 #include <cstdio>
-#include <filesystem>
 
+#include "common/error.h"
+#include "common/file_io.h"
+#include "common/hash.h"
 #include "formats/lightfield.h"
 
 namespace hogel {
@@ -23,16 +25,37 @@ void LightFieldKeeper::BeginDirections(int level, const std::vector<int64_t>& tr
     table.xyz.insert(table.xyz.end(), {float(d.x), float(d.y), float(d.z)});
   }
   table.solid_angles = solid_angles;
-  const std::string path = (std::filesystem::path(dir_) / kDirectionTableName).string();
-  table_checksum_ = WriteDirectionTable(path, table);
-  bytes_ += int64_t(std::filesystem::file_size(path));
+  table_bytes_ = EncodeDirectionTable(table, &table_checksum_);
+}
+
+void LightFieldKeeper::Write(const std::string& rel, const std::string& bytes, FileKind kind,
+                             HogelIndex h) {
+  PendingFile file = dir_->Create(rel);
+  WriteAll(file.FileFd(), bytes.data(), bytes.size(), file.Path());
+  ManifestEntry e;
+  e.path = rel;
+  e.kind = kind;
+  e.row = h.row;
+  e.col0 = h.col;
+  e.col1 = h.col + 1;
+  e.bytes = int64_t(bytes.size());
+  e.xxh3 = HashHex(Hash64(bytes));
+  file.Commit();
+  journal_->Append(e);
+  bytes_ += e.bytes;
+}
+
+void LightFieldKeeper::Start(const OutputDir& dir, Journal* journal) {
+  if (table_bytes_.empty()) throw RuntimeError("light field: no direction table to write");
+  dir_ = &dir;
+  journal_ = journal;
+  Write(kDirectionTableName, table_bytes_, FileKind::kDirectionTable, {0, 0});
+  table_bytes_ = std::string();
 }
 
 void LightFieldKeeper::ConsumeSamples(HogelIndex h, const std::vector<float>& rgb) {
-  HogelSamples s{h.col, h.row, table_checksum_, rgb};
-  const std::string path = (std::filesystem::path(dir_) / HogelSamplesPath(h)).string();
-  WriteHogelSamples(path, s);
-  bytes_ += int64_t(rgb.size() * sizeof(float) + 48);
+  Write(HogelSamplesPath(h), EncodeHogelSamples(HogelSamples{h.col, h.row, table_checksum_, rgb}),
+        FileKind::kLightFieldSamples, h);
 }
 
 }  // namespace hogel

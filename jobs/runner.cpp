@@ -12,7 +12,8 @@
 #include "common/hash.h"
 #include "common/parallel.h"
 #include "common/stats.h"
-#include "formats/atomic_file.h"
+#include "formats/output_dir.h"
+#include "jobs/output_folder.h"
 #include "formats/hogel_writer.h"
 #include "formats/image_files.h"
 #include "formats/manifest.h"
@@ -42,49 +43,6 @@ int64_t PhysicalMemoryBytes() {
   return int64_t(sysconf(_SC_PHYS_PAGES)) * int64_t(sysconf(_SC_PAGE_SIZE));
 }
 
-// Creates the folder and proves it writable; a fresh run also removes the previous run's
-// manifest, stats and journal so that nothing stale looks finished.
-void PrepareOutputDir(const std::string& dir, bool resume) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) {
-    throw RuntimeError(dir + ": cannot create the output folder: " +
-                       (ec ? ec.message() : "a file of that name exists"));
-  }
-  std::string probe = (fs::path(dir) / ".hogel-write-test").string();
-  FILE* f = std::fopen(probe.c_str(), "w");
-  if (!f || std::fclose(f) != 0) {
-    throw RuntimeError(dir + ": the output folder is not writable");
-  }
-  std::remove(probe.c_str());
-  // Temporary files of an interrupted write are never complete.
-  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::end(it);
-       it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    if (it->is_regular_file(ec) && name.size() > std::strlen(kTempSuffix) &&
-        name.compare(name.size() - std::strlen(kTempSuffix), std::string::npos, kTempSuffix) == 0) {
-      fs::remove(it->path(), ec);
-    }
-  }
-  if (resume) return;
-  // A fresh run: the files of the previous run (whatever job it was) go, with its manifest, stats
-  // and journal, so that nothing stale is taken for this run's output. Other files are left alone.
-  const fs::path d(dir);
-  std::vector<ManifestEntry> old;
-  try {
-    old = ReadManifestEntries((d / kManifestName).string(), kAnyJob);
-    for (ManifestEntry& e : ReadJournal((d / kJournalName).string(), kAnyJob)) old.push_back(e);
-  } catch (const RuntimeError&) {
-    // An unreadable old manifest: remove it below and leave its files.
-  }
-  for (const ManifestEntry& e : old) {
-    const fs::path rel(e.path);
-    if (rel.is_relative() && e.path.find("..") == std::string::npos) fs::remove(d / rel, ec);
-  }
-  for (const char* name : {kManifestName, kStatsName, kJournalName}) fs::remove(d / name, ec);
-  fs::remove_all(d / kLightFieldDir, ec);
-}
-
 // Refuses jobs whose working set cannot fit in memory, or whose uncompressed output cannot fit on
 // the disk, before anything is rendered.
 void CheckResources(const Job& job, const JobPlan& plan) {
@@ -95,8 +53,14 @@ void CheckResources(const Job& job, const JobPlan& plan) {
                        FormatBytes(double(memory)) +
                        "; use fewer threads, a per_hogel layout, or a smaller printer window");
   }
+  // The folder may not exist yet: ask the file system it will be on.
+  fs::path existing(job.output.dir);
+  std::error_code ec;
+  while (!existing.empty() && !fs::exists(existing, ec) && existing != existing.parent_path()) {
+    existing = existing.parent_path();
+  }
   struct statvfs fs_info {};
-  if (statvfs(job.output.dir.c_str(), &fs_info) == 0 && job.output.compression == "none") {
+  if (statvfs(existing.c_str(), &fs_info) == 0 && job.output.compression == "none") {
     int64_t free_bytes = int64_t(fs_info.f_bavail) * int64_t(fs_info.f_frsize);
     if (plan.bytes_uncompressed > free_bytes) {
       throw RuntimeError(job.output.dir + ": the output needs " +
@@ -106,43 +70,7 @@ void CheckResources(const Job& job, const JobPlan& plan) {
   }
 }
 
-OutputSpec MakeOutputSpec(const Job& job, const HogelRect& rect) {
-  OutputSpec spec;
-  spec.dir = job.output.dir;
-  spec.layout = job.printer.layout;
-  spec.pattern = job.printer.file_pattern;
-  spec.format = job.output.format;
-  spec.compression = job.output.compression;
-  spec.encode.orientation = job.printer.orientation;
-  spec.encode.gray = job.printer.pixel_format == "gray";
-  spec.encode.bit_depth = job.output.bit_depth;
-  spec.encode.half_float = job.output.format == "exr";
-  spec.grid_nx = job.hogels_x;
-  spec.rect = rect;
-  return spec;
-}
-
-// Journal and manifest entries whose files are still intact (size and checksum).
-std::vector<ManifestEntry> VerifiedEntries(const Job& job, const std::string& hash) {
-  fs::path dir(job.output.dir);
-  std::vector<ManifestEntry> all = ReadManifestEntries((dir / kManifestName).string(), hash);
-  for (ManifestEntry& e : ReadJournal((dir / kJournalName).string(), hash)) all.push_back(e);
-  std::vector<ManifestEntry> kept;
-  std::set<std::string> seen;
-  for (const ManifestEntry& e : all) {
-    fs::path p = dir / e.path;
-    std::error_code ec;
-    if (seen.count(e.path) || !fs::is_regular_file(p, ec)) continue;
-    if (int64_t(fs::file_size(p, ec)) != e.bytes || HashHex(HashFile(p.string())) != e.xxh3) {
-      continue;
-    }
-    seen.insert(e.path);
-    kept.push_back(e);
-  }
-  return kept;
-}
-
-nlohmann::json ManifestInfo(const Job& job, const std::string& hash, const HogelRect& rect) {
+nlohmann::json ManifestInfo(const Job& job, const std::string& hash) {
   const PrinterProfile& p = job.printer;
   Window w = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
   bool swap = p.orientation.rotate_deg == 90 || p.orientation.rotate_deg == 270;
@@ -155,7 +83,6 @@ nlohmann::json ManifestInfo(const Job& job, const std::string& hash, const Hogel
       {"frame", "millimetres; plate z = 0 centred on the origin; viewer at +z; x right, y up"},
       {"hogel_pitch_mm", p.hogel_pitch_mm},
       {"hogel_grid", {job.hogels_x, job.hogels_y}},
-      {"hogels_in_this_output", {{"cols", {rect.col0, rect.col1}}, {"rows", {rect.row0, rect.row1}}}},
       {"hogel_center_mm", "x = (col + 0.5 - nx/2) * pitch, y = (ny/2 - row - 0.5) * pitch, z = 0"},
       {"window",
        {{"fov_deg", {p.fov_x_deg, p.fov_y_deg}},
@@ -222,13 +149,13 @@ HogelRect ResolveRect(const Job& job, const std::optional<HogelRect>& hogels) {
 RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   Stopwatch total;
   ThreadLimit limit(o.threads);
+  // 1. Everything that can refuse the job — the rectangle, the mesh and its textures (hashed and
+  // loaded), memory and disk, the method's tables — is checked before the output folder is
+  // touched, so a refused run leaves it exactly as it was.
   const HogelRect rect = ResolveRect(job, o.hogels);
   const std::string hash = JobHash(job);
-  const fs::path dir(job.output.dir);
   const JobPlan plan = PlanJob(job, rect);
-  PrepareOutputDir(job.output.dir, o.resume);
   CheckResources(job, plan);
-  WriteFileAtomically((dir / "job.resolved.toml").string(), JobToToml(job));
 
   RunStats stats;
   stats.job_hash = hash;
@@ -254,7 +181,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   Window printer = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
   std::unique_ptr<LightFieldKeeper> keeper;
   if (job.method.name == "dpp" && job.method.keep_lightfield) {
-    keeper = std::make_unique<LightFieldKeeper>(job.output.dir);
+    keeper = std::make_unique<LightFieldKeeper>();
   }
   std::unique_ptr<Method> method;
   try {
@@ -283,10 +210,35 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
                " s");
   }
 
-  // Resume: keep the files that are intact, render the rest.
-  std::vector<ManifestEntry> kept = o.resume ? VerifiedEntries(job, hash) : std::vector<ManifestEntry>{};
+  OrthoOptions ortho;
+  if (job.method.planes == "orthogonal") {
+    ortho.spacing_factor = job.method.ortho_spacing;
+    ortho.nearest = job.method.ortho_reconstruction == "nearest";
+    ortho.memory_budget_bytes = job.method.memory_budget_mb << 20;
+    try {
+      OrthoTileHogels(method->SampleDirections().size(), ortho);
+    } catch (const std::invalid_argument& e) {
+      throw InputError("[method]", e.what());
+    }
+  }
+
+  // 2. The output folder: locked for this run, the previous run's files removed (a fresh run) or
+  // verified and kept (--resume). Nothing is followed through a link.
+  if (o.before_writing) o.before_writing();
+  const OutputDir dir = OutputDir::Open(job.output.dir, /*create=*/true);
+  FolderLock lock(dir);
+  CheckReservedNames(dir);
+  const OutputSpec spec = MakeOutputSpec(job, rect, hash);
+  std::vector<ManifestEntry> kept;
+  if (o.resume) {
+    kept = ResumableEntries(dir, job, spec, hash);
+  } else {
+    RemovePreviousRun(dir);
+  }
+  dir.WriteAtomically(kResolvedJobName, JobToToml(job));
   std::set<std::pair<int, int>> done;
   for (const ManifestEntry& e : kept) {
+    if (e.kind != FileKind::kHogelImage) continue;
     for (int c = e.col0; c < e.col1; ++c) done.insert({c, e.row});
   }
   std::vector<HogelIndex> todo;
@@ -298,10 +250,10 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   stats.hogels_resumed = rect.Count() - int64_t(todo.size());
   if (o.resume) Log(o, "resume: " + std::to_string(stats.hogels_resumed) + " hogels already complete");
 
-  const std::string journal_path = (dir / kJournalName).string();
-  auto journal = std::make_unique<Journal>(journal_path, hash, /*append=*/false);
+  auto journal = std::make_unique<Journal>(dir, kJournalName, hash);
   for (const ManifestEntry& e : kept) journal->Append(e);
-  HogelFileWriter writer(MakeOutputSpec(job, rect), journal.get());
+  if (keeper) keeper->Start(dir, journal.get());
+  HogelFileWriter writer(spec, dir, journal.get());
   Log(o, "rendering " + std::to_string(todo.size()) + " hogels with " + job.method.name + ", " +
              std::to_string(stats.samples_per_hogel) + " lines each, " +
              std::to_string(stats.threads) + " threads");
@@ -313,16 +265,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
     std::optional<ProgressDisplay> display;
     if (o.show_progress) display.emplace(*progress, "hogels", ProgressDisplay::StderrIsTerminal());
     if (job.method.planes == "orthogonal") {
-      OrthoOptions ortho;
-      ortho.spacing_factor = job.method.ortho_spacing;
-      ortho.nearest = job.method.ortho_reconstruction == "nearest";
-      ortho.memory_budget_bytes = job.method.memory_budget_mb << 20;
-      OrthoTotals ot;
-      try {
-        ot = RenderHogelsOrthogonal(*method, scene, grid, rect, todo, ortho, &writer, progress);
-      } catch (const std::invalid_argument& e) {
-        throw InputError("[method]", e.what());
-      }
+      OrthoTotals ot = RenderHogelsOrthogonal(*method, scene, grid, rect, todo, ortho, &writer, progress);
       t = ot.render;
       stats.ortho_lattice_samples = ot.lattice_samples;
       stats.ortho_per_hogel_samples = ot.per_hogel_samples;
@@ -353,10 +296,16 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
                        " hogels; the finished files are kept: run again with --resume to "
                        "continue");
   }
+  // 3. The manifest lists exactly what the journal recorded (read back from disk), then the
+  // journal goes.
   journal.reset();
-  WriteManifest((dir / kManifestName).string(), ManifestInfo(job, hash, rect),
-                ReadJournal(journal_path, hash));
-  fs::remove(journal_path);
+  const GridBounds bounds{job.hogels_x, job.hogels_y};
+  std::optional<std::string> journal_text = dir.Read(kJournalName, MaxManifestBytes(bounds));
+  if (!journal_text) throw RuntimeError(dir.Display(kJournalName) + ": the journal disappeared");
+  dir.WriteAtomically(kManifestName,
+                      ManifestText(ManifestInfo(job, hash),
+                                   ParseJournal(*journal_text, dir.Display(kJournalName), hash, bounds)));
+  dir.RemoveFile(kJournalName);
 
   stats.hogels = t.hogels;
   stats.samples_traced = t.lines_traced;
@@ -372,7 +321,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   stats.lightfield_bytes = keeper ? keeper->Bytes() : 0;
   stats.peak_rss_bytes = PeakRssBytes();
   stats.total_wall_s = total.Seconds();
-  WriteStats((dir / kStatsName).string(), stats);
+  dir.WriteAtomically(kStatsName, StatsToJson(stats).dump(1) + "\n");
   Log(o, Summary(stats, job.output.dir));
   return stats;
 }

@@ -3,6 +3,7 @@
 // `plan` (what a job would produce, without rendering).
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -19,6 +20,9 @@ struct RunOptions {
   int threads = 0;                  // 0 = all cores
   bool show_progress = true;        // progress display on stderr
   bool log = true;                  // a line per stage on stderr
+  // Called once everything has been checked, just before the output folder is first touched
+  // (the CLI stops exiting at once on Ctrl-C from then on).
+  std::function<void()> before_writing;
 };
 
 // Runs the job. Throws InputError / RuntimeError; on failure the output folder holds only

@@ -193,18 +193,23 @@ int64_t TraceOrthoTile(const RayScene& scene, const HogelGrid& grid, const Hogel
   return samples;
 }
 
+int64_t OrthoTileHogels(size_t directions, const OrthoOptions& o) {
+  const int64_t per_hogel_bytes = int64_t(directions) * 3 * int64_t(sizeof(float));
+  const int64_t tile_hogels = o.memory_budget_bytes / per_hogel_bytes;
+  if (tile_hogels < 1) {
+    throw std::invalid_argument(
+        "memory_budget_mb is too small: one hogel's light field (" + std::to_string(directions) +
+        " directions) needs " + std::to_string((per_hogel_bytes + (1 << 20) - 1) >> 20) + " MB");
+  }
+  return tile_hogels;
+}
+
 OrthoTotals RenderHogelsOrthogonal(Method& method, const RayScene& scene, const HogelGrid& grid,
                                    const HogelRect& rect, const std::vector<HogelIndex>& hogels,
                                    const OrthoOptions& o, HogelSink* sink, Progress* progress) {
   Stopwatch wall;
   const std::vector<glm::dvec3> dirs = method.SampleDirections();
-  const int64_t per_hogel_bytes = int64_t(dirs.size()) * 3 * int64_t(sizeof(float));
-  const int64_t tile_hogels = o.memory_budget_bytes / per_hogel_bytes;
-  if (tile_hogels < 1) {
-    throw std::invalid_argument(
-        "memory_budget_mb is too small: one hogel's light field (" + std::to_string(dirs.size()) +
-        " directions) needs " + std::to_string((per_hogel_bytes + (1 << 20) - 1) >> 20) + " MB");
-  }
+  const int64_t tile_hogels = OrthoTileHogels(dirs.size(), o);
   OrthoTotals totals;
   const int width = rect.col1 - rect.col0, height = rect.row1 - rect.row0;
   // Square-ish tiles: the re-traced margin of a tile grows with its perimeter.

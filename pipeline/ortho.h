@@ -84,6 +84,10 @@ struct OrthoTotals {
   int64_t tile_buffer_bytes = 0;
 };
 
+// Hogels per tile under the budget for `directions` samples per hogel; throws
+// std::invalid_argument when the budget cannot hold one hogel's light field.
+int64_t OrthoTileHogels(size_t directions, const OrthoOptions& options);
+
 // The ortho counterpart of RenderHogels: renders `hogels` (within `rect`) tile by tile through
 // `method` (SampleDirections / FinishHogel) into `sink`. Progress counts in units of
 // hogel x direction (tracing a tile's direction, then finishing each hogel, each count as half of

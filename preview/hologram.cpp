@@ -1,12 +1,17 @@
 #include "preview/hologram.h"
 
+#include <cmath>
 #include <filesystem>
+#include <type_traits>
 #include <fstream>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/file_io.h"
+#include "common/hash.h"
 #include "formats/encode.h"
 #include "formats/manifest.h"
 
@@ -21,34 +26,73 @@ std::string HogelName(HogelIndex h) {
 
 }  // namespace
 
-PrintedHologram PrintedHologram::Open(const std::string& dir) {
+namespace {
+
+template <typename T>
+T Bounded(const nlohmann::json& v, T lo, T hi, const std::string& what, const std::string& where) {
+  if (!v.is_number()) throw InputError(where, "bad manifest: " + what + " is not a number");
+  const double x = v.get<double>();
+  if (!(x >= double(lo) && x <= double(hi)) || (std::is_integral_v<T> && x != std::floor(x))) {
+    throw InputError(where, "bad manifest: " + what + " is " + v.dump().substr(0, 40) +
+                                "; expected " + std::to_string(lo) + ".." + std::to_string(hi));
+  }
+  return T(x);
+}
+
+}  // namespace
+
+PrintedHologram PrintedHologram::Open(const std::string& dir, bool verify) {
   PrintedHologram p;
   p.dir_ = dir;
+  p.verify_ = verify;
   const std::string manifest_path = (fs::path(dir) / kManifestName).string();
-  std::ifstream in(manifest_path);
-  if (!in) {
+  if (!fs::exists(manifest_path)) {
     throw InputError(manifest_path, "no manifest: is this the output folder of a finished "
                                     "`hogel run` (an interrupted run has only a journal)?");
   }
-  nlohmann::json m = nlohmann::json::parse(in, nullptr, false);
-  if (m.is_discarded()) throw InputError(manifest_path, "not valid JSON");
+  nlohmann::json m = nlohmann::json::parse(
+      ReadInputFile(manifest_path, MaxManifestBytes(kAnyGrid) >> 16, "manifest"), nullptr, false);
+  if (m.is_discarded() || !m.is_object()) throw InputError(manifest_path, "not valid JSON");
+  const std::string& where = manifest_path;
   try {
     const auto& g = m.at("geometry");
-    p.grid_ = {g.at("hogel_grid").at(0).get<int>(), g.at("hogel_grid").at(1).get<int>(),
-               g.at("hogel_pitch_mm").get<double>()};
+    const int nx = Bounded<int>(g.at("hogel_grid").at(0), 1, kAnyGrid.nx, "hogel_grid[0]", where);
+    const int ny = Bounded<int>(g.at("hogel_grid").at(1), 1, kAnyGrid.ny, "hogel_grid[1]", where);
+    p.grid_ = {nx, ny, Bounded<double>(g.at("hogel_pitch_mm"), 1e-6, 1e3, "hogel_pitch_mm", where)};
     const auto& w = g.at("window");
-    p.window_ = {w.at("tan_half_fov").at(0).get<double>(), w.at("tan_half_fov").at(1).get<double>(),
-                 w.at("canonical_size_px").at(0).get<int>(), w.at("canonical_size_px").at(1).get<int>()};
+    p.window_ = {Bounded<double>(w.at("tan_half_fov").at(0), 1e-9, 1e9, "tan_half_fov[0]", where),
+                 Bounded<double>(w.at("tan_half_fov").at(1), 1e-9, 1e9, "tan_half_fov[1]", where),
+                 Bounded<int>(w.at("canonical_size_px").at(0), 1, 16384, "canonical_size_px[0]", where),
+                 Bounded<int>(w.at("canonical_size_px").at(1), 1, 16384, "canonical_size_px[1]", where)};
     const auto& o = g.at("orientation");
     p.orientation_ = {o.at("flip_x").get<bool>(), o.at("flip_y").get<bool>(),
-                      o.at("rotate_deg_clockwise").get<int>()};
-    p.file_w_ = g.at("file_size_px").at(0).get<int>();
-    p.file_h_ = g.at("file_size_px").at(1).get<int>();
+                      Bounded<int>(o.at("rotate_deg_clockwise"), 0, 270, "rotate_deg_clockwise", where)};
+    if (p.orientation_.rotate_deg % 90 != 0) {
+      throw InputError(where, "bad manifest: rotate_deg_clockwise must be 0, 90, 180 or 270");
+    }
+    p.file_w_ = Bounded<int>(g.at("file_size_px").at(0), 1, 16384, "file_size_px[0]", where);
+    p.file_h_ = Bounded<int>(g.at("file_size_px").at(1), 1, 16384, "file_size_px[1]", where);
+    // The file size follows from the canonical size and the rotation; anything else would make
+    // every pixel land somewhere else (or outside the image).
+    const bool swap = p.orientation_.rotate_deg == 90 || p.orientation_.rotate_deg == 270;
+    const int expect_w = swap ? p.window_.height : p.window_.width;
+    const int expect_h = swap ? p.window_.width : p.window_.height;
+    if (p.file_w_ != expect_w || p.file_h_ != expect_h) {
+      throw InputError(where, "bad manifest: file_size_px [" + std::to_string(p.file_w_) + ", " +
+                                  std::to_string(p.file_h_) + "] disagrees with canonical_size_px [" +
+                                  std::to_string(p.window_.width) + ", " +
+                                  std::to_string(p.window_.height) + "] rotated by " +
+                                  std::to_string(p.orientation_.rotate_deg) + " degrees");
+    }
     p.linear_ = m.at("pixels").at("encoding").get<std::string>().rfind("linear", 0) == 0;
     p.method_ = m.value("method", "");
-    for (const auto& f : m.at("files")) {
-      ManifestEntry e = EntryFromJson(f, manifest_path);
-      for (int c = e.col0; c < e.col1; ++c) p.files_[{c, e.row}] = {e.path, c - e.col0};
+    const GridBounds bounds{nx, ny};
+    const auto& files = m.at("files");
+    if (!files.is_array()) throw InputError(where, "bad manifest: 'files' is not a list");
+    for (size_t i = 0; i < files.size(); ++i) {
+      ManifestEntry e = EntryFromJson(files[i], where + ": files[" + std::to_string(i) + "]", bounds);
+      if (e.kind != FileKind::kHogelImage) continue;
+      for (int c = e.col0; c < e.col1; ++c) p.files_[{c, e.row}] = {e.path, c - e.col0, e.bytes, e.xxh3};
       fs::path file = fs::path(dir) / e.path;
       std::error_code ec;
       if (!fs::is_regular_file(file, ec)) {
@@ -79,13 +123,54 @@ PrintedHologram PrintedHologram::Open(const std::string& dir) {
 }
 
 std::pair<std::string, int> PrintedHologram::FileOf(HogelIndex h) const {
-  const auto& [path, page] = files_.at({h.col, h.row});
-  return {(fs::path(dir_) / path).string(), page};
+  const File& f = files_.at({h.col, h.row});
+  return {(fs::path(dir_) / f.path).string(), f.page};
 }
 
 ImageF PrintedHologram::DecodeHogel(HogelIndex h) const {
   const auto [path, page] = FileOf(h);
-  auto in = OIIO::ImageInput::open(path);
+  const File& f = files_.at({h.col, h.row});
+  // The bytes the manifest describes, checked before a decoder sees them: a file altered without
+  // changing its size decodes to a plausible image, so only the checksum can tell. A one-hogel
+  // file is read once and decoded from memory; a multi-page row file is verified once.
+  const bool shared = f.page > 0 || (files_.count({h.col + 1, h.row}) &&
+                                     files_.at({h.col + 1, h.row}).path == f.path);
+  std::string bytes;
+  if (!shared) {
+    try {
+      bytes = ReadInputFile(path, f.bytes, "hogel file");
+    } catch (const InputError&) {
+      throw InputError(path, HogelName(h) + ": cannot read the file, or it is larger than the " +
+                                 std::to_string(f.bytes) + " bytes the manifest says");
+    }
+    if (int64_t(bytes.size()) != f.bytes) {
+      throw InputError(path, HogelName(h) + ": " + std::to_string(bytes.size()) +
+                                 " bytes, the manifest says " + std::to_string(f.bytes) +
+                                 " (truncated or replaced)");
+    }
+  }
+  if (verify_) {
+    bool known;
+    {
+      std::lock_guard<std::mutex> lock(verified_->mutex);
+      known = verified_->paths.count(f.path) > 0;
+    }
+    if (!known) {
+      const std::string sum = HashHex(shared ? HashFile(path) : Hash64(bytes));
+      if (sum != f.xxh3) {
+        throw InputError(path, HogelName(h) + ": checksum " + sum + " differs from the manifest's " +
+                                   f.xxh3 + " (the file was altered; preview with --no-verify to "
+                                   "look anyway)");
+      }
+      if (shared) {
+        std::lock_guard<std::mutex> lock(verified_->mutex);
+        verified_->paths.insert(f.path);
+      }
+    }
+  }
+  OIIO::Filesystem::IOMemReader memory(bytes.data(), bytes.size());
+  OIIO::ImageSpec config;
+  auto in = shared ? OIIO::ImageInput::open(path) : OIIO::ImageInput::open(path, &config, &memory);
   if (!in) throw InputError(path, HogelName(h) + ": cannot decode: " + OIIO::geterror());
   if (page > 0 && !in->seek_subimage(page, 0)) {
     throw InputError(path, HogelName(h) + ": has no page " + std::to_string(page));

@@ -1,10 +1,15 @@
 // A printed hologram as the preview sees it: only what a print job wrote — manifest.json (the
 // geometry and every file), the hogel files, and job.resolved.toml (for ground truth). Opening it
-// checks that every hogel of the grid has a file of the recorded size; decoding checks every image
-// against the geometry. Problems name the file and the hogel index.
+// checks that the geometry is consistent (grid, window, orientation and file size agree) and that
+// every hogel of the grid has a file of the recorded size; decoding checks each file's checksum
+// against the manifest (unless verification is off) and its image against the geometry. Problems
+// name the file and the hogel index.
 #pragma once
 
 #include <map>
+#include <memory>
+#include <mutex>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,7 +23,8 @@ namespace hogel {
 class PrintedHologram {
  public:
   // Throws InputError naming the folder / file / hogel when something is missing or inconsistent.
-  static PrintedHologram Open(const std::string& dir);
+  // `verify`: check every file's XXH3 checksum against the manifest when it is decoded.
+  static PrintedHologram Open(const std::string& dir, bool verify = true);
 
   const std::string& Dir() const { return dir_; }
   const HogelGrid& Grid() const { return grid_; }
@@ -38,7 +44,20 @@ class PrintedHologram {
   int file_w_ = 0, file_h_ = 0;
   bool linear_ = false;  // EXR: linear half; otherwise sRGB integers
   std::string method_;
-  std::map<std::pair<int, int>, std::pair<std::string, int>> files_;  // (col, row) -> path, page
+  bool verify_ = true;
+  struct File {
+    std::string path;  // relative
+    int page = 0;
+    int64_t bytes = 0;
+    std::string xxh3;
+  };
+  std::map<std::pair<int, int>, File> files_;  // (col, row) -> its file
+  // Multi-page files are verified once, then decoded page by page from disk.
+  struct Verified {
+    std::mutex mutex;
+    std::set<std::string> paths;
+  };
+  std::shared_ptr<Verified> verified_ = std::make_shared<Verified>();
 };
 
 }  // namespace hogel

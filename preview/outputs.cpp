@@ -11,8 +11,10 @@
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
-#include "formats/atomic_file.h"
+#include "common/text.h"
+#include "formats/output_dir.h"
 #include "formats/encode.h"
+#include "formats/image_files.h"
 
 namespace hogel {
 namespace {
@@ -30,18 +32,18 @@ std::vector<uint8_t> ToSrgb8(const ImageF& view, int scale, int* w, int* h) {
   return out;
 }
 
+std::string PngBytes(const std::vector<uint8_t>& px, int w, int h) {
+  EncodedImage img;
+  img.width = w;
+  img.height = h;
+  img.channels = 3;
+  img.bit_depth = 8;
+  img.bytes = px;
+  return EncodePng(img);
+}
+
 void WriteRgb8(const std::string& path, const std::vector<uint8_t>& px, int w, int h) {
-  AtomicPath out(path);
-  // The temporary name must keep the extension for OIIO to pick the writer.
-  const std::string temp = out.Temp() + std::filesystem::path(path).extension().string();
-  auto file = OIIO::ImageOutput::create(path);
-  if (!file || !file->open(temp, OIIO::ImageSpec(w, h, 3, OIIO::TypeDesc::UINT8)) ||
-      !file->write_image(OIIO::TypeDesc::UINT8, px.data()) || !file->close()) {
-    std::remove(temp.c_str());
-    throw RuntimeError(path + ": cannot write: " + OIIO::geterror());
-  }
-  std::filesystem::rename(temp, out.Temp());
-  out.Commit();
+  WriteFileAtomically(path, PngBytes(px, w, h));
 }
 
 std::string Base64(const std::string& bytes) {
@@ -63,14 +65,9 @@ std::string Base64(const std::string& bytes) {
 }
 
 std::string PngDataUri(const ImageF& view, int scale) {
-  const std::string temp =
-      (std::filesystem::temp_directory_path() / ("hogel-view-" + std::to_string(getpid()) + ".png")).string();
-  WriteViewPng(temp, view, scale);
-  std::ifstream in(temp, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  std::remove(temp.c_str());
-  return "data:image/png;base64," + Base64(s.str());
+  int w, h;
+  std::vector<uint8_t> px = ToSrgb8(view, scale, &w, &h);
+  return "data:image/png;base64," + Base64(PngBytes(px, w, h));
 }
 
 }  // namespace
@@ -98,8 +95,9 @@ void WriteContactSheet(const std::string& path, const std::vector<ImageF>& views
 }
 
 void WriteSweepGif(const std::string& path, const std::vector<ImageF>& views, int scale, int fps) {
-  AtomicPath out(path);
-  const std::string temp = out.Temp() + ".gif";
+  // OIIO writes by name: into the temporary file, created exclusively first.
+  PendingFile out = OutputDir::CreateAtPath(path);
+  const std::string temp = out.Path() + kTempSuffix;
   auto file = OIIO::ImageOutput::create("gif");
   int w, h;
   ToSrgb8(views[0], scale, &w, &h);
@@ -115,11 +113,7 @@ void WriteSweepGif(const std::string& path, const std::vector<ImageF>& views, in
     ok = ok && file->write_image(OIIO::TypeDesc::UINT8, px.data());
   }
   ok = ok && file->close();
-  if (!ok) {
-    std::remove(temp.c_str());
-    throw RuntimeError(path + ": cannot write the animation: " + OIIO::geterror());
-  }
-  std::filesystem::rename(temp, out.Temp());
+  if (!ok) throw RuntimeError(path + ": cannot write the animation: " + OIIO::geterror());
   out.Commit();
 }
 
@@ -169,14 +163,14 @@ void WriteSweepPage(const std::string& path, const std::vector<ImageF>& views,
   }
   std::ostringstream html;
   html << R"(<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>)" << title << R"(</title>
+<html lang="en"><head><meta charset="utf-8"><title>)" << HtmlEscape(title) << R"(</title>
 <style>
  body { background: #111; color: #ddd; font: 14px sans-serif; margin: 0; height: 100vh;
         display: flex; flex-direction: column; align-items: center; justify-content: center; }
  img { image-rendering: pixelated; border: 1px solid #444; }
  #label { margin-top: 8px; } .hint { color: #888; margin-top: 4px; }
 </style></head><body>
-<h3>)" << title << R"(</h3>
+<h3>)" << HtmlEscape(title) << R"(</h3>
 <img id="view" alt="view of the hologram">
 <div id="label"></div>
 <div class="hint">Move the pointer across the page to move the eye across the viewing zone.</div>

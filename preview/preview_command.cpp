@@ -10,7 +10,7 @@
 #include "common/progress.h"
 #include <nlohmann/json.hpp>
 
-#include "formats/atomic_file.h"
+#include "formats/output_dir.h"
 #include "formats/lightfield.h"
 #include "formats/stats_file.h"
 #include "jobs/job.h"

@@ -1,7 +1,10 @@
 #include "printers/file_pattern.h"
 
 #include <cstdio>
+#include <cstring>
 #include <functional>
+#include <unordered_map>
+#include <vector>
 
 namespace hogel {
 namespace {
@@ -68,12 +71,117 @@ std::string ExpandPattern(const std::string& pattern, int col, int row, long lon
           return true;
         }
         long long v = name == "col" ? col : name == "row" ? row : index;
-        char buf[32];
+        char buf[128];  // widths are at most 99 digits (ParsePattern)
         std::snprintf(buf, sizeof buf, "%0*lld", width, v);
         out += buf;
         return true;
       });
   return out;
+}
+
+namespace {
+
+int Digits(long long v) {
+  int d = 1;
+  while (v >= 10) {
+    v /= 10;
+    ++d;
+  }
+  return d;
+}
+
+struct Token {
+  std::string literal;  // a literal character, or empty for a field
+  std::string field;
+  int width = 0;
+};
+
+std::vector<Token> Tokens(const std::string& pattern) {
+  std::vector<Token> tokens;
+  Walk(
+      pattern, [&](const std::string& s) { tokens.push_back({s, "", 0}); },
+      [&](const std::string& name, int width) {
+        tokens.push_back({"", name, width});
+        return true;
+      });
+  return tokens;
+}
+
+// True when every expansion can be read back left to right to the values of its fields: each
+// field either has a fixed width over the grid (padded to at least its largest value's digits) or
+// is followed by something that cannot be a digit. Then distinct hogels give distinct names as
+// long as the fields that identify a hogel are present.
+bool DecodesUniquely(const std::vector<Token>& tokens, long long max_col, long long max_row,
+                     long long max_index, const std::string& ext) {
+  for (size_t i = 0; i < tokens.size(); ++i) {
+    const Token& t = tokens[i];
+    if (!t.literal.empty() || t.field == "ext") continue;
+    const long long max = t.field == "col" ? max_col : t.field == "row" ? max_row : max_index;
+    if (t.width >= Digits(max)) continue;  // fixed width
+    if (i + 1 == tokens.size()) continue;  // at the end
+    const Token& next = tokens[i + 1];
+    const char c = !next.literal.empty() ? next.literal[0] : next.field == "ext" && !ext.empty() ? ext[0] : '0';
+    if (c < '0' || c > '9') continue;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string CheckPatternOnGrid(const std::string& pattern, const std::string& ext, int nx, int ny,
+                               bool per_row, size_t max_name, size_t max_path) {
+  PatternFields fields;
+  if (std::string e = ParsePattern(pattern, &fields); !e.empty()) return e;
+  const long long max_index = (long long)nx * ny - 1;
+  // The longest names: padded fields grow with their values, so the largest values give them.
+  const std::string longest = ExpandPattern(pattern, nx - 1, ny - 1, max_index, ext);
+  size_t start = 0;
+  while (start <= longest.size()) {
+    size_t slash = longest.find('/', start);
+    if (slash == std::string::npos) slash = longest.size();
+    const size_t length = slash - start + (slash == longest.size() ? std::strlen(".partial") : 0);
+    if (length > max_name) {
+      return "gives names of " + std::to_string(length) + " characters (\"" +
+             longest.substr(start, 40) + "...\" with its temporary suffix); this file system allows " +
+             std::to_string(max_name);
+    }
+    start = slash + 1;
+  }
+  if (longest.size() + std::strlen(".partial") > max_path) {
+    return "gives paths of " + std::to_string(longest.size()) +
+           " characters below the output folder; this file system allows " + std::to_string(max_path);
+  }
+  if (longest == "lightfield" || longest.rfind("lightfield/", 0) == 0) {
+    return "names files in lightfield/, which hogel keeps for light fields";
+  }
+  const bool identifies = per_row ? fields.has_row || fields.has_index
+                                  : (fields.has_col && fields.has_row) || fields.has_index;
+  if (identifies && DecodesUniquely(Tokens(pattern), per_row ? 0 : nx - 1, ny - 1, max_index, ext)) {
+    return "";
+  }
+  const long long count = per_row ? ny : (long long)nx * ny;
+  if (count > (4 << 20)) {
+    return "cannot be shown to give every hogel its own file on a grid this large; pad the fields "
+           "(e.g. {row:05}) or separate them with a non-digit";
+  }
+  std::unordered_map<std::string, std::pair<int, int>> seen;
+  for (int r = 0; r < ny; ++r) {
+    for (int c = 0; c < (per_row ? 1 : nx); ++c) {
+      std::string name = ExpandPattern(pattern, c, r, (long long)r * nx + c, ext);
+      auto [it, fresh] = seen.emplace(std::move(name), std::pair<int, int>{c, r});
+      if (!fresh) {
+        const auto [c0, r0] = it->second;
+        return per_row ? "gives rows " + std::to_string(r0) + " and " + std::to_string(r) +
+                             " the same file \"" + it->first + "\""
+                       : "gives hogels (col " + std::to_string(c0) + ", row " + std::to_string(r0) +
+                             ") and (col " + std::to_string(c) + ", row " + std::to_string(r) +
+                             ") the same file \"" + it->first + "\"; pad the fields (e.g. {col:03}) " +
+                             "or separate them";
+      }
+    }
+  }
+  return "";
 }
 
 }  // namespace hogel

@@ -6,26 +6,21 @@
 #include <sstream>
 
 #include "common/error.h"
-#include "formats/atomic_file.h"
+#include "common/process.h"
+#include "common/text.h"
+#include "formats/output_dir.h"
 
 namespace hogel {
 namespace {
 
-std::string Escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
-  }
-  return out;
-}
-
+// A gnuplot string literal: single quotes take every character as it is, a quote is doubled.
 std::string Quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? '\'' : c;
-  return out + "\"";
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'') out += '\'';
+    out += c == '\n' ? ' ' : c;
+  }
+  return out + "'";
 }
 
 }  // namespace
@@ -37,12 +32,9 @@ std::string Fmt(double v, int digits) {
 }
 
 void WriteCsv(const std::string& path, const std::vector<std::vector<std::string>>& rows) {
-  std::ostringstream out;
-  for (const auto& row : rows) {
-    for (size_t i = 0; i < row.size(); ++i) out << (i ? "," : "") << row[i];
-    out << "\n";
-  }
-  WriteFileAtomically(path, out.str());
+  std::string out;
+  for (const auto& row : rows) out += CsvRow(row);
+  WriteFileAtomically(path, out);
 }
 
 std::string HtmlTable(const std::vector<std::vector<std::string>>& rows) {
@@ -51,7 +43,7 @@ std::string HtmlTable(const std::vector<std::vector<std::string>>& rows) {
   for (size_t r = 0; r < rows.size(); ++r) {
     out << "<tr>";
     for (const std::string& cell : rows[r]) {
-      out << (r == 0 ? "<th>" : "<td>") << Escape(cell) << (r == 0 ? "</th>" : "</td>");
+      out << (r == 0 ? "<th>" : "<td>") << HtmlEscape(cell) << (r == 0 ? "</th>" : "</td>");
     }
     out << "</tr>";
   }
@@ -85,17 +77,14 @@ std::string RenderChart(const std::string& dir, const Chart& c) {
   }
   const std::string script_path = svg + ".gp";
   WriteFileAtomically(script_path, script.str());
-  const std::string command = "gnuplot " + Quoted(script_path) + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) throw RuntimeError("cannot run gnuplot (scripts/deps.sh installs gnuplot-nox)");
-  std::string output;
-  char buf[512];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) output.append(buf, n);
-  int status = pclose(pipe);
-  if (status != 0 || !fs::exists(svg + ".partial")) {
-    throw RuntimeError("gnuplot failed on " + script_path + ": " + output +
-                       " (is gnuplot installed? scripts/deps.sh installs gnuplot-nox)");
+  // No shell between us and gnuplot: the script's path is one argument, whatever it contains.
+  const ProgramResult run = RunProgram({"gnuplot", script_path});
+  if (!run.started) {
+    throw RuntimeError("cannot run gnuplot: it is not installed (scripts/deps.sh installs gnuplot-nox)");
+  }
+  if (run.exit_code != 0 || !fs::exists(svg + ".partial")) {
+    throw RuntimeError("gnuplot failed on " + script_path + " (exit " + std::to_string(run.exit_code) +
+                       "): " + run.output);
   }
   fs::rename(svg + ".partial", svg);
   std::ifstream in(svg);
@@ -107,13 +96,13 @@ std::string RenderChart(const std::string& dir, const Chart& c) {
 void WriteReportPage(const std::string& path, const std::string& title,
                      const std::vector<std::pair<std::string, std::string>>& sections) {
   std::ostringstream html;
-  html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << Escape(title)
+  html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << HtmlEscape(title)
        << "</title>\n<style>body{font:14px sans-serif;margin:24px;max-width:1100px}"
           "table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #ccc;padding:3px 8px;"
           "text-align:right}th{background:#eee}h2{margin-top:28px}svg{max-width:100%;height:auto}"
-          "</style></head><body>\n<h1 id=\"report-title\">" << Escape(title) << "</h1>\n";
+          "</style></head><body>\n<h1 id=\"report-title\">" << HtmlEscape(title) << "</h1>\n";
   for (const auto& [heading, body] : sections) {
-    html << "<h2>" << Escape(heading) << "</h2>\n" << body << "\n";
+    html << "<h2>" << HtmlEscape(heading) << "</h2>\n" << body << "\n";
   }
   html << "</body></html>\n";
   WriteFileAtomically(path, html.str());

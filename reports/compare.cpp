@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/progress.h"
-#include "formats/atomic_file.h"
+#include "formats/output_dir.h"
 #include "jobs/runner.h"
 #include "preview/hologram.h"
 #include "preview/views.h"

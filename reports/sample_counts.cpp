@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "formats/atomic_file.h"
+#include "formats/output_dir.h"
 #include "pipeline/direction_set.h"
 #include "pipeline/dpp_table.h"
 #include "pipeline/method.h"

@@ -9,7 +9,7 @@
 
 #include "common/error.h"
 #include "common/progress.h"
-#include "formats/atomic_file.h"
+#include "formats/output_dir.h"
 #include "jobs/job.h"
 #include "jobs/runner.h"
 #include "pipeline/direction_set.h"

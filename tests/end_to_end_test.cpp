@@ -134,7 +134,8 @@ TEST(EndToEnd, InterruptedJobResumesToIdenticalOutput) {
   EXPECT_FALSE(fs::exists(dir.File("out/stats.json")));
   EXPECT_TRUE(fs::exists(dir.File("out/manifest.journal")));
   // Damage one finished file: resume must notice and render it again.
-  std::vector<ManifestEntry> done = ReadJournal(dir.File("out/manifest.journal"), JobHash(job));
+  std::vector<ManifestEntry> done = ParseJournal(test::ReadText(dir.File("out/manifest.journal")),
+                                                "journal", JobHash(job), GridBounds{6, 5});
   ASSERT_GE(done.size(), 10u);
   ASSERT_LT(done.size(), 30u);
   test::WriteText(dir.File("out/" + done[0].path), "garbage");

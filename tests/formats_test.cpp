@@ -13,13 +13,15 @@
 
 #include "common/error.h"
 #include "common/hash.h"
-#include "formats/atomic_file.h"
+#include "formats/output_dir.h"
 #include "formats/encode.h"
 #include "formats/image_files.h"
 #include "formats/lightfield.h"
 #include "formats/manifest.h"
 #include "formats/stats_file.h"
 #include "tests/test_util.h"
+
+#include <nlohmann/json.hpp>
 
 namespace hogel {
 namespace {
@@ -203,23 +205,136 @@ TEST(Files, FullDiskIsAnErrorAndLeavesNothing) {
 
 TEST(Manifest, JournalRoundTripsAndSurvivesATornLine) {
   test::TempDir dir;
-  std::string path = dir.File(kJournalName);
+  OutputDir out = OutputDir::Open(dir.Path(), false);
+  const GridBounds grid{12, 4};
   ManifestEntry a{"r0/h0.tif", 0, 0, 1, 1234, "0123456789abcdef"};
   ManifestEntry b{"row1.tif", 1, 2, 9, 99, "fedcba9876543210"};
+  ManifestEntry c{"lightfield/0001/0003.hls", 1, 3, 4, 48, "00000000000000ff", FileKind::kLightFieldSamples};
   {
-    Journal j(path, "hash1", false);
+    Journal j(out, kJournalName, "hash1");
     j.Append(a);
     j.Append(b);
+    j.Append(c);
   }
-  std::string text = test::ReadText(path);
-  test::WriteText(path, text + "{\"path\": \"torn");
-  EXPECT_EQ(ReadJournal(path, "hash1"), (std::vector<ManifestEntry>{a, b}));
-  EXPECT_THROW(ReadJournal(path, "other"), RuntimeError);
-  WriteManifest(dir.File(kManifestName), {{"job_hash", "hash1"}}, {b, a});
-  EXPECT_EQ(ReadManifestEntries(dir.File(kManifestName), "hash1"),
-            (std::vector<ManifestEntry>{a, b}));
-  EXPECT_THROW(ReadManifestEntries(dir.File(kManifestName), "other"), RuntimeError);
-  EXPECT_TRUE(ReadJournal(dir.File("none"), "x").empty());
+  std::string text = test::ReadText(dir.File(kJournalName));
+  text += "{\"path\": \"torn";
+  EXPECT_EQ(ParseJournal(text, "j", "hash1", grid), (std::vector<ManifestEntry>{a, b, c}));
+  EXPECT_THROW(ParseJournal(text, "j", "other", grid), RuntimeError);
+  EXPECT_EQ(ParseJournal(text, "j", kAnyJob, grid).size(), 3u);
+  const std::string manifest = ManifestText({{"job_hash", "hash1"}}, {c, b, a});
+  EXPECT_EQ(ParseManifest(manifest, "m", "hash1", grid), (std::vector<ManifestEntry>{a, b, c}));
+  EXPECT_THROW(ParseManifest(manifest, "m", "other", grid), RuntimeError);
+  // The printer's files under "files", kept light fields apart, coverage from the files.
+  nlohmann::json m = nlohmann::json::parse(manifest);
+  EXPECT_EQ(m["files"].size(), 2u);
+  EXPECT_EQ(m["lightfield"]["files"].size(), 1u);
+  EXPECT_EQ(m["hogels_in_this_output"]["hogels"], 8);
+  EXPECT_TRUE(ParseJournal("", "j", "x", grid).empty());
+}
+
+TEST(Manifest, CoverageDescribesExactlyTheListedHogels) {
+  std::vector<ManifestEntry> files;
+  // Rows 0-5 of columns 0-11, then rows 6-11 of columns 0-5: an L shape, as two rectangles.
+  for (int r = 0; r < 12; ++r)
+    for (int c = 0; c < (r < 6 ? 12 : 6); ++c) files.push_back({"f", r, c, c + 1, 1, "0000000000000000"});
+  nlohmann::json cov = Coverage(files);
+  EXPECT_EQ(cov["hogels"], 108);
+  ASSERT_EQ(cov["rectangles"].size(), 2u);
+  EXPECT_EQ(cov["rectangles"][0]["cols"], nlohmann::json({0, 12}));
+  EXPECT_EQ(cov["rectangles"][0]["rows"], nlohmann::json({0, 6}));
+  EXPECT_EQ(cov["rectangles"][1]["cols"], nlohmann::json({0, 6}));
+  EXPECT_EQ(cov["rectangles"][1]["rows"], nlohmann::json({6, 12}));
+}
+
+TEST(Manifest, CountsAndPathsAreBoundedByTheGrid) {
+  const GridBounds grid{12, 12};
+  const std::string header = "{\"job_hash\": \"h\"}\n";
+  auto rejects = [&](const std::string& line, const std::string& fragment) {
+    try {
+      ParseJournal(header + line + "\n", "out/manifest.journal", "h", grid);
+      ADD_FAILURE() << "accepted " << line;
+    } catch (const RuntimeError& e) {
+      EXPECT_NE(std::string(e.what()).find("manifest.journal:2"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  const std::string tail = ", \"bytes\": 1, \"xxh3\": \"0123456789abcdef\"}";
+  rejects("{\"path\": \"a.tif\", \"row\": 0, \"cols\": [0, 2e9]" + tail, "expected an integer");
+  rejects("{\"path\": \"a.tif\", \"row\": 0, \"cols\": [0, 2000000000]" + tail, "1..12");
+  rejects("{\"path\": \"a.tif\", \"row\": 12, \"col\": 0" + tail, "0..11");
+  rejects("{\"path\": \"a.tif\", \"row\": -1, \"col\": 0" + tail, "0..11");
+  rejects("{\"path\": \"../x.tif\", \"row\": 0, \"col\": 0" + tail, "plain relative path");
+  rejects("{\"path\": \"/etc/passwd\", \"row\": 0, \"col\": 0" + tail, "plain relative path");
+  rejects("{\"path\": \"a.tif\", \"row\": 0, \"col\": 0, \"bytes\": 1, \"xxh3\": \"zz\"}", "16 hex");
+  rejects("[1, 2]", "JSON object");
+  // A corrupt line in the middle is an error; only a torn last line is forgiven.
+  EXPECT_THROW(ParseJournal(header + "{oops\n{\"path\": \"a.tif\", \"row\": 0, \"col\": 0" + tail + "\n",
+                            "j", "h", grid),
+               RuntimeError);
+}
+
+TEST(OutputDir, NeverFollowsALinkBelowTheFolder) {
+  test::TempDir dir;
+  const std::string victim = dir.File("victim");
+  fs::create_directories(victim);
+  test::WriteText(victim + "/precious.tif", "keep me");
+  fs::create_directories(dir.File("out"));
+  fs::create_directory_symlink(victim, dir.File("out/row_000"));
+  OutputDir out = OutputDir::Open(dir.File("out"), false);
+  // Writing through the linked folder, reading and removing through it: all refused.
+  try {
+    out.WriteAtomically("row_000/precious.tif", "overwritten");
+    ADD_FAILURE() << "wrote through a link";
+  } catch (const RuntimeError& e) {
+    EXPECT_NE(std::string(e.what()).find("symbolic link"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(out.RemoveFile("row_000/precious.tif"), RuntimeError);
+  EXPECT_FALSE(out.Inspect("row_000/precious.tif"));
+  EXPECT_EQ(test::ReadText(victim + "/precious.tif"), "keep me");
+  // A link at the temporary name (dangling, or to a file outside) is never written through.
+  fs::create_symlink(victim + "/new.tif", dir.File("out/a.tif.partial"));
+  fs::create_symlink(victim + "/precious.tif", dir.File("out/b.tif.partial"));
+  EXPECT_THROW(out.WriteAtomically("a.tif", "x"), RuntimeError);
+  EXPECT_THROW(out.WriteAtomically("b.tif", "x"), RuntimeError);
+  EXPECT_FALSE(fs::exists(victim + "/new.tif"));
+  EXPECT_EQ(test::ReadText(victim + "/precious.tif"), "keep me");
+  // A link at a final name is replaced by the file, never written through.
+  fs::create_symlink(victim + "/precious.tif", dir.File("out/c.tif"));
+  out.WriteAtomically("c.tif", "mine");
+  EXPECT_FALSE(fs::is_symlink(dir.File("out/c.tif")));
+  EXPECT_EQ(test::ReadText(dir.File("out/c.tif")), "mine");
+  EXPECT_EQ(test::ReadText(victim + "/precious.tif"), "keep me");
+  // A regular file at a temporary name is a leftover: replaced.
+  test::WriteText(dir.File("out/d.tif.partial"), "stale");
+  out.WriteAtomically("d.tif", "fresh");
+  EXPECT_EQ(test::ReadText(dir.File("out/d.tif")), "fresh");
+  EXPECT_FALSE(fs::exists(dir.File("out/d.tif.partial")));
+  // Removing a file removes the folders it leaves empty, and nothing else.
+  out.WriteAtomically("x/y/z.tif", "1");
+  out.WriteAtomically("x/keep.tif", "2");
+  EXPECT_TRUE(out.RemoveFile("x/y/z.tif"));
+  EXPECT_FALSE(fs::exists(dir.File("out/x/y")));
+  EXPECT_TRUE(fs::exists(dir.File("out/x/keep.tif")));
+}
+
+TEST(OutputDir, LockRefusesASecondWriter) {
+  test::TempDir dir;
+  OutputDir out = OutputDir::Open(dir.Path(), false);
+  {
+    FolderLock first(out);
+    EXPECT_TRUE(fs::exists(dir.File(".hogel.lock")));
+    OutputDir again = OutputDir::Open(dir.Path(), false);
+    try {
+      FolderLock second(again);
+      ADD_FAILURE() << "two locks on one folder";
+    } catch (const RuntimeError& e) {
+      EXPECT_NE(std::string(e.what()).find("another hogel run (pid " + std::to_string(getpid())),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_FALSE(fs::exists(dir.File(".hogel.lock")));
+  FolderLock third(out);  // free again
 }
 
 TEST(Stats, RoundTripsAndRejectsOtherVersions) {

@@ -3,6 +3,8 @@
 // headless Chromium.
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <cmath>
 #include <filesystem>
 
@@ -11,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/hash.h"
 #include "jobs/job.h"
 #include "jobs/runner.h"
 #include "jobs/scene_setup.h"
@@ -115,9 +118,9 @@ TEST(Preview, BadHogelFilesAreNamedWithTheirHogel) {
   test::TempDir dir;
   const std::string out = dir.File("out");
   RunText(SphereJob(out, "name = \"2pp\"\nwindow = [32, 24]\n"), dir.Path());
-  auto expect_error = [&](const std::string& fragment, const std::string& index) {
+  auto expect_error = [&](const std::string& fragment, const std::string& index, bool verify = true) {
     try {
-      PrintedHologram h = PrintedHologram::Open(out);
+      PrintedHologram h = PrintedHologram::Open(out, verify);
       SynthesizeViews(h, {{0, 0, 200}}, {}, nullptr);
       ADD_FAILURE() << "accepted: " << fragment;
     } catch (const InputError& e) {
@@ -130,11 +133,12 @@ TEST(Preview, BadHogelFilesAreNamedWithTheirHogel) {
   // Truncated (a shorter file than the manifest records).
   test::WriteText(file, original.substr(0, original.size() / 2));
   expect_error("03/05.png", "hogel (col 5, row 3)");
-  // Same size but corrupt inside.
+  // Same size but altered inside: the checksum tells, and without verification the decoder does.
   std::string corrupt = original;
   for (size_t i = 60; i < corrupt.size() - 20; ++i) corrupt[i] = char(i * 7);
   test::WriteText(file, corrupt);
-  expect_error("03/05.png", "hogel (col 5, row 3)");
+  expect_error("checksum", "hogel (col 5, row 3)");
+  expect_error("cannot decode", "hogel (col 5, row 3)", /*verify=*/false);
   // Missing.
   fs::remove(file);
   expect_error("missing", "hogel (col 5, row 3)");
@@ -144,10 +148,27 @@ TEST(Preview, BadHogelFilesAreNamedWithTheirHogel) {
     WriteViewPng(file, small, 1);
     nlohmann::json m = nlohmann::json::parse(test::ReadText(out + "/manifest.json"));
     for (auto& f : m["files"])
-      if (f["path"] == "03/05.png") f["bytes"] = int64_t(fs::file_size(file));
+      if (f["path"] == "03/05.png") {
+        f["bytes"] = int64_t(fs::file_size(file));
+        f["xxh3"] = HashHex(HashFile(file));
+      }
     test::WriteText(out + "/manifest.json", m.dump());
     expect_error("is 10x10, the manifest says 64x48", "hogel (col 5, row 3)");
   }
+  // A manifest whose geometry disagrees with itself is refused before any pixel is placed.
+  const nlohmann::json good = nlohmann::json::parse(test::ReadText(out + "/manifest.json"));
+  auto with = [&](const std::function<void(nlohmann::json&)>& change, const std::string& fragment) {
+    nlohmann::json m = good;
+    change(m);
+    test::WriteText(out + "/manifest.json", m.dump());
+    expect_error(fragment, "manifest.json");
+  };
+  with([](nlohmann::json& m) { m["geometry"]["window"]["canonical_size_px"] = {640, 48}; }, "disagrees");
+  with([](nlohmann::json& m) { m["geometry"]["orientation"]["rotate_deg_clockwise"] = 90; }, "disagrees");
+  with([](nlohmann::json& m) { m["geometry"]["orientation"]["rotate_deg_clockwise"] = 45; }, "0, 90, 180 or 270");
+  with([](nlohmann::json& m) { m["geometry"]["hogel_grid"] = {1e9, 8}; }, "hogel_grid[0]");
+  with([](nlohmann::json& m) { m["files"][0]["cols"] = {0, 2000000000}; m["files"][0].erase("col"); }, "cols");
+  test::WriteText(out + "/manifest.json", good.dump());
   fs::remove(out + "/manifest.json");
   expect_error("no manifest", "");
 }

@@ -1,0 +1,21 @@
+// Text that goes into other formats, escaped in one place: HTML, CSV (RFC 4180), and values echoed
+// in messages (shortened, so a 1 MB value does not flood a terminal).
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace hogel {
+
+// &, <, >, " and ' as entities: safe in element text and in quoted attribute values.
+std::string HtmlEscape(std::string_view s);
+// One CSV field: quoted (with doubled quotes) when it holds a comma, a quote, CR or LF.
+std::string CsvField(std::string_view s);
+// One CSV record: fields joined by commas, ended by "\n" (which every CSV reader accepts);
+// quoting follows RFC 4180.
+std::string CsvRow(const std::vector<std::string>& fields);
+// At most `max_chars` of `s`, with "... (N bytes)" when cut; control characters shown as '?'.
+std::string ShortValue(std::string_view s, size_t max_chars = 80);
+
+}  // namespace hogel

@@ -1,0 +1,137 @@
+// The output folder of a run, reached only through file descriptors.
+//
+// Why: an output folder is shared with the user, and whatever is below it may have been put there
+// by someone else — a symbolic link at a row folder, at a temporary name, or a manifest listing
+// files elsewhere. Resolving "dir/row_003/hogel.tif" by path would follow such links and write or
+// delete outside the folder. So the folder is opened once, and every path below it is walked one
+// component at a time with openat(O_NOFOLLOW): a link anywhere below the folder is an error, never
+// followed (the folder's own path, which the user named, may go through links).
+//
+// Files are written under "NAME.partial" (created exclusively, O_EXCL | O_NOFOLLOW) and renamed
+// over NAME only when complete, so a final name never holds a partial file. A regular file already
+// at a temporary name is a leftover of an interrupted write and is replaced; anything else there
+// (a link, a folder) stops the write with a message. Thread-safe: descriptors are not shared
+// between calls.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace hogel {
+
+// The suffix of temporary files.
+inline constexpr const char* kTempSuffix = ".partial";
+
+// An owned file descriptor.
+class Fd {
+ public:
+  Fd() = default;
+  explicit Fd(int fd) : fd_(fd) {}
+  ~Fd();
+  Fd(Fd&& o) noexcept : fd_(o.Release()) {}
+  Fd& operator=(Fd&& o) noexcept;
+  int Get() const { return fd_; }
+  int Release();
+  explicit operator bool() const { return fd_ >= 0; }
+
+ private:
+  int fd_ = -1;
+};
+
+// A file being written: a temporary file in its final folder. Commit() renames it into place;
+// destroying it uncommitted removes the temporary file.
+class PendingFile {
+ public:
+  PendingFile(Fd folder, std::string leaf, std::string display_path);
+  ~PendingFile();
+  PendingFile(PendingFile&&) = default;
+  PendingFile(const PendingFile&) = delete;
+
+  int FileFd() const { return file_.Get(); }
+  // The final path, for messages.
+  const std::string& Path() const { return path_; }
+  // Size and XXH3-64 of what was written so far (read back through the descriptor).
+  int64_t Size() const;
+  uint64_t Hash() const;
+  // Renames the temporary file over the final name (after fsync when `durable`). Throws
+  // RuntimeError naming the file.
+  void Commit(bool durable = false);
+
+ private:
+  Fd folder_;
+  Fd file_;
+  std::string leaf_, temp_leaf_, path_;
+  bool committed_ = false;
+};
+
+// What is at a name, without following a link there.
+enum class EntryKind { kMissing, kRegular, kDirectory, kSymlink, kOther };
+
+class OutputDir {
+ public:
+  // Opens `path`, creating it (and its parents) when `create`. Throws RuntimeError.
+  static OutputDir Open(const std::string& path, bool create);
+  // A plain folder, for writers that take a path (previews, reports): `path`'s parent is opened
+  // (created when missing) and PendingFile created there.
+  static PendingFile CreateAtPath(const std::string& path);
+
+  const std::string& Path() const { return path_; }
+  // `rel` (a relative path below the folder) joined to the folder's path, for messages.
+  std::string Display(const std::string& rel) const;
+
+  // Creates the temporary file for `rel`, with its parent folders. Throws RuntimeError when a
+  // component is a link or not a folder, or the file cannot be created.
+  PendingFile Create(const std::string& rel) const;
+  // Writes `content` to `rel` atomically (durable: fsync before the rename).
+  void WriteAtomically(const std::string& rel, const std::string& content) const;
+
+  EntryKind Kind(const std::string& rel) const;
+  // Size and checksum of the regular file at `rel`; nullopt when it is missing, not a regular
+  // file, or reached through a link.
+  struct FileInfo {
+    int64_t bytes = 0;
+    uint64_t xxh3 = 0;
+  };
+  std::optional<FileInfo> Inspect(const std::string& rel) const;
+  // The contents of the regular file at `rel`; nullopt when missing. Throws RuntimeError when it
+  // is not a regular file or larger than `max_bytes`.
+  std::optional<std::string> Read(const std::string& rel, int64_t max_bytes) const;
+  // Removes the regular file at `rel` (never a link's target, never a folder); false when there
+  // was nothing to remove. Then removes the folders on its path that became empty.
+  bool RemoveFile(const std::string& rel) const;
+  // Opens (for append, creating) the regular file `rel`; truncates it when `truncate`.
+  Fd OpenForAppend(const std::string& rel, bool truncate) const;
+
+  int FolderFd() const { return fd_.Get(); }
+
+ private:
+  OutputDir(std::string path, Fd fd) : path_(std::move(path)), fd_(std::move(fd)) {}
+  // The folder holding `rel`'s last component; nullopt when a component is missing (and not
+  // `create`). Throws RuntimeError on links and non-folders.
+  std::optional<Fd> Parent(const std::string& rel, bool create, std::string* leaf) const;
+
+  std::string path_;
+  Fd fd_;
+};
+
+// An exclusive lock on an output folder, held while a run writes into it (flock on a lock file
+// that exists only while the lock is held). `name` is the lock file's name in the folder, so that
+// locks can later cover parts of a folder. Throws RuntimeError when another process holds it.
+class FolderLock {
+ public:
+  FolderLock(const OutputDir& dir, const std::string& name = ".hogel.lock");
+  ~FolderLock();
+  FolderLock(const FolderLock&) = delete;
+
+ private:
+  const OutputDir& dir_;
+  std::string name_;
+  Fd fd_;
+};
+
+// Writes `content` to `path` atomically and durably (fsync), for outputs named by path (previews,
+// reports). Throws RuntimeError naming the file.
+void WriteFileAtomically(const std::string& path, const std::string& content);
+
+}  // namespace hogel

@@ -1,0 +1,145 @@
+#include "jobs/output_folder.h"
+
+#include <map>
+#include <set>
+
+#include "common/error.h"
+#include "common/hash.h"
+#include "formats/stats_file.h"
+#include "jobs/lightfield_keeper.h"
+
+namespace hogel {
+namespace {
+
+// Only files of these kinds were ever written by hogel into an output folder.
+bool HasOutputExtension(const std::string& path) {
+  for (const char* ext : {".tif", ".png", ".exr", ".hls", ".hdt"}) {
+    const size_t n = std::char_traits<char>::length(ext);
+    if (path.size() > n && path.compare(path.size() - n, n, ext) == 0) return true;
+  }
+  return false;
+}
+
+bool Intact(const OutputDir& dir, const ManifestEntry& e) {
+  std::optional<OutputDir::FileInfo> info = dir.Inspect(e.path);
+  return info && info->bytes == e.bytes && HashHex(info->xxh3) == e.xxh3;
+}
+
+// The entries of the manifest and journal; `hash` may be kAnyJob.
+std::vector<ManifestEntry> ListedEntries(const OutputDir& dir, const std::string& hash,
+                                         const GridBounds& bounds) {
+  std::vector<ManifestEntry> all;
+  const int64_t max_bytes = MaxManifestBytes(bounds);
+  if (auto text = dir.Read(kManifestName, max_bytes)) {
+    all = ParseManifest(*text, dir.Display(kManifestName), hash, bounds);
+  }
+  if (auto text = dir.Read(kJournalName, max_bytes)) {
+    for (ManifestEntry& e : ParseJournal(*text, dir.Display(kJournalName), hash, bounds)) {
+      all.push_back(std::move(e));
+    }
+  }
+  return all;
+}
+
+}  // namespace
+
+OutputSpec MakeOutputSpec(const Job& job, const HogelRect& rect, const std::string& job_hash) {
+  OutputSpec spec;
+  spec.layout = job.printer.layout;
+  spec.pattern = job.printer.file_pattern;
+  spec.format = job.output.format;
+  spec.compression = job.output.compression;
+  spec.encode.orientation = job.printer.orientation;
+  spec.encode.gray = job.printer.pixel_format == "gray";
+  spec.encode.bit_depth = job.output.bit_depth;
+  spec.encode.half_float = job.output.format == "exr";
+  spec.grid_nx = job.hogels_x;
+  spec.rect = rect;
+  spec.software = std::string("hogel ") + HOGEL_VERSION;
+  spec.job_hash = job_hash;
+  return spec;
+}
+
+void CheckReservedNames(const OutputDir& dir) {
+  for (const char* name : {kManifestName, kStatsName, kJournalName, kResolvedJobName}) {
+    EntryKind k = dir.Kind(name);
+    if (k != EntryKind::kMissing && k != EntryKind::kRegular) {
+      throw RuntimeError(dir.Display(name) + (k == EntryKind::kSymlink ? " is a symbolic link" : " is not a regular file") +
+                         "; hogel writes this name itself and never follows links in its output "
+                         "folder: remove it, or write to another folder");
+    }
+  }
+  EntryKind k = dir.Kind(kLightFieldDir);
+  if (k != EntryKind::kMissing && k != EntryKind::kDirectory) {
+    throw RuntimeError(dir.Display(kLightFieldDir) + " is not a folder (a link?); hogel keeps light "
+                       "fields there and never follows links: remove it, or write to another folder");
+  }
+}
+
+int64_t RemovePreviousRun(const OutputDir& dir) {
+  std::vector<ManifestEntry> old;
+  try {
+    old = ListedEntries(dir, kAnyJob, kAnyGrid);
+  } catch (const RuntimeError&) {
+    old.clear();  // unreadable lists: remove nothing they name
+  }
+  int64_t removed = 0;
+  for (const ManifestEntry& e : old) {
+    if (HasOutputExtension(e.path) && Intact(dir, e) && dir.RemoveFile(e.path)) ++removed;
+  }
+  for (const char* name : {kManifestName, kStatsName, kJournalName}) dir.RemoveFile(name);
+  return removed;
+}
+
+std::vector<ManifestEntry> ResumableEntries(const OutputDir& dir, const Job& job,
+                                            const OutputSpec& spec, const std::string& job_hash) {
+  const GridBounds bounds{job.hogels_x, job.hogels_y};
+  const bool per_row = spec.layout == "per_row";
+  const bool samples = job.method.name == "dpp" && job.method.keep_lightfield;
+  std::map<std::string, ManifestEntry> by_path;  // later entries (the journal) win
+  for (ManifestEntry& e : ListedEntries(dir, job_hash, bounds)) {
+    std::string expected;
+    if (e.kind == FileKind::kHogelImage) {
+      if (!per_row && e.col1 != e.col0 + 1) continue;
+      expected = HogelFilePath(spec, {e.col0, e.row});
+    } else if (e.kind == FileKind::kLightFieldSamples && samples) {
+      expected = HogelSamplesPath({e.col0, e.row});
+    } else {
+      continue;  // the direction table is written again; foreign kinds are not ours to keep
+    }
+    if (e.path != expected || !Intact(dir, e)) continue;
+    by_path[e.path] = std::move(e);
+  }
+  // A per-row file this run rewrites must hold exactly this run's columns.
+  const HogelRect& rect = spec.rect;
+  for (const auto& [path, e] : by_path) {
+    if (per_row && e.kind == FileKind::kHogelImage && e.row >= rect.row0 && e.row < rect.row1 &&
+        (e.col0 != rect.col0 || e.col1 != rect.col1)) {
+      throw RuntimeError(dir.Display(path) + " holds columns " + std::to_string(e.col0) + "-" +
+                         std::to_string(e.col1 - 1) + " of row " + std::to_string(e.row) +
+                         "; this run would rewrite it with columns " + std::to_string(rect.col0) +
+                         "-" + std::to_string(rect.col1 - 1) +
+                         ": printer files hold whole rows of a run, so resume with the same "
+                         "columns (--hogels " + std::to_string(e.col0) + "," +
+                         std::to_string(rect.row0) + "," + std::to_string(e.col1) + "," +
+                         std::to_string(rect.row1) + ")");
+    }
+  }
+  // A hogel is kept only with all its files; the files of the others are written again.
+  std::set<std::pair<int, int>> images, sampled;
+  for (const auto& [path, e] : by_path) {
+    for (int c = e.col0; c < e.col1; ++c) {
+      (e.kind == FileKind::kHogelImage ? images : sampled).insert({c, e.row});
+    }
+  }
+  auto complete = [&](int c, int r) { return images.count({c, r}) && (!samples || sampled.count({c, r})); };
+  std::vector<ManifestEntry> kept;
+  for (auto& [path, e] : by_path) {
+    bool all = true;
+    for (int c = e.col0; c < e.col1 && all; ++c) all = complete(c, e.row);
+    if (all) kept.push_back(std::move(e));
+  }
+  return kept;
+}
+
+}  // namespace hogel

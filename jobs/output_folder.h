@@ -1,0 +1,38 @@
+// The run's side of the output folder: what a fresh run removes, what a resumed run keeps, and the
+// names hogel reserves. Everything goes through OutputDir (no link below the folder is followed)
+// and is called only after the job, its scene and its resources have been checked, so that a run
+// refused for bad input leaves the folder exactly as it was.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "formats/hogel_writer.h"
+#include "formats/manifest.h"
+#include "formats/output_dir.h"
+#include "jobs/job.h"
+
+namespace hogel {
+
+inline constexpr const char* kResolvedJobName = "job.resolved.toml";
+
+// What this run writes, and where.
+OutputSpec MakeOutputSpec(const Job& job, const HogelRect& rect, const std::string& job_hash);
+
+// Throws RuntimeError when a name hogel writes in the folder (manifest.json, stats.json, the
+// journal, job.resolved.toml, lightfield/) is a link or of the wrong kind.
+void CheckReservedNames(const OutputDir& dir);
+
+// A fresh run: removes the files the previous run's manifest and journal list — only regular files
+// of hogel's formats whose size and checksum still match, never through a link — then that
+// manifest, stats and journal. Unreadable lists remove nothing. Returns the number removed.
+int64_t RemovePreviousRun(const OutputDir& dir);
+
+// A resumed run: the journal and manifest entries (of this job hash) that are still intact and are
+// exactly the files this job would write for their hogels (path, row, columns). Throws
+// RuntimeError when the folder holds another job, or when a per-row file this run would rewrite
+// holds other columns than this run's.
+std::vector<ManifestEntry> ResumableEntries(const OutputDir& dir, const Job& job,
+                                            const OutputSpec& spec, const std::string& job_hash);
+
+}  // namespace hogel
