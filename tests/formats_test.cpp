@@ -150,6 +150,39 @@ TEST(Files, EveryFormatReadsBackExactly) {
   }
 }
 
+TEST(Files, FilesSayWhatTheyAre) {
+  test::TempDir dir;
+  FileTags tags{"hogel 9.9", {{"job_hash", "00112233aabbccdd"}, {"hogel_col", "3"}, {"hogel_row", "4"}}};
+  for (const std::string format : {"tiff", "png", "exr"}) {
+    EncodeSpec spec;
+    spec.half_float = format == "exr";
+    spec.bit_depth = format == "exr" ? 16 : 8;
+    EncodedImage e = Encode(Labelled(8, 6), spec);
+    const std::string path = dir.File("tagged." + FormatExtension(format));
+    WriteImageFile(path, e, format, format == "png" ? "deflate" : "none", tags);
+    auto in = OIIO::ImageInput::open(path);
+    ASSERT_TRUE(in) << format;
+    const OIIO::ImageSpec& s = in->spec();
+    if (format == "tiff") {
+      EXPECT_EQ(s.get_string_attribute("Software"), "hogel 9.9");
+      EXPECT_EQ(s.get_string_attribute("ImageDescription"),
+                "job_hash=00112233aabbccdd; hogel_col=3; hogel_row=4");
+    } else if (format == "png") {
+      EXPECT_EQ(s.get_string_attribute("Software"), "hogel 9.9");
+      EXPECT_EQ(s.get_string_attribute("job_hash"), "00112233aabbccdd");
+      EXPECT_EQ(s.get_string_attribute("hogel_row"), "4");
+    } else {
+      EXPECT_EQ(s.get_string_attribute("software"), "hogel 9.9");
+      EXPECT_EQ(s.get_string_attribute("hogel:job_hash"), "00112233aabbccdd");
+      EXPECT_EQ(s.get_string_attribute("hogel:hogel_col"), "3");
+    }
+    // No timestamps: the same image and tags give the same bytes.
+    const std::string again = dir.File("again." + FormatExtension(format));
+    WriteImageFile(again, e, format, format == "png" ? "deflate" : "none", tags);
+    EXPECT_EQ(HashFile(path), HashFile(again)) << format;
+  }
+}
+
 TEST(Files, GrayAndMultiPage) {
   test::TempDir dir;
   EncodeSpec spec;

@@ -223,7 +223,15 @@ TEST(Preview, PageWorksInHeadlessChromium) {
   std::vector<ImageF> views = SynthesizeViews(h, eyes, {}, nullptr);
   std::vector<SweepEntry> entries(eyes.size());
   for (size_t i = 0; i < eyes.size(); ++i) entries[i].eye = eyes[i];
-  WriteSweepPage(out + "/index.html", views, entries, 3, 2, 8, "test");
+  // Images are embedded from memory (no temporary files), the title is escaped.
+  fs::create_directories(dir.File("tmp"));
+  setenv("TMPDIR", dir.File("tmp").c_str(), 1);
+  WriteSweepPage(out + "/index.html", views, entries, 3, 2, 8, "test <b>&");
+  unsetenv("TMPDIR");
+  EXPECT_TRUE(fs::is_empty(dir.File("tmp")));
+  const std::string page = test::ReadText(out + "/index.html");
+  EXPECT_NE(page.find("<title>test &lt;b&gt;&amp;</title>"), std::string::npos);
+  EXPECT_EQ(page.find("<b>&"), std::string::npos);
   ASSERT_TRUE(fs::exists("/usr/bin/chromium")) << "scripts/deps.sh installs chromium";
   const std::string command =
       "timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic "

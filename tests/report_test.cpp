@@ -2,11 +2,13 @@
 // files', the documented refusals of the stability sweep, and every page in headless Chromium.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
 
+#include "common/process.h"
 #include "formats/stats_file.h"
 #include "jobs/job.h"
 #include "reports/compare.h"
@@ -19,18 +21,92 @@ namespace {
 
 namespace fs = std::filesystem;
 
+std::string FileUrl(const std::string& path) {
+  std::string url = "file://";
+  for (unsigned char c : path) {
+    if (std::isalnum(c) || c == '/' || c == '-' || c == '_' || c == '.') {
+      url += char(c);
+    } else {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", c);
+      url += buf;
+    }
+  }
+  return url;
+}
+
 std::string DumpDom(const std::string& page, const std::string& profile) {
-  const std::string command =
-      "timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic "
-      "--no-first-run --disable-background-networking --disable-component-update --disable-sync "
-      "--user-data-dir=" + profile + " --dump-dom 'file://" + page + "' 2>/dev/null";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string dom;
-  char buf[4096];
-  size_t n;
-  while (pipe && (n = fread(buf, 1, sizeof buf, pipe)) > 0) dom.append(buf, n);
-  if (pipe) pclose(pipe);
-  return dom;
+  ProgramResult r = RunProgram({"timeout", "120", "/usr/bin/chromium", "--headless", "--no-sandbox",
+                                "--disable-gpu", "--disable-quic", "--no-first-run",
+                                "--disable-background-networking", "--disable-component-update",
+                                "--disable-sync", "--user-data-dir=" + profile, "--dump-dom",
+                                FileUrl(page)});
+  return r.output;
+}
+
+// RFC 4180, strictly: quoted fields may hold commas, quotes (doubled) and line breaks; an unquoted
+// field may hold no quote. Returns the rows; fails the test on a malformed file.
+std::vector<std::vector<std::string>> ParseCsvStrictly(const std::string& text, const std::string& name) {
+  std::vector<std::vector<std::string>> rows(1);
+  std::string field;
+  bool quoted = false, was_quoted = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
+        field += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        field += c;
+      }
+      continue;
+    }
+    if (c == '"') {
+      EXPECT_TRUE(field.empty() && !was_quoted) << name << ": a quote inside an unquoted field";
+      quoted = was_quoted = true;
+    } else if (c == ',') {
+      rows.back().push_back(field);
+      field.clear();
+      was_quoted = false;
+    } else if (c == '\n') {
+      rows.back().push_back(field);
+      field.clear();
+      was_quoted = false;
+      rows.emplace_back();
+    } else {
+      EXPECT_FALSE(was_quoted) << name << ": text after a closing quote";
+      field += c;
+    }
+  }
+  EXPECT_FALSE(quoted) << name << ": an unclosed quote";
+  EXPECT_TRUE(rows.back().empty() && field.empty()) << name << ": the last line has no newline";
+  rows.pop_back();
+  return rows;
+}
+
+// Every CSV below `dir` has the header's column count on every row.
+int ExpectCsvsWellFormed(const std::string& dir) {
+  int files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.path().extension() != ".csv") continue;
+    ++files;
+    const auto rows = ParseCsvStrictly(test::ReadText(e.path().string()), e.path().string());
+    EXPECT_GE(rows.size(), 2u) << e.path();
+    for (size_t r = 1; r < rows.size(); ++r) {
+      EXPECT_EQ(rows[r].size(), rows[0].size()) << e.path() << " row " << r;
+    }
+  }
+  return files;
+}
+
+TEST(Report, CsvParserIsStrict) {
+  EXPECT_EQ(ParseCsvStrictly("a,\"b, c\",\"say \"\"hi\"\"\"\n", "ok"),
+            (std::vector<std::vector<std::string>>{{"a", "b, c", "say \"hi\""}}));
+  // The malformed files the reports used to write: a comma inside an unquoted field.
+  const auto rows = ParseCsvStrictly("series,x,y\nDPP, window,1,2\n", "old");
+  EXPECT_NE(rows[1].size(), rows[0].size());
 }
 
 void ExpectPageRenders(const std::string& page, const std::string& title, const test::TempDir& dir) {
@@ -77,12 +153,16 @@ TEST(Report, Table62MatchesTheSeed) {
 
 TEST(Report, SampleCountsPage) {
   test::TempDir dir;
-  WriteSampleCountsReport(dir.File("counts"), LoadPrinter(FindPrinterFile("seed-2mm", ".")));
+  // A folder name a shell would expand: gnuplot must get it as it is.
+  const std::string out = dir.File("counts $x 'q'");
+  WriteSampleCountsReport(out, LoadPrinter(FindPrinterFile("seed-2mm", ".")));
   for (const char* f : {"index.html", "table61.csv", "table62.csv", "sample_counts.json",
-                        "table61_ratio.svg", "table61_ratio.csv", "table62_savings.svg"}) {
-    EXPECT_TRUE(fs::exists(dir.File(std::string("counts/") + f))) << f;
+                        "table61_ratio.svg", "table61_ratio.csv", "table62_savings.svg",
+                        "table61_counts.csv", "table62_savings.csv"}) {
+    EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
   }
-  ExpectPageRenders(dir.File("counts/index.html"), "hogel report: sample counts", dir);
+  EXPECT_GE(ExpectCsvsWellFormed(out), 5);
+  ExpectPageRenders(out + "/index.html", "hogel report: sample counts", dir);
 }
 
 TEST(Report, CompareNumbersAreTheStatsFiles) {
@@ -114,6 +194,7 @@ TEST(Report, CompareNumbersAreTheStatsFiles) {
   for (size_t i = 0; i < rows.size(); ++i) {
     EXPECT_DOUBLE_EQ(again[i].stats.total_wall_s, rows[i].stats.total_wall_s) << "reused";
   }
+  EXPECT_GE(ExpectCsvsWellFormed(dir.File("cmp")), 3);
   ExpectPageRenders(dir.File("cmp/index.html"), "hogel report: compare", dir);
 }
 
@@ -130,6 +211,7 @@ TEST(Report, StabilityRefusesTheDocumentedConfigurations) {
       "DPP matched to a 16384x16384 window", "cone narrower than the window",
       "orthogonal planes, budget below one hogel", "field of view 200 deg", "pitch 0"};
   EXPECT_EQ(refused, documented);
+  EXPECT_GE(ExpectCsvsWellFormed(dir.File("stab")), 1);
   ExpectPageRenders(dir.File("stab/index.html"), "hogel report: stability", dir);
 }
 
