@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(hogel VERSION 0.1.0 LANGUAGES C CXX)
+project(hogel VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -26,6 +26,13 @@ find_package(TBB REQUIRED)
 find_package(glm REQUIRED)
 find_package(assimp REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
+# toml++ as a header-only library, with <charconv> floats: Debian's compiled library prints doubles
+# with 17 significant digits (0.1 -> 0.10000000000000001); the header-only build, told that GCC's
+# std::to_chars exists, prints the shortest text that reads back to the same double.
+add_library(hogel_toml INTERFACE)
+target_include_directories(hogel_toml INTERFACE
+  $<TARGET_PROPERTY:tomlplusplus::tomlplusplus,INTERFACE_INCLUDE_DIRECTORIES>)
+target_compile_definitions(hogel_toml INTERFACE TOML_HEADER_ONLY=1 TOML_FLOAT_CHARCONV=1)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_library(XXHASH_LIBRARY NAMES xxhash REQUIRED)

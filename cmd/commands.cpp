@@ -1,18 +1,25 @@
 #include "cmd/commands.h"
 
-#include <cmath>
 #include <unistd.h>
 
+#include <charconv>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <optional>
 
 #include <glm/vec3.hpp>
+#include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/parallel.h"
+#include "common/text.h"
+#include "formats/texture.h"
 #include "jobs/job.h"
 #include "jobs/runner.h"
+#include "pipeline/mesh_import.h"
 #include "preview/preview_command.h"
 #include "printers/profile.h"
 #include "reports/compare.h"
@@ -40,15 +47,36 @@ extern "C" void OnInterrupt(int) {
   std::signal(SIGTERM, SIG_DFL);
 }
 
+// "A,B,C" -> integers in [min, max], exactly `count` of them; throws InputError naming the option.
+// Parsed with from_chars: "99999999999" is out of range, never wrapped around.
+std::vector<int64_t> ParseInts(const std::string& option, const std::string& text, size_t count,
+                               int64_t min, int64_t max, const std::string& expected) {
+  std::vector<int64_t> v;
+  const char* p = text.data();
+  const char* end = text.data() + text.size();
+  while (p <= end) {
+    int64_t x = 0;
+    auto [next, ec] = std::from_chars(p, end, x);
+    if (ec != std::errc() || x < min || x > max) {
+      throw InputError(option, "is \"" + ShortValue(text) + "\"; expected " + expected +
+                                   " (whole numbers in " + std::to_string(min) + ".." +
+                                   std::to_string(max) + ")");
+    }
+    v.push_back(x);
+    if (next == end) break;
+    if (*next != ',') break;
+    p = next + 1;
+  }
+  if (v.size() != count || text.empty() || text.back() == ',') {
+    throw InputError(option, "is \"" + ShortValue(text) + "\"; expected " + expected);
+  }
+  return v;
+}
+
 std::optional<HogelRect> ParseRect(const std::string& text) {
   if (text.empty()) return std::nullopt;
-  HogelRect r;
-  char tail = 0;
-  if (std::sscanf(text.c_str(), "%d,%d,%d,%d%c", &r.col0, &r.row0, &r.col1, &r.row1, &tail) != 4) {
-    throw InputError("--hogels", "is \"" + text + "\"; expected COL0,ROW0,COL1,ROW1 "
-                                        "(half-open, e.g. 0,0,8,8)");
-  }
-  return r;
+  auto v = ParseInts("--hogels", text, 4, 0, 100000, "COL0,ROW0,COL1,ROW1 (half-open, e.g. 0,0,8,8)");
+  return HogelRect{int(v[0]), int(v[1]), int(v[2]), int(v[3])};
 }
 
 // "X,Y,Z" -> numbers; throws InputError naming the option.
@@ -66,12 +94,79 @@ std::vector<double> ParseNumbers(const std::string& option, const std::string& t
     start = comma + 1;
   }
   if (v.size() != count) {
-    throw InputError(option, "is \"" + text + "\"; expected " + std::to_string(count) +
-                                        " comma-separated numbers");
+    throw InputError(option, "is \"" + ShortValue(text) + "\"; expected " + std::to_string(count) +
+                                 " comma-separated numbers");
   }
   return v;
 }
 
+// -j/--threads and -q/--quiet, the same on every command that does work.
+struct Common {
+  int threads = 0;
+  bool quiet = false;
+};
+
+void AddThreads(CLI::App* app, Common* c) {
+  app->add_option("-j,--threads", c->threads, "worker threads (default: all cores)")->check(CLI::Range(0, 1024));
+}
+void AddQuiet(CLI::App* app, Common* c, const char* what = "no progress display and no stage log") {
+  app->add_flag("-q,--quiet", c->quiet, what);
+}
+
+std::string Footer(const std::string& examples) {
+  return "\nExamples:\n" + examples + "\nhogel " + HOGEL_VERSION + "\n";
+}
+
+nlohmann::json PlanJson(const Job& job, const JobPlan& plan, const std::string& refused) {
+  nlohmann::json j = {{"printer", job.printer.name},
+                      {"hogel_grid", {job.hogels_x, job.hogels_y}},
+                      {"method", job.method.name},
+                      {"planes", job.method.planes},
+                      {"hogels", plan.hogels},
+                      {"samples_per_hogel", plan.samples_per_hogel},
+                      {"samples_total", plan.samples_total},
+                      {"printer_pixels", plan.printer_pixels},
+                      {"files", plan.files},
+                      {"bytes_uncompressed", plan.bytes_uncompressed},
+                      {"working_memory_bytes", plan.working_memory_bytes},
+                      {"output_dir", job.output.dir},
+                      {"refused", refused.empty() ? nlohmann::json(nullptr) : nlohmann::json(refused)}};
+  if (job.method.name == "2pp") j["window"] = {job.method.window_x, job.method.window_y};
+  if (plan.dpp) {
+    const JobPlan::Dpp& d = *plan.dpp;
+    j["dpp"] = {{"level", d.level},
+                {"directions", d.directions},
+                {"inside_window", d.inside_window},
+                {"margin", d.margin},
+                {"max_sample_sr", d.max_sample_sr},
+                {"n2", d.n2},
+                {"ratio", d.ratio},
+                {"predicted_seed", d.predicted_seed},
+                {"predicted_exact", d.predicted_exact},
+                {"table_seconds", d.table_seconds}};
+  }
+  if (plan.ortho) {
+    const JobPlan::Ortho& o = *plan.ortho;
+    j["orthogonal"] = {{"lattice_samples", o.lattice_samples},
+                       {"per_hogel_samples", o.per_hogel_samples},
+                       {"saving", o.saving},
+                       {"predicted", o.predicted},
+                       {"tile_hogels", o.tile_hogels}};
+  }
+  return j;
+}
+
+nlohmann::json ErrorsJson(const std::exception& e) {
+  nlohmann::json errors = nlohmann::json::array();
+  if (const auto* input = dynamic_cast<const InputError*>(&e)) {
+    for (const Diagnostic& d : input->Items()) {
+      errors.push_back({{"file", d.file}, {"line", d.line}, {"column", d.column}, {"message", d.message}});
+    }
+  } else {
+    errors.push_back({{"file", ""}, {"line", 0}, {"column", 0}, {"message", e.what()}});
+  }
+  return errors;
+}
 
 }  // namespace
 
@@ -79,33 +174,51 @@ Progress* RunningProgress() { return g_progress; }
 
 std::vector<Command> AddJobCommands(CLI::App& app) {
   struct Args {
-    std::string job, hogels;
-    bool resume = false, quiet = false;
-    int threads = 0;
+    std::string job, hogels, out;
+    bool resume = false, json = false;
+    Common common;
   };
   auto a = std::make_shared<Args>();
   CLI::App* run = app.add_subcommand("run", "Render a job: hogel files, manifest.json, stats.json");
   run->add_option("JOB", a->job, "job file (TOML)")->required();
-  run->add_flag("--resume", a->resume, "skip hogels whose files are complete and match the manifest");
+  run->add_flag("--resume", a->resume, "keep the files that are complete and are this job's; render the rest");
   run->add_option("--hogels", a->hogels, "render only COL0,ROW0,COL1,ROW1 (half-open)");
-  run->add_option("--threads", a->threads, "worker threads (default: all cores)")->check(CLI::Range(0, 1024));
-  run->add_flag("--quiet", a->quiet, "no progress display and no stage log");
+  run->add_option("--out", a->out, "output folder (instead of the job's [output] dir)");
+  AddThreads(run, &a->common);
+  AddQuiet(run, &a->common);
+  run->footer(Footer(
+      "  hogel run jobs/demo.toml                  render the demo job (built-in scene, seed printer)\n"
+      "  hogel run job.toml --hogels 0,0,8,8       render only hogels col 0-7, row 0-7\n"
+      "  hogel run job.toml --resume               continue an interrupted run\n"
+      "  hogel run job.toml --out /data/print1 -j 8 -q\n"));
   CLI::App* plan = app.add_subcommand("plan", "Show what a job would produce, without rendering");
   plan->add_option("JOB", a->job, "job file (TOML)")->required();
   plan->add_option("--hogels", a->hogels, "plan only COL0,ROW0,COL1,ROW1 (half-open)");
-  CLI::App* check = app.add_subcommand("check", "Validate a job and its printer profile");
+  plan->add_flag("--json", a->json, "print the plan as JSON (stable keys)");
+  AddThreads(plan, &a->common);
+  plan->footer(Footer(
+      "  hogel plan jobs/duck.toml                 hogels, samples, bytes, memory\n"
+      "  hogel plan jobs/duck-dpp.toml             DPP level, D, N^2, D/N^2 and Table 6.1\n"
+      "  hogel plan jobs/duck-ortho.toml --json    orthogonal-plane savings, machine-readable\n"));
+  CLI::App* check = app.add_subcommand("check", "Validate a job, its printer profile, its mesh and textures");
   check->add_option("JOB", a->job, "job file (TOML)")->required();
+  check->add_flag("--json", a->json, "print the result as JSON (stable keys)");
+  AddQuiet(check, &a->common, "print nothing when the job is fine");
+  check->footer(Footer(
+      "  hogel check my-job.toml                   every problem at once, with file:line:column\n"
+      "  hogel check my-job.toml --json            {\"ok\": ..., \"errors\": [...], ...}\n"));
   return {
       {run,
        [a] {
          std::signal(SIGINT, OnInterrupt);
          std::signal(SIGTERM, OnInterrupt);
          Job job = LoadJob(a->job);
+         if (!a->out.empty()) job.output.dir = std::filesystem::absolute(a->out).lexically_normal().string();
          RunOptions options;
          options.resume = a->resume;
          options.hogels = ParseRect(a->hogels);
-         options.threads = a->threads;
-         options.show_progress = options.log = !a->quiet;
+         options.threads = a->common.threads;
+         options.show_progress = options.log = !a->common.quiet;
          options.before_writing = [] { g_writing = 1; };
          static Progress progress;
          g_progress = &progress;
@@ -114,14 +227,46 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
        }},
       {plan,
        [a] {
+         ThreadLimit limit(a->common.threads);
          Job job = LoadJob(a->job);
-         std::printf("%s\n", FormatPlan(job, PlanJob(job, ParseRect(a->hogels), /*detailed=*/true)).c_str());
+         const std::optional<HogelRect> rect = ParseRect(a->hogels);
+         // The tables are built only for a job `run` would accept: planning must not allocate
+         // what running refuses.
+         const std::string refused = ResourceProblem(job, PlanJob(job, rect));
+         const JobPlan plan = PlanJob(job, rect, /*detailed=*/refused.empty());
+         if (a->json) {
+           std::printf("%s\n", PlanJson(job, plan, refused).dump(1).c_str());
+         } else {
+           std::printf("%s\n", FormatPlan(job, plan).c_str());
+         }
+         if (!refused.empty()) throw RuntimeError("`hogel run` would refuse this job: " + refused);
          return 0;
        }},
       {check, [a] {
-         Job job = LoadJob(a->job);
-         std::printf("%s: ok (printer %s, %dx%d hogels, method %s)\n", a->job.c_str(),
-                     job.printer.name.c_str(), job.hogels_x, job.hogels_y, job.method.name.c_str());
+         nlohmann::json j = {{"job", a->job}};
+         try {
+           Job job = LoadJob(a->job);
+           const JobCheck c = CheckJob(job);
+           j.update({{"ok", true}, {"errors", nlohmann::json::array()}, {"printer", job.printer.name},
+                     {"hogel_grid", {job.hogels_x, job.hogels_y}}, {"method", job.method.name},
+                     {"triangles", c.triangles}, {"spheres", c.spheres}, {"textures", c.textures},
+                     {"warnings", c.warnings}, {"job_hash", c.job_hash}, {"output_dir", job.output.dir}});
+           if (a->json) {
+             std::printf("%s\n", j.dump(1).c_str());
+           } else if (!a->common.quiet) {
+             std::printf("%s: ok (printer %s, %dx%d hogels, method %s; %lld triangles, %lld spheres, "
+                         "%zu texture files)\n",
+                         a->job.c_str(), job.printer.name.c_str(), job.hogels_x, job.hogels_y,
+                         job.method.name.c_str(), (long long)c.triangles, (long long)c.spheres,
+                         c.textures.size());
+             for (const std::string& w : c.warnings) std::printf("  warning: %s\n", w.c_str());
+           }
+         } catch (const std::exception& e) {
+           if (!a->json) throw;
+           j.update({{"ok", false}, {"errors", ErrorsJson(e)}});
+           std::printf("%s\n", j.dump(1).c_str());
+           return dynamic_cast<const InputError*>(&e) ? 2 : 1;
+         }
          return 0;
        }}};
 }
@@ -130,7 +275,8 @@ Command AddPreviewCommand(CLI::App& app) {
   struct Args {
     PreviewOptions o;
     std::string eye, hogel, grid = "7x5";
-    bool no_truth = false, quiet = false;
+    bool no_truth = false, no_verify = false;
+    Common common;
   };
   auto a = std::make_shared<Args>();
   CLI::App* p = app.add_subcommand("preview", "What a viewer sees, and how far it is from ground truth");
@@ -141,29 +287,44 @@ Command AddPreviewCommand(CLI::App& app) {
   p->add_option("--scale", a->o.scale, "image pixels per hogel (default: ~512 px wide)")->check(CLI::Range(0, 64));
   p->add_option("-o,--output", a->o.output, "view image (default OUTDIR/preview.png)");
   p->add_flag("--no-truth", a->no_truth, "skip ground truth and metrics");
+  p->add_flag("--no-verify", a->no_verify, "do not check the hogel files' checksums against the manifest");
   p->add_flag("--sweep", a->o.sweep, "a grid of eye positions across the viewing zone");
   p->add_option("--distance", a->o.distance_mm, "sweep distance, mm")->check(CLI::Range(1.0, 1e7));
   p->add_option("--grid", a->grid, "sweep grid COLSxROWS (default 7x5)");
   p->add_option("--out-dir", a->o.sweep_dir, "sweep folder (default OUTDIR/preview)");
   p->add_option("--hogel", a->hogel, "show hogel COL,ROW instead of a view");
-  p->add_flag("--quiet", a->quiet, "no progress display");
+  AddThreads(p, &a->common);
+  AddQuiet(p, &a->common, "no progress display");
+  p->footer(Footer(
+      "  hogel preview out/demo                    the view from on axis, with ground truth and error\n"
+      "  hogel preview out/demo --eye 40,0,300 --pupil 4 -o left.png\n"
+      "  hogel preview out/demo --sweep            views across the viewing zone: sheet, GIF, page, table\n"
+      "  hogel preview out/demo --hogel 8,8 --scale 1   one hogel image (DPP: with pencil boundaries)\n"));
   return {p, [a] {
+            ThreadLimit limit(a->common.threads);
             PreviewOptions o = a->o;
             if (!a->eye.empty()) {
               auto e = ParseNumbers("--eye", a->eye, 3);
               o.eye = glm::dvec3(e[0], e[1], e[2]);
             }
             if (!a->hogel.empty()) {
-              auto h = ParseNumbers("--hogel", a->hogel, 2);
+              auto h = ParseInts("--hogel", a->hogel, 2, 0, 100000, "COL,ROW");
               o.hogel = HogelIndex{int(h[0]), int(h[1])};
             }
-            char tail = 0;
-            if (std::sscanf(a->grid.c_str(), "%dx%d%c", &o.sweep_columns, &o.sweep_rows, &tail) != 2 ||
-                o.sweep_columns < 1 || o.sweep_rows < 1 || o.sweep_columns * o.sweep_rows > 400) {
-              throw InputError("--grid", "is \"" + a->grid + "\"; expected COLSxROWS, e.g. 7x5");
+            const size_t x = a->grid.find('x');
+            if (x == std::string::npos) {
+              throw InputError("--grid", "is \"" + ShortValue(a->grid) + "\"; expected COLSxROWS, e.g. 7x5");
             }
+            auto cols = ParseInts("--grid", a->grid.substr(0, x), 1, 1, 400, "COLSxROWS, e.g. 7x5");
+            auto rows = ParseInts("--grid", a->grid.substr(x + 1), 1, 1, 400, "COLSxROWS, e.g. 7x5");
+            if (cols[0] * rows[0] > 400) {
+              throw InputError("--grid", "is \"" + a->grid + "\"; at most 400 eye positions");
+            }
+            o.sweep_columns = int(cols[0]);
+            o.sweep_rows = int(rows[0]);
             o.truth = !a->no_truth;
-            o.show_progress = !a->quiet;
+            o.verify = !a->no_verify;
+            o.show_progress = !a->common.quiet;
             RunPreview(o);
             return 0;
           }};
@@ -172,23 +333,36 @@ Command AddPreviewCommand(CLI::App& app) {
 std::vector<Command> AddReportCommands(CLI::App& app) {
   struct Args {
     std::string dir, printer, job;
-    bool quiet = false;
+    Common common;
   };
   auto a = std::make_shared<Args>();
   CLI::App* report = app.add_subcommand("report", "Tables and charts comparing the sampling methods");
   report->require_subcommand(1);
+  report->footer(Footer(
+      "  hogel report sample-counts --printer seed-2mm  Tables 6.1 and 6.2, analytic and measured\n"
+      "  hogel report compare jobs/duck.toml       2PP vs DPP configurations: accuracy against cost\n"
+      "  hogel report stability                    where the methods break down, and the refusals\n"));
   CLI::App* counts = report->add_subcommand("sample-counts", "Seed Tables 6.1 and 6.2, analytic and measured");
   counts->add_option("--printer", a->printer, "also a printer profile's own window");
   counts->add_option("--out", a->dir, "report folder (default out/report-sample-counts)");
+  AddThreads(counts, &a->common);
+  AddQuiet(counts, &a->common, "print nothing but errors");
+  counts->footer(Footer("  hogel report sample-counts --printer seed-2mm --out /tmp/counts\n"));
   CLI::App* compare = report->add_subcommand("compare", "Run a job under many configurations: accuracy against cost");
   compare->add_option("JOB", a->job, "job file (TOML)")->required();
   compare->add_option("--out", a->dir, "report folder (default OUTPUT_DIR-compare)");
-  compare->add_flag("--quiet", a->quiet, "no progress display");
+  AddThreads(compare, &a->common);
+  AddQuiet(compare, &a->common, "no progress display");
+  compare->footer(Footer("  hogel report compare jobs/duck.toml       11 configurations and the direct reference\n"));
   CLI::App* stability = report->add_subcommand("stability", "Sweep the parameters where methods break down");
   stability->add_option("--out", a->dir, "report folder (default out/report-stability)");
+  AddThreads(stability, &a->common);
+  AddQuiet(stability, &a->common, "print nothing but errors");
+  stability->footer(Footer("  hogel report stability --out /tmp/stability\n"));
   return {
       {counts,
        [a] {
+         ThreadLimit limit(a->common.threads);
          std::optional<PrinterProfile> printer;
          if (!a->printer.empty()) {
            std::string path = FindPrinterFile(a->printer, ".");
@@ -197,14 +371,17 @@ std::vector<Command> AddReportCommands(CLI::App& app) {
          }
          std::string dir = a->dir.empty() ? "out/report-sample-counts" : a->dir;
          WriteSampleCountsReport(dir, printer);
-         std::printf("sample counts report: %s/index.html (table61.csv, table62.csv, sample_counts.json)\n", dir.c_str());
+         if (!a->common.quiet) {
+           std::printf("sample counts report: %s/index.html (table61.csv, table62.csv, sample_counts.json)\n", dir.c_str());
+         }
          return 0;
        }},
       {compare,
        [a] {
+         ThreadLimit limit(a->common.threads);
          Job job = LoadJob(a->job);
          std::string dir = a->dir.empty() ? job.output.dir + "-compare" : a->dir;
-         auto rows = RunCompareReport(job, dir, !a->quiet);
+         auto rows = RunCompareReport(job, dir, !a->common.quiet);
          std::printf("%-34s %12s %8s %12s %9s %9s %s\n", "configuration", "samples", "wall s", "bytes",
                      "view dB", "hogel dB", "Pareto");
          for (const auto& r : rows) {
@@ -216,14 +393,38 @@ std::vector<Command> AddReportCommands(CLI::App& app) {
          return 0;
        }},
       {stability, [a] {
+         ThreadLimit limit(a->common.threads);
          std::string dir = a->dir.empty() ? "out/report-stability" : a->dir;
          auto rows = RunStabilityReport(dir);
          int refused = 0;
          for (const auto& r : rows) refused += r.refused;
-         std::printf("stability report: %zu configurations, %d refused: %s/index.html\n", rows.size(),
-                     refused, dir.c_str());
+         if (!a->common.quiet) {
+           std::printf("stability report: %zu configurations, %d refused: %s/index.html\n", rows.size(),
+                       refused, dir.c_str());
+         }
          return 0;
        }}};
+}
+
+Command AddFormatsCommand(CLI::App& app) {
+  auto mesh_only = std::make_shared<bool>(false);
+  CLI::App* f = app.add_subcommand("formats", "The mesh, texture and hogel file formats hogel reads and writes");
+  f->add_flag("--mesh-extensions", *mesh_only, "only the mesh file extensions, one per line");
+  f->footer(Footer("  hogel formats\n  hogel formats --mesh-extensions | grep -x obj\n"));
+  return {f, [mesh_only] {
+            const std::vector<std::string> meshes = MeshExtensions();
+            if (*mesh_only) {
+              for (const std::string& e : meshes) std::printf("%s\n", e.c_str());
+              return 0;
+            }
+            std::string list;
+            for (const std::string& e : meshes) list += (list.empty() ? "" : " ") + e;
+            std::printf("meshes (Assimp %s):\n  %s\n", AssimpVersion().c_str(), list.c_str());
+            std::printf("textures (OpenImageIO):\n  %s\n", TextureFormats().c_str());
+            std::printf("hogel files: tiff (none, lzw, deflate; 8/16-bit; per hogel or one multi-page "
+                        "file per row), png (deflate; 8/16-bit), exr (none, zip; half float)\n");
+            return 0;
+          }};
 }
 
 }  // namespace hogel::cmd

@@ -22,6 +22,8 @@ std::vector<Command> AddJobCommands(CLI::App& app);
 Command AddPreviewCommand(CLI::App& app);
 // report sample-counts | compare | stability.
 std::vector<Command> AddReportCommands(CLI::App& app);
+// formats: what hogel reads and writes.
+Command AddFormatsCommand(CLI::App& app);
 
 // The progress of the running job, for the interrupt handler and the exit code (or null).
 Progress* RunningProgress();

@@ -1,6 +1,8 @@
 // hogel: the command line. Every error reaches the user as one clear message and a non-zero exit:
-// 2 for bad input, 1 for runtime failures, 130 when interrupted.
+// 2 for bad input (including the command line itself), 1 for runtime failures, 130 when
+// interrupted.
 #include <cstdio>
+#include <cstring>
 
 #include <CLI/CLI.hpp>
 
@@ -9,33 +11,57 @@
 
 namespace {
 
-const char* kExamples = R"(
-Examples:
-  hogel run jobs/demo.toml                  render the demo job (built-in scene, seed printer)
-  hogel run job.toml --hogels 0,0,8,8       render only hogels col 0-7, row 0-7
-  hogel run job.toml --resume               continue an interrupted run
-  hogel plan job.toml                       hogels, samples and bytes, without rendering
-  hogel check job.toml                      validate the job and its printer profile
-  hogel preview out/demo                    the view from on axis, with ground truth and error
-  hogel preview out/demo --eye 40,0,300 --pupil 4 -o left.png
-  hogel preview out/demo --sweep            views across the viewing zone: sheet, GIF, page, table
-  hogel preview out/demo --hogel 8,8 --scale 1   one hogel image (DPP: with pencil boundaries)
-  hogel report sample-counts --printer seed-2mm  Tables 6.1 and 6.2, analytic and measured
-  hogel report compare jobs/duck.toml       2PP vs DPP configurations: accuracy against cost
-  hogel report stability                    where the methods break down, and the refusals
-)";
+const char* kFooter = R"(
+Run `hogel COMMAND --help` for a command's options and examples. Exit codes: 0 done, 1 failed,
+2 bad input (job, profile, mesh or command line), 130 interrupted.
+hogel )" HOGEL_VERSION "\n";
 
+// Parses the command line; returns -1 to go on, or the exit code (help, version, or an error).
+int Parse(CLI::App& app, const std::vector<hogel::cmd::Command>& commands, int argc, char** argv) {
+  // An unknown command is named as such (CLI11 would call it an unexpected argument).
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    std::string names;
+    for (const hogel::cmd::Command& c : commands) {
+      const std::string top = c.app->get_parent() == &app ? c.app->get_name()
+                                                          : c.app->get_parent()->get_name();
+      if (names.find(top) == std::string::npos) names += (names.empty() ? "" : ", ") + top;
+      known = known || top == argv[1];
+    }
+    if (!known) {
+      std::fprintf(stderr, "hogel: error: unknown command '%s'; the commands are %s (hogel --help)\n",
+                   argv[1], names.c_str());
+      return 2;
+    }
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "hogel: error: %s (see hogel%s --help)\n", e.what(),
+                 argc > 1 && argv[1][0] != '-' ? (std::string(" ") + argv[1]).c_str() : "");
+    return 2;
+  }
+  return -1;
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"hogel: hogel images for one-step full-parallax holographic printers"};
-  app.footer(kExamples);
+  CLI::App app{"hogel " HOGEL_VERSION ": hogel images for one-step full-parallax holographic printers"};
+  app.set_version_flag("--version", "hogel " HOGEL_VERSION);
   app.require_subcommand(1);
   std::vector<hogel::cmd::Command> commands = hogel::cmd::AddJobCommands(app);
   commands.push_back(hogel::cmd::AddPreviewCommand(app));
   for (auto& c : hogel::cmd::AddReportCommands(app)) commands.push_back(c);
-  CLI11_PARSE(app, argc, argv);
+  commands.push_back(hogel::cmd::AddFormatsCommand(app));
+  app.footer(kFooter);
+  if (int code = Parse(app, commands, argc, argv); code >= 0) return code;
   try {
     for (const hogel::cmd::Command& c : commands) {
       if (c.app->parsed()) return c.run();

@@ -7,7 +7,8 @@ add_library(hogel_common STATIC
   process.cpp
   progress.cpp
   stats.cpp
-  text.cpp)
+  text.cpp
+  toml_text.cpp)
 target_link_libraries(hogel_common
   PUBLIC hogel_includes
-  PRIVATE hogel_warnings tomlplusplus::tomlplusplus TBB::tbb xxhash_lib)
+  PRIVATE hogel_warnings hogel_toml nlohmann_json::nlohmann_json TBB::tbb xxhash_lib)

@@ -8,6 +8,8 @@
 
 #include <toml++/toml.h>
 
+#include "common/text.h"
+
 namespace hogel {
 
 // All tables reached from one parsed root share this: the root document (kept alive), and for each
@@ -20,6 +22,7 @@ struct ConfigTable::Shared {
     const toml::table* table;
     std::string prefix;
     std::set<std::string, std::less<>> used;
+    std::set<std::string, std::less<>> known;  // every key asked for, present or not
   };
   std::vector<Entry> entries;
 };
@@ -66,6 +69,36 @@ std::optional<double> AsNumber(const toml::node& node) {
   return std::nullopt;
 }
 
+// Levenshtein distance, for "did you mean".
+size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// The known key closest to `key`, when it is close enough to be a slip (a third of its length).
+std::string ClosestKey(const std::string& key, const std::set<std::string, std::less<>>& known) {
+  std::string best;
+  size_t best_distance = std::max<size_t>(1, key.size() / 3) + 1;
+  for (const std::string& k : known) {
+    const size_t d = EditDistance(key, k);
+    if (d < best_distance) {
+      best_distance = d;
+      best = k;
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 ConfigTable::ConfigTable(std::shared_ptr<Shared> shared, size_t entry)
@@ -107,6 +140,7 @@ std::string ConfigTable::KeyName(std::string_view key) const {
 }
 
 bool ConfigTable::Has(std::string_view key) const {
+  shared_->entries[entry_].known.emplace(key);
   return shared_->entries[entry_].table->contains(key);
 }
 
@@ -117,6 +151,7 @@ bool ConfigTable::IsTable(std::string_view key) const {
 
 const toml::node* ConfigTable::Get(std::string_view key) {
   auto& entry = shared_->entries[entry_];
+  entry.known.emplace(key);
   const toml::node* node = entry.table->get(key);
   if (node) entry.used.emplace(key);
   return node;
@@ -306,9 +341,12 @@ void ConfigTable::ReportUnused() {
       if (entry.used.count(k.str())) continue;
       std::string name = entry.prefix.empty() ? std::string(k.str())
                                               : entry.prefix + "." + std::string(k.str());
+      const std::string guess = ClosestKey(std::string(k.str()), entry.known);
       shared_->diags->Add(shared_->file, static_cast<int>(k.source().begin.line),
                           static_cast<int>(k.source().begin.column),
-                          "unknown key '" + name + "' (misspelt, or not valid here)");
+                          "unknown key '" + ShortValue(name) + "'" +
+                              (guess.empty() ? " (misspelt, or not valid here)"
+                                             : "; did you mean '" + guess + "'?"));
     }
   }
 }

@@ -4,12 +4,13 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 namespace hogel {
 
-inline constexpr int kStatsVersion = 1;
+inline constexpr int kStatsVersion = 2;
 inline constexpr const char* kStatsName = "stats.json";
 
 struct RunStats {
@@ -56,6 +57,7 @@ struct RunStats {
   double total_wall_s = 0;
   int64_t peak_rss_bytes = 0;
   int threads = 0;
+  std::vector<std::string> warnings;  // what the run let pass, e.g. a texture it could not use
 };
 
 nlohmann::json StatsToJson(const RunStats& s);

@@ -8,4 +8,4 @@ add_library(hogel_jobs STATIC
   scene_setup.cpp)
 target_link_libraries(hogel_jobs
   PUBLIC hogel_common hogel_printers hogel_pipeline hogel_formats
-  PRIVATE hogel_warnings hogel_textures)
+  PRIVATE hogel_warnings hogel_toml hogel_textures)

@@ -13,6 +13,7 @@
 #include <glm/matrix.hpp>
 
 #include "common/hash.h"
+#include "common/text.h"
 #include "formats/image_files.h"
 #include "printers/file_pattern.h"
 #include "pipeline/direction_set.h"
@@ -93,6 +94,7 @@ void ReadScene(ConfigTable& t, const std::string& base_dir, SceneSpec* s) {
   s->shininess = t.Number("shininess", s->shininess, 1.0, 1e5);
   s->background = Vec3(t, "background", s->background, 0.0, 1e3);
   s->ambient = t.Number("ambient", s->ambient, 0.0, 1e3);
+  s->strict_textures = t.Bool("strict_textures", s->strict_textures);
 }
 
 std::vector<LightSpec> DefaultLights() {
@@ -101,7 +103,11 @@ std::vector<LightSpec> DefaultLights() {
   return {key, fill};
 }
 
-void ReadMethod(ConfigTable& t, MethodOptions* m) {
+// `printer` gives the defaults that depend on it: the 2PP window and DPP's match_2pp are a
+// quarter of the printer's resolution per axis (what `report compare` calls W/4).
+void ReadMethod(ConfigTable& t, const PrinterProfile& printer, MethodOptions* m) {
+  m->window_x = m->match_2pp_x = std::max(1, printer.slm_width_px / 4);
+  m->window_y = m->match_2pp_y = std::max(1, printer.slm_height_px / 4);
   m->name = t.String("name", m->name, MethodNames());
   m->supersample = int(t.Integer("supersample", m->supersample, 1, 16));
   if (m->name == "2pp") {
@@ -169,62 +175,65 @@ void ReadPrinterOf(ConfigTable& root, std::optional<ConfigTable>& hologram, cons
 
 }  // namespace
 
-std::vector<std::pair<std::string, std::string>> Job::Check() const {
-  std::vector<std::pair<std::string, std::string>> issues;
+void Job::CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* issues) const {
   const PrinterProfile& p = printer;
   if (hogels_x > p.max_hogels_x || hogels_y > p.max_hogels_y) {
-    issues.emplace_back("hologram.hogels",
-                        "is [" + std::to_string(hogels_x) + ", " + std::to_string(hogels_y) +
-                            "]; printer '" + p.name + "' prints at most [" +
-                            std::to_string(p.max_hogels_x) + ", " +
-                            std::to_string(p.max_hogels_y) + "]");
+    issues->emplace_back("hologram.hogels",
+                         "is [" + std::to_string(hogels_x) + ", " + std::to_string(hogels_y) +
+                             "]; printer '" + p.name + "' prints at most [" +
+                             std::to_string(p.max_hogels_x) + ", " +
+                             std::to_string(p.max_hogels_y) + "]");
   }
   if (method.name == "2pp" &&
       (method.window_x > p.slm_width_px || method.window_y > p.slm_height_px)) {
-    issues.emplace_back("method.window",
-                        "is [" + std::to_string(method.window_x) + ", " +
-                            std::to_string(method.window_y) +
-                            "]; the 2PP window may not exceed the printer's [" +
-                            std::to_string(p.slm_width_px) + ", " +
-                            std::to_string(p.slm_height_px) + "]");
+    issues->emplace_back("method.window",
+                         "is [" + std::to_string(method.window_x) + ", " +
+                             std::to_string(method.window_y) +
+                             "]; the 2PP window may not exceed the printer's [" +
+                             std::to_string(p.slm_width_px) + ", " +
+                             std::to_string(p.slm_height_px) + "]");
   }
   if (method.name == "dpp" && method.level < 0) {
     Window printer_window = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
     if (ResolveDppLevel(method, printer_window) < 0) {
-      issues.emplace_back("method.match_2pp",
-                          "asks for samples finer than level 9 can give; use a smaller 2PP window "
-                          "or an explicit level");
+      issues->emplace_back("method.match_2pp",
+                           "asks for samples finer than level 9 can give; use a smaller 2PP window "
+                           "or an explicit level");
     }
   }
+  if (p.layout == "per_row" && output.format != "tiff") {
+    issues->emplace_back("output.format", "must be \"tiff\": printer '" + p.name +
+                                              "' writes one multi-page TIFF per hogel row");
+  }
+  // The file pattern over this job's grid and output folder: the profile alone knows neither.
+  size_t max_name = 255;
+  const size_t max_path = 4096;
+  fs::path existing(output.dir);
+  std::error_code ec;
+  while (!existing.empty() && !fs::exists(existing, ec) && existing != existing.parent_path()) {
+    existing = existing.parent_path();
+  }
+  if (long n = pathconf(existing.c_str(), _PC_NAME_MAX); n > 0) max_name = size_t(n);
+  const size_t dir_chars = output.dir.size() + 1;
+  const std::string problem =
+      CheckPatternOnGrid(p.file_pattern, FormatExtension(output.format), hogels_x, hogels_y,
+                         p.layout == "per_row", max_name, max_path > dir_chars ? max_path - dir_chars : 0);
+  if (!problem.empty()) {
+    issues->emplace_back("hologram.hogels", "with printer '" + p.name + "', whose file pattern \"" +
+                                                p.file_pattern + "\" " + problem);
+  }
+}
+
+std::vector<std::pair<std::string, std::string>> Job::Check(bool printer_known) const {
+  std::vector<std::pair<std::string, std::string>> issues;
+  if (printer_known) CheckAgainstPrinter(&issues);
   const auto& valid = CompressionsFor(output.format);
   if (std::find(valid.begin(), valid.end(), output.compression) == valid.end()) {
-    issues.emplace_back("output.compression", "is \"" + output.compression + "\", which " +
+    issues.emplace_back("output.compression", "is \"" + ShortValue(output.compression) + "\", which " +
                                                   output.format + " files do not support");
   }
   if (output.format == "exr" && output.bit_depth != 16) {
     issues.emplace_back("output.bit_depth", "must be 16 for exr (half float)");
-  }
-  if (p.layout == "per_row" && output.format != "tiff") {
-    issues.emplace_back("output.format", "must be \"tiff\": printer '" + p.name +
-                                             "' writes one multi-page TIFF per hogel row");
-  }
-  if (p.Check().empty()) {
-    // Checked over this job's grid and output folder: the profile alone cannot know either.
-    size_t max_name = 255, max_path = 4096;
-    fs::path existing(output.dir);
-    std::error_code ec;
-    while (!existing.empty() && !fs::exists(existing, ec) && existing != existing.parent_path()) {
-      existing = existing.parent_path();
-    }
-    if (long n = pathconf(existing.c_str(), _PC_NAME_MAX); n > 0) max_name = size_t(n);
-    const size_t dir_chars = output.dir.size() + 1;
-    const std::string problem =
-        CheckPatternOnGrid(p.file_pattern, FormatExtension(output.format), hogels_x, hogels_y,
-                           p.layout == "per_row", max_name, max_path > dir_chars ? max_path - dir_chars : 0);
-    if (!problem.empty()) {
-      issues.emplace_back("hologram.hogels", "with printer '" + p.name + "', whose file pattern \"" +
-                                                 p.file_pattern + "\" " + problem);
-    }
   }
   if (scene.placement == "transform") {
     glm::dmat4 m;
@@ -265,14 +274,21 @@ Job ParseJob(const std::string& text, const std::string& file, const std::string
   if (!root->Has("lights")) job.lights = DefaultLights();
   std::optional<ConfigTable> hologram = root->Table("hologram");
   if (!hologram) root->Error("hologram", "is missing; expected [hologram] with hogels and printer");
+  const size_t before_printer = diags.Items().size();
   ReadPrinterOf(*root, hologram, base_dir, &job, &diags);
+  const bool printer_ok = diags.Items().size() == before_printer && !job.printer.name.empty();
   if (hologram) {
     auto hogels = hologram->Integers("hogels", {1, 1}, 2, 1, 100000);
     if (!hologram->Has("hogels")) hologram->Error("hogels", "is missing; expected [columns, rows]");
     job.hogels_x = int(hogels[0]);
     job.hogels_y = int(hogels[1]);
   }
-  if (auto method = root->Table("method")) ReadMethod(*method, &job.method);
+  if (auto method = root->Table("method")) {
+    ReadMethod(*method, job.printer, &job.method);
+  } else {
+    ConfigTable empty = *ConfigTable::ParseText("", file, &diags);
+    ReadMethod(empty, job.printer, &job.method);
+  }
   job.output.format = job.printer.file_format;
   job.output.bit_depth = job.printer.bit_depth;
   job.output.compression = job.printer.compression;
@@ -290,9 +306,9 @@ Job ParseJob(const std::string& text, const std::string& file, const std::string
     job.output.compression = out->String("compression", job.output.compression);
   }
   root->ReportUnused();
-  if (diags.Empty()) {
-    for (const auto& [key, message] : job.Check()) root->Error(key, message);
-  }
+  // Cross-field checks in the same pass as the per-key ones, so every problem is reported at once;
+  // those that need the printer only when it was read.
+  for (const auto& [key, message] : job.Check(printer_ok)) root->Error(key, message);
   diags.ThrowIfAny();
   return job;
 }

@@ -33,6 +33,9 @@ struct SceneSpec {
   double shininess = 32.0;  // Blinn-Phong exponent for mesh materials
   glm::dvec3 background{0.0};  // linear RGB of lines that meet nothing
   double ambient = 0.15;
+  // A texture that is missing or cannot be decoded: false renders the material's base colour with
+  // a warning (in the log, stats and manifest); true refuses the job.
+  bool strict_textures = false;
   bool operator==(const SceneSpec&) const = default;
 };
 
@@ -59,9 +62,13 @@ struct Job {
   MethodOptions method;
   OutputOptions output;
 
-  // Cross-field problems as (key, message), e.g. a grid beyond the printer's maximum.
-  std::vector<std::pair<std::string, std::string>> Check() const;
+  // Cross-field problems as (key, message), e.g. a grid beyond the printer's maximum; those that
+  // need the printer profile only when `printer_known` (it was read without problems).
+  std::vector<std::pair<std::string, std::string>> Check(bool printer_known = true) const;
   bool operator==(const Job&) const = default;
+
+ private:
+  void CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* issues) const;
 };
 
 // Reads a job file; relative paths are relative to the job file's folder. Throws InputError with
@@ -71,8 +78,11 @@ Job LoadJob(const std::string& path);
 Job ParseJob(const std::string& text, const std::string& file, const std::string& base_dir);
 // The resolved job as TOML (absolute paths, printer inline, every default spelled out).
 std::string JobToToml(const Job& job);
-// Identifies a job's output: the resolved job (without the output folder) and the mesh file's
-// checksum. Runs of jobs with the same hash produce the same files.
-std::string JobHash(const Job& job);
+// Identifies a job's output: the canonical form of the resolved job (without the output folder),
+// the mesh file's checksum and those of the external texture files the mesh uses
+// (SceneDesc::texture_sources, from BuildScene; a texture that was not found counts as missing).
+// Runs of jobs with the same hash produce the same files; reformatting the job file does not
+// change it.
+std::string JobHash(const Job& job, const std::vector<TextureSource>& textures);
 
 }  // namespace hogel

@@ -1,108 +1,124 @@
-// Writing a Job back as TOML: every value spelled out, numbers with round-trip precision, so that
-// ParseJob(JobToToml(job)) == job.
-#include <cstdio>
-#include <sstream>
+// Writing a Job back: one TOML table with every value spelled out (JobTable), printed by toml++ as
+// job.resolved.toml, so that ParseJob(JobToToml(job)) == job; and the job hash, taken of the same
+// table's canonical form.
+#include <toml++/toml.h>
 
 #include "common/hash.h"
+#include "common/toml_text.h"
 #include "jobs/job.h"
 
 namespace hogel {
 namespace {
 
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  std::string s = buf;
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
+toml::array Vec(glm::dvec3 v) { return toml::array{v.x, v.y, v.z}; }
+
+toml::table ObjectTable(const ObjectSpec& o) {
+  toml::table t{{"type", o.type}, {"center_mm", Vec(o.center_mm)}};
+  if (o.type == "sphere") t.insert("radius_mm", o.radius_mm);
+  if (o.type == "box") t.insert("size_mm", Vec(o.size_mm));
+  if (o.type == "rect") t.insert("size_mm", toml::array{o.size_mm.x, o.size_mm.y});
+  t.insert("color", Vec(o.color));
+  t.insert("specular", o.specular);
+  t.insert("shininess", o.shininess);
+  t.insert("checker", int64_t(o.checker));
+  return t;
 }
 
-std::string Str(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
+toml::table SceneTable(const SceneSpec& s) {
+  toml::table t;
+  if (!s.mesh.empty()) t.insert("mesh", s.mesh);
+  if (!s.builtin.empty()) t.insert("builtin", s.builtin);
+  t.insert("placement", s.placement);
+  if (s.placement == "transform") {
+    toml::array m;
+    for (double v : s.transform) m.push_back(v);
+    t.insert("transform", std::move(m));
   }
-  return out + "\"";
+  if (s.placement == "fit") {
+    t.insert("fit", toml::table{{"center_mm", Vec(s.fit_center_mm)}, {"radius_mm", s.fit_radius_mm}});
+  }
+  t.insert("specular", s.specular);
+  t.insert("shininess", s.shininess);
+  t.insert("background", Vec(s.background));
+  t.insert("ambient", s.ambient);
+  t.insert("strict_textures", s.strict_textures);
+  if (!s.objects.empty()) {
+    toml::array objects;
+    for (const ObjectSpec& o : s.objects) objects.push_back(ObjectTable(o));
+    t.insert("objects", std::move(objects));
+  }
+  return t;
 }
 
-std::string Vec(glm::dvec3 v) { return "[" + Num(v.x) + ", " + Num(v.y) + ", " + Num(v.z) + "]"; }
+toml::table MethodTable(const MethodOptions& m) {
+  toml::table t{{"name", m.name}, {"supersample", int64_t(m.supersample)}};
+  if (m.name == "2pp") {
+    t.insert("window", toml::array{int64_t(m.window_x), int64_t(m.window_y)});
+    t.insert("filter", m.filter);
+  }
+  if (m.name == "dpp") {
+    if (m.level >= 0) {
+      t.insert("level", int64_t(m.level));
+    } else {
+      t.insert("match_2pp", toml::array{int64_t(m.match_2pp_x), int64_t(m.match_2pp_y)});
+    }
+    t.insert("selection", m.selection);
+    if (m.selection == "cone" && m.cone_half_angle_deg > 0) {
+      t.insert("cone_half_angle_deg", m.cone_half_angle_deg);
+    }
+    t.insert("kernel", m.kernel);
+    t.insert("keep_lightfield", m.keep_lightfield);
+  }
+  t.insert("planes", m.planes);
+  if (m.planes == "orthogonal") {
+    t.insert("ortho_spacing", m.ortho_spacing);
+    t.insert("ortho_reconstruction", m.ortho_reconstruction);
+    t.insert("memory_budget_mb", m.memory_budget_mb);
+  }
+  return t;
+}
 
-void WriteObject(std::ostringstream& out, const ObjectSpec& o) {
-  out << "\n[[scene.objects]]\ntype = " << Str(o.type) << "\ncenter_mm = " << Vec(o.center_mm)
-      << "\n";
-  if (o.type == "sphere") out << "radius_mm = " << Num(o.radius_mm) << "\n";
-  if (o.type == "box") out << "size_mm = " << Vec(o.size_mm) << "\n";
-  if (o.type == "rect") out << "size_mm = [" << Num(o.size_mm.x) << ", " << Num(o.size_mm.y) << "]\n";
-  out << "color = " << Vec(o.color) << "\nspecular = " << Num(o.specular)
-      << "\nshininess = " << Num(o.shininess) << "\nchecker = " << o.checker << "\n";
+// The resolved job as one table; `with_output_dir` false for the hash (the same job written to two
+// folders is the same job).
+toml::table JobTable(const Job& job, bool with_output_dir) {
+  toml::table t;
+  t.insert("scene", SceneTable(job.scene));
+  toml::array lights;
+  for (const LightSpec& l : job.lights) {
+    lights.push_back(toml::table{
+        {"direction", Vec(l.direction)}, {"color", Vec(l.color)}, {"intensity", l.intensity}});
+  }
+  t.insert("lights", std::move(lights));
+  t.insert("hologram", toml::table{{"hogels", toml::array{int64_t(job.hogels_x), int64_t(job.hogels_y)}}});
+  t.insert("method", MethodTable(job.method));
+  toml::table output{{"format", job.output.format},
+                     {"bit_depth", int64_t(job.output.bit_depth)},
+                     {"compression", job.output.compression}};
+  if (with_output_dir) output.insert("dir", job.output.dir);
+  t.insert("output", std::move(output));
+  toml::table printer;
+  AddPrinterToToml(job.printer, &printer);
+  t.insert("printer", std::move(printer));
+  return t;
 }
 
 }  // namespace
 
 std::string JobToToml(const Job& job) {
-  std::ostringstream out;
-  const SceneSpec& s = job.scene;
-  out << "# Resolved job written by hogel " << HOGEL_VERSION
-      << ": every default spelled out, paths absolute.\n\n[scene]\n";
-  if (!s.mesh.empty()) out << "mesh = " << Str(s.mesh) << "\n";
-  if (!s.builtin.empty()) out << "builtin = " << Str(s.builtin) << "\n";
-  out << "placement = " << Str(s.placement) << "\n";
-  if (s.placement == "transform") {
-    out << "transform = [";
-    for (int i = 0; i < 16; ++i) out << (i ? ", " : "") << Num(s.transform[i]);
-    out << "]\n";
-  }
-  out << "specular = " << Num(s.specular) << "\nshininess = " << Num(s.shininess)
-      << "\nbackground = " << Vec(s.background) << "\nambient = " << Num(s.ambient) << "\n";
-  if (s.placement == "fit") {
-    out << "fit = { center_mm = " << Vec(s.fit_center_mm)
-        << ", radius_mm = " << Num(s.fit_radius_mm) << " }\n";
-  }
-  for (const ObjectSpec& o : s.objects) WriteObject(out, o);
-  for (const LightSpec& l : job.lights) {
-    out << "\n[[lights]]\ndirection = " << Vec(l.direction) << "\ncolor = " << Vec(l.color)
-        << "\nintensity = " << Num(l.intensity) << "\n";
-  }
-  const MethodOptions& m = job.method;
-  out << "\n[hologram]\nhogels = [" << job.hogels_x << ", " << job.hogels_y << "]\n"
-      << "\n[method]\nname = " << Str(m.name) << "\nsupersample = " << m.supersample << "\n";
-  if (m.name == "2pp") {
-    out << "window = [" << m.window_x << ", " << m.window_y << "]\nfilter = " << Str(m.filter)
-        << "\n";
-  }
-  if (m.name == "dpp") {
-    if (m.level >= 0) {
-      out << "level = " << m.level << "\n";
-    } else {
-      out << "match_2pp = [" << m.match_2pp_x << ", " << m.match_2pp_y << "]\n";
-    }
-    out << "selection = " << Str(m.selection) << "\n";
-    if (m.selection == "cone" && m.cone_half_angle_deg > 0) {
-      out << "cone_half_angle_deg = " << Num(m.cone_half_angle_deg) << "\n";
-    }
-    out << "kernel = " << Str(m.kernel) << "\nkeep_lightfield = "
-        << (m.keep_lightfield ? "true" : "false") << "\n";
-  }
-  out << "planes = " << Str(m.planes) << "\n";
-  if (m.planes == "orthogonal") {
-    out << "ortho_spacing = " << Num(m.ortho_spacing) << "\northo_reconstruction = "
-        << Str(m.ortho_reconstruction) << "\nmemory_budget_mb = " << m.memory_budget_mb << "\n";
-  }
-  out << "\n[output]\ndir = " << Str(job.output.dir) << "\nformat = " << Str(job.output.format)
-      << "\nbit_depth = " << job.output.bit_depth
-      << "\ncompression = " << Str(job.output.compression) << "\n";
-  // The printer inline, last: its keys are top-level keys of the [printer] table.
-  std::istringstream printer(PrinterToToml(job.printer));
-  out << "\n[printer]\n" << printer.str();
-  return out.str();
+  return std::string("# Resolved job written by hogel ") + HOGEL_VERSION +
+         ": every default spelled out, paths absolute.\n\n" + FormatToml(JobTable(job, true));
 }
 
-std::string JobHash(const Job& job) {
-  Job anonymous = job;
-  anonymous.output.dir.clear();
-  std::string text = JobToToml(anonymous);
-  if (!job.scene.mesh.empty()) text += HashHex(HashFile(job.scene.mesh));
+std::string JobHash(const Job& job, const std::vector<TextureSource>& textures) {
+  // The rule (README, "Job hash"): version tag, the canonical JSON of the resolved job without its
+  // output folder, then the XXH3 of the mesh file and of every external texture file it uses, in
+  // the order given. Reformatting the job file, or a change in how TOML is written, cannot change
+  // it; a different value, mesh or texture always does.
+  std::string text = "hogel job hash 1\n" + CanonicalJson(JobTable(job, false)) + "\n";
+  if (!job.scene.mesh.empty()) text += "mesh " + HashHex(HashFile(job.scene.mesh)) + "\n";
+  for (const TextureSource& t : textures) {
+    text += t.found ? "texture " + HashHex(HashFile(t.path)) + "\n" : "texture missing " + t.reference + "\n";
+  }
   return HashHex(Hash64(text));
 }
 

@@ -124,6 +124,23 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
                 double(plan.printer_pixels), FormatBytes(double(plan.bytes_uncompressed)).c_str(),
                 FormatBytes(double(plan.working_memory_bytes)).c_str());
   std::string out = buf;
+  const int quarter_x = std::max(1, p.slm_width_px / 4), quarter_y = std::max(1, p.slm_height_px / 4);
+  const bool quarter = job.method.name == "2pp" ? job.method.window_x == quarter_x && job.method.window_y == quarter_y
+                       : job.method.name == "dpp" && job.method.level < 0
+                           ? job.method.match_2pp_x == quarter_x && job.method.match_2pp_y == quarter_y
+                           : false;
+  if (job.method.name == "2pp") {
+    out += "\nwindow       " + std::to_string(job.method.window_x) + "x" + std::to_string(job.method.window_y) +
+           (quarter ? " (a quarter of the printer's " + std::to_string(p.slm_width_px) + "x" +
+                          std::to_string(p.slm_height_px) + " per axis, the default)"
+                    : "");
+  } else if (job.method.name == "dpp" && job.method.level < 0) {
+    out += "\nmatch_2pp    " + std::to_string(job.method.match_2pp_x) + "x" +
+           std::to_string(job.method.match_2pp_y) +
+           (quarter ? " (a quarter of the printer's " + std::to_string(p.slm_width_px) + "x" +
+                          std::to_string(p.slm_height_px) + " per axis, the default)"
+                    : "");
+  }
   if (plan.dpp) {
     const JobPlan::Dpp& d = *plan.dpp;
     std::snprintf(buf, sizeof buf,

@@ -43,40 +43,19 @@ int64_t PhysicalMemoryBytes() {
   return int64_t(sysconf(_SC_PHYS_PAGES)) * int64_t(sysconf(_SC_PAGE_SIZE));
 }
 
-// Refuses jobs whose working set cannot fit in memory, or whose uncompressed output cannot fit on
-// the disk, before anything is rendered.
 void CheckResources(const Job& job, const JobPlan& plan) {
-  int64_t memory = PhysicalMemoryBytes();
-  if (plan.working_memory_bytes > memory * 8 / 10) {
-    throw RuntimeError("the job needs about " + FormatBytes(double(plan.working_memory_bytes)) +
-                       " of working memory, more than 80% of this machine's " +
-                       FormatBytes(double(memory)) +
-                       "; use fewer threads, a per_hogel layout, or a smaller printer window");
-  }
-  // The folder may not exist yet: ask the file system it will be on.
-  fs::path existing(job.output.dir);
-  std::error_code ec;
-  while (!existing.empty() && !fs::exists(existing, ec) && existing != existing.parent_path()) {
-    existing = existing.parent_path();
-  }
-  struct statvfs fs_info {};
-  if (statvfs(existing.c_str(), &fs_info) == 0 && job.output.compression == "none") {
-    int64_t free_bytes = int64_t(fs_info.f_bavail) * int64_t(fs_info.f_frsize);
-    if (plan.bytes_uncompressed > free_bytes) {
-      throw RuntimeError(job.output.dir + ": the output needs " +
-                         FormatBytes(double(plan.bytes_uncompressed)) + " but only " +
-                         FormatBytes(double(free_bytes)) + " are free");
-    }
-  }
+  if (std::string problem = ResourceProblem(job, plan); !problem.empty()) throw RuntimeError(problem);
 }
 
-nlohmann::json ManifestInfo(const Job& job, const std::string& hash) {
+nlohmann::json ManifestInfo(const Job& job, const std::string& hash,
+                            const std::vector<std::string>& warnings) {
   const PrinterProfile& p = job.printer;
   Window w = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
   bool swap = p.orientation.rotate_deg == 90 || p.orientation.rotate_deg == 270;
   nlohmann::json j;
   j["job_hash"] = hash;
   j["hogel_version"] = HOGEL_VERSION;
+  j["warnings"] = warnings;
   j["printer"] = p.name;
   j["method"] = job.method.name;
   j["geometry"] = {
@@ -131,6 +110,42 @@ std::string Summary(const RunStats& s, const std::string& dir) {
 
 }  // namespace
 
+std::string ResourceProblem(const Job& job, const JobPlan& plan) {
+  const int64_t memory = PhysicalMemoryBytes();
+  if (plan.working_memory_bytes > memory * 8 / 10) {
+    return "the job needs about " + FormatBytes(double(plan.working_memory_bytes)) +
+           " of working memory, more than 80% of this machine's " + FormatBytes(double(memory)) +
+           "; use fewer threads, a per_hogel layout, or a smaller printer window";
+  }
+  // The folder may not exist yet: ask the file system it will be on.
+  fs::path existing(job.output.dir);
+  std::error_code ec;
+  while (!existing.empty() && !fs::exists(existing, ec) && existing != existing.parent_path()) {
+    existing = existing.parent_path();
+  }
+  struct statvfs fs_info {};
+  if (statvfs(existing.c_str(), &fs_info) == 0 && job.output.compression == "none") {
+    const int64_t free_bytes = int64_t(fs_info.f_bavail) * int64_t(fs_info.f_frsize);
+    if (plan.bytes_uncompressed > free_bytes) {
+      return job.output.dir + ": the output needs " + FormatBytes(double(plan.bytes_uncompressed)) +
+             " but only " + FormatBytes(double(free_bytes)) + " are free";
+    }
+  }
+  return "";
+}
+
+JobCheck CheckJob(const Job& job) {
+  CheckResources(job, PlanJob(job, std::nullopt));
+  const SceneDesc scene = BuildScene(job);
+  JobCheck c;
+  c.triangles = TriangleCount(scene);
+  c.spheres = int64_t(scene.spheres.size());
+  for (const TextureSource& t : scene.texture_sources) c.textures.push_back(t.found ? t.path : t.reference);
+  c.warnings = scene.warnings;
+  c.job_hash = JobHash(job, scene.texture_sources);
+  return c;
+}
+
 HogelRect ResolveRect(const Job& job, const std::optional<HogelRect>& hogels) {
   HogelRect full{0, 0, job.hogels_x, job.hogels_y};
   if (!hogels) return full;
@@ -153,12 +168,10 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   // loaded), memory and disk, the method's tables — is checked before the output folder is
   // touched, so a refused run leaves it exactly as it was.
   const HogelRect rect = ResolveRect(job, o.hogels);
-  const std::string hash = JobHash(job);
   const JobPlan plan = PlanJob(job, rect);
   CheckResources(job, plan);
 
   RunStats stats;
-  stats.job_hash = hash;
   stats.method = job.method.name;
   stats.printer = job.printer.name;
   stats.grid_nx = job.hogels_x;
@@ -168,6 +181,10 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   Stopwatch load;
   SceneDesc desc = BuildScene(job);
   stats.scene_load_s = load.Seconds();
+  const std::string hash = JobHash(job, desc.texture_sources);
+  stats.job_hash = hash;
+  stats.warnings = desc.warnings;
+  for (const std::string& w : desc.warnings) Log(o, "warning: " + w);
   stats.triangles = TriangleCount(desc);
   stats.spheres = int64_t(desc.spheres.size());
   Log(o, "scene: " + std::to_string(stats.triangles) + " triangles, " +
@@ -303,7 +320,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   std::optional<std::string> journal_text = dir.Read(kJournalName, MaxManifestBytes(bounds));
   if (!journal_text) throw RuntimeError(dir.Display(kJournalName) + ": the journal disappeared");
   dir.WriteAtomically(kManifestName,
-                      ManifestText(ManifestInfo(job, hash),
+                      ManifestText(ManifestInfo(job, hash, stats.warnings),
                                    ParseJournal(*journal_text, dir.Display(kJournalName), hash, bounds)));
   dir.RemoveFile(kJournalName);
 

@@ -62,6 +62,19 @@ struct JobPlan {
 // `detailed` also builds DPP tables to count the selected directions exactly (a second or two).
 JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool detailed = false);
 std::string FormatPlan(const Job& job, const JobPlan& plan);
+// Why `run` would refuse the job for this machine (working memory, free disk), or "".
+std::string ResourceProblem(const Job& job, const JobPlan& plan);
+
+// `hogel check`: what a run checks before it writes — the plan against this machine's resources,
+// the mesh and its textures loaded and validated. Throws InputError / RuntimeError.
+struct JobCheck {
+  int64_t triangles = 0, spheres = 0;
+  std::vector<std::string> textures;  // the external texture files the mesh uses
+  std::vector<std::string> warnings;
+  std::string job_hash;
+};
+JobCheck CheckJob(const Job& job);
+
 // Checks a --hogels rectangle against the grid; throws InputError.
 HogelRect ResolveRect(const Job& job, const std::optional<HogelRect>& hogels);
 

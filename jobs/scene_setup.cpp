@@ -15,7 +15,9 @@ SceneDesc BuildScene(const Job& job) {
   std::string source = "scene";
   if (!spec.mesh.empty()) {
     source = spec.mesh;
-    scene = ImportMesh(spec.mesh, DecodeTexture);
+    ImportOptions import;
+    import.strict_textures = spec.strict_textures;
+    scene = ImportMesh(spec.mesh, DecodeTexture, import);
     for (Material& m : scene.materials) {
       m.specular = float(spec.specular);
       m.shininess = float(spec.shininess);
@@ -40,8 +42,15 @@ SceneDesc BuildScene(const Job& job) {
   }
   scene.background = glm::vec3(spec.background);
   scene.ambient = float(spec.ambient);
-  ValidateScene(scene, source);  // placement must not have produced non-finite data
+  // Placement must not have produced non-finite data, nor coordinates beyond what the tracer's
+  // floats can hold with room to spare.
+  ValidateScene(scene, source, kMaxSceneCoordinateMm);
   return scene;
+}
+
+std::string JobHashWithScene(const Job& job) {
+  return JobHash(job, job.scene.mesh.empty() ? std::vector<TextureSource>{}
+                                             : BuildScene(job).texture_sources);
 }
 
 }  // namespace hogel

@@ -2,6 +2,7 @@ add_library(hogel_pipeline STATIC
   direction_set.cpp
   dpp_table.cpp
   mesh_import.cpp
+  mesh_precheck.cpp
   ortho.cpp
   methods.cpp
   procedural.cpp

@@ -1,56 +1,155 @@
 #include "pipeline/mesh_import.h"
 
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <new>
 
 #include <assimp/Importer.hpp>
+#include <assimp/version.h>
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
 #include "common/error.h"
+#include "common/text.h"
+#include "pipeline/mesh_precheck.h"
 
 namespace hogel {
 namespace {
 
-// Returns the texture index for a material's diffuse/base-colour texture, decoding it once.
-int LoadTexture(const aiScene* scene, const aiMaterial* mat, const std::string& mesh_path,
-                const TextureDecoder& decode, std::map<std::string, int>* cache,
-                SceneDesc* out) {
+namespace fs = std::filesystem;
+
+// While Assimp reads a file, the process may grow by at most this much address space: a file that
+// makes a reader reserve more fails with std::bad_alloc (which Assimp turns into an error) instead
+// of exhausting the machine. Restored afterwards. Not under AddressSanitizer, whose shadow memory
+// is address space too.
+class ImportMemoryLimit {
+ public:
+  explicit ImportMemoryLimit(int64_t bytes) {
+#if defined(__SANITIZE_ADDRESS__)
+    (void)bytes;
+#else
+    if (getrlimit(RLIMIT_AS, &saved_) != 0) return;
+    long pages = 0;
+    std::ifstream statm("/proc/self/statm");
+    if (!(statm >> pages) || pages <= 0) return;
+    const rlim_t now = rlim_t(pages) * rlim_t(sysconf(_SC_PAGE_SIZE));
+    rlimit limit = saved_;
+    limit.rlim_cur = std::min<rlim_t>(saved_.rlim_max, now + rlim_t(bytes));
+    active_ = limit.rlim_cur < saved_.rlim_cur && setrlimit(RLIMIT_AS, &limit) == 0;
+#endif
+  }
+  ~ImportMemoryLimit() {
+    if (active_) setrlimit(RLIMIT_AS, &saved_);
+  }
+  ImportMemoryLimit(const ImportMemoryLimit&) = delete;
+
+ private:
+  rlimit saved_{};
+  bool active_ = false;
+};
+
+int64_t ImportBudget(int64_t file_bytes) {
+  // Readers expand text formats a few times over; 200x the file, at least 2 GiB, is far beyond
+  // what any real mesh needs and far below what a lying header asks for. Never above 80% of RAM.
+  const int64_t ram = int64_t(sysconf(_SC_PHYS_PAGES)) * int64_t(sysconf(_SC_PAGE_SIZE));
+  return std::min(ram * 8 / 10, std::max(int64_t(2) << 30, file_bytes * 200));
+}
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// A texture reference as a file: '\' separators become '/', relative references are taken from
+// the mesh's folder, and when the exact name does not exist each component is looked up without
+// regard to case (meshes written on Windows often disagree with their files' case).
+std::string ResolveTexture(const std::string& mesh_path, std::string reference) {
+  std::replace(reference.begin(), reference.end(), '\\', '/');
+  if (reference.rfind("file://", 0) == 0) reference = reference.substr(7);
+  fs::path p(reference);
+  if (p.is_relative()) p = fs::path(mesh_path).parent_path() / p;
+  p = p.lexically_normal();
+  std::error_code ec;
+  if (fs::exists(p, ec)) return p.string();
+  fs::path found = p.root_path();
+  for (const fs::path& part : p.relative_path()) {
+    fs::path next = found / part;
+    if (!fs::exists(next, ec)) {
+      bool matched = false;
+      for (const auto& entry : fs::directory_iterator(found.empty() ? "." : found, ec)) {
+        if (Lower(entry.path().filename().string()) == Lower(part.string())) {
+          next = entry.path();
+          matched = true;
+          break;
+        }
+      }
+      if (!matched) return p.string();  // not there: reported by the decoder
+    }
+    found = next;
+  }
+  return found.string();
+}
+
+struct TextureContext {
+  const aiScene* scene;
+  const std::string& mesh_path;
+  const TextureDecoder& decode;
+  const ImportOptions& options;
+  std::map<std::string, int> cache;  // reference -> texture index (-1: unusable)
+  SceneDesc* out;
+};
+
+// Returns the texture index for a material's diffuse/base-colour texture, decoding it once; -1
+// when there is none, or (unless strict) when it is missing or cannot be decoded.
+int LoadTexture(const aiMaterial* mat, TextureContext* ctx) {
   aiString tex_path;
   bool found = mat->GetTexture(aiTextureType_BASE_COLOR, 0, &tex_path) == AI_SUCCESS ||
                mat->GetTexture(aiTextureType_DIFFUSE, 0, &tex_path) == AI_SUCCESS;
   if (!found || tex_path.length == 0) return -1;
-  std::string key = tex_path.C_Str();
-  if (auto it = cache->find(key); it != cache->end()) return it->second;
-  ImageF image;
-  if (const aiTexture* embedded = scene->GetEmbeddedTexture(tex_path.C_Str())) {
+  const std::string key = tex_path.C_Str();
+  if (auto it = ctx->cache.find(key); it != ctx->cache.end()) return it->second;
+  int index = -1;
+  if (const aiTexture* embedded = ctx->scene->GetEmbeddedTexture(tex_path.C_Str())) {
     if (embedded->mHeight != 0) {
-      throw InputError(mesh_path, "embedded texture '" + key +
-                                      "' is uncompressed; only compressed (PNG/JPEG) embedded "
-                                      "textures are supported");
+      throw InputError(ctx->mesh_path, "embedded texture '" + ShortValue(key) +
+                                           "' is uncompressed; only compressed (PNG/JPEG) embedded "
+                                           "textures are supported");
     }
-    image = decode(mesh_path + ":" + key, embedded->pcData, embedded->mWidth);
+    ctx->out->textures.push_back(
+        ctx->decode(ctx->mesh_path + ":" + key, embedded->pcData, embedded->mWidth));
+    index = int(ctx->out->textures.size() - 1);
   } else {
-    std::filesystem::path p = std::filesystem::path(mesh_path).parent_path() / key;
-    image = decode(p.lexically_normal().string(), nullptr, 0);
+    TextureSource source{key, ResolveTexture(ctx->mesh_path, key), false};
+    try {
+      ctx->out->textures.push_back(ctx->decode(source.path, nullptr, 0));
+      source.found = true;
+      index = int(ctx->out->textures.size() - 1);
+    } catch (const InputError& e) {
+      if (ctx->options.strict_textures) throw;
+      ctx->out->warnings.push_back("texture '" + ShortValue(key) + "' not used (" + e.what() +
+                                   "); rendered with the material's base colour");
+    }
+    ctx->out->texture_sources.push_back(source);
   }
-  out->textures.push_back(std::move(image));
-  int index = int(out->textures.size() - 1);
-  (*cache)[key] = index;
+  ctx->cache[key] = index;
   return index;
 }
 
-Material ReadMaterial(const aiScene* scene, const aiMaterial* mat, const std::string& path,
-                      const TextureDecoder& decode, std::map<std::string, int>* cache,
-                      SceneDesc* out) {
+Material ReadMaterial(const aiMaterial* mat, TextureContext* ctx) {
   Material m;
   aiColor4D c;
   if (aiGetMaterialColor(mat, AI_MATKEY_BASE_COLOR, &c) == AI_SUCCESS ||
       aiGetMaterialColor(mat, AI_MATKEY_COLOR_DIFFUSE, &c) == AI_SUCCESS) {
     m.base_color = glm::vec3(c.r, c.g, c.b);
   }
-  m.texture = LoadTexture(scene, mat, path, decode, cache, out);
+  m.texture = LoadTexture(mat, ctx);
   // A texture already carries the colour; most exporters leave a grey diffuse factor beside it.
   if (m.texture >= 0 && mat->GetTextureCount(aiTextureType_BASE_COLOR) == 0) {
     m.base_color = glm::vec3(1.0f);
@@ -58,36 +157,84 @@ Material ReadMaterial(const aiScene* scene, const aiMaterial* mat, const std::st
   return m;
 }
 
-}  // namespace
-
-SceneDesc ImportMesh(const std::string& path, const TextureDecoder& decode) {
-  if (!std::filesystem::is_regular_file(path)) {
-    throw InputError(path, "mesh file not found (expected a glTF, OBJ, PLY, STL or DAE file)");
-  }
-  Assimp::Importer importer;
+const aiScene* Read(Assimp::Importer& importer, const std::string& path) {
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene = importer.ReadFile(
-      path, aiProcess_PreTransformVertices | aiProcess_Triangulate |
-                aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  // ValidateDataStructure first: some readers produce scenes whose later processing would crash
+  // (dangling node or mesh references); validated, they are refused with a message.
+  const unsigned steps = aiProcess_ValidateDataStructure | aiProcess_PreTransformVertices |
+                         aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                         aiProcess_SortByPType;
+  const int64_t bytes = int64_t(fs::file_size(path));
+  const aiScene* scene = nullptr;
+  {
+    ImportMemoryLimit limit(ImportBudget(bytes));
+    try {
+      scene = importer.ReadFile(path, steps);
+    } catch (const std::bad_alloc&) {
+      throw InputError(path, "reading the mesh needs more memory than a " + std::to_string(bytes) +
+                                 "-byte file can justify (a corrupt header?)");
+    }
+  }
   if (!scene) {
-    std::string why = importer.GetErrorString();
-    if (why.find("No meshes remaining") != std::string::npos) {
+    const std::string why = importer.GetErrorString();
+    if (why.find("No meshes remaining") != std::string::npos || why.find("no meshes") != std::string::npos) {
       throw InputError(path, "the mesh file contains no triangles (only points or lines)");
     }
-    throw InputError(path, "cannot read mesh: " + why);
+    if (why.find("bad_alloc") != std::string::npos || why.find("memory") != std::string::npos) {
+      throw InputError(path, "reading the mesh needs more memory than a " + std::to_string(bytes) +
+                                 "-byte file can justify (a corrupt header?)");
+    }
+    throw InputError(path, "cannot read mesh: " + ShortValue(why, 300));
   }
+  return scene;
+}
+
+}  // namespace
+
+std::vector<std::string> MeshExtensions() {
+  Assimp::Importer importer;
+  std::string list;
+  importer.GetExtensionList(list);  // "*.3d;*.3ds;..."
+  std::vector<std::string> out;
+  size_t start = 0;
+  while (start < list.size()) {
+    size_t end = list.find(';', start);
+    if (end == std::string::npos) end = list.size();
+    std::string ext = list.substr(start, end - start);
+    if (ext.rfind("*.", 0) == 0) ext = ext.substr(2);
+    if (!ext.empty() && ext.find('.') == std::string::npos) out.push_back(Lower(ext));
+    start = end + 1;
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::string AssimpVersion() {
+  return std::to_string(aiGetVersionMajor()) + "." + std::to_string(aiGetVersionMinor()) + "." +
+         std::to_string(aiGetVersionPatch());
+}
+
+SceneDesc ImportMesh(const std::string& path, const TextureDecoder& decode,
+                     const ImportOptions& options) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    throw InputError(path, "mesh file not found (expected a glTF, OBJ, PLY, STL or DAE file)");
+  }
+  PrecheckMeshFile(path);
+  Assimp::Importer importer;
+  const aiScene* scene = Read(importer, path);
   SceneDesc out;
-  std::map<std::string, int> texture_cache;
+  TextureContext textures{scene, path, decode, options, {}, &out};
   for (unsigned i = 0; i < scene->mNumMaterials; ++i) {
-    out.materials.push_back(
-        ReadMaterial(scene, scene->mMaterials[i], path, decode, &texture_cache, &out));
+    out.materials.push_back(ReadMaterial(scene->mMaterials[i], &textures));
   }
   if (out.materials.empty()) out.materials.push_back(Material{});
   for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
     const aiMesh* src = scene->mMeshes[i];
     if (!(src->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
     Mesh mesh;
-    mesh.name = src->mName.length ? src->mName.C_Str() : "mesh" + std::to_string(i);
+    mesh.name = src->mName.length ? ShortValue(src->mName.C_Str()) : "mesh" + std::to_string(i);
     mesh.material = int(src->mMaterialIndex < out.materials.size() ? src->mMaterialIndex : 0);
     for (unsigned v = 0; v < src->mNumVertices; ++v) {
       const aiVector3D& p = src->mVertices[v];

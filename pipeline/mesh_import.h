@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "common/image.h"
 #include "pipeline/scene.h"
@@ -16,9 +17,24 @@ namespace hogel {
 using TextureDecoder =
     std::function<ImageF(const std::string& path, const void* bytes, size_t size)>;
 
+// The file extensions Assimp reads, lower case, without the dot, sorted.
+std::vector<std::string> MeshExtensions();
+// "5.2.5".
+std::string AssimpVersion();
+
+struct ImportOptions {
+  // A texture file that is missing or cannot be decoded: an InputError when true; otherwise the
+  // material keeps its base colour and SceneDesc::warnings says which texture was not used.
+  bool strict_textures = false;
+};
+
 // Loads every triangle of `path` (points and lines are dropped) with its material, in the file's
-// own units. Throws InputError naming the file for a missing, unreadable or empty mesh. A texture
-// that cannot be decoded is an error too: silently printing an untextured scene would be worse.
-SceneDesc ImportMesh(const std::string& path, const TextureDecoder& decode_texture);
+// own units. Throws InputError naming the file for a missing, unreadable, corrupt or empty mesh —
+// including files whose headers declare more than they hold, and files that would make the reader
+// allocate far more than their size justifies. Texture references are resolved with '\'
+// separators normalised and case-insensitively as a fallback; the files used are listed in
+// SceneDesc::texture_sources.
+SceneDesc ImportMesh(const std::string& path, const TextureDecoder& decode_texture,
+                     const ImportOptions& options = {});
 
 }  // namespace hogel

@@ -1,5 +1,7 @@
 #include "pipeline/scene.h"
 
+#include <algorithm>
+
 #include <cmath>
 
 #include <glm/geometric.hpp>
@@ -59,7 +61,7 @@ int64_t TriangleCount(const SceneDesc& scene) {
   return n;
 }
 
-void ValidateScene(const SceneDesc& scene, const std::string& source) {
+void ValidateScene(const SceneDesc& scene, const std::string& source, double max_abs) {
   if (scene.meshes.empty() && scene.spheres.empty()) {
     throw InputError(source, "the scene is empty: it has no triangles and no spheres");
   }
@@ -70,6 +72,14 @@ void ValidateScene(const SceneDesc& scene, const std::string& source) {
         throw InputError(source, "mesh '" + m.name + "' vertex " + std::to_string(i) +
                                      " is not finite (NaN or infinity); expected finite "
                                      "coordinates");
+      }
+      if (max_abs > 0 && std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) > max_abs) {
+        throw InputError(source, "mesh '" + m.name + "' vertex " + std::to_string(i) + " lies at (" +
+                                     std::to_string(p.x) + ", " + std::to_string(p.y) + ", " +
+                                     std::to_string(p.z) + ") mm once placed, beyond the " +
+                                     std::to_string(int64_t(max_abs)) +
+                                     " mm the tracer can hold; place the scene with [scene.fit] or "
+                                     "a transform");
       }
     }
     for (size_t i = 0; i < m.indices.size(); ++i) {
@@ -83,7 +93,9 @@ void ValidateScene(const SceneDesc& scene, const std::string& source) {
   for (size_t i = 0; i < scene.spheres.size(); ++i) {
     const Sphere& s = scene.spheres[i];
     if (!std::isfinite(s.center.x) || !std::isfinite(s.center.y) || !std::isfinite(s.center.z) ||
-        !(s.radius > 0) || !std::isfinite(s.radius)) {
+        !(s.radius > 0) || !std::isfinite(s.radius) ||
+        (max_abs > 0 && std::max({std::abs(s.center.x), std::abs(s.center.y), std::abs(s.center.z),
+                                  s.radius}) > max_abs)) {
       throw InputError(source, "sphere " + std::to_string(i) +
                                    " has a non-finite centre or a radius that is not > 0");
     }

@@ -44,6 +44,15 @@ struct Light {
   float intensity = 1.0f;
 };
 
+// An external texture file a mesh refers to: `reference` as the mesh writes it, `path` as resolved
+// (separators normalised, relative to the mesh, case-insensitive when the exact name is missing),
+// `found` false when no file was found or it could not be decoded.
+struct TextureSource {
+  std::string reference;
+  std::string path;
+  bool found = false;
+};
+
 struct SceneDesc {
   std::vector<Mesh> meshes;
   std::vector<Sphere> spheres;
@@ -52,6 +61,8 @@ struct SceneDesc {
   std::vector<Light> lights;
   float ambient = 0.15f;               // ambient light, a fraction of the albedo
   glm::vec3 background{0.0f};          // radiance of lines that meet nothing
+  std::vector<TextureSource> texture_sources;  // external texture files, in the order first used
+  std::vector<std::string> warnings;           // what the import let pass (a missing texture, ...)
 };
 
 struct Bounds {
@@ -68,8 +79,11 @@ void TransformScene(const glm::dmat4& world_from_scene, SceneDesc* scene);
 // The transform that fits the scene's bounding box centre to `center_mm` and its half diagonal to
 // `radius_mm` (uniform scale).
 glm::dmat4 FitTransform(const Bounds& bounds, glm::dvec3 center_mm, double radius_mm);
-// Throws InputError naming `source` if the scene is empty or has non-finite or degenerate data.
-void ValidateScene(const SceneDesc& scene, const std::string& source);
+// The largest coordinate a placed scene may have, in mm (10 km): beyond it, a unit mistake.
+inline constexpr double kMaxSceneCoordinateMm = 1e7;
+// Throws InputError naming `source` if the scene is empty or has non-finite or degenerate data,
+// or (when `max_abs` > 0) a coordinate larger than `max_abs` in magnitude.
+void ValidateScene(const SceneDesc& scene, const std::string& source, double max_abs = 0);
 // Total triangle count.
 int64_t TriangleCount(const SceneDesc& scene);
 

@@ -181,7 +181,7 @@ void Sweep(const PrintedHologram& h, const PreviewOptions& o, double distance, c
 }  // namespace
 
 void RunPreview(const PreviewOptions& o) {
-  PrintedHologram h = PrintedHologram::Open(o.dir);
+  PrintedHologram h = PrintedHologram::Open(o.dir, o.verify);
   if (o.hogel) {
     ShowHogel(h, o);
     return;

@@ -19,6 +19,7 @@ struct PreviewOptions {
   int scale = 0;                        // pixels per hogel in images; 0 = about 512 px wide
   std::string output;                   // the view image (default OUTDIR/preview.png)
   bool truth = true;                    // also render ground truth from job.resolved.toml
+  bool verify = true;                   // check hogel files against the manifest's checksums
   bool sweep = false;
   double distance_mm = 0;               // sweep distance (default as the eye)
   int sweep_columns = 7, sweep_rows = 5;

@@ -4,4 +4,4 @@ add_library(hogel_printers STATIC
   profile.cpp)
 target_link_libraries(hogel_printers
   PUBLIC hogel_common glm::glm
-  PRIVATE hogel_warnings)
+  PRIVATE hogel_warnings hogel_toml)

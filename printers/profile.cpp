@@ -5,6 +5,9 @@
 #include <filesystem>
 #include <sstream>
 
+#include <toml++/toml.h>
+
+#include "common/toml_text.h"
 #include "printers/file_pattern.h"
 
 namespace hogel {
@@ -16,15 +19,6 @@ constexpr int64_t kMaxSlmPx = 16384;
 
 bool Contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
-}
-
-std::string Quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
 }
 
 std::string Num(double v) {
@@ -160,23 +154,28 @@ PrinterProfile LoadPrinter(const std::string& path) {
   return profile;
 }
 
+void AddPrinterToToml(const PrinterProfile& p, toml::table* out) {
+  out->insert("name", p.name);
+  if (!p.description.empty()) out->insert("description", p.description);
+  out->insert("hogel_pitch_mm", p.hogel_pitch_mm);
+  out->insert("max_hogels", toml::array{int64_t(p.max_hogels_x), int64_t(p.max_hogels_y)});
+  out->insert("slm_resolution_px", toml::array{int64_t(p.slm_width_px), int64_t(p.slm_height_px)});
+  out->insert("fov_deg", toml::array{p.fov_x_deg, p.fov_y_deg});
+  out->insert("pixel_format", p.pixel_format);
+  out->insert("bit_depth", int64_t(p.bit_depth));
+  out->insert("orientation", toml::table{{"flip_x", p.orientation.flip_x},
+                                         {"flip_y", p.orientation.flip_y},
+                                         {"rotate_deg", int64_t(p.orientation.rotate_deg)}});
+  out->insert("files", toml::table{{"layout", p.layout},
+                                   {"pattern", p.file_pattern},
+                                   {"format", p.file_format},
+                                   {"compression", p.compression}});
+}
+
 std::string PrinterToToml(const PrinterProfile& p) {
-  std::ostringstream out;
-  out << "name = " << Quote(p.name) << "\n";
-  if (!p.description.empty()) out << "description = " << Quote(p.description) << "\n";
-  out << "hogel_pitch_mm = " << Num(p.hogel_pitch_mm) << "\n"
-      << "max_hogels = [" << p.max_hogels_x << ", " << p.max_hogels_y << "]\n"
-      << "slm_resolution_px = [" << p.slm_width_px << ", " << p.slm_height_px << "]\n"
-      << "fov_deg = [" << Num(p.fov_x_deg) << ", " << Num(p.fov_y_deg) << "]\n"
-      << "pixel_format = " << Quote(p.pixel_format) << "\n"
-      << "bit_depth = " << p.bit_depth << "\n"
-      << "orientation = { flip_x = " << (p.orientation.flip_x ? "true" : "false")
-      << ", flip_y = " << (p.orientation.flip_y ? "true" : "false")
-      << ", rotate_deg = " << p.orientation.rotate_deg << " }\n"
-      << "files = { layout = " << Quote(p.layout) << ", pattern = " << Quote(p.file_pattern)
-      << ", format = " << Quote(p.file_format) << ", compression = " << Quote(p.compression)
-      << " }\n";
-  return out.str();
+  toml::table t;
+  AddPrinterToToml(p, &t);
+  return FormatToml(t);
 }
 
 std::string FindPrinterFile(const std::string& name_or_path, const std::string& base_dir) {

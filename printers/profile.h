@@ -58,6 +58,8 @@ PrinterProfile ReadPrinter(ConfigTable& table);
 PrinterProfile LoadPrinter(const std::string& path);
 // A profile as TOML text that ReadPrinter() reads back to an equal profile.
 std::string PrinterToToml(const PrinterProfile& profile);
+// The profile's keys, added to a TOML table (a job's inline [printer]).
+void AddPrinterToToml(const PrinterProfile& profile, toml::table* table);
 
 // Resolves a job's `printer = "..."`: an existing path (relative to `base_dir`), or the name of a
 // shipped profile in the printers/ folder. Returns "" when nothing matches.

@@ -9,6 +9,7 @@
 #include "common/progress.h"
 #include "formats/output_dir.h"
 #include "jobs/runner.h"
+#include "jobs/scene_setup.h"
 #include "preview/hologram.h"
 #include "preview/views.h"
 #include "reports/charts.h"
@@ -24,7 +25,7 @@ RunStats RunOrReuse(Job job, const std::string& out, bool show_progress) {
   if (fs::exists(stats_path)) {
     try {
       RunStats s = ReadStats(stats_path);
-      if (s.job_hash == JobHash(job)) return s;
+      if (s.job_hash == JobHashWithScene(job)) return s;
     } catch (const std::exception&) {
       // Unreadable: run again.
     }

@@ -24,5 +24,7 @@ hogel_add_test(jobs end_to_end SOURCES end_to_end_test.cpp LIBS hogel_jobs OpenI
 add_dependencies(test_jobs_end_to_end hogel)
 hogel_add_test(jobs output_safety SOURCES output_safety_test.cpp LIBS hogel_jobs)
 add_dependencies(test_jobs_output_safety hogel)
+hogel_add_test(cmd cli SOURCES cli_test.cpp LIBS hogel_formats)
+add_dependencies(test_cmd_cli hogel)
 hogel_add_test(reports pages SOURCES report_test.cpp LIBS hogel_reports)
 hogel_add_test(preview views SOURCES preview_test.cpp LIBS hogel_preview OpenImageIO::OpenImageIO)

@@ -20,6 +20,7 @@
 #include "formats/stats_file.h"
 #include "jobs/job.h"
 #include "jobs/runner.h"
+#include "jobs/scene_setup.h"
 #include "pipeline/direction_set.h"
 #include "pipeline/dpp_table.h"
 #include "tests/test_util.h"
@@ -97,7 +98,7 @@ TEST(EndToEnd, TexturedMeshJobWritesWhatTheManifestSays) {
   ExpectOutputMatchesManifest(out, 30);
   RunStats back = ReadStats(out + "/" + kStatsName);
   EXPECT_EQ(back.samples_traced, s.samples_traced);
-  EXPECT_EQ(back.job_hash, JobHash(job));
+  EXPECT_EQ(back.job_hash, JobHashWithScene(job));
   // The resolved job next to the outputs reads back to the same job.
   EXPECT_EQ(LoadJob(out + "/job.resolved.toml"), job);
   // The duck is textured and yellow: the middle hogel is not just background.
@@ -135,7 +136,7 @@ TEST(EndToEnd, InterruptedJobResumesToIdenticalOutput) {
   EXPECT_TRUE(fs::exists(dir.File("out/manifest.journal")));
   // Damage one finished file: resume must notice and render it again.
   std::vector<ManifestEntry> done = ParseJournal(test::ReadText(dir.File("out/manifest.journal")),
-                                                "journal", JobHash(job), GridBounds{6, 5});
+                                                "journal", JobHashWithScene(job), GridBounds{6, 5});
   ASSERT_GE(done.size(), 10u);
   ASSERT_LT(done.size(), 30u);
   test::WriteText(dir.File("out/" + done[0].path), "garbage");
@@ -425,7 +426,7 @@ TEST(Cli, OrthogonalPlanesStayWithinTheMemoryBudget) {
 TEST(Cli, CommandsAndHelp) {
   test::TempDir dir;
   test::WriteText(dir.File("job.toml"), MeshJob(kDuck, dir.File("out")));
-  test::CommandResult help = test::RunHogel("--help");
+  test::CommandResult help = test::RunHogel("run --help");
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_NE(help.output.find("Examples:"), std::string::npos);
   test::CommandResult check = test::RunHogel("check " + dir.File("job.toml"));

@@ -104,7 +104,7 @@ TEST(Job, ResolvedJobReadsBackEqual) {
     Job again = ParseJob(resolved, "resolved.toml", "/elsewhere");
     EXPECT_EQ(again, job) << resolved;
     EXPECT_EQ(JobToToml(again), resolved);
-    EXPECT_EQ(JobHash(again), JobHash(job));
+    EXPECT_EQ(JobHash(again, {}), JobHash(job, {}));
   }
   // The demo job and a mesh job with placement too.
   Job demo = LoadJob(test::SourcePath("jobs/demo.toml"));
@@ -120,8 +120,48 @@ TEST(Job, HashDependsOnWhatIsRendered) {
   Job a = ParseJob(kJob, "job.toml", "/tmp");
   Job b = ParseJob(Replace(kJob, "radius_mm = 1.0", "radius_mm = 1.5"), "job.toml", "/tmp");
   Job c = ParseJob(kJob, "job.toml", "/other");  // only the output folder differs
-  EXPECT_NE(JobHash(a), JobHash(b));
-  EXPECT_EQ(JobHash(a), JobHash(c));
+  EXPECT_NE(JobHash(a, {}), JobHash(b, {}));
+  EXPECT_EQ(JobHash(a, {}), JobHash(c, {}));
+  // A texture the mesh uses is part of what is rendered: its bytes, or its absence.
+  test::TempDir dir;
+  test::WriteText(dir.File("t.png"), "one");
+  const std::vector<TextureSource> one{{"t.png", dir.File("t.png"), true}};
+  const std::string with_one = JobHash(a, one);
+  test::WriteText(dir.File("t.png"), "two");
+  EXPECT_NE(JobHash(a, one), with_one);
+  EXPECT_NE(JobHash(a, {{"t.png", dir.File("t.png"), false}}), JobHash(a, one));
+  EXPECT_NE(JobHash(a, one), JobHash(a, {}));
+}
+
+TEST(Job, HashIsOfTheJobNotOfItsText) {
+  // The same job written another way: comments, key order, spacing, inline tables, 8 as 8.0.
+  Job a = ParseJob(kJob, "job.toml", "/tmp");
+  std::string reformatted = "# the same job, laid out differently\n" +
+                            Replace(Replace(kJob, "radius_mm = 1.0", "radius_mm   =   1.00"),
+                                    "hogels = [8, 6]", "hogels = [ 8, 6 ]  # columns, rows");
+  Job b = ParseJob(reformatted, "other.toml", "/tmp");
+  EXPECT_EQ(JobHash(a, {}), JobHash(b, {}));
+  // And the resolved job, written by another formatter, hashes the same as the job it came from.
+  EXPECT_EQ(JobHash(ParseJob(JobToToml(a), "r.toml", "/x"), {}), JobHash(a, {}));
+}
+
+TEST(Job, ResolvedJobIsValidTomlWhateverTheStrings) {
+  // A profile description with a newline, a quote and a backslash; a path with a quote.
+  std::string text = kJob;
+  Job job = ParseJob(text, "job.toml", "/tmp/a \"quoted\" folder");
+  job.printer.description = "line one\nline \"two\" \\ three\ttab";
+  const std::string resolved = JobToToml(job);
+  Job again = ParseJob(resolved, "resolved.toml", "/");
+  EXPECT_EQ(again.printer.description, job.printer.description);
+  EXPECT_EQ(again.output.dir, job.output.dir);
+  EXPECT_EQ(again, job);
+  // Floats as the shortest text that reads back to the same double.
+  job.scene.ambient = 0.1;
+  job.scene.specular = 1.0 / 3.0;
+  const std::string floats = JobToToml(job);
+  EXPECT_NE(floats.find("ambient = 0.1\n"), std::string::npos) << floats;
+  EXPECT_NE(floats.find("specular = 0.3333333333333333\n"), std::string::npos) << floats;
+  EXPECT_EQ(ParseJob(floats, "r.toml", "/").scene.specular, 1.0 / 3.0);
 }
 
 TEST(Job, RejectsEachBadValue) {
