@@ -8,6 +8,7 @@
 
 #include <toml++/toml.h>
 
+#include "common/file_io.h"
 #include "common/text.h"
 
 namespace hogel {
@@ -29,7 +30,13 @@ struct ConfigTable::Shared {
 
 namespace {
 
+std::string DescribeInFull(const toml::node& node);
+
 std::string Describe(const toml::node& node) {
+  return ShortValue(DescribeInFull(node));
+}
+
+std::string DescribeInFull(const toml::node& node) {
   std::ostringstream out;
   if (node.is_string()) {
     out << '"' << node.as_string()->get() << '"';
@@ -69,6 +76,82 @@ std::optional<double> AsNumber(const toml::node& node) {
   return std::nullopt;
 }
 
+// toml++ parses nested arrays, inline tables and dotted keys recursively: a key of 100 000 parts
+// or brackets nested 100 000 deep overflow the stack. Such text is refused before it is parsed,
+// by a scan that follows TOML's strings and comments: no key longer than kMaxKeyParts parts, no
+// nesting deeper than kMaxNesting.
+constexpr int kMaxKeyParts = 32;
+constexpr int kMaxNesting = 32;
+
+std::string CheckStructure(const std::string& text) {
+  std::vector<char> open;  // '[' or '{' of the values being read
+  bool in_key = true;      // reading a key: at a line start (outside values), after '{' or ','
+  bool header = false;     // inside a [table] or [[array]] header
+  int parts = 1, line = 1;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '#') {
+      while (i < text.size() && text[i] != '\n') ++i;
+      --i;
+      continue;
+    }
+    if (c == '"' || c == '\'') {
+      const bool triple = text.compare(i, 3, std::string(3, c)) == 0;
+      const std::string close = triple ? std::string(3, c) : std::string(1, c);
+      size_t j = i + close.size();
+      while (j < text.size() && text.compare(j, close.size(), close) != 0) {
+        if (c == '"' && text[j] == '\\') ++j;  // escapes only in basic strings
+        if (text[j] == '\n') ++line;
+        ++j;
+      }
+      i = j + close.size() - 1;
+      continue;
+    }
+    if (c == '\n') {
+      ++line;
+      if (open.empty()) {
+        in_key = true;
+        header = false;
+        parts = 1;
+      }
+      continue;
+    }
+    if ((in_key || header) && c == '.') {
+      if (++parts > kMaxKeyParts) {
+        return "line " + std::to_string(line) + " has a key of more than " +
+               std::to_string(kMaxKeyParts) + " dotted parts";
+      }
+      continue;
+    }
+    if (in_key && open.empty() && c == '[') {
+      header = true;
+      in_key = false;
+      continue;
+    }
+    if (header) continue;
+    if (in_key && c == '=') {
+      in_key = false;
+      parts = 1;
+      continue;
+    }
+    if (in_key) continue;
+    if (c == '[' || c == '{') {
+      open.push_back(c);
+      if (int(open.size()) > kMaxNesting) {
+        return "line " + std::to_string(line) + " nests arrays or inline tables more than " +
+               std::to_string(kMaxNesting) + " deep";
+      }
+      if (c == '{') in_key = true;
+    } else if ((c == ']' || c == '}') && !open.empty()) {
+      open.pop_back();
+    } else if (c == ',' && !open.empty() && open.back() == '{') {
+      in_key = true;
+      parts = 1;
+    }
+  }
+  return "";
+}
+
 // Levenshtein distance, for "did you mean".
 size_t EditDistance(const std::string& a, const std::string& b) {
   std::vector<size_t> row(b.size() + 1);
@@ -106,6 +189,10 @@ ConfigTable::ConfigTable(std::shared_ptr<Shared> shared, size_t entry)
 
 std::optional<ConfigTable> ConfigTable::ParseText(const std::string& text, const std::string& file,
                                                   Diagnostics* diags) {
+  if (std::string problem = CheckStructure(text); !problem.empty()) {
+    diags->Add(file, 0, 0, "not a job or profile hogel reads: " + problem);
+    return std::nullopt;
+  }
   auto shared = std::make_shared<Shared>();
   shared->file = file;
   shared->diags = diags;
@@ -122,14 +209,14 @@ std::optional<ConfigTable> ConfigTable::ParseText(const std::string& text, const
 }
 
 std::optional<ConfigTable> ConfigTable::ParseFile(const std::string& path, Diagnostics* diags) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    diags->Add(path, 0, 0, "cannot open file (does it exist and is it readable?)");
+  std::string text;
+  try {
+    text = ReadInputFile(path, kMaxConfigBytes, "TOML file");
+  } catch (const InputError& e) {
+    for (const Diagnostic& d : e.Items()) diags->Add(d.file, d.line, d.column, d.message);
     return std::nullopt;
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseText(text.str(), path, diags);
+  return ParseText(text, path, diags);
 }
 
 const std::string& ConfigTable::File() const { return shared_->file; }
@@ -255,7 +342,7 @@ std::string ConfigTable::String(std::string_view key, std::string fallback,
     return fallback;
   }
   if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), *v) == allowed.end()) {
-    Error(key, "is \"" + *v + "\"; expected one of " + choices);
+    Error(key, "is \"" + ShortValue(*v) + "\"; expected one of " + choices);
     return fallback;
   }
   return *v;

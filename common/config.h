@@ -25,9 +25,14 @@ class node;
 
 namespace hogel {
 
+// The largest job or profile file read, in bytes.
+inline constexpr int64_t kMaxConfigBytes = int64_t(1) << 20;
+
 class ConfigTable {
  public:
-  // Parses `path`. A missing file or a syntax error becomes a diagnostic and an empty optional.
+  // Parses `path`. A missing file, one that is not a regular file or is larger than
+  // kMaxConfigBytes, a syntax error, or keys and nesting too deep to parse safely become a
+  // diagnostic and an empty optional.
   static std::optional<ConfigTable> ParseFile(const std::string& path, Diagnostics* diags);
   // Parses TOML text; `file` names it in messages.
   static std::optional<ConfigTable> ParseText(const std::string& text, const std::string& file,

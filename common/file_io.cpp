@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 
 #include "common/error.h"
@@ -13,10 +14,17 @@ namespace hogel {
 namespace {
 
 std::string Bytes(int64_t n) {
-  if (n >= (int64_t(1) << 30)) return std::to_string(n >> 30) + " GiB";
-  if (n >= (int64_t(1) << 20)) return std::to_string(n >> 20) + " MiB";
-  if (n >= (int64_t(1) << 10)) return std::to_string(n >> 10) + " KiB";
-  return std::to_string(n) + " bytes";
+  char buf[64];
+  if (n >= (int64_t(1) << 30)) {
+    std::snprintf(buf, sizeof buf, "%.1f GiB", double(n) / double(int64_t(1) << 30));
+  } else if (n >= (int64_t(1) << 20)) {
+    std::snprintf(buf, sizeof buf, "%.1f MiB", double(n) / double(1 << 20));
+  } else if (n >= (int64_t(1) << 10)) {
+    std::snprintf(buf, sizeof buf, "%.1f KiB", double(n) / double(1 << 10));
+  } else {
+    std::snprintf(buf, sizeof buf, "%lld bytes", (long long)n);
+  }
+  return buf;
 }
 
 // Opens `path` for reading without blocking on FIFOs and checks it; returns the descriptor.

@@ -12,6 +12,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/matrix.hpp>
 
+#include "common/file_io.h"
 #include "common/hash.h"
 #include "common/text.h"
 #include "formats/image_files.h"
@@ -254,6 +255,7 @@ std::vector<std::pair<std::string, std::string>> Job::Check(bool printer_known) 
 Job ParseJob(const std::string& text, const std::string& file, const std::string& base_dir) {
   Diagnostics diags;
   Job job;
+  job.file.path = file;
   std::optional<ConfigTable> root = ConfigTable::ParseText(text, file, &diags);
   if (!root) diags.ThrowIfAny();
   if (auto scene = root->Table("scene")) {
@@ -314,12 +316,9 @@ Job ParseJob(const std::string& text, const std::string& file, const std::string
 }
 
 Job LoadJob(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open the job file (does it exist?)");
-  std::ostringstream text;
-  text << in.rdbuf();
+  const std::string text = ReadInputFile(path, kMaxConfigBytes, "job file");
   std::string base = fs::absolute(fs::path(path)).parent_path().string();
-  return ParseJob(text.str(), path, base);
+  return ParseJob(text, path, base);
 }
 
 }  // namespace hogel

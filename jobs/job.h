@@ -54,7 +54,15 @@ struct OutputOptions {
   bool operator==(const OutputOptions&) const = default;
 };
 
+// Where a job was read from, for messages. Not part of what the job is: two jobs that render the
+// same are equal wherever they were read from.
+struct SourceFile {
+  std::string path;
+  bool operator==(const SourceFile&) const { return true; }
+};
+
 struct Job {
+  SourceFile file;
   SceneSpec scene;
   std::vector<LightSpec> lights;  // default: a key light from the upper left and a fill light
   int hogels_x = 1, hogels_y = 1;

@@ -97,9 +97,19 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
   int64_t per_thread = printer_px * 3 * 4 * 2 + encoded + window_px * 3 * 4 +
                        int64_t(p.slm_width_px) * (m.name == "2pp" ? m.window_y : 0) * 3 * 4;
   plan.working_memory_bytes = per_thread * ThreadsInUse();
-  if (m.planes == "orthogonal") plan.working_memory_bytes += m.memory_budget_mb << 20;
-  if (m.name == "dpp") {  // the gather table (up to 6 taps of 8 bytes per pixel) and directions
-    plan.working_memory_bytes += printer_px_all * 6 * 8 + plan.samples_per_hogel * 24;
+  // Per hogel of the run: its place in the render list, the resume set and its manifest entry.
+  plan.working_memory_bytes += plan.hogels * 256;
+  if (m.planes == "orthogonal") {
+    // The tile buffer holds at most the whole rectangle's light field, whatever the budget says.
+    const int64_t light_field = plan.hogels * plan.samples_per_hogel * 12;
+    plan.working_memory_bytes += std::min<int64_t>(m.memory_budget_mb << 20, light_field);
+  }
+  if (m.name == "dpp") {
+    // The direction set of the level (a sample and a solid angle per triangle, 32 bytes), the
+    // gather table (up to 6 taps of 8 bytes per pixel) and the selected directions.
+    const int level = ResolveDppLevel(m, Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px));
+    plan.working_memory_bytes += DirectionSet::TriangleCount(std::max(0, level)) * 32 +
+                                 printer_px_all * 6 * 8 + plan.samples_per_hogel * 24;
   }
   if (p.layout == "per_row") plan.working_memory_bytes += encoded * (rect.col1 - rect.col0) * 2;
   return plan;

@@ -204,7 +204,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   try {
     method = Method::Create(job.method, scene, printer, keeper.get());
   } catch (const std::invalid_argument& e) {
-    throw InputError("[method]", e.what());
+    throw InputError(job.file.path, std::string("[method]: ") + e.what());
   }
   const MethodReport report = method->Report();
   stats.window_w = report.traced_w;
@@ -235,7 +235,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
     try {
       OrthoTileHogels(method->SampleDirections().size(), ortho);
     } catch (const std::invalid_argument& e) {
-      throw InputError("[method]", e.what());
+      throw InputError(job.file.path, std::string("[method]: ") + e.what());
     }
   }
 

@@ -1,9 +1,11 @@
 #include "pipeline/mesh_import.h"
 
+#include <sys/mman.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cctype>
 #include <filesystem>
 #include <fstream>
@@ -52,6 +54,44 @@ class ImportMemoryLimit {
 
  private:
   rlimit saved_{};
+  bool active_ = false;
+};
+
+// Some of Assimp's readers print to stdout or stderr themselves (the OpenGEX parser's "nullptr
+// returned by creating DDLNode."). While a file is read, both go to a buffer instead, so that a
+// refusal stays one message (the reader's words are added to it) and a success prints nothing.
+class StrayOutputCapture {
+ public:
+  StrayOutputCapture() {
+    std::fflush(stdout);
+    std::fflush(stderr);
+    capture_ = ::memfd_create("hogel-import-output", MFD_CLOEXEC);
+    saved_out_ = ::dup(1);
+    saved_err_ = ::dup(2);
+    if (capture_ < 0 || saved_out_ < 0 || saved_err_ < 0) return;
+    active_ = ::dup2(capture_, 1) >= 0 && ::dup2(capture_, 2) >= 0;
+  }
+  ~StrayOutputCapture() { Restore(); }
+  StrayOutputCapture(const StrayOutputCapture&) = delete;
+
+  // Stops capturing; returns what was written, on one line.
+  std::string Restore() {
+    if (!active_) return "";
+    active_ = false;
+    std::fflush(stdout);
+    std::fflush(stderr);
+    ::dup2(saved_out_, 1);
+    ::dup2(saved_err_, 2);
+    std::string text(4096, '\0');
+    const ssize_t n = ::pread(capture_, text.data(), text.size(), 0);
+    text.resize(n > 0 ? size_t(n) : 0);
+    for (int fd : {capture_, saved_out_, saved_err_}) ::close(fd);
+    while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+    return ShortValue(text, 200);
+  }
+
+ private:
+  int capture_ = -1, saved_out_ = -1, saved_err_ = -1;
   bool active_ = false;
 };
 
@@ -166,17 +206,21 @@ const aiScene* Read(Assimp::Importer& importer, const std::string& path) {
                          aiProcess_SortByPType;
   const int64_t bytes = int64_t(fs::file_size(path));
   const aiScene* scene = nullptr;
+  std::string said;
   {
+    StrayOutputCapture capture;
     ImportMemoryLimit limit(ImportBudget(bytes));
     try {
       scene = importer.ReadFile(path, steps);
     } catch (const std::bad_alloc&) {
-      throw InputError(path, "reading the mesh needs more memory than a " + std::to_string(bytes) +
-                                 "-byte file can justify (a corrupt header?)");
+      scene = nullptr;
     }
+    said = capture.Restore();
   }
   if (!scene) {
-    const std::string why = importer.GetErrorString();
+    std::string why = importer.GetErrorString();
+    if (why.empty()) why = "std::bad_alloc";
+    if (!said.empty()) why += " (the reader said: " + said + ")";
     if (why.find("No meshes remaining") != std::string::npos || why.find("no meshes") != std::string::npos) {
       throw InputError(path, "the mesh file contains no triangles (only points or lines)");
     }

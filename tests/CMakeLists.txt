@@ -24,7 +24,13 @@ hogel_add_test(jobs end_to_end SOURCES end_to_end_test.cpp LIBS hogel_jobs OpenI
 add_dependencies(test_jobs_end_to_end hogel)
 hogel_add_test(jobs output_safety SOURCES output_safety_test.cpp LIBS hogel_jobs)
 add_dependencies(test_jobs_output_safety hogel)
+hogel_add_test(jobs inputs SOURCES input_safety_test.cpp LIBS hogel_jobs hogel_textures)
+add_dependencies(test_jobs_inputs hogel)
 hogel_add_test(cmd cli SOURCES cli_test.cpp LIBS hogel_formats)
 add_dependencies(test_cmd_cli hogel)
 hogel_add_test(reports pages SOURCES report_test.cpp LIBS hogel_reports)
 hogel_add_test(preview views SOURCES preview_test.cpp LIBS hogel_preview OpenImageIO::OpenImageIO)
+
+# Every mesh of Debian's assimp-testmodels through the CLI: renders, or exit 2 with one message.
+add_test(NAME meshes/sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mesh_sweep.sh $<TARGET_FILE:hogel>)
+set_tests_properties(meshes/sweep PROPERTIES TIMEOUT 900)
