@@ -8,6 +8,7 @@
 
 #include "cmd/commands.h"
 #include "common/error.h"
+#include "common/text.h"
 
 namespace {
 
@@ -71,7 +72,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "hogel: error: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hogel: error: %s\n", e.what());
+    std::fprintf(stderr, "hogel: error: %s\n", hogel::OneLine(e.what()).c_str());
     const hogel::Progress* p = hogel::cmd::RunningProgress();
     return p && p->Cancelled() ? 130 : 1;
   }

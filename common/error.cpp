@@ -1,5 +1,7 @@
 #include "common/error.h"
 
+#include "common/text.h"
+
 namespace hogel {
 namespace {
 
@@ -10,6 +12,14 @@ std::string JoinDiagnostics(const std::vector<Diagnostic>& items) {
     out += d.Format();
   }
   return out;
+}
+
+std::vector<Diagnostic> OneLineEach(std::vector<Diagnostic> items) {
+  for (Diagnostic& d : items) {
+    d.file = OneLine(d.file, 400);
+    d.message = OneLine(d.message);
+  }
+  return items;
 }
 
 }  // namespace
@@ -24,7 +34,8 @@ std::string Diagnostic::Format() const {
 }
 
 void Diagnostics::Add(std::string file, int line, int column, std::string message) {
-  items_.push_back({std::move(file), line, column, std::move(message)});
+  // One line each, of bounded length, whatever a library or a value put into it.
+  items_.push_back({OneLine(file, 400), line, column, OneLine(message)});
 }
 
 void Diagnostics::ThrowIfAny() const {
@@ -32,6 +43,9 @@ void Diagnostics::ThrowIfAny() const {
 }
 
 InputError::InputError(std::vector<Diagnostic> diagnostics)
+    : InputError(OneLineEach(std::move(diagnostics)), 0) {}
+
+InputError::InputError(std::vector<Diagnostic> diagnostics, int)
     : std::runtime_error(JoinDiagnostics(diagnostics)), items_(std::move(diagnostics)) {}
 
 InputError::InputError(std::string file, std::string message)

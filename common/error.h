@@ -40,6 +40,7 @@ class InputError : public std::runtime_error {
   const std::vector<Diagnostic>& Items() const { return items_; }
 
  private:
+  InputError(std::vector<Diagnostic> one_line_diagnostics, int);
   std::vector<Diagnostic> items_;
 };
 

@@ -37,6 +37,22 @@ std::string CsvRow(const std::vector<std::string>& fields) {
   return out + "\n";
 }
 
+std::string OneLine(std::string_view s, size_t max_chars) {
+  std::string out;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    if (c == '\n' || c == '\r') {
+      while (!out.empty() && out.back() == ' ') out.pop_back();
+      if (!out.empty() && out.back() != ';' && i + 1 < s.size()) out += "; ";
+    } else {
+      out += (c < 0x20 || c == 0x7f) ? ' ' : char(c);
+    }
+  }
+  while (!out.empty() && (out.back() == ' ' || out.back() == ';')) out.pop_back();
+  if (out.size() > max_chars) out = out.substr(0, max_chars) + "...";
+  return out;
+}
+
 std::string ShortValue(std::string_view s, size_t max_chars) {
   std::string out;
   for (size_t i = 0; i < s.size() && i < max_chars; ++i) {

@@ -15,6 +15,9 @@ std::string CsvField(std::string_view s);
 // One CSV record: fields joined by commas, ended by "\n" (which every CSV reader accepts);
 // quoting follows RFC 4180.
 std::string CsvRow(const std::vector<std::string>& fields);
+// A message from a library (OpenImageIO, Assimp, ...) as one line: line breaks become "; ", other
+// control characters spaces, at most `max_chars` characters.
+std::string OneLine(std::string_view s, size_t max_chars = 1000);
 // At most `max_chars` of `s`, with "... (N bytes)" when cut; control characters shown as '?'.
 std::string ShortValue(std::string_view s, size_t max_chars = 80);
 

@@ -229,6 +229,49 @@ std::string FormatExtension(const std::string& format) {
   return format;
 }
 
+std::string ImageBytesProblem(const std::string& b) {
+  auto u32le = [&](size_t at) {
+    uint32_t v;
+    std::memcpy(&v, b.data() + at, 4);
+    return v;
+  };
+  if (b.size() >= 8 && u32le(0) == 20000630u) {  // OpenEXR: magic, version, then attributes
+    size_t at = 8;
+    for (int attributes = 0;; ++attributes) {
+      if (at >= b.size()) return "EXR header ends without its terminating byte";
+      if (b[at] == '\0') return "";
+      for (int text = 0; text < 2; ++text) {  // name, then type, each NUL-terminated
+        const size_t end = b.find('\0', at);
+        if (end == std::string::npos || end - at > 255) return "EXR attribute name or type is corrupt";
+        at = end + 1;
+      }
+      if (at + 4 > b.size()) return "EXR header is truncated";
+      const uint32_t size = u32le(at);
+      at += 4;
+      if (size > b.size() - at) {
+        return "EXR attribute " + std::to_string(attributes) + " declares " + std::to_string(size) +
+               " bytes; the file has " + std::to_string(b.size() - at) + " left";
+      }
+      at += size;
+    }
+  }
+  static const char kPng[] = "\x89PNG\r\n\x1a\n";
+  if (b.size() >= 8 && b.compare(0, 8, kPng, 8) == 0) {
+    size_t at = 8;
+    while (at + 12 <= b.size()) {
+      const uint32_t length = __builtin_bswap32(u32le(at));
+      if (length > b.size() - at - 12) {
+        return "PNG chunk declares " + std::to_string(length) + " bytes; the file has " +
+               std::to_string(b.size() - at - 12) + " left";
+      }
+      if (b.compare(at + 4, 4, "IEND") == 0) return "";
+      at += 12 + size_t(length);
+    }
+    return "PNG file ends before its IEND chunk (truncated)";
+  }
+  return "";
+}
+
 void WriteImage(const PendingFile& file, const EncodedImage& image, const std::string& format,
                 const std::string& compression, const FileTags& tags) {
   if (format == "tiff") {

@@ -34,6 +34,11 @@ void WriteMultiPageTiff(const PendingFile& file, const std::vector<EncodedImage>
                         const std::string& compression, const std::vector<FileTags>& page_tags = {});
 // A PNG file's bytes, in memory (for files and for images embedded in pages).
 std::string EncodePng(const EncodedImage& image, const FileTags& tags = {});
+// Checks the structure of an image file's bytes before a decoder sees them: every size its header
+// declares (EXR attribute sizes, PNG chunk lengths) must fit in the bytes present, so a corrupt
+// header cannot make a library allocate gigabytes for a few kilobytes. Returns "" or what is
+// wrong. TIFF is left to libtiff, which checks its offsets itself.
+std::string ImageBytesProblem(const std::string& bytes);
 // The same, written atomically to a path (for tools and tests).
 void WriteImageFile(const std::string& path, const EncodedImage& image, const std::string& format,
                     const std::string& compression, const FileTags& tags = {});

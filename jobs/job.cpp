@@ -32,7 +32,9 @@ constexpr double kHuge = 1e7;  // mm: anything beyond 10 km is a unit mistake
 std::string Absolute(const std::string& p, const std::string& base_dir) {
   fs::path path(p);
   if (path.is_relative()) path = fs::path(base_dir) / path;
-  return fs::absolute(path).lexically_normal().string();
+  std::error_code ec;
+  fs::path absolute = fs::absolute(path, ec);
+  return (ec ? path : absolute).lexically_normal().string();
 }
 
 glm::dvec3 Vec3(ConfigTable& t, std::string_view key, glm::dvec3 fallback, double min,
@@ -75,8 +77,9 @@ void ReadScene(ConfigTable& t, const std::string& base_dir, SceneSpec* s) {
                      " scene sources; give exactly one scene source: mesh, builtin or "
                      "[[scene.objects]]");
   }
-  if (!s->mesh.empty() && !fs::is_regular_file(s->mesh)) {
-    t.Error("mesh", "names \"" + s->mesh + "\", which does not exist");
+  std::error_code ec;
+  if (!s->mesh.empty() && !fs::is_regular_file(s->mesh, ec)) {
+    t.Error("mesh", "names \"" + ShortValue(s->mesh) + "\", which does not exist");
   }
   if (auto fit = t.Table("fit")) {
     s->placement = "fit";
@@ -163,7 +166,7 @@ void ReadPrinterOf(ConfigTable& root, std::optional<ConfigTable>& hologram, cons
   }
   std::string path = FindPrinterFile(name, base);
   if (path.empty()) {
-    hologram->Error("printer", "names \"" + name + "\", which is neither a profile file nor a "
+    hologram->Error("printer", "names \"" + ShortValue(name) + "\", which is neither a profile file nor a "
                                "shipped profile");
     return;
   }
@@ -220,8 +223,8 @@ void Job::CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* 
       CheckPatternOnGrid(p.file_pattern, FormatExtension(output.format), hogels_x, hogels_y,
                          p.layout == "per_row", max_name, max_path > dir_chars ? max_path - dir_chars : 0);
   if (!problem.empty()) {
-    issues->emplace_back("hologram.hogels", "with printer '" + p.name + "', whose file pattern \"" +
-                                                p.file_pattern + "\" " + problem);
+    issues->emplace_back("hologram.hogels", "with printer '" + ShortValue(p.name) + "', whose file pattern \"" +
+                                                ShortValue(p.file_pattern) + "\" " + problem);
   }
 }
 
@@ -317,7 +320,8 @@ Job ParseJob(const std::string& text, const std::string& file, const std::string
 
 Job LoadJob(const std::string& path) {
   const std::string text = ReadInputFile(path, kMaxConfigBytes, "job file");
-  std::string base = fs::absolute(fs::path(path)).parent_path().string();
+  std::error_code ec;
+  std::string base = fs::absolute(fs::path(path), ec).parent_path().string();
   return ParseJob(text, path, base);
 }
 

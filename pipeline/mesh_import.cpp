@@ -204,7 +204,8 @@ const aiScene* Read(Assimp::Importer& importer, const std::string& path) {
   const unsigned steps = aiProcess_ValidateDataStructure | aiProcess_PreTransformVertices |
                          aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
                          aiProcess_SortByPType;
-  const int64_t bytes = int64_t(fs::file_size(path));
+  std::error_code ec;
+  const int64_t bytes = int64_t(fs::file_size(path, ec));
   const aiScene* scene = nullptr;
   std::string said;
   {

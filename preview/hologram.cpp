@@ -13,6 +13,7 @@
 #include "common/file_io.h"
 #include "common/hash.h"
 #include "formats/encode.h"
+#include "formats/image_files.h"
 #include "formats/manifest.h"
 
 namespace hogel {
@@ -42,16 +43,24 @@ T Bounded(const nlohmann::json& v, T lo, T hi, const std::string& what, const st
 }  // namespace
 
 PrintedHologram PrintedHologram::Open(const std::string& dir, bool verify) {
-  PrintedHologram p;
-  p.dir_ = dir;
-  p.verify_ = verify;
   const std::string manifest_path = (fs::path(dir) / kManifestName).string();
   if (!fs::exists(manifest_path)) {
     throw InputError(manifest_path, "no manifest: is this the output folder of a finished "
                                     "`hogel run` (an interrupted run has only a journal)?");
   }
-  nlohmann::json m = nlohmann::json::parse(
-      ReadInputFile(manifest_path, MaxManifestBytes(kAnyGrid) >> 16, "manifest"), nullptr, false);
+  PrintedHologram p = FromManifest(
+      dir, ReadInputFile(manifest_path, kMaxManifestFileBytes, "manifest"), verify);
+  p.CheckFiles();
+  return p;
+}
+
+PrintedHologram PrintedHologram::FromManifest(const std::string& dir, const std::string& text,
+                                              bool verify) {
+  PrintedHologram p;
+  p.dir_ = dir;
+  p.verify_ = verify;
+  const std::string manifest_path = (fs::path(dir) / kManifestName).string();
+  nlohmann::json m = nlohmann::json::parse(text, nullptr, false);
   if (m.is_discarded() || !m.is_object()) throw InputError(manifest_path, "not valid JSON");
   const std::string& where = manifest_path;
   try {
@@ -60,31 +69,31 @@ PrintedHologram PrintedHologram::Open(const std::string& dir, bool verify) {
     const int ny = Bounded<int>(g.at("hogel_grid").at(1), 1, kAnyGrid.ny, "hogel_grid[1]", where);
     p.grid_ = {nx, ny, Bounded<double>(g.at("hogel_pitch_mm"), 1e-6, 1e3, "hogel_pitch_mm", where)};
     const auto& w = g.at("window");
-    p.window_ = {Bounded<double>(w.at("tan_half_fov").at(0), 1e-9, 1e9, "tan_half_fov[0]", where),
+    p.layout_.window = {Bounded<double>(w.at("tan_half_fov").at(0), 1e-9, 1e9, "tan_half_fov[0]", where),
                  Bounded<double>(w.at("tan_half_fov").at(1), 1e-9, 1e9, "tan_half_fov[1]", where),
                  Bounded<int>(w.at("canonical_size_px").at(0), 1, 16384, "canonical_size_px[0]", where),
                  Bounded<int>(w.at("canonical_size_px").at(1), 1, 16384, "canonical_size_px[1]", where)};
     const auto& o = g.at("orientation");
-    p.orientation_ = {o.at("flip_x").get<bool>(), o.at("flip_y").get<bool>(),
+    p.layout_.orientation = {o.at("flip_x").get<bool>(), o.at("flip_y").get<bool>(),
                       Bounded<int>(o.at("rotate_deg_clockwise"), 0, 270, "rotate_deg_clockwise", where)};
-    if (p.orientation_.rotate_deg % 90 != 0) {
+    if (p.layout_.orientation.rotate_deg % 90 != 0) {
       throw InputError(where, "bad manifest: rotate_deg_clockwise must be 0, 90, 180 or 270");
     }
-    p.file_w_ = Bounded<int>(g.at("file_size_px").at(0), 1, 16384, "file_size_px[0]", where);
-    p.file_h_ = Bounded<int>(g.at("file_size_px").at(1), 1, 16384, "file_size_px[1]", where);
+    p.layout_.file_w = Bounded<int>(g.at("file_size_px").at(0), 1, 16384, "file_size_px[0]", where);
+    p.layout_.file_h = Bounded<int>(g.at("file_size_px").at(1), 1, 16384, "file_size_px[1]", where);
     // The file size follows from the canonical size and the rotation; anything else would make
     // every pixel land somewhere else (or outside the image).
-    const bool swap = p.orientation_.rotate_deg == 90 || p.orientation_.rotate_deg == 270;
-    const int expect_w = swap ? p.window_.height : p.window_.width;
-    const int expect_h = swap ? p.window_.width : p.window_.height;
-    if (p.file_w_ != expect_w || p.file_h_ != expect_h) {
-      throw InputError(where, "bad manifest: file_size_px [" + std::to_string(p.file_w_) + ", " +
-                                  std::to_string(p.file_h_) + "] disagrees with canonical_size_px [" +
-                                  std::to_string(p.window_.width) + ", " +
-                                  std::to_string(p.window_.height) + "] rotated by " +
-                                  std::to_string(p.orientation_.rotate_deg) + " degrees");
+    const bool swap = p.layout_.orientation.rotate_deg == 90 || p.layout_.orientation.rotate_deg == 270;
+    const int expect_w = swap ? p.layout_.window.height : p.layout_.window.width;
+    const int expect_h = swap ? p.layout_.window.width : p.layout_.window.height;
+    if (p.layout_.file_w != expect_w || p.layout_.file_h != expect_h) {
+      throw InputError(where, "bad manifest: file_size_px [" + std::to_string(p.layout_.file_w) + ", " +
+                                  std::to_string(p.layout_.file_h) + "] disagrees with canonical_size_px [" +
+                                  std::to_string(p.layout_.window.width) + ", " +
+                                  std::to_string(p.layout_.window.height) + "] rotated by " +
+                                  std::to_string(p.layout_.orientation.rotate_deg) + " degrees");
     }
-    p.linear_ = m.at("pixels").at("encoding").get<std::string>().rfind("linear", 0) == 0;
+    p.layout_.linear = m.at("pixels").at("encoding").get<std::string>().rfind("linear", 0) == 0;
     p.method_ = m.value("method", "");
     const GridBounds bounds{nx, ny};
     const auto& files = m.at("files");
@@ -93,17 +102,6 @@ PrintedHologram PrintedHologram::Open(const std::string& dir, bool verify) {
       ManifestEntry e = EntryFromJson(files[i], where + ": files[" + std::to_string(i) + "]", bounds);
       if (e.kind != FileKind::kHogelImage) continue;
       for (int c = e.col0; c < e.col1; ++c) p.files_[{c, e.row}] = {e.path, c - e.col0, e.bytes, e.xxh3};
-      fs::path file = fs::path(dir) / e.path;
-      std::error_code ec;
-      if (!fs::is_regular_file(file, ec)) {
-        throw InputError(file.string(), HogelName({e.col0, e.row}) + ": the file is missing");
-      }
-      if (int64_t(fs::file_size(file, ec)) != e.bytes) {
-        throw InputError(file.string(), HogelName({e.col0, e.row}) + ": " +
-                                            std::to_string(fs::file_size(file, ec)) +
-                                            " bytes, the manifest says " +
-                                            std::to_string(e.bytes) + " (truncated or replaced)");
-      }
     }
   } catch (const nlohmann::json::exception& e) {
     throw InputError(manifest_path, std::string("bad manifest: ") + e.what());
@@ -121,6 +119,94 @@ PrintedHologram PrintedHologram::Open(const std::string& dir, bool verify) {
       }
   return p;
 }
+
+void PrintedHologram::CheckFiles() const {
+  std::string last;
+  for (const auto& [hogel, f] : files_) {
+    if (f.path == last) continue;
+    last = f.path;
+    const fs::path file = fs::path(dir_) / f.path;
+    const HogelIndex h{hogel.first, hogel.second};
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec)) {
+      throw InputError(file.string(), HogelName(h) + ": the file is missing");
+    }
+    if (int64_t(fs::file_size(file, ec)) != f.bytes) {
+      throw InputError(file.string(), HogelName(h) + ": " + std::to_string(fs::file_size(file, ec)) +
+                                          " bytes, the manifest says " + std::to_string(f.bytes) +
+                                          " (truncated or replaced)");
+    }
+  }
+}
+
+// Reads page `page` of an opened hogel file back to the canonical image in linear light.
+struct HologramDecoder {
+  static ImageF Decode(const PrintedHologram::Layout& layout, OIIO::ImageInput* in,
+                       const std::string& path, int page, HogelIndex h) {
+    const int file_w_ = layout.file_w, file_h_ = layout.file_h;
+    const bool linear_ = layout.linear;
+    const Window& window_ = layout.window;
+    const Orientation& orientation_ = layout.orientation;
+    if (page > 0 && !in->seek_subimage(page, 0)) {
+      throw InputError(path, HogelName(h) + ": has no page " + std::to_string(page));
+    }
+    const OIIO::ImageSpec& spec = in->spec();
+    if (spec.width != file_w_ || spec.height != file_h_) {
+      throw InputError(path, HogelName(h) + ": is " + std::to_string(spec.width) + "x" +
+                                 std::to_string(spec.height) + ", the manifest says " +
+                                 std::to_string(file_w_) + "x" + std::to_string(file_h_));
+    }
+    const int ch = spec.nchannels;
+    // Integer files are sRGB-encoded: decode them through a table, not a pow per sample.
+    const bool integer = !linear_ && (spec.format == OIIO::TypeDesc::UINT8 || spec.format == OIIO::TypeDesc::UINT16);
+    const bool wide = spec.format == OIIO::TypeDesc::UINT16;
+    static const std::vector<float> lut8 = [] {
+      std::vector<float> t(256);
+      for (int i = 0; i < 256; ++i) t[i] = SrgbToLinear(i / 255.0f);
+      return t;
+    }();
+    static const std::vector<float> lut16 = [] {
+      std::vector<float> t(65536);
+      for (int i = 0; i < 65536; ++i) t[i] = SrgbToLinear(i / 65535.0f);
+      return t;
+    }();
+    const size_t samples = size_t(spec.width) * spec.height * ch;
+    std::vector<float> raw;
+    std::vector<uint8_t> codes8;
+    std::vector<uint16_t> codes16;
+    bool ok;
+    // Native integer reads: converting through OIIO's float path costs more than the decode.
+    if (integer && wide) {
+      codes16.resize(samples);
+      ok = in->read_image(page, 0, 0, ch, OIIO::TypeDesc::UINT16, codes16.data());
+    } else if (integer) {
+      codes8.resize(samples);
+      ok = in->read_image(page, 0, 0, ch, OIIO::TypeDesc::UINT8, codes8.data());
+    } else {
+      raw.resize(samples);
+      ok = in->read_image(page, 0, 0, ch, OIIO::TypeDesc::FLOAT, raw.data());
+    }
+    if (!ok) {
+      throw InputError(path, HogelName(h) + ": cannot decode (truncated or corrupt?): " +
+                                 in->geterror());
+    }
+    auto value = [&](size_t i) {
+      if (!integer) return linear_ ? raw[i] : SrgbToLinear(raw[i]);
+      return wide ? lut16[codes16[i]] : lut8[codes8[i]];
+    };
+    // Back to the canonical orientation, in linear light.
+    ImageF out(window_.width, window_.height, 3);
+    for (int y = 0; y < file_h_; ++y)
+      for (int x = 0; x < file_w_; ++x) {
+        int c, r;
+        FileToCanonical(orientation_, window_.width, window_.height, x, y, &c, &r);
+        const size_t base = (size_t(y) * file_w_ + x) * ch;
+        float* d = out.Pixel(c, r);
+        for (int k = 0; k < 3; ++k) d[k] = value(base + (ch >= 3 ? k : 0));
+      }
+    return out;
+  }
+};
 
 std::pair<std::string, int> PrintedHologram::FileOf(HogelIndex h) const {
   const File& f = files_.at({h.col, h.row});
@@ -168,68 +254,23 @@ ImageF PrintedHologram::DecodeHogel(HogelIndex h) const {
       }
     }
   }
+  if (!shared) return DecodeBytes(bytes, path, page, h);
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) throw InputError(path, HogelName(h) + ": cannot decode: " + OIIO::geterror());
+  return HologramDecoder::Decode(layout_, in.get(), path, page, h);
+}
+
+ImageF PrintedHologram::DecodeBytes(const std::string& bytes, const std::string& path, int page,
+                                    HogelIndex h) const {
+  if (const std::string problem = ImageBytesProblem(bytes); !problem.empty()) {
+    throw InputError(path, HogelName(h) + ": cannot decode: " + problem);
+  }
   OIIO::Filesystem::IOMemReader memory(bytes.data(), bytes.size());
   OIIO::ImageSpec config;
-  auto in = shared ? OIIO::ImageInput::open(path) : OIIO::ImageInput::open(path, &config, &memory);
+  auto in = OIIO::ImageInput::open(path, &config, &memory);
   if (!in) throw InputError(path, HogelName(h) + ": cannot decode: " + OIIO::geterror());
-  if (page > 0 && !in->seek_subimage(page, 0)) {
-    throw InputError(path, HogelName(h) + ": has no page " + std::to_string(page));
-  }
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width != file_w_ || spec.height != file_h_) {
-    throw InputError(path, HogelName(h) + ": is " + std::to_string(spec.width) + "x" +
-                               std::to_string(spec.height) + ", the manifest says " +
-                               std::to_string(file_w_) + "x" + std::to_string(file_h_));
-  }
-  const int ch = spec.nchannels;
-  // Integer files are sRGB-encoded: decode them through a table, not a pow per sample.
-  const bool integer = !linear_ && (spec.format == OIIO::TypeDesc::UINT8 || spec.format == OIIO::TypeDesc::UINT16);
-  const bool wide = spec.format == OIIO::TypeDesc::UINT16;
-  static const std::vector<float> lut8 = [] {
-    std::vector<float> t(256);
-    for (int i = 0; i < 256; ++i) t[i] = SrgbToLinear(i / 255.0f);
-    return t;
-  }();
-  static const std::vector<float> lut16 = [] {
-    std::vector<float> t(65536);
-    for (int i = 0; i < 65536; ++i) t[i] = SrgbToLinear(i / 65535.0f);
-    return t;
-  }();
-  const size_t samples = size_t(spec.width) * spec.height * ch;
-  std::vector<float> raw;
-  std::vector<uint8_t> codes8;
-  std::vector<uint16_t> codes16;
-  bool ok;
-  // Native integer reads: converting through OIIO's float path costs more than the decode.
-  if (integer && wide) {
-    codes16.resize(samples);
-    ok = in->read_image(page, 0, 0, ch, OIIO::TypeDesc::UINT16, codes16.data());
-  } else if (integer) {
-    codes8.resize(samples);
-    ok = in->read_image(page, 0, 0, ch, OIIO::TypeDesc::UINT8, codes8.data());
-  } else {
-    raw.resize(samples);
-    ok = in->read_image(page, 0, 0, ch, OIIO::TypeDesc::FLOAT, raw.data());
-  }
-  if (!ok) {
-    throw InputError(path, HogelName(h) + ": cannot decode (truncated or corrupt?): " +
-                               in->geterror());
-  }
-  auto value = [&](size_t i) {
-    if (!integer) return linear_ ? raw[i] : SrgbToLinear(raw[i]);
-    return wide ? lut16[codes16[i]] : lut8[codes8[i]];
-  };
-  // Back to the canonical orientation, in linear light.
-  ImageF out(window_.width, window_.height, 3);
-  for (int y = 0; y < file_h_; ++y)
-    for (int x = 0; x < file_w_; ++x) {
-      int c, r;
-      FileToCanonical(orientation_, window_.width, window_.height, x, y, &c, &r);
-      const size_t base = (size_t(y) * file_w_ + x) * ch;
-      float* d = out.Pixel(c, r);
-      for (int k = 0; k < 3; ++k) d[k] = value(base + (ch >= 3 ? k : 0));
-    }
-  return out;
+  return HologramDecoder::Decode(layout_, in.get(), path, page, h);
 }
+
 
 }  // namespace hogel

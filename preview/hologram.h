@@ -20,15 +20,23 @@
 
 namespace hogel {
 
+// The largest manifest.json the preview reads.
+inline constexpr int64_t kMaxManifestFileBytes = int64_t(1) << 30;
+
 class PrintedHologram {
  public:
   // Throws InputError naming the folder / file / hogel when something is missing or inconsistent.
   // `verify`: check every file's XXH3 checksum against the manifest when it is decoded.
   static PrintedHologram Open(const std::string& dir, bool verify = true);
+  // From manifest text alone, checking its geometry and entries but not the files (for tools
+  // and fuzzing). Throws InputError naming DIR/manifest.json.
+  static PrintedHologram FromManifest(const std::string& dir, const std::string& text, bool verify);
+  // Decodes a hogel file's bytes (page `page`) as DecodeHogel does, without the checksum.
+  ImageF DecodeBytes(const std::string& bytes, const std::string& path, int page, HogelIndex h) const;
 
   const std::string& Dir() const { return dir_; }
   const HogelGrid& Grid() const { return grid_; }
-  const Window& CanonicalWindow() const { return window_; }  // W x H over the printer's fov
+  const Window& CanonicalWindow() const { return layout_.window; }  // W x H over the printer's fov
   const std::string& Method() const { return method_; }
 
   // The canonical (unoriented) image of a hogel in linear light. Thread-safe.
@@ -37,12 +45,20 @@ class PrintedHologram {
   std::pair<std::string, int> FileOf(HogelIndex h) const;
 
  private:
+  // Every listed file exists with its recorded size.
+  void CheckFiles() const;
+
   std::string dir_;
   HogelGrid grid_;
-  Window window_;
-  Orientation orientation_;
-  int file_w_ = 0, file_h_ = 0;
-  bool linear_ = false;  // EXR: linear half; otherwise sRGB integers
+  // How pixels are laid out in the files.
+  struct Layout {
+    Window window;  // canonical
+    Orientation orientation;
+    int file_w = 0, file_h = 0;
+    bool linear = false;  // EXR: linear half; otherwise sRGB integers
+  };
+  Layout layout_;
+  friend struct HologramDecoder;
   std::string method_;
   bool verify_ = true;
   struct File {

@@ -30,12 +30,12 @@ std::string Walk(const std::string& p, const std::function<void(const std::strin
       std::string spec = inner.substr(colon + 1);
       if (spec.size() < 2 || spec[0] != '0' || spec.size() > 3 ||
           spec.find_first_not_of("0123456789") != std::string::npos) {
-        return "field '{" + inner + "}' has a bad width; write e.g. {row:04}";
+        return "field '{" + inner.substr(0, 40) + "}' has a bad width; write e.g. {row:04}";
       }
       width = std::stoi(spec);
     }
     if (!field(name, width)) {
-      return "unknown field '{" + name + "}'; the fields are {col}, {row}, {index}, {ext}";
+      return "unknown field '{" + name.substr(0, 40) + "}'; the fields are {col}, {row}, {index}, {ext}";
     }
     i = close + 1;
   }

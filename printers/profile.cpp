@@ -7,6 +7,7 @@
 
 #include <toml++/toml.h>
 
+#include "common/text.h"
 #include "common/toml_text.h"
 #include "printers/file_pattern.h"
 
@@ -86,7 +87,7 @@ std::vector<std::pair<std::string, std::string>> PrinterProfile::Check() const {
   } else if (!Contains(CompressionsFor(file_format), compression)) {
     std::string valid;
     for (const auto& c : CompressionsFor(file_format)) valid += (valid.empty() ? "" : ", ") + c;
-    bad("files.compression", "is \"" + compression + "\", which " + file_format +
+    bad("files.compression", "is \"" + ShortValue(compression) + "\", which " + file_format +
                                  " files do not support; expected one of " + valid);
   }
   if (file_format == "exr" && bit_depth != 16) {
@@ -98,7 +99,7 @@ std::vector<std::pair<std::string, std::string>> PrinterProfile::Check() const {
   PatternFields fields;
   std::string pattern_error = ParsePattern(file_pattern, &fields);
   if (!pattern_error.empty()) {
-    bad("files.pattern", "\"" + file_pattern + "\" " + pattern_error);
+    bad("files.pattern", "\"" + ShortValue(file_pattern) + "\" " + pattern_error);
   } else if (layout == "per_row" && !fields.has_row) {
     bad("files.pattern", "must name {row} for the per_row layout (one file per hogel row)");
   } else if (layout == "per_hogel" && !(fields.has_col && fields.has_row) && !fields.has_index) {
@@ -185,10 +186,12 @@ std::string FindPrinterFile(const std::string& name_or_path, const std::string& 
   if (looks_like_path) {
     fs::path p(name_or_path);
     if (p.is_relative()) p = fs::path(base_dir) / p;
-    return fs::exists(p) ? p.lexically_normal().string() : "";
+    std::error_code ec;
+    return fs::exists(p, ec) ? p.lexically_normal().string() : "";
   }
   fs::path shipped = fs::path(HOGEL_SOURCE_DIR) / "printers" / (name_or_path + ".toml");
-  return fs::exists(shipped) ? shipped.string() : "";
+  std::error_code ec;
+  return fs::exists(shipped, ec) ? shipped.string() : "";
 }
 
 std::vector<std::string> ShippedPrinters() {

@@ -34,3 +34,4 @@ hogel_add_test(preview views SOURCES preview_test.cpp LIBS hogel_preview OpenIma
 # Every mesh of Debian's assimp-testmodels through the CLI: renders, or exit 2 with one message.
 add_test(NAME meshes/sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mesh_sweep.sh $<TARGET_FILE:hogel>)
 set_tests_properties(meshes/sweep PROPERTIES TIMEOUT 900)
+add_subdirectory(fuzz)
