@@ -7,7 +7,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 option(HOGEL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HOGEL_BUILD_BENCH "Build the Google Benchmark programs" ON)
@@ -57,8 +57,9 @@ endif()
 
 # Every module's headers are included as "module/file.h" from the top of the tree.
 add_library(hogel_includes INTERFACE)
-target_include_directories(hogel_includes INTERFACE ${CMAKE_SOURCE_DIR})
-target_compile_definitions(hogel_includes INTERFACE HOGEL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+target_include_directories(hogel_includes INTERFACE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(hogel_includes INTERFACE HOGEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                    HOGEL_BUILD_DIR="${PROJECT_BINARY_DIR}"
                                                     HOGEL_VERSION="${PROJECT_VERSION}")
 
 add_subdirectory(common)
@@ -76,3 +77,10 @@ endif()
 if(HOGEL_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# ---- installation: the tool, its printer profiles, its README -------------------------------
+include(GNUInstallDirs)
+install(TARGETS hogel RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY printers/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hogel/printers
+        FILES_MATCHING PATTERN "*.toml")
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})

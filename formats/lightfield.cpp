@@ -116,10 +116,11 @@ DirectionTable DecodeDirectionTable(std::string bytes, const std::string& path, 
   Reader r(path, std::move(bytes));
   CheckMagic(r, kDirsMagic, "direction-table");
   DirectionTable t;
-  t.level = int(r.Get<uint32_t>("the level"));
+  const uint32_t level = r.Get<uint32_t>("the level");
   uint64_t count = r.Get<uint64_t>("the count");
-  if (t.level > 9) r.Fail("level " + std::to_string(t.level) + " is out of range 0..9");
-  if (count > (uint64_t(20) << (2 * t.level))) r.Fail("count exceeds the level's triangles");
+  if (level > 9) r.Fail("level " + std::to_string(level) + " is out of range 0..9");
+  t.level = int(level);
+  if (count > (uint64_t(20) << (2 * level))) r.Fail("count exceeds the level's triangles");
   CheckRest(r, count * kDirRecord);
   for (uint64_t i = 0; i < count; ++i) {
     t.triangles.push_back(int64_t(r.Get<uint64_t>("a record")));

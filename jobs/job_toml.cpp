@@ -50,7 +50,12 @@ toml::table SceneTable(const SceneSpec& s) {
   return t;
 }
 
-toml::table MethodTable(const MethodOptions& m) {
+// What a table is for: the resolved job (everything), or its identity for the hash (without what
+// cannot change a byte of the output: the output folder and the orthogonal-planes memory budget,
+// which only decides how the same lattice is cut into tiles).
+enum class JobTableUse { kResolved, kIdentity };
+
+toml::table MethodTable(const MethodOptions& m, JobTableUse use) {
   toml::table t{{"name", m.name}, {"supersample", int64_t(m.supersample)}};
   if (m.name == "2pp") {
     t.insert("window", toml::array{int64_t(m.window_x), int64_t(m.window_y)});
@@ -73,14 +78,12 @@ toml::table MethodTable(const MethodOptions& m) {
   if (m.planes == "orthogonal") {
     t.insert("ortho_spacing", m.ortho_spacing);
     t.insert("ortho_reconstruction", m.ortho_reconstruction);
-    t.insert("memory_budget_mb", m.memory_budget_mb);
+    if (use == JobTableUse::kResolved) t.insert("memory_budget_mb", m.memory_budget_mb);
   }
   return t;
 }
 
-// The resolved job as one table; `with_output_dir` false for the hash (the same job written to two
-// folders is the same job).
-toml::table JobTable(const Job& job, bool with_output_dir) {
+toml::table JobTable(const Job& job, JobTableUse use) {
   toml::table t;
   t.insert("scene", SceneTable(job.scene));
   toml::array lights;
@@ -90,11 +93,11 @@ toml::table JobTable(const Job& job, bool with_output_dir) {
   }
   t.insert("lights", std::move(lights));
   t.insert("hologram", toml::table{{"hogels", toml::array{int64_t(job.hogels_x), int64_t(job.hogels_y)}}});
-  t.insert("method", MethodTable(job.method));
+  t.insert("method", MethodTable(job.method, use));
   toml::table output{{"format", job.output.format},
                      {"bit_depth", int64_t(job.output.bit_depth)},
                      {"compression", job.output.compression}};
-  if (with_output_dir) output.insert("dir", job.output.dir);
+  if (use == JobTableUse::kResolved) output.insert("dir", job.output.dir);
   t.insert("output", std::move(output));
   toml::table printer;
   AddPrinterToToml(job.printer, &printer);
@@ -106,15 +109,15 @@ toml::table JobTable(const Job& job, bool with_output_dir) {
 
 std::string JobToToml(const Job& job) {
   return std::string("# Resolved job written by hogel ") + HOGEL_VERSION +
-         ": every default spelled out, paths absolute.\n\n" + FormatToml(JobTable(job, true));
+         ": every default spelled out, paths absolute.\n\n" + FormatToml(JobTable(job, JobTableUse::kResolved));
 }
 
 std::string JobHash(const Job& job, const std::vector<TextureSource>& textures) {
   // The rule (README, "Job hash"): version tag, the canonical JSON of the resolved job without its
-  // output folder, then the XXH3 of the mesh file and of every external texture file it uses, in
+  // output folder and memory budget, then the XXH3 of the mesh file and of every external texture file it uses, in
   // the order given. Reformatting the job file, or a change in how TOML is written, cannot change
   // it; a different value, mesh or texture always does.
-  std::string text = "hogel job hash 1\n" + CanonicalJson(JobTable(job, false)) + "\n";
+  std::string text = "hogel job hash 1\n" + CanonicalJson(JobTable(job, JobTableUse::kIdentity)) + "\n";
   if (!job.scene.mesh.empty()) text += "mesh " + HashHex(HashFile(job.scene.mesh)) + "\n";
   for (const TextureSource& t : textures) {
     text += t.found ? "texture " + HashHex(HashFile(t.path)) + "\n" : "texture missing " + t.reference + "\n";

@@ -75,7 +75,7 @@ int64_t CountOrthoSamples(const std::vector<glm::dvec3>& dirs, const HogelGrid& 
     for (size_t k = begin; k < end; ++k) {
       OrthoLattice lattice(dirs[k], grid, grid.pitch_mm * o.spacing_factor);
       for (const auto& s : lattice.Needed(rect, o.nearest)) {
-        per_slot[slot] += std::max<int64_t>(0, s.m1 - s.m0 + 1);
+        per_slot[slot] += s.Count();
       }
     }
   });
@@ -110,7 +110,7 @@ int64_t TraceLattice(const RayScene& scene, const OrthoLattice& lattice, const g
   size_t total = 0;
   for (size_t r = 0; r < image->spans.size(); ++r) {
     image->row_start.push_back(total);
-    total += size_t(std::max<int64_t>(0, image->spans[r].m1 - image->spans[r].m0 + 1));
+    total += size_t(image->spans[r].Count());
   }
   image->rgb.assign(total * 3, 0.0f);
   // 4 x 4 blocks of lattice samples per packet: compact footprints keep the traversal coherent

@@ -49,8 +49,11 @@ class OrthoLattice {
   glm::dvec3 Point(int64_t m, int64_t n) const { return origin_ + double(m) * su_ + double(n) * sv_; }
 
   // Lattice row n needs samples m0..m1 (inclusive; none when m0 > m1).
+  // Samples m0..m1 (inclusive) of lattice row n; empty when m0 > m1 (an empty row may hold
+  // INT64_MAX and INT64_MIN, so never subtract without Count()).
   struct Span {
     int64_t n, m0, m1;
+    int64_t Count() const { return m0 > m1 ? 0 : m1 - m0 + 1; }
   };
   // The samples needed to reconstruct every hogel of `rect`: consecutive rows n by increasing n.
   std::vector<Span> Needed(const HogelRect& rect, bool nearest) const;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
@@ -179,29 +180,61 @@ std::string PrinterToToml(const PrinterProfile& p) {
   return FormatToml(t);
 }
 
+std::vector<std::string> PrinterSearchPath() {
+  namespace fs = std::filesystem;
+  std::vector<std::string> dirs;
+  // 1. HOGEL_PRINTER_PATH, folders separated by ':'.
+  if (const char* env = std::getenv("HOGEL_PRINTER_PATH")) {
+    std::string list = env;
+    size_t start = 0;
+    while (start <= list.size()) {
+      size_t colon = list.find(':', start);
+      if (colon == std::string::npos) colon = list.size();
+      if (colon > start) dirs.push_back(list.substr(start, colon - start));
+      start = colon + 1;
+    }
+  }
+  // 2. Next to the installed binary: PREFIX/bin/hogel -> PREFIX/share/hogel/printers.
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) dirs.push_back((exe.parent_path().parent_path() / "share" / "hogel" / "printers").string());
+  // 3. The source tree, for programs run from the build tree (tests, a developer's build/bin):
+  //    an installed binary never looks there.
+  const std::string build_dir = HOGEL_BUILD_DIR;
+  if (!ec && exe.string().compare(0, build_dir.size() + 1, build_dir + "/") == 0) {
+    dirs.push_back((fs::path(HOGEL_SOURCE_DIR) / "printers").string());
+  }
+  return dirs;
+}
+
 std::string FindPrinterFile(const std::string& name_or_path, const std::string& base_dir) {
   namespace fs = std::filesystem;
   bool looks_like_path = name_or_path.find('/') != std::string::npos ||
                          fs::path(name_or_path).extension() == ".toml";
+  std::error_code ec;
   if (looks_like_path) {
     fs::path p(name_or_path);
     if (p.is_relative()) p = fs::path(base_dir) / p;
-    std::error_code ec;
     return fs::exists(p, ec) ? p.lexically_normal().string() : "";
   }
-  fs::path shipped = fs::path(HOGEL_SOURCE_DIR) / "printers" / (name_or_path + ".toml");
-  std::error_code ec;
-  return fs::exists(shipped, ec) ? shipped.string() : "";
+  for (const std::string& dir : PrinterSearchPath()) {
+    const fs::path shipped = fs::path(dir) / (name_or_path + ".toml");
+    if (fs::is_regular_file(shipped, ec)) return shipped.string();
+  }
+  return "";
 }
 
 std::vector<std::string> ShippedPrinters() {
   namespace fs = std::filesystem;
   std::vector<std::string> names;
   std::error_code ec;
-  for (const auto& e : fs::directory_iterator(fs::path(HOGEL_SOURCE_DIR) / "printers", ec)) {
-    if (e.path().extension() == ".toml") names.push_back(e.path().stem().string());
+  for (const std::string& dir : PrinterSearchPath()) {
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      if (e.path().extension() == ".toml") names.push_back(e.path().stem().string());
+    }
   }
   std::sort(names.begin(), names.end());
+  names.erase(std::unique(names.begin(), names.end()), names.end());
   return names;
 }
 

@@ -61,10 +61,15 @@ std::string PrinterToToml(const PrinterProfile& profile);
 // The profile's keys, added to a TOML table (a job's inline [printer]).
 void AddPrinterToToml(const PrinterProfile& profile, toml::table* table);
 
-// Resolves a job's `printer = "..."`: an existing path (relative to `base_dir`), or the name of a
-// shipped profile in the printers/ folder. Returns "" when nothing matches.
+// Where profiles named by name are looked for, in order: the folders of HOGEL_PRINTER_PATH
+// (':'-separated), PREFIX/share/hogel/printers next to the binary (PREFIX/bin/hogel), and — for
+// programs run from the build tree only — the source tree's printers/.
+std::vector<std::string> PrinterSearchPath();
+// Resolves a job's `printer = "..."`: an existing path (relative to `base_dir`; anything with a
+// '/' or ending in .toml), or NAME.toml in the first folder of PrinterSearchPath() that has it.
+// Returns "" when nothing matches.
 std::string FindPrinterFile(const std::string& name_or_path, const std::string& base_dir);
-// Names of the shipped profiles.
+// Names of the profiles found along PrinterSearchPath().
 std::vector<std::string> ShippedPrinters();
 
 }  // namespace hogel

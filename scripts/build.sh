@@ -1,8 +1,16 @@
 #!/usr/bin/env bash
-# Configures (once) and builds hogel in build/ (Release, Ninja). Incremental after the first run.
+# Configures (once) and builds hogel (Ninja). Incremental after the first run.
+#   scripts/build.sh              Release, in build/
+#   scripts/build.sh --sanitize   AddressSanitizer + UndefinedBehaviorSanitizer, in build-sanitize/
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if [ ! -f build/build.ninja ]; then
-  cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+preset=release
+dir=build
+if [ "${1:-}" = "--sanitize" ]; then
+  preset=sanitize
+  dir=build-sanitize
 fi
-cmake --build build --parallel "$(nproc)"
+if [ ! -f "$dir/build.ninja" ]; then
+  cmake --preset "$preset" >/dev/null
+fi
+cmake --build "$dir" --parallel "$(nproc)"

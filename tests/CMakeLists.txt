@@ -35,3 +35,10 @@ hogel_add_test(preview views SOURCES preview_test.cpp LIBS hogel_preview OpenIma
 add_test(NAME meshes/sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mesh_sweep.sh $<TARGET_FILE:hogel>)
 set_tests_properties(meshes/sweep PROPERTIES TIMEOUT 900)
 add_subdirectory(fuzz)
+
+# Golden outputs: the checksums of a small job per method, pinned (tests/golden/check.sh --bless).
+add_test(NAME golden/outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden/check.sh $<TARGET_FILE:hogel>)
+set_tests_properties(golden/outputs PROPERTIES TIMEOUT 600)
+# Installation into a temporary prefix, run from elsewhere.
+add_test(NAME install/prefix COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(install/prefix PROPERTIES TIMEOUT 600)

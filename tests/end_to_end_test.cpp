@@ -80,7 +80,8 @@ void ExpectOutputMatchesManifest(const std::string& dir, int expected_files) {
 
 std::vector<std::string> Checksums(const std::string& dir) {
   std::vector<std::string> out;
-  for (const auto& f : Manifest(dir)["files"]) out.push_back(f["path"].get<std::string>() + " " + f["xxh3"].get<std::string>());
+  const nlohmann::json manifest = Manifest(dir);  // kept alive: the loop runs over a part of it
+  for (const auto& f : manifest["files"]) out.push_back(f["path"].get<std::string>() + " " + f["xxh3"].get<std::string>());
   return out;
 }
 

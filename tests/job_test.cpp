@@ -122,6 +122,13 @@ TEST(Job, HashDependsOnWhatIsRendered) {
   Job c = ParseJob(kJob, "job.toml", "/other");  // only the output folder differs
   EXPECT_NE(JobHash(a, {}), JobHash(b, {}));
   EXPECT_EQ(JobHash(a, {}), JobHash(c, {}));
+  // The orthogonal-planes budget only cuts the same lattice into other tiles: the same bytes.
+  Job tiles = a;
+  tiles.method.planes = "orthogonal";
+  Job fewer_tiles = tiles;
+  fewer_tiles.method.memory_budget_mb = 4096;
+  EXPECT_EQ(JobHash(tiles, {}), JobHash(fewer_tiles, {}));
+  EXPECT_NE(JobHash(tiles, {}), JobHash(a, {}));
   // A texture the mesh uses is part of what is rendered: its bytes, or its absence.
   test::TempDir dir;
   test::WriteText(dir.File("t.png"), "one");

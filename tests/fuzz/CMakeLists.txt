@@ -17,7 +17,7 @@ function(hogel_add_fuzzer name)
              COMMAND ${target} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} --runs ${HOGEL_FUZZ_RUNS})
     # An allocation larger than any input justifies is a finding (under AddressSanitizer).
     set_tests_properties(fuzz/${name} PROPERTIES TIMEOUT 1200
-      ENVIRONMENT "ASAN_OPTIONS=max_allocation_size_mb=512:allocator_may_return_null=0:detect_leaks=0")
+      ENVIRONMENT "ASAN_OPTIONS=max_allocation_size_mb=256:allocator_may_return_null=0:detect_leaks=1")
   endif()
   target_link_libraries(${target} PRIVATE ${F_LIBS} hogel_warnings)
 endfunction()

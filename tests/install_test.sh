@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# `cmake --install` into a temporary prefix, then the installed hogel, moved elsewhere and run from
+# another folder, finds the shipped profiles next to itself (PREFIX/share/hogel/printers), takes
+# HOGEL_PRINTER_PATH first, and never the source tree's printers/.
+#
+# usage: tests/install_test.sh BUILD_DIR
+set -euo pipefail
+build=${1:?usage: install_test.sh BUILD_DIR}
+work=$(mktemp -d "${TMPDIR:-/tmp}/hogel-install-XXXXXX")
+trap 'rm -rf "$work"' EXIT
+fail() { echo "install test: $*" >&2; exit 1; }
+
+cmake --install "$build" --prefix "$work/prefix" > /dev/null
+mv "$work/prefix" "$work/moved"  # the lookup is relative to the binary, not to the prefix it was built for
+prefix="$work/moved"
+[ -x "$prefix/bin/hogel" ] || fail "no bin/hogel"
+for p in seed-2mm tiny modern-0.5mm; do
+  [ -f "$prefix/share/hogel/printers/$p.toml" ] || fail "no share/hogel/printers/$p.toml"
+done
+[ -f "$prefix/share/doc/hogel/README.md" ] || fail "no share/doc/hogel/README.md"
+
+mkdir -p "$work/elsewhere"
+cat > "$work/elsewhere/job.toml" <<JOB
+[scene]
+builtin = "demo"
+[hologram]
+hogels = [2, 2]
+printer = "seed-2mm"
+[method]
+name = "2pp"
+window = [40, 32]
+[output]
+dir = "out"
+JOB
+cd "$work/elsewhere"
+unset HOGEL_PRINTER_PATH
+"$prefix/bin/hogel" --version | grep -q '^hogel ' || fail "--version"
+"$prefix/bin/hogel" run --quiet --hogels 0,0,1,1 job.toml || fail "run with the installed seed-2mm"
+grep -q '"printer": "seed-2mm"' out/stats.json || fail "stats.json does not name seed-2mm"
+
+# HOGEL_PRINTER_PATH comes first.
+mkdir -p "$work/mine"
+sed 's/^name = "seed-2mm"/name = "my-seed"/' "$prefix/share/hogel/printers/seed-2mm.toml" > "$work/mine/seed-2mm.toml"
+HOGEL_PRINTER_PATH="$work/mine" "$prefix/bin/hogel" check --json job.toml | grep -q '"printer": "my-seed"' ||
+  fail "HOGEL_PRINTER_PATH was not looked at first"
+
+# The source tree is not looked at: without the installed tiny.toml, "tiny" is unknown, although
+# the source tree (and the build tree's binary) have it.
+rm "$prefix/share/hogel/printers/tiny.toml"
+sed -i 's/printer = "seed-2mm"/printer = "tiny"/' job.toml
+if "$prefix/bin/hogel" check job.toml > "$work/tiny.log" 2>&1; then fail "found tiny outside the prefix"; fi
+grep -q "neither a profile file nor a shipped profile" "$work/tiny.log" || fail "unexpected message: $(cat "$work/tiny.log")"
+echo "install test: installed to a prefix, moved, ran from elsewhere: profiles found next to the binary, HOGEL_PRINTER_PATH first, the source tree never"
