@@ -37,11 +37,15 @@ std::string Describe(const toml::node& node) {
 }
 
 std::string DescribeInFull(const toml::node& node) {
+  // Printed here rather than by toml++'s formatter, which has undefined behaviour on arrays of
+  // small floats (see common/CMakeLists.txt).
   std::ostringstream out;
   if (node.is_string()) {
     out << '"' << node.as_string()->get() << '"';
-  } else if (node.is_array()) {
-    out << *node.as_array();
+  } else if (const toml::array* a = node.as_array()) {
+    out << "[";
+    for (size_t i = 0; i < a->size(); ++i) out << (i ? ", " : "") << DescribeInFull(*a->get(i));
+    out << "]";
   } else if (node.is_table()) {
     out << "a table";
   } else {
@@ -79,7 +83,9 @@ std::optional<double> AsNumber(const toml::node& node) {
 // toml++ parses nested arrays, inline tables and dotted keys recursively: a key of 100 000 parts
 // or brackets nested 100 000 deep overflow the stack. Such text is refused before it is parsed,
 // by a scan that follows TOML's strings and comments: no key longer than kMaxKeyParts parts, no
-// nesting deeper than kMaxNesting.
+// nesting deeper than kMaxNesting. The scan also refuses non-ASCII characters where TOML allows
+// none (outside strings and comments, and right after a line-ending backslash): toml++ 3.3's
+// whitespace test reaches __builtin_unreachable for most non-ASCII code points there.
 constexpr int kMaxKeyParts = 32;
 constexpr int kMaxNesting = 32;
 
@@ -100,12 +106,27 @@ std::string CheckStructure(const std::string& text) {
       const std::string close = triple ? std::string(3, c) : std::string(1, c);
       size_t j = i + close.size();
       while (j < text.size() && text.compare(j, close.size(), close) != 0) {
-        if (c == '"' && text[j] == '\\') ++j;  // escapes only in basic strings
+        if (c == '"' && text[j] == '\\' && j + 1 < text.size()) {  // escapes only in basic strings
+          ++j;
+          if (triple && (text[j] == ' ' || text[j] == '\t' || text[j] == '\r' || text[j] == '\n')) {
+            // A line-ending backslash: the whitespace after it is skipped, then text resumes.
+            size_t k = j;
+            while (k < text.size() && (text[k] == ' ' || text[k] == '\t' || text[k] == '\r' || text[k] == '\n')) ++k;
+            if (k < text.size() && static_cast<unsigned char>(text[k]) >= 0x80) {
+              return "line " + std::to_string(line) +
+                     " has a non-ASCII character right after a line-ending backslash";
+            }
+          }
+        }
         if (text[j] == '\n') ++line;
         ++j;
       }
       i = j + close.size() - 1;
       continue;
+    }
+    if (static_cast<unsigned char>(c) >= 0x80) {
+      return "line " + std::to_string(line) +
+             " has a non-ASCII character outside a string or comment (TOML allows none there)";
     }
     if (c == '\n') {
       ++line;

@@ -236,23 +236,58 @@ std::string ImageBytesProblem(const std::string& b) {
     return v;
   };
   if (b.size() >= 8 && u32le(0) == 20000630u) {  // OpenEXR: magic, version, then attributes
+    // Walked as OpenEXR 3.1 reads them: a typed attribute of a fixed-size type is read at its
+    // type's size whatever size it declares, a channel list up to its empty name, a preview
+    // image by its width and height, anything else by its declared size.
+    static const std::pair<const char*, size_t> kFixed[] = {
+        {"box2i", 16}, {"box2f", 16}, {"compression", 1}, {"lineOrder", 1}, {"envmap", 1},
+        {"deepImageState", 1}, {"float", 4}, {"int", 4}, {"double", 8}, {"v2i", 8}, {"v2f", 8},
+        {"v2d", 16}, {"v3i", 12}, {"v3f", 12}, {"v3d", 24}, {"m33f", 36}, {"m33d", 72},
+        {"m44f", 64}, {"m44d", 128}, {"rational", 8}, {"timecode", 8}, {"keycode", 28},
+        {"chromaticities", 32}, {"tiledesc", 9}};
     size_t at = 8;
     for (int attributes = 0;; ++attributes) {
       if (at >= b.size()) return "EXR header ends without its terminating byte";
       if (b[at] == '\0') return "";
+      std::string type;
       for (int text = 0; text < 2; ++text) {  // name, then type, each NUL-terminated
         const size_t end = b.find('\0', at);
         if (end == std::string::npos || end - at > 255) return "EXR attribute name or type is corrupt";
+        if (text == 1) type = b.substr(at, end - at);
         at = end + 1;
       }
       if (at + 4 > b.size()) return "EXR header is truncated";
       const uint32_t size = u32le(at);
       at += 4;
-      if (size > b.size() - at) {
-        return "EXR attribute " + std::to_string(attributes) + " declares " + std::to_string(size) +
-               " bytes; the file has " + std::to_string(b.size() - at) + " left";
+      const size_t left = b.size() - at;
+      size_t used = size;
+      for (const auto& [name, bytes] : kFixed) {
+        if (type == name) used = bytes;
       }
-      at += size;
+      if (type == "chlist") {  // channels: name, then 16 bytes, until an empty name
+        size_t p = at;
+        while (p < b.size() && b[p] != '\0') {
+          const size_t end = b.find('\0', p);
+          if (end == std::string::npos || end - p > 255) return "EXR channel list is corrupt";
+          p = end + 1 + 16;
+        }
+        used = p + 1 - at;
+      } else if (type == "preview") {
+        if (left < 8) return "EXR preview attribute is truncated";
+        used = 8 + 4 * uint64_t(u32le(at)) * u32le(at + 4);
+      } else if (type == "box2i" && left >= 16) {  // the data window decides OpenEXR's tables
+        int32_t box[4];
+        std::memcpy(box, b.data() + at, 16);
+        const int64_t w = int64_t(box[2]) - box[0] + 1, h = int64_t(box[3]) - box[1] + 1;
+        if (w < 1 || h < 1 || w > 16384 || h > 16384) {
+          return "EXR window of " + std::to_string(w) + " x " + std::to_string(h) + " pixels";
+        }
+      }
+      if (used > left) {
+        return "EXR attribute " + std::to_string(attributes) + " (" + type.substr(0, 40) + ") needs " +
+               std::to_string(used) + " bytes; the file has " + std::to_string(left) + " left";
+      }
+      at += used;
     }
   }
   static const char kPng[] = "\x89PNG\r\n\x1a\n";

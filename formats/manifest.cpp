@@ -209,7 +209,10 @@ nlohmann::json Coverage(const std::vector<ManifestEntry>& entries) {
     int c0, c1, r0, r1;
   };
   std::vector<Rect> done, open;
-  for (auto& [row, runs] : rows) {
+  for (auto& entry : rows) {
+    // (No structured bindings here: lambdas may not capture them before clang 16.)
+    const int row = entry.first;
+    std::vector<std::pair<int, int>>& runs = entry.second;
     std::sort(runs.begin(), runs.end());
     std::vector<std::pair<int, int>> merged;
     for (const auto& run : runs) {
@@ -220,7 +223,8 @@ nlohmann::json Coverage(const std::vector<ManifestEntry>& entries) {
       }
     }
     std::vector<Rect> next;
-    for (const auto& [c0, c1] : merged) {
+    for (const auto& run : merged) {
+      const int c0 = run.first, c1 = run.second;
       auto it = std::find_if(open.begin(), open.end(), [&](const Rect& r) {
         return r.c0 == c0 && r.c1 == c1 && r.r1 == row;
       });

@@ -75,5 +75,22 @@ TEST(Config, MissingFile) {
   EXPECT_NE(d.Items()[0].Format().find("/nonexistent/x.toml"), std::string::npos);
 }
 
+TEST(Config, NonAsciiOnlyWhereTomlAllowsIt) {
+  // In strings, quoted keys and comments: fine.
+  Diagnostics ok;
+  std::optional<ConfigTable> t =
+      ConfigTable::ParseText("# caf\xc3\xa9\n\"cl\xc3\xa9\" = \"\xc3\xa9t\xc3\xa9\"\nx = \"\"\"a\\\n  b\"\"\"\n", "ok.toml", &ok);
+  ASSERT_TRUE(t) << (ok.Empty() ? "" : ok.Items()[0].message);
+  EXPECT_EQ(t->String("x", ""), "ab");
+  // Where TOML allows none (a bare key, after a line-ending backslash): refused before toml++,
+  // whose whitespace test has undefined behaviour on such characters, ever sees them.
+  for (const std::string bad : {"rotate_deg \xc3\xa3g = 1\n", "x = \"\"\"a\\\n\xc3\xa3\"\"\"\n"}) {
+    Diagnostics d;
+    EXPECT_FALSE(ConfigTable::ParseText(bad, "bad.toml", &d)) << bad;
+    ASSERT_EQ(d.Items().size(), 1u);
+    EXPECT_NE(d.Items()[0].message.find("non-ASCII"), std::string::npos) << d.Items()[0].message;
+  }
+}
+
 }  // namespace
 }  // namespace hogel
