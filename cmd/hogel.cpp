@@ -35,6 +35,26 @@ int Parse(CLI::App& app, const std::vector<hogel::cmd::Command>& commands, int a
       return 2;
     }
   }
+  // The same one level down (`hogel report frob`).
+  if (argc > 2 && argv[2][0] != '-') {
+    const CLI::App* parent = nullptr;
+    for (const hogel::cmd::Command& c : commands) {
+      if (c.app->get_parent() != &app && c.app->get_parent()->get_name() == argv[1]) parent = c.app->get_parent();
+    }
+    if (parent && !parent->get_subcommands({}).empty()) {
+      std::string names;
+      bool known = false;
+      for (const CLI::App* sub : parent->get_subcommands({})) {
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+        known = known || sub->get_name() == argv[2];
+      }
+      if (!known) {
+        std::fprintf(stderr, "hogel: error: unknown %s '%s'; the %ss are %s (hogel %s --help)\n", argv[1],
+                     argv[2], argv[1], names.c_str(), argv[1]);
+        return 2;
+      }
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -44,8 +64,13 @@ int Parse(CLI::App& app, const std::vector<hogel::cmd::Command>& commands, int a
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "hogel: error: %s (see hogel%s --help)\n", e.what(),
-                 argc > 1 && argv[1][0] != '-' ? (std::string(" ") + argv[1]).c_str() : "");
+    // Point at the help of the (sub)command that was named: "hogel report compare --help".
+    std::string command;
+    for (int i = 1; i < argc && i <= 2 && argv[i][0] != '-'; ++i) {
+      const bool is_command = i == 1 || std::string(argv[1]) == "report";
+      if (is_command) command += std::string(" ") + argv[i];
+    }
+    std::fprintf(stderr, "hogel: error: %s (see hogel%s --help)\n", e.what(), command.c_str());
     return 2;
   }
   return -1;

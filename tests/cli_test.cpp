@@ -72,6 +72,7 @@ TEST(Cli, EveryCommandLineMistakeIsExitTwoWithOneMessage) {
   ExpectUsageError("run " + job + " -j many", "many");
   ExpectUsageError("run " + job + " -j 5000", "5000");
   ExpectUsageError("report", "subcommand");
+  ExpectUsageError("report frob", "unknown report 'frob'; the reports are sample-counts, compare, stability");
   // Numbers are parsed without overflow: the text is echoed, never a wrapped value.
   ExpectUsageError("run " + job + " --hogels 0,0,99999999999,2", "\"0,0,99999999999,2\"");
   ExpectUsageError("run " + job + " --hogels 0,0,4", "COL0,ROW0,COL1,ROW1");

@@ -82,9 +82,21 @@ TEST(Config, NonAsciiOnlyWhereTomlAllowsIt) {
       ConfigTable::ParseText("# caf\xc3\xa9\n\"cl\xc3\xa9\" = \"\xc3\xa9t\xc3\xa9\"\nx = \"\"\"a\\\n  b\"\"\"\n", "ok.toml", &ok);
   ASSERT_TRUE(t) << (ok.Empty() ? "" : ok.Items()[0].message);
   EXPECT_EQ(t->String("x", ""), "ab");
+  // Code points toml++ 3.3 cannot test for whitespace reach it shielded and come back unchanged.
+  Diagnostics kept;
+  std::optional<ConfigTable> u =
+      ConfigTable::ParseText("y = \"caf\xc3\xa9 \xe3\x80\x81 \xef\xac\x90 \xd1\x80\"\n", "u.toml", &kept);
+  ASSERT_TRUE(u);
+  EXPECT_EQ(u->String("y", ""), "caf\xc3\xa9 \xe3\x80\x81 \xef\xac\x90 \xd1\x80");
+  // In invalid text toml++ scans for a token's end anywhere: still a plain error.
+  Diagnostics bad_value;
+  EXPECT_FALSE(ConfigTable::ParseText("mesh = +\"\xd1\x80sr\"\n", "v.toml", &bad_value));
+  ASSERT_EQ(bad_value.Items().size(), 1u);
+  EXPECT_NE(bad_value.Items()[0].message.find("not valid TOML"), std::string::npos);
   // Where TOML allows none (a bare key, after a line-ending backslash): refused before toml++,
   // whose whitespace test has undefined behaviour on such characters, ever sees them.
-  for (const std::string bad : {"rotate_deg \xc3\xa3g = 1\n", "x = \"\"\"a\\\n\xc3\xa3\"\"\"\n"}) {
+  for (const std::string bad : {"rotate_deg \xc3\xa3g = 1\n", "x = \"\"\"a\\\n\xc3\xa3\"\"\"\n",
+                                "x = \"\"\"a\\\xef\xbb\xbe\"\"\"\n"}) {
     Diagnostics d;
     EXPECT_FALSE(ConfigTable::ParseText(bad, "bad.toml", &d)) << bad;
     ASSERT_EQ(d.Items().size(), 1u);
