@@ -34,15 +34,17 @@ dir = "out"
 JOB
 cd "$work/elsewhere"
 unset HOGEL_PRINTER_PATH
-"$prefix/bin/hogel" --version | grep -q '^hogel ' || fail "--version"
+version=$("$prefix/bin/hogel" --version) || fail "--version"
+[[ "$version" == "hogel "* ]] || fail "--version printed '$version'"
 "$prefix/bin/hogel" run --quiet --hogels 0,0,1,1 job.toml || fail "run with the installed seed-2mm"
 grep -q '"printer": "seed-2mm"' out/stats.json || fail "stats.json does not name seed-2mm"
 
 # HOGEL_PRINTER_PATH comes first.
 mkdir -p "$work/mine"
 sed 's/^name = "seed-2mm"/name = "my-seed"/' "$prefix/share/hogel/printers/seed-2mm.toml" > "$work/mine/seed-2mm.toml"
-HOGEL_PRINTER_PATH="$work/mine" "$prefix/bin/hogel" check --json job.toml | grep -q '"printer": "my-seed"' ||
-  fail "HOGEL_PRINTER_PATH was not looked at first"
+# (Output captured first: under pipefail, `grep -q` closing the pipe early could fail the command.)
+checked=$(HOGEL_PRINTER_PATH="$work/mine" "$prefix/bin/hogel" check --json job.toml) || fail "check with HOGEL_PRINTER_PATH"
+[[ "$checked" == *'"printer": "my-seed"'* ]] || fail "HOGEL_PRINTER_PATH was not looked at first"
 
 # The source tree is not looked at: without the installed tiny.toml, "tiny" is unknown, although
 # the source tree (and the build tree's binary) have it.

@@ -89,7 +89,8 @@ total=$(wc -l < "$results")
 rendered=$(awk -F'\t' '$1 == "ok" && $2 == 0' "$results" | wc -l)
 refused=$(awk -F'\t' '$1 == "ok" && $2 == 2' "$results" | wc -l)
 failed=$(awk -F'\t' '$1 != "ok"' "$results" | wc -l)
-slowest=$(sort -t$'\t' -k3 -n -r "$results" | head -1 | awk -F'\t' '{printf "%.1f s (%s)", $3 / 1000, $4}')
+# (One awk, no `sort | head`: under pipefail, head closing the pipe early kills sort with SIGPIPE.)
+slowest=$(awk -F'\t' '$3 + 0 >= max { max = $3 + 0; name = $4 } END { printf "%.1f s (%s)", max / 1000, name }' "$results")
 echo "mesh sweep: $total files: $rendered render, $refused refused with one message, $failed failed; slowest $slowest"
 if [[ $failed -gt 0 ]]; then
   awk -F'\t' '$1 != "ok" {print "FAILED: " $4 ": " $1 ": " $5}' "$results"
