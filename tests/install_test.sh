@@ -5,6 +5,7 @@
 #
 # usage: tests/install_test.sh BUILD_DIR
 set -euo pipefail
+trap 'echo "install test: a command failed at line $LINENO" >&2' ERR
 build=${1:?usage: install_test.sh BUILD_DIR}
 work=$(mktemp -d "${TMPDIR:-/tmp}/hogel-install-XXXXXX")
 trap 'rm -rf "$work"' EXIT

@@ -6,6 +6,7 @@
 #
 # usage: tests/mesh_sweep.sh HOGEL_BINARY [MODELS_DIR] [SECONDS_PER_MODEL]
 set -euo pipefail
+trap 'echo "mesh sweep: a command failed at line $LINENO" >&2' ERR
 
 hogel=${1:?usage: mesh_sweep.sh HOGEL_BINARY [MODELS_DIR] [SECONDS_PER_MODEL]}
 models=${2:-/usr/share/assimp/models}

@@ -6,6 +6,7 @@
 #
 # usage: tests/golden/check.sh HOGEL_BINARY [--bless]
 set -euo pipefail
+trap 'echo "golden outputs: a command failed at line $LINENO" >&2' ERR
 hogel=${1:?usage: check.sh HOGEL_BINARY [--bless]}
 bless=${2:-}
 here=$(cd "$(dirname "$0")" && pwd)
