@@ -58,7 +58,10 @@ endif()
 # Every module's headers are included as "module/file.h" from the top of the tree.
 add_library(hogel_includes INTERFACE)
 target_include_directories(hogel_includes INTERFACE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(hogel_includes INTERFACE HOGEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+# JSON_DISABLE_ENUM_SERIALIZATION: an enum written to JSON must be written by name (NameOf);
+# nlohmann would otherwise write its number without a word.
+target_compile_definitions(hogel_includes INTERFACE JSON_DISABLE_ENUM_SERIALIZATION=1
+                                                    HOGEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                     HOGEL_BUILD_DIR="${PROJECT_BINARY_DIR}"
                                                     HOGEL_VERSION="${PROJECT_VERSION}")
 

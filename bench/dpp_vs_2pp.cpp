@@ -51,14 +51,14 @@ void ResamplingThroughput() {
     std::function<void()> run;
   };
   std::vector<DppTable> tables;
-  for (const std::string& k : DppKernels()) {
-    tables.push_back(BuildDppTable(set, seed, k, "window", 0));
-    std::printf("  dpp %-9s table: level %d, D = %lld, %.1f MB, built in %.2f s\n", k.c_str(), level,
+  for (DppKernel k : {DppKernel::kConstant, DppKernel::kLinear}) {
+    tables.push_back(BuildDppTable(set, seed, k, DppSelection::kWindow, 0));
+    std::printf("  dpp %-9s table: level %d, D = %lld, %.1f MB, built in %.2f s\n", Name(k).data(), level,
                 (long long)tables.back().Directions(), tables.back().Bytes() / 1e6,
                 tables.back().build_seconds);
   }
   std::vector<float> samples(size_t(tables[0].Directions()) * 3 + 3 * size_t(tables[1].Directions()), 0.25f);
-  Resampler lanczos(320, 256, 1280, 1024, "lanczos3");
+  Resampler lanczos(320, 256, 1280, 1024, Filter::kLanczos3);
   ImageF window(320, 256, 3), out;
   std::vector<Case> cases = {
       {"memcpy of the output", [&] { std::memcpy(dst.data(), src.data(), pixels * 12); }},

@@ -60,7 +60,7 @@ Result Run(const RayScene& scene, const MethodOptions& m, const HogelGrid& grid,
   KeepSome sink(probes);
   Progress progress;
   Result res;
-  if (m.planes == "orthogonal") {
+  if (m.planes == Planes::kOrthogonal) {
     OrthoOptions o;
     OrthoTotals t = RenderHogelsOrthogonal(*method, scene, grid, {0, 0, grid.nx, grid.ny}, all, o,
                                            &sink, &progress);
@@ -97,7 +97,7 @@ int Main(int argc, char** argv) {
     for (int c = 1; c < n; c += n / 4) probes.push_back({c, r});
   // The reference: every printer pixel traced, 2 x 2 supersampled, on the probe hogels.
   MethodOptions direct;
-  direct.name = "direct";
+  direct.name = MethodKind::kDirect;
   direct.supersample = 2;
   std::unique_ptr<Method> reference_method =
       Method::Create(direct, scene, Window::FromFov(110, 98, 1280, 1024));
@@ -110,20 +110,20 @@ int Main(int argc, char** argv) {
               ThreadsInUse(), probes.size());
   std::printf("%-22s %14s %10s %10s %9s\n", "configuration", "samples", "trace s", "render s", "PSNR dB");
   MethodOptions two;
-  two.name = "2pp";
+  two.name = MethodKind::kTwoPlane;
   MethodOptions dpp;
-  dpp.name = "dpp";
+  dpp.name = MethodKind::kDpp;
   for (MethodOptions m : {two, dpp}) {
     Result per_hogel, ortho;
-    for (const char* planes : {"per_hogel", "orthogonal"}) {
+    for (Planes planes : {Planes::kPerHogel, Planes::kOrthogonal}) {
       m.planes = planes;
       Result r = Run(scene, m, grid, probes, reference.images);
-      (std::string(planes) == "orthogonal" ? ortho : per_hogel) = r;
-      std::printf("%-22s %14lld %10.2f %10.2f %9.2f\n", (m.name + " " + planes).c_str(),
+      (planes == Planes::kOrthogonal ? ortho : per_hogel) = r;
+      std::printf("%-22s %14lld %10.2f %10.2f %9.2f\n", (NameOf(m.name) + " " + NameOf(planes)).c_str(),
                   (long long)r.samples, r.trace_s, r.wall_s, r.psnr);
     }
     std::printf("  %s orthogonal / per_hogel: samples %.3f (saving %.1f%%), trace time %.2f\n",
-                m.name.c_str(), double(ortho.samples) / per_hogel.samples,
+                Name(m.name).data(), double(ortho.samples) / per_hogel.samples,
                 100 * (1 - double(ortho.samples) / per_hogel.samples), ortho.trace_s / per_hogel.trace_s);
   }
   return 0;

@@ -120,8 +120,8 @@ std::string Footer(const std::string& examples) {
 nlohmann::json PlanJson(const Job& job, const JobPlan& plan, const std::string& refused) {
   nlohmann::json j = {{"printer", job.printer.name},
                       {"hogel_grid", {job.hogels_x, job.hogels_y}},
-                      {"method", job.method.name},
-                      {"planes", job.method.planes},
+                      {"method", NameOf(job.method.name)},
+                      {"planes", NameOf(job.method.planes)},
                       {"hogels", plan.hogels},
                       {"samples_per_hogel", plan.samples_per_hogel},
                       {"samples_total", plan.samples_total},
@@ -131,7 +131,7 @@ nlohmann::json PlanJson(const Job& job, const JobPlan& plan, const std::string& 
                       {"working_memory_bytes", plan.working_memory_bytes},
                       {"output_dir", job.output.dir},
                       {"refused", refused.empty() ? nlohmann::json(nullptr) : nlohmann::json(refused)}};
-  if (job.method.name == "2pp") j["window"] = {job.method.window_x, job.method.window_y};
+  if (job.method.name == MethodKind::kTwoPlane) j["window"] = {job.method.window_x, job.method.window_y};
   if (plan.dpp) {
     const JobPlan::Dpp& d = *plan.dpp;
     j["dpp"] = {{"level", d.level},
@@ -248,7 +248,7 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
            Job job = LoadJob(a->job);
            const JobCheck c = CheckJob(job);
            j.update({{"ok", true}, {"errors", nlohmann::json::array()}, {"printer", job.printer.name},
-                     {"hogel_grid", {job.hogels_x, job.hogels_y}}, {"method", job.method.name},
+                     {"hogel_grid", {job.hogels_x, job.hogels_y}}, {"method", NameOf(job.method.name)},
                      {"triangles", c.triangles}, {"spheres", c.spheres}, {"textures", c.textures},
                      {"warnings", c.warnings}, {"job_hash", c.job_hash}, {"output_dir", job.output.dir}});
            if (a->json) {
@@ -257,7 +257,7 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
              std::printf("%s: ok (printer %s, %dx%d hogels, method %s; %lld triangles, %lld spheres, "
                          "%zu texture files)\n",
                          a->job.c_str(), job.printer.name.c_str(), job.hogels_x, job.hogels_y,
-                         job.method.name.c_str(), (long long)c.triangles, (long long)c.spheres,
+                         Name(job.method.name).data(), (long long)c.triangles, (long long)c.spheres,
                          c.textures.size());
              for (const std::string& w : c.warnings) std::printf("  warning: %s\n", w.c_str());
            }

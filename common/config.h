@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "common/enum_names.h"
 #include "common/error.h"
 
 namespace toml {
@@ -51,6 +52,13 @@ class ConfigTable {
   // With a non-empty `allowed`, the value must be one of them (the message lists them).
   std::string String(std::string_view key, std::string fallback,
                      const std::vector<std::string>& allowed = {});
+  // A name from a closed set (common/enum_names.h): the value it names; `fallback` when absent
+  // or, with a diagnostic listing the valid names, when it names nothing in the set.
+  template <typename E>
+  E Enum(std::string_view key, E fallback) {
+    const std::string name = String(key, std::string(Name(fallback)), AllNames<E>());
+    return FromName<E>(name).value_or(fallback);
+  }
   // A fixed-length array of numbers / integers, each in [min, max].
   std::vector<double> Numbers(std::string_view key, std::vector<double> fallback, size_t count,
                               double min, double max);

@@ -26,7 +26,7 @@ HogelFileWriter::HogelFileWriter(OutputSpec spec, const OutputDir& dir, Journal*
 void HogelFileWriter::WriteAndRecord(const std::string& rel, int row, int col0, int col1,
                                      const std::vector<EncodedImage>& pages) {
   PendingFile file = dir_.Create(rel);
-  if (spec_.layout != "per_row") {
+  if (spec_.layout != Layout::kPerRow) {
     WriteImage(file, pages[0], spec_.format, spec_.compression, HogelTags(spec_, {col0, row}));
   } else {
     std::vector<FileTags> tags;
@@ -49,7 +49,7 @@ void HogelFileWriter::WriteAndRecord(const std::string& rel, int row, int col0, 
 
 void HogelFileWriter::Consume(HogelIndex h, const ImageF& image) {
   EncodedImage encoded = Encode(image, spec_.encode);
-  if (spec_.layout != "per_row") {
+  if (spec_.layout != Layout::kPerRow) {
     const std::string rel = HogelFilePath(spec_, h);
     std::vector<EncodedImage> pages;
     pages.push_back(std::move(encoded));

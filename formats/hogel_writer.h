@@ -19,10 +19,10 @@
 namespace hogel {
 
 struct OutputSpec {
-  std::string layout = "per_hogel";  // or "per_row"
+  Layout layout = Layout::kPerHogel;
   std::string pattern;               // printer profile's file pattern
-  std::string format = "tiff";
-  std::string compression = "lzw";
+  FileFormat format = FileFormat::kTiff;
+  Compression compression = Compression::kLzw;
   EncodeSpec encode;
   int grid_nx = 1;                   // whole hologram, for {index}
   HogelRect rect;                    // the hogels this run writes (per-row files span its columns)

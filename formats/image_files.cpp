@@ -42,9 +42,13 @@ void InstallTiffHandlers() {
   });
 }
 
-uint16_t TiffCompression(const std::string& c) {
-  if (c == "lzw") return COMPRESSION_LZW;
-  if (c == "deflate") return COMPRESSION_ADOBE_DEFLATE;
+uint16_t TiffCompression(Compression c) {
+  switch (c) {
+    case Compression::kLzw: return COMPRESSION_LZW;
+    case Compression::kDeflate:
+    case Compression::kZip: return COMPRESSION_ADOBE_DEFLATE;
+    case Compression::kNone: return COMPRESSION_NONE;
+  }
   return COMPRESSION_NONE;
 }
 
@@ -84,7 +88,7 @@ bool WriteTiffPage(TIFF* tif, const EncodedImage& img, uint16_t compression, int
 }
 
 void WriteTiff(const PendingFile& file, const std::vector<const EncodedImage*>& pages,
-               const std::string& compression, const std::vector<FileTags>& tags) {
+               Compression compression, const std::vector<FileTags>& tags) {
   InstallTiffHandlers();
   tiff_error.clear();
   // libtiff closes the descriptor it is given: give it a duplicate.
@@ -194,11 +198,11 @@ class FdStream : public Imf::OStream {
   uint64_t pos_ = 0;
 };
 
-void WriteExr(const PendingFile& file, const EncodedImage& img, const std::string& compression,
+void WriteExr(const PendingFile& file, const EncodedImage& img, Compression compression,
               const FileTags& tags) {
   try {
     Imf::Header header(img.width, img.height);
-    header.compression() = compression == "zip" ? Imf::ZIP_COMPRESSION : Imf::NO_COMPRESSION;
+    header.compression() = compression == Compression::kZip ? Imf::ZIP_COMPRESSION : Imf::NO_COMPRESSION;
     if (!tags.software.empty()) header.insert("software", Imf::StringAttribute(tags.software));
     for (const auto& [k, v] : tags.fields) header.insert("hogel:" + k, Imf::StringAttribute(v));
     const char* rgb[] = {"R", "G", "B"};
@@ -223,11 +227,6 @@ void WriteExr(const PendingFile& file, const EncodedImage& img, const std::strin
 }
 
 }  // namespace
-
-std::string FormatExtension(const std::string& format) {
-  if (format == "tiff") return "tif";
-  return format;
-}
 
 std::string ImageBytesProblem(const std::string& b) {
   auto u32le = [&](size_t at) {
@@ -307,35 +306,31 @@ std::string ImageBytesProblem(const std::string& b) {
   return "";
 }
 
-void WriteImage(const PendingFile& file, const EncodedImage& image, const std::string& format,
-                const std::string& compression, const FileTags& tags) {
-  if (format == "tiff") {
-    WriteTiff(file, {&image}, compression, {tags});
-  } else if (format == "png") {
-    WritePng(file, image, tags);
-  } else if (format == "exr") {
-    WriteExr(file, image, compression, tags);
-  } else {
-    throw RuntimeError(file.Path() + ": unknown file format '" + format + "'");
+void WriteImage(const PendingFile& file, const EncodedImage& image, FileFormat format,
+                Compression compression, const FileTags& tags) {
+  switch (format) {
+    case FileFormat::kTiff: WriteTiff(file, {&image}, compression, {tags}); return;
+    case FileFormat::kPng: WritePng(file, image, tags); return;
+    case FileFormat::kExr: WriteExr(file, image, compression, tags); return;
   }
 }
 
 void WriteMultiPageTiff(const PendingFile& file, const std::vector<EncodedImage>& pages,
-                        const std::string& compression, const std::vector<FileTags>& page_tags) {
+                        Compression compression, const std::vector<FileTags>& page_tags) {
   std::vector<const EncodedImage*> ptrs;
   for (const EncodedImage& p : pages) ptrs.push_back(&p);
   WriteTiff(file, ptrs, compression, page_tags);
 }
 
-void WriteImageFile(const std::string& path, const EncodedImage& image, const std::string& format,
-                    const std::string& compression, const FileTags& tags) {
+void WriteImageFile(const std::string& path, const EncodedImage& image, FileFormat format,
+                    Compression compression, const FileTags& tags) {
   PendingFile file = OutputDir::CreateAtPath(path);
   WriteImage(file, image, format, compression, tags);
   file.Commit();
 }
 
 void WriteMultiPageTiff(const std::string& path, const std::vector<EncodedImage>& pages,
-                        const std::string& compression) {
+                        Compression compression) {
   PendingFile file = OutputDir::CreateAtPath(path);
   WriteMultiPageTiff(file, pages, compression);
   file.Commit();

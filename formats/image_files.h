@@ -11,6 +11,7 @@
 
 #include "formats/encode.h"
 #include "formats/output_dir.h"
+#include "printers/profile.h"
 
 namespace hogel {
 
@@ -22,16 +23,14 @@ struct FileTags {
   bool operator==(const FileTags&) const = default;
 };
 
-// The file name extension for a format ("tif", "png", "exr").
-std::string FormatExtension(const std::string& format);
-// Writes one image into `file`; `format` is "tiff", "png" or "exr", `compression` as in the printer
-// profile. `file` is not committed.
-void WriteImage(const PendingFile& file, const EncodedImage& image, const std::string& format,
-                const std::string& compression, const FileTags& tags = {});
+// Writes one image into `file` (not committed); `compression` must suit `format`
+// (CompressionsFor).
+void WriteImage(const PendingFile& file, const EncodedImage& image, FileFormat format,
+                Compression compression, const FileTags& tags = {});
 // A multi-page TIFF, one page per image (all the same size), in the given order; `page_tags` has
 // one entry per page (or is empty).
 void WriteMultiPageTiff(const PendingFile& file, const std::vector<EncodedImage>& pages,
-                        const std::string& compression, const std::vector<FileTags>& page_tags = {});
+                        Compression compression, const std::vector<FileTags>& page_tags = {});
 // A PNG file's bytes, in memory (for files and for images embedded in pages).
 std::string EncodePng(const EncodedImage& image, const FileTags& tags = {});
 // Checks the structure of an image file's bytes before a decoder sees them: every size its header
@@ -40,9 +39,9 @@ std::string EncodePng(const EncodedImage& image, const FileTags& tags = {});
 // wrong. TIFF is left to libtiff, which checks its offsets itself.
 std::string ImageBytesProblem(const std::string& bytes);
 // The same, written atomically to a path (for tools and tests).
-void WriteImageFile(const std::string& path, const EncodedImage& image, const std::string& format,
-                    const std::string& compression, const FileTags& tags = {});
+void WriteImageFile(const std::string& path, const EncodedImage& image, FileFormat format,
+                    Compression compression, const FileTags& tags = {});
 void WriteMultiPageTiff(const std::string& path, const std::vector<EncodedImage>& pages,
-                        const std::string& compression);
+                        Compression compression);
 
 }  // namespace hogel

@@ -14,15 +14,6 @@ namespace {
 
 constexpr size_t kMaxPathChars = 4096;
 
-const char* KindName(FileKind k) {
-  switch (k) {
-    case FileKind::kHogelImage: return "hogel";
-    case FileKind::kLightFieldSamples: return "samples";
-    case FileKind::kDirectionTable: return "directions";
-  }
-  return "hogel";
-}
-
 // An integer field in [lo, hi]; anything else (a float such as 2e9, a string, out of range)
 // throws naming the field.
 int64_t IntField(const nlohmann::json& j, const char* key, int64_t lo, int64_t hi,
@@ -55,7 +46,7 @@ bool PlainRelativePath(const std::string& p) {
 
 nlohmann::json EntryToJson(const ManifestEntry& e) {
   nlohmann::json j = {{"path", e.path}};
-  if (e.kind != FileKind::kHogelImage) j["kind"] = KindName(e.kind);
+  if (e.kind != FileKind::kHogelImage) j["kind"] = NameOf(e.kind);
   if (e.kind != FileKind::kDirectionTable) {
     j["row"] = e.row;
     if (e.col1 == e.col0 + 1) {
@@ -79,16 +70,12 @@ ManifestEntry EntryFromJson(const nlohmann::json& j, const std::string& where,
       throw RuntimeError(where + ": path \"" + e.path.substr(0, 80) +
                          "\" is not a plain relative path inside the output folder");
     }
-    const std::string kind = j.value("kind", std::string("hogel"));
-    if (kind == "hogel") {
-      e.kind = FileKind::kHogelImage;
-    } else if (kind == "samples") {
-      e.kind = FileKind::kLightFieldSamples;
-    } else if (kind == "directions") {
-      e.kind = FileKind::kDirectionTable;
-    } else {
+    const std::string kind = j.value("kind", NameOf(FileKind::kHogelImage));
+    const std::optional<FileKind> parsed = FromName<FileKind>(kind);
+    if (!parsed) {
       throw RuntimeError(where + ": kind \"" + kind.substr(0, 40) + "\" is not hogel, samples or directions");
     }
+    e.kind = *parsed;
     if (e.kind != FileKind::kDirectionTable) {
       e.row = int(IntField(j, "row", 0, b.ny - 1, where));
       if (j.contains("col")) {

@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/enum_names.h"
 #include "formats/output_dir.h"
 
 namespace hogel {
@@ -29,6 +30,12 @@ enum class FileKind {
   kHogelImage,         // a printer file: hogels [col0, col1) of `row`
   kLightFieldSamples,  // a kept DPP light field: the samples of hogel (col0, row)
   kDirectionTable,     // a kept DPP light field's direction table (row, cols unused)
+};
+template <>
+struct EnumNames<FileKind> {
+  static constexpr std::array<std::pair<FileKind, std::string_view>, 3> kNames{
+      {{FileKind::kHogelImage, "hogel"}, {FileKind::kLightFieldSamples, "samples"},
+       {FileKind::kDirectionTable, "directions"}}};
 };
 
 // One output file: hogels [col0, col1) of `row` (one hogel for per-hogel layouts, pages in column

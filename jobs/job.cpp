@@ -45,12 +45,12 @@ glm::dvec3 Vec3(ConfigTable& t, std::string_view key, glm::dvec3 fallback, doubl
 
 ObjectSpec ReadObject(ConfigTable& t) {
   ObjectSpec o;
-  o.type = t.String("type", o.type, ObjectTypes());
+  o.type = t.Enum("type", o.type);
   if (!t.Has("type")) t.Error("type", "is missing; expected \"sphere\", \"box\" or \"rect\"");
   o.center_mm = Vec3(t, "center_mm", o.center_mm, -kHuge, kHuge);
-  if (o.type == "sphere") {
+  if (o.type == ObjectType::kSphere) {
     o.radius_mm = t.Number("radius_mm", o.radius_mm, 1e-6, kHuge);
-  } else if (o.type == "box") {
+  } else if (o.type == ObjectType::kBox) {
     o.size_mm = Vec3(t, "size_mm", o.size_mm, 1e-6, kHuge);
   } else {
     auto s = t.Numbers("size_mm", {o.size_mm.x, o.size_mm.y}, 2, 1e-6, kHuge);
@@ -65,9 +65,9 @@ ObjectSpec ReadObject(ConfigTable& t) {
 
 void ReadScene(ConfigTable& t, const std::string& base_dir, SceneSpec* s) {
   if (t.Has("mesh")) s->mesh = Absolute(t.String("mesh", ""), base_dir);
-  s->builtin = t.String("builtin", "", BuiltinScenes());
+  if (t.Has("builtin")) s->builtin = t.Enum("builtin", BuiltinScene::kDemo);
   for (ConfigTable& o : t.Tables("objects")) s->objects.push_back(ReadObject(o));
-  int sources = !s->mesh.empty() + !s->builtin.empty() + !s->objects.empty();
+  int sources = !s->mesh.empty() + s->builtin.has_value() + !s->objects.empty();
   if (sources == 0) {
     t.Error("mesh", "is missing; give one scene source: mesh = \"file\", builtin = \"demo\" or "
                     "[[scene.objects]]");
@@ -82,18 +82,18 @@ void ReadScene(ConfigTable& t, const std::string& base_dir, SceneSpec* s) {
     t.Error("mesh", "names \"" + ShortValue(s->mesh) + "\", which does not exist");
   }
   if (auto fit = t.Table("fit")) {
-    s->placement = "fit";
+    s->placement = Placement::kFit;
     s->fit_center_mm = Vec3(*fit, "center_mm", s->fit_center_mm, -kHuge, kHuge);
     s->fit_radius_mm = fit->Number("radius_mm", s->fit_radius_mm, 1e-6, kHuge);
     if (!fit->Has("radius_mm")) fit->Error("radius_mm", "is missing; expected a radius in mm");
   }
   if (t.Has("transform")) {
-    if (s->placement == "fit") t.Error("transform", "cannot be combined with [scene.fit]");
-    s->placement = "transform";
+    if (s->placement == Placement::kFit) t.Error("transform", "cannot be combined with [scene.fit]");
+    s->placement = Placement::kTransform;
     auto m = t.Numbers("transform", {}, 16, -kHuge, kHuge);
     if (m.size() == 16) std::copy(m.begin(), m.end(), s->transform.begin());
   }
-  s->placement = t.String("placement", s->placement, {"none", "fit", "transform"});
+  s->placement = t.Enum("placement", s->placement);
   s->specular = t.Number("specular", s->specular, 0.0, 1e3);
   s->shininess = t.Number("shininess", s->shininess, 1.0, 1e5);
   s->background = Vec3(t, "background", s->background, 0.0, 1e3);
@@ -112,15 +112,15 @@ std::vector<LightSpec> DefaultLights() {
 void ReadMethod(ConfigTable& t, const PrinterProfile& printer, MethodOptions* m) {
   m->window_x = m->match_2pp_x = std::max(1, printer.slm_width_px / 4);
   m->window_y = m->match_2pp_y = std::max(1, printer.slm_height_px / 4);
-  m->name = t.String("name", m->name, MethodNames());
+  m->name = t.Enum("name", m->name);
   m->supersample = int(t.Integer("supersample", m->supersample, 1, 16));
-  if (m->name == "2pp") {
+  if (m->name == MethodKind::kTwoPlane) {
     auto w = t.Integers("window", {m->window_x, m->window_y}, 2, 1, kMaxWindowPx);
     m->window_x = int(w[0]);
     m->window_y = int(w[1]);
-    m->filter = t.String("filter", m->filter, FilterNames());
+    m->filter = t.Enum("filter", m->filter);
   }
-  if (m->name == "dpp") {
+  if (m->name == MethodKind::kDpp) {
     m->level = int(t.Integer("level", m->level, 0, DirectionSet::kMaxLevel));
     auto match = t.Integers("match_2pp", {m->match_2pp_x, m->match_2pp_y}, 2, 1, kMaxWindowPx);
     m->match_2pp_x = int(match[0]);
@@ -128,19 +128,18 @@ void ReadMethod(ConfigTable& t, const PrinterProfile& printer, MethodOptions* m)
     if (t.Has("level") && t.Has("match_2pp")) {
       t.Error("match_2pp", "cannot be combined with level; give one of them");
     }
-    m->selection = t.String("selection", m->selection, DppSelections());
+    m->selection = t.Enum("selection", m->selection);
     m->cone_half_angle_deg = t.NumberOpen("cone_half_angle_deg", m->cone_half_angle_deg, 0, 180);
-    if (t.Has("cone_half_angle_deg") && m->selection != "cone") {
+    if (t.Has("cone_half_angle_deg") && m->selection != DppSelection::kCone) {
       t.Error("cone_half_angle_deg", "needs selection = \"cone\"");
     }
-    m->kernel = t.String("kernel", m->kernel, DppKernels());
+    m->kernel = t.Enum("kernel", m->kernel);
     m->keep_lightfield = t.Bool("keep_lightfield", m->keep_lightfield);
   }
-  m->planes = t.String("planes", m->planes, {"per_hogel", "orthogonal"});
-  if (m->planes == "orthogonal") {
+  m->planes = t.Enum("planes", m->planes);
+  if (m->planes == Planes::kOrthogonal) {
     m->ortho_spacing = t.NumberOpen("ortho_spacing", m->ortho_spacing, 0, 16.0001);
-    m->ortho_reconstruction =
-        t.String("ortho_reconstruction", m->ortho_reconstruction, {"bilinear", "nearest"});
+    m->ortho_reconstruction = t.Enum("ortho_reconstruction", m->ortho_reconstruction);
     m->memory_budget_mb = t.Integer("memory_budget_mb", m->memory_budget_mb, 1, 16 << 20);
     if (m->supersample != 1) {
       t.Error("supersample", "must be 1 with planes = \"orthogonal\" (not supported yet)");
@@ -188,7 +187,7 @@ void Job::CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* 
                              std::to_string(p.max_hogels_x) + ", " +
                              std::to_string(p.max_hogels_y) + "]");
   }
-  if (method.name == "2pp" &&
+  if (method.name == MethodKind::kTwoPlane &&
       (method.window_x > p.slm_width_px || method.window_y > p.slm_height_px)) {
     issues->emplace_back("method.window",
                          "is [" + std::to_string(method.window_x) + ", " +
@@ -197,7 +196,7 @@ void Job::CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* 
                              std::to_string(p.slm_width_px) + ", " +
                              std::to_string(p.slm_height_px) + "]");
   }
-  if (method.name == "dpp" && method.level < 0) {
+  if (method.name == MethodKind::kDpp && method.level < 0) {
     Window printer_window = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
     if (ResolveDppLevel(method, printer_window) < 0) {
       issues->emplace_back("method.match_2pp",
@@ -205,7 +204,7 @@ void Job::CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* 
                            "or an explicit level");
     }
   }
-  if (p.layout == "per_row" && output.format != "tiff") {
+  if (p.layout == Layout::kPerRow && output.format != FileFormat::kTiff) {
     issues->emplace_back("output.format", "must be \"tiff\": printer '" + p.name +
                                               "' writes one multi-page TIFF per hogel row");
   }
@@ -221,7 +220,7 @@ void Job::CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* 
   const size_t dir_chars = output.dir.size() + 1;
   const std::string problem =
       CheckPatternOnGrid(p.file_pattern, FormatExtension(output.format), hogels_x, hogels_y,
-                         p.layout == "per_row", max_name, max_path > dir_chars ? max_path - dir_chars : 0);
+                         p.layout == Layout::kPerRow, max_name, max_path > dir_chars ? max_path - dir_chars : 0);
   if (!problem.empty()) {
     issues->emplace_back("hologram.hogels", "with printer '" + ShortValue(p.name) + "', whose file pattern \"" +
                                                 ShortValue(p.file_pattern) + "\" " + problem);
@@ -233,13 +232,14 @@ std::vector<std::pair<std::string, std::string>> Job::Check(bool printer_known) 
   if (printer_known) CheckAgainstPrinter(&issues);
   const auto& valid = CompressionsFor(output.format);
   if (std::find(valid.begin(), valid.end(), output.compression) == valid.end()) {
-    issues.emplace_back("output.compression", "is \"" + ShortValue(output.compression) + "\", which " +
-                                                  output.format + " files do not support");
+    issues.emplace_back("output.compression", "is \"" + std::string(Name(output.compression)) +
+                                                  "\", which " + std::string(Name(output.format)) +
+                                                  " files do not support");
   }
-  if (output.format == "exr" && output.bit_depth != 16) {
+  if (output.format == FileFormat::kExr && output.bit_depth != 16) {
     issues.emplace_back("output.bit_depth", "must be 16 for exr (half float)");
   }
-  if (scene.placement == "transform") {
+  if (scene.placement == Placement::kTransform) {
     glm::dmat4 m;
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c) m[c][r] = scene.transform[r * 4 + c];
@@ -249,7 +249,7 @@ std::vector<std::pair<std::string, std::string>> Job::Check(bool printer_known) 
                           "must be an invertible affine matrix (row-major, last row 0 0 0 1)");
     }
   }
-  if (scene.placement == "fit" && !(scene.fit_radius_mm > 0)) {
+  if (scene.placement == Placement::kFit && !(scene.fit_radius_mm > 0)) {
     issues.emplace_back("scene.fit.radius_mm", "must be > 0");
   }
   return issues;
@@ -300,7 +300,7 @@ Job ParseJob(const std::string& text, const std::string& file, const std::string
   job.output.dir = Absolute("out", base_dir);
   if (auto out = root->Table("output")) {
     if (out->Has("dir")) job.output.dir = Absolute(out->String("dir", "out"), base_dir);
-    job.output.format = out->String("format", job.output.format, FileFormats());
+    job.output.format = out->Enum("format", job.output.format);
     if (out->Has("format") && !out->Has("compression")) {
       job.output.compression = CompressionsFor(job.output.format).back();
     }
@@ -308,7 +308,7 @@ Job ParseJob(const std::string& text, const std::string& file, const std::string
     if (job.output.bit_depth != 8 && job.output.bit_depth != 16) {
       out->Error("bit_depth", "must be 8 or 16");
     }
-    job.output.compression = out->String("compression", job.output.compression);
+    job.output.compression = out->Enum("compression", job.output.compression);
   }
   root->ReportUnused();
   // Cross-field checks in the same pass as the per-key ones, so every problem is reported at once;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,15 +18,22 @@
 
 namespace hogel {
 
+// Placement of the scene in the hologram frame (mm): kFit scales and moves the scene's bounding
+// box so its centre is fit_center_mm and its half diagonal fit_radius_mm; kTransform applies
+// `transform` (row-major 4x4, scene units -> mm); kNone keeps the scene's own coordinates.
+enum class Placement { kNone, kFit, kTransform };
+template <>
+struct EnumNames<Placement> {
+  static constexpr std::array<std::pair<Placement, std::string_view>, 3> kNames{
+      {{Placement::kNone, "none"}, {Placement::kFit, "fit"}, {Placement::kTransform, "transform"}}};
+};
+
 struct SceneSpec {
   // Exactly one source: a mesh file, a built-in scene, or a list of objects.
-  std::string mesh;                  // absolute path of an Assimp-readable file
-  std::string builtin;               // "demo"
-  std::vector<ObjectSpec> objects;   // procedural objects, already in hologram mm
-  // Placement of the scene in the hologram frame (mm): "fit" scales and moves the scene's bounding
-  // box so its centre is fit_center_mm and its half diagonal fit_radius_mm; "transform" applies
-  // `transform` (row-major 4x4, scene units -> mm); "none" keeps the scene's own coordinates.
-  std::string placement = "none";
+  std::string mesh;                      // absolute path of an Assimp-readable file
+  std::optional<BuiltinScene> builtin;
+  std::vector<ObjectSpec> objects;       // procedural objects, already in hologram mm
+  Placement placement = Placement::kNone;
   glm::dvec3 fit_center_mm{0.0};
   double fit_radius_mm = 10.0;
   std::array<double, 16> transform{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
@@ -47,10 +55,10 @@ struct LightSpec {
 };
 
 struct OutputOptions {
-  std::string dir;           // absolute path of the output folder
-  std::string format;        // "tiff", "png", "exr" (default: the printer's)
-  int bit_depth = 8;         // 8 or 16 (default: the printer's)
-  std::string compression;   // default: the printer's
+  std::string dir;                              // absolute path of the output folder
+  FileFormat format = FileFormat::kTiff;        // default: the printer's
+  int bit_depth = 8;                            // 8 or 16 (default: the printer's)
+  Compression compression = Compression::kLzw;  // default: the printer's
   bool operator==(const OutputOptions&) const = default;
 };
 

@@ -12,11 +12,18 @@ namespace {
 
 toml::array Vec(glm::dvec3 v) { return toml::array{v.x, v.y, v.z}; }
 
+template <typename E>
+std::string N(E value) {
+  return std::string(Name(value));
+}
+
 toml::table ObjectTable(const ObjectSpec& o) {
-  toml::table t{{"type", o.type}, {"center_mm", Vec(o.center_mm)}};
-  if (o.type == "sphere") t.insert("radius_mm", o.radius_mm);
-  if (o.type == "box") t.insert("size_mm", Vec(o.size_mm));
-  if (o.type == "rect") t.insert("size_mm", toml::array{o.size_mm.x, o.size_mm.y});
+  toml::table t{{"type", N(o.type)}, {"center_mm", Vec(o.center_mm)}};
+  switch (o.type) {
+    case ObjectType::kSphere: t.insert("radius_mm", o.radius_mm); break;
+    case ObjectType::kBox: t.insert("size_mm", Vec(o.size_mm)); break;
+    case ObjectType::kRect: t.insert("size_mm", toml::array{o.size_mm.x, o.size_mm.y}); break;
+  }
   t.insert("color", Vec(o.color));
   t.insert("specular", o.specular);
   t.insert("shininess", o.shininess);
@@ -27,14 +34,14 @@ toml::table ObjectTable(const ObjectSpec& o) {
 toml::table SceneTable(const SceneSpec& s) {
   toml::table t;
   if (!s.mesh.empty()) t.insert("mesh", s.mesh);
-  if (!s.builtin.empty()) t.insert("builtin", s.builtin);
-  t.insert("placement", s.placement);
-  if (s.placement == "transform") {
+  if (s.builtin) t.insert("builtin", N(*s.builtin));
+  t.insert("placement", N(s.placement));
+  if (s.placement == Placement::kTransform) {
     toml::array m;
     for (double v : s.transform) m.push_back(v);
     t.insert("transform", std::move(m));
   }
-  if (s.placement == "fit") {
+  if (s.placement == Placement::kFit) {
     t.insert("fit", toml::table{{"center_mm", Vec(s.fit_center_mm)}, {"radius_mm", s.fit_radius_mm}});
   }
   t.insert("specular", s.specular);
@@ -56,28 +63,28 @@ toml::table SceneTable(const SceneSpec& s) {
 enum class JobTableUse { kResolved, kIdentity };
 
 toml::table MethodTable(const MethodOptions& m, JobTableUse use) {
-  toml::table t{{"name", m.name}, {"supersample", int64_t(m.supersample)}};
-  if (m.name == "2pp") {
+  toml::table t{{"name", N(m.name)}, {"supersample", int64_t(m.supersample)}};
+  if (m.name == MethodKind::kTwoPlane) {
     t.insert("window", toml::array{int64_t(m.window_x), int64_t(m.window_y)});
-    t.insert("filter", m.filter);
+    t.insert("filter", N(m.filter));
   }
-  if (m.name == "dpp") {
+  if (m.name == MethodKind::kDpp) {
     if (m.level >= 0) {
       t.insert("level", int64_t(m.level));
     } else {
       t.insert("match_2pp", toml::array{int64_t(m.match_2pp_x), int64_t(m.match_2pp_y)});
     }
-    t.insert("selection", m.selection);
-    if (m.selection == "cone" && m.cone_half_angle_deg > 0) {
+    t.insert("selection", N(m.selection));
+    if (m.selection == DppSelection::kCone && m.cone_half_angle_deg > 0) {
       t.insert("cone_half_angle_deg", m.cone_half_angle_deg);
     }
-    t.insert("kernel", m.kernel);
+    t.insert("kernel", N(m.kernel));
     t.insert("keep_lightfield", m.keep_lightfield);
   }
-  t.insert("planes", m.planes);
-  if (m.planes == "orthogonal") {
+  t.insert("planes", N(m.planes));
+  if (m.planes == Planes::kOrthogonal) {
     t.insert("ortho_spacing", m.ortho_spacing);
-    t.insert("ortho_reconstruction", m.ortho_reconstruction);
+    t.insert("ortho_reconstruction", N(m.ortho_reconstruction));
     if (use == JobTableUse::kResolved) t.insert("memory_budget_mb", m.memory_budget_mb);
   }
   return t;
@@ -94,9 +101,9 @@ toml::table JobTable(const Job& job, JobTableUse use) {
   t.insert("lights", std::move(lights));
   t.insert("hologram", toml::table{{"hogels", toml::array{int64_t(job.hogels_x), int64_t(job.hogels_y)}}});
   t.insert("method", MethodTable(job.method, use));
-  toml::table output{{"format", job.output.format},
+  toml::table output{{"format", N(job.output.format)},
                      {"bit_depth", int64_t(job.output.bit_depth)},
-                     {"compression", job.output.compression}};
+                     {"compression", N(job.output.compression)}};
   if (use == JobTableUse::kResolved) output.insert("dir", job.output.dir);
   t.insert("output", std::move(output));
   toml::table printer;

@@ -50,9 +50,9 @@ OutputSpec MakeOutputSpec(const Job& job, const HogelRect& rect, const std::stri
   spec.format = job.output.format;
   spec.compression = job.output.compression;
   spec.encode.orientation = job.printer.orientation;
-  spec.encode.gray = job.printer.pixel_format == "gray";
+  spec.encode.gray = job.printer.pixel_format == PixelFormat::kGray;
   spec.encode.bit_depth = job.output.bit_depth;
-  spec.encode.half_float = job.output.format == "exr";
+  spec.encode.half_float = job.output.format == FileFormat::kExr;
   spec.grid_nx = job.hogels_x;
   spec.rect = rect;
   spec.software = std::string("hogel ") + HOGEL_VERSION;
@@ -94,8 +94,8 @@ int64_t RemovePreviousRun(const OutputDir& dir) {
 std::vector<ManifestEntry> ResumableEntries(const OutputDir& dir, const Job& job,
                                             const OutputSpec& spec, const std::string& job_hash) {
   const GridBounds bounds{job.hogels_x, job.hogels_y};
-  const bool per_row = spec.layout == "per_row";
-  const bool samples = job.method.name == "dpp" && job.method.keep_lightfield;
+  const bool per_row = spec.layout == Layout::kPerRow;
+  const bool samples = job.method.name == MethodKind::kDpp && job.method.keep_lightfield;
   std::map<std::string, ManifestEntry> by_path;  // later entries (the journal) win
   for (ManifestEntry& e : ListedEntries(dir, job_hash, bounds)) {
     std::string expected;

@@ -50,9 +50,9 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
   JobPlan plan;
   plan.hogels = rect.Count();
   const int64_t printer_px_all = int64_t(p.slm_width_px) * p.slm_height_px;
-  int64_t window_px = m.name == "2pp" ? int64_t(m.window_x) * m.window_y : printer_px_all;
+  int64_t window_px = m.name == MethodKind::kTwoPlane ? int64_t(m.window_x) * m.window_y : printer_px_all;
   std::vector<glm::dvec3> dpp_directions;
-  if (m.name == "dpp") {
+  if (m.name == MethodKind::kDpp) {
     if (detailed) {
       plan.dpp = PlanDpp(job, &dpp_directions);
       window_px = plan.dpp->directions;
@@ -64,19 +64,19 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
     }
   }
   plan.samples_per_hogel = window_px * m.supersample * m.supersample;
-  if (detailed && m.planes == "orthogonal") {
+  if (detailed && m.planes == Planes::kOrthogonal) {
     const Window printer = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
     std::vector<glm::dvec3> dirs;
-    if (m.name == "2pp") {
+    if (m.name == MethodKind::kTwoPlane) {
       dirs = WindowDirections(Window{printer.tan_half_x, printer.tan_half_y, m.window_x, m.window_y});
-    } else if (m.name == "direct") {
+    } else if (m.name == MethodKind::kDirect) {
       dirs = WindowDirections(printer);
     } else {
       dirs = dpp_directions;  // the DPP plan's selection, not built twice
     }
     OrthoOptions o;
     o.spacing_factor = m.ortho_spacing;
-    o.nearest = m.ortho_reconstruction == "nearest";
+    o.nearest = m.ortho_reconstruction == OrthoReconstruction::kNearest;
     JobPlan::Ortho ortho;
     ortho.lattice_samples = CountOrthoSamples(dirs, HogelGrid{job.hogels_x, job.hogels_y, p.hogel_pitch_mm}, rect, o);
     ortho.per_hogel_samples = int64_t(dirs.size()) * rect.Count();
@@ -88,30 +88,30 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
   plan.samples_total = plan.samples_per_hogel * plan.hogels;
   const int64_t printer_px = int64_t(p.slm_width_px) * p.slm_height_px;
   plan.printer_pixels = printer_px * plan.hogels;
-  const int channels = p.pixel_format == "gray" ? 1 : 3;
+  const int channels = p.pixel_format == PixelFormat::kGray ? 1 : 3;
   const int64_t encoded = printer_px * channels * (job.output.bit_depth / 8);
   plan.bytes_uncompressed = encoded * plan.hogels;
-  plan.files = p.layout == "per_row" ? (rect.row1 - rect.row0) : plan.hogels;
+  plan.files = p.layout == Layout::kPerRow ? (rect.row1 - rect.row0) : plan.hogels;
   // Per thread: the float hogel image, its oriented copy, the encoded bytes, the traced window
   // and the resampler's intermediate rows. Per-row layouts also hold a row of encoded pages.
   int64_t per_thread = printer_px * 3 * 4 * 2 + encoded + window_px * 3 * 4 +
-                       int64_t(p.slm_width_px) * (m.name == "2pp" ? m.window_y : 0) * 3 * 4;
+                       int64_t(p.slm_width_px) * (m.name == MethodKind::kTwoPlane ? m.window_y : 0) * 3 * 4;
   plan.working_memory_bytes = per_thread * ThreadsInUse();
   // Per hogel of the run: its place in the render list, the resume set and its manifest entry.
   plan.working_memory_bytes += plan.hogels * 256;
-  if (m.planes == "orthogonal") {
+  if (m.planes == Planes::kOrthogonal) {
     // The tile buffer holds at most the whole rectangle's light field, whatever the budget says.
     const int64_t light_field = plan.hogels * plan.samples_per_hogel * 12;
     plan.working_memory_bytes += std::min<int64_t>(m.memory_budget_mb << 20, light_field);
   }
-  if (m.name == "dpp") {
+  if (m.name == MethodKind::kDpp) {
     // The direction set of the level (a sample and a solid angle per triangle, 32 bytes), the
     // gather table (up to 6 taps of 8 bytes per pixel) and the selected directions.
     const int level = ResolveDppLevel(m, Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px));
     plan.working_memory_bytes += DirectionSet::TriangleCount(std::max(0, level)) * 32 +
                                  printer_px_all * 6 * 8 + plan.samples_per_hogel * 24;
   }
-  if (p.layout == "per_row") plan.working_memory_bytes += encoded * (rect.col1 - rect.col0) * 2;
+  if (p.layout == Layout::kPerRow) plan.working_memory_bytes += encoded * (rect.col1 - rect.col0) * 2;
   return plan;
 }
 
@@ -128,23 +128,23 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
                 p.name.c_str(), p.slm_width_px, p.slm_height_px, p.fov_x_deg, p.fov_y_deg,
                 p.hogel_pitch_mm, job.hogels_x, job.hogels_y, (long long)plan.hogels,
                 job.hogels_x * p.hogel_pitch_mm, job.hogels_y * p.hogel_pitch_mm,
-                job.method.name.c_str(), (long long)plan.samples_per_hogel,
-                double(plan.samples_total), (long long)plan.files, job.output.format.c_str(),
-                job.output.bit_depth, job.output.compression.c_str(), job.output.dir.c_str(),
+                Name(job.method.name).data(), (long long)plan.samples_per_hogel,
+                double(plan.samples_total), (long long)plan.files, Name(job.output.format).data(),
+                job.output.bit_depth, Name(job.output.compression).data(), job.output.dir.c_str(),
                 double(plan.printer_pixels), FormatBytes(double(plan.bytes_uncompressed)).c_str(),
                 FormatBytes(double(plan.working_memory_bytes)).c_str());
   std::string out = buf;
   const int quarter_x = std::max(1, p.slm_width_px / 4), quarter_y = std::max(1, p.slm_height_px / 4);
-  const bool quarter = job.method.name == "2pp" ? job.method.window_x == quarter_x && job.method.window_y == quarter_y
-                       : job.method.name == "dpp" && job.method.level < 0
+  const bool quarter = job.method.name == MethodKind::kTwoPlane ? job.method.window_x == quarter_x && job.method.window_y == quarter_y
+                       : job.method.name == MethodKind::kDpp && job.method.level < 0
                            ? job.method.match_2pp_x == quarter_x && job.method.match_2pp_y == quarter_y
                            : false;
-  if (job.method.name == "2pp") {
+  if (job.method.name == MethodKind::kTwoPlane) {
     out += "\nwindow       " + std::to_string(job.method.window_x) + "x" + std::to_string(job.method.window_y) +
            (quarter ? " (a quarter of the printer's " + std::to_string(p.slm_width_px) + "x" +
                           std::to_string(p.slm_height_px) + " per axis, the default)"
                     : "");
-  } else if (job.method.name == "dpp" && job.method.level < 0) {
+  } else if (job.method.name == MethodKind::kDpp && job.method.level < 0) {
     out += "\nmatch_2pp    " + std::to_string(job.method.match_2pp_x) + "x" +
            std::to_string(job.method.match_2pp_y) +
            (quarter ? " (a quarter of the printer's " + std::to_string(p.slm_width_px) + "x" +
@@ -161,7 +161,7 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
                   "%.3f (exact window solid angle)\n"
                   "             resampling table built in %.2f s",
                   d.level, (long long)DirectionSet::TriangleCount(d.level), d.max_sample_sr,
-                  job.method.selection.c_str(), job.method.kernel.c_str(), (long long)d.directions,
+                  Name(job.method.selection).data(), Name(job.method.kernel).data(), (long long)d.directions,
                   (long long)d.inside_window, (long long)d.margin, (long long)d.n2,
                   job.method.level < 0 ? (std::to_string(job.method.match_2pp_x) + "x" +
                                           std::to_string(job.method.match_2pp_y) + ", matched").c_str()

@@ -57,7 +57,7 @@ nlohmann::json ManifestInfo(const Job& job, const std::string& hash,
   j["hogel_version"] = HOGEL_VERSION;
   j["warnings"] = warnings;
   j["printer"] = p.name;
-  j["method"] = job.method.name;
+  j["method"] = NameOf(job.method.name);
   j["geometry"] = {
       {"frame", "millimetres; plate z = 0 centred on the origin; viewer at +z; x right, y up"},
       {"hogel_pitch_mm", p.hogel_pitch_mm},
@@ -77,17 +77,17 @@ nlohmann::json ManifestInfo(const Job& job, const std::string& hash,
         {"rotate_deg_clockwise", p.orientation.rotate_deg},
         {"order", "canonical image mirrored (flip_x, flip_y), then rotated clockwise"}}},
       {"file_size_px", {swap ? w.height : w.width, swap ? w.width : w.height}}};
-  if (job.method.name == "dpp" && job.method.keep_lightfield) {
+  if (job.method.name == MethodKind::kDpp && job.method.keep_lightfield) {
     j["lightfield"] = {{"directions", kDirectionTableName},
                        {"samples", std::string(kLightFieldDir) + "/{row:04}/{col:04}.hls"},
                        {"format", "hogel light field, version 1 (formats/lightfield.h)"}};
   }
-  j["pixels"] = {{"format", job.output.format},
-                 {"channels", p.pixel_format},
+  j["pixels"] = {{"format", NameOf(job.output.format)},
+                 {"channels", NameOf(p.pixel_format)},
                  {"bit_depth", job.output.bit_depth},
-                 {"encoding", job.output.format == "exr" ? "linear, half float" : "sRGB"},
-                 {"compression", job.output.compression},
-                 {"layout", p.layout}};
+                 {"encoding", job.output.format == FileFormat::kExr ? "linear, half float" : "sRGB"},
+                 {"compression", NameOf(job.output.compression)},
+                 {"layout", NameOf(p.layout)}};
   return j;
 }
 
@@ -124,7 +124,7 @@ std::string ResourceProblem(const Job& job, const JobPlan& plan) {
     existing = existing.parent_path();
   }
   struct statvfs fs_info {};
-  if (statvfs(existing.c_str(), &fs_info) == 0 && job.output.compression == "none") {
+  if (statvfs(existing.c_str(), &fs_info) == 0 && job.output.compression == Compression::kNone) {
     const int64_t free_bytes = int64_t(fs_info.f_bavail) * int64_t(fs_info.f_frsize);
     if (plan.bytes_uncompressed > free_bytes) {
       return job.output.dir + ": the output needs " + FormatBytes(double(plan.bytes_uncompressed)) +
@@ -172,7 +172,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   CheckResources(job, plan);
 
   RunStats stats;
-  stats.method = job.method.name;
+  stats.method = NameOf(job.method.name);
   stats.printer = job.printer.name;
   stats.grid_nx = job.hogels_x;
   stats.grid_ny = job.hogels_y;
@@ -197,7 +197,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   const PrinterProfile& p = job.printer;
   Window printer = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
   std::unique_ptr<LightFieldKeeper> keeper;
-  if (job.method.name == "dpp" && job.method.keep_lightfield) {
+  if (job.method.name == MethodKind::kDpp && job.method.keep_lightfield) {
     keeper = std::make_unique<LightFieldKeeper>();
   }
   std::unique_ptr<Method> method;
@@ -228,9 +228,9 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   }
 
   OrthoOptions ortho;
-  if (job.method.planes == "orthogonal") {
+  if (job.method.planes == Planes::kOrthogonal) {
     ortho.spacing_factor = job.method.ortho_spacing;
-    ortho.nearest = job.method.ortho_reconstruction == "nearest";
+    ortho.nearest = job.method.ortho_reconstruction == OrthoReconstruction::kNearest;
     ortho.memory_budget_bytes = job.method.memory_budget_mb << 20;
     try {
       OrthoTileHogels(method->SampleDirections().size(), ortho);
@@ -271,17 +271,17 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   for (const ManifestEntry& e : kept) journal->Append(e);
   if (keeper) keeper->Start(dir, journal.get());
   HogelFileWriter writer(spec, dir, journal.get());
-  Log(o, "rendering " + std::to_string(todo.size()) + " hogels with " + job.method.name + ", " +
+  Log(o, "rendering " + std::to_string(todo.size()) + " hogels with " + NameOf(job.method.name) + ", " +
              std::to_string(stats.samples_per_hogel) + " lines each, " +
              std::to_string(stats.threads) + " threads");
   progress->SetTotal(int64_t(todo.size()));
   RenderTotals t;
   const HogelGrid grid{job.hogels_x, job.hogels_y, p.hogel_pitch_mm};
-  stats.planes = job.method.planes;
+  stats.planes = NameOf(job.method.planes);
   {
     std::optional<ProgressDisplay> display;
     if (o.show_progress) display.emplace(*progress, "hogels", ProgressDisplay::StderrIsTerminal());
-    if (job.method.planes == "orthogonal") {
+    if (job.method.planes == Planes::kOrthogonal) {
       OrthoTotals ot = RenderHogelsOrthogonal(*method, scene, grid, rect, todo, ortho, &writer, progress);
       t = ot.render;
       stats.ortho_lattice_samples = ot.lattice_samples;
@@ -297,7 +297,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
       t = RenderHogels(*method, grid, todo, &writer, progress);
     }
   }
-  if (job.method.planes == "orthogonal") {
+  if (job.method.planes == Planes::kOrthogonal) {
     char buf[256];
     std::snprintf(buf, sizeof buf,
                   "orthogonal planes: %lld lattice samples against %lld per hogel: saving %.1f%% "

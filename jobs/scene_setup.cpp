@@ -24,14 +24,14 @@ SceneDesc BuildScene(const Job& job) {
     }
   } else {
     std::vector<ObjectSpec> objects =
-        spec.builtin.empty() ? spec.objects : BuiltinSceneObjects(spec.builtin);
+        spec.builtin ? BuiltinSceneObjects(*spec.builtin) : spec.objects;
     for (const ObjectSpec& o : objects) AddObject(o, &scene);
   }
   ValidateScene(scene, source);
-  if (spec.placement == "fit") {
+  if (spec.placement == Placement::kFit) {
     TransformScene(FitTransform(SceneBounds(scene), spec.fit_center_mm, spec.fit_radius_mm),
                    &scene);
-  } else if (spec.placement == "transform") {
+  } else if (spec.placement == Placement::kTransform) {
     glm::dmat4 m;
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c) m[c][r] = spec.transform[r * 4 + c];

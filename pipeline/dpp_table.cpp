@@ -131,16 +131,6 @@ uint32_t IndexOf(const std::vector<int64_t>& sorted, int64_t t) {
 
 }  // namespace
 
-const std::vector<std::string>& DppKernels() {
-  static const std::vector<std::string> v{"constant", "linear"};
-  return v;
-}
-
-const std::vector<std::string>& DppSelections() {
-  static const std::vector<std::string> v{"window", "cone"};
-  return v;
-}
-
 std::vector<std::pair<uint32_t, double>> DppTable::SampleWeights(size_t pixel) const {
   std::map<uint32_t, double> w;
   const uint32_t d = uint32_t(triangles.size());
@@ -196,11 +186,10 @@ void DppTable::Gather(const float* samples, std::vector<float>* vertices, float*
   }
 }
 
-DppTable BuildDppTable(const DirectionSet& set, const Window& w, const std::string& kernel,
-                       const std::string& selection, double cone_half_angle_deg) {
+DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kernel,
+                       DppSelection selection, double cone_half_angle_deg) {
   Stopwatch watch;
-  const bool linear = kernel == "linear";
-  if (!linear && kernel != "constant") throw std::invalid_argument("unknown DPP kernel " + kernel);
+  const bool linear = kernel == DppKernel::kLinear;
   DppTable table;
   table.level = set.Level();
   table.taps_per_pixel = linear ? 3 : 1;
@@ -241,9 +230,9 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, const std::stri
   for (int64_t t : needed) {
     needed_deg = std::max(needed_deg, std::acos(std::clamp(set.Sample(t).z, -1.0, 1.0)) * 180 / M_PI);
   }
-  if (selection == "window") {
+  if (selection == DppSelection::kWindow) {
     table.triangles = needed;
-  } else if (selection == "cone") {
+  } else {
     double half = cone_half_angle_deg > 0 ? cone_half_angle_deg : needed_deg;
     if (half < needed_deg) {
       char buf[256];
@@ -260,8 +249,6 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, const std::stri
       }
     }
     table.cone_half_angle_deg = half;
-  } else {
-    throw std::invalid_argument("unknown DPP selection " + selection);
   }
   for (int64_t t : table.triangles) {
     const glm::dvec3& s = set.Sample(t);
@@ -290,8 +277,8 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, const std::stri
 }
 
 std::vector<std::pair<int64_t, double>> DppWeightsAt(const DirectionSet& set, const glm::dvec3& d,
-                                                     const std::string& kernel) {
-  if (kernel != "linear") return {{set.Locate(d), 1.0}};
+                                                     DppKernel kernel) {
+  if (kernel != DppKernel::kLinear) return {{set.Locate(d), 1.0}};
   Adjacency adjacency(set);
   PixelTaps p = LinearTaps(set, adjacency, d);
   std::map<int64_t, double> w;

@@ -22,13 +22,26 @@
 #include <string>
 #include <vector>
 
+#include "common/enum_names.h"
 #include "pipeline/direction_set.h"
 #include "printers/geometry.h"
 
 namespace hogel {
 
-const std::vector<std::string>& DppKernels();     // "constant", "linear"
-const std::vector<std::string>& DppSelections();  // "window", "cone"
+// constant: the sample whose pencil holds the pixel's direction; linear: spherical barycentric.
+enum class DppKernel { kConstant, kLinear };
+// window: the samples the kernel needs for every printer pixel; cone: every sample within a cone.
+enum class DppSelection { kWindow, kCone };
+template <>
+struct EnumNames<DppKernel> {
+  static constexpr std::array<std::pair<DppKernel, std::string_view>, 2> kNames{
+      {{DppKernel::kConstant, "constant"}, {DppKernel::kLinear, "linear"}}};
+};
+template <>
+struct EnumNames<DppSelection> {
+  static constexpr std::array<std::pair<DppSelection, std::string_view>, 2> kNames{
+      {{DppSelection::kWindow, "window"}, {DppSelection::kCone, "cone"}}};
+};
 
 struct DppTable {
   int level = 0;
@@ -62,16 +75,16 @@ struct DppTable {
   void Gather(const float* samples, std::vector<float>* vertices, float* out, size_t pixels) const;
 };
 
-// Builds the table for the printer window. `cone_half_angle_deg` is used for "cone" selections;
+// Builds the table for the printer window. `cone_half_angle_deg` is used for cone selections;
 // 0 picks the smallest cone that holds every sample the window needs. Throws std::invalid_argument
 // (with the numbers) when a given cone is too narrow for the window.
-DppTable BuildDppTable(const DirectionSet& set, const Window& printer, const std::string& kernel,
-                       const std::string& selection, double cone_half_angle_deg);
+DppTable BuildDppTable(const DirectionSet& set, const Window& printer, DppKernel kernel,
+                       DppSelection selection, double cone_half_angle_deg);
 
 // The kernel's weights for one direction, by triangle index (what a table row holds, expanded):
 // for probing directions on vertices, edges and poles.
 std::vector<std::pair<int64_t, double>> DppWeightsAt(const DirectionSet& set, const glm::dvec3& d,
-                                                     const std::string& kernel);
+                                                     DppKernel kernel);
 
 // Exact solid angle (sr) of the window-coordinate rectangle [x0, x1] x [y0, y1] at distance 1.
 double RectangleSolidAngle(double x0, double x1, double y0, double y1);

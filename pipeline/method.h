@@ -11,31 +11,53 @@
 #include <string>
 #include <vector>
 
+#include "common/enum_names.h"
 #include "common/image.h"
+#include "pipeline/dpp_table.h"
+#include "pipeline/resample.h"
 #include "pipeline/ray_scene.h"
 #include "pipeline/window_tracer.h"
 #include "printers/geometry.h"
 
 namespace hogel {
 
+enum class MethodKind { kDirect, kTwoPlane, kDpp };
+// kPerHogel: a pinhole view from every hogel; kOrthogonal: one orthographic image per direction on
+// a plane orthogonal to it (pipeline/ortho.h).
+enum class Planes { kPerHogel, kOrthogonal };
+enum class OrthoReconstruction { kBilinear, kNearest };
+template <>
+struct EnumNames<MethodKind> {
+  static constexpr std::array<std::pair<MethodKind, std::string_view>, 3> kNames{
+      {{MethodKind::kDirect, "direct"}, {MethodKind::kTwoPlane, "2pp"}, {MethodKind::kDpp, "dpp"}}};
+};
+template <>
+struct EnumNames<Planes> {
+  static constexpr std::array<std::pair<Planes, std::string_view>, 2> kNames{
+      {{Planes::kPerHogel, "per_hogel"}, {Planes::kOrthogonal, "orthogonal"}}};
+};
+template <>
+struct EnumNames<OrthoReconstruction> {
+  static constexpr std::array<std::pair<OrthoReconstruction, std::string_view>, 2> kNames{
+      {{OrthoReconstruction::kBilinear, "bilinear"}, {OrthoReconstruction::kNearest, "nearest"}}};
+};
+
 struct MethodOptions {
-  std::string name = "2pp";          // "direct", "2pp" or "dpp"
+  MethodKind name = MethodKind::kTwoPlane;
   int supersample = 1;               // directions per pixel axis (dpp: n x n per pencil)
   int window_x = 320;                // 2pp: traced window size, columns
   int window_y = 256;                // 2pp: rows
-  std::string filter = "lanczos3";   // 2pp: resampling filter, see FilterNames()
+  Filter filter = Filter::kLanczos3;  // 2pp: resampling filter
   int level = -1;                    // dpp: subdivision level 0..9, or -1 to use match_2pp
   int match_2pp_x = 320;             // dpp: the 2PP window whose largest pixel solid angle the
   int match_2pp_y = 256;             //      level's largest sample must not exceed (seed's rule)
-  std::string selection = "window";  // dpp: "window" or "cone"
+  DppSelection selection = DppSelection::kWindow;
   double cone_half_angle_deg = 0;    // dpp cone: half-angle around +z, 0 = as narrow as possible
-  std::string kernel = "linear";     // dpp: "constant" or "linear"
+  DppKernel kernel = DppKernel::kLinear;
   bool keep_lightfield = false;      // dpp: also write the samples (formats/lightfield.h)
-  // "per_hogel": a pinhole view from every hogel; "orthogonal": one orthographic image per
-  // direction on a plane orthogonal to it (pipeline/ortho.h).
-  std::string planes = "per_hogel";
+  Planes planes = Planes::kPerHogel;
   double ortho_spacing = 1.0;                 // orthogonal: sample spacing in hogel pitches
-  std::string ortho_reconstruction = "bilinear";  // orthogonal: "bilinear" or "nearest"
+  OrthoReconstruction ortho_reconstruction = OrthoReconstruction::kBilinear;  // orthogonal
   int64_t memory_budget_mb = 1024;            // orthogonal: bound on the light-field tile buffer
   bool operator==(const MethodOptions&) const = default;
 };
@@ -57,7 +79,6 @@ class SampleSink {
   virtual void ConsumeSamples(HogelIndex hogel, const std::vector<float>& rgb) = 0;
 };
 
-const std::vector<std::string>& MethodNames();
 
 // The pixel-centre directions of a window, row-major (row 0 at the top).
 std::vector<glm::dvec3> WindowDirections(const Window& window);
@@ -98,8 +119,7 @@ class Method {
   virtual void FinishHogel(HogelIndex hogel, const std::vector<float>& samples, ImageF* out,
                            int slot, HogelCounters* counters) = 0;
 
-  // Throws std::invalid_argument naming the valid methods for an unknown name, or describing a
-  // DPP configuration that cannot work. `keep` receives DPP samples when keep_lightfield is set.
+  // Throws std::invalid_argument describing a DPP configuration that cannot work. `keep` receives DPP samples when keep_lightfield is set.
   static std::unique_ptr<Method> Create(const MethodOptions& options, const RayScene& scene,
                                         const Window& printer_window, SampleSink* keep = nullptr);
 };

@@ -204,11 +204,6 @@ std::vector<glm::dvec3> WindowDirections(const Window& w) {
   return dirs;
 }
 
-const std::vector<std::string>& MethodNames() {
-  static const std::vector<std::string> v{"direct", "2pp", "dpp"};
-  return v;
-}
-
 int ResolveDppLevel(const MethodOptions& o, const Window& printer) {
   if (o.level >= 0) return o.level;
   return MatchLevel(Window{printer.tan_half_x, printer.tan_half_y, o.match_2pp_x, o.match_2pp_y});
@@ -216,18 +211,18 @@ int ResolveDppLevel(const MethodOptions& o, const Window& printer) {
 
 std::unique_ptr<Method> Method::Create(const MethodOptions& o, const RayScene& scene,
                                        const Window& printer, SampleSink* keep) {
-  if (o.name == "direct") return std::make_unique<DirectMethod>(scene, printer, o.supersample);
-  if (o.name == "2pp") return std::make_unique<TwoPlaneMethod>(scene, printer, o);
-  if (o.name == "dpp") {
-    int level = ResolveDppLevel(o, printer);
-    if (level < 0) {
-      throw std::invalid_argument("no DPP level up to 9 has samples as fine as a pixel of a " +
-                                  std::to_string(o.match_2pp_x) + "x" +
-                                  std::to_string(o.match_2pp_y) + " 2PP window; give a level");
-    }
-    return std::make_unique<DppMethod>(scene, printer, o, level, keep);
+  switch (o.name) {
+    case MethodKind::kDirect: return std::make_unique<DirectMethod>(scene, printer, o.supersample);
+    case MethodKind::kTwoPlane: return std::make_unique<TwoPlaneMethod>(scene, printer, o);
+    case MethodKind::kDpp: break;
   }
-  throw std::invalid_argument("unknown method '" + o.name + "'; the methods are direct, 2pp, dpp");
+  const int level = ResolveDppLevel(o, printer);
+  if (level < 0) {
+    throw std::invalid_argument("no DPP level up to 9 has samples as fine as a pixel of a " +
+                                std::to_string(o.match_2pp_x) + "x" +
+                                std::to_string(o.match_2pp_y) + " 2PP window; give a level");
+  }
+  return std::make_unique<DppMethod>(scene, printer, o, level, keep);
 }
 
 }  // namespace hogel

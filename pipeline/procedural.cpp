@@ -52,34 +52,24 @@ Mesh MakeBox(glm::vec3 c, glm::vec3 h) {
 
 }  // namespace
 
-const std::vector<std::string>& ObjectTypes() {
-  static const std::vector<std::string> v{"sphere", "box", "rect"};
-  return v;
-}
-
-const std::vector<std::string>& BuiltinScenes() {
-  static const std::vector<std::string> v{"demo"};
-  return v;
-}
-
 void AddObject(const ObjectSpec& spec, SceneDesc* scene) {
   Material mat;
   mat.base_color = glm::vec3(spec.color);
   mat.specular = float(spec.specular);
   mat.shininess = float(spec.shininess);
-  if (spec.checker > 0 && spec.type != "sphere") {
+  if (spec.checker > 0 && spec.type != ObjectType::kSphere) {
     mat.texture = AddChecker(spec.checker, mat.base_color, scene);
     mat.base_color = glm::vec3(1.0f);
   }
   scene->materials.push_back(mat);
   int material = int(scene->materials.size() - 1);
   glm::vec3 c(spec.center_mm);
-  if (spec.type == "sphere") {
+  if (spec.type == ObjectType::kSphere) {
     scene->spheres.push_back({c, float(spec.radius_mm), material});
     return;
   }
   Mesh mesh;
-  if (spec.type == "box") {
+  if (spec.type == ObjectType::kBox) {
     mesh = MakeBox(c, glm::vec3(spec.size_mm) * 0.5f);
   } else {
     glm::vec3 h(spec.size_mm.x * 0.5, spec.size_mm.y * 0.5, 0.0);
@@ -91,13 +81,13 @@ void AddObject(const ObjectSpec& spec, SceneDesc* scene) {
   scene->meshes.push_back(std::move(mesh));
 }
 
-std::vector<ObjectSpec> BuiltinSceneObjects(const std::string& name) {
-  if (name != "demo") throw std::invalid_argument("unknown built-in scene '" + name + "'");
+std::vector<ObjectSpec> BuiltinSceneObjects(BuiltinScene scene) {
+  (void)scene;  // kDemo is the only one
   // A scene in front of, across and behind the plate of a 16 x 16-hogel, 2 mm hologram
   // (32 x 32 mm): a checkered wall behind, spheres at three depths, a box through the plate.
   auto sphere = [](glm::dvec3 c, double r, glm::dvec3 color) {
     ObjectSpec s;
-    s.type = "sphere";
+    s.type = ObjectType::kSphere;
     s.center_mm = c;
     s.radius_mm = r;
     s.color = color;
@@ -106,14 +96,14 @@ std::vector<ObjectSpec> BuiltinSceneObjects(const std::string& name) {
     return s;
   };
   ObjectSpec wall;
-  wall.type = "rect";
+  wall.type = ObjectType::kRect;
   wall.center_mm = {0, 0, -24};
   wall.size_mm = {90, 90, 0};
   wall.color = {0.85, 0.8, 0.7};
   wall.specular = 0.0;
   wall.checker = 9;
   ObjectSpec box;
-  box.type = "box";
+  box.type = ObjectType::kBox;
   box.center_mm = {6, 6, 0};
   box.size_mm = {8, 8, 8};
   box.color = {0.2, 0.35, 0.9};

@@ -5,13 +5,27 @@
 #include <string>
 #include <vector>
 
+#include "common/enum_names.h"
 #include "pipeline/scene.h"
 
 namespace hogel {
 
+enum class ObjectType { kSphere, kBox, kRect };  // kRect: a rectangle in the plane z = centre.z
+enum class BuiltinScene { kDemo };
+template <>
+struct EnumNames<ObjectType> {
+  static constexpr std::array<std::pair<ObjectType, std::string_view>, 3> kNames{
+      {{ObjectType::kSphere, "sphere"}, {ObjectType::kBox, "box"}, {ObjectType::kRect, "rect"}}};
+};
+template <>
+struct EnumNames<BuiltinScene> {
+  static constexpr std::array<std::pair<BuiltinScene, std::string_view>, 1> kNames{
+      {{BuiltinScene::kDemo, "demo"}}};
+};
+
 // One object of a job's [[scene.objects]] list.
 struct ObjectSpec {
-  std::string type = "sphere";     // "sphere", "box" or "rect"
+  ObjectType type = ObjectType::kSphere;
   glm::dvec3 center_mm{0.0};       // centre of the sphere / box / rectangle
   double radius_mm = 1.0;          // sphere only
   glm::dvec3 size_mm{10.0};        // box: edge lengths; rect: [width, height] in the xy plane
@@ -22,12 +36,9 @@ struct ObjectSpec {
   bool operator==(const ObjectSpec&) const = default;
 };
 
-const std::vector<std::string>& ObjectTypes();
-const std::vector<std::string>& BuiltinScenes();
-
 // Adds one object (with its own material, and texture when checkered).
 void AddObject(const ObjectSpec& spec, SceneDesc* scene);
-// The objects of a built-in scene ("demo"); throws std::invalid_argument for an unknown name.
-std::vector<ObjectSpec> BuiltinSceneObjects(const std::string& name);
+// The objects of a built-in scene.
+std::vector<ObjectSpec> BuiltinSceneObjects(BuiltinScene scene);
 
 }  // namespace hogel

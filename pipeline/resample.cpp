@@ -14,35 +14,34 @@ double Sinc(double x) {
 }
 
 // Kernel value at x (in source pixels) and its support radius.
-double Kernel(const std::string& f, double x) {
+double Kernel(Filter f, double x) {
   x = std::abs(x);
-  if (f == "bilinear") return x < 1 ? 1 - x : 0;
-  if (f == "catmull-rom") {
-    if (x < 1) return 1.5 * x * x * x - 2.5 * x * x + 1;
-    if (x < 2) return -0.5 * x * x * x + 2.5 * x * x - 4 * x + 2;
-    return 0;
+  switch (f) {
+    case Filter::kBilinear: return x < 1 ? 1 - x : 0;
+    case Filter::kCatmullRom:
+      if (x < 1) return 1.5 * x * x * x - 2.5 * x * x + 1;
+      if (x < 2) return -0.5 * x * x * x + 2.5 * x * x - 4 * x + 2;
+      return 0;
+    case Filter::kLanczos3: return x < 3 ? Sinc(x) * Sinc(x / 3) : 0;
+    case Filter::kNearest: return 0;  // nearest has its own one-tap table
   }
-  if (f == "lanczos3") return x < 3 ? Sinc(x) * Sinc(x / 3) : 0;
   return 0;
 }
 
-double Support(const std::string& f) {
-  if (f == "bilinear") return 1;
-  if (f == "catmull-rom") return 2;
-  return 3;
+double Support(Filter f) {
+  switch (f) {
+    case Filter::kBilinear: return 1;
+    case Filter::kCatmullRom: return 2;
+    default: return 3;
+  }
 }
 
 }  // namespace
 
-const std::vector<std::string>& FilterNames() {
-  static const std::vector<std::string> v{"nearest", "bilinear", "catmull-rom", "lanczos3"};
-  return v;
-}
-
-Resampler::Axis Resampler::BuildAxis(int src, int dst, const std::string& filter) {
+Resampler::Axis Resampler::BuildAxis(int src, int dst, Filter filter) {
   Axis axis;
   const double ratio = double(src) / dst;
-  if (filter == "nearest") {
+  if (filter == Filter::kNearest) {
     axis.taps = 1;
     for (int i = 0; i < dst; ++i) {
       double s = (i + 0.5) * ratio - 0.5;
@@ -75,11 +74,8 @@ Resampler::Axis Resampler::BuildAxis(int src, int dst, const std::string& filter
   return axis;
 }
 
-Resampler::Resampler(int src_w, int src_h, int dst_w, int dst_h, const std::string& filter)
+Resampler::Resampler(int src_w, int src_h, int dst_w, int dst_h, Filter filter)
     : src_w_(src_w), src_h_(src_h), dst_w_(dst_w), dst_h_(dst_h) {
-  if (std::find(FilterNames().begin(), FilterNames().end(), filter) == FilterNames().end()) {
-    throw std::invalid_argument("unknown filter '" + filter + "'");
-  }
   x_ = BuildAxis(src_w, dst_w, filter);
   y_ = BuildAxis(src_h, dst_h, filter);
 }

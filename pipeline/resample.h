@@ -4,7 +4,7 @@
 // taps and weights depend only on the two sizes, so they are computed once per job and applied to
 // every hogel: two passes of short dot products, no per-pixel kernel evaluation.
 //
-// Filters: "nearest", "bilinear" (triangle), "catmull-rom" (cubic, B = 0, C = 1/2) and "lanczos3".
+// Filters: nearest, bilinear (triangle), catmull-rom (cubic, B = 0, C = 1/2) and lanczos3.
 // When shrinking, the kernel is widened by the ratio (proper antialiasing). Edges clamp to the
 // border pixel. Results are clamped at 0: ringing must not produce negative light.
 #pragma once
@@ -12,16 +12,22 @@
 #include <string>
 #include <vector>
 
+#include "common/enum_names.h"
 #include "common/image.h"
 
 namespace hogel {
 
-const std::vector<std::string>& FilterNames();
+enum class Filter { kNearest, kBilinear, kCatmullRom, kLanczos3 };
+template <>
+struct EnumNames<Filter> {
+  static constexpr std::array<std::pair<Filter, std::string_view>, 4> kNames{
+      {{Filter::kNearest, "nearest"}, {Filter::kBilinear, "bilinear"},
+       {Filter::kCatmullRom, "catmull-rom"}, {Filter::kLanczos3, "lanczos3"}}};
+};
 
 class Resampler {
  public:
-  // Throws std::invalid_argument for an unknown filter name.
-  Resampler(int src_w, int src_h, int dst_w, int dst_h, const std::string& filter);
+  Resampler(int src_w, int src_h, int dst_w, int dst_h, Filter filter);
 
   // dst is resized to dst_w x dst_h with src's channel count. `scratch` is caller-owned so that
   // worker threads reuse it. Thread-safe.
@@ -36,7 +42,7 @@ class Resampler {
     std::vector<int> index;      // dst * taps source indices
     std::vector<float> weight;   // dst * taps weights, summing to 1 per destination pixel
   };
-  static Axis BuildAxis(int src, int dst, const std::string& filter);
+  static Axis BuildAxis(int src, int dst, Filter filter);
 
   int src_w_, src_h_, dst_w_, dst_h_;
   Axis x_, y_;

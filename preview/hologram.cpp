@@ -94,7 +94,9 @@ PrintedHologram PrintedHologram::FromManifest(const std::string& dir, const std:
                                   std::to_string(p.layout_.orientation.rotate_deg) + " degrees");
     }
     p.layout_.linear = m.at("pixels").at("encoding").get<std::string>().rfind("linear", 0) == 0;
-    p.method_ = m.value("method", "");
+    const std::optional<MethodKind> method = FromName<MethodKind>(m.value("method", std::string()));
+    if (!method) throw InputError(where, "bad manifest: 'method' is not direct, 2pp or dpp");
+    p.method_ = *method;
     const GridBounds bounds{nx, ny};
     const auto& files = m.at("files");
     if (!files.is_array()) throw InputError(where, "bad manifest: 'files' is not a list");

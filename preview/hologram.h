@@ -16,6 +16,7 @@
 
 #include "common/image.h"
 #include "printers/geometry.h"
+#include "pipeline/method.h"
 #include "printers/profile.h"
 
 namespace hogel {
@@ -37,7 +38,7 @@ class PrintedHologram {
   const std::string& Dir() const { return dir_; }
   const HogelGrid& Grid() const { return grid_; }
   const Window& CanonicalWindow() const { return layout_.window; }  // W x H over the printer's fov
-  const std::string& Method() const { return method_; }
+  MethodKind Method() const { return method_; }
 
   // The canonical (unoriented) image of a hogel in linear light. Thread-safe.
   ImageF DecodeHogel(HogelIndex h) const;
@@ -59,7 +60,7 @@ class PrintedHologram {
   };
   Layout layout_;
   friend struct HologramDecoder;
-  std::string method_;
+  MethodKind method_ = MethodKind::kDirect;
   bool verify_ = true;
   struct File {
     std::string path;  // relative

@@ -69,7 +69,7 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
       : fs::path(o.output).replace_extension("").string();
   std::printf("hogel %d,%d: %s\n", hi.col, hi.row, h.FileOf(hi).first.c_str());
   const std::string stats_path = (fs::path(o.dir) / kStatsName).string();
-  if (h.Method() == "dpp" && fs::exists(stats_path)) {
+  if (h.Method() == MethodKind::kDpp && fs::exists(stats_path)) {
     RunStats s = ReadStats(stats_path);
     DirectionSet set(s.dpp_level);
     const Window& w = h.CanonicalWindow();
@@ -99,7 +99,7 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
     if (fs::exists(kept)) {
       DirectionTable table = ReadDirectionTable((fs::path(o.dir) / kDirectionTableName).string());
       HogelSamples samples = ReadHogelSamples(kept);
-      DppTable constant = BuildDppTable(DirectionSet(table.level), w, "constant", "window", 0);
+      DppTable constant = BuildDppTable(DirectionSet(table.level), w, DppKernel::kConstant, DppSelection::kWindow, 0);
       ImageF lf(w.width, w.height, 3);
       std::vector<float> scratch;
       // The kept samples are in the job's selection order; map the constant kernel's onto them.
@@ -161,7 +161,7 @@ void Sweep(const PrintedHologram& h, const PreviewOptions& o, double distance, c
       frames.push_back(views[size_t(r) * o.sweep_columns + c]);
     }
   WriteSweepGif((fs::path(dir) / "sweep.gif").string(), frames, scale, 6);
-  WriteSweepTables(dir, entries, h.Method());
+  WriteSweepTables(dir, entries, NameOf(h.Method()));
   WriteSweepPage((fs::path(dir) / "index.html").string(), views, entries, o.sweep_columns,
                  o.sweep_rows, scale, "hogel preview: " + fs::path(o.dir).filename().string());
   if (truth) WriteContactSheet((fs::path(dir) / "truth.png").string(), truths, o.sweep_columns, small);
@@ -219,7 +219,7 @@ void RunPreview(const PreviewOptions& o) {
     std::printf("ground truth: %s.truth.png, error x4: %s.error.png\n", stem.c_str(), stem.c_str());
     std::printf("PSNR %.2f dB, SSIM %.4f, max error %.4f (sRGB, 0..1)\n", m.psnr_db, m.ssim, m.max_abs);
     SweepEntry e = Describe(eye);
-    nlohmann::json j = {{"method", h.Method()},
+    nlohmann::json j = {{"method", NameOf(h.Method())},
                         {"eye_mm", {eye.x, eye.y, eye.z}},
                         {"angle_deg", e.angle_deg},
                         {"pupil_mm", o.pupil_mm},

@@ -4,14 +4,29 @@
 #include <cstring>
 #include <functional>
 #include <unordered_map>
+#include <optional>
 #include <vector>
+
+#include "common/enum_names.h"
 
 namespace hogel {
 namespace {
 
-// Walks the pattern calling emit(literal) and field(name, width); returns an error or "".
+enum class Field { kCol, kRow, kIndex, kExt };
+
+}  // namespace
+
+template <>
+struct EnumNames<Field> {
+  static constexpr std::array<std::pair<Field, std::string_view>, 4> kNames{
+      {{Field::kCol, "col"}, {Field::kRow, "row"}, {Field::kIndex, "index"}, {Field::kExt, "ext"}}};
+};
+
+namespace {
+
+// Walks the pattern calling literal(text) and field(field, width); returns an error or "".
 std::string Walk(const std::string& p, const std::function<void(const std::string&)>& literal,
-                 const std::function<bool(const std::string&, int)>& field) {
+                 const std::function<void(Field, int)>& field) {
   size_t i = 0;
   while (i < p.size()) {
     if (p[i] == '}') return "unmatched '}' at character " + std::to_string(i + 1);
@@ -34,9 +49,11 @@ std::string Walk(const std::string& p, const std::function<void(const std::strin
       }
       width = std::stoi(spec);
     }
-    if (!field(name, width)) {
+    const std::optional<Field> f = FromName<Field>(name);
+    if (!f) {
       return "unknown field '{" + name.substr(0, 40) + "}'; the fields are {col}, {row}, {index}, {ext}";
     }
+    field(*f, width);
     i = close + 1;
   }
   return "";
@@ -51,12 +68,10 @@ std::string ParsePattern(const std::string& pattern, PatternFields* fields) {
   if (pattern.find("..") != std::string::npos) return "must not contain '..'";
   return Walk(
       pattern, [](const std::string&) {},
-      [&](const std::string& name, int) {
-        if (name == "col") fields->has_col = true;
-        else if (name == "row") fields->has_row = true;
-        else if (name == "index") fields->has_index = true;
-        else if (name != "ext") return false;
-        return true;
+      [&](Field f, int) {
+        fields->has_col |= f == Field::kCol;
+        fields->has_row |= f == Field::kRow;
+        fields->has_index |= f == Field::kIndex;
       });
 }
 
@@ -65,16 +80,15 @@ std::string ExpandPattern(const std::string& pattern, int col, int row, long lon
   std::string out;
   Walk(
       pattern, [&](const std::string& s) { out += s; },
-      [&](const std::string& name, int width) {
-        if (name == "ext") {
+      [&](Field f, int width) {
+        if (f == Field::kExt) {
           out += ext;
-          return true;
+          return;
         }
-        long long v = name == "col" ? col : name == "row" ? row : index;
+        const long long v = f == Field::kCol ? col : f == Field::kRow ? row : index;
         char buf[128];  // widths are at most 99 digits (ParsePattern)
         std::snprintf(buf, sizeof buf, "%0*lld", width, v);
         out += buf;
-        return true;
       });
   return out;
 }
@@ -92,18 +106,15 @@ int Digits(long long v) {
 
 struct Token {
   std::string literal;  // a literal character, or empty for a field
-  std::string field;
+  Field field = Field::kExt;
   int width = 0;
 };
 
 std::vector<Token> Tokens(const std::string& pattern) {
   std::vector<Token> tokens;
   Walk(
-      pattern, [&](const std::string& s) { tokens.push_back({s, "", 0}); },
-      [&](const std::string& name, int width) {
-        tokens.push_back({"", name, width});
-        return true;
-      });
+      pattern, [&](const std::string& s) { tokens.push_back({s, Field::kExt, 0}); },
+      [&](Field f, int width) { tokens.push_back({"", f, width}); });
   return tokens;
 }
 
@@ -115,12 +126,14 @@ bool DecodesUniquely(const std::vector<Token>& tokens, long long max_col, long l
                      long long max_index, const std::string& ext) {
   for (size_t i = 0; i < tokens.size(); ++i) {
     const Token& t = tokens[i];
-    if (!t.literal.empty() || t.field == "ext") continue;
-    const long long max = t.field == "col" ? max_col : t.field == "row" ? max_row : max_index;
+    if (!t.literal.empty() || t.field == Field::kExt) continue;
+    const long long max = t.field == Field::kCol ? max_col : t.field == Field::kRow ? max_row : max_index;
     if (t.width >= Digits(max)) continue;  // fixed width
     if (i + 1 == tokens.size()) continue;  // at the end
     const Token& next = tokens[i + 1];
-    const char c = !next.literal.empty() ? next.literal[0] : next.field == "ext" && !ext.empty() ? ext[0] : '0';
+    const char c = !next.literal.empty()                     ? next.literal[0]
+                   : next.field == Field::kExt && !ext.empty() ? ext[0]
+                                                               : '0';
     if (c < '0' || c > '9') continue;
     return false;
   }

@@ -19,10 +19,6 @@ constexpr double kMaxPitchMm = 100.0;
 constexpr int64_t kMaxHogelsPerAxis = 100000;
 constexpr int64_t kMaxSlmPx = 16384;
 
-bool Contains(const std::vector<std::string>& v, const std::string& s) {
-  return std::find(v.begin(), v.end(), s) != v.end();
-}
-
 std::string Num(double v) {
   std::ostringstream out;
   out.precision(17);
@@ -34,27 +30,20 @@ std::string Num(double v) {
 
 }  // namespace
 
-const std::vector<std::string>& PixelFormats() {
-  static const std::vector<std::string> v{"rgb", "gray"};
-  return v;
+const std::vector<Compression>& CompressionsFor(FileFormat format) {
+  static const std::vector<Compression> tiff{Compression::kNone, Compression::kLzw, Compression::kDeflate};
+  static const std::vector<Compression> png{Compression::kDeflate};
+  static const std::vector<Compression> exr{Compression::kNone, Compression::kZip};
+  switch (format) {
+    case FileFormat::kTiff: return tiff;
+    case FileFormat::kPng: return png;
+    case FileFormat::kExr: return exr;
+  }
+  return tiff;
 }
-const std::vector<std::string>& FileFormats() {
-  static const std::vector<std::string> v{"tiff", "png", "exr"};
-  return v;
-}
-const std::vector<std::string>& Layouts() {
-  static const std::vector<std::string> v{"per_hogel", "per_row"};
-  return v;
-}
-const std::vector<std::string>& CompressionsFor(const std::string& file_format) {
-  static const std::vector<std::string> tiff{"none", "lzw", "deflate"};
-  static const std::vector<std::string> png{"deflate"};
-  static const std::vector<std::string> exr{"none", "zip"};
-  static const std::vector<std::string> none{};
-  if (file_format == "tiff") return tiff;
-  if (file_format == "png") return png;
-  if (file_format == "exr") return exr;
-  return none;
+
+std::string FormatExtension(FileFormat format) {
+  return format == FileFormat::kTiff ? "tif" : std::string(Name(format));
 }
 
 std::vector<std::pair<std::string, std::string>> PrinterProfile::Check() const {
@@ -77,33 +66,32 @@ std::vector<std::pair<std::string, std::string>> PrinterProfile::Check() const {
       break;
     }
   }
-  if (!Contains(PixelFormats(), pixel_format)) bad("pixel_format", "must be \"rgb\" or \"gray\"");
   if (bit_depth != 8 && bit_depth != 16) bad("bit_depth", "must be 8 or 16");
   int r = orientation.rotate_deg;
   if (r != 0 && r != 90 && r != 180 && r != 270) {
     bad("orientation.rotate_deg", "is " + std::to_string(r) + "; expected 0, 90, 180 or 270");
   }
-  if (!Contains(FileFormats(), file_format)) {
-    bad("files.format", "must be \"tiff\", \"png\" or \"exr\"");
-  } else if (!Contains(CompressionsFor(file_format), compression)) {
-    std::string valid;
-    for (const auto& c : CompressionsFor(file_format)) valid += (valid.empty() ? "" : ", ") + c;
-    bad("files.compression", "is \"" + ShortValue(compression) + "\", which " + file_format +
-                                 " files do not support; expected one of " + valid);
+  const std::vector<Compression>& valid = CompressionsFor(file_format);
+  if (std::find(valid.begin(), valid.end(), compression) == valid.end()) {
+    std::string names;
+    for (Compression c : valid) names += (names.empty() ? "" : ", ") + std::string(Name(c));
+    bad("files.compression", "is \"" + std::string(Name(compression)) + "\", which " +
+                                 std::string(Name(file_format)) +
+                                 " files do not support; expected one of " + names);
   }
-  if (file_format == "exr" && bit_depth != 16) {
+  if (file_format == FileFormat::kExr && bit_depth != 16) {
     bad("bit_depth", "must be 16 for exr files (half float)");
   }
-  if (layout == "per_row" && file_format != "tiff") {
+  if (layout == Layout::kPerRow && file_format != FileFormat::kTiff) {
     bad("files.layout", "\"per_row\" writes multi-page TIFF files; it needs format = \"tiff\"");
   }
   PatternFields fields;
   std::string pattern_error = ParsePattern(file_pattern, &fields);
   if (!pattern_error.empty()) {
     bad("files.pattern", "\"" + ShortValue(file_pattern) + "\" " + pattern_error);
-  } else if (layout == "per_row" && !fields.has_row) {
+  } else if (layout == Layout::kPerRow && !fields.has_row) {
     bad("files.pattern", "must name {row} for the per_row layout (one file per hogel row)");
-  } else if (layout == "per_hogel" && !(fields.has_col && fields.has_row) && !fields.has_index) {
+  } else if (layout == Layout::kPerHogel && !(fields.has_col && fields.has_row) && !fields.has_index) {
     bad("files.pattern", "must name {col} and {row}, or {index}, so that every hogel gets its "
                          "own file");
   }
@@ -127,7 +115,7 @@ PrinterProfile ReadPrinter(ConfigTable& t) {
   if (!t.Has("fov_deg")) t.Error("fov_deg", "is missing; expected [horizontal, vertical] degrees");
   p.fov_x_deg = fov[0];
   p.fov_y_deg = fov[1];
-  p.pixel_format = t.String("pixel_format", p.pixel_format, PixelFormats());
+  p.pixel_format = t.Enum("pixel_format", p.pixel_format);
   p.bit_depth = int(t.Integer("bit_depth", p.bit_depth, 1, 64));
   if (auto o = t.Table("orientation")) {
     p.orientation.flip_x = o->Bool("flip_x", false);
@@ -135,10 +123,10 @@ PrinterProfile ReadPrinter(ConfigTable& t) {
     p.orientation.rotate_deg = int(o->Integer("rotate_deg", 0, -360, 360));
   }
   if (auto f = t.Table("files")) {
-    p.layout = f->String("layout", p.layout, Layouts());
+    p.layout = f->Enum("layout", p.layout);
     p.file_pattern = f->String("pattern", p.file_pattern);
-    p.file_format = f->String("format", p.file_format, FileFormats());
-    p.compression = f->String("compression", p.compression);
+    p.file_format = f->Enum("format", p.file_format);
+    p.compression = f->Enum("compression", p.compression);
   }
   for (const auto& [key, message] : p.Check()) t.Error(key, message);
   return p;
@@ -163,15 +151,15 @@ void AddPrinterToToml(const PrinterProfile& p, toml::table* out) {
   out->insert("max_hogels", toml::array{int64_t(p.max_hogels_x), int64_t(p.max_hogels_y)});
   out->insert("slm_resolution_px", toml::array{int64_t(p.slm_width_px), int64_t(p.slm_height_px)});
   out->insert("fov_deg", toml::array{p.fov_x_deg, p.fov_y_deg});
-  out->insert("pixel_format", p.pixel_format);
+  out->insert("pixel_format", std::string(Name(p.pixel_format)));
   out->insert("bit_depth", int64_t(p.bit_depth));
   out->insert("orientation", toml::table{{"flip_x", p.orientation.flip_x},
                                          {"flip_y", p.orientation.flip_y},
                                          {"rotate_deg", int64_t(p.orientation.rotate_deg)}});
-  out->insert("files", toml::table{{"layout", p.layout},
+  out->insert("files", toml::table{{"layout", std::string(Name(p.layout))},
                                    {"pattern", p.file_pattern},
-                                   {"format", p.file_format},
-                                   {"compression", p.compression}});
+                                   {"format", std::string(Name(p.file_format))},
+                                   {"compression", std::string(Name(p.compression))}});
 }
 
 std::string PrinterToToml(const PrinterProfile& p) {

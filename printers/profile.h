@@ -20,6 +20,38 @@ struct Orientation {
   bool operator==(const Orientation&) const = default;
 };
 
+enum class PixelFormat { kRgb, kGray };           // kGray: Rec. 709 luminance, one channel
+enum class Layout { kPerHogel, kPerRow };          // kPerRow: one multi-page TIFF per hogel row
+enum class FileFormat { kTiff, kPng, kExr };
+enum class Compression { kNone, kLzw, kDeflate, kZip };
+
+template <>
+struct EnumNames<PixelFormat> {
+  static constexpr std::array<std::pair<PixelFormat, std::string_view>, 2> kNames{
+      {{PixelFormat::kRgb, "rgb"}, {PixelFormat::kGray, "gray"}}};
+};
+template <>
+struct EnumNames<Layout> {
+  static constexpr std::array<std::pair<Layout, std::string_view>, 2> kNames{
+      {{Layout::kPerHogel, "per_hogel"}, {Layout::kPerRow, "per_row"}}};
+};
+template <>
+struct EnumNames<FileFormat> {
+  static constexpr std::array<std::pair<FileFormat, std::string_view>, 3> kNames{
+      {{FileFormat::kTiff, "tiff"}, {FileFormat::kPng, "png"}, {FileFormat::kExr, "exr"}}};
+};
+template <>
+struct EnumNames<Compression> {
+  static constexpr std::array<std::pair<Compression, std::string_view>, 4> kNames{
+      {{Compression::kNone, "none"}, {Compression::kLzw, "lzw"}, {Compression::kDeflate, "deflate"},
+       {Compression::kZip, "zip"}}};
+};
+
+// The compressions a file format supports, the format's default last.
+const std::vector<Compression>& CompressionsFor(FileFormat format);
+// The file name extension for a format ("tif", "png", "exr").
+std::string FormatExtension(FileFormat format);
+
 struct PrinterProfile {
   std::string name;
   std::string description;
@@ -30,26 +62,21 @@ struct PrinterProfile {
   int slm_height_px = 1;
   double fov_x_deg = 90.0;  // full horizontal field of view of the hogel window, degrees
   double fov_y_deg = 90.0;
-  std::string pixel_format = "rgb";  // "rgb" or "gray"
+  PixelFormat pixel_format = PixelFormat::kRgb;
   int bit_depth = 8;                 // 8 or 16 (16 = half float for EXR)
   Orientation orientation;
-  std::string layout = "per_hogel";  // "per_hogel" files, or "per_row" multi-page TIFFs
+  Layout layout = Layout::kPerHogel;
   // Relative path of each file; fields {col}, {row}, {index}, {ext}, with optional zero padding as
   // in {row:04}. Per-hogel layouts must name {col} and {row} (or {index}); per-row ones {row}.
   std::string file_pattern = "row_{row:04}/hogel_{row:04}_{col:04}.{ext}";
-  std::string file_format = "tiff";  // "tiff", "png" or "exr"
-  std::string compression = "lzw";   // tiff: none|lzw|deflate; png: deflate; exr: none|zip
+  FileFormat file_format = FileFormat::kTiff;
+  Compression compression = Compression::kLzw;  // tiff: none|lzw|deflate; png: deflate; exr: none|zip
 
   // Every problem as (key, message); empty when the profile is usable.
   std::vector<std::pair<std::string, std::string>> Check() const;
   bool operator==(const PrinterProfile&) const = default;
 };
 
-// The valid names for the string fields, for parsers and messages.
-const std::vector<std::string>& PixelFormats();
-const std::vector<std::string>& FileFormats();
-const std::vector<std::string>& Layouts();
-const std::vector<std::string>& CompressionsFor(const std::string& file_format);
 
 // Reads a profile from a TOML table (a file's root or a job's inline [printer]); problems go to the
 // table's diagnostics. Does not call ReportUnused().

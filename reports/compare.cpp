@@ -60,33 +60,33 @@ std::vector<glm::dvec3> ProbeEyes(const PrintedHologram& h) {
 std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const Job& job) {
   const int w = job.printer.slm_width_px, h = job.printer.slm_height_px;
   std::vector<std::pair<std::string, MethodOptions>> out;
-  auto two = [&](int div, const std::string& filter, const std::string& planes) {
+  auto two = [&](int div, Filter filter, Planes planes) {
     MethodOptions m;
-    m.name = "2pp";
+    m.name = MethodKind::kTwoPlane;
     m.window_x = std::max(1, w / div);
     m.window_y = std::max(1, h / div);
     m.filter = filter;
     m.planes = planes;
     out.emplace_back("2pp-" + std::to_string(m.window_x) + "x" + std::to_string(m.window_y) + "-" +
-                         filter + (planes == "orthogonal" ? "-ortho" : ""), m);
+                         NameOf(filter) + (planes == Planes::kOrthogonal ? "-ortho" : ""), m);
   };
-  auto dpp = [&](int div, const std::string& kernel, const std::string& planes) {
+  auto dpp = [&](int div, DppKernel kernel, Planes planes) {
     MethodOptions m;
-    m.name = "dpp";
+    m.name = MethodKind::kDpp;
     m.match_2pp_x = std::max(1, w / div);
     m.match_2pp_y = std::max(1, h / div);
     m.kernel = kernel;
     m.planes = planes;
     out.emplace_back("dpp-match" + std::to_string(m.match_2pp_x) + "x" + std::to_string(m.match_2pp_y) +
-                         "-" + kernel + (planes == "orthogonal" ? "-ortho" : ""), m);
+                         "-" + NameOf(kernel) + (planes == Planes::kOrthogonal ? "-ortho" : ""), m);
   };
-  for (int div : {8, 4, 2}) two(div, "lanczos3", "per_hogel");
-  two(4, "bilinear", "per_hogel");
-  two(4, "nearest", "per_hogel");
-  for (int div : {8, 4, 2}) dpp(div, "linear", "per_hogel");
-  dpp(4, "constant", "per_hogel");
-  two(4, "lanczos3", "orthogonal");
-  dpp(4, "linear", "orthogonal");
+  for (int div : {8, 4, 2}) two(div, Filter::kLanczos3, Planes::kPerHogel);
+  two(4, Filter::kBilinear, Planes::kPerHogel);
+  two(4, Filter::kNearest, Planes::kPerHogel);
+  for (int div : {8, 4, 2}) dpp(div, DppKernel::kLinear, Planes::kPerHogel);
+  dpp(4, DppKernel::kConstant, Planes::kPerHogel);
+  two(4, Filter::kLanczos3, Planes::kOrthogonal);
+  dpp(4, DppKernel::kLinear, Planes::kOrthogonal);
   return out;
 }
 
@@ -94,7 +94,7 @@ std::vector<CompareRow> RunCompareReport(const Job& job, const std::string& dir,
   fs::create_directories(dir);
   Job reference_job = job;
   reference_job.method = MethodOptions{};
-  reference_job.method.name = "direct";
+  reference_job.method.name = MethodKind::kDirect;
   const std::string ref_dir = (fs::path(dir) / "runs" / "direct").string();
   RunOrReuse(reference_job, ref_dir, show_progress);
   PrintedHologram reference = PrintedHologram::Open(ref_dir);
@@ -112,7 +112,7 @@ std::vector<CompareRow> RunCompareReport(const Job& job, const std::string& dir,
     row.name = name;
     row.method = method;
     row.stats = RunOrReuse(j, out, show_progress);
-    row.samples = method.planes == "orthogonal" ? row.stats.ortho_lattice_samples
+    row.samples = method.planes == Planes::kOrthogonal ? row.stats.ortho_lattice_samples
                                                 : row.stats.samples_traced + row.stats.lines_culled;
     PrintedHologram h = PrintedHologram::Open(out);
     std::vector<ImageF> views = SynthesizeViews(h, eyes, {}, nullptr);
@@ -140,9 +140,10 @@ std::vector<CompareRow> RunCompareReport(const Job& job, const std::string& dir,
             hogel_psnr ? "hogel-image PSNR against direct (dB)" : "view PSNR against direct (dB)"};
     auto psnr = [&](const CompareRow& r) { return hogel_psnr ? r.hogel_psnr_db : r.view_psnr_db; };
     c.log_x = log_x;
-    for (const std::string& family : {std::string("2pp"), std::string("dpp")}) {
-      for (const std::string& planes : {std::string("per_hogel"), std::string("orthogonal")}) {
-        Series s{family + (planes == "orthogonal" ? " orthogonal planes" : ""), {}, {}, "points pt 7 ps 1.3"};
+    for (MethodKind family : {MethodKind::kTwoPlane, MethodKind::kDpp}) {
+      for (Planes planes : {Planes::kPerHogel, Planes::kOrthogonal}) {
+        Series s{NameOf(family) + (planes == Planes::kOrthogonal ? " orthogonal planes" : ""), {}, {},
+                 "points pt 7 ps 1.3"};
         for (const CompareRow& r : rows) {
           if (r.method.name == family && r.method.planes == planes) {
             s.x.push_back(cost(r));
@@ -172,7 +173,7 @@ std::vector<CompareRow> RunCompareReport(const Job& job, const std::string& dir,
     table.push_back({r.name, std::to_string(r.samples), Fmt(r.stats.total_wall_s, 2),
                      std::to_string(r.stats.bytes_on_disk), std::to_string(r.stats.bytes_uncompressed),
                      Fmt(r.view_psnr_db, 2), Fmt(r.hogel_psnr_db, 2), r.pareto ? "yes" : ""});
-    j.push_back({{"name", r.name}, {"method", r.method.name}, {"planes", r.method.planes},
+    j.push_back({{"name", r.name}, {"method", NameOf(r.method.name)}, {"planes", NameOf(r.method.planes)},
                  {"samples", r.samples}, {"samples_traced", r.stats.samples_traced},
                  {"total_wall_s", r.stats.total_wall_s}, {"bytes_on_disk", r.stats.bytes_on_disk},
                  {"bytes_uncompressed", r.stats.bytes_uncompressed}, {"job_hash", r.stats.job_hash},
@@ -184,10 +185,16 @@ std::vector<CompareRow> RunCompareReport(const Job& job, const std::string& dir,
   // The seed's chapter-6 comparison: 2PP at W/4 against DPP at the level matched to it.
   const CompareRow *a = nullptr, *b = nullptr;
   for (const CompareRow& r : rows) {
-    if (r.method.name == "2pp" && r.method.planes == "per_hogel" && r.method.filter == "lanczos3" &&
-        r.method.window_x == std::max(1, job.printer.slm_width_px / 4)) a = &r;
-    if (r.method.name == "dpp" && r.method.planes == "per_hogel" && r.method.kernel == "linear" &&
-        r.method.match_2pp_x == std::max(1, job.printer.slm_width_px / 4)) b = &r;
+    const MethodOptions& m = r.method;
+    const int quarter = std::max(1, job.printer.slm_width_px / 4);
+    if (m.name == MethodKind::kTwoPlane && m.planes == Planes::kPerHogel &&
+        m.filter == Filter::kLanczos3 && m.window_x == quarter) {
+      a = &r;
+    }
+    if (m.name == MethodKind::kDpp && m.planes == Planes::kPerHogel && m.kernel == DppKernel::kLinear &&
+        m.match_2pp_x == quarter) {
+      b = &r;
+    }
   }
   std::string ch6;
   if (a && b) {

@@ -31,8 +31,8 @@ std::vector<Table61Row> Table61(int grid) {
     r.n2 = int64_t(grid) * grid;
     if (r.level >= 0) {
       DirectionSet set(r.level);
-      r.d_window = BuildDppTable(set, w, "constant", "window", 0).Directions();
-      r.d_cone = BuildDppTable(set, w, "constant", "cone", 0).Directions();
+      r.d_window = BuildDppTable(set, w, DppKernel::kConstant, DppSelection::kWindow, 0).Directions();
+      r.d_cone = BuildDppTable(set, w, DppKernel::kConstant, DppSelection::kCone, 0).Directions();
       r.ratio_window = double(r.d_window) / double(r.n2);
       r.ratio_cone = double(r.d_cone) / double(r.n2);
     }
@@ -147,7 +147,7 @@ void WriteSampleCountsReport(const std::string& dir, const std::optional<Printer
                                                 "2PP saving %"}};
     std::string d = "-", ratio_text = "-";
     if (level >= 0) {
-      DppTable t = BuildDppTable(DirectionSet(level), w, "linear", "window", 0);
+      DppTable t = BuildDppTable(DirectionSet(level), w, DppKernel::kLinear, DppSelection::kWindow, 0);
       d = std::to_string(t.Directions());
       ratio_text = Fmt(double(t.Directions()) / (double(match.width) * match.height), 3);
       all["printer"] = {{"name", p.name}, {"level", level}, {"d_window", t.Directions()},

@@ -134,7 +134,7 @@ std::vector<StabilityRow> RunStabilityReport(const std::string& dir) {
       bool finite = true;
       for (const glm::dvec3& d : dirs) {
         double sum = 0;
-        for (auto [t, w] : DppWeightsAt(set, d, "linear")) {
+        for (auto [t, w] : DppWeightsAt(set, d, DppKernel::kLinear)) {
           finite = finite && std::isfinite(w) && w >= 0;
           sum += w;
         }

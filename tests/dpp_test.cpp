@@ -116,8 +116,8 @@ TEST(DppTable, WeightsArePartitionsOfUnityOnTheSeedPrinter) {
   const int level = MatchLevel(Window{seed.tan_half_x, seed.tan_half_y, 320, 256});
   ASSERT_EQ(level, 7);
   DirectionSet set(level);
-  for (const std::string& kernel : DppKernels()) {
-    DppTable table = BuildDppTable(set, seed, kernel, "window", 0);
+  for (DppKernel kernel : {DppKernel::kConstant, DppKernel::kLinear}) {
+    DppTable table = BuildDppTable(set, seed, kernel, DppSelection::kWindow, 0);
     ASSERT_EQ(table.Directions(), table.inside_window + table.margin);
     for (size_t i = 0; i < size_t(seed.width) * seed.height; ++i) {
       auto w = table.SampleWeights(i);
@@ -125,13 +125,13 @@ TEST(DppTable, WeightsArePartitionsOfUnityOnTheSeedPrinter) {
       double sum = 0;
       for (auto [index, weight] : w) {
         ASSERT_TRUE(std::isfinite(weight));
-        ASSERT_GE(weight, 0.0) << kernel << " pixel " << i;
+        ASSERT_GE(weight, 0.0) << Name(kernel) << " pixel " << i;
         ASSERT_LT(index, uint32_t(table.Directions()));
         sum += weight;
       }
-      ASSERT_NEAR(sum, 1.0, 1e-5) << kernel << " pixel " << i;
+      ASSERT_NEAR(sum, 1.0, 1e-5) << Name(kernel) << " pixel " << i;
     }
-    if (kernel == "constant") {
+    if (kernel == DppKernel::kConstant) {
       // Exactly the samples whose pencils hold a pixel centre: all inside or at the window's rim.
       EXPECT_LT(table.margin, table.Directions() / 50);
     }
@@ -141,21 +141,21 @@ TEST(DppTable, WeightsArePartitionsOfUnityOnTheSeedPrinter) {
 TEST(DppTable, ConeSelectionHoldsTheWindowAndRefusesTooNarrowCones) {
   const Window w = Window::FromFov(90, 73.74, 64, 48);
   DirectionSet set(4);
-  DppTable window = BuildDppTable(set, w, "linear", "window", 0);
-  DppTable cone = BuildDppTable(set, w, "linear", "cone", 0);
+  DppTable window = BuildDppTable(set, w, DppKernel::kLinear, DppSelection::kWindow, 0);
+  DppTable cone = BuildDppTable(set, w, DppKernel::kLinear, DppSelection::kCone, 0);
   EXPECT_GE(cone.Directions(), window.Directions());
   EXPECT_GT(cone.cone_half_angle_deg, 45);
-  DppTable wide = BuildDppTable(set, w, "linear", "cone", 89);
+  DppTable wide = BuildDppTable(set, w, DppKernel::kLinear, DppSelection::kCone, 89);
   EXPECT_GT(wide.Directions(), cone.Directions());
-  EXPECT_THROW(BuildDppTable(set, w, "linear", "cone", 30), std::invalid_argument);
+  EXPECT_THROW(BuildDppTable(set, w, DppKernel::kLinear, DppSelection::kCone, 30), std::invalid_argument);
 }
 
 // The largest slope of a smooth function of direction, sampled at the centroids and interpolated
 // by `kernel` along a fine scan line that crosses many triangles.
-double WorstSlope(const std::string& kernel) {
+double WorstSlope(DppKernel kernel) {
   const Window w = Window::FromFov(100, 0.001, 4000, 1);
   DirectionSet set(4);
-  DppTable table = BuildDppTable(set, w, kernel, "window", 0);
+  DppTable table = BuildDppTable(set, w, kernel, DppSelection::kWindow, 0);
   std::vector<float> samples;
   for (int64_t t : table.triangles) {
     glm::dvec3 d = set.Sample(t);
@@ -176,7 +176,7 @@ double WorstSlope(const std::string& kernel) {
 TEST(DppTable, LinearKernelIsContinuous) {
   // |grad f| <= 3. The linear interpolant's slope stays within a small multiple of it; the
   // constant kernel jumps at every pencil boundary (slope ~ jump / step, in the hundreds).
-  double linear = WorstSlope("linear"), constant = WorstSlope("constant");
+  double linear = WorstSlope(DppKernel::kLinear), constant = WorstSlope(DppKernel::kConstant);
   EXPECT_LT(linear, 10.0);
   EXPECT_GT(constant, 100.0);
 }

@@ -252,7 +252,7 @@ TEST(EndToEnd, DppKeepsALightFieldThatResamplesWithoutRendering) {
   EXPECT_EQ(samples.table_checksum, checksum);
   EXPECT_EQ(samples.col, 3);
   const Window tiny = Window::FromFov(90.0, job.printer.fov_y_deg, 64, 48);
-  DppTable table = BuildDppTable(DirectionSet(directions.level), tiny, "linear", "window", 0);
+  DppTable table = BuildDppTable(DirectionSet(directions.level), tiny, DppKernel::kLinear, DppSelection::kWindow, 0);
   ASSERT_EQ(table.triangles, directions.triangles);
   std::vector<float> pixels(64 * 48 * 3), scratch;
   table.Gather(samples.rgb.data(), &scratch, pixels.data(), 64 * 48);

@@ -28,6 +28,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The test cases name formats and compressions as printer profiles do.
+void Write(const std::string& path, const EncodedImage& e, const std::string& format,
+           const std::string& compression, const FileTags& tags = {}) {
+  WriteImageFile(path, e, *FromName<FileFormat>(format), *FromName<Compression>(compression), tags);
+}
+std::string Ext(const std::string& format) { return FormatExtension(*FromName<FileFormat>(format)); }
+
 // A canonical image whose every pixel is distinguishable: red = column, green = row.
 ImageF Labelled(int w, int h) {
   ImageF img(w, h, 3);
@@ -128,8 +135,8 @@ TEST(Files, EveryFormatReadsBackExactly) {
     spec.bit_depth = c.bits;
     spec.half_float = c.format == "exr";
     EncodedImage e = Encode(img, spec);
-    std::string path = dir.File("img_" + c.compression + std::to_string(c.bits) + "." + FormatExtension(c.format));
-    WriteImageFile(path, e, c.format, c.compression);
+    std::string path = dir.File("img_" + c.compression + std::to_string(c.bits) + "." + Ext(c.format));
+    Write(path, e, c.format, c.compression);
     Read r = ReadBack(path);
     ASSERT_EQ(r.width, 40);
     ASSERT_EQ(r.height, 30);
@@ -144,8 +151,8 @@ TEST(Files, EveryFormatReadsBackExactly) {
       }
     }
     // Deterministic: the same image gives the same bytes.
-    std::string again = path + ".again." + FormatExtension(c.format);
-    WriteImageFile(again, e, c.format, c.compression);
+    std::string again = path + ".again." + Ext(c.format);
+    Write(again, e, c.format, c.compression);
     EXPECT_EQ(HashFile(path), HashFile(again)) << c.format;
   }
 }
@@ -158,8 +165,8 @@ TEST(Files, FilesSayWhatTheyAre) {
     spec.half_float = format == "exr";
     spec.bit_depth = format == "exr" ? 16 : 8;
     EncodedImage e = Encode(Labelled(8, 6), spec);
-    const std::string path = dir.File("tagged." + FormatExtension(format));
-    WriteImageFile(path, e, format, format == "png" ? "deflate" : "none", tags);
+    const std::string path = dir.File("tagged." + Ext(format));
+    Write(path, e, format, format == "png" ? "deflate" : "none", tags);
     auto in = OIIO::ImageInput::open(path);
     ASSERT_TRUE(in) << format;
     const OIIO::ImageSpec& s = in->spec();
@@ -177,8 +184,8 @@ TEST(Files, FilesSayWhatTheyAre) {
       EXPECT_EQ(s.get_string_attribute("hogel:hogel_col"), "3");
     }
     // No timestamps: the same image and tags give the same bytes.
-    const std::string again = dir.File("again." + FormatExtension(format));
-    WriteImageFile(again, e, format, format == "png" ? "deflate" : "none", tags);
+    const std::string again = dir.File("again." + Ext(format));
+    Write(again, e, format, format == "png" ? "deflate" : "none", tags);
     EXPECT_EQ(HashFile(path), HashFile(again)) << format;
   }
 }
@@ -189,7 +196,7 @@ TEST(Files, GrayAndMultiPage) {
   spec.gray = true;
   std::vector<EncodedImage> pages;
   for (int i = 0; i < 5; ++i) pages.push_back(Encode(Labelled(8 + 0, 6), spec));
-  WriteMultiPageTiff(dir.File("row.tif"), pages, "lzw");
+  WriteMultiPageTiff(dir.File("row.tif"), pages, Compression::kLzw);
   Read r = ReadBack(dir.File("row.tif"));
   EXPECT_EQ(r.channels, 1);
   EXPECT_EQ(r.subimages, 5);
@@ -200,8 +207,8 @@ TEST(Files, FailedWritesLeaveNoFinalFile) {
   EncodedImage e = Encode(Labelled(8, 8), EncodeSpec{});
   // An unwritable folder (root ignores permissions, so use a path under a regular file).
   test::WriteText(dir.File("plain"), "x");
-  EXPECT_THROW(WriteImageFile(dir.File("plain/sub/h.tif"), e, "tiff", "none"), RuntimeError);
-  EXPECT_THROW(WriteImageFile(dir.File("plain/h.png"), e, "png", "deflate"), RuntimeError);
+  EXPECT_THROW(Write(dir.File("plain/sub/h.tif"), e, "tiff", "none"), RuntimeError);
+  EXPECT_THROW(Write(dir.File("plain/h.png"), e, "png", "deflate"), RuntimeError);
   EXPECT_THROW(WriteFileAtomically(dir.File("plain/m.json"), "{}"), RuntimeError);
 }
 
@@ -223,9 +230,9 @@ TEST(Files, FullDiskIsAnErrorAndLeavesNothing) {
     EncodeSpec spec;
     spec.half_float = format == "exr";
     EncodedImage e = Encode(noise, spec);
-    std::string path = mnt + "/h." + FormatExtension(format);
+    std::string path = mnt + "/h." + Ext(format);
     try {
-      WriteImageFile(path, e, format, "none");
+      Write(path, e, format, "none");
       ADD_FAILURE() << format << " write to a full disk succeeded";
     } catch (const RuntimeError& err) {
       EXPECT_NE(std::string(err.what()).find(path), std::string::npos) << err.what();

@@ -116,26 +116,26 @@ void ExpectSphereAtPredictedPixel(glm::dvec3 s, const MethodOptions& options,
 
 MethodOptions Direct(int supersample) {
   MethodOptions o;
-  o.name = "direct";
+  o.name = MethodKind::kDirect;
   o.supersample = supersample;
   return o;
 }
 
 MethodOptions TwoPlane(int w, int h, const std::string& filter, int supersample) {
   MethodOptions o;
-  o.name = "2pp";
+  o.name = MethodKind::kTwoPlane;
   o.window_x = w;
   o.window_y = h;
-  o.filter = filter;
+  o.filter = *FromName<Filter>(filter);  // the tests name filters as job files do
   o.supersample = supersample;
   return o;
 }
 
 MethodOptions Dpp(int level, const std::string& kernel, int supersample) {
   MethodOptions o;
-  o.name = "dpp";
+  o.name = MethodKind::kDpp;
   o.level = level;
-  o.kernel = kernel;
+  o.kernel = *FromName<DppKernel>(kernel);
   o.supersample = supersample;
   return o;
 }
@@ -208,9 +208,9 @@ TEST(Geometry, SphereMaskIsExactInFrontOnAndBehindThePlate) {
     for (const auto& [index, image] : images) {
       double mass = Measure(image).mass;
       if (index == std::pair<int, int>{4, 3}) {
-        EXPECT_NEAR(mass, 64.0 * 48.0, 1e-2) << o.name;
+        EXPECT_NEAR(mass, 64.0 * 48.0, 1e-2) << Name(o.name);
       } else {
-        EXPECT_EQ(mass, 0.0) << o.name << " " << index.first << "," << index.second;
+        EXPECT_EQ(mass, 0.0) << Name(o.name) << " " << index.first << "," << index.second;
       }
     }
   }
@@ -219,7 +219,7 @@ TEST(Geometry, SphereMaskIsExactInFrontOnAndBehindThePlate) {
 TEST(Geometry, PlaneOnThePlateGivesConstantHogels) {
   SceneDesc desc;
   ObjectSpec plane;
-  plane.type = "rect";
+  plane.type = ObjectType::kRect;
   plane.center_mm = {0, 0, 0};
   plane.size_mm = {20, 20, 0};
   plane.color = {0.9, 0.6, 0.3};
@@ -237,7 +237,7 @@ TEST(Geometry, PlaneOnThePlateGivesConstantHogels) {
       ASSERT_GT(first[0], 0.01f);
       for (size_t i = 0; i < image.pixels.size(); ++i) {
         ASSERT_NEAR(image.pixels[i], first[i % 3], 2e-4f)
-            << o.name << " hogel " << index.first << "," << index.second;
+            << Name(o.name) << " hogel " << index.first << "," << index.second;
       }
       distinct.insert(std::round(first[0] * 100) / 100);
     }
@@ -248,7 +248,7 @@ TEST(Geometry, PlaneOnThePlateGivesConstantHogels) {
 TEST(Geometry, SpecularMakesTheLightFieldDirectional) {
   SceneDesc desc;
   ObjectSpec plane;
-  plane.type = "rect";
+  plane.type = ObjectType::kRect;
   plane.size_mm = {20, 20, 0};
   plane.specular = 1.0;
   AddObject(plane, &desc);
@@ -312,7 +312,7 @@ TEST(Geometry, LinesMissingTheBoundsAreCulled) {
 
 TEST(Geometry, PacketsAgreeWithSingleRays) {
   SceneDesc desc;
-  for (const ObjectSpec& o : BuiltinSceneObjects("demo")) AddObject(o, &desc);
+  for (const ObjectSpec& o : BuiltinSceneObjects(BuiltinScene::kDemo)) AddObject(o, &desc);
   desc.lights.push_back({glm::normalize(glm::vec3(-0.5f, 0.7f, 1.0f)), glm::vec3(1.0f), 0.8f});
   RayScene scene(desc);
   const Window window = TinyWindow();
@@ -342,7 +342,7 @@ TEST(Geometry, PacketsAgreeWithSingleRays) {
 
 TEST(Geometry, OutputDoesNotDependOnThreadCount) {
   SceneDesc desc;
-  for (const ObjectSpec& o : BuiltinSceneObjects("demo")) AddObject(o, &desc);
+  for (const ObjectSpec& o : BuiltinSceneObjects(BuiltinScene::kDemo)) AddObject(o, &desc);
   desc.lights.push_back({glm::normalize(glm::vec3(-0.5f, 0.7f, 1.0f)), glm::vec3(1.0f), 0.8f});
   const HogelGrid grid{6, 5, 2.0};
   std::map<std::pair<int, int>, ImageF> one, two;

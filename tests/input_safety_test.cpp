@@ -52,7 +52,7 @@ void TexturedTriangle(const test::TempDir& dir, const std::string& texture, cons
   img.width = img.height = 2;
   img.bytes = {255, 0, 0, 0, 255, 0, 0, 0, 255, 255, 255, 255};
   fs::create_directories(fs::path(dir.File(file)).parent_path());
-  WriteImageFile(dir.File(file), img, "png", "deflate");
+  WriteImageFile(dir.File(file), img, FileFormat::kPng, Compression::kDeflate);
 }
 
 TEST(Textures, WindowsSeparatorsAndOtherCaseAreFound) {
@@ -201,7 +201,7 @@ TEST(Inputs, JobsTooBigAreRefusedFromWhatTheyWouldAllocate) {
   EXPECT_LT(usage.ru_maxrss, 400 << 10) << "kB: plan allocated what run refuses";
   // A generous orthogonal-planes budget on a small job is what the job allocates, not the budget.
   Job generous = ParseJob(JobText(duck, dir.File("generous"), kFit) + "", "g.toml", dir.Path());
-  generous.method.planes = "orthogonal";
+  generous.method.planes = Planes::kOrthogonal;
   generous.method.memory_budget_mb = 16000000;
   EXPECT_LT(PlanJob(generous, std::nullopt).working_memory_bytes, int64_t(1) << 30);
   EXPECT_EQ(RunQuiet(generous).hogels, 4);

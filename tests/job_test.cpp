@@ -82,7 +82,7 @@ TEST(Job, ParsesAndFillsDefaults) {
   EXPECT_EQ(job.hogels_y, 6);
   EXPECT_EQ(job.printer.name, "tiny");
   EXPECT_EQ(job.method.window_x, 32);
-  EXPECT_EQ(job.method.filter, "bilinear");
+  EXPECT_EQ(job.method.filter, Filter::kBilinear);
   EXPECT_EQ(job.output.dir, "/data/jobs/out");  // relative to the job file's folder
   EXPECT_EQ(job.output.format, job.printer.file_format);
   ASSERT_EQ(job.lights.size(), 1u);
@@ -112,7 +112,7 @@ TEST(Job, ResolvedJobReadsBackEqual) {
   std::string mesh = Replace(kJob, "[[scene.objects]]\ntype = \"sphere\"\ncenter_mm = [0.0, 0.0, 5.0]\nradius_mm = 1.0\ncolor = [1.0, 0.5, 0.2]\n",
                              "mesh = \"" HOGEL_TEST_MODELS "/PLY/Wuson.ply\"\nfit = { center_mm = [0.1, 0.2, -3.0], radius_mm = 7.5 }\n");
   Job mesh_job = ParseJob(mesh, "job.toml", "/tmp");
-  EXPECT_EQ(mesh_job.scene.placement, "fit");
+  EXPECT_EQ(mesh_job.scene.placement, Placement::kFit);
   EXPECT_EQ(ParseJob(JobToToml(mesh_job), "r.toml", "/"), mesh_job);
 }
 
@@ -124,7 +124,7 @@ TEST(Job, HashDependsOnWhatIsRendered) {
   EXPECT_EQ(JobHash(a, {}), JobHash(c, {}));
   // The orthogonal-planes budget only cuts the same lattice into other tiles: the same bytes.
   Job tiles = a;
-  tiles.method.planes = "orthogonal";
+  tiles.method.planes = Planes::kOrthogonal;
   Job fewer_tiles = tiles;
   fewer_tiles.method.memory_budget_mb = 4096;
   EXPECT_EQ(JobHash(tiles, {}), JobHash(fewer_tiles, {}));
@@ -248,7 +248,7 @@ TEST(Job, DppKeys) {
                             "kernel = \"constant\"\nkeep_lightfield = true\nsupersample = 2\n"),
                      "job.toml", "/tmp");
   EXPECT_EQ(job.method.level, 4);
-  EXPECT_EQ(job.method.selection, "cone");
+  EXPECT_EQ(job.method.selection, DppSelection::kCone);
   EXPECT_DOUBLE_EQ(job.method.cone_half_angle_deg, 60.0);
   EXPECT_TRUE(job.method.keep_lightfield);
   EXPECT_EQ(ParseJob(JobToToml(job), "r.toml", "/"), job);
@@ -275,7 +275,7 @@ TEST(Job, OrthogonalPlanesKeys) {
                              "filter = \"bilinear\"\nplanes = \"orthogonal\"\northo_spacing = 1.5\n"
                              "ortho_reconstruction = \"nearest\"\nmemory_budget_mb = 64\n");
   Job job = ParseJob(text, "job.toml", "/tmp");
-  EXPECT_EQ(job.method.planes, "orthogonal");
+  EXPECT_EQ(job.method.planes, Planes::kOrthogonal);
   EXPECT_DOUBLE_EQ(job.method.ortho_spacing, 1.5);
   EXPECT_EQ(job.method.memory_budget_mb, 64);
   EXPECT_EQ(ParseJob(JobToToml(job), "r.toml", "/"), job);

@@ -21,7 +21,7 @@ namespace {
 
 SceneDesc Demo() {
   SceneDesc desc;
-  for (const ObjectSpec& o : BuiltinSceneObjects("demo")) AddObject(o, &desc);
+  for (const ObjectSpec& o : BuiltinSceneObjects(BuiltinScene::kDemo)) AddObject(o, &desc);
   desc.lights.push_back({glm::normalize(glm::vec3(-0.5f, 0.7f, 1.0f)), glm::vec3(1.0f), 0.8f});
   return desc;
 }
@@ -72,7 +72,7 @@ TEST(Ortho, SavingMatchesSeedTable62) {
   // The DPP set is more uniform, with fewer glancing samples: its saving is smaller.
   DirectionSet set(6);
   DppTable table = BuildDppTable(set, Window{printer.tan_half_x, printer.tan_half_y, 320, 256},
-                                 "linear", "window", 0);
+                                 DppKernel::kLinear, DppSelection::kWindow, 0);
   std::vector<glm::dvec3> dpp;
   for (int64_t t : table.triangles) dpp.push_back(set.Sample(t));
   const double saving_dpp =
@@ -118,11 +118,11 @@ std::map<std::pair<int, int>, std::vector<float>> RenderOrtho(const RayScene& sc
 TEST(Ortho, OutputDoesNotDependOnTheTiling) {
   RayScene scene(Demo());
   MethodOptions two;
-  two.name = "2pp";
+  two.name = MethodKind::kTwoPlane;
   two.window_x = 32;
   two.window_y = 24;
   MethodOptions dpp;
-  dpp.name = "dpp";
+  dpp.name = MethodKind::kDpp;
   dpp.level = 4;
   for (const MethodOptions& m : {two, dpp}) {
     int64_t one_tile = 0, many_tiles = 0;
@@ -130,7 +130,7 @@ TEST(Ortho, OutputDoesNotDependOnTheTiling) {
     auto tiled = RenderOrtho(scene, m, 5 * 32 * 24 * 12, &many_tiles);  // 5 hogels per tile
     EXPECT_EQ(one_tile, 1);
     EXPECT_GE(many_tiles, 13);
-    EXPECT_EQ(whole, tiled) << m.name;
+    EXPECT_EQ(whole, tiled) << Name(m.name);
   }
   int64_t tiles = 0;
   EXPECT_THROW(RenderOrtho(scene, two, 1000, &tiles), std::invalid_argument);

@@ -109,7 +109,7 @@ TEST(Profile, RejectsEachBadField) {
   ExpectRejected(With("flip_x", "flip_x = 1"), "orientation.flip_x", "flip_x", "true or false");
   ExpectRejected(With("format", "format = \"jpeg\""), "files.format", "format =", "\"tiff\"");
   ExpectRejected(With("compression", "compression = \"jpeg\""), "files.compression",
-                 "compression", "none, lzw, deflate");
+                 "compression", "\"none\", \"lzw\", \"deflate\"");
   ExpectRejected(With("pattern", "pattern = \"all.{ext}\""), "files.pattern", "pattern",
                  "own file");
   ExpectRejected(With("pattern", "pattern = \"{row}/{column}.{ext}\""), "files.pattern",

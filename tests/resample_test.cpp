@@ -25,8 +25,8 @@ ImageF Smooth(int w, int h) {
 }
 
 TEST(Resample, ConstantStaysConstant) {
-  for (const std::string& filter : FilterNames()) {
-    Resampler r(32, 24, 64, 48, filter);
+  for (const std::string& filter : AllNames<Filter>()) {
+    Resampler r(32, 24, 64, 48, *FromName<Filter>(filter));
     ImageF src(32, 24, 3), dst;
     std::fill(src.pixels.begin(), src.pixels.end(), 0.37f);
     std::vector<float> scratch;
@@ -38,7 +38,7 @@ TEST(Resample, ConstantStaysConstant) {
 }
 
 TEST(Resample, NearestReplicatesPixels) {
-  Resampler r(4, 2, 8, 4, "nearest");
+  Resampler r(4, 2, 8, 4, Filter::kNearest);
   ImageF src = Smooth(4, 2), dst;
   std::vector<float> scratch;
   r.Apply(src, &dst, &scratch);
@@ -51,7 +51,7 @@ TEST(Resample, BilinearIsExactOnRampsInside) {
   ImageF src(16, 4, 1);
   for (int y = 0; y < 4; ++y)
     for (int x = 0; x < 16; ++x) src.Pixel(x, y)[0] = float(x);
-  Resampler r(16, 4, 64, 4, "bilinear");
+  Resampler r(16, 4, 64, 4, Filter::kBilinear);
   ImageF dst;
   std::vector<float> scratch;
   r.Apply(src, &dst, &scratch);
@@ -64,7 +64,7 @@ TEST(Resample, BilinearIsExactOnRampsInside) {
 TEST(Resample, NoNegativeLightFromRinging) {
   ImageF src(16, 16, 3);
   src.Pixel(8, 8)[0] = 1.0f;  // a single bright pixel rings with Lanczos
-  Resampler r(16, 16, 64, 64, "lanczos3");
+  Resampler r(16, 16, 64, 64, Filter::kLanczos3);
   ImageF dst;
   std::vector<float> scratch;
   r.Apply(src, &dst, &scratch);
@@ -82,7 +82,7 @@ TEST(Resample, AgreesWithOpenImageIO) {
   };
   for (Case c : {Case{"bilinear", "triangle", 0.0f}, Case{"catmull-rom", "catmull-rom", 0.0f},
                  Case{"lanczos3", "lanczos3", 0.0f}}) {
-    Resampler r(sw, sh, dw, dh, c.ours);
+    Resampler r(sw, sh, dw, dh, *FromName<Filter>(c.ours));
     ImageF dst;
     std::vector<float> scratch;
     r.Apply(src, &dst, &scratch);
