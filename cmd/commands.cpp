@@ -21,6 +21,7 @@
 #include "jobs/runner.h"
 #include "pipeline/mesh_import.h"
 #include "preview/preview_command.h"
+#include "preview/views.h"
 #include "printers/profile.h"
 #include "reports/compare.h"
 #include "reports/sample_counts.h"
@@ -275,7 +276,7 @@ Command AddPreviewCommand(CLI::App& app) {
   struct Args {
     PreviewOptions o;
     std::string eye, hogel, grid = "7x5";
-    bool no_truth = false, no_verify = false;
+    bool no_truth = false, no_verify = false, no_floor = false;
     Common common;
   };
   auto a = std::make_shared<Args>();
@@ -284,9 +285,13 @@ Command AddPreviewCommand(CLI::App& app) {
   p->add_option("--eye", a->eye, "eye position X,Y,Z in mm (default on axis, 4 plate widths away)");
   p->add_option("--pupil", a->o.pupil_mm, "pupil diameter, mm (default 0: a pinhole)")->check(CLI::Range(0.0, 100.0));
   p->add_option("--pupil-samples", a->o.pupil_samples, "points over the pupil")->check(CLI::Range(1, 1024));
-  p->add_option("--scale", a->o.scale, "image pixels per hogel (default: ~512 px wide)")->check(CLI::Range(0, 64));
+  p->add_option("--subsamples", a->o.subsamples,
+                 "view pixels per hogel along each axis: the eye resolves inside hogels (1 = one per hogel)")
+      ->check(CLI::Range(1, kMaxSubsamples));
+  p->add_option("--scale", a->o.scale, "image pixels per view pixel (default: ~512 px wide)")->check(CLI::Range(0, 64));
   p->add_option("-o,--output", a->o.output, "view image (default OUTDIR/preview.png)");
   p->add_flag("--no-truth", a->no_truth, "skip ground truth and metrics");
+  p->add_flag("--no-floor", a->no_floor, "skip the printer floor (the same view of an ideal print)");
   p->add_flag("--no-verify", a->no_verify, "do not check the hogel files' checksums against the manifest");
   p->add_flag("--sweep", a->o.sweep, "a grid of eye positions across the viewing zone");
   p->add_option("--distance", a->o.distance_mm, "sweep distance, mm")->check(CLI::Range(1.0, 1e7));
@@ -323,6 +328,7 @@ Command AddPreviewCommand(CLI::App& app) {
             o.sweep_columns = int(cols[0]);
             o.sweep_rows = int(rows[0]);
             o.truth = !a->no_truth;
+            o.floor = !a->no_floor;
             o.verify = !a->no_verify;
             o.show_progress = !a->common.quiet;
             RunPreview(o);

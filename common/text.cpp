@@ -1,5 +1,7 @@
 #include "common/text.h"
 
+#include <cstdio>
+
 namespace hogel {
 
 std::string HtmlEscape(std::string_view s) {
@@ -61,6 +63,12 @@ std::string ShortValue(std::string_view s, size_t max_chars) {
   }
   if (s.size() > max_chars) out += "... (" + std::to_string(s.size()) + " bytes)";
   return out;
+}
+
+std::string Fmt(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
 }
 
 }  // namespace hogel

@@ -61,6 +61,12 @@ void TraceLines(const RayScene& scene, const glm::dvec3* points, const glm::dvec
              counters);
 }
 
+glm::dvec3 PencilDirection(const Window& window, int x, int y, int sx, int sy, int n) {
+  // Sub-sample offset inside the pixel, in pixel units, centred on the pixel centre.
+  const double ox = (sx + 0.5) / n - 0.5, oy = (sy + 0.5) / n - 0.5;
+  return Window::Direction(window.PixelToTan(x + ox, y + oy));
+}
+
 void WindowTracer::Render(const glm::dvec3& p, ImageF* out, TraceCounters* counters) const {
   const int w = window_.width, h = window_.height, n = supersample_;
   out->Resize(w, h, 3);
@@ -71,13 +77,11 @@ void WindowTracer::Render(const glm::dvec3& p, ImageF* out, TraceCounters* count
     for (int bx = 0; bx < w; bx += 4) {
       for (int sy = 0; sy < n; ++sy) {
         for (int sx = 0; sx < n; ++sx) {
-          // Sub-sample offset inside the pixel, in pixel units, centred on the pixel centre.
-          const double ox = (sx + 0.5) / n - 0.5, oy = (sy + 0.5) / n - 0.5;
           int lanes = 0;
           for (int k = 0; k < 16; ++k) {
             int x = bx + (k & 3), y = by + (k >> 2);
             if (x >= w || y >= h) continue;
-            dirs[lanes] = Window::Direction(window_.PixelToTan(x + ox, y + oy));
+            dirs[lanes] = PencilDirection(window_, x, y, sx, sy, n);
             outs[lanes++] = out->Pixel(x, y);
           }
           TracePacket(scene_, p, dirs, lanes, weight, outs, counters);

@@ -34,6 +34,10 @@ void TraceParallelLines(const RayScene& scene, const glm::dvec3* points, const g
 void TraceLines(const RayScene& scene, const glm::dvec3* points, const glm::dvec3* dirs, int lanes,
                 float weight, float* const* outs, TraceCounters* counters);
 
+// The direction of sub-sample (sx, sy) of n x n spread uniformly, in window coordinates, across
+// pixel (x, y)'s pencil (n = 1: the pixel centre). The one supersampling rule of every tracer.
+glm::dvec3 PencilDirection(const Window& window, int x, int y, int sx, int sy, int n);
+
 class WindowTracer {
  public:
   // `supersample` >= 1 directions per pixel axis.

@@ -120,15 +120,18 @@ void WriteSweepGif(const std::string& path, const std::vector<ImageF>& views, in
 void WriteSweepTables(const std::string& dir, const std::vector<SweepEntry>& entries,
                       const std::string& method) {
   std::ostringstream csv;
-  csv << "eye_x_mm,eye_y_mm,eye_z_mm,angle_x_deg,angle_y_deg,angle_deg,psnr_db,ssim,max_abs\n";
+  csv << "eye_x_mm,eye_y_mm,eye_z_mm,angle_x_deg,angle_y_deg,angle_deg,psnr_db,ssim,max_abs,"
+         "floor_psnr_db,floor_ssim\n";
   nlohmann::json j = {{"method", method}, {"views", nlohmann::json::array()}};
   for (const SweepEntry& e : entries) {
-    char line[256];
-    std::snprintf(line, sizeof line, "%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%s,%s,%s\n", e.eye.x, e.eye.y,
+    char line[512];
+    std::snprintf(line, sizeof line, "%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%s,%s,%s,%s,%s\n", e.eye.x, e.eye.y,
                   e.eye.z, e.angle_x_deg, e.angle_y_deg, e.angle_deg,
                   e.has_truth ? std::to_string(e.metrics.psnr_db).c_str() : "",
                   e.has_truth ? std::to_string(e.metrics.ssim).c_str() : "",
-                  e.has_truth ? std::to_string(e.metrics.max_abs).c_str() : "");
+                  e.has_truth ? std::to_string(e.metrics.max_abs).c_str() : "",
+                  e.has_floor ? std::to_string(e.floor_metrics.psnr_db).c_str() : "",
+                  e.has_floor ? std::to_string(e.floor_metrics.ssim).c_str() : "");
     csv << line;
     nlohmann::json v = {{"eye_mm", {e.eye.x, e.eye.y, e.eye.z}},
                         {"angle_x_deg", e.angle_x_deg},
@@ -138,6 +141,10 @@ void WriteSweepTables(const std::string& dir, const std::vector<SweepEntry>& ent
       v["psnr_db"] = e.metrics.psnr_db;
       v["ssim"] = e.metrics.ssim;
       v["max_abs"] = e.metrics.max_abs;
+    }
+    if (e.has_floor) {
+      v["floor_psnr_db"] = e.floor_metrics.psnr_db;
+      v["floor_ssim"] = e.floor_metrics.ssim;
     }
     j["views"].push_back(v);
   }

@@ -7,6 +7,7 @@
 #include <glm/geometric.hpp>
 
 #include "common/error.h"
+#include "common/text.h"
 #include "common/progress.h"
 #include <nlohmann/json.hpp>
 
@@ -28,11 +29,33 @@ namespace {
 
 namespace fs = std::filesystem;
 
+
 double PlateSize(const HogelGrid& g) { return std::max(g.nx, g.ny) * g.pitch_mm; }
 
-int AutoScale(const HogelGrid& g, int requested) {
+// Image pixels per view pixel.
+int AutoScale(const HogelGrid& g, int subsamples, int requested) {
   if (requested > 0) return requested;
-  return std::max(1, 512 / std::max(g.nx, g.ny));
+  return std::max(1, 512 / (std::max(g.nx, g.ny) * subsamples));
+}
+
+ViewOptions ViewOptionsOf(const PreviewOptions& o) {
+  ViewOptions vo;
+  vo.pupil_mm = o.pupil_mm;
+  vo.pupil_samples = o.pupil_samples;
+  vo.subsamples = o.subsamples;
+  return vo;
+}
+
+// The printer floor of the views against their ground truth, with a line saying how it was made.
+PrinterFloor Floor(const RayScene& truth, const PrintedHologram& h, const std::vector<glm::dvec3>& eyes,
+                   const ViewOptions& vo, const std::vector<ImageF>& truths) {
+  PrinterFloor f = ComputePrinterFloor(truth, h.Grid(), h.CanonicalWindow(), eyes, vo, truths);
+  std::printf("printer floor: an ideal print (every pixel its pencil's mean, %dx%d lines) %s\n",
+              f.supersample, f.supersample,
+              f.converged ? ("(doubling changed it by " + Fmt(f.change_db, 2) + " dB)").c_str()
+                          : ("not converged at the cap: the last doubling changed it by " +
+                             Fmt(f.change_db, 2) + " dB").c_str());
+  return f;
 }
 
 std::unique_ptr<RayScene> LoadTruthScene(const std::string& dir) {
@@ -129,7 +152,7 @@ void Sweep(const PrintedHologram& h, const PreviewOptions& o, double distance, c
       glm::dvec2 t(0.95 * w.tan_half_x * fx, 0.95 * w.tan_half_y * fy);
       eyes.push_back(distance * Window::Direction(t));
     }
-  ViewOptions vo{o.pupil_mm, o.pupil_samples};
+  const ViewOptions vo = ViewOptionsOf(o);
   Progress progress(int64_t(h.Grid().nx) * h.Grid().ny);
   std::vector<ImageF> views;
   {
@@ -139,18 +162,24 @@ void Sweep(const PrintedHologram& h, const PreviewOptions& o, double distance, c
   }
   std::vector<SweepEntry> entries;
   std::vector<ImageF> truths;
+  std::optional<PrinterFloor> floor;
   if (truth) truths = GroundTruthViews(*truth, h.Grid(), w, eyes, vo);
+  if (truth && o.floor) floor = Floor(*truth, h, eyes, vo, truths);
   for (size_t i = 0; i < eyes.size(); ++i) {
     SweepEntry e = Describe(eyes[i]);
     if (truth) {
       e.has_truth = true;
       e.metrics = CompareViews(views[i], truths[i]);
     }
+    if (floor) {
+      e.has_floor = true;
+      e.floor_metrics = CompareViews(floor->views[i], truths[i]);
+    }
     entries.push_back(e);
   }
   const std::string dir = o.sweep_dir.empty() ? (fs::path(o.dir) / "preview").string() : o.sweep_dir;
   fs::create_directories(dir);
-  const int scale = AutoScale(h.Grid(), o.scale);
+  const int scale = AutoScale(h.Grid(), vo.subsamples, o.scale);
   const int small = std::max(1, scale / 2);
   WriteContactSheet((fs::path(dir) / "contact.png").string(), views, o.sweep_columns, small);
   // Serpentine order: the eye moves smoothly across the zone.
@@ -170,10 +199,12 @@ void Sweep(const PrintedHologram& h, const PreviewOptions& o, double distance, c
   std::printf("  contact.png%s, sweep.gif, metrics.csv, metrics.json, index.html (open it in a browser)\n",
               truth ? ", truth.png" : "");
   if (truth) {
-    std::printf("  %8s %8s %8s %9s %7s %8s\n", "x deg", "y deg", "off deg", "PSNR dB", "SSIM", "max err");
+    std::printf("  %8s %8s %8s %9s %7s %8s %9s\n", "x deg", "y deg", "off deg", "PSNR dB", "SSIM",
+                "max err", floor ? "floor dB" : "");
     for (const SweepEntry& e : entries) {
-      std::printf("  %8.1f %8.1f %8.1f %9.2f %7.4f %8.4f\n", e.angle_x_deg, e.angle_y_deg,
-                  e.angle_deg, e.metrics.psnr_db, e.metrics.ssim, e.metrics.max_abs);
+      std::printf("  %8.1f %8.1f %8.1f %9.2f %7.4f %8.4f %9s\n", e.angle_x_deg, e.angle_y_deg,
+                  e.angle_deg, e.metrics.psnr_db, e.metrics.ssim, e.metrics.max_abs,
+                  e.has_floor ? Fmt(e.floor_metrics.psnr_db, 2).c_str() : "");
     }
   }
 }
@@ -196,7 +227,7 @@ void RunPreview(const PreviewOptions& o) {
   }
   const glm::dvec3 eye = o.eye ? *o.eye : glm::dvec3(0, 0, distance);
   if (!(eye.z > 0)) throw InputError("--eye", "must be in front of the plate (z > 0)");
-  ViewOptions vo{o.pupil_mm, o.pupil_samples};
+  const ViewOptions vo = ViewOptionsOf(o);
   Progress progress(int64_t(h.Grid().nx) * h.Grid().ny);
   std::vector<ImageF> views;
   {
@@ -206,26 +237,42 @@ void RunPreview(const PreviewOptions& o) {
   }
   const std::string out = o.output.empty() ? (fs::path(o.dir) / "preview.png").string() : o.output;
   const std::string stem = fs::path(out).replace_extension("").string();
-  const int scale = AutoScale(h.Grid(), o.scale);
+  const int scale = AutoScale(h.Grid(), vo.subsamples, o.scale);
   WriteViewPng(out, views[0], scale);
   std::printf("view from (%.1f, %.1f, %.1f) mm%s: %s\n", eye.x, eye.y, eye.z,
               o.pupil_mm > 0 ? (", pupil " + std::to_string(o.pupil_mm) + " mm").c_str() : "",
               out.c_str());
   if (truth) {
-    ImageF t = GroundTruthViews(*truth, h.Grid(), h.CanonicalWindow(), {eye}, vo)[0];
+    const std::vector<ImageF> truths = GroundTruthViews(*truth, h.Grid(), h.CanonicalWindow(), {eye}, vo);
+    const ImageF& t = truths[0];
     ViewMetrics m = CompareViews(views[0], t);
     WriteViewPng(stem + ".truth.png", t, scale);
     WriteViewPng(stem + ".error.png", ErrorMap(views[0], t, 4.0f), scale);
     std::printf("ground truth: %s.truth.png, error x4: %s.error.png\n", stem.c_str(), stem.c_str());
-    std::printf("PSNR %.2f dB, SSIM %.4f, max error %.4f (sRGB, 0..1)\n", m.psnr_db, m.ssim, m.max_abs);
+    std::printf("PSNR %.2f dB, SSIM %.4f, max error %.4f (sRGB, 0..1; %dx%d view pixels per hogel)\n",
+                m.psnr_db, m.ssim, m.max_abs, vo.subsamples, vo.subsamples);
     SweepEntry e = Describe(eye);
     nlohmann::json j = {{"method", NameOf(h.Method())},
                         {"eye_mm", {eye.x, eye.y, eye.z}},
                         {"angle_deg", e.angle_deg},
                         {"pupil_mm", o.pupil_mm},
+                        {"subsamples", vo.subsamples},
                         {"psnr_db", m.psnr_db},
                         {"ssim", m.ssim},
                         {"max_abs", m.max_abs}};
+    if (o.floor) {
+      PrinterFloor f = Floor(*truth, h, {eye}, vo, truths);
+      ViewMetrics fm = CompareViews(f.views[0], t);
+      WriteViewPng(stem + ".floor.png", f.views[0], scale);
+      const double gap = fm.psnr_db - m.psnr_db;
+      std::printf("  the floor: PSNR %.2f dB, SSIM %.4f against ground truth (%s.floor.png); this print "
+                  "is %.2f dB %s it, %.2f dB from it\n",
+                  fm.psnr_db, fm.ssim, stem.c_str(), std::abs(gap), gap >= 0 ? "below" : "above",
+                  SrgbPsnr(views[0], f.views[0]));
+      j["floor"] = {{"psnr_db", fm.psnr_db}, {"ssim", fm.ssim}, {"max_abs", fm.max_abs},
+                    {"supersample", f.supersample}, {"converged", f.converged},
+                    {"psnr_vs_floor_db", SrgbPsnr(views[0], f.views[0])}};
+    }
     WriteFileAtomically(stem + ".json", j.dump(1) + "\n");
   }
 }

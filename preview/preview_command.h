@@ -8,6 +8,7 @@
 #include <glm/vec3.hpp>
 
 #include "common/image.h"
+#include "preview/views.h"
 
 namespace hogel {
 
@@ -16,9 +17,11 @@ struct PreviewOptions {
   std::optional<glm::dvec3> eye;        // hologram frame, mm (default: on axis, 4 plate widths away)
   double pupil_mm = 0;
   int pupil_samples = 16;
-  int scale = 0;                        // pixels per hogel in images; 0 = about 512 px wide
+  int subsamples = kDefaultSubsamples;  // view pixels per hogel along each axis
+  int scale = 0;                        // image pixels per view pixel; 0 = about 512 px wide
   std::string output;                   // the view image (default OUTDIR/preview.png)
   bool truth = true;                    // also render ground truth from job.resolved.toml
+  bool floor = true;                    // with truth: also the printer floor (preview/views.h)
   bool verify = true;                   // check hogel files against the manifest's checksums
   bool sweep = false;
   double distance_mm = 0;               // sweep distance (default as the eye)

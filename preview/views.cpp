@@ -1,6 +1,7 @@
 #include "preview/views.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include <glm/geometric.hpp>
@@ -19,18 +20,88 @@ bool WindowPixel(const Window& w, const glm::dvec3& d, glm::dvec2* px) {
   return px->x >= -0.5 && px->x <= w.width - 0.5 && px->y >= -0.5 && px->y <= w.height - 0.5;
 }
 
-void Bilinear(const ImageF& img, glm::dvec2 px, float* out) {
-  const double x = std::clamp(px.x, 0.0, double(img.width - 1));
-  const double y = std::clamp(px.y, 0.0, double(img.height - 1));
-  const int x0 = std::min(int(x), img.width - 2 < 0 ? 0 : img.width - 2);
-  const int y0 = std::min(int(y), img.height - 2 < 0 ? 0 : img.height - 2);
-  const int x1 = std::min(x0 + 1, img.width - 1), y1 = std::min(y0 + 1, img.height - 1);
-  const float fx = float(x - x0), fy = float(y - y0);
+// The four pixels bilinear interpolation at `px` reads, and their weights (edges clamped).
+struct BilinearTaps {
+  int x0, y0, x1, y1;
+  float fx, fy;
+};
+BilinearTaps Taps(int width, int height, glm::dvec2 px) {
+  const double x = std::clamp(px.x, 0.0, double(width - 1));
+  const double y = std::clamp(px.y, 0.0, double(height - 1));
+  BilinearTaps t;
+  t.x0 = std::min(int(x), width - 2 < 0 ? 0 : width - 2);
+  t.y0 = std::min(int(y), height - 2 < 0 ? 0 : height - 2);
+  t.x1 = std::min(t.x0 + 1, width - 1);
+  t.y1 = std::min(t.y0 + 1, height - 1);
+  t.fx = float(x - t.x0);
+  t.fy = float(y - t.y0);
+  return t;
+}
+
+// Bilinear interpolation of pixel(x, y) (3 floats) at `px`; adds the result to sum.
+template <typename Pixel>
+void AddBilinear(const BilinearTaps& t, Pixel pixel, float* sum) {
+  const float* a = pixel(t.x0, t.y0);
+  const float* b = pixel(t.x1, t.y0);
+  const float* c = pixel(t.x0, t.y1);
+  const float* d = pixel(t.x1, t.y1);
   for (int k = 0; k < 3; ++k) {
-    out[k] = (1 - fy) * ((1 - fx) * img.Pixel(x0, y0)[k] + fx * img.Pixel(x1, y0)[k]) +
-             fy * ((1 - fx) * img.Pixel(x0, y1)[k] + fx * img.Pixel(x1, y1)[k]);
+    sum[k] += (1 - t.fy) * ((1 - t.fx) * a[k] + t.fx * b[k]) + t.fy * ((1 - t.fx) * c[k] + t.fx * d[k]);
   }
 }
+
+// Calls see(eye, u, v, window pixel) for every line of hogel (col, row) a view sees inside the
+// printer window: every eye, view pixel (u, v) of the hogel, and pupil point, in that order.
+template <typename See>
+void ForEachLineOfHogel(const HogelGrid& g, const Window& w, int col, int row, int k,
+                        const std::vector<std::vector<glm::dvec3>>& pupils, See see) {
+  for (size_t e = 0; e < pupils.size(); ++e)
+    for (int v = row * k; v < (row + 1) * k; ++v)
+      for (int u = col * k; u < (col + 1) * k; ++u) {
+        const glm::dvec3 x = ViewPoint(g, u, v, k);
+        for (const glm::dvec3& q : pupils[e]) {
+          glm::dvec2 px;
+          if (WindowPixel(w, glm::normalize(q - x), &px)) see(e, u, v, px);
+        }
+      }
+}
+
+// The views add each pupil point's value to their pixels; this divides hogel (col, row)'s pixels by
+// the number of pupil points.
+void MeanOverPupil(const std::vector<std::vector<glm::dvec3>>& pupils, int col, int row, int k,
+                   std::vector<ImageF>* views) {
+  for (size_t e = 0; e < pupils.size(); ++e) {
+    const float n = float(pupils[e].size());
+    for (int v = row * k; v < (row + 1) * k; ++v)
+      for (int u = col * k; u < (col + 1) * k; ++u) {
+        float* out = (*views)[e].Pixel(u, v);
+        for (int c = 0; c < 3; ++c) out[c] /= n;
+      }
+  }
+}
+
+std::vector<std::vector<glm::dvec3>> Pupils(const std::vector<glm::dvec3>& eyes, const ViewOptions& o) {
+  std::vector<std::vector<glm::dvec3>> pupils;
+  for (const glm::dvec3& e : eyes) pupils.push_back(PupilPoints(e, o));
+  return pupils;
+}
+
+// Fills hogel (col, row)'s pixels of every view from its printed image, pixel(x, y) -> 3 floats
+// of the W x H window: the mean over the pupil of the bilinear reads of every line.
+template <typename Pixel>
+void ViewHogel(const HogelGrid& g, const Window& w, int col, int row, int k,
+               const std::vector<std::vector<glm::dvec3>>& pupils, Pixel pixel,
+               std::vector<ImageF>* views) {
+  ForEachLineOfHogel(g, w, col, row, k, pupils, [&](size_t e, int u, int v, glm::dvec2 px) {
+    float value[3] = {0, 0, 0};
+    AddBilinear(Taps(w.width, w.height, px), pixel, value);
+    float* out = (*views)[e].Pixel(u, v);
+    for (int c = 0; c < 3; ++c) out[c] += value[c];
+  });
+  MeanOverPupil(pupils, col, row, k, views);
+}
+
+int Subsamples(const ViewOptions& o) { return std::clamp(o.subsamples, 1, kMaxSubsamples); }
 
 float Luma(const float* p) {
   return 0.299f * LinearToSrgb(p[0]) + 0.587f * LinearToSrgb(p[1]) + 0.114f * LinearToSrgb(p[2]);
@@ -50,29 +121,23 @@ std::vector<glm::dvec3> PupilPoints(const glm::dvec3& eye, const ViewOptions& o)
   return points;
 }
 
+glm::dvec3 ViewPoint(const HogelGrid& g, int u, int v, int k) {
+  return {((u + 0.5) / k - g.nx / 2.0) * g.pitch_mm, (g.ny / 2.0 - (v + 0.5) / k) * g.pitch_mm, 0.0};
+}
+
 std::vector<ImageF> SynthesizeViews(const PrintedHologram& h, const std::vector<glm::dvec3>& eyes,
                                     const ViewOptions& o, Progress* progress) {
   const HogelGrid& g = h.Grid();
-  std::vector<ImageF> views(eyes.size(), ImageF(g.nx, g.ny, 3));
-  std::vector<std::vector<glm::dvec3>> pupils;
-  for (const glm::dvec3& e : eyes) pupils.push_back(PupilPoints(e, o));
+  const int k = Subsamples(o);
+  std::vector<ImageF> views(eyes.size(), ImageF(g.nx * k, g.ny * k, 3));
+  const std::vector<std::vector<glm::dvec3>> pupils = Pupils(eyes, o);
+  const Window& w = h.CanonicalWindow();
   ParallelFor(size_t(g.nx) * g.ny, 1, [&](size_t begin, size_t end, int) {
     for (size_t i = begin; i < end; ++i) {
-      const HogelIndex hi{int(i % g.nx), int(i / g.nx)};
-      const ImageF image = h.DecodeHogel(hi);
-      const glm::dvec3 p = g.Center(hi.col, hi.row);
-      for (size_t e = 0; e < eyes.size(); ++e) {
-        float sum[3] = {0, 0, 0};
-        for (const glm::dvec3& q : pupils[e]) {
-          glm::dvec2 px;
-          if (!WindowPixel(h.CanonicalWindow(), glm::normalize(q - p), &px)) continue;
-          float v[3];
-          Bilinear(image, px, v);
-          for (int k = 0; k < 3; ++k) sum[k] += v[k];
-        }
-        float* out = views[e].Pixel(hi.col, hi.row);
-        for (int k = 0; k < 3; ++k) out[k] = sum[k] / float(pupils[e].size());
-      }
+      const int col = int(i % g.nx), row = int(i / g.nx);
+      const ImageF image = h.DecodeHogel({col, row});
+      auto pixel = [&](int x, int y) { return image.Pixel(x, y); };
+      ViewHogel(g, w, col, row, k, pupils, pixel, &views);
       if (progress) progress->Advance();
     }
   });
@@ -81,27 +146,29 @@ std::vector<ImageF> SynthesizeViews(const PrintedHologram& h, const std::vector<
 
 std::vector<ImageF> GroundTruthViews(const RayScene& scene, const HogelGrid& g, const Window& w,
                                      const std::vector<glm::dvec3>& eyes, const ViewOptions& o) {
-  std::vector<ImageF> views(eyes.size(), ImageF(g.nx, g.ny, 3));
-  ParallelFor(eyes.size() * size_t(g.ny), 1, [&](size_t begin, size_t end, int) {
+  const int k = Subsamples(o);
+  const int width = g.nx * k, height = g.ny * k;
+  std::vector<ImageF> views(eyes.size(), ImageF(width, height, 3));
+  const std::vector<std::vector<glm::dvec3>> pupils = Pupils(eyes, o);
+  ParallelFor(eyes.size() * size_t(height), 1, [&](size_t begin, size_t end, int) {
     TraceCounters counters;
     for (size_t i = begin; i < end; ++i) {
-      const size_t e = i / g.ny;
-      const int row = int(i % g.ny);
-      const std::vector<glm::dvec3> pupil = PupilPoints(eyes[e], o);
-      const float weight = 1.0f / float(pupil.size());
-      for (const glm::dvec3& q : pupil) {
+      const size_t e = i / height;
+      const int v = int(i % height);
+      const float weight = 1.0f / float(pupils[e].size());
+      for (const glm::dvec3& q : pupils[e]) {
         glm::dvec3 points[16], dirs[16];
         float* outs[16];
-        for (int c0 = 0; c0 < g.nx; c0 += 16) {
+        for (int u0 = 0; u0 < width; u0 += 16) {
           int lanes = 0;
-          for (int c = c0; c < std::min(g.nx, c0 + 16); ++c) {
-            const glm::dvec3 p = g.Center(c, row);
-            const glm::dvec3 d = glm::normalize(q - p);
+          for (int u = u0; u < std::min(width, u0 + 16); ++u) {
+            const glm::dvec3 x = ViewPoint(g, u, v, k);
+            const glm::dvec3 d = glm::normalize(q - x);
             glm::dvec2 px;
             if (!WindowPixel(w, d, &px)) continue;  // the printer cannot emit it: dark
-            points[lanes] = p;
+            points[lanes] = x;
             dirs[lanes] = d;
-            outs[lanes++] = views[e].Pixel(c, row);
+            outs[lanes++] = views[e].Pixel(u, v);
           }
           if (lanes > 0) TraceLines(scene, points, dirs, lanes, weight, outs, &counters);
         }
@@ -109,6 +176,83 @@ std::vector<ImageF> GroundTruthViews(const RayScene& scene, const HogelGrid& g, 
     }
   });
   return views;
+}
+
+std::vector<ImageF> PrinterFloorViews(const RayScene& scene, const HogelGrid& g, const Window& w,
+                                      const std::vector<glm::dvec3>& eyes, const ViewOptions& o,
+                                      int supersample, int64_t* lines) {
+  const int k = Subsamples(o), n = std::max(1, supersample);
+  std::vector<ImageF> views(eyes.size(), ImageF(g.nx * k, g.ny * k, 3));
+  const std::vector<std::vector<glm::dvec3>> pupils = Pupils(eyes, o);
+  std::atomic<int64_t> traced{0};
+  ParallelFor(size_t(g.nx) * g.ny, 1, [&](size_t begin, size_t end, int) {
+    TraceCounters counters;
+    std::vector<int64_t> needed;  // printed pixels y * W + x the views read
+    std::vector<float> printed;   // their ideal values, 3 per entry of `needed`
+    for (size_t i = begin; i < end; ++i) {
+      const int col = int(i % g.nx), row = int(i / g.nx);
+      needed.clear();
+      ForEachLineOfHogel(g, w, col, row, k, pupils, [&](size_t, int, int, glm::dvec2 px) {
+        const BilinearTaps t = Taps(w.width, w.height, px);
+        for (int y : {t.y0, t.y1})
+          for (int x : {t.x0, t.x1}) needed.push_back(int64_t(y) * w.width + x);
+      });
+      std::sort(needed.begin(), needed.end());
+      needed.erase(std::unique(needed.begin(), needed.end()), needed.end());
+      printed.assign(needed.size() * 3, 0.0f);
+      // Each pixel's pencil, sub-sample by sub-sample, 16 pixels per packet.
+      const glm::dvec3 p = g.Center(col, row);
+      const float weight = 1.0f / float(n * n);
+      for (size_t j0 = 0; j0 < needed.size(); j0 += 16) {
+        const int lanes = int(std::min<size_t>(16, needed.size() - j0));
+        float* outs[16];
+        for (int l = 0; l < lanes; ++l) outs[l] = &printed[(j0 + l) * 3];
+        for (int sy = 0; sy < n; ++sy)
+          for (int sx = 0; sx < n; ++sx) {
+            glm::dvec3 dirs[16];
+            for (int l = 0; l < lanes; ++l) {
+              const int64_t at = needed[j0 + l];
+              dirs[l] = PencilDirection(w, int(at % w.width), int(at / w.width), sx, sy, n);
+            }
+            TracePacket(scene, p, dirs, lanes, weight, outs, &counters);
+          }
+      }
+      auto pixel = [&](int x, int y) {
+        const int64_t at = int64_t(y) * w.width + x;
+        return &printed[size_t(std::lower_bound(needed.begin(), needed.end(), at) - needed.begin()) * 3];
+      };
+      ViewHogel(g, w, col, row, k, pupils, pixel, &views);
+    }
+    traced += counters.traced + counters.culled;
+  });
+  if (lines) *lines = traced;
+  return views;
+}
+
+PrinterFloor ComputePrinterFloor(const RayScene& scene, const HogelGrid& g, const Window& w,
+                                 const std::vector<glm::dvec3>& eyes, const ViewOptions& o,
+                                 const std::vector<ImageF>& truths) {
+  auto mean_psnr = [&](const std::vector<ImageF>& views) {
+    double sum = 0;
+    for (size_t e = 0; e < views.size(); ++e) sum += SrgbPsnr(views[e], truths[e]);
+    return views.empty() ? 0.0 : sum / double(views.size());
+  };
+  PrinterFloor floor;
+  floor.views = PrinterFloorViews(scene, g, w, eyes, o, 1);
+  double psnr = mean_psnr(floor.views);
+  for (int s = 2; s <= kMaxFloorSupersample; s *= 2) {
+    std::vector<ImageF> finer = PrinterFloorViews(scene, g, w, eyes, o, s);
+    const double finer_psnr = mean_psnr(finer);
+    floor.views = std::move(finer);
+    floor.supersample = s;
+    floor.change_db = std::abs(finer_psnr - psnr);
+    psnr = finer_psnr;
+    if (floor.change_db < 0.1) {
+      floor.converged = true;
+      break;
+    }
+  }
+  return floor;
 }
 
 double SrgbPsnr(const ImageF& a, const ImageF& b) {

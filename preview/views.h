@@ -1,12 +1,21 @@
 // What a viewer sees: views of a printed hologram from eye positions, the same views straight from
 // the scene (ground truth), and how far apart they are.
 //
-// A view has one pixel per hogel (col, row). From an eye point q, hogel p is seen along
-// d = normalize(q - p): its printed image is sampled at d's window coordinates (bilinear; outside
-// the printer window the hogel is dark). A pupil of diameter D averages a fixed set of points over
-// a disc in the plane z = eye.z. Ground truth traces the same lines through the scene, dark
-// outside the window too, so the difference measures what the sampling, resampling and encoding
-// lose, not the printer's field of view.
+// The viewer model resolves inside hogels. A view has K x K pixels per hogel (K = `subsamples`):
+// view pixel (u, v) looks at the plate point x(u, v) = (((u + 1/2) / K - nx/2) pitch,
+// (ny/2 - (v + 1/2) / K) pitch, 0), spread uniformly over the square aperture of hogel
+// (u / K, v / K). From an eye point q that point shows its hogel's printed image in the direction
+// d = normalize(q - x), sampled at d's window coordinates (bilinear; outside the printer window
+// the hogel is dark). K = 1 is one pixel per hogel, x the hogel centre. A pupil of diameter D
+// averages a fixed set of eye points over a disc in the plane z = eye.z.
+//
+// Ground truth traces the scene along the same lines (through x toward q), dark outside the window
+// too. The printer floor is the same view of an ideal print of the same printer: every printed
+// pixel the average radiance over its pencil from the hogel centre (the `direct` method,
+// supersampled until doubling the supersampling changes the view's PSNR against ground truth by
+// less than 0.1 dB), unquantised. A configuration's distance from the floor is what its sampling,
+// resampling and encoding lose; the floor's distance from ground truth is what the printer's
+// hogel pitch and window cannot show.
 #pragma once
 
 #include <vector>
@@ -23,12 +32,20 @@ namespace hogel {
 struct ViewOptions {
   double pupil_mm = 0;     // 0: a pinhole eye
   int pupil_samples = 16;  // points over the pupil when pupil_mm > 0
+  int subsamples = 1;      // K: view pixels per hogel along each axis
 };
+
+// What `hogel preview` and the reports use unless told otherwise.
+inline constexpr int kDefaultSubsamples = 8;
+inline constexpr int kMaxSubsamples = 64;
+
+// The plate point view pixel (u, v) looks at, for K view pixels per hogel (see above).
+glm::dvec3 ViewPoint(const HogelGrid& grid, int u, int v, int k);
 
 // Deterministic points over the pupil (a sunflower spiral), or the eye itself.
 std::vector<glm::dvec3> PupilPoints(const glm::dvec3& eye, const ViewOptions& options);
 
-// One view per eye (linear RGB, nx x ny), decoding each hogel once for all eyes. Parallel over
+// One view per eye (linear RGB, nx K x ny K), decoding each hogel once for all eyes. Parallel over
 // hogels; progress counts hogels.
 std::vector<ImageF> SynthesizeViews(const PrintedHologram& hologram,
                                     const std::vector<glm::dvec3>& eyes,
@@ -39,6 +56,26 @@ std::vector<ImageF> GroundTruthViews(const RayScene& scene, const HogelGrid& gri
                                      const Window& window, const std::vector<glm::dvec3>& eyes,
                                      const ViewOptions& options);
 
+// The printer floor at a fixed supersampling: the views of an ideal print, each printed pixel the
+// mean of supersample^2 lines over its pencil from the hogel centre (pipeline/window_tracer.h).
+// Only the pixels the eyes see are traced. `lines` (optional) counts the lines traced.
+std::vector<ImageF> PrinterFloorViews(const RayScene& scene, const HogelGrid& grid,
+                                      const Window& window, const std::vector<glm::dvec3>& eyes,
+                                      const ViewOptions& options, int supersample,
+                                      int64_t* lines = nullptr);
+
+struct PrinterFloor {
+  std::vector<ImageF> views;
+  int supersample = 1;       // the converged supersampling
+  double change_db = 0;      // |mean PSNR(2s) - mean PSNR(s)| at the last doubling
+  bool converged = false;    // change_db < 0.1 dB before kMaxFloorSupersample
+};
+inline constexpr int kMaxFloorSupersample = 16;
+// Doubles the supersampling from 1 until the mean view PSNR against `truths` changes by less than
+// 0.1 dB (or kMaxFloorSupersample is reached); returns the finer of the last two.
+PrinterFloor ComputePrinterFloor(const RayScene& scene, const HogelGrid& grid, const Window& window,
+                                 const std::vector<glm::dvec3>& eyes, const ViewOptions& options,
+                                 const std::vector<ImageF>& truths);
 struct ViewMetrics {
   double psnr_db = 0;   // on sRGB-encoded values, peak 1 (infinite when identical: reported 99)
   double ssim = 0;      // mean SSIM of the sRGB luma, 7 x 7 windows

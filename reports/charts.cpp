@@ -25,12 +25,6 @@ std::string Quoted(const std::string& s) {
 
 }  // namespace
 
-std::string Fmt(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
 void WriteCsv(const std::string& path, const std::vector<std::vector<std::string>>& rows) {
   std::string out;
   for (const auto& row : rows) out += CsvRow(row);

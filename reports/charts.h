@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "common/text.h"  // Fmt
+
 namespace hogel {
 
 struct Series {
@@ -33,6 +35,5 @@ void WriteCsv(const std::string& path, const std::vector<std::vector<std::string
 void WriteReportPage(const std::string& path, const std::string& title,
                      const std::vector<std::pair<std::string, std::string>>& sections);
 
-std::string Fmt(double v, int digits);
 
 }  // namespace hogel

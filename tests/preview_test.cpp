@@ -114,6 +114,165 @@ TEST(Preview, TexturedPlaneOnThePlateIsSeenAlikeFromEverywhere) {
   }
 }
 
+// The sub-hogel viewer model (preview/views.h): a plane on the plate whose checker squares are
+// the hogels is seen exactly at every K, since every line through a point of a hogel's aperture
+// meets the plate in that hogel's square.
+TEST(SubHogelViews, PlaneOnThePlateIsExactAtEveryK) {
+  test::TempDir dir;
+  const std::string out = dir.File("plane");
+  RunText("[scene]\nambient = 1.0\nbackground = [0.0, 0.0, 0.0]\n[[scene.objects]]\ntype = \"rect\"\n"
+          "center_mm = [0.0, 0.0, 0.0]\nsize_mm = [24.0, 24.0]\ncolor = [0.9, 0.7, 0.4]\nspecular = 0.0\n"
+          "checker = 24\n[[lights]]\ndirection = [0.0, 0.0, 1.0]\nintensity = 0.0\n"
+          "[hologram]\nhogels = [24, 24]\nprinter = \"tiny\"\n[method]\nname = \"direct\"\n"
+          "[output]\ndir = \"" + out + "\"\n", dir.Path());
+  PrintedHologram h = PrintedHologram::Open(out);
+  Job job = LoadJob(out + "/job.resolved.toml");
+  RayScene scene(BuildScene(job));
+  const std::vector<glm::dvec3> eyes = {{0, 0, 150}, {60, 20, 150}, {-40, -45, 120}};
+  for (int k : {1, 3, 8}) {
+    ViewOptions vo;
+    vo.subsamples = k;
+    std::vector<ImageF> views = SynthesizeViews(h, eyes, vo, nullptr);
+    std::vector<ImageF> truth = GroundTruthViews(scene, h.Grid(), h.CanonicalWindow(), eyes, vo);
+    for (size_t e = 0; e < eyes.size(); ++e) {
+      ASSERT_EQ(views[e].width, 24 * k);
+      ASSERT_EQ(views[e].height, 24 * k);
+      // Only the 8-bit sRGB quantisation of the files separates them.
+      EXPECT_LE(CompareViews(views[e], truth[e]).max_abs, 0.51 / 255) << "K " << k << " eye " << e;
+    }
+  }
+}
+
+// A sphere behind the plate, in views of K x K pixels per hogel: each view pixel (u, v) shows its
+// hogel's image in the direction from its aperture point x to the eye, i.e. the line through the
+// hogel centre parallel to q - x. Where that line meets the sphere the pixel is lit. The sphere's
+// centroid in the view is the prediction's within one view pixel; pixels that disagree lie within
+// one hogel (K view pixels) of the predicted edge, where the printer's 1.4-degree pixels blend.
+TEST(SubHogelViews, SphereBehindThePlateIsWhereTheModelPutsIt) {
+  test::TempDir dir;
+  const glm::dvec3 s(2.0, -1.5, -6.0);
+  const double radius = 3.0;
+  const std::string out = dir.File("sphere");
+  RunText("[scene]\nambient = 1.0\nbackground = [0.0, 0.0, 0.0]\n[[scene.objects]]\ntype = \"sphere\"\n"
+          "center_mm = [2.0, -1.5, -6.0]\nradius_mm = 3.0\ncolor = [1.0, 1.0, 1.0]\nspecular = 0.0\n"
+          "[[lights]]\ndirection = [0.0, 0.0, 1.0]\nintensity = 0.0\n"
+          "[hologram]\nhogels = [24, 24]\nprinter = \"tiny\"\n[method]\nname = \"direct\"\n"
+          "[output]\ndir = \"" + out + "\"\n", dir.Path());
+  PrintedHologram h = PrintedHologram::Open(out);
+  const int k = 8;
+  ViewOptions vo;
+  vo.subsamples = k;
+  const std::vector<glm::dvec3> eyes = {{0, 0, 200}, {120, 0, 200}, {-120, 0, 200}, {0, 90, 200}, {0, -90, 200}};
+  std::vector<ImageF> views = SynthesizeViews(h, eyes, vo, nullptr);
+  const HogelGrid& g = h.Grid();
+  const int n = g.nx * k;
+  for (size_t e = 0; e < eyes.size(); ++e) {
+    std::vector<int> predicted(size_t(n) * n);
+    for (int v = 0; v < n; ++v)
+      for (int u = 0; u < n; ++u) {
+        const glm::dvec3 x = ViewPoint(g, u, v, k), p = g.Center(u / k, v / k);
+        const glm::dvec3 d = glm::normalize(eyes[e] - x);
+        predicted[size_t(v) * n + u] = glm::length(glm::cross(s - p, d)) < radius;
+      }
+    int64_t wrong = 0, far_wrong = 0;
+    glm::dvec3 want_centroid(0.0);
+    for (int v = 0; v < n; ++v)
+      for (int u = 0; u < n; ++u) {
+        const int seen = views[e].Pixel(u, v)[0] > 0.5f, want = predicted[size_t(v) * n + u];
+        if (want) want_centroid += glm::dvec3(u, v, 1);
+        if (seen == want) continue;
+        ++wrong;
+        bool near_edge = false;
+        for (int dv = -k; dv <= k; ++dv)
+          for (int du = -k; du <= k; ++du) {
+            const int uu = std::clamp(u + du, 0, n - 1), vv = std::clamp(v + dv, 0, n - 1);
+            near_edge |= predicted[size_t(vv) * n + uu] != want;
+          }
+        far_wrong += !near_edge;
+      }
+    ASSERT_GT(want_centroid.z, 500) << "eye " << e << ": the sphere is in view";
+    const glm::dvec3 seen_centroid = Centroid(views[e]);
+    EXPECT_NEAR(seen_centroid.x, want_centroid.x / want_centroid.z, 1.0) << "eye " << e;
+    EXPECT_NEAR(seen_centroid.y, want_centroid.y / want_centroid.z, 1.0) << "eye " << e;
+    EXPECT_NEAR(seen_centroid.z, want_centroid.z, 0.05 * want_centroid.z) << "eye " << e;
+    EXPECT_EQ(far_wrong, 0) << "eye " << e << " (" << wrong << " pixels near the edge differ)";
+  }
+}
+
+// K = 1 is the one-pixel-per-hogel model: hogel p's image read bilinearly at the direction from
+// its centre to each pupil point, averaged; computed here without the views' code.
+TEST(SubHogelViews, OnePerHogelIsTheHogelCentreModel) {
+  test::TempDir dir;
+  const std::string out = dir.File("dpp");
+  RunText(SphereJob(out, "name = \"dpp\"\nlevel = 5\n"), dir.Path());
+  PrintedHologram h = PrintedHologram::Open(out);
+  const Window& w = h.CanonicalWindow();
+  const std::vector<glm::dvec3> eyes = {{0, 0, 200}, {70, -30, 180}};
+  for (const ViewOptions& vo : {ViewOptions{0, 1, 1}, ViewOptions{6, 9, 1}}) {
+    std::vector<ImageF> views = SynthesizeViews(h, eyes, vo, nullptr);
+    for (int row = 0; row < 32; row += 5)
+      for (int col = 0; col < 32; col += 3) {
+        const ImageF image = h.DecodeHogel({col, row});
+        const glm::dvec3 p = h.Grid().Center(col, row);
+        for (size_t e = 0; e < eyes.size(); ++e) {
+          double want[3] = {0, 0, 0};
+          const std::vector<glm::dvec3> pupil = PupilPoints(eyes[e], vo);
+          for (const glm::dvec3& q : pupil) {
+            const glm::dvec3 d = glm::normalize(q - p);
+            const double px = (d.x / d.z + w.tan_half_x) / (2 * w.tan_half_x) * w.width - 0.5;
+            const double py = (w.tan_half_y - d.y / d.z) / (2 * w.tan_half_y) * w.height - 0.5;
+            if (px < -0.5 || py < -0.5 || px > w.width - 0.5 || py > w.height - 0.5) continue;
+            const double cx = std::clamp(px, 0.0, w.width - 1.0), cy = std::clamp(py, 0.0, w.height - 1.0);
+            const int x0 = std::min(int(cx), w.width - 2), y0 = std::min(int(cy), w.height - 2);
+            const double fx = cx - x0, fy = cy - y0;
+            for (int c = 0; c < 3; ++c) {
+              want[c] += ((1 - fy) * ((1 - fx) * image.Pixel(x0, y0)[c] + fx * image.Pixel(x0 + 1, y0)[c]) +
+                          fy * ((1 - fx) * image.Pixel(x0, y0 + 1)[c] + fx * image.Pixel(x0 + 1, y0 + 1)[c])) /
+                         double(pupil.size());
+            }
+          }
+          for (int c = 0; c < 3; ++c) {
+            EXPECT_NEAR(views[e].Pixel(col, row)[c], want[c], 1e-5) << col << "," << row << " eye " << e;
+          }
+        }
+      }
+  }
+}
+
+// The printer floor depends on the printer and the scene, not on how a job sampled it: the same
+// for a 2PP and a DPP run of one job, and (up to the files' 8-bit quantisation) the view of a
+// `direct` run at the floor's supersampling.
+TEST(PrinterFloor, IsThePrinterNotTheMethod) {
+  test::TempDir dir;
+  std::vector<std::vector<ImageF>> floors;
+  ViewOptions vo;
+  vo.subsamples = 4;
+  const std::vector<glm::dvec3> eyes = {{0, 0, 200}, {100, 40, 200}};
+  PrinterFloor last;
+  for (const std::string& method : {std::string("name = \"2pp\"\nwindow = [16, 12]\n"),
+                                    std::string("name = \"dpp\"\nlevel = 4\n")}) {
+    const std::string out = dir.File(method.substr(8, 3));
+    RunText(SphereJob(out, method), dir.Path());
+    PrintedHologram h = PrintedHologram::Open(out);
+    Job job = LoadJob(out + "/job.resolved.toml");
+    RayScene scene(BuildScene(job));
+    std::vector<ImageF> truth = GroundTruthViews(scene, h.Grid(), h.CanonicalWindow(), eyes, vo);
+    last = ComputePrinterFloor(scene, h.Grid(), h.CanonicalWindow(), eyes, vo, truth);
+    floors.push_back(last.views);
+  }
+  ASSERT_EQ(floors.size(), 2u);
+  for (size_t e = 0; e < eyes.size(); ++e) EXPECT_EQ(floors[0][e].pixels, floors[1][e].pixels);
+  EXPECT_TRUE(last.converged);
+  EXPECT_LT(last.change_db, 0.1);
+  const std::string out = dir.File("direct");
+  RunText(SphereJob(out, "name = \"direct\"\nsupersample = " + std::to_string(last.supersample) + "\n"),
+          dir.Path());
+  std::vector<ImageF> direct = SynthesizeViews(PrintedHologram::Open(out), eyes, vo, nullptr);
+  for (size_t e = 0; e < eyes.size(); ++e) {
+    EXPECT_LE(CompareViews(direct[e], floors[0][e]).max_abs, 0.51 / 255) << "eye " << e;
+  }
+}
+
 TEST(Preview, BadHogelFilesAreNamedWithTheirHogel) {
   test::TempDir dir;
   const std::string out = dir.File("out");
