@@ -387,13 +387,24 @@ std::vector<Command> AddReportCommands(CLI::App& app) {
          ThreadLimit limit(a->common.threads);
          Job job = LoadJob(a->job);
          std::string dir = a->dir.empty() ? job.output.dir + "-compare" : a->dir;
-         auto rows = RunCompareReport(job, dir, !a->common.quiet);
-         std::printf("%-34s %12s %8s %12s %9s %9s %s\n", "configuration", "samples", "wall s", "bytes",
-                     "view dB", "hogel dB", "Pareto");
-         for (const auto& r : rows) {
-           std::printf("%-34s %12lld %8.2f %12lld %9.2f %9.2f %s\n", r.name.c_str(), (long long)r.samples,
-                       r.stats.total_wall_s, (long long)r.stats.bytes_on_disk, r.view_psnr_db,
-                       r.hogel_psnr_db, r.pareto ? "*" : "");
+         const CompareReport report = RunCompareReport(job, dir, !a->common.quiet);
+         std::printf("views: %dx%d pixels per hogel from %zu eyes, against ground truth; printer floor "
+                     "%.2f dB [%.2f, %.2f]\n",
+                     report.subsamples, report.subsamples, report.eyes.size(), report.floor_psnr.mean,
+                     report.floor_psnr.min, report.floor_psnr.max);
+         std::printf("%-34s %12s %8s %12s %21s %9s %9s %s\n", "configuration", "samples", "wall s", "bytes",
+                     "view dB [min, max]", "> floor", "hogel dB", "Pareto");
+         for (const auto& r : report.rows) {
+           std::printf("%-34s %12lld %8.2f %12lld %7.2f [%5.2f, %5.2f] %9.2f %9.2f %s\n", r.name.c_str(),
+                       (long long)r.samples, r.stats.total_wall_s, (long long)r.stats.bytes_on_disk,
+                       r.psnr.mean, r.psnr.min, r.psnr.max, r.floor_gap_db, r.hogel_psnr_db,
+                       r.pareto ? "*" : "");
+         }
+         if (report.cheapest_near_floor >= 0) {
+           std::printf("cheapest within %.1f dB of the floor: %s\n", kNearFloorDb,
+                       report.rows[size_t(report.cheapest_near_floor)].name.c_str());
+         } else {
+           std::printf("no configuration within %.1f dB of the floor\n", kNearFloorDb);
          }
          std::printf("compare report: %s/index.html\n", dir.c_str());
          return 0;

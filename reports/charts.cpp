@@ -47,9 +47,13 @@ std::string HtmlTable(const std::vector<std::vector<std::string>>& rows) {
 
 std::string RenderChart(const std::string& dir, const Chart& c) {
   namespace fs = std::filesystem;
-  std::vector<std::vector<std::string>> rows{{"series", c.x_label, c.y_label}};
+  auto has_bars = [](const Series& s) { return !s.low.empty() && s.low.size() == s.x.size() && s.high.size() == s.x.size(); };
+  std::vector<std::vector<std::string>> rows{{"series", c.x_label, c.y_label, "low", "high"}};
   for (const Series& s : c.series)
-    for (size_t i = 0; i < s.x.size(); ++i) rows.push_back({s.title, Fmt(s.x[i], 6), Fmt(s.y[i], 6)});
+    for (size_t i = 0; i < s.x.size(); ++i) {
+      rows.push_back({s.title, Fmt(s.x[i], 6), Fmt(s.y[i], 6), has_bars(s) ? Fmt(s.low[i], 6) : "",
+                      has_bars(s) ? Fmt(s.high[i], 6) : ""});
+    }
   WriteCsv((fs::path(dir) / (c.name + ".csv")).string(), rows);
   const std::string svg = (fs::path(dir) / (c.name + ".svg")).string();
   std::ostringstream script;
@@ -61,12 +65,17 @@ std::string RenderChart(const std::string& dir, const Chart& c) {
   if (c.log_y) script << "set logscale y\n";
   script << "plot ";
   for (size_t i = 0; i < c.series.size(); ++i) {
-    script << (i ? ", " : "") << "'-' using 1:2 with " << c.series[i].style << " title "
-           << Quoted(c.series[i].title);
+    const Series& s = c.series[i];
+    script << (i ? ", " : "") << "'-' using " << (has_bars(s) ? "1:2:3:4 with yerrorbars " : "1:2 with ")
+           << s.style << " title " << Quoted(s.title);
   }
   script << "\n";
   for (const Series& s : c.series) {
-    for (size_t i = 0; i < s.x.size(); ++i) script << Fmt(s.x[i], 9) << " " << Fmt(s.y[i], 9) << "\n";
+    for (size_t i = 0; i < s.x.size(); ++i) {
+      script << Fmt(s.x[i], 9) << " " << Fmt(s.y[i], 9);
+      if (has_bars(s)) script << " " << Fmt(s.low[i], 9) << " " << Fmt(s.high[i], 9);
+      script << "\n";
+    }
     script << "e\n";
   }
   const std::string script_path = svg + ".gp";

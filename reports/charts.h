@@ -13,6 +13,9 @@ struct Series {
   std::string title;
   std::vector<double> x, y;
   std::string style = "linespoints";  // gnuplot "with" style
+  // Optional error bars: when set (one per point), drawn from low to high with the points;
+  // `style` is then what follows "with yerrorbars" (e.g. "pt 7 ps 1.3").
+  std::vector<double> low, high;
 };
 
 struct Chart {
@@ -23,7 +26,7 @@ struct Chart {
   std::vector<Series> series;
 };
 
-// Writes NAME.csv (one row per point: series,x,y) and renders NAME.svg with gnuplot; returns the
+// Writes NAME.csv (one row per point: series,x,y,low,high; low/high empty without error bars) and renders NAME.svg with gnuplot; returns the
 // SVG text. Throws RuntimeError if gnuplot is missing or fails.
 std::string RenderChart(const std::string& dir, const Chart& chart);
 

@@ -1,5 +1,6 @@
 #include "reports/compare.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include "jobs/scene_setup.h"
 #include "preview/hologram.h"
 #include "preview/views.h"
+#include "pipeline/ray_scene.h"
 #include "reports/charts.h"
 
 namespace hogel {
@@ -44,15 +46,21 @@ std::vector<HogelIndex> ProbeHogels(int nx, int ny) {
   return probes;
 }
 
+// Nine eyes over the viewing zone: on axis, the four edges and the four corners, at 70% of the
+// window's half-extent, 4 plate widths (at least 300 mm) away.
 std::vector<glm::dvec3> ProbeEyes(const PrintedHologram& h) {
   const Window& w = h.CanonicalWindow();
   const double d = std::max(300.0, 4 * std::max(h.Grid().nx, h.Grid().ny) * h.Grid().pitch_mm);
   std::vector<glm::dvec3> eyes;
-  for (glm::dvec2 f : {glm::dvec2(0, 0), glm::dvec2(0.6, 0), glm::dvec2(-0.6, 0), glm::dvec2(0, 0.6),
-                       glm::dvec2(0, -0.6)}) {
-    eyes.push_back(d * Window::Direction({f.x * w.tan_half_x, f.y * w.tan_half_y}));
-  }
+  for (int fy : {0, 1, -1})
+    for (int fx : {0, 1, -1}) {
+      eyes.push_back(d * Window::Direction({0.7 * fx * w.tan_half_x, 0.7 * fy * w.tan_half_y}));
+    }
   return eyes;
+}
+
+std::string Interval(const Spread& s, int digits) {
+  return Fmt(s.mean, digits) + " [" + Fmt(s.min, digits) + ", " + Fmt(s.max, digits) + "]";
 }
 
 }  // namespace
@@ -90,20 +98,88 @@ std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const J
   return out;
 }
 
-std::vector<CompareRow> RunCompareReport(const Job& job, const std::string& dir, bool show_progress) {
+Spread Spread::Of(const std::vector<double>& v) {
+  Spread s;
+  if (v.empty()) return s;
+  s.min = *std::min_element(v.begin(), v.end());
+  s.max = *std::max_element(v.begin(), v.end());
+  for (double x : v) s.mean += x;
+  s.mean /= double(v.size());
+  return s;
+}
+
+PairedDifference ComparePaired(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> d;
+  for (size_t i = 0; i < std::min(a.size(), b.size()); ++i) d.push_back(a[i] - b[i]);
+  PairedDifference p;
+  p.db = Spread::Of(d);
+  p.beyond_spread = !d.empty() && (p.db.min > 0 || p.db.max < 0);
+  return p;
+}
+
+double CostOverFloorDb(double psnr_vs_floor_db, double floor_psnr_db) {
+  return 10 * std::log10(1 + std::pow(10.0, (floor_psnr_db - psnr_vs_floor_db) / 10));
+}
+
+CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show_progress) {
   fs::create_directories(dir);
+  CompareReport report;
   Job reference_job = job;
   reference_job.method = MethodOptions{};
   reference_job.method.name = MethodKind::kDirect;
   const std::string ref_dir = (fs::path(dir) / "runs" / "direct").string();
-  RunOrReuse(reference_job, ref_dir, show_progress);
+  const RunStats ref_stats = RunOrReuse(reference_job, ref_dir, show_progress);
   PrintedHologram reference = PrintedHologram::Open(ref_dir);
   const std::vector<HogelIndex> probes = ProbeHogels(job.hogels_x, job.hogels_y);
-  const std::vector<glm::dvec3> eyes = ProbeEyes(reference);
-  const std::vector<ImageF> ref_views = SynthesizeViews(reference, eyes, {}, nullptr);
+  report.eyes = ProbeEyes(reference);
+  ViewOptions vo;
+  vo.subsamples = report.subsamples = kDefaultSubsamples;
+  const RayScene scene(BuildScene(job));
+  const std::vector<ImageF> truths =
+      GroundTruthViews(scene, reference.Grid(), reference.CanonicalWindow(), report.eyes, vo);
+  const PrinterFloor floor =
+      ComputePrinterFloor(scene, reference.Grid(), reference.CanonicalWindow(), report.eyes, vo, truths);
+  {
+    for (size_t e = 0; e < report.eyes.size(); ++e) {
+      const ViewMetrics m = CompareViews(floor.views[e], truths[e]);
+      report.floor_psnr_db.push_back(m.psnr_db);
+      report.floor_ssim.push_back(m.ssim);
+    }
+    report.floor_psnr = Spread::Of(report.floor_psnr_db);
+    report.floor_ssim_spread = Spread::Of(report.floor_ssim);
+    report.floor_supersample = floor.supersample;
+    report.floor_converged = floor.converged;
+  }
   std::vector<ImageF> ref_hogels;  // decoded once, compared with every configuration
   for (HogelIndex p : probes) ref_hogels.push_back(reference.DecodeHogel(p));
-  std::vector<CompareRow> rows;
+  auto measure = [&](CompareRow& row, const std::string& out) {
+    row.samples = row.method.planes == Planes::kOrthogonal ? row.stats.ortho_lattice_samples
+                                                           : row.stats.samples_traced + row.stats.lines_culled;
+    PrintedHologram h = PrintedHologram::Open(out);
+    const std::vector<ImageF> views = SynthesizeViews(h, report.eyes, vo, nullptr);
+    for (size_t e = 0; e < report.eyes.size(); ++e) {
+      const ViewMetrics m = CompareViews(views[e], truths[e]);
+      row.eye_psnr_db.push_back(m.psnr_db);
+      row.eye_ssim.push_back(m.ssim);
+    }
+    std::vector<double> vs_floor, over_floor;
+    for (size_t e = 0; e < report.eyes.size(); ++e) {
+      vs_floor.push_back(SrgbPsnr(views[e], floor.views[e]));
+      over_floor.push_back(CostOverFloorDb(vs_floor.back(), report.floor_psnr_db[e]));
+    }
+    row.psnr_vs_floor = Spread::Of(vs_floor);
+    row.eye_over_floor_db = over_floor;
+    row.over_floor_db = Spread::Of(over_floor);
+    row.psnr = Spread::Of(row.eye_psnr_db);
+    row.ssim = Spread::Of(row.eye_ssim);
+    row.view_psnr_db = row.psnr.mean;
+    row.floor_gap_db = row.over_floor_db.mean;
+    for (size_t i = 0; i < probes.size(); ++i) {
+      row.hogel_psnr_db += SrgbPsnr(h.DecodeHogel(probes[i]), ref_hogels[i]);
+    }
+    row.hogel_psnr_db /= double(probes.size());
+  };
+  std::vector<CompareRow>& rows = report.rows;
   for (const auto& [name, method] : CompareConfigurations(job)) {
     Job j = job;
     j.method = method;
@@ -112,76 +188,174 @@ std::vector<CompareRow> RunCompareReport(const Job& job, const std::string& dir,
     row.name = name;
     row.method = method;
     row.stats = RunOrReuse(j, out, show_progress);
-    row.samples = method.planes == Planes::kOrthogonal ? row.stats.ortho_lattice_samples
-                                                : row.stats.samples_traced + row.stats.lines_culled;
-    PrintedHologram h = PrintedHologram::Open(out);
-    std::vector<ImageF> views = SynthesizeViews(h, eyes, {}, nullptr);
-    for (size_t e = 0; e < eyes.size(); ++e) row.view_psnr_db += SrgbPsnr(views[e], ref_views[e]);
-    row.view_psnr_db /= double(eyes.size());
-    for (size_t i = 0; i < probes.size(); ++i) {
-      row.hogel_psnr_db += SrgbPsnr(h.DecodeHogel(probes[i]), ref_hogels[i]);
-    }
-    row.hogel_psnr_db /= double(probes.size());
+    measure(row, out);
+    rows.push_back(row);
+  }
+  {
+    CompareRow row;
+    row.name = "direct";
+    row.method = reference_job.method;
+    row.stats = ref_stats;
+    measure(row, ref_dir);
     rows.push_back(row);
   }
   for (CompareRow& a : rows) {
     a.pareto = true;
     for (const CompareRow& b : rows) {
-      if (&a != &b && b.samples <= a.samples && b.view_psnr_db >= a.view_psnr_db &&
-          (b.samples < a.samples || b.view_psnr_db > a.view_psnr_db)) {
+      if (&a != &b && b.samples <= a.samples && b.floor_gap_db <= a.floor_gap_db &&
+          (b.samples < a.samples || b.floor_gap_db < a.floor_gap_db)) {
         a.pareto = false;
       }
     }
   }
+  for (size_t i = 0; i < rows.size(); ++i) {
+    if (rows[i].floor_gap_db <= kNearFloorDb &&
+        (report.cheapest_near_floor < 0 || rows[i].samples < rows[size_t(report.cheapest_near_floor)].samples)) {
+      report.cheapest_near_floor = int(i);
+    }
+  }
+  const std::vector<glm::dvec3>& eyes = report.eyes;
   // Charts and tables.
+  // A chart of one measure against one cost, per family, with the front of that measure and cost.
+  enum class Measure { kViewPsnr, kOverFloor, kHogelPsnr };
   auto chart = [&](const std::string& name, const std::string& title, const std::string& x_label,
-                   auto cost, bool log_x, bool hogel_psnr = false) {
-    Chart c{name, title, x_label,
-            hogel_psnr ? "hogel-image PSNR against direct (dB)" : "view PSNR against direct (dB)"};
-    auto psnr = [&](const CompareRow& r) { return hogel_psnr ? r.hogel_psnr_db : r.view_psnr_db; };
+                   auto cost, bool log_x, Measure measure) {
+    const char* y_label = measure == Measure::kHogelPsnr ? "hogel-image PSNR against direct (dB)"
+                          : measure == Measure::kOverFloor
+                              ? "cost over the printer floor (dB), min-max over eyes"
+                              : "view PSNR against ground truth (dB), min-max over eyes";
+    Chart c{name, title, x_label, y_label};
     c.log_x = log_x;
-    for (MethodKind family : {MethodKind::kTwoPlane, MethodKind::kDpp}) {
+    auto value = [&](const CompareRow& r) {
+      return measure == Measure::kHogelPsnr ? r.hogel_psnr_db
+             : measure == Measure::kOverFloor ? r.over_floor_db.mean : r.psnr.mean;
+    };
+    // Higher is better, except for the cost over the floor.
+    auto better = [&](double a, double b) { return measure == Measure::kOverFloor ? a < b : a > b; };
+    const bool bars = measure != Measure::kHogelPsnr;
+    double lo = 0, hi = 0;
+    for (const CompareRow& r : rows) {
+      lo = lo == 0 ? cost(r) : std::min(lo, cost(r));
+      hi = std::max(hi, cost(r));
+    }
+    for (MethodKind family : {MethodKind::kDirect, MethodKind::kTwoPlane, MethodKind::kDpp}) {
       for (Planes planes : {Planes::kPerHogel, Planes::kOrthogonal}) {
         Series s{NameOf(family) + (planes == Planes::kOrthogonal ? " orthogonal planes" : ""), {}, {},
-                 "points pt 7 ps 1.3"};
+                 bars ? "pt 7 ps 1.3" : "points pt 7 ps 1.3"};
         for (const CompareRow& r : rows) {
-          if (r.method.name == family && r.method.planes == planes) {
-            s.x.push_back(cost(r));
-            s.y.push_back(psnr(r));
+          if (r.method.name != family || r.method.planes != planes) continue;
+          s.x.push_back(cost(r));
+          s.y.push_back(value(r));
+          if (bars) {
+            const Spread& spread = measure == Measure::kOverFloor ? r.over_floor_db : r.psnr;
+            s.low.push_back(spread.min);
+            s.high.push_back(spread.max);
           }
         }
         if (!s.x.empty()) c.series.push_back(s);
       }
     }
-    Series front{"Pareto front", {}, {}, "lines lw 2 dt 2"};
-    std::vector<const CompareRow*> f;
-    for (const CompareRow& r : rows)
-      if (r.pareto) f.push_back(&r);
-    std::sort(f.begin(), f.end(), [](auto* a, auto* b) { return a->samples < b->samples; });
-    for (const CompareRow* r : f) {
-      front.x.push_back(cost(*r));
-      front.y.push_back(r->view_psnr_db);
+    if (measure == Measure::kHogelPsnr) return RenderChart(dir, c);
+    // The front of this chart: no other configuration is cheaper and at least as good.
+    std::vector<const CompareRow*> front_rows;
+    for (const CompareRow& r : rows) {
+      bool dominated = false;
+      for (const CompareRow& o : rows) {
+        dominated |= &o != &r && cost(o) <= cost(r) && !better(value(r), value(o)) &&
+                     (cost(o) < cost(r) || better(value(o), value(r)));
+      }
+      if (!dominated) front_rows.push_back(&r);
     }
-    if (name == "psnr_vs_samples") c.series.push_back(front);
+    std::sort(front_rows.begin(), front_rows.end(), [&](auto* x, auto* y) { return cost(*x) < cost(*y); });
+    Series front{"Pareto front", {}, {}, "lines lw 2 dt 2"};
+    for (const CompareRow* r : front_rows) {
+      front.x.push_back(cost(*r));
+      front.y.push_back(value(*r));
+    }
+    c.series.push_back(front);
+    const double floor_y = measure == Measure::kOverFloor ? 0.0 : report.floor_psnr.mean;
+    const double near_y = measure == Measure::kOverFloor ? kNearFloorDb : floor_y - kNearFloorDb;
+    c.series.push_back({"printer floor", {lo, hi}, {floor_y, floor_y}, "lines lw 2 lc rgb '#444444'"});
+    c.series.push_back({"within " + Fmt(kNearFloorDb, 1) + " dB of the floor", {lo, hi}, {near_y, near_y},
+                        "lines lw 1 dt 3 lc rgb '#444444'"});
     return RenderChart(dir, c);
   };
-  std::vector<std::vector<std::string>> table{{"configuration", "samples", "wall s", "bytes on disk",
-                                               "bytes uncompressed", "view PSNR dB", "hogel PSNR dB",
-                                               "Pareto"}};
-  nlohmann::json j = nlohmann::json::array();
+  std::vector<std::vector<std::string>> table{
+      {"configuration", "samples", "wall s", "bytes on disk", "bytes uncompressed",
+       "view PSNR dB mean [min, max]", "view SSIM mean [min, max]", "PSNR against floor dB",
+       "over floor dB",
+       "hogel PSNR dB", "Pareto"}};
+  nlohmann::json configurations = nlohmann::json::array();
   for (const CompareRow& r : rows) {
     table.push_back({r.name, std::to_string(r.samples), Fmt(r.stats.total_wall_s, 2),
                      std::to_string(r.stats.bytes_on_disk), std::to_string(r.stats.bytes_uncompressed),
-                     Fmt(r.view_psnr_db, 2), Fmt(r.hogel_psnr_db, 2), r.pareto ? "yes" : ""});
-    j.push_back({{"name", r.name}, {"method", NameOf(r.method.name)}, {"planes", NameOf(r.method.planes)},
-                 {"samples", r.samples}, {"samples_traced", r.stats.samples_traced},
-                 {"total_wall_s", r.stats.total_wall_s}, {"bytes_on_disk", r.stats.bytes_on_disk},
-                 {"bytes_uncompressed", r.stats.bytes_uncompressed}, {"job_hash", r.stats.job_hash},
-                 {"view_psnr_db", r.view_psnr_db}, {"hogel_psnr_db", r.hogel_psnr_db},
-                 {"pareto", r.pareto}, {"stats", (fs::path("runs") / r.name / kStatsName).string()}});
+                     Interval(r.psnr, 2), Interval(r.ssim, 4), Interval(r.psnr_vs_floor, 2),
+                     Interval(r.over_floor_db, 2),
+                     Fmt(r.hogel_psnr_db, 2), r.pareto ? "yes" : ""});
+    configurations.push_back(
+        {{"name", r.name}, {"method", NameOf(r.method.name)}, {"planes", NameOf(r.method.planes)},
+         {"samples", r.samples}, {"samples_traced", r.stats.samples_traced},
+         {"total_wall_s", r.stats.total_wall_s}, {"bytes_on_disk", r.stats.bytes_on_disk},
+         {"bytes_uncompressed", r.stats.bytes_uncompressed}, {"job_hash", r.stats.job_hash},
+         {"view_psnr_db", r.psnr.mean}, {"view_psnr_min_db", r.psnr.min}, {"view_psnr_max_db", r.psnr.max},
+         {"view_ssim", r.ssim.mean}, {"view_ssim_min", r.ssim.min}, {"view_ssim_max", r.ssim.max},
+         {"eye_psnr_db", r.eye_psnr_db}, {"eye_ssim", r.eye_ssim}, {"over_floor_db", r.floor_gap_db},
+         {"over_floor_max_db", r.over_floor_db.max}, {"psnr_vs_floor_db", r.psnr_vs_floor.mean},
+         {"hogel_psnr_db", r.hogel_psnr_db}, {"pareto", r.pareto},
+         {"stats", (fs::path("runs") / r.name / kStatsName).string()}});
   }
+  nlohmann::json eye_list = nlohmann::json::array();
+  for (const glm::dvec3& e : eyes) eye_list.push_back({e.x, e.y, e.z});
+  const nlohmann::json j = {
+      {"subsamples", report.subsamples},
+      {"eyes_mm", eye_list},
+      {"floor", {{"eye_psnr_db", report.floor_psnr_db}, {"eye_ssim", report.floor_ssim},
+                 {"psnr_db", report.floor_psnr.mean}, {"supersample", report.floor_supersample},
+                 {"converged", report.floor_converged}}},
+      {"near_floor_db", kNearFloorDb},
+      {"cheapest_near_floor", report.cheapest_near_floor >= 0
+                                  ? nlohmann::json(rows[size_t(report.cheapest_near_floor)].name)
+                                  : nlohmann::json(nullptr)},
+      {"configurations", configurations}};
   WriteCsv((fs::path(dir) / "compare.csv").string(), table);
   WriteFileAtomically((fs::path(dir) / "compare.json").string(), j.dump(1) + "\n");
+  // Which differences the eyes agree on: neighbours in closeness to the floor, paired eye by eye.
+  std::vector<const CompareRow*> by_gap;
+  for (const CompareRow& r : rows) by_gap.push_back(&r);
+  std::stable_sort(by_gap.begin(), by_gap.end(),
+                   [](auto* x, auto* y) { return x->floor_gap_db < y->floor_gap_db; });
+  std::vector<std::vector<std::string>> pairs{
+      {"closer to the floor", "farther", "cost over floor difference dB mean [min, max] over eyes",
+       "view PSNR difference dB mean [min, max]", "larger than the spread"}};
+  for (size_t i = 0; i + 1 < by_gap.size(); ++i) {
+    const PairedDifference d = ComparePaired(by_gap[i + 1]->eye_over_floor_db, by_gap[i]->eye_over_floor_db);
+    const PairedDifference v = ComparePaired(by_gap[i]->eye_psnr_db, by_gap[i + 1]->eye_psnr_db);
+    pairs.push_back({by_gap[i]->name, by_gap[i + 1]->name, Interval(d.db, 2), Interval(v.db, 2),
+                     d.beyond_spread ? "yes" : "no"});
+  }
+  WriteCsv((fs::path(dir) / "differences.csv").string(), pairs);
+  std::string floor_text =
+      "<p>The printer floor — the same views of an ideal print of this printer (every printed pixel "
+      "the mean radiance over its pencil, " + std::to_string(report.floor_supersample) + " x " +
+      std::to_string(report.floor_supersample) + " lines, " +
+      (report.floor_converged ? "where doubling the lines changed the views by less than 0.1 dB"
+                              : "not converged at the cap of " + std::to_string(kMaxFloorSupersample) + " x " +
+                                    std::to_string(kMaxFloorSupersample)) +
+      ") — scores " + Interval(report.floor_psnr, 2) + " dB against ground truth: what the printer's "
+      "hogel pitch and window cannot show. \"PSNR against floor\" compares a configuration's views "
+      "with the floor's: its fidelity to the ideal print. \"Over floor\" is 10 log10(1 + MSE(views, "
+      "floor) / MSE(floor, truth)) per eye: the PSNR a configuration would lose against ground "
+      "truth if its departures from the ideal print added to the floor's own error. (Subtracting "
+      "PSNRs instead would reward blur, which can soften the steps between hogels that dominate "
+      "the floor's error and so score above the floor.) ";
+  if (report.cheapest_near_floor >= 0) {
+    const CompareRow& c = rows[size_t(report.cheapest_near_floor)];
+    floor_text += "The cheapest configuration within " + Fmt(kNearFloorDb, 1) + " dB of the floor is <b>" +
+                  HtmlEscape(c.name) + "</b> (" + std::to_string(c.samples) + " samples, " +
+                  Fmt(c.floor_gap_db, 2) + " dB over the floor).</p>";
+  } else {
+    floor_text += "No configuration comes within " + Fmt(kNearFloorDb, 1) + " dB of the floor.</p>";
+  }
   // The seed's chapter-6 comparison: 2PP at W/4 against DPP at the level matched to it.
   const CompareRow *a = nullptr, *b = nullptr;
   for (const CompareRow& r : rows) {
@@ -219,23 +393,38 @@ std::vector<CompareRow> RunCompareReport(const Job& job, const std::string& dir,
   WriteReportPage(
       (fs::path(dir) / "index.html").string(), "hogel report: compare",
       {{"Accuracy against cost",
-        "<p>Each configuration of the job, against the direct reference (every printer pixel "
-        "traced): view PSNR is the mean over " + std::to_string(eyes.size()) + " eye positions of "
-        "the preview's views, hogel PSNR the mean over " + std::to_string(probes.size()) +
-        " hogel images (sRGB). Cost from each run's stats.json. The Pareto front joins the "
-        "configurations that no other beats in both samples and view PSNR.</p>" +
-            chart("psnr_vs_samples", "Accuracy against samples traced", "samples (lines or lattice samples)",
-                  [](const CompareRow& r) { return double(r.samples); }, true) +
-            chart("psnr_vs_time", "Accuracy against generation time", "wall time (s)",
-                  [](const CompareRow& r) { return r.stats.total_wall_s; }, false) +
-            chart("psnr_vs_bytes", "Accuracy against bytes on disk", "bytes on disk",
-                  [](const CompareRow& r) { return double(r.stats.bytes_on_disk); }, true) +
+        "<p>Each configuration of the job and the direct reference (every printer pixel traced), "
+        "seen as a viewer sees it: views with " + std::to_string(report.subsamples) + " x " +
+        std::to_string(report.subsamples) + " pixels per hogel (the eye resolves inside each hogel's "
+        "aperture) from " + std::to_string(eyes.size()) + " eye positions — on axis, the four edges "
+        "and the four corners of the viewing zone — against ground truth traced from the scene "
+        "along the same lines. Points are the mean over the eyes, bars the smallest and largest. "
+        "Hogel PSNR is the mean over " + std::to_string(probes.size()) + " hogel images against the "
+        "direct run's (sRGB). Cost from each run's stats.json. The Pareto front of each chart joins "
+        "the configurations that no other beats in both its cost and its measure; the table's "
+        "Pareto column is the front of samples against the cost over the floor.</p>" + floor_text +
+            chart("over_floor_vs_samples", "Cost over the printer floor against samples traced",
+                  "samples (lines or lattice samples)", [](const CompareRow& r) { return double(r.samples); },
+                  true, Measure::kOverFloor) +
+            chart("over_floor_vs_time", "Cost over the printer floor against generation time", "wall time (s)",
+                  [](const CompareRow& r) { return r.stats.total_wall_s; }, false, Measure::kOverFloor) +
+            chart("psnr_vs_samples", "View accuracy against samples traced", "samples (lines or lattice samples)",
+                  [](const CompareRow& r) { return double(r.samples); }, true, Measure::kViewPsnr) +
+            chart("psnr_vs_time", "View accuracy against generation time", "wall time (s)",
+                  [](const CompareRow& r) { return r.stats.total_wall_s; }, false, Measure::kViewPsnr) +
+            chart("psnr_vs_bytes", "View accuracy against bytes on disk", "bytes on disk",
+                  [](const CompareRow& r) { return double(r.stats.bytes_on_disk); }, true, Measure::kViewPsnr) +
             chart("hogel_psnr_vs_samples", "Hogel-image accuracy against samples traced",
                   "samples (lines or lattice samples)",
-                  [](const CompareRow& r) { return double(r.samples); }, true, true) +
+                  [](const CompareRow& r) { return double(r.samples); }, true, Measure::kHogelPsnr) +
             HtmlTable(table)},
+       {"Which differences are larger than the spread",
+        "<p>Configurations in order of their cost over the floor, each against the next: the "
+        "difference eye by eye, and whether every eye agrees on its sign (then it is larger than "
+        "the spread over the viewing zone; otherwise the eyes do not tell the two apart). The view "
+        "PSNR difference against ground truth is shown beside it.</p>" + HtmlTable(pairs)},
        {"Seed chapter 6: 2PP against DPP", ch6}});
-  return rows;
+  return report;
 }
 
 }  // namespace hogel

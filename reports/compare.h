@@ -1,24 +1,63 @@
 // `hogel report compare JOB`: one job under a set of sampling configurations — 2PP at several
-// window sizes and filters, DPP at several levels and kernels, per-hogel and orthogonal planes —
-// against the `direct` reference: accuracy (view PSNR, hogel-image PSNR) against cost (samples,
-// time, bytes), with the Pareto front, and the seed's chapter-6 storage/time table.
+// window sizes and filters, DPP at several levels and kernels, per-hogel and orthogonal planes,
+// and the `direct` reference — accuracy against cost (samples, time, bytes), with the Pareto front,
+// the printer floor and the seed's chapter-6 storage/time table.
+//
+// Accuracy is measured where a viewer sees it: views in the sub-hogel model (preview/views.h,
+// kDefaultSubsamples pixels per hogel along each axis) from 9 eyes over the viewing zone (on
+// axis, the four edges, the four corners), against ground truth traced from the scene; per
+// configuration the mean, min and max over the eyes of PSNR and SSIM. The printer floor (the same
+// views of an ideal print) is measured the same way. A configuration's distance from the floor is
+// measured against the floor's views, not by subtracting PSNRs (a blurred print can score above
+// the floor against ground truth where the steps between hogels dominate the error): its cost over
+// the floor is 10 log10(1 + MSE(views, floor) / MSE(floor, truth)) dB per eye, the PSNR it would
+// lose against ground truth if its departures from the ideal print added to the floor's own error.
+// "Within 0.5 dB of the floor" means a mean cost of at most 0.5 dB. Hogel-image PSNR against the direct run's images
+// (9 probe hogels) is the second measure.
 #pragma once
 
 #include <string>
 #include <vector>
+
+#include <glm/vec3.hpp>
 
 #include "formats/stats_file.h"
 #include "jobs/job.h"
 
 namespace hogel {
 
+// Mean, smallest and largest of a measure over the eyes.
+struct Spread {
+  double mean = 0, min = 0, max = 0;
+  static Spread Of(const std::vector<double>& values);
+};
+
 struct CompareRow {
   std::string name;
   MethodOptions method;
   RunStats stats;
-  double view_psnr_db = 0, hogel_psnr_db = 0;
+  std::vector<double> eye_psnr_db, eye_ssim;  // per eye: sub-hogel view against ground truth
+  Spread psnr, ssim;
+  double view_psnr_db = 0;   // = psnr.mean
+  Spread psnr_vs_floor;      // the views against the floor's views: fidelity to an ideal print
+  std::vector<double> eye_over_floor_db;  // per eye: the cost over the floor (above)
+  Spread over_floor_db;
+  double floor_gap_db = 0;   // = over_floor_db.mean
+  double hogel_psnr_db = 0;  // probe hogel images against the direct run's
   int64_t samples = 0;  // lines set up (traced + culled), or lattice samples for orthogonal planes
-  bool pareto = false;  // no other configuration is at least as accurate (view PSNR) and cheaper in samples
+  bool pareto = false;  // no other configuration is as close to the floor and cheaper in samples
+};
+
+struct CompareReport {
+  std::vector<CompareRow> rows;  // the configurations, then the direct reference
+  std::vector<glm::dvec3> eyes;
+  int subsamples = 0;
+  std::vector<double> floor_psnr_db, floor_ssim;  // per eye: the printer floor against ground truth
+  Spread floor_psnr, floor_ssim_spread;
+  int floor_supersample = 0;
+  bool floor_converged = false;
+  // The cheapest configuration (in samples) whose mean PSNR is within 0.5 dB of the floor, or -1.
+  int cheapest_near_floor = -1;
 };
 
 // The configurations for a job's printer (W x H): 2PP at W/8, W/4, W/2 (Lanczos-3) and W/4
@@ -28,6 +67,21 @@ std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const J
 
 // Runs (or reuses, when a finished run of the same job hash is there) every configuration and
 // the reference into dir/runs/NAME, measures, and writes dir/index.html with CSV/JSON/SVG.
-std::vector<CompareRow> RunCompareReport(const Job& job, const std::string& dir, bool show_progress);
+CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show_progress);
+
+// Two configurations' per-eye PSNR differences (a - b) and whether they are larger than the
+// spread: every eye agrees on the sign (the interval over the eyes excludes 0).
+struct PairedDifference {
+  Spread db;
+  bool beyond_spread = false;
+};
+PairedDifference ComparePaired(const std::vector<double>& a, const std::vector<double>& b);
+
+// The cost over the floor in dB from a configuration's PSNR against the floor's views and the
+// floor's PSNR against ground truth (see above).
+double CostOverFloorDb(double psnr_vs_floor_db, double floor_psnr_db);
+
+// Within this many dB of the floor counts as reaching it.
+inline constexpr double kNearFloorDb = 0.5;
 
 }  // namespace hogel

@@ -2,6 +2,8 @@
 // files', the documented refusals of the stability sweep, and every page in headless Chromium.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cctype>
 #include <cmath>
 #include <filesystem>
@@ -11,6 +13,7 @@
 #include "common/process.h"
 #include "formats/stats_file.h"
 #include "jobs/job.h"
+#include "preview/views.h"
 #include "reports/compare.h"
 #include "reports/sample_counts.h"
 #include "reports/stability.h"
@@ -170,10 +173,15 @@ TEST(Report, CompareNumbersAreTheStatsFiles) {
   std::string text = test::ReadText(test::SourcePath("jobs/compare-small.toml"));
   text.replace(text.find("hogels = [12, 12]"), 17, "hogels = [6, 6]");
   Job job = ParseJob(text, "job.toml", dir.Path());
-  std::vector<CompareRow> rows = RunCompareReport(job, dir.File("cmp"), false);
-  ASSERT_EQ(rows.size(), CompareConfigurations(job).size());
-  nlohmann::json j = nlohmann::json::parse(test::ReadText(dir.File("cmp/compare.json")));
+  const CompareReport report = RunCompareReport(job, dir.File("cmp"), false);
+  const std::vector<CompareRow>& rows = report.rows;
+  ASSERT_EQ(rows.size(), CompareConfigurations(job).size() + 1) << "and the direct reference";
+  EXPECT_EQ(rows.back().name, "direct");
+  nlohmann::json doc = nlohmann::json::parse(test::ReadText(dir.File("cmp/compare.json")));
+  const nlohmann::json& j = doc["configurations"];
   ASSERT_EQ(j.size(), rows.size());
+  ASSERT_GE(doc["eyes_mm"].size(), 9u) << "on axis, edges and corners";
+  EXPECT_EQ(doc["subsamples"].get<int>(), kDefaultSubsamples);
   int pareto = 0;
   for (const auto& r : j) {
     RunStats s = ReadStats(dir.File("cmp/" + r["stats"].get<std::string>()));
@@ -185,17 +193,47 @@ TEST(Report, CompareNumbersAreTheStatsFiles) {
     const int64_t expected = s.planes == "orthogonal" ? s.ortho_lattice_samples
                                                       : s.samples_traced + s.lines_culled;
     EXPECT_EQ(r["samples"].get<int64_t>(), expected);
+    // The spread is the per-eye numbers' and the mean lies inside it.
+    const std::vector<double> eyes = r["eye_psnr_db"].get<std::vector<double>>();
+    ASSERT_EQ(eyes.size(), doc["eyes_mm"].size());
+    EXPECT_DOUBLE_EQ(r["view_psnr_min_db"].get<double>(), *std::min_element(eyes.begin(), eyes.end()));
+    EXPECT_DOUBLE_EQ(r["view_psnr_max_db"].get<double>(), *std::max_element(eyes.begin(), eyes.end()));
+    EXPECT_LE(r["view_psnr_min_db"].get<double>(), r["view_psnr_db"].get<double>());
+    EXPECT_GE(r["view_psnr_max_db"].get<double>(), r["view_psnr_db"].get<double>());
     EXPECT_GT(r["view_psnr_db"].get<double>(), 10.0);
+    EXPECT_GE(r["over_floor_db"].get<double>(), 0.0);
+    EXPECT_LE(r["over_floor_db"].get<double>(), r["over_floor_max_db"].get<double>());
     pareto += r["pareto"].get<bool>();
   }
   EXPECT_GE(pareto, 1);
+  // The direct run is an ideal print up to its files' quantisation and one line per pixel: at
+  // the floor within the stated margin; the coarsest 2PP window is farther from it.
+  EXPECT_LT(rows.back().floor_gap_db, kNearFloorDb);
+  EXPECT_GT(rows.front().floor_gap_db, rows.back().floor_gap_db) << rows.front().name;
+  ASSERT_GE(report.cheapest_near_floor, 0);
+  EXPECT_LE(rows[size_t(report.cheapest_near_floor)].samples, rows.back().samples);
   // A second run reads the outputs already there: the same numbers.
-  std::vector<CompareRow> again = RunCompareReport(job, dir.File("cmp"), false);
+  const CompareReport again = RunCompareReport(job, dir.File("cmp"), false);
   for (size_t i = 0; i < rows.size(); ++i) {
-    EXPECT_DOUBLE_EQ(again[i].stats.total_wall_s, rows[i].stats.total_wall_s) << "reused";
+    EXPECT_DOUBLE_EQ(again.rows[i].stats.total_wall_s, rows[i].stats.total_wall_s) << "reused";
+    EXPECT_EQ(again.rows[i].eye_psnr_db, rows[i].eye_psnr_db) << "measured alike";
   }
   EXPECT_GE(ExpectCsvsWellFormed(dir.File("cmp")), 3);
   ExpectPageRenders(dir.File("cmp/index.html"), "hogel report: compare", dir);
+}
+
+TEST(Report, PairedDifferencesAreBeyondTheSpreadOnlyWhenEveryEyeAgrees) {
+  EXPECT_TRUE(ComparePaired({30, 31, 29}, {29, 30.5, 28}).beyond_spread);
+  EXPECT_FALSE(ComparePaired({30, 31, 29}, {29, 31.5, 28}).beyond_spread);
+  EXPECT_TRUE(ComparePaired({20, 21}, {22, 21.5}).beyond_spread) << "negative, every eye";
+  EXPECT_FALSE(ComparePaired({}, {}).beyond_spread);
+  // Cost over the floor: an error 10 dB below the floor's costs 0.41 dB; equal errors cost 3.01 dB.
+  EXPECT_NEAR(CostOverFloorDb(30, 20), 10 * std::log10(1.1), 1e-12);
+  EXPECT_NEAR(CostOverFloorDb(20, 20), 10 * std::log10(2.0), 1e-12);
+  const PairedDifference d = ComparePaired({30, 31, 29}, {29, 30.5, 28});
+  EXPECT_DOUBLE_EQ(d.db.min, 0.5);
+  EXPECT_DOUBLE_EQ(d.db.max, 1.0);
+  EXPECT_NEAR(d.db.mean, 2.5 / 3, 1e-12);
 }
 
 TEST(Report, StabilityRefusesTheDocumentedConfigurations) {
