@@ -19,6 +19,8 @@
 #include "formats/texture.h"
 #include "jobs/job.h"
 #include "jobs/runner.h"
+#include "jobs/scene_setup.h"
+#include "pipeline/ray_scene.h"
 #include "pipeline/mesh_import.h"
 #include "preview/preview_command.h"
 #include "preview/views.h"
@@ -231,14 +233,27 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
          ThreadLimit limit(a->common.threads);
          Job job = LoadJob(a->job);
          const std::optional<HogelRect> rect = ParseRect(a->hogels);
+         // "auto" needs the scene: the same choice `run` makes, explained line by line.
+         std::vector<std::string> resolution;
+         double auto_depth_mm = 0;
+         if (job.method.auto_resolution && ResourceProblem(job, PlanJob(job, rect)).empty()) {
+           const RayScene scene(BuildScene(job));
+           const Job written = job;
+           const std::optional<AutoResolution> chosen = ResolveAutoResolution(scene, &job);
+           resolution = chosen->Explain(AutoInputOf(written));
+           auto_depth_mm = chosen->depth_mm;
+         }
          // The tables are built only for a job `run` would accept: planning must not allocate
          // what running refuses.
          const std::string refused = ResourceProblem(job, PlanJob(job, rect));
-         const JobPlan plan = PlanJob(job, rect, /*detailed=*/refused.empty());
+         const JobPlan job_plan = PlanJob(job, rect, /*detailed=*/refused.empty());
          if (a->json) {
-           std::printf("%s\n", PlanJson(job, plan, refused).dump(1).c_str());
+           nlohmann::json j = PlanJson(job, job_plan, refused);
+           if (!resolution.empty()) j["auto"] = {{"depth_mm", auto_depth_mm}, {"reasoning", resolution}};
+           std::printf("%s\n", j.dump(1).c_str());
          } else {
-           std::printf("%s\n", FormatPlan(job, plan).c_str());
+           for (const std::string& line : resolution) std::printf("auto %s\n", line.c_str());
+           std::printf("%s\n", FormatPlan(job, job_plan).c_str());
          }
          if (!refused.empty()) throw RuntimeError("`hogel run` would refuse this job: " + refused);
          return 0;
@@ -387,22 +402,22 @@ std::vector<Command> AddReportCommands(CLI::App& app) {
          ThreadLimit limit(a->common.threads);
          Job job = LoadJob(a->job);
          std::string dir = a->dir.empty() ? job.output.dir + "-compare" : a->dir;
-         const CompareReport report = RunCompareReport(job, dir, !a->common.quiet);
+         const CompareReport result = RunCompareReport(job, dir, !a->common.quiet);
          std::printf("views: %dx%d pixels per hogel from %zu eyes, against ground truth; printer floor "
                      "%.2f dB [%.2f, %.2f]\n",
-                     report.subsamples, report.subsamples, report.eyes.size(), report.floor_psnr.mean,
-                     report.floor_psnr.min, report.floor_psnr.max);
+                     result.subsamples, result.subsamples, result.eyes.size(), result.floor_psnr.mean,
+                     result.floor_psnr.min, result.floor_psnr.max);
          std::printf("%-34s %12s %8s %12s %21s %9s %9s %s\n", "configuration", "samples", "wall s", "bytes",
                      "view dB [min, max]", "> floor", "hogel dB", "Pareto");
-         for (const auto& r : report.rows) {
+         for (const auto& r : result.rows) {
            std::printf("%-34s %12lld %8.2f %12lld %7.2f [%5.2f, %5.2f] %9.2f %9.2f %s\n", r.name.c_str(),
                        (long long)r.samples, r.stats.total_wall_s, (long long)r.stats.bytes_on_disk,
                        r.psnr.mean, r.psnr.min, r.psnr.max, r.floor_gap_db, r.hogel_psnr_db,
                        r.pareto ? "*" : "");
          }
-         if (report.cheapest_near_floor >= 0) {
+         if (result.cheapest_near_floor >= 0) {
            std::printf("cheapest within %.1f dB of the floor: %s\n", kNearFloorDb,
-                       report.rows[size_t(report.cheapest_near_floor)].name.c_str());
+                       result.rows[size_t(result.cheapest_near_floor)].name.c_str());
          } else {
            std::printf("no configuration within %.1f dB of the floor\n", kNearFloorDb);
          }

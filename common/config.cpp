@@ -348,6 +348,11 @@ bool ConfigTable::IsTable(std::string_view key) const {
   return node && node->is_table();
 }
 
+bool ConfigTable::IsString(std::string_view key) const {
+  const toml::node* node = shared_->entries[entry_].table->get(key);
+  return node && node->is_string();
+}
+
 const toml::node* ConfigTable::Get(std::string_view key) {
   auto& entry = shared_->entries[entry_];
   entry.known.emplace(key);

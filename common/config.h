@@ -71,6 +71,8 @@ class ConfigTable {
   std::vector<ConfigTable> Tables(std::string_view key);
   // True when `key` holds a table (no diagnostic, does not mark it used).
   bool IsTable(std::string_view key) const;
+  // True when `key` holds a string (no diagnostic, does not mark it used).
+  bool IsString(std::string_view key) const;
 
   // Records a diagnostic at the location of `key` (dotted path from this table, e.g.
   // "hologram.hogels"), or at the table itself when the key is absent.

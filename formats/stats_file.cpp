@@ -18,7 +18,7 @@ namespace hogel {
   X(positional_saving_predicted) X(ortho_tiles) X(ortho_tile_w) X(ortho_tile_h)              \
   X(ortho_tile_buffer_bytes) X(triangles) X(spheres) X(scene_load_s) X(bvh_build_s) X(render_wall_s)  \
   X(trace_thread_s) X(resample_thread_s) X(encode_write_thread_s) X(total_wall_s)         \
-  X(peak_rss_bytes) X(threads) X(warnings)
+  X(peak_rss_bytes) X(threads) X(warnings) X(auto_depth_mm) X(resolution)
 
 nlohmann::json StatsToJson(const RunStats& s) {
   nlohmann::json j;

@@ -10,7 +10,7 @@
 
 namespace hogel {
 
-inline constexpr int kStatsVersion = 2;
+inline constexpr int kStatsVersion = 3;
 inline constexpr const char* kStatsName = "stats.json";
 
 struct RunStats {
@@ -58,6 +58,10 @@ struct RunStats {
   int64_t peak_rss_bytes = 0;
   int threads = 0;
   std::vector<std::string> warnings;  // what the run let pass, e.g. a texture it could not use
+  // window / level = "auto" (pipeline/auto_resolution.h): the depth it used (0 otherwise) and its
+  // reasoning, one line each.
+  double auto_depth_mm = 0;
+  std::vector<std::string> resolution;
 };
 
 nlohmann::json StatsToJson(const RunStats& s);

@@ -114,18 +114,44 @@ void ReadMethod(ConfigTable& t, const PrinterProfile& printer, MethodOptions* m)
   m->window_y = m->match_2pp_y = std::max(1, printer.slm_height_px / 4);
   m->name = t.Enum("name", m->name);
   m->supersample = int(t.Integer("supersample", m->supersample, 1, 16));
+  // "auto" in place of the window (2pp) or the level (dpp), with its detail and minimum window.
+  auto read_auto = [&](std::string_view key) {
+    if (!t.IsString(key)) return false;
+    t.String(key, "auto", {"auto"});
+    m->auto_resolution = true;
+    m->detail = t.NumberOpen("detail", m->detail, 0, 64);
+    if (t.Has("min_window")) {
+      auto w = t.Integers("min_window", {1, 1}, 2, 1, kMaxWindowPx);
+      m->min_window_x = int(w[0]);
+      m->min_window_y = int(w[1]);
+    }
+    return true;
+  };
+  auto refuse_auto_keys = [&](std::string_view key) {
+    for (std::string_view k : {"detail", "min_window"}) {
+      if (t.Has(k)) t.Error(k, "needs " + std::string(key) + " = \"auto\"");
+    }
+  };
   if (m->name == MethodKind::kTwoPlane) {
-    auto w = t.Integers("window", {m->window_x, m->window_y}, 2, 1, kMaxWindowPx);
-    m->window_x = int(w[0]);
-    m->window_y = int(w[1]);
+    if (!read_auto("window")) {
+      refuse_auto_keys("window");
+      auto w = t.Integers("window", {m->window_x, m->window_y}, 2, 1, kMaxWindowPx);
+      m->window_x = int(w[0]);
+      m->window_y = int(w[1]);
+    }
     m->filter = t.Enum("filter", m->filter);
   }
   if (m->name == MethodKind::kDpp) {
-    m->level = int(t.Integer("level", m->level, 0, DirectionSet::kMaxLevel));
+    if (read_auto("level")) {
+      if (t.Has("match_2pp")) t.Error("match_2pp", "cannot be combined with level = \"auto\"");
+    } else {
+      refuse_auto_keys("level");
+      m->level = int(t.Integer("level", m->level, 0, DirectionSet::kMaxLevel));
+    }
     auto match = t.Integers("match_2pp", {m->match_2pp_x, m->match_2pp_y}, 2, 1, kMaxWindowPx);
     m->match_2pp_x = int(match[0]);
     m->match_2pp_y = int(match[1]);
-    if (t.Has("level") && t.Has("match_2pp")) {
+    if (!m->auto_resolution && t.Has("level") && t.Has("match_2pp")) {
       t.Error("match_2pp", "cannot be combined with level; give one of them");
     }
     m->selection = t.Enum("selection", m->selection);
@@ -196,7 +222,14 @@ void Job::CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* 
                              std::to_string(p.slm_width_px) + ", " +
                              std::to_string(p.slm_height_px) + "]");
   }
-  if (method.name == MethodKind::kDpp && method.level < 0) {
+  if (method.auto_resolution &&
+      (method.min_window_x > p.slm_width_px || method.min_window_y > p.slm_height_px)) {
+    issues->emplace_back("method.min_window",
+                         "is [" + std::to_string(method.min_window_x) + ", " +
+                             std::to_string(method.min_window_y) + "]; it may not exceed the printer's [" +
+                             std::to_string(p.slm_width_px) + ", " + std::to_string(p.slm_height_px) + "]");
+  }
+  if (method.name == MethodKind::kDpp && method.level < 0 && !method.auto_resolution) {
     Window printer_window = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
     if (ResolveDppLevel(method, printer_window) < 0) {
       issues->emplace_back("method.match_2pp",

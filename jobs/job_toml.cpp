@@ -64,12 +64,25 @@ enum class JobTableUse { kResolved, kIdentity };
 
 toml::table MethodTable(const MethodOptions& m, JobTableUse use) {
   toml::table t{{"name", N(m.name)}, {"supersample", int64_t(m.supersample)}};
+  auto insert_auto = [&](const char* key) {
+    t.insert(key, "auto");
+    t.insert("detail", m.detail);
+    if (m.min_window_x > 0) {
+      t.insert("min_window", toml::array{int64_t(m.min_window_x), int64_t(m.min_window_y)});
+    }
+  };
   if (m.name == MethodKind::kTwoPlane) {
-    t.insert("window", toml::array{int64_t(m.window_x), int64_t(m.window_y)});
+    if (m.auto_resolution) {
+      insert_auto("window");
+    } else {
+      t.insert("window", toml::array{int64_t(m.window_x), int64_t(m.window_y)});
+    }
     t.insert("filter", N(m.filter));
   }
   if (m.name == MethodKind::kDpp) {
-    if (m.level >= 0) {
+    if (m.auto_resolution) {
+      insert_auto("level");
+    } else if (m.level >= 0) {
       t.insert("level", int64_t(m.level));
     } else {
       t.insert("match_2pp", toml::array{int64_t(m.match_2pp_x), int64_t(m.match_2pp_y)});

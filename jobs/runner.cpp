@@ -161,6 +161,32 @@ HogelRect ResolveRect(const Job& job, const std::optional<HogelRect>& hogels) {
   return r;
 }
 
+AutoResolutionInput AutoInputOf(const Job& job) {
+  const PrinterProfile& p = job.printer;
+  AutoResolutionInput in;
+  in.grid = HogelGrid{job.hogels_x, job.hogels_y, p.hogel_pitch_mm};
+  in.printer = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
+  in.detail = job.method.detail;
+  in.min_window_x = job.method.min_window_x;
+  in.min_window_y = job.method.min_window_y;
+  return in;
+}
+
+std::optional<AutoResolution> ResolveAutoResolution(const RayScene& scene, Job* job) {
+  MethodOptions& m = job->method;
+  if (!m.auto_resolution) return std::nullopt;
+  AutoResolution r = ChooseResolution(scene, AutoInputOf(*job));
+  if (m.name == MethodKind::kTwoPlane) {
+    m.window_x = r.window_x;
+    m.window_y = r.window_y;
+  } else if (m.name == MethodKind::kDpp) {
+    m.level = -1;
+    m.match_2pp_x = r.window_x;
+    m.match_2pp_y = r.window_y;
+  }
+  return r;
+}
+
 RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   Stopwatch total;
   ThreadLimit limit(o.threads);
@@ -193,6 +219,15 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   RayScene scene(std::move(desc));
   stats.bvh_build_s = scene.BuildSeconds();
   Log(o, "BVH built in " + Fixed(stats.bvh_build_s) + " s");
+  // "auto": the resolution from the scene's depth; the job as written (with "auto") keeps its
+  // hash and resolved file, the method gets the chosen window or level, checked again.
+  Job resolved = job;
+  if (const std::optional<AutoResolution> chosen = ResolveAutoResolution(scene, &resolved)) {
+    stats.auto_depth_mm = chosen->depth_mm;
+    stats.resolution = chosen->Explain(AutoInputOf(job));
+    for (const std::string& line : stats.resolution) Log(o, "auto " + line);
+    CheckResources(resolved, PlanJob(resolved, rect));  // the window is within the printer's
+  }
 
   const PrinterProfile& p = job.printer;
   Window printer = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
@@ -202,7 +237,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   }
   std::unique_ptr<Method> method;
   try {
-    method = Method::Create(job.method, scene, printer, keeper.get());
+    method = Method::Create(resolved.method, scene, printer, keeper.get());
   } catch (const std::invalid_argument& e) {
     throw InputError(job.file.path, std::string("[method]: ") + e.what());
   }

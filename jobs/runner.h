@@ -11,6 +11,7 @@
 #include "common/progress.h"
 #include "formats/stats_file.h"
 #include "jobs/job.h"
+#include "pipeline/auto_resolution.h"
 
 namespace hogel {
 
@@ -29,6 +30,13 @@ struct RunOptions {
 // complete hogel files and the journal (so --resume continues), never manifest.json or stats.json.
 // If `progress` is cancelled (Ctrl-C), stops after the hogels in flight and throws RuntimeError.
 RunStats RunJob(const Job& job, const RunOptions& options, Progress* progress);
+
+// For a job with window / level = "auto": chooses the resolution from the scene's depth
+// (pipeline/auto_resolution.h) and fills it into job->method (window_x/y for 2pp, match_2pp for
+// dpp). nullopt, and no change, for other jobs. `plan` and `run` both use it, so they agree.
+std::optional<AutoResolution> ResolveAutoResolution(const RayScene& scene, Job* job);
+// What the job gives auto resolution (its grid, printer window, detail and minimum window).
+AutoResolutionInput AutoInputOf(const Job& job);
 
 struct JobPlan {
   // dpp, when planned in detail: the level, the selection and the seed's Table 6.1 comparison.

@@ -10,7 +10,8 @@ add_library(hogel_pipeline STATIC
   render.cpp
   resample.cpp
   scene.cpp
-  window_tracer.cpp)
+  window_tracer.cpp
+  auto_resolution.cpp)
 target_link_libraries(hogel_pipeline
   PUBLIC hogel_common hogel_printers glm::glm
   PRIVATE hogel_warnings embree assimp::assimp)

@@ -47,6 +47,12 @@ struct MethodOptions {
   int supersample = 1;               // directions per pixel axis (dpp: n x n per pencil)
   int window_x = 320;                // 2pp: traced window size, columns
   int window_y = 256;                // 2pp: rows
+  // 2pp window = "auto" / dpp level = "auto": window_x/y (2pp) or match_2pp (dpp) are chosen from
+  // the scene's depth before rendering (pipeline/auto_resolution.h); until then they hold the
+  // printer-relative defaults.
+  bool auto_resolution = false;
+  double detail = 1.0;               // auto: 2 = twice as fine (kDefaultDetail)
+  int min_window_x = 0, min_window_y = 0;  // auto: never coarser than this (0 = no bound)
   Filter filter = Filter::kLanczos3;  // 2pp: resampling filter
   int level = -1;                    // dpp: subdivision level 0..9, or -1 to use match_2pp
   int match_2pp_x = 320;             // dpp: the 2PP window whose largest pixel solid angle the

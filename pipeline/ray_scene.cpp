@@ -97,6 +97,7 @@ RayScene::RayScene(SceneDesc scene) : scene_(std::move(scene)), embree_(std::mak
   rtcCommitScene(embree_->scene);
   ThrowIfEmbreeError(device, "build the BVH");
   Bounds b = SceneBounds(scene_);
+  box_ = b;
   bound_center_ = 0.5 * (b.lo + b.hi);
   double half_diagonal = 0.5 * glm::length(b.hi - b.lo);
   bound_radius_ = half_diagonal * (1.0 + 1e-4) + 1e-3;
@@ -127,6 +128,7 @@ bool RayScene::SetLine(const glm::dvec3& p, const glm::dvec3& d, int lane,
   packet->dy[lane] = float(d.y);
   packet->dz[lane] = float(d.z);
   packet->t_far[lane] = float(2.0 * root);
+  packet->t_enter[lane] = float(t_enter);
   return true;
 }
 
@@ -168,7 +170,7 @@ glm::vec3 RayScene::Shade(unsigned geom_id, unsigned prim_id, float u, float v, 
   return color;
 }
 
-void RayScene::Trace16(const LinePacket& packet, glm::vec3 radiance[16]) const {
+void RayScene::Trace16(const LinePacket& packet, glm::vec3 radiance[16], float depth[16]) const {
   alignas(64) RTCRayHit16 rh;
   for (int k = 0; k < 16; ++k) {
     rh.ray.org_x[k] = packet.ox[k];
@@ -193,19 +195,22 @@ void RayScene::Trace16(const LinePacket& packet, glm::vec3 radiance[16]) const {
   for (int k = 0; k < 16; ++k) {
     if (!packet.valid[k] || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
       radiance[k] = scene_.background;
+      if (depth) depth[k] = kBackgroundDepth;
       continue;
     }
+    if (depth) depth[k] = rh.ray.tfar[k] - packet.t_enter[k];
     glm::vec3 view(packet.dx[k], packet.dy[k], packet.dz[k]);
     radiance[k] = Shade(rh.hit.geomID[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k],
                         glm::vec3(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]), view);
   }
 }
 
-void RayScene::Trace1(const LinePacket& packet, glm::vec3 radiance[16]) const {
+void RayScene::Trace1(const LinePacket& packet, glm::vec3 radiance[16], float depth[16]) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   for (int k = 0; k < 16; ++k) {
     radiance[k] = scene_.background;
+    if (depth) depth[k] = kBackgroundDepth;
     if (!packet.valid[k]) continue;
     RTCRayHit rh{};
     rh.ray.org_x = packet.ox[k];
@@ -221,6 +226,7 @@ void RayScene::Trace1(const LinePacket& packet, glm::vec3 radiance[16]) const {
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(embree_->scene, &context, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+    if (depth) depth[k] = rh.ray.tfar - packet.t_enter[k];
     glm::vec3 view(packet.dx[k], packet.dy[k], packet.dz[k]);
     radiance[k] = Shade(rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v,
                         glm::vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z), view);

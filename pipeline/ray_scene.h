@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 
 #include <glm/vec3.hpp>
@@ -19,7 +20,13 @@ struct LinePacket {
   alignas(64) float ox[16], oy[16], oz[16];
   alignas(64) float dx[16], dy[16], dz[16];
   alignas(64) float t_far[16];
+  alignas(64) float t_enter[16];  // distance from the line's point (the hogel centre) to the origin
 };
+
+// Depth of a sample: the distance along its line from the line's point on the plate to the surface
+// it met, measured into the scene (toward -d): positive behind the plate, negative in front of
+// it, +infinity for the background. The hit point is p - depth * d, its z is -depth * d.z.
+inline constexpr float kBackgroundDepth = std::numeric_limits<float>::infinity();
 
 class RayScene {
  public:
@@ -32,6 +39,8 @@ class RayScene {
   // A sphere enclosing all geometry (slightly enlarged): lines that miss it are background.
   glm::dvec3 BoundCenter() const { return bound_center_; }
   double BoundRadius() const { return bound_radius_; }
+  // The axis-aligned box of all geometry.
+  const Bounds& Box() const { return box_; }
   const glm::vec3& Background() const { return scene_.background; }
   double BuildSeconds() const { return build_seconds_; }
 
@@ -41,10 +50,10 @@ class RayScene {
   bool SetLine(const glm::dvec3& p, const glm::dvec3& d, int lane, LinePacket* packet) const;
 
   // Traces the packet's valid lanes and writes each lane's linear RGB radiance (the background
-  // for invalid lanes and misses).
-  void Trace16(const LinePacket& packet, glm::vec3 radiance[16]) const;
+  // for invalid lanes and misses) and, when `depth` is given, its depth (above).
+  void Trace16(const LinePacket& packet, glm::vec3 radiance[16], float depth[16] = nullptr) const;
   // The same lines traced one at a time (rtcIntersect1): the reference for packet tests.
-  void Trace1(const LinePacket& packet, glm::vec3 radiance[16]) const;
+  void Trace1(const LinePacket& packet, glm::vec3 radiance[16], float depth[16] = nullptr) const;
 
  private:
   struct Embree;
@@ -55,6 +64,7 @@ class RayScene {
   std::unique_ptr<Embree> embree_;
   glm::dvec3 bound_center_{0.0};
   double bound_radius_ = 0.0;
+  Bounds box_;
   double build_seconds_ = 0.0;
 };
 

@@ -12,9 +12,10 @@ namespace {
 // The packet loop: lane k is the line through point(k) with emitted direction dir(k).
 template <typename Point, typename Dir>
 void TraceLanes(const RayScene& scene, Point point, Dir dir, int lanes, float weight,
-                float* const* outs, bool add, TraceCounters* counters) {
+                float* const* outs, bool add, TraceCounters* counters, float* const* depth_outs) {
   LinePacket packet;
   glm::vec3 radiance[16];
+  alignas(64) float depth[16];
   int any = 0;
   for (int k = 0; k < 16; ++k) {
     if (k >= lanes) {
@@ -26,10 +27,14 @@ void TraceLanes(const RayScene& scene, Point point, Dir dir, int lanes, float we
     }
   }
   if (any > 0) {
-    scene.Trace16(packet, radiance);
+    scene.Trace16(packet, radiance, depth_outs ? depth : nullptr);
     counters->traced += any;
   } else {
     std::fill_n(radiance, 16, scene.Background());
+    std::fill_n(depth, 16, kBackgroundDepth);
+  }
+  if (depth_outs) {
+    for (int k = 0; k < lanes; ++k) *depth_outs[k] = std::min(*depth_outs[k], depth[k]);
   }
   for (int k = 0; k < lanes; ++k) {
     if (!add) outs[k][0] = outs[k][1] = outs[k][2] = 0.0f;
@@ -42,23 +47,23 @@ void TraceLanes(const RayScene& scene, Point point, Dir dir, int lanes, float we
 }  // namespace
 
 void TracePacket(const RayScene& scene, const glm::dvec3& p, const glm::dvec3* dirs, int lanes,
-                 float weight, float* const* outs, TraceCounters* counters) {
+                 float weight, float* const* outs, TraceCounters* counters, float* const* depth_outs) {
   TraceLanes(scene, [&](int) -> const glm::dvec3& { return p; },
              [&](int k) -> const glm::dvec3& { return dirs[k]; }, lanes, weight, outs, true,
-             counters);
+             counters, depth_outs);
 }
 
 void TraceParallelLines(const RayScene& scene, const glm::dvec3* points, const glm::dvec3& d,
                         int lanes, float* const* outs, TraceCounters* counters) {
   TraceLanes(scene, [&](int k) -> const glm::dvec3& { return points[k]; },
-             [&](int) -> const glm::dvec3& { return d; }, lanes, 1.0f, outs, false, counters);
+             [&](int) -> const glm::dvec3& { return d; }, lanes, 1.0f, outs, false, counters, nullptr);
 }
 
 void TraceLines(const RayScene& scene, const glm::dvec3* points, const glm::dvec3* dirs, int lanes,
-                float weight, float* const* outs, TraceCounters* counters) {
+                float weight, float* const* outs, TraceCounters* counters, float* const* depth_outs) {
   TraceLanes(scene, [&](int k) -> const glm::dvec3& { return points[k]; },
              [&](int k) -> const glm::dvec3& { return dirs[k]; }, lanes, weight, outs, true,
-             counters);
+             counters, depth_outs);
 }
 
 glm::dvec3 PencilDirection(const Window& window, int x, int y, int sx, int sy, int n) {
@@ -67,12 +72,17 @@ glm::dvec3 PencilDirection(const Window& window, int x, int y, int sx, int sy, i
   return Window::Direction(window.PixelToTan(x + ox, y + oy));
 }
 
-void WindowTracer::Render(const glm::dvec3& p, ImageF* out, TraceCounters* counters) const {
+void WindowTracer::Render(const glm::dvec3& p, ImageF* out, TraceCounters* counters, ImageF* depth) const {
   const int w = window_.width, h = window_.height, n = supersample_;
   out->Resize(w, h, 3);
+  if (depth) {
+    depth->Resize(w, h, 1);
+    std::fill(depth->pixels.begin(), depth->pixels.end(), kBackgroundDepth);
+  }
   const float weight = 1.0f / float(n * n);
   glm::dvec3 dirs[16];
   float* outs[16];
+  float* depth_outs[16];
   for (int by = 0; by < h; by += 4) {
     for (int bx = 0; bx < w; bx += 4) {
       for (int sy = 0; sy < n; ++sy) {
@@ -82,9 +92,10 @@ void WindowTracer::Render(const glm::dvec3& p, ImageF* out, TraceCounters* count
             int x = bx + (k & 3), y = by + (k >> 2);
             if (x >= w || y >= h) continue;
             dirs[lanes] = PencilDirection(window_, x, y, sx, sy, n);
+            if (depth) depth_outs[lanes] = depth->Pixel(x, y);
             outs[lanes++] = out->Pixel(x, y);
           }
-          TracePacket(scene_, p, dirs, lanes, weight, outs, counters);
+          TracePacket(scene_, p, dirs, lanes, weight, outs, counters, depth ? depth_outs : nullptr);
         }
       }
     }

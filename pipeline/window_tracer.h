@@ -20,10 +20,13 @@ struct TraceCounters {
 };
 
 // Traces up to 16 lines through hogel centre `p`: lane k (k < lanes) has emitted direction
-// dirs[k] and adds weight x radiance to the 3 floats at outs[k]. Lines that miss the scene bounds
-// get the background without being traced. The one packet loop of all methods.
+// dirs[k] and adds weight x radiance to the 3 floats at outs[k]; with `depth_outs`, the float at
+// depth_outs[k] becomes the smaller of itself and the lane's depth (pipeline/ray_scene.h: the
+// nearest surface of a pixel's sub-samples). Lines that miss the scene bounds get the background
+// without being traced. The one packet loop of all methods.
 void TracePacket(const RayScene& scene, const glm::dvec3& p, const glm::dvec3* dirs, int lanes,
-                 float weight, float* const* outs, TraceCounters* counters);
+                 float weight, float* const* outs, TraceCounters* counters,
+                 float* const* depth_outs = nullptr);
 // The same for parallel lines (orthographic images): lane k passes through points[k], all with
 // emitted direction d, and writes (not adds) its radiance to outs[k].
 void TraceParallelLines(const RayScene& scene, const glm::dvec3* points, const glm::dvec3& d,
@@ -32,7 +35,8 @@ void TraceParallelLines(const RayScene& scene, const glm::dvec3* points, const g
 // General lanes: lane k is the line through points[k] with emitted direction dirs[k]; adds
 // weight x radiance to outs[k].
 void TraceLines(const RayScene& scene, const glm::dvec3* points, const glm::dvec3* dirs, int lanes,
-                float weight, float* const* outs, TraceCounters* counters);
+                float weight, float* const* outs, TraceCounters* counters,
+                float* const* depth_outs = nullptr);
 
 // The direction of sub-sample (sx, sy) of n x n spread uniformly, in window coordinates, across
 // pixel (x, y)'s pencil (n = 1: the pixel centre). The one supersampling rule of every tracer.
@@ -43,9 +47,10 @@ class WindowTracer {
   // `supersample` >= 1 directions per pixel axis.
   WindowTracer(const RayScene& scene, const Window& window, int supersample);
 
-  // Renders the window seen from hogel centre `p` (mm) into `out` (resized to W x H x 3).
+  // Renders the window seen from hogel centre `p` (mm) into `out` (resized to W x H x 3), and
+  // with `depth` each pixel's depth (W x H x 1: the nearest of its sub-samples').
   // Thread-safe: no shared mutable state.
-  void Render(const glm::dvec3& p, ImageF* out, TraceCounters* counters) const;
+  void Render(const glm::dvec3& p, ImageF* out, TraceCounters* counters, ImageF* depth = nullptr) const;
 
   const Window& GetWindow() const { return window_; }
   int Supersample() const { return supersample_; }

@@ -15,6 +15,7 @@
 #include "preview/views.h"
 #include "pipeline/ray_scene.h"
 #include "reports/charts.h"
+#include "pipeline/auto_resolution.h"
 
 namespace hogel {
 namespace {
@@ -95,6 +96,24 @@ std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const J
   dpp(4, DppKernel::kConstant, Planes::kPerHogel);
   two(4, Filter::kLanczos3, Planes::kOrthogonal);
   dpp(4, DppKernel::kLinear, Planes::kOrthogonal);
+  // The resolution chosen from the scene's depth (pipeline/auto_resolution.h), at the default
+  // detail and at half and twice it.
+  for (double detail : {kDefaultDetail, 0.5 * kDefaultDetail, 2 * kDefaultDetail}) {
+    MethodOptions m;
+    m.name = MethodKind::kTwoPlane;
+    m.auto_resolution = true;
+    m.detail = detail;
+    m.filter = Filter::kLanczos3;
+    out.emplace_back("2pp-auto-detail" + Fmt(detail, detail == std::floor(detail) ? 0 : 1) + "-lanczos3", m);
+  }
+  {
+    MethodOptions m;
+    m.name = MethodKind::kDpp;
+    m.auto_resolution = true;
+    m.detail = kDefaultDetail;
+    m.kernel = DppKernel::kLinear;
+    out.emplace_back("dpp-auto-detail" + Fmt(kDefaultDetail, 0) + "-linear", m);
+  }
   return out;
 }
 

@@ -62,7 +62,8 @@ struct CompareReport {
 
 // The configurations for a job's printer (W x H): 2PP at W/8, W/4, W/2 (Lanczos-3) and W/4
 // (bilinear, nearest); DPP matched to the same three windows (linear) and W/4 (constant);
-// orthogonal planes for 2PP and DPP at W/4.
+// orthogonal planes for 2PP and DPP at W/4; window = "auto" (Lanczos-3) at the default detail,
+// half and twice it, and DPP level = "auto" (linear).
 std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const Job& job);
 
 // Runs (or reuses, when a finished run of the same job hash is there) every configuration and

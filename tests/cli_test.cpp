@@ -59,7 +59,9 @@ TEST(Cli, VersionAndExamplesInEveryHelp) {
     if (command.empty()) continue;
     EXPECT_NE(h.output.find("Examples:\n  hogel " + command), std::string::npos) << command << "\n" << h.output;
     // Each command shows its own examples, not every command's.
-    if (command != "preview") EXPECT_EQ(h.output.find("hogel preview out/demo --sweep"), std::string::npos) << command;
+    if (command != "preview") {
+      EXPECT_EQ(h.output.find("hogel preview out/demo --sweep"), std::string::npos) << command;
+    }
   }
 }
 
@@ -100,6 +102,28 @@ TEST(Cli, ThreadsQuietAndOutEverywhereWorkIsDone) {
   r = test::RunHogel("report sample-counts -j 1 -q --out " + dir.File("counts"));
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.output, "");
+}
+
+// `plan` explains an "auto" window in one line per step and chooses what `run` then uses.
+TEST(Cli, PlanExplainsAutoAndRunAgrees) {
+  test::TempDir dir;
+  const std::string job = Write(dir, "job.toml", JobText(dir.File("out"), "name = \"2pp\"\nwindow = \"auto\"\n"));
+  test::CommandResult r = test::RunHogel("plan " + job);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* line : {"auto depth: ", "auto spacing: ", "auto window: ", "auto dpp level: "}) {
+    EXPECT_NE(r.output.find(line), std::string::npos) << line << "\n" << r.output;
+  }
+  r = test::RunHogel("plan --json " + job);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json plan = nlohmann::json::parse(r.output);
+  ASSERT_EQ(plan["auto"]["reasoning"].size(), 4u);
+  r = test::RunHogel("run -q " + job);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const RunStats stats = ReadStats(dir.File("out/stats.json"));
+  const std::string window = "window: " + std::to_string(stats.window_w) + " x " + std::to_string(stats.window_h);
+  EXPECT_NE(plan["auto"]["reasoning"][2].get<std::string>().find(window), std::string::npos)
+      << window << " vs " << plan["auto"]["reasoning"][2];
+  EXPECT_EQ(stats.resolution, plan["auto"]["reasoning"].get<std::vector<std::string>>());
 }
 
 TEST(Cli, PlanAndCheckSpeakJson) {
