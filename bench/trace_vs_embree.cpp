@@ -113,8 +113,8 @@ int Main(int argc, char** argv) {
   const HogelGrid grid{hogels, hogels, 2.0};
   const int64_t rays = int64_t(hogels) * hogels * window.width * window.height;
   WindowTracer tracer(ours, window, 1);
-  std::vector<ImageF> images(MaxWorkerSlots());
-  std::vector<double> ours_rate, raw_rate;
+  std::vector<ImageF> images(MaxWorkerSlots()), depths(MaxWorkerSlots());
+  std::vector<double> ours_rate, raw_rate, depth_rate;
   for (int round = 0; round < rounds; ++round) {
     Stopwatch a;
     ParallelFor(size_t(hogels) * hogels, 1, [&](size_t b, size_t e, int slot) {
@@ -130,6 +130,15 @@ int Main(int argc, char** argv) {
       for (size_t i = b0; i < e; ++i) hits += raw.TraceHogel(ours, window, grid.Center(int(i % hogels), int(i / hogels)));
     });
     raw_rate.push_back(rays / b.Seconds());
+    // The same trace stage recording each sample's depth (pipeline/ray_scene.h).
+    Stopwatch c;
+    ParallelFor(size_t(hogels) * hogels, 1, [&](size_t b0, size_t e, int slot) {
+      for (size_t i = b0; i < e; ++i) {
+        TraceCounters counters;
+        tracer.Render(grid.Center(int(i % hogels), int(i / hogels)), &images[slot], &counters, &depths[slot]);
+      }
+    });
+    depth_rate.push_back(rays / c.Seconds());
   }
   std::printf("mesh            %s (%lld triangles)\n", mesh.c_str(), (long long)TriangleCount(desc));
   std::printf("rays            %lld per round (%dx%d hogels x 320x256), %d rounds, %d threads\n",
@@ -137,6 +146,8 @@ int Main(int argc, char** argv) {
   std::printf("trace stage     %.1f Mrays/s (hogel: lines, packets, shading, accumulation)\n", Median(ours_rate) / 1e6);
   std::printf("plain Embree    %.1f Mrays/s (same rays, rtcIntersect16 coherent, no shading)\n", Median(raw_rate) / 1e6);
   std::printf("ratio           %.2f (goal >= 0.8)\n", Median(ours_rate) / Median(raw_rate));
+  std::printf("with depth      %.1f Mrays/s: recording depth costs a ratio of %.3f (1 = nothing)\n",
+              Median(depth_rate) / 1e6, Median(depth_rate) / Median(ours_rate));
 
   // End to end: the whole job (load, BVH, trace, resample, encode, LZW TIFF write, manifest).
   namespace fs = std::filesystem;
