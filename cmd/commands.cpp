@@ -82,22 +82,27 @@ std::optional<HogelRect> ParseRect(const std::string& text) {
   return HogelRect{int(v[0]), int(v[1]), int(v[2]), int(v[3])};
 }
 
-// "X,Y,Z" -> numbers; throws InputError naming the option.
+// "X,Y,Z" -> numbers (`count` of them; 0: one or more); throws InputError naming the option.
 std::vector<double> ParseNumbers(const std::string& option, const std::string& text, size_t count) {
   std::vector<double> v;
   size_t start = 0;
+  bool bad = false;
   while (start <= text.size()) {
     size_t comma = text.find(',', start);
     std::string part = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     char* end = nullptr;
     double x = std::strtod(part.c_str(), &end);
-    if (part.empty() || *end != 0 || !std::isfinite(x)) break;
+    if (part.empty() || *end != 0 || !std::isfinite(x)) {
+      bad = true;
+      break;
+    }
     v.push_back(x);
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
-  if (v.size() != count) {
-    throw InputError(option, "is \"" + ShortValue(text) + "\"; expected " + std::to_string(count) +
+  if (bad || (count == 0 ? v.empty() : v.size() != count)) {
+    throw InputError(option, "is \"" + ShortValue(text) + "\"; expected " +
+                                 (count == 0 ? std::string("one or more") : std::to_string(count)) +
                                  " comma-separated numbers");
   }
   return v;
@@ -353,7 +358,7 @@ Command AddPreviewCommand(CLI::App& app) {
 
 std::vector<Command> AddReportCommands(CLI::App& app) {
   struct Args {
-    std::string dir, printer, job;
+    std::string dir, printer, job, details;
     Common common;
   };
   auto a = std::make_shared<Args>();
@@ -372,9 +377,14 @@ std::vector<Command> AddReportCommands(CLI::App& app) {
   CLI::App* compare = report->add_subcommand("compare", "Run a job under many configurations: accuracy against cost");
   compare->add_option("JOB", a->job, "job file (TOML)")->required();
   compare->add_option("--out", a->dir, "report folder (default OUTPUT_DIR-compare)");
+  compare->add_option("--details", a->details,
+                      "the detail factors of the window = \"auto\" configurations, e.g. 2,4,8 "
+                      "(default: the default detail, half and twice it)");
   AddThreads(compare, &a->common);
   AddQuiet(compare, &a->common, "no progress display");
-  compare->footer(Footer("  hogel report compare jobs/duck.toml       11 configurations and the direct reference\n"));
+  compare->footer(Footer(
+      "  hogel report compare jobs/duck.toml       fixed and auto configurations and the direct reference\n"
+      "  hogel report compare jobs/deep.toml --details 1,2,4,8,16   calibrating `detail` on a scene\n"));
   CLI::App* stability = report->add_subcommand("stability", "Sweep the parameters where methods break down");
   stability->add_option("--out", a->dir, "report folder (default out/report-stability)");
   AddThreads(stability, &a->common);
@@ -402,7 +412,14 @@ std::vector<Command> AddReportCommands(CLI::App& app) {
          ThreadLimit limit(a->common.threads);
          Job job = LoadJob(a->job);
          std::string dir = a->dir.empty() ? job.output.dir + "-compare" : a->dir;
-         const CompareReport result = RunCompareReport(job, dir, !a->common.quiet);
+         std::vector<double> details;
+         if (!a->details.empty()) details = ParseNumbers("--details", a->details, 0);
+         for (double d : details) {
+           if (!(d > 0 && d < 64)) {
+             throw InputError("--details", "has " + Fmt(d, 3) + "; expected detail factors in (0, 64)");
+           }
+         }
+         const CompareReport result = RunCompareReport(job, dir, !a->common.quiet, details);
          std::printf("views: %dx%d pixels per hogel from %zu eyes, against ground truth; printer floor "
                      "%.2f dB [%.2f, %.2f]\n",
                      result.subsamples, result.subsamples, result.eyes.size(), result.floor_psnr.mean,

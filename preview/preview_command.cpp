@@ -209,6 +209,22 @@ void Sweep(const PrintedHologram& h, const PreviewOptions& o, double distance, c
   }
 }
 
+// The views, their ground truth and the floor are held in memory as floats: refuse sizes that
+// would not fit before anything is decoded.
+void CheckViewMemory(const HogelGrid& g, const PreviewOptions& o) {
+  const int eyes = o.sweep ? o.sweep_columns * o.sweep_rows : 1;
+  const double bytes = double(g.nx) * o.subsamples * double(g.ny) * o.subsamples * 3 * sizeof(float) *
+                       eyes * (o.truth ? (o.floor ? 4 : 2) : 1);
+  constexpr double kLimit = 4.0 * (1 << 30);
+  if (bytes > kLimit) {
+    throw InputError("--subsamples", "is " + std::to_string(o.subsamples) + ": " + std::to_string(eyes) +
+                                         " views of " + std::to_string(g.nx * o.subsamples) + " x " +
+                                         std::to_string(g.ny * o.subsamples) + " pixels would take " +
+                                         Fmt(bytes / (1 << 30), 1) + " GiB (at most 4); use fewer "
+                                         "subsamples or eye positions");
+  }
+}
+
 }  // namespace
 
 void RunPreview(const PreviewOptions& o) {
@@ -217,6 +233,7 @@ void RunPreview(const PreviewOptions& o) {
     ShowHogel(h, o);
     return;
   }
+  CheckViewMemory(h.Grid(), o);
   const double distance = o.distance_mm > 0 ? o.distance_mm
                           : o.eye ? glm::length(*o.eye)
                                   : std::max(300.0, 4 * PlateSize(h.Grid()));

@@ -60,13 +60,21 @@ std::vector<glm::dvec3> ProbeEyes(const PrintedHologram& h) {
   return eyes;
 }
 
+// 2 -> "2", 0.5 -> "0.5", 1.25 -> "1.25": for configuration names.
+std::string ShortNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
 std::string Interval(const Spread& s, int digits) {
   return Fmt(s.mean, digits) + " [" + Fmt(s.min, digits) + ", " + Fmt(s.max, digits) + "]";
 }
 
 }  // namespace
 
-std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const Job& job) {
+std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const Job& job,
+                                                                         const std::vector<double>& details) {
   const int w = job.printer.slm_width_px, h = job.printer.slm_height_px;
   std::vector<std::pair<std::string, MethodOptions>> out;
   auto two = [&](int div, Filter filter, Planes planes) {
@@ -98,13 +106,15 @@ std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const J
   dpp(4, DppKernel::kLinear, Planes::kOrthogonal);
   // The resolution chosen from the scene's depth (pipeline/auto_resolution.h), at the default
   // detail and at half and twice it.
-  for (double detail : {kDefaultDetail, 0.5 * kDefaultDetail, 2 * kDefaultDetail}) {
+  const std::vector<double> auto_details =
+      details.empty() ? std::vector<double>{kDefaultDetail, 0.5 * kDefaultDetail, 2 * kDefaultDetail} : details;
+  for (double detail : auto_details) {
     MethodOptions m;
     m.name = MethodKind::kTwoPlane;
     m.auto_resolution = true;
     m.detail = detail;
     m.filter = Filter::kLanczos3;
-    out.emplace_back("2pp-auto-detail" + Fmt(detail, detail == std::floor(detail) ? 0 : 1) + "-lanczos3", m);
+    out.emplace_back("2pp-auto-detail" + ShortNumber(detail) + "-lanczos3", m);
   }
   {
     MethodOptions m;
@@ -112,7 +122,7 @@ std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const J
     m.auto_resolution = true;
     m.detail = kDefaultDetail;
     m.kernel = DppKernel::kLinear;
-    out.emplace_back("dpp-auto-detail" + Fmt(kDefaultDetail, 0) + "-linear", m);
+    out.emplace_back("dpp-auto-detail" + ShortNumber(kDefaultDetail) + "-linear", m);
   }
   return out;
 }
@@ -140,7 +150,8 @@ double CostOverFloorDb(double psnr_vs_floor_db, double floor_psnr_db) {
   return 10 * std::log10(1 + std::pow(10.0, (floor_psnr_db - psnr_vs_floor_db) / 10));
 }
 
-CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show_progress) {
+CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show_progress,
+                               const std::vector<double>& details) {
   fs::create_directories(dir);
   CompareReport report;
   Job reference_job = job;
@@ -171,7 +182,7 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
   }
   std::vector<ImageF> ref_hogels;  // decoded once, compared with every configuration
   for (HogelIndex p : probes) ref_hogels.push_back(reference.DecodeHogel(p));
-  auto measure = [&](CompareRow& row, const std::string& out) {
+  auto measure_row = [&](CompareRow& row, const std::string& out) {
     row.samples = row.method.planes == Planes::kOrthogonal ? row.stats.ortho_lattice_samples
                                                            : row.stats.samples_traced + row.stats.lines_culled;
     PrintedHologram h = PrintedHologram::Open(out);
@@ -199,7 +210,7 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
     row.hogel_psnr_db /= double(probes.size());
   };
   std::vector<CompareRow>& rows = report.rows;
-  for (const auto& [name, method] : CompareConfigurations(job)) {
+  for (const auto& [name, method] : CompareConfigurations(job, details)) {
     Job j = job;
     j.method = method;
     const std::string out = (fs::path(dir) / "runs" / name).string();
@@ -207,7 +218,7 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
     row.name = name;
     row.method = method;
     row.stats = RunOrReuse(j, out, show_progress);
-    measure(row, out);
+    measure_row(row, out);
     rows.push_back(row);
   }
   {
@@ -215,7 +226,7 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
     row.name = "direct";
     row.method = reference_job.method;
     row.stats = ref_stats;
-    measure(row, ref_dir);
+    measure_row(row, ref_dir);
     rows.push_back(row);
   }
   for (CompareRow& a : rows) {
@@ -238,20 +249,20 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
   // A chart of one measure against one cost, per family, with the front of that measure and cost.
   enum class Measure { kViewPsnr, kOverFloor, kHogelPsnr };
   auto chart = [&](const std::string& name, const std::string& title, const std::string& x_label,
-                   auto cost, bool log_x, Measure measure) {
-    const char* y_label = measure == Measure::kHogelPsnr ? "hogel-image PSNR against direct (dB)"
-                          : measure == Measure::kOverFloor
+                   auto cost, bool log_x, Measure what) {
+    const char* y_label = what == Measure::kHogelPsnr ? "hogel-image PSNR against direct (dB)"
+                          : what == Measure::kOverFloor
                               ? "cost over the printer floor (dB), min-max over eyes"
                               : "view PSNR against ground truth (dB), min-max over eyes";
     Chart c{name, title, x_label, y_label};
     c.log_x = log_x;
     auto value = [&](const CompareRow& r) {
-      return measure == Measure::kHogelPsnr ? r.hogel_psnr_db
-             : measure == Measure::kOverFloor ? r.over_floor_db.mean : r.psnr.mean;
+      return what == Measure::kHogelPsnr ? r.hogel_psnr_db
+             : what == Measure::kOverFloor ? r.over_floor_db.mean : r.psnr.mean;
     };
     // Higher is better, except for the cost over the floor.
-    auto better = [&](double a, double b) { return measure == Measure::kOverFloor ? a < b : a > b; };
-    const bool bars = measure != Measure::kHogelPsnr;
+    auto better = [&](double a, double b) { return what == Measure::kOverFloor ? a < b : a > b; };
+    const bool bars = what != Measure::kHogelPsnr;
     double lo = 0, hi = 0;
     for (const CompareRow& r : rows) {
       lo = lo == 0 ? cost(r) : std::min(lo, cost(r));
@@ -266,7 +277,7 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
           s.x.push_back(cost(r));
           s.y.push_back(value(r));
           if (bars) {
-            const Spread& spread = measure == Measure::kOverFloor ? r.over_floor_db : r.psnr;
+            const Spread& spread = what == Measure::kOverFloor ? r.over_floor_db : r.psnr;
             s.low.push_back(spread.min);
             s.high.push_back(spread.max);
           }
@@ -274,7 +285,7 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
         if (!s.x.empty()) c.series.push_back(s);
       }
     }
-    if (measure == Measure::kHogelPsnr) return RenderChart(dir, c);
+    if (what == Measure::kHogelPsnr) return RenderChart(dir, c);
     // The front of this chart: no other configuration is cheaper and at least as good.
     std::vector<const CompareRow*> front_rows;
     for (const CompareRow& r : rows) {
@@ -292,8 +303,8 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
       front.y.push_back(value(*r));
     }
     c.series.push_back(front);
-    const double floor_y = measure == Measure::kOverFloor ? 0.0 : report.floor_psnr.mean;
-    const double near_y = measure == Measure::kOverFloor ? kNearFloorDb : floor_y - kNearFloorDb;
+    const double floor_y = what == Measure::kOverFloor ? 0.0 : report.floor_psnr.mean;
+    const double near_y = what == Measure::kOverFloor ? kNearFloorDb : floor_y - kNearFloorDb;
     c.series.push_back({"printer floor", {lo, hi}, {floor_y, floor_y}, "lines lw 2 lc rgb '#444444'"});
     c.series.push_back({"within " + Fmt(kNearFloorDb, 1) + " dB of the floor", {lo, hi}, {near_y, near_y},
                         "lines lw 1 dt 3 lc rgb '#444444'"});

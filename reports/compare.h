@@ -64,11 +64,15 @@ struct CompareReport {
 // (bilinear, nearest); DPP matched to the same three windows (linear) and W/4 (constant);
 // orthogonal planes for 2PP and DPP at W/4; window = "auto" (Lanczos-3) at the default detail,
 // half and twice it, and DPP level = "auto" (linear).
-std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const Job& job);
+// `details`: the detail factors of the auto configurations (empty: kDefaultDetail, half and
+// twice it).
+std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const Job& job,
+                                                                         const std::vector<double>& details = {});
 
 // Runs (or reuses, when a finished run of the same job hash is there) every configuration and
 // the reference into dir/runs/NAME, measures, and writes dir/index.html with CSV/JSON/SVG.
-CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show_progress);
+CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show_progress,
+                               const std::vector<double>& details = {});
 
 // Two configurations' per-eye PSNR differences (a - b) and whether they are larger than the
 // spread: every eye agrees on the sign (the interval over the eyes excludes 0).

@@ -81,6 +81,10 @@ TEST(Cli, EveryCommandLineMistakeIsExitTwoWithOneMessage) {
   ExpectUsageError("run " + job + " --hogels 0,0,4,3,", "COL0,ROW0,COL1,ROW1");
   ExpectUsageError("preview " + dir.File("out") + " --grid 99999999999x2", "--grid");
   ExpectUsageError("preview " + dir.File("out") + " --hogel 1,-1", "--hogel");
+  ExpectUsageError("preview " + dir.File("out") + " --eye 0,0,300,x", "--eye");
+  ExpectUsageError("preview " + dir.File("out") + " --subsamples 0", "--subsamples");
+  ExpectUsageError("report compare " + job + " --details 2,x", "--details");
+  ExpectUsageError("report compare " + job + " --details 0", "detail factors in (0, 64)");
   EXPECT_FALSE(fs::exists(dir.File("out")));
 }
 
