@@ -432,6 +432,7 @@ std::vector<Command> AddReportCommands(CLI::App& app) {
                        r.psnr.mean, r.psnr.min, r.psnr.max, r.floor_gap_db, r.hogel_psnr_db,
                        r.pareto ? "*" : "");
          }
+         for (const auto& [name, why] : result.refused) std::printf("not run: %s: %s\n", name.c_str(), why.c_str());
          if (result.cheapest_near_floor >= 0) {
            std::printf("cheapest within %.1f dB of the floor: %s\n", kNearFloorDb,
                        result.rows[size_t(result.cheapest_near_floor)].name.c_str());

@@ -99,8 +99,9 @@ std::vector<std::string> AutoResolution::Explain(const AutoResolutionInput& in) 
   if (std::isfinite(spacing_rad)) {
     lines.push_back(Printf("spacing: pitch / (detail x |z|max) = %.3f / (%.2f x %.2f) = %.5f rad", in.grid.pitch_mm,
                            in.detail, depth_mm, spacing_rad) +
-                    Printf(" (%.4f deg): finer cannot move a point by more than the half-pitch the "
-                           "hogel grid already does", spacing_rad * 180 / M_PI));
+                    Printf(" (%.4f deg): it misplaces a point by at most |z|max x spacing / 2 = %.3f mm, "
+                           "1/detail of the %.3f mm the hogel grid already does",
+                           spacing_rad * 180 / M_PI, depth_mm * spacing_rad / 2, in.grid.pitch_mm / 2));
   } else {
     lines.push_back("spacing: everything lies on the plate, so no angular spacing misplaces it");
   }

@@ -5,7 +5,7 @@
 // depth z from the plate, sampled at an angular spacing of dt, is misplaced by about |z| dt / 2.
 // Sampling finer than where that matches the half-pitch, |z| dt / 2 = pitch / 2, cannot be seen:
 //
-//     dt = pitch / (detail * |z|max)      (radians; detail > 1 samples finer)
+//     dt = pitch / (detail * |z|max)      (radians; a larger detail samples finer)
 //
 // and the 2PP window is the one whose pixel spacing in window coordinates (the tangent plane, so
 // the spacing at the centre, the window's coarsest) is dt: M = ceil(2 tan(fovx/2) / dt), N alike,
@@ -28,7 +28,10 @@
 
 namespace hogel {
 
-inline constexpr double kDefaultDetail = 1.0;
+// Calibrated with `hogel report compare --details` on the duck, the demo and the deep scene
+// (README, "Resolution from depth"): the smallest detail that keeps window = "auto" within 0.5 dB
+// of the printer floor on all three (the duck, with fine texture close to the plate, decides it).
+inline constexpr double kDefaultDetail = 5.0;
 
 struct AutoResolutionInput {
   HogelGrid grid;

@@ -13,6 +13,7 @@
 
 #include "common/enum_names.h"
 #include "common/image.h"
+#include "pipeline/auto_resolution.h"
 #include "pipeline/dpp_table.h"
 #include "pipeline/resample.h"
 #include "pipeline/ray_scene.h"
@@ -51,7 +52,7 @@ struct MethodOptions {
   // the scene's depth before rendering (pipeline/auto_resolution.h); until then they hold the
   // printer-relative defaults.
   bool auto_resolution = false;
-  double detail = 1.0;               // auto: 2 = twice as fine (kDefaultDetail)
+  double detail = kDefaultDetail;    // auto: twice the value samples twice as finely
   int min_window_x = 0, min_window_y = 0;  // auto: never coarser than this (0 = no bound)
   Filter filter = Filter::kLanczos3;  // 2pp: resampling filter
   int level = -1;                    // dpp: subdivision level 0..9, or -1 to use match_2pp

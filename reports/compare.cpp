@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/error.h"
 #include "common/progress.h"
 #include "formats/output_dir.h"
 #include "jobs/runner.h"
@@ -217,7 +218,14 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
     CompareRow row;
     row.name = name;
     row.method = method;
-    row.stats = RunOrReuse(j, out, show_progress);
+    try {
+      row.stats = RunOrReuse(j, out, show_progress);
+    } catch (const InputError& e) {
+      // A configuration this printer cannot take (e.g. an auto window finer than DPP level 9):
+      // named on the page, the rest of the report goes on.
+      report.refused.emplace_back(name, e.what());
+      continue;
+    }
     measure_row(row, out);
     rows.push_back(row);
   }
@@ -346,7 +354,8 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
       {"cheapest_near_floor", report.cheapest_near_floor >= 0
                                   ? nlohmann::json(rows[size_t(report.cheapest_near_floor)].name)
                                   : nlohmann::json(nullptr)},
-      {"configurations", configurations}};
+      {"configurations", configurations},
+      {"refused", report.refused}};
   WriteCsv((fs::path(dir) / "compare.csv").string(), table);
   WriteFileAtomically((fs::path(dir) / "compare.json").string(), j.dump(1) + "\n");
   // Which differences the eyes agree on: neighbours in closeness to the floor, paired eye by eye.
@@ -364,6 +373,10 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
                      d.beyond_spread ? "yes" : "no"});
   }
   WriteCsv((fs::path(dir) / "differences.csv").string(), pairs);
+  std::string refused_text;
+  for (const auto& [name, why] : report.refused) {
+    refused_text += "<p>Not run: <b>" + HtmlEscape(name) + "</b>: " + HtmlEscape(why) + "</p>";
+  }
   std::string floor_text =
       "<p>The printer floor — the same views of an ideal print of this printer (every printed pixel "
       "the mean radiance over its pencil, " + std::to_string(report.floor_supersample) + " x " +
@@ -433,6 +446,7 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
         "direct run's (sRGB). Cost from each run's stats.json. The Pareto front of each chart joins "
         "the configurations that no other beats in both its cost and its measure; the table's "
         "Pareto column is the front of samples against the cost over the floor.</p>" + floor_text +
+            refused_text +
             chart("over_floor_vs_samples", "Cost over the printer floor against samples traced",
                   "samples (lines or lattice samples)", [](const CompareRow& r) { return double(r.samples); },
                   true, Measure::kOverFloor) +

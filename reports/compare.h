@@ -56,8 +56,10 @@ struct CompareReport {
   Spread floor_psnr, floor_ssim_spread;
   int floor_supersample = 0;
   bool floor_converged = false;
-  // The cheapest configuration (in samples) whose mean PSNR is within 0.5 dB of the floor, or -1.
+  // The cheapest configuration (in samples) whose mean cost over the floor is at most 0.5 dB, or -1.
   int cheapest_near_floor = -1;
+  // Configurations the job's printer refused (name, message): not run, named on the page.
+  std::vector<std::pair<std::string, std::string>> refused;
 };
 
 // The configurations for a job's printer (W x H): 2PP at W/8, W/4, W/2 (Lanczos-3) and W/4

@@ -56,7 +56,9 @@ TEST(Depth, EverySampleOfTheAnalyticSphereIsItsLineDistance) {
           const float got = depth.Pixel(x, y)[0];
           if (std::isinf(want)) {
             // Lines grazing the silhouette may go either way in float; elsewhere a miss is a miss.
-            if (std::isfinite(got)) EXPECT_LT(glm::length(glm::cross(c - p, d)), 3 + 1e-3);
+            if (std::isfinite(got)) {
+              EXPECT_LT(glm::length(glm::cross(c - p, d)), 3 + 1e-3);
+            }
             ++misses;
           } else {
             ASSERT_TRUE(std::isfinite(got)) << x << "," << y;
@@ -96,12 +98,12 @@ TEST(Depth, SingleRaysAndPacketsReportTheSameDepth) {
 
 // A flat rect filling the view at a known depth: the pre-pass sees exactly that depth.
 Job RectJob(const test::TempDir& dir, double z, const std::string& method_extra,
-            const std::string& method = "2pp", const std::string& key = "window") {
+            const std::string& method = "2pp", const std::string& key = "window", double detail = 1.0) {
   const std::string text =
       "[scene]\nambient = 1.0\n[[scene.objects]]\ntype = \"rect\"\ncenter_mm = [0.0, 0.0, " +
       std::to_string(z) + "]\nsize_mm = [400.0, 400.0]\nchecker = 40\nspecular = 0.0\n"
       "[hologram]\nhogels = [8, 8]\nprinter = \"tiny\"\n[method]\nname = \"" + method + "\"\n" + key +
-      " = \"auto\"\n" + method_extra + "[output]\ndir = \"" + dir.File("out") + "\"\n";
+       " = \"auto\"\ndetail = " + std::to_string(detail) + "\n" + method_extra + "[output]\ndir = \"" + dir.File("out") + "\"\n";
   return ParseJob(text, "job.toml", dir.Path());
 }
 
@@ -136,7 +138,7 @@ TEST(AutoResolution, TwiceAsDeepIsTwiceAsFineUpToThePrinter) {
   EXPECT_EQ(b.window_x, 24);
   EXPECT_EQ(b.window_y, 2 * a.window_y);
   // detail 2 is the same as twice the depth.
-  const AutoResolution d = Choose(RectJob(dir, -6, "detail = 2.0\n"));
+  const AutoResolution d = Choose(RectJob(dir, -6, "", "2pp", "window", 2.0));
   EXPECT_EQ(d.window_x, b.window_x);
   EXPECT_EQ(d.window_y, b.window_y);
   // Never finer than the printer (64 x 48), never coarser than min_window.
