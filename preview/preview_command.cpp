@@ -283,7 +283,7 @@ void RunPreview(const PreviewOptions& o) {
       WriteViewPng(stem + ".floor.png", f.views[0], scale);
       const double gap = fm.psnr_db - m.psnr_db;
       std::printf("  the floor: PSNR %.2f dB, SSIM %.4f against ground truth (%s.floor.png); this print "
-                  "is %.2f dB %s it, %.2f dB from it\n",
+                  "is %.2f dB %s it (PSNR %.2f dB against the floor's view)\n",
                   fm.psnr_db, fm.ssim, stem.c_str(), std::abs(gap), gap >= 0 ? "below" : "above",
                   SrgbPsnr(views[0], f.views[0]));
       j["floor"] = {{"psnr_db", fm.psnr_db}, {"ssim", fm.ssim}, {"max_abs", fm.max_abs},
