@@ -94,6 +94,11 @@ PrintedHologram PrintedHologram::FromManifest(const std::string& dir, const std:
                                   std::to_string(p.layout_.orientation.rotate_deg) + " degrees");
     }
     p.layout_.linear = m.at("pixels").at("encoding").get<std::string>().rfind("linear", 0) == 0;
+    p.layout_.bit_depth = m.at("pixels").value("bit_depth", 8);
+    if (p.layout_.bit_depth != 8 && p.layout_.bit_depth != 16) {
+      throw InputError(where, "bad manifest: pixels.bit_depth is " + std::to_string(p.layout_.bit_depth) +
+                                  "; expected 8 or 16");
+    }
     const std::optional<MethodKind> method = FromName<MethodKind>(m.value("method", std::string()));
     if (!method) throw InputError(where, "bad manifest: 'method' is not direct, 2pp or dpp");
     p.method_ = *method;

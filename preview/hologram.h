@@ -39,6 +39,8 @@ class PrintedHologram {
   const HogelGrid& Grid() const { return grid_; }
   const Window& CanonicalWindow() const { return layout_.window; }  // W x H over the printer's fov
   MethodKind Method() const { return method_; }
+  // The sRGB codes per channel the files hold (255, 65535), or 0 for linear half floats (EXR).
+  int QuantizationLevels() const { return layout_.linear ? 0 : (1 << layout_.bit_depth) - 1; }
 
   // The canonical (unoriented) image of a hogel in linear light. Thread-safe.
   ImageF DecodeHogel(HogelIndex h) const;
@@ -57,6 +59,7 @@ class PrintedHologram {
     Orientation orientation;
     int file_w = 0, file_h = 0;
     bool linear = false;  // EXR: linear half; otherwise sRGB integers
+    int bit_depth = 8;
   };
   Layout layout_;
   friend struct HologramDecoder;

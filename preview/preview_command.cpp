@@ -49,7 +49,8 @@ ViewOptions ViewOptionsOf(const PreviewOptions& o) {
 // The printer floor of the views against their ground truth, with a line saying how it was made.
 PrinterFloor Floor(const RayScene& truth, const PrintedHologram& h, const std::vector<glm::dvec3>& eyes,
                    const ViewOptions& vo, const std::vector<ImageF>& truths) {
-  PrinterFloor f = ComputePrinterFloor(truth, h.Grid(), h.CanonicalWindow(), eyes, vo, truths);
+  PrinterFloor f = ComputePrinterFloor(truth, h.Grid(), h.CanonicalWindow(), eyes, vo, truths,
+                                       h.QuantizationLevels());
   std::printf("printer floor: an ideal print (every pixel its pencil's mean, %dx%d lines) %s\n",
               f.supersample, f.supersample,
               f.converged ? ("(doubling changed it by " + Fmt(f.change_db, 2) + " dB)").c_str()

@@ -180,7 +180,7 @@ std::vector<ImageF> GroundTruthViews(const RayScene& scene, const HogelGrid& g, 
 
 std::vector<ImageF> PrinterFloorViews(const RayScene& scene, const HogelGrid& g, const Window& w,
                                       const std::vector<glm::dvec3>& eyes, const ViewOptions& o,
-                                      int supersample, int64_t* lines) {
+                                      int supersample, int levels, int64_t* lines) {
   const int k = Subsamples(o), n = std::max(1, supersample);
   std::vector<ImageF> views(eyes.size(), ImageF(g.nx * k, g.ny * k, 3));
   const std::vector<std::vector<glm::dvec3>> pupils = Pupils(eyes, o);
@@ -217,6 +217,11 @@ std::vector<ImageF> PrinterFloorViews(const RayScene& scene, const HogelGrid& g,
             TracePacket(scene, p, dirs, lanes, weight, outs, &counters);
           }
       }
+      if (levels > 0) {  // as the files store them: sRGB codes, decoded back to linear
+        for (float& v : printed) {
+          v = SrgbToLinear(std::round(LinearToSrgb(std::clamp(v, 0.0f, 1.0f)) * float(levels)) / float(levels));
+        }
+      }
       auto pixel = [&](int x, int y) {
         const int64_t at = int64_t(y) * w.width + x;
         return &printed[size_t(std::lower_bound(needed.begin(), needed.end(), at) - needed.begin()) * 3];
@@ -231,17 +236,17 @@ std::vector<ImageF> PrinterFloorViews(const RayScene& scene, const HogelGrid& g,
 
 PrinterFloor ComputePrinterFloor(const RayScene& scene, const HogelGrid& g, const Window& w,
                                  const std::vector<glm::dvec3>& eyes, const ViewOptions& o,
-                                 const std::vector<ImageF>& truths) {
+                                 const std::vector<ImageF>& truths, int levels) {
   auto mean_psnr = [&](const std::vector<ImageF>& views) {
     double sum = 0;
     for (size_t e = 0; e < views.size(); ++e) sum += SrgbPsnr(views[e], truths[e]);
     return views.empty() ? 0.0 : sum / double(views.size());
   };
   PrinterFloor floor;
-  floor.views = PrinterFloorViews(scene, g, w, eyes, o, 1);
+  floor.views = PrinterFloorViews(scene, g, w, eyes, o, 1, levels);
   double psnr = mean_psnr(floor.views);
   for (int s = 2; s <= kMaxFloorSupersample; s *= 2) {
-    std::vector<ImageF> finer = PrinterFloorViews(scene, g, w, eyes, o, s);
+    std::vector<ImageF> finer = PrinterFloorViews(scene, g, w, eyes, o, s, levels);
     const double finer_psnr = mean_psnr(finer);
     floor.views = std::move(finer);
     floor.supersample = s;

@@ -13,7 +13,8 @@
 // too. The printer floor is the same view of an ideal print of the same printer: every printed
 // pixel the average radiance over its pencil from the hogel centre (the `direct` method,
 // supersampled until doubling the supersampling changes the view's PSNR against ground truth by
-// less than 0.1 dB), unquantised. A configuration's distance from the floor is what its sampling,
+// less than 0.1 dB), quantised like the printed files (`levels`: 255 or 65535 sRGB codes, 0 for
+// linear half floats, left as they are). A configuration's distance from the floor is what its sampling,
 // resampling and encoding lose; the floor's distance from ground truth is what the printer's
 // hogel pitch and window cannot show.
 #pragma once
@@ -61,7 +62,7 @@ std::vector<ImageF> GroundTruthViews(const RayScene& scene, const HogelGrid& gri
 // Only the pixels the eyes see are traced. `lines` (optional) counts the lines traced.
 std::vector<ImageF> PrinterFloorViews(const RayScene& scene, const HogelGrid& grid,
                                       const Window& window, const std::vector<glm::dvec3>& eyes,
-                                      const ViewOptions& options, int supersample,
+                                      const ViewOptions& options, int supersample, int levels,
                                       int64_t* lines = nullptr);
 
 struct PrinterFloor {
@@ -75,7 +76,7 @@ inline constexpr int kMaxFloorSupersample = 16;
 // 0.1 dB (or kMaxFloorSupersample is reached); returns the finer of the last two.
 PrinterFloor ComputePrinterFloor(const RayScene& scene, const HogelGrid& grid, const Window& window,
                                  const std::vector<glm::dvec3>& eyes, const ViewOptions& options,
-                                 const std::vector<ImageF>& truths);
+                                 const std::vector<ImageF>& truths, int levels);
 struct ViewMetrics {
   double psnr_db = 0;   // on sRGB-encoded values, peak 1 (infinite when identical: reported 99)
   double ssim = 0;      // mean SSIM of the sRGB luma, 7 x 7 windows

@@ -169,7 +169,8 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
   const std::vector<ImageF> truths =
       GroundTruthViews(scene, reference.Grid(), reference.CanonicalWindow(), report.eyes, vo);
   const PrinterFloor floor =
-      ComputePrinterFloor(scene, reference.Grid(), reference.CanonicalWindow(), report.eyes, vo, truths);
+      ComputePrinterFloor(scene, reference.Grid(), reference.CanonicalWindow(), report.eyes, vo, truths,
+                          reference.QuantizationLevels());
   {
     for (size_t e = 0; e < report.eyes.size(); ++e) {
       const ViewMetrics m = CompareViews(floor.views[e], truths[e]);

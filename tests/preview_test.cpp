@@ -257,7 +257,7 @@ TEST(PrinterFloor, IsThePrinterNotTheMethod) {
     Job job = LoadJob(out + "/job.resolved.toml");
     RayScene scene(BuildScene(job));
     std::vector<ImageF> truth = GroundTruthViews(scene, h.Grid(), h.CanonicalWindow(), eyes, vo);
-    last = ComputePrinterFloor(scene, h.Grid(), h.CanonicalWindow(), eyes, vo, truth);
+    last = ComputePrinterFloor(scene, h.Grid(), h.CanonicalWindow(), eyes, vo, truth, h.QuantizationLevels());
     floors.push_back(last.views);
   }
   ASSERT_EQ(floors.size(), 2u);
@@ -269,7 +269,9 @@ TEST(PrinterFloor, IsThePrinterNotTheMethod) {
           dir.Path());
   std::vector<ImageF> direct = SynthesizeViews(PrintedHologram::Open(out), eyes, vo, nullptr);
   for (size_t e = 0; e < eyes.size(); ++e) {
-    EXPECT_LE(CompareViews(direct[e], floors[0][e]).max_abs, 0.51 / 255) << "eye " << e;
+    // Quantised like the files, the floor is the direct run's view: the same lines, averaged in
+    // the same order, coded alike. (So a perfect floor cannot make the cost over it explode.)
+    EXPECT_LE(CompareViews(direct[e], floors[0][e]).max_abs, 1e-5) << "eye " << e;
   }
 }
 
