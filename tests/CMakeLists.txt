@@ -31,6 +31,9 @@ hogel_add_test(cmd cli SOURCES cli_test.cpp LIBS hogel_formats)
 add_dependencies(test_cmd_cli hogel)
 hogel_add_test(reports pages SOURCES report_test.cpp LIBS hogel_reports)
 hogel_add_test(preview views SOURCES preview_test.cpp LIBS hogel_preview OpenImageIO::OpenImageIO)
+# Sub-hogel views and the printer floor's convergence trace millions of lines: under ASan on 2
+# loaded cores the binary took more than 600 s (about 30 s in a release build).
+set_tests_properties(preview/views PROPERTIES TIMEOUT 1500)
 
 # Every mesh of Debian's assimp-testmodels through the CLI: renders, or exit 2 with one message.
 add_test(NAME meshes/sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mesh_sweep.sh $<TARGET_FILE:hogel>)
