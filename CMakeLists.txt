@@ -15,7 +15,7 @@ option(HOGEL_BUILD_BENCH "Build the Google Benchmark programs" ON)
 # ---- every third-party dependency, in one place --------------------------------------------
 find_package(embree 3.13 REQUIRED)
 find_package(OpenImageIO REQUIRED)
-# Debian's OIIO target names /usr/include/opencv4 even without OpenCV installed (STACK.md, gotcha 1).
+# Debian's OIIO target names /usr/include/opencv4 even without OpenCV installed (measured on Debian 12).
 get_target_property(_oiio_inc OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
 list(FILTER _oiio_inc EXCLUDE REGEX "opencv")
 set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_inc}")

@@ -1,4 +1,4 @@
-// Benchmark: DPP against 2PP in one process, interleaved (STACK.md, gotcha 9).
+// Benchmark: DPP against 2PP in one process, interleaved (this shared 2-vCPU machine's speed drifts between runs).
 //
 //   hogel_bench_dpp [MESH] [--hogels N]
 //

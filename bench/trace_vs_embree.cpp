@@ -1,6 +1,6 @@
 // Benchmark: hogel's trace stage against a plain Embree loop tracing the same rays, and end-to-end
-// hogels/s, in one process, interleaved A B A B so that machine noise hits both alike (STACK.md,
-// gotcha 9). Prints ratios, never asserts on time.
+// hogels/s, in one process, interleaved A B A B so that machine noise hits both alike (this machine's
+// speed drifts between runs). Prints ratios, never asserts on time.
 //
 //   hogel_bench_trace [MESH] [--hogels N] [--rounds R]
 //

@@ -37,7 +37,7 @@ struct ImageF {
   }
 };
 
-// Hogel (col, row): col 0 at the viewer's left, row 0 at the top (DESIGN.md section 3).
+// Hogel (col, row): col 0 at the viewer's left, row 0 at the top (printers/geometry.h).
 struct HogelIndex {
   int col = 0;
   int row = 0;
@@ -56,7 +56,7 @@ struct HogelRect {
 
 // Where finished hogel images go (the file writer, a test's in-memory collector, ...). The pipeline
 // calls Consume() from worker threads, concurrently, each hogel exactly once: implementations must be
-// thread-safe. `image` is the canonical hogel image (DESIGN.md section 3) in linear light.
+// thread-safe. `image` is the canonical hogel image (printers/geometry.h) in linear light.
 class HogelSink {
  public:
   virtual ~HogelSink() = default;

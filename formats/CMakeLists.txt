@@ -11,7 +11,7 @@ target_link_libraries(hogel_formats
   PUBLIC hogel_common hogel_printers nlohmann_json::nlohmann_json
   PRIVATE hogel_warnings TIFF::TIFF PNG::PNG OpenEXR::OpenEXR Imath::Imath)
 
-# Texture decoding needs OpenImageIO, which is heavy to load (STACK.md gotcha 2): its own target,
+# Texture decoding needs OpenImageIO, which is heavy to load (about 0.5 s per process): its own target,
 # linked only by the programs that import textured meshes.
 add_library(hogel_textures STATIC texture.cpp)
 target_link_libraries(hogel_textures

@@ -46,7 +46,7 @@ class RayScene {
 
   // Where the line through `p` with emitted direction `d` (unit) enters the bounding sphere from
   // the +d side: sets the lane of `packet` (origin, t_far) and returns true, or returns false
-  // when the line misses the bounds (DESIGN.md section 3: start where the line enters the scene).
+  // when the line misses the bounds (README, "Geometry conventions": start where the line enters the scene).
   bool SetLine(const glm::dvec3& p, const glm::dvec3& d, int lane, LinePacket* packet) const;
 
   // Traces the packet's valid lanes and writes each lane's linear RGB radiance (the background

@@ -1,4 +1,4 @@
-// The scene as plain data, in hologram millimetres (DESIGN.md section 3): triangle meshes and
+// The scene as plain data, in hologram millimetres (printers/geometry.h): triangle meshes and
 // analytic spheres, their materials and textures, lights and background. Built by mesh import or a
 // procedural builder, placed, then handed to RayScene for tracing. Radiances are linear RGB.
 #pragma once

@@ -1,4 +1,4 @@
-// Renders the planar window of one hogel: for every pixel of a W x H window (DESIGN.md section 3),
+// Renders the planar window of one hogel: for every pixel of a W x H window (printers/geometry.h),
 // the radiance along the line through the hogel centre in that pixel's direction, optionally
 // averaged over n x n directions spread uniformly (in window coordinates) across the pixel's pencil.
 // Lines are traced in 4 x 4 pixel blocks, one Embree packet per block and sub-sample, so neighbouring

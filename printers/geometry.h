@@ -1,4 +1,4 @@
-// The fixed geometry conventions of DESIGN.md section 3, in one place.
+// The fixed geometry conventions (README, "Geometry conventions"), in one place.
 //
 //  * Hologram frame, millimetres, right-handed: plate z = 0 centred on the origin, viewer at +z,
 //    x to the viewer's right, y up.

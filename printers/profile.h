@@ -11,7 +11,7 @@
 
 namespace hogel {
 
-// Applied only when a hogel image is written (DESIGN.md section 3): first the mirror flips of the
+// Applied only when a hogel image is written (printers/geometry.h): first the mirror flips of the
 // canonical image, then a clockwise rotation.
 struct Orientation {
   bool flip_x = false;  // mirror left-right (column c -> W-1-c)

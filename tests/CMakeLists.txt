@@ -1,5 +1,5 @@
 # One gtest binary per area, each registered once with ctest as "module/name". A binary runs all its
-# cases in one process: loading OpenImageIO costs ~0.5 s per process (STACK.md gotcha 2).
+# cases in one process: loading OpenImageIO costs ~0.5 s per process.
 function(hogel_add_test module name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   set(target test_${module}_${name})

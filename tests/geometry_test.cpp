@@ -1,4 +1,4 @@
-// The geometry conventions of DESIGN.md section 3, pinned by scenes with analytic answers, through
+// The geometry conventions of printers/geometry.h, pinned by scenes with analytic answers, through
 // the real Embree renderer with both methods.
 //
 // A small sphere at S is seen by hogel p in direction d with window coordinates
@@ -336,7 +336,7 @@ TEST(Geometry, PacketsAgreeWithSingleRays) {
         }
       }
   }
-  // Coherent packets may differ from single rays on a handful of silhouette pixels (STACK.md).
+  // Coherent packets may differ from single rays on a handful of silhouette pixels (Embree's packet and single-ray kernels round differently).
   EXPECT_LE(differing, total / 1000) << differing << " of " << total;
 }
 

@@ -1,5 +1,5 @@
 // Printer profiles (every validation rule rejected with file, line and key) and the geometry
-// conventions of DESIGN.md section 3.
+// conventions of printers/geometry.h.
 #include <gtest/gtest.h>
 
 #include <cmath>
