@@ -29,7 +29,7 @@ namespace {
 class KeepSome : public HogelSink {
  public:
   explicit KeepSome(std::vector<HogelIndex> keep) : keep_(std::move(keep)) {}
-  void Consume(HogelIndex h, const ImageF& image) override {
+  void Consume(HogelIndex h, const ImageF& image, const ImageF*) override {
     for (HogelIndex k : keep_) {
       if (k == h) {
         std::lock_guard<std::mutex> lock(mutex_);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 namespace hogel {
 
@@ -142,6 +143,44 @@ EncodedImage Encode(const ImageF& img, const EncodeSpec& spec) {
         } else {
           u8[o_index] = uint8_t(quantize(v[k]));
         }
+      }
+    }
+  }
+  return out;
+}
+
+double DepthScaleMm(double max_abs_depth_mm) {
+  return std::max(max_abs_depth_mm, 1e-3) / double(kDepthZeroCode - 1);
+}
+
+float DepthFromCode(uint16_t code, double scale_mm) {
+  if (code == 0) return std::numeric_limits<float>::infinity();
+  return float((int(code) - kDepthZeroCode) * scale_mm);
+}
+
+EncodedImage EncodeDepth(const ImageF& img, const Orientation& o, bool float32, double scale_mm) {
+  const bool swap = o.rotate_deg == 90 || o.rotate_deg == 270;
+  EncodedImage out;
+  out.width = swap ? img.height : img.width;
+  out.height = swap ? img.width : img.height;
+  out.channels = 1;
+  out.bit_depth = float32 ? 32 : 16;
+  out.bytes.resize(size_t(out.width) * out.height * (out.bit_depth / 8));
+  float* const f32 = reinterpret_cast<float*>(out.bytes.data());
+  uint16_t* const u16 = reinterpret_cast<uint16_t*>(out.bytes.data());
+  for (int y = 0; y < out.height; ++y) {
+    for (int x = 0; x < out.width; ++x) {
+      int c, r;
+      FileToCanonical(o, img.width, img.height, x, y, &c, &r);
+      const float z = *img.Pixel(c, r);
+      const size_t i = size_t(y) * out.width + x;
+      if (float32) {
+        f32[i] = z;
+      } else if (!(z < std::numeric_limits<float>::infinity())) {
+        u16[i] = 0;  // background (NaN cannot occur; it would read as background too)
+      } else {
+        const double code = std::round(double(z) / scale_mm) + kDepthZeroCode;
+        u16[i] = uint16_t(std::clamp(code, 1.0, 65535.0));
       }
     }
   }

@@ -25,7 +25,7 @@ struct EncodedImage {
   int width = 0;
   int height = 0;
   int channels = 3;
-  int bit_depth = 8;               // 8 or 16 (16 covers uint16 and half)
+  int bit_depth = 8;               // 8 or 16 (16 covers uint16 and half), 32: float (depth)
   bool half_float = false;
   std::vector<uint8_t> bytes;      // row-major, interleaved, native-endian for 16-bit
   size_t RowBytes() const { return size_t(width) * channels * (bit_depth / 8); }
@@ -36,6 +36,19 @@ void FileToCanonical(const Orientation& o, int canonical_w, int canonical_h, int
                      int* r);
 // Orients and encodes.
 EncodedImage Encode(const ImageF& canonical, const EncodeSpec& spec);
+
+// Depth files (output.depth): the canonical depth image (mm along each pixel's line from the
+// plate, positive behind it, +infinity where the line meets nothing), oriented like the colour
+// files. EXR: one 32-bit float channel "Z" holding the depth itself. TIFF and PNG: one 16-bit
+// channel, depth_mm = (code - kDepthZeroCode) * scale_mm, code 0 for the background (codes are
+// clamped to 1..65535, which holds +-32767 scale_mm).
+inline constexpr int kDepthZeroCode = 32768;
+// The 16-bit scale for depths up to `max_abs_depth_mm` either side of the plate.
+double DepthScaleMm(double max_abs_depth_mm);
+EncodedImage EncodeDepth(const ImageF& canonical_depth, const Orientation& orientation,
+                         bool float32, double scale_mm);
+// Back from a 16-bit depth code to millimetres (+infinity for code 0).
+float DepthFromCode(uint16_t code, double scale_mm);
 
 // sRGB transfer functions on [0, 1].
 float LinearToSrgb(float v);

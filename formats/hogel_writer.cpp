@@ -1,5 +1,8 @@
 #include "formats/hogel_writer.h"
 
+#include <cstdio>
+#include <stdexcept>
+
 #include "common/hash.h"
 #include "printers/file_pattern.h"
 
@@ -10,28 +13,46 @@ std::string HogelFilePath(const OutputSpec& spec, HogelIndex h) {
   return ExpandPattern(spec.pattern, h.col, h.row, index, FormatExtension(spec.format));
 }
 
-FileTags HogelTags(const OutputSpec& spec, HogelIndex h) {
+std::string DepthFilePath(const OutputSpec& spec, HogelIndex h) {
+  long long index = (long long)h.row * spec.grid_nx + h.col;
+  return std::string(kDepthDir) + "/" +
+         ExpandPattern(spec.pattern, h.col, h.row, index, FormatExtension(spec.depth.format));
+}
+
+FileTags HogelTags(const OutputSpec& spec, HogelIndex h, bool depth) {
   FileTags tags;
   tags.software = spec.software;
   tags.fields = {{"job_hash", spec.job_hash},
                  {"hogel_col", std::to_string(h.col)},
                  {"hogel_row", std::to_string(h.row)},
                  {"hogel_index", std::to_string((long long)h.row * spec.grid_nx + h.col)}};
+  if (depth && spec.depth.format == FileFormat::kExr) {
+    tags.fields.emplace_back("depth", "Z = mm along the line from the plate, +inf: background");
+  } else if (depth) {
+    char scale[64];
+    std::snprintf(scale, sizeof scale, "%.17g", spec.depth.scale_mm);
+    tags.fields.emplace_back("depth", "mm = (value - " + std::to_string(kDepthZeroCode) +
+                                          ") * depth_scale_mm along the line from the plate, "
+                                          "0: background");
+    tags.fields.emplace_back("depth_scale_mm", scale);
+  }
   return tags;
 }
 
 HogelFileWriter::HogelFileWriter(OutputSpec spec, const OutputDir& dir, Journal* journal)
     : spec_(std::move(spec)), dir_(dir), journal_(journal) {}
 
-void HogelFileWriter::WriteAndRecord(const std::string& rel, int row, int col0, int col1,
-                                     const std::vector<EncodedImage>& pages) {
+void HogelFileWriter::WriteOne(const std::string& rel, int row, int col0, int col1,
+                               const std::vector<EncodedImage>& pages, bool depth) {
+  const FileFormat format = depth ? spec_.depth.format : spec_.format;
+  const Compression compression = depth ? spec_.depth.compression : spec_.compression;
   PendingFile file = dir_.Create(rel);
   if (spec_.layout != Layout::kPerRow) {
-    WriteImage(file, pages[0], spec_.format, spec_.compression, HogelTags(spec_, {col0, row}));
+    WriteImage(file, pages[0], format, compression, HogelTags(spec_, {col0, row}, depth));
   } else {
     std::vector<FileTags> tags;
-    for (int c = col0; c < col1; ++c) tags.push_back(HogelTags(spec_, {c, row}));
-    WriteMultiPageTiff(file, pages, spec_.compression, tags);
+    for (int c = col0; c < col1; ++c) tags.push_back(HogelTags(spec_, {c, row}, depth));
+    WriteMultiPageTiff(file, pages, compression, tags);
   }
   ManifestEntry e;
   e.path = rel;
@@ -40,37 +61,59 @@ void HogelFileWriter::WriteAndRecord(const std::string& rel, int row, int col0, 
   e.col1 = col1;
   e.bytes = file.Size();
   e.xxh3 = HashHex(file.Hash());
+  e.kind = depth ? FileKind::kDepth : FileKind::kHogelImage;
   file.Commit();
   journal_->Append(e);
+  if (depth) {
+    ++depth_files_;
+    depth_bytes_ += e.bytes;
+    return;
+  }
   ++files_;
   bytes_on_disk_ += e.bytes;
   for (const EncodedImage& p : pages) bytes_uncompressed_ += int64_t(p.bytes.size());
 }
 
-void HogelFileWriter::Consume(HogelIndex h, const ImageF& image) {
+// The depth file first: a hogel counts as finished (for --resume) only with both, and its colour
+// file is what a reader looks for first.
+void HogelFileWriter::WriteAndRecord(int row, int col0, int col1, const Pages& pages) {
+  if (spec_.depth.enabled) WriteOne(DepthFilePath(spec_, {col0, row}), row, col0, col1, pages.depth, true);
+  WriteOne(HogelFilePath(spec_, {col0, row}), row, col0, col1, pages.colour, false);
+}
+
+void HogelFileWriter::Consume(HogelIndex h, const ImageF& image, const ImageF* depth) {
   EncodedImage encoded = Encode(image, spec_.encode);
+  EncodedImage encoded_depth;
+  if (spec_.depth.enabled) {
+    if (!depth) throw std::logic_error("HogelFileWriter: the job records depth but none was given");
+    encoded_depth = EncodeDepth(*depth, spec_.encode.orientation,
+                                spec_.depth.format == FileFormat::kExr, spec_.depth.scale_mm);
+  }
   if (spec_.layout != Layout::kPerRow) {
-    const std::string rel = HogelFilePath(spec_, h);
-    std::vector<EncodedImage> pages;
-    pages.push_back(std::move(encoded));
-    WriteAndRecord(rel, h.row, h.col, h.col + 1, pages);
+    Pages pages;
+    pages.colour.push_back(std::move(encoded));
+    if (spec_.depth.enabled) pages.depth.push_back(std::move(encoded_depth));
+    WriteAndRecord(h.row, h.col, h.col + 1, pages);
     return;
   }
   const int width = spec_.rect.col1 - spec_.rect.col0;
-  std::vector<EncodedImage> pages;
+  Pages pages;
   {
     std::lock_guard<std::mutex> lock(rows_mutex_);
-    auto& row = pending_rows_[h.row];
-    row.resize(width);
-    row[h.col - spec_.rect.col0] = std::move(encoded);
+    Pages& row = pending_rows_[h.row];
+    row.colour.resize(width);
+    row.colour[h.col - spec_.rect.col0] = std::move(encoded);
+    if (spec_.depth.enabled) {
+      row.depth.resize(width);
+      row.depth[h.col - spec_.rect.col0] = std::move(encoded_depth);
+    }
     if (++pending_count_[h.row] < width) return;
     pages = std::move(row);
     pending_rows_.erase(h.row);
     pending_count_.erase(h.row);
   }
   // A row's file is named after its first column, whichever hogel completes it.
-  WriteAndRecord(HogelFilePath(spec_, {spec_.rect.col0, h.row}), h.row, spec_.rect.col0,
-                 spec_.rect.col1, pages);
+  WriteAndRecord(h.row, spec_.rect.col0, spec_.rect.col1, pages);
 }
 
 }  // namespace hogel

@@ -18,6 +18,17 @@
 
 namespace hogel {
 
+// output.depth: a depth image per hogel beside its colour file (formats/encode.h), under
+// depth/ with the printer's file pattern, in the same layout (per-row printers: one multi-page
+// TIFF per row).
+inline constexpr const char* kDepthDir = "depth";
+struct DepthOutput {
+  bool enabled = false;
+  FileFormat format = FileFormat::kExr;     // exr: float Z; tiff, png: 16-bit codes
+  Compression compression = Compression::kZip;
+  double scale_mm = 0;                      // 16-bit codes: mm per code (DepthScaleMm)
+};
+
 struct OutputSpec {
   Layout layout = Layout::kPerHogel;
   std::string pattern;               // printer profile's file pattern
@@ -28,33 +39,47 @@ struct OutputSpec {
   HogelRect rect;                    // the hogels this run writes (per-row files span its columns)
   std::string software;              // written into every file ("hogel 0.2.0")
   std::string job_hash;              // written into every file
+  DepthOutput depth;
 };
 
 // Relative path of a hogel's file (per_hogel) or of its row's file (per_row).
 std::string HogelFilePath(const OutputSpec& spec, HogelIndex h);
-// What a hogel's file (or page) says about itself: software, job hash and hogel index.
-FileTags HogelTags(const OutputSpec& spec, HogelIndex h);
+// Relative path of a hogel's (or its row's) depth file: depth/ and the same pattern.
+std::string DepthFilePath(const OutputSpec& spec, HogelIndex h);
+// What a hogel's file (or page) says about itself: software, job hash and hogel index (depth
+// files: also what their values mean).
+FileTags HogelTags(const OutputSpec& spec, HogelIndex h, bool depth = false);
 
 class HogelFileWriter : public HogelSink {
  public:
   // `dir` and `journal` must outlive the writer.
   HogelFileWriter(OutputSpec spec, const OutputDir& dir, Journal* journal);
-  void Consume(HogelIndex hogel, const ImageF& image) override;
+  // `depth` is required when spec.depth.enabled and ignored otherwise.
+  void Consume(HogelIndex hogel, const ImageF& image, const ImageF* depth) override;
 
+  // Colour (printer) files.
   int64_t FilesWritten() const { return files_; }
   int64_t BytesOnDisk() const { return bytes_on_disk_; }
   int64_t BytesUncompressed() const { return bytes_uncompressed_; }
+  // Depth files.
+  int64_t DepthFilesWritten() const { return depth_files_; }
+  int64_t DepthBytesOnDisk() const { return depth_bytes_; }
 
  private:
-  void WriteAndRecord(const std::string& rel_path, int row, int col0, int col1,
-                      const std::vector<EncodedImage>& pages);
+  struct Pages {
+    std::vector<EncodedImage> colour, depth;
+  };
+  void WriteAndRecord(int row, int col0, int col1, const Pages& pages);
+  void WriteOne(const std::string& rel, int row, int col0, int col1,
+                const std::vector<EncodedImage>& pages, bool depth);
 
   OutputSpec spec_;
   const OutputDir& dir_;
   Journal* journal_;
   std::atomic<int64_t> files_{0}, bytes_on_disk_{0}, bytes_uncompressed_{0};
+  std::atomic<int64_t> depth_files_{0}, depth_bytes_{0};
   std::mutex rows_mutex_;
-  std::map<int, std::vector<EncodedImage>> pending_rows_;  // per_row: pages by column
+  std::map<int, Pages> pending_rows_;  // per_row: pages by column
   std::map<int, int> pending_count_;
 };
 

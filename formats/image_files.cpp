@@ -207,13 +207,17 @@ void WriteExr(const PendingFile& file, const EncodedImage& img, Compression comp
     for (const auto& [k, v] : tags.fields) header.insert("hogel:" + k, Imf::StringAttribute(v));
     const char* rgb[] = {"R", "G", "B"};
     const char* gray[] = {"Y"};
-    const char** names = img.channels == 1 ? gray : rgb;
+    const char* depth[] = {"Z"};
+    const bool float32 = img.bit_depth == 32;  // a depth image
+    const char** names = float32 ? depth : img.channels == 1 ? gray : rgb;
+    const Imf::PixelType type = float32 ? Imf::FLOAT : Imf::HALF;
+    const size_t value_bytes = float32 ? 4 : 2;
     Imf::FrameBuffer fb;
-    const size_t px = sizeof(uint16_t) * img.channels;
+    const size_t px = value_bytes * img.channels;
     for (int c = 0; c < img.channels; ++c) {
-      header.channels().insert(names[c], Imf::Channel(Imf::HALF));
-      char* base = reinterpret_cast<char*>(const_cast<uint8_t*>(img.bytes.data())) + c * 2;
-      fb.insert(names[c], Imf::Slice(Imf::HALF, base, px, px * img.width));
+      header.channels().insert(names[c], Imf::Channel(type));
+      char* base = reinterpret_cast<char*>(const_cast<uint8_t*>(img.bytes.data())) + c * value_bytes;
+      fb.insert(names[c], Imf::Slice(type, base, px, px * img.width));
     }
     FdStream stream(file.FileFd(), file.Path());
     Imf::OutputFile out(stream, header, 0);  // 0: no EXR threads; we parallelise over hogels

@@ -73,7 +73,7 @@ ManifestEntry EntryFromJson(const nlohmann::json& j, const std::string& where,
     const std::string kind = j.value("kind", NameOf(FileKind::kHogelImage));
     const std::optional<FileKind> parsed = FromName<FileKind>(kind);
     if (!parsed) {
-      throw RuntimeError(where + ": kind \"" + kind.substr(0, 40) + "\" is not hogel, samples or directions");
+      throw RuntimeError(where + ": kind \"" + kind.substr(0, 40) + "\" is not hogel, samples, directions or depth");
     }
     e.kind = *parsed;
     if (e.kind != FileKind::kDirectionTable) {
@@ -179,6 +179,9 @@ std::vector<ManifestEntry> ParseManifest(const std::string& text, const std::str
   if (j.contains("lightfield") && j["lightfield"].is_object() && j["lightfield"].contains("files")) {
     read_list(j["lightfield"]["files"], "lightfield.files");
   }
+  if (j.contains("depth") && j["depth"].is_object() && j["depth"].contains("files")) {
+    read_list(j["depth"]["files"], "depth.files");
+  }
   return entries;
 }
 
@@ -240,18 +243,22 @@ std::string ManifestText(nlohmann::json info, std::vector<ManifestEntry> entries
   });
   info["manifest_version"] = kManifestVersion;
   info["hogels_in_this_output"] = Coverage(entries);
-  nlohmann::json files = nlohmann::json::array(), kept = nlohmann::json::array();
+  nlohmann::json files = nlohmann::json::array(), kept = nlohmann::json::array(),
+                 depth = nlohmann::json::array();
   for (const ManifestEntry& e : entries) {
-    (e.kind == FileKind::kHogelImage ? files : kept).push_back(EntryToJson(e));
+    (e.kind == FileKind::kHogelImage ? files : e.kind == FileKind::kDepth ? depth : kept)
+        .push_back(EntryToJson(e));
   }
   info["files"] = std::move(files);
   if (!kept.empty()) info["lightfield"]["files"] = std::move(kept);
+  if (!depth.empty()) info["depth"]["files"] = std::move(depth);
   return info.dump(1) + "\n";
 }
 
 int64_t MaxManifestBytes(const GridBounds& b) {
-  // Two files per hogel at most (image and samples), each entry well under 8 kB, plus the header.
-  return (int64_t(b.nx) * b.ny * 2 + 64) * 8192;
+  // Three files per hogel at most (image, samples, depth), each entry well under 8 kB, plus the
+  // header.
+  return (int64_t(b.nx) * b.ny * 3 + 64) * 8192;
 }
 
 }  // namespace hogel

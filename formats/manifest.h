@@ -30,12 +30,13 @@ enum class FileKind {
   kHogelImage,         // a printer file: hogels [col0, col1) of `row`
   kLightFieldSamples,  // a kept DPP light field: the samples of hogel (col0, row)
   kDirectionTable,     // a kept DPP light field's direction table (row, cols unused)
+  kDepth,              // output.depth: the depth images of hogels [col0, col1) of `row`
 };
 template <>
 struct EnumNames<FileKind> {
-  static constexpr std::array<std::pair<FileKind, std::string_view>, 3> kNames{
+  static constexpr std::array<std::pair<FileKind, std::string_view>, 4> kNames{
       {{FileKind::kHogelImage, "hogel"}, {FileKind::kLightFieldSamples, "samples"},
-       {FileKind::kDirectionTable, "directions"}}};
+       {FileKind::kDirectionTable, "directions"}, {FileKind::kDepth, "depth"}}};
 };
 
 // One output file: hogels [col0, col1) of `row` (one hogel for per-hogel layouts, pages in column
@@ -96,7 +97,8 @@ std::string ParsedJobHash(const nlohmann::json& header);
 // c1], "rows": [r0, r1]}, ...]} (half-open, disjoint, sorted by row then column).
 nlohmann::json Coverage(const std::vector<ManifestEntry>& entries);
 // manifest.json text: `info` (geometry, job) plus the printer files sorted by (row, col0) under
-// "files" and the kept light-field files under "lightfield.files", and "hogels_in_this_output" = Coverage(entries).
+// "files", the kept light-field files under "lightfield.files", the depth files under
+// "depth.files", and "hogels_in_this_output" = Coverage(entries).
 std::string ManifestText(nlohmann::json info, std::vector<ManifestEntry> entries);
 // The largest manifest or journal text a grid can justify, in bytes (for bounded reads).
 int64_t MaxManifestBytes(const GridBounds& bounds);

@@ -10,7 +10,7 @@
 
 namespace hogel {
 
-inline constexpr int kStatsVersion = 3;
+inline constexpr int kStatsVersion = 4;
 inline constexpr const char* kStatsName = "stats.json";
 
 struct RunStats {
@@ -37,6 +37,9 @@ struct RunStats {
   int64_t directions_margin = 0;         // dpp: outside it (kernel support or cone)
   double cone_half_angle_deg = 0;        // dpp cone selections
   int64_t lightfield_bytes = 0;          // dpp keep_lightfield: bytes of sample files
+  int64_t depth_files = 0;               // output.depth: depth files written
+  int64_t depth_bytes = 0;               // output.depth: their bytes
+  int64_t edge_pixels = 0;               // depth filter/kernel: printer pixels traced at edges
   std::string planes = "per_hogel";      // "per_hogel" or "orthogonal"
   int64_t ortho_lattice_samples = 0;     // orthogonal: orthographic samples set up (traced+culled)
   int64_t ortho_per_hogel_samples = 0;   // orthogonal: what per-hogel planes would set up

@@ -241,6 +241,11 @@ void Job::CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* 
     issues->emplace_back("output.format", "must be \"tiff\": printer '" + p.name +
                                               "' writes one multi-page TIFF per hogel row");
   }
+  if (p.layout == Layout::kPerRow && output.depth && output.depth_format != FileFormat::kTiff) {
+    issues->emplace_back("output.depth_format",
+                         "must be \"tiff\": printer '" + p.name +
+                             "' writes one multi-page TIFF per hogel row, and its depth files follow");
+  }
   // The file pattern over this job's grid and output folder: the profile alone knows neither.
   size_t max_name = 255;
   const size_t max_path = 4096;
@@ -271,6 +276,20 @@ std::vector<std::pair<std::string, std::string>> Job::Check(bool printer_known) 
   }
   if (output.format == FileFormat::kExr && output.bit_depth != 16) {
     issues.emplace_back("output.bit_depth", "must be 16 for exr (half float)");
+  }
+  // Orthogonal planes trace direction by direction, without depth and without the hogel's own
+  // lines that the depth filter and kernel trace at edges.
+  if (method.planes == Planes::kOrthogonal) {
+    if (output.depth) {
+      issues.emplace_back("output.depth", "is not available with planes = \"orthogonal\"; use "
+                                          "planes = \"per_hogel\" to record depth");
+    }
+    if (method.name == MethodKind::kTwoPlane && method.filter == Filter::kDepth) {
+      issues.emplace_back("method.filter", "\"depth\" needs planes = \"per_hogel\"");
+    }
+    if (method.name == MethodKind::kDpp && method.kernel == DppKernel::kDepth) {
+      issues.emplace_back("method.kernel", "\"depth\" needs planes = \"per_hogel\"");
+    }
   }
   if (scene.placement == Placement::kTransform) {
     glm::dmat4 m;
@@ -331,6 +350,7 @@ Job ParseJob(const std::string& text, const std::string& file, const std::string
   job.output.bit_depth = job.printer.bit_depth;
   job.output.compression = job.printer.compression;
   job.output.dir = Absolute("out", base_dir);
+  if (job.printer.layout == Layout::kPerRow) job.output.depth_format = FileFormat::kTiff;
   if (auto out = root->Table("output")) {
     if (out->Has("dir")) job.output.dir = Absolute(out->String("dir", "out"), base_dir);
     job.output.format = out->Enum("format", job.output.format);
@@ -342,6 +362,9 @@ Job ParseJob(const std::string& text, const std::string& file, const std::string
       out->Error("bit_depth", "must be 8 or 16");
     }
     job.output.compression = out->Enum("compression", job.output.compression);
+    job.output.depth = out->Bool("depth", job.output.depth);
+    job.output.depth_format = out->Enum("depth_format", job.output.depth_format);
+    if (out->Has("depth_format") && !job.output.depth) out->Error("depth_format", "needs depth = true");
   }
   root->ReportUnused();
   // Cross-field checks in the same pass as the per-key ones, so every problem is reported at once;

@@ -59,6 +59,10 @@ struct OutputOptions {
   FileFormat format = FileFormat::kTiff;        // default: the printer's
   int bit_depth = 8;                            // 8 or 16 (default: the printer's)
   Compression compression = Compression::kLzw;  // default: the printer's
+  // A depth image per hogel (formats/hogel_writer.h, DepthOutput): exr (float) for per-hogel
+  // printers, tiff (16-bit, multi-page) for per-row printers unless given.
+  bool depth = false;
+  FileFormat depth_format = FileFormat::kExr;
   bool operator==(const OutputOptions&) const = default;
 };
 

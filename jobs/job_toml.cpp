@@ -118,6 +118,11 @@ toml::table JobTable(const Job& job, JobTableUse use) {
                      {"bit_depth", int64_t(job.output.bit_depth)},
                      {"compression", N(job.output.compression)}};
   if (use == JobTableUse::kResolved) output.insert("dir", job.output.dir);
+  // Only when asked for: jobs without depth keep the canonical form (and hash) they had.
+  if (job.output.depth) {
+    output.insert("depth", true);
+    output.insert("depth_format", N(job.output.depth_format));
+  }
   t.insert("output", std::move(output));
   toml::table printer;
   AddPrinterToToml(job.printer, &printer);

@@ -57,6 +57,9 @@ OutputSpec MakeOutputSpec(const Job& job, const HogelRect& rect, const std::stri
   spec.rect = rect;
   spec.software = std::string("hogel ") + HOGEL_VERSION;
   spec.job_hash = job_hash;
+  spec.depth.enabled = job.output.depth;
+  spec.depth.format = job.output.depth_format;
+  spec.depth.compression = CompressionsFor(job.output.depth_format).back();  // lossless, smallest
   return spec;
 }
 
@@ -69,10 +72,13 @@ void CheckReservedNames(const OutputDir& dir) {
                          "folder: remove it, or write to another folder");
     }
   }
-  EntryKind k = dir.Kind(kLightFieldDir);
-  if (k != EntryKind::kMissing && k != EntryKind::kDirectory) {
-    throw RuntimeError(dir.Display(kLightFieldDir) + " is not a folder (a link?); hogel keeps light "
-                       "fields there and never follows links: remove it, or write to another folder");
+  for (const char* folder : {kLightFieldDir, kDepthDir}) {
+    EntryKind k = dir.Kind(folder);
+    if (k != EntryKind::kMissing && k != EntryKind::kDirectory) {
+      throw RuntimeError(dir.Display(folder) + " is not a folder (a link?); hogel keeps " +
+                         (folder == kDepthDir ? "depth images" : "light fields") +
+                         " there and never follows links: remove it, or write to another folder");
+    }
   }
 }
 
@@ -104,6 +110,9 @@ std::vector<ManifestEntry> ResumableEntries(const OutputDir& dir, const Job& job
       expected = HogelFilePath(spec, {e.col0, e.row});
     } else if (e.kind == FileKind::kLightFieldSamples && samples) {
       expected = HogelSamplesPath({e.col0, e.row});
+    } else if (e.kind == FileKind::kDepth && spec.depth.enabled) {
+      if (!per_row && e.col1 != e.col0 + 1) continue;
+      expected = DepthFilePath(spec, {e.col0, e.row});
     } else {
       continue;  // the direction table is written again; foreign kinds are not ours to keep
     }
@@ -113,7 +122,7 @@ std::vector<ManifestEntry> ResumableEntries(const OutputDir& dir, const Job& job
   // A per-row file this run rewrites must hold exactly this run's columns.
   const HogelRect& rect = spec.rect;
   for (const auto& [path, e] : by_path) {
-    if (per_row && e.kind == FileKind::kHogelImage && e.row >= rect.row0 && e.row < rect.row1 &&
+    if (per_row && e.kind != FileKind::kLightFieldSamples && e.row >= rect.row0 && e.row < rect.row1 &&
         (e.col0 != rect.col0 || e.col1 != rect.col1)) {
       throw RuntimeError(dir.Display(path) + " holds columns " + std::to_string(e.col0) + "-" +
                          std::to_string(e.col1 - 1) + " of row " + std::to_string(e.row) +
@@ -126,13 +135,17 @@ std::vector<ManifestEntry> ResumableEntries(const OutputDir& dir, const Job& job
     }
   }
   // A hogel is kept only with all its files; the files of the others are written again.
-  std::set<std::pair<int, int>> images, sampled;
+  std::set<std::pair<int, int>> images, sampled, depths;
   for (const auto& [path, e] : by_path) {
     for (int c = e.col0; c < e.col1; ++c) {
-      (e.kind == FileKind::kHogelImage ? images : sampled).insert({c, e.row});
+      (e.kind == FileKind::kHogelImage ? images : e.kind == FileKind::kDepth ? depths : sampled)
+          .insert({c, e.row});
     }
   }
-  auto complete = [&](int c, int r) { return images.count({c, r}) && (!samples || sampled.count({c, r})); };
+  auto complete = [&](int c, int r) {
+    return images.count({c, r}) && (!samples || sampled.count({c, r})) &&
+           (!spec.depth.enabled || depths.count({c, r}));
+  };
   std::vector<ManifestEntry> kept;
   for (auto& [path, e] : by_path) {
     bool all = true;

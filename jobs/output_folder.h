@@ -20,7 +20,7 @@ inline constexpr const char* kResolvedJobName = "job.resolved.toml";
 OutputSpec MakeOutputSpec(const Job& job, const HogelRect& rect, const std::string& job_hash);
 
 // Throws RuntimeError when a name hogel writes in the folder (manifest.json, stats.json, the
-// journal, job.resolved.toml, lightfield/) is a link or of the wrong kind.
+// journal, job.resolved.toml, lightfield/, depth/) is a link or of the wrong kind.
 void CheckReservedNames(const OutputDir& dir);
 
 // A fresh run: removes the files the previous run's manifest and journal list — only regular files

@@ -15,6 +15,7 @@
 #include "formats/output_dir.h"
 #include "jobs/output_folder.h"
 #include "formats/hogel_writer.h"
+#include "formats/encode.h"
 #include "formats/image_files.h"
 #include "formats/manifest.h"
 #include "jobs/lightfield_keeper.h"
@@ -48,7 +49,7 @@ void CheckResources(const Job& job, const JobPlan& plan) {
 }
 
 nlohmann::json ManifestInfo(const Job& job, const std::string& hash,
-                            const std::vector<std::string>& warnings) {
+                            const std::vector<std::string>& warnings, double depth_scale_mm) {
   const PrinterProfile& p = job.printer;
   Window w = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
   bool swap = p.orientation.rotate_deg == 90 || p.orientation.rotate_deg == 270;
@@ -81,6 +82,28 @@ nlohmann::json ManifestInfo(const Job& job, const std::string& hash,
     j["lightfield"] = {{"directions", kDirectionTableName},
                        {"samples", std::string(kLightFieldDir) + "/{row:04}/{col:04}.hls"},
                        {"format", "hogel light field, version 1 (formats/lightfield.h)"}};
+  }
+  if (job.output.depth) {
+    const bool exr = job.output.depth_format == FileFormat::kExr;
+    nlohmann::json depth = {
+        {"files", std::string(kDepthDir) + "/ + the printer's file pattern"},
+        {"format", NameOf(job.output.depth_format)},
+        {"meaning", "per canonical pixel, oriented like the colour files: the distance in mm "
+                    "along the pixel's line from its hogel's centre on the plate to the surface "
+                    "it meets, positive behind the plate (z = -depth * direction.z); direct: the "
+                    "nearest of the pixel's sub-samples; 2pp and dpp: the traced sample nearest "
+                    "to the pixel's direction, or the pixel's own line where the depth filter "
+                    "traced it"}};
+    if (exr) {
+      depth["channel"] = "Z";
+      depth["encoding"] = "32-bit float, mm; +inf where the line meets nothing";
+    } else {
+      depth["encoding"] = "16-bit unsigned: mm = (value - zero_code) * scale_mm; 0 where the line "
+                          "meets nothing";
+      depth["zero_code"] = kDepthZeroCode;
+      depth["scale_mm"] = depth_scale_mm;
+    }
+    j["depth"] = depth;
   }
   j["pixels"] = {{"format", NameOf(job.output.format)},
                  {"channels", NameOf(p.pixel_format)},
@@ -280,7 +303,9 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   const OutputDir dir = OutputDir::Open(job.output.dir, /*create=*/true);
   FolderLock lock(dir);
   CheckReservedNames(dir);
-  const OutputSpec spec = MakeOutputSpec(job, rect, hash);
+  OutputSpec spec = MakeOutputSpec(job, rect, hash);
+  if (spec.depth.enabled) spec.depth.scale_mm = DepthScaleMm(MaxLineDepth(
+      scene.Box(), HogelGrid{job.hogels_x, job.hogels_y, job.printer.hogel_pitch_mm}));
   std::vector<ManifestEntry> kept;
   if (o.resume) {
     kept = ResumableEntries(dir, job, spec, hash);
@@ -329,7 +354,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
       stats.ortho_tile_h = ot.tile_h;
       stats.ortho_tile_buffer_bytes = ot.tile_buffer_bytes;
     } else {
-      t = RenderHogels(*method, grid, todo, &writer, progress);
+      t = RenderHogels(*method, grid, todo, &writer, progress, job.output.depth);
     }
   }
   if (job.method.planes == Planes::kOrthogonal) {
@@ -355,7 +380,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   std::optional<std::string> journal_text = dir.Read(kJournalName, MaxManifestBytes(bounds));
   if (!journal_text) throw RuntimeError(dir.Display(kJournalName) + ": the journal disappeared");
   dir.WriteAtomically(kManifestName,
-                      ManifestText(ManifestInfo(job, hash, stats.warnings),
+                      ManifestText(ManifestInfo(job, hash, stats.warnings, spec.depth.scale_mm),
                                    ParseJournal(*journal_text, dir.Display(kJournalName), hash, bounds)));
   dir.RemoveFile(kJournalName);
 
@@ -371,6 +396,9 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   stats.resample_thread_s = t.resample_seconds;
   stats.encode_write_thread_s = t.sink_seconds;
   stats.lightfield_bytes = keeper ? keeper->Bytes() : 0;
+  stats.depth_files = writer.DepthFilesWritten();
+  stats.depth_bytes = writer.DepthBytesOnDisk();
+  stats.edge_pixels = t.edge_pixels;
   stats.peak_rss_bytes = PeakRssBytes();
   stats.total_wall_s = total.Seconds();
   dir.WriteAtomically(kStatsName, StatsToJson(stats).dump(1) + "\n");

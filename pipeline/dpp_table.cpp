@@ -147,6 +147,21 @@ std::vector<std::pair<uint32_t, double>> DppTable::SampleWeights(size_t pixel) c
   return {w.begin(), w.end()};
 }
 
+void DppTable::SamplesOf(size_t pixel, std::vector<uint32_t>* out) const {
+  const uint32_t d = uint32_t(triangles.size());
+  for (int k = 0; k < taps_per_pixel; ++k) {
+    if (weights[pixel * taps_per_pixel + k] == 0) continue;
+    const uint32_t index = taps[pixel * taps_per_pixel + k];
+    if (index < d) {
+      out->push_back(index);
+      continue;
+    }
+    const uint32_t v = index - d;
+    out->insert(out->end(), ring_members.begin() + ring_offsets[v],
+                ring_members.begin() + ring_offsets[v + 1]);
+  }
+}
+
 void DppTable::Gather(const float* samples, std::vector<float>* vertices, float* out,
                       size_t pixels) const {
   const size_t d = triangles.size();
@@ -189,7 +204,7 @@ void DppTable::Gather(const float* samples, std::vector<float>* vertices, float*
 DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kernel,
                        DppSelection selection, double cone_half_angle_deg) {
   Stopwatch watch;
-  const bool linear = kernel == DppKernel::kLinear;
+  const bool linear = kernel != DppKernel::kConstant;  // depth blends with the linear taps
   DppTable table;
   table.level = set.Level();
   table.taps_per_pixel = linear ? 3 : 1;
@@ -278,7 +293,7 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kerne
 
 std::vector<std::pair<int64_t, double>> DppWeightsAt(const DirectionSet& set, const glm::dvec3& d,
                                                      DppKernel kernel) {
-  if (kernel != DppKernel::kLinear) return {{set.Locate(d), 1.0}};
+  if (kernel == DppKernel::kConstant) return {{set.Locate(d), 1.0}};
   Adjacency adjacency(set);
   PixelTaps p = LinearTaps(set, adjacency, d);
   std::map<int64_t, double> w;

@@ -28,14 +28,17 @@
 
 namespace hogel {
 
-// constant: the sample whose pencil holds the pixel's direction; linear: spherical barycentric.
-enum class DppKernel { kConstant, kLinear };
+// constant: the sample whose pencil holds the pixel's direction; linear: spherical barycentric;
+// depth: linear where the samples it blends see one continuous surface, the pixel's own line traced
+// where their depths show an edge between them (pipeline/resample.h, OneSurface).
+enum class DppKernel { kConstant, kLinear, kDepth };
 // window: the samples the kernel needs for every printer pixel; cone: every sample within a cone.
 enum class DppSelection { kWindow, kCone };
 template <>
 struct EnumNames<DppKernel> {
-  static constexpr std::array<std::pair<DppKernel, std::string_view>, 2> kNames{
-      {{DppKernel::kConstant, "constant"}, {DppKernel::kLinear, "linear"}}};
+  static constexpr std::array<std::pair<DppKernel, std::string_view>, 3> kNames{
+      {{DppKernel::kConstant, "constant"}, {DppKernel::kLinear, "linear"},
+       {DppKernel::kDepth, "depth"}}};
 };
 template <>
 struct EnumNames<DppSelection> {
@@ -70,6 +73,11 @@ struct DppTable {
   // Pixel i's weights expanded to samples only (vertex shares spread over their rings), by
   // increasing sample index: what the gather computes, for tests and tools.
   std::vector<std::pair<uint32_t, double>> SampleWeights(size_t pixel) const;
+  // The sample whose pencil holds printer pixel i's direction (the first tap of either kernel).
+  uint32_t Containing(size_t pixel) const { return taps[pixel * taps_per_pixel]; }
+  // The samples pixel i's value depends on (taps of non-zero weight, vertices expanded to their
+  // rings), appended to `out`.
+  void SamplesOf(size_t pixel, std::vector<uint32_t>* out) const;
   // Applies the table: `samples` holds 3 floats per direction; `vertices` is scratch; `out` gets
   // 3 floats per printer pixel. Thread-safe.
   void Gather(const float* samples, std::vector<float>* vertices, float* out, size_t pixels) const;

@@ -54,7 +54,7 @@ struct MethodOptions {
   bool auto_resolution = false;
   double detail = kDefaultDetail;    // auto: twice the value samples twice as finely
   int min_window_x = 0, min_window_y = 0;  // auto: never coarser than this (0 = no bound)
-  Filter filter = Filter::kLanczos3;  // 2pp: resampling filter
+  Filter filter = Filter::kLanczos3;  // 2pp: resampling filter (depth: pipeline/resample.h)
   int level = -1;                    // dpp: subdivision level 0..9, or -1 to use match_2pp
   int match_2pp_x = 320;             // dpp: the 2PP window whose largest pixel solid angle the
   int match_2pp_y = 256;             //      level's largest sample must not exceed (seed's rule)
@@ -107,26 +107,33 @@ struct HogelCounters {
   TraceCounters trace;
   double trace_seconds = 0;     // thread time
   double resample_seconds = 0;  // thread time
+  int64_t edge_pixels = 0;      // depth filter/kernel: printer pixels traced at depth edges
 };
 
 class Method {
  public:
   virtual ~Method() = default;
-  // Renders the printer image of the hogel centred at `p` into `out` (linear RGB, printer W x H).
+  // Renders the printer image of the hogel centred at `p` into `out` (linear RGB, printer W x H)
+  // and, with `depth`, its depth image (printer W x H x 1, mm along each pixel's line: direct the
+  // nearest of the pixel's sub-samples, 2pp and dpp the traced sample nearest to the pixel's
+  // direction, or the pixel's own line where the depth filter traced it).
   // Thread-safe when every concurrent caller passes its own `slot` (< MaxWorkerSlots()).
   virtual void RenderHogel(HogelIndex hogel, const glm::dvec3& p, ImageF* out, int slot,
-                           HogelCounters* counters) = 0;
+                           HogelCounters* counters, ImageF* depth = nullptr) = 0;
   virtual MethodReport Report() const = 0;
 
   // For direction-orthogonal planes (pipeline/ortho.h), which trace direction by direction: the
   // directions one hogel samples (supersampling aside), in the method's order...
   virtual std::vector<glm::dvec3> SampleDirections() const = 0;
   // ... and the rest of RenderHogel for samples traced elsewhere: `samples` holds 3 linear floats
-  // per SampleDirections() entry; `out` gets the printer image. Thread-safe per slot.
+  // per SampleDirections() entry; `out` gets the printer image. Thread-safe per slot. Not for the
+  // depth filter and kernel, which need depth and the hogel's own lines: jobs refuse them with
+  // orthogonal planes (jobs/job.cpp), and FinishHogel throws std::logic_error.
   virtual void FinishHogel(HogelIndex hogel, const std::vector<float>& samples, ImageF* out,
                            int slot, HogelCounters* counters) = 0;
 
-  // Throws std::invalid_argument describing a DPP configuration that cannot work. `keep` receives DPP samples when keep_lightfield is set.
+  // Throws std::invalid_argument describing a configuration that cannot work. `keep` receives
+  // DPP samples when keep_lightfield is set.
   static std::unique_ptr<Method> Create(const MethodOptions& options, const RayScene& scene,
                                         const Window& printer_window, SampleSink* keep = nullptr);
 };

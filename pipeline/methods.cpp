@@ -1,3 +1,4 @@
+#include <cmath>
 #include <stdexcept>
 
 #include "common/parallel.h"
@@ -16,9 +17,10 @@ class DirectMethod : public Method {
   DirectMethod(const RayScene& scene, const Window& printer, int supersample)
       : tracer_(scene, printer, supersample) {}
 
-  void RenderHogel(HogelIndex, const glm::dvec3& p, ImageF* out, int, HogelCounters* c) override {
+  void RenderHogel(HogelIndex, const glm::dvec3& p, ImageF* out, int, HogelCounters* c,
+                   ImageF* depth) override {
     Stopwatch watch;
-    tracer_.Render(p, out, &c->trace);
+    tracer_.Render(p, out, &c->trace, depth);
     c->trace_seconds += watch.Seconds();
   }
   MethodReport Report() const override {
@@ -42,24 +44,57 @@ class DirectMethod : public Method {
   WindowTracer tracer_;
 };
 
+// The depth filter and kernel: the printer pixels at depth edges traced on their own lines.
+void TraceEdges(const WindowTracer& printer, const glm::dvec3& p, const std::vector<uint32_t>& edges,
+                ImageF* out, ImageF* depth, HogelCounters* c) {
+  if (edges.empty()) return;
+  Stopwatch watch;
+  printer.RenderPixels(p, edges, out, &c->trace, depth);
+  c->trace_seconds += watch.Seconds();
+  c->edge_pixels += int64_t(edges.size());
+}
+
+// The 2pp depth filter's one-sample margin: without it, a silhouette between the outermost sample
+// centres and the window's border (half a sample wide) would be seen by no tap.
+int DepthMargin(const MethodOptions& o) { return o.filter == Filter::kDepth ? 1 : 0; }
+
+// The traced window: M x N over the printer's extent, and with a margin m the (M + 2m) x (N + 2m)
+// window over the extent grown by m pixels on every side (the same pixel centres plus a ring).
+Window TracedWindow(const Window& printer, const MethodOptions& o) {
+  const int m = DepthMargin(o);
+  return Window{printer.tan_half_x * (o.window_x + 2 * m) / o.window_x,
+                printer.tan_half_y * (o.window_y + 2 * m) / o.window_y, o.window_x + 2 * m,
+                o.window_y + 2 * m};
+}
+
 // 2pp: trace the M x N front window, then resample it to the printer window.
 class TwoPlaneMethod : public Method {
  public:
   TwoPlaneMethod(const RayScene& scene, const Window& printer, const MethodOptions& o)
-      : tracer_(scene, Window{printer.tan_half_x, printer.tan_half_y, o.window_x, o.window_y},
-                o.supersample),
-        resampler_(o.window_x, o.window_y, printer.width, printer.height, o.filter),
+      : tracer_(scene, TracedWindow(printer, o), o.supersample),
+        printer_tracer_(scene, printer, o.supersample),
+        resampler_(o.window_x + 2 * DepthMargin(o), o.window_y + 2 * DepthMargin(o), printer.width,
+                   printer.height, o.filter, DepthMargin(o)),
+        corrected_(o.filter == Filter::kDepth),
+        // The largest angle between two bilinear taps: the diagonal of the window's central pixel.
+        span_(std::sqrt(2.0) * 2 * std::max(printer.tan_half_x / o.window_x,
+                                            printer.tan_half_y / o.window_y)),
         scratch_(MaxWorkerSlots()) {}
 
-  void RenderHogel(HogelIndex, const glm::dvec3& p, ImageF* out, int slot,
-                   HogelCounters* c) override {
+  void RenderHogel(HogelIndex, const glm::dvec3& p, ImageF* out, int slot, HogelCounters* c,
+                   ImageF* depth) override {
     Scratch& s = scratch_[slot];
     Stopwatch trace;
-    tracer_.Render(p, &s.window, &c->trace);
+    const bool need_depth = corrected_ || depth;
+    tracer_.Render(p, &s.window, &c->trace, need_depth ? &s.window_depth : nullptr);
     c->trace_seconds += trace.Seconds();
     Stopwatch resample;
     resampler_.Apply(s.window, out, &s.rows);
+    if (depth) resampler_.ApplyNearest(s.window_depth, depth);
+    s.edges.clear();
+    if (corrected_) resampler_.DepthEdges(s.window_depth, span_, &s.edges);
     c->resample_seconds += resample.Seconds();
+    TraceEdges(printer_tracer_, p, s.edges, out, depth, c);
   }
   MethodReport Report() const override {
     MethodReport r;
@@ -74,6 +109,7 @@ class TwoPlaneMethod : public Method {
   }
   void FinishHogel(HogelIndex, const std::vector<float>& samples, ImageF* out, int slot,
                    HogelCounters* c) override {
+    if (corrected_) throw std::logic_error("the depth filter traces each hogel's own lines");
     Scratch& s = scratch_[slot];
     const Window& w = tracer_.GetWindow();
     s.window.Reshape(w.width, w.height, 3);
@@ -85,11 +121,15 @@ class TwoPlaneMethod : public Method {
 
  private:
   struct Scratch {
-    ImageF window;
+    ImageF window, window_depth;
     std::vector<float> rows;
+    std::vector<uint32_t> edges;  // depth filter: printer pixels traced themselves
   };
   WindowTracer tracer_;
+  WindowTracer printer_tracer_;  // depth filter: the printer pixels at edges
   Resampler resampler_;
+  bool corrected_;
+  double span_;
   std::vector<Scratch> scratch_;
 };
 
@@ -99,6 +139,10 @@ class DppMethod : public Method {
   DppMethod(const RayScene& scene, const Window& printer, const MethodOptions& o, int level,
             SampleSink* keep)
       : scene_(scene), printer_(printer), supersample_(std::max(1, o.supersample)), keep_(keep),
+        corrected_(o.kernel == DppKernel::kDepth), printer_tracer_(scene, printer, o.supersample),
+        // The largest angle between two samples a pixel blends (its triangle, the neighbour and
+        // the ring of a vertex): about three sample spacings at the level's largest sample.
+        span_(3 * std::sqrt(LevelMaxSolidAngle(level))),
         scratch_(MaxWorkerSlots()) {
     Stopwatch watch;
     DirectionSet set(level);
@@ -118,13 +162,34 @@ class DppMethod : public Method {
     }
   }
 
-  void RenderHogel(HogelIndex h, const glm::dvec3& p, ImageF* out, int slot,
-                   HogelCounters* c) override {
-    Scratch& scratch = scratch_[slot];
+  void RenderHogel(HogelIndex h, const glm::dvec3& p, ImageF* out, int slot, HogelCounters* c,
+                   ImageF* depth) override {
+    Scratch& s = scratch_[slot];
     Stopwatch trace;
-    TraceSamples(p, &scratch.samples, &c->trace);
+    const bool need_depth = corrected_ || depth;
+    TraceSamples(p, &s.samples, need_depth ? &s.depth : nullptr, &c->trace);
     c->trace_seconds += trace.Seconds();
-    FinishHogel(h, scratch.samples, out, slot, c);
+    Finish(h, s.samples, out, slot, c);
+    if (!need_depth) return;
+    Stopwatch gather;
+    const size_t pixels = size_t(printer_.width) * printer_.height;
+    if (depth) {
+      depth->Reshape(printer_.width, printer_.height, 1);
+      for (size_t i = 0; i < pixels; ++i) depth->pixels[i] = s.depth[table_.Containing(i)];
+    }
+    s.edges.clear();
+    if (corrected_) {
+      std::vector<float> z;
+      for (size_t i = 0; i < pixels; ++i) {
+        s.taps.clear();
+        table_.SamplesOf(i, &s.taps);
+        z.clear();
+        for (uint32_t t : s.taps) z.push_back(s.depth[t]);
+        if (!OneSurface(z.data(), int(z.size()), span_)) s.edges.push_back(uint32_t(i));
+      }
+    }
+    c->resample_seconds += gather.Seconds();
+    TraceEdges(printer_tracer_, p, s.edges, out, depth, c);
   }
 
   // With supersampling, directions_[0] holds each pencil's first sub-direction, not its sample.
@@ -132,10 +197,8 @@ class DppMethod : public Method {
 
   void FinishHogel(HogelIndex h, const std::vector<float>& samples, ImageF* out, int slot,
                    HogelCounters* c) override {
-    if (keep_) keep_->ConsumeSamples(h, samples);
-    Stopwatch gather;
-    Gather(samples, &scratch_[slot].vertices, out);
-    c->resample_seconds += gather.Seconds();
+    if (corrected_) throw std::logic_error("the depth kernel traces each hogel's own lines");
+    Finish(h, samples, out, slot, c);
   }
 
   MethodReport Report() const override {
@@ -156,18 +219,33 @@ class DppMethod : public Method {
  private:
   // Traces every selected direction (and sub-direction) in packets of 16 consecutive samples:
   // the hierarchical order keeps them neighbours on the sphere.
-  void TraceSamples(const glm::dvec3& p, std::vector<float>* out, TraceCounters* counters) const {
+  // With `depth`, each sample's depth: the nearest of its pencil's sub-directions'.
+  void TraceSamples(const glm::dvec3& p, std::vector<float>* out, std::vector<float>* depth,
+                    TraceCounters* counters) const {
     const size_t d = size_t(table_.Directions());
     out->assign(d * 3, 0.0f);
+    if (depth) depth->assign(d, kBackgroundDepth);
     const float weight = 1.0f / float(directions_.size());
     float* outs[16];
+    float* depth_outs[16];
     for (const std::vector<glm::dvec3>& dirs : directions_) {
       for (size_t base = 0; base < d; base += 16) {
         const int lanes = int(std::min<size_t>(16, d - base));
-        for (int k = 0; k < lanes; ++k) outs[k] = &(*out)[(base + k) * 3];
-        TracePacket(scene_, p, &dirs[base], lanes, weight, outs, counters);
+        for (int k = 0; k < lanes; ++k) {
+          outs[k] = &(*out)[(base + k) * 3];
+          if (depth) depth_outs[k] = &(*depth)[base + k];
+        }
+        TracePacket(scene_, p, &dirs[base], lanes, weight, outs, counters, depth ? depth_outs : nullptr);
       }
     }
+  }
+
+  void Finish(HogelIndex h, const std::vector<float>& samples, ImageF* out, int slot,
+              HogelCounters* c) {
+    if (keep_) keep_->ConsumeSamples(h, samples);
+    Stopwatch gather;
+    Gather(samples, &scratch_[slot].vertices, out);
+    c->resample_seconds += gather.Seconds();
   }
 
   void Gather(const std::vector<float>& samples, std::vector<float>* vertices, ImageF* out) const {
@@ -186,10 +264,14 @@ class DppMethod : public Method {
   Window printer_;
   int supersample_;
   SampleSink* keep_;
+  bool corrected_;
+  WindowTracer printer_tracer_;  // depth kernel: the printer pixels at edges
+  double span_;
   DppTable table_;
   std::vector<std::vector<glm::dvec3>> directions_;
   struct Scratch {
-    std::vector<float> samples, vertices;
+    std::vector<float> samples, vertices, depth;
+    std::vector<uint32_t> taps, edges;
   };
   std::vector<Scratch> scratch_;
 };

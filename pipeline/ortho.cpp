@@ -265,7 +265,7 @@ OrthoTotals RenderHogelsOrthogonal(Method& method, const RayScene& scene, const 
           slot.samples.assign(buffer.begin() + offset, buffer.begin() + offset + dirs.size() * 3);
           method.FinishHogel(h, slot.samples, &slot.image, slot_index, &slot.counters);
           Stopwatch write;
-          sink->Consume(h, slot.image);
+          sink->Consume(h, slot.image, nullptr);  // depth is refused with orthogonal planes (jobs/job.cpp)
           slot.sink_seconds += write.Seconds();
           ++slot.hogels;
           slot.pixels += int64_t(slot.image.width) * slot.image.height;

@@ -53,6 +53,22 @@ glm::vec3 SampleTexture(const ImageF& tex, glm::vec2 uv) {
 
 }  // namespace
 
+double MaxLineDepth(const Bounds& box, const HogelGrid& grid) {
+  if (box.Empty()) return 0;
+  double best = 0;
+  for (int gc : {0, grid.nx - 1}) {
+    for (int gr : {0, grid.ny - 1}) {
+      const glm::dvec3 p = grid.Center(gc, gr);
+      for (int k = 0; k < 8; ++k) {
+        const glm::dvec3 corner{k & 1 ? box.hi.x : box.lo.x, k & 2 ? box.hi.y : box.lo.y,
+                                k & 4 ? box.hi.z : box.lo.z};
+        best = std::max(best, glm::length(corner - p));
+      }
+    }
+  }
+  return best;
+}
+
 RayScene::RayScene(SceneDesc scene) : scene_(std::move(scene)), embree_(std::make_unique<Embree>()) {
   Stopwatch watch;
   embree_->device = rtcNewDevice(nullptr);

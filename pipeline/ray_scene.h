@@ -9,6 +9,7 @@
 #include <glm/vec3.hpp>
 
 #include "pipeline/scene.h"
+#include "printers/geometry.h"
 
 namespace hogel {
 
@@ -27,6 +28,9 @@ struct LinePacket {
 // it met, measured into the scene (toward -d): positive behind the plate, negative in front of
 // it, +infinity for the background. The hit point is p - depth * d, its z is -depth * d.z.
 inline constexpr float kBackgroundDepth = std::numeric_limits<float>::infinity();
+// The largest |depth| any line from a hogel centre of `grid` can have into `box`: the largest
+// distance from a corner of the grid's centres to a corner of the box (0 for an empty box).
+double MaxLineDepth(const Bounds& box, const HogelGrid& grid);
 
 class RayScene {
  public:

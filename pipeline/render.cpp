@@ -9,10 +9,10 @@ namespace hogel {
 
 RenderTotals RenderHogels(Method& method, const HogelGrid& grid,
                           const std::vector<HogelIndex>& hogels, HogelSink* sink,
-                          Progress* progress) {
+                          Progress* progress, bool depth) {
   Stopwatch wall;
   struct Slot {
-    ImageF image;
+    ImageF image, depth;
     HogelCounters counters;
     double sink_seconds = 0;
     int64_t hogels = 0;
@@ -24,9 +24,10 @@ RenderTotals RenderHogels(Method& method, const HogelGrid& grid,
     for (size_t i = begin; i < end; ++i) {
       if (progress->Cancelled()) return;
       const HogelIndex h = hogels[i];
-      method.RenderHogel(h, grid.Center(h.col, h.row), &slot.image, slot_index, &slot.counters);
+      method.RenderHogel(h, grid.Center(h.col, h.row), &slot.image, slot_index, &slot.counters,
+                         depth ? &slot.depth : nullptr);
       Stopwatch write;
-      sink->Consume(h, slot.image);
+      sink->Consume(h, slot.image, depth ? &slot.depth : nullptr);
       slot.sink_seconds += write.Seconds();
       ++slot.hogels;
       slot.pixels += int64_t(slot.image.width) * slot.image.height;
@@ -39,6 +40,7 @@ RenderTotals RenderHogels(Method& method, const HogelGrid& grid,
     t.lines_traced += s.counters.trace.traced;
     t.lines_culled += s.counters.trace.culled;
     t.printer_pixels += s.pixels;
+    t.edge_pixels += s.counters.edge_pixels;
     t.trace_seconds += s.counters.trace_seconds;
     t.resample_seconds += s.counters.resample_seconds;
     t.sink_seconds += s.sink_seconds;

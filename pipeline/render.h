@@ -19,16 +19,18 @@ struct RenderTotals {
   int64_t lines_traced = 0;
   int64_t lines_culled = 0;
   int64_t printer_pixels = 0;
+  int64_t edge_pixels = 0;      // depth filter/kernel: printer pixels traced at edges
   double trace_seconds = 0;     // thread time, summed over workers
   double resample_seconds = 0;  // thread time
   double sink_seconds = 0;      // thread time in the sink (encode + write)
   double wall_seconds = 0;
 };
 
-// Renders `hogels` (any order; each is independent) and hands each image to `sink`. Stops early,
-// without error, when progress->Cancelled(). Worker exceptions propagate to the caller.
+// Renders `hogels` (any order; each is independent) and hands each image, and with `depth` its
+// depth image, to `sink`. Stops early, without error, when progress->Cancelled(). Worker
+// exceptions propagate to the caller.
 RenderTotals RenderHogels(Method& method, const HogelGrid& grid,
                           const std::vector<HogelIndex>& hogels, HogelSink* sink,
-                          Progress* progress);
+                          Progress* progress, bool depth = false);
 
 }  // namespace hogel

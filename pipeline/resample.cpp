@@ -1,5 +1,7 @@
 #include "pipeline/resample.h"
 
+#include "pipeline/ray_scene.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -17,7 +19,8 @@ double Sinc(double x) {
 double Kernel(Filter f, double x) {
   x = std::abs(x);
   switch (f) {
-    case Filter::kBilinear: return x < 1 ? 1 - x : 0;
+    case Filter::kBilinear:
+    case Filter::kDepth: return x < 1 ? 1 - x : 0;  // depth: bilinear between its edges
     case Filter::kCatmullRom:
       if (x < 1) return 1.5 * x * x * x - 2.5 * x * x + 1;
       if (x < 2) return -0.5 * x * x * x + 2.5 * x * x - 4 * x + 2;
@@ -30,7 +33,8 @@ double Kernel(Filter f, double x) {
 
 double Support(Filter f) {
   switch (f) {
-    case Filter::kBilinear: return 1;
+    case Filter::kBilinear:
+    case Filter::kDepth: return 1;
     case Filter::kCatmullRom: return 2;
     default: return 3;
   }
@@ -38,13 +42,27 @@ double Support(Filter f) {
 
 }  // namespace
 
-Resampler::Axis Resampler::BuildAxis(int src, int dst, Filter filter) {
+bool OneSurface(const float* z, int n, double span) {
+  float lo = z[0], hi = z[0];
+  for (int i = 1; i < n; ++i) {
+    lo = std::min(lo, z[i]);
+    hi = std::max(hi, z[i]);
+  }
+  if (lo == kBackgroundDepth) return true;   // all background
+  if (hi == kBackgroundDepth) return false;  // surface and background
+  static const double slope = std::tan(kEdgeSlopeDeg * M_PI / 180);
+  // The nearer surface sets the scale (a surface crossing the plate gets the 1 um alone).
+  const double reach = lo < 0 && hi > 0 ? 0 : std::min(std::abs(double(lo)), std::abs(double(hi)));
+  return double(hi) - double(lo) <= reach * span * slope + 1e-3;
+}
+
+Resampler::Axis Resampler::BuildAxis(int src, int dst, Filter filter, int margin) {
   Axis axis;
-  const double ratio = double(src) / dst;
+  const double ratio = double(src - 2 * margin) / dst;
   if (filter == Filter::kNearest) {
     axis.taps = 1;
     for (int i = 0; i < dst; ++i) {
-      double s = (i + 0.5) * ratio - 0.5;
+      double s = (i + 0.5) * ratio - 0.5 + margin;
       // Ties (exact half positions) go to the larger index: floor(s + 0.5).
       axis.index.push_back(std::clamp(int(std::floor(s + 0.5)), 0, src - 1));
       axis.weight.push_back(1.0f);
@@ -55,7 +73,7 @@ Resampler::Axis Resampler::BuildAxis(int src, int dst, Filter filter) {
   const double radius = Support(filter) * scale;
   axis.taps = int(std::ceil(2 * radius)) + 1;
   for (int i = 0; i < dst; ++i) {
-    double s = (i + 0.5) * ratio - 0.5;
+    double s = (i + 0.5) * ratio - 0.5 + margin;
     int first = int(std::ceil(s - radius));
     std::vector<double> w(axis.taps, 0.0);
     std::vector<int> idx(axis.taps, 0);
@@ -74,10 +92,10 @@ Resampler::Axis Resampler::BuildAxis(int src, int dst, Filter filter) {
   return axis;
 }
 
-Resampler::Resampler(int src_w, int src_h, int dst_w, int dst_h, Filter filter)
+Resampler::Resampler(int src_w, int src_h, int dst_w, int dst_h, Filter filter, int margin)
     : src_w_(src_w), src_h_(src_h), dst_w_(dst_w), dst_h_(dst_h) {
-  x_ = BuildAxis(src_w, dst_w, filter);
-  y_ = BuildAxis(src_h, dst_h, filter);
+  x_ = BuildAxis(src_w, dst_w, filter, margin);
+  y_ = BuildAxis(src_h, dst_h, filter, margin);
 }
 
 size_t Resampler::TableBytes() const {
@@ -130,6 +148,48 @@ void Resampler::Apply(const ImageF& src, ImageF* dst, std::vector<float>* scratc
       for (size_t i = 0; i < row_floats; ++i) out[i] += wt * in[i];
     }
     for (size_t i = 0; i < row_floats; ++i) out[i] = std::max(0.0f, out[i]);
+  }
+}
+
+namespace {
+
+// The tap of largest weight of destination pixel i on one axis (the first of equals).
+int NearestTap(const std::vector<int>& index, const std::vector<float>& weight, int taps, int i) {
+  int best = 0;
+  for (int t = 1; t < taps; ++t) {
+    if (weight[size_t(i) * taps + t] > weight[size_t(i) * taps + best]) best = t;
+  }
+  return index[size_t(i) * taps + best];
+}
+
+}  // namespace
+
+void Resampler::ApplyNearest(const ImageF& src, ImageF* dst) const {
+  dst->Reshape(dst_w_, dst_h_, 1);
+  std::vector<int> columns(dst_w_);
+  for (int x = 0; x < dst_w_; ++x) columns[x] = NearestTap(x_.index, x_.weight, x_.taps, x);
+  for (int y = 0; y < dst_h_; ++y) {
+    const float* row = src.Pixel(0, NearestTap(y_.index, y_.weight, y_.taps, y));
+    float* out = dst->Pixel(0, y);
+    for (int x = 0; x < dst_w_; ++x) out[x] = row[columns[x]];
+  }
+}
+
+void Resampler::DepthEdges(const ImageF& depth, double span, std::vector<uint32_t>* pixels) const {
+  float z[64];
+  for (int y = 0; y < dst_h_; ++y) {
+    for (int x = 0; x < dst_w_; ++x) {
+      int n = 0;
+      for (int ty = 0; ty < y_.taps; ++ty) {
+        if (y_.weight[size_t(y) * y_.taps + ty] == 0) continue;
+        const float* row = depth.Pixel(0, y_.index[size_t(y) * y_.taps + ty]);
+        for (int tx = 0; tx < x_.taps && n < 64; ++tx) {
+          if (x_.weight[size_t(x) * x_.taps + tx] == 0) continue;
+          z[n++] = row[x_.index[size_t(x) * x_.taps + tx]];
+        }
+      }
+      if (n > 0 && !OneSurface(z, n, span)) pixels->push_back(uint32_t(size_t(y) * dst_w_ + x));
+    }
   }
 }
 

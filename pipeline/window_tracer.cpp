@@ -102,4 +102,31 @@ void WindowTracer::Render(const glm::dvec3& p, ImageF* out, TraceCounters* count
   }
 }
 
+void WindowTracer::RenderPixels(const glm::dvec3& p, const std::vector<uint32_t>& pixels, ImageF* out,
+                                TraceCounters* counters, ImageF* depth) const {
+  const int w = window_.width, n = supersample_;
+  const float weight = 1.0f / float(n * n);
+  glm::dvec3 dirs[16];
+  float* outs[16];
+  float* depth_outs[16];
+  for (size_t base = 0; base < pixels.size(); base += 16) {
+    const int lanes = int(std::min<size_t>(16, pixels.size() - base));
+    for (int k = 0; k < lanes; ++k) {
+      const int x = int(pixels[base + k] % uint32_t(w)), y = int(pixels[base + k] / uint32_t(w));
+      outs[k] = out->Pixel(x, y);
+      outs[k][0] = outs[k][1] = outs[k][2] = 0.0f;
+      if (depth) *(depth_outs[k] = depth->Pixel(x, y)) = kBackgroundDepth;
+    }
+    for (int sy = 0; sy < n; ++sy) {
+      for (int sx = 0; sx < n; ++sx) {
+        for (int k = 0; k < lanes; ++k) {
+          const int x = int(pixels[base + k] % uint32_t(w)), y = int(pixels[base + k] / uint32_t(w));
+          dirs[k] = PencilDirection(window_, x, y, sx, sy, n);
+        }
+        TracePacket(scene_, p, dirs, lanes, weight, outs, counters, depth ? depth_outs : nullptr);
+      }
+    }
+  }
+}
+
 }  // namespace hogel

@@ -52,6 +52,12 @@ class WindowTracer {
   // Thread-safe: no shared mutable state.
   void Render(const glm::dvec3& p, ImageF* out, TraceCounters* counters, ImageF* depth = nullptr) const;
 
+  // Traces only the listed pixels (row-major indices into the window) and overwrites them in
+  // `out` (W x H x 3) and, with `depth`, in `depth` (W x H x 1); other pixels are left alone. The
+  // listed pixels get exactly what Render gives them.
+  void RenderPixels(const glm::dvec3& p, const std::vector<uint32_t>& pixels, ImageF* out,
+                    TraceCounters* counters, ImageF* depth = nullptr) const;
+
   const Window& GetWindow() const { return window_; }
   int Supersample() const { return supersample_; }
   int64_t LinesPerHogel() const {

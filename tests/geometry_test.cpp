@@ -27,7 +27,7 @@ namespace {
 // Keeps every hogel image in memory.
 class CollectSink : public HogelSink {
  public:
-  void Consume(HogelIndex h, const ImageF& image) override {
+  void Consume(HogelIndex h, const ImageF& image, const ImageF*) override {
     std::lock_guard<std::mutex> lock(mutex_);
     images[{h.col, h.row}] = image;
   }

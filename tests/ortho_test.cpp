@@ -84,7 +84,7 @@ TEST(Ortho, SavingMatchesSeedTable62) {
 
 class CollectSink : public HogelSink {
  public:
-  void Consume(HogelIndex h, const ImageF& image) override {
+  void Consume(HogelIndex h, const ImageF& image, const ImageF*) override {
     std::lock_guard<std::mutex> lock(mutex_);
     images[{h.col, h.row}] = image.pixels;
   }
