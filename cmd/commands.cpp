@@ -140,6 +140,10 @@ nlohmann::json PlanJson(const Job& job, const JobPlan& plan, const std::string& 
                       {"output_dir", job.output.dir},
                       {"refused", refused.empty() ? nlohmann::json(nullptr) : nlohmann::json(refused)}};
   if (job.method.name == MethodKind::kTwoPlane) j["window"] = {job.method.window_x, job.method.window_y};
+  if (job.output.depth) {
+    j["depth"] = {{"format", NameOf(job.output.depth_format)},
+                  {"bytes_uncompressed", plan.depth_bytes_uncompressed}};
+  }
   if (plan.dpp) {
     const JobPlan::Dpp& d = *plan.dpp;
     j["dpp"] = {{"level", d.level},

@@ -50,7 +50,10 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
   JobPlan plan;
   plan.hogels = rect.Count();
   const int64_t printer_px_all = int64_t(p.slm_width_px) * p.slm_height_px;
-  int64_t window_px = m.name == MethodKind::kTwoPlane ? int64_t(m.window_x) * m.window_y : printer_px_all;
+  // The 2pp depth filter traces a one-sample margin around the window (pipeline/methods.cpp).
+  const int margin = m.name == MethodKind::kTwoPlane && m.filter == Filter::kDepth ? 2 : 0;
+  int64_t window_px = m.name == MethodKind::kTwoPlane ? int64_t(m.window_x + margin) * (m.window_y + margin)
+                                                       : printer_px_all;
   std::vector<glm::dvec3> dpp_directions;
   if (m.name == MethodKind::kDpp) {
     if (detailed) {
@@ -91,11 +94,17 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
   const int channels = p.pixel_format == PixelFormat::kGray ? 1 : 3;
   const int64_t encoded = printer_px * channels * (job.output.bit_depth / 8);
   plan.bytes_uncompressed = encoded * plan.hogels;
+  if (job.output.depth) {
+    plan.depth_bytes_uncompressed =
+        printer_px * (job.output.depth_format == FileFormat::kExr ? 4 : 2) * plan.hogels;
+  }
   plan.files = p.layout == Layout::kPerRow ? (rect.row1 - rect.row0) : plan.hogels;
   // Per thread: the float hogel image, its oriented copy, the encoded bytes, the traced window
   // and the resampler's intermediate rows. Per-row layouts also hold a row of encoded pages.
   int64_t per_thread = printer_px * 3 * 4 * 2 + encoded + window_px * 3 * 4 +
                        int64_t(p.slm_width_px) * (m.name == MethodKind::kTwoPlane ? m.window_y : 0) * 3 * 4;
+  // Depth: the printer-size depth image and its encoded copy.
+  if (job.output.depth || margin > 0) per_thread += printer_px * 4 * 2;
   plan.working_memory_bytes = per_thread * ThreadsInUse();
   // Per hogel of the run: its place in the render list, the resume set and its manifest entry.
   plan.working_memory_bytes += plan.hogels * 256;
@@ -150,6 +159,20 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
            (quarter ? " (a quarter of the printer's " + std::to_string(p.slm_width_px) + "x" +
                           std::to_string(p.slm_height_px) + " per axis, the default)"
                     : "");
+  }
+  if ((job.method.name == MethodKind::kTwoPlane && job.method.filter == Filter::kDepth) ||
+      (job.method.name == MethodKind::kDpp && job.method.kernel == DppKernel::kDepth)) {
+    out += std::string("\nedges        depth-corrected: plus the printer pixels whose samples' depths "
+                       "show an edge, traced on their own lines (counted by the run: stats "
+                       "edge_pixels)") +
+           (job.method.name == MethodKind::kTwoPlane ? "; the window is traced with a one-sample margin" : "");
+  }
+  if (job.output.depth) {
+    out += "\ndepth        " + std::to_string(plan.files) + " files (" +
+           (job.output.depth_format == FileFormat::kExr ? std::string("exr, float Z")
+                                                        : std::string(Name(job.output.depth_format)) + ", 16-bit") +
+           ") in " + job.output.dir + "/depth, " + FormatBytes(double(plan.depth_bytes_uncompressed)) +
+           " uncompressed";
   }
   if (plan.dpp) {
     const JobPlan::Dpp& d = *plan.dpp;

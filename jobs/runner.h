@@ -64,6 +64,7 @@ struct JobPlan {
   int64_t printer_pixels = 0;
   int64_t bytes_uncompressed = 0;
   int64_t files = 0;
+  int64_t depth_bytes_uncompressed = 0;  // output.depth: the depth files' pixels
   int64_t working_memory_bytes = 0;  // estimate of the render's peak working set
 };
 

@@ -105,26 +105,27 @@ std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const J
   dpp(4, DppKernel::kConstant, Planes::kPerHogel);
   two(4, Filter::kLanczos3, Planes::kOrthogonal);
   dpp(4, DppKernel::kLinear, Planes::kOrthogonal);
+  // Depth-corrected reconstruction (pipeline/resample.h): the coarse windows where it matters.
+  for (int div : {8, 4}) two(div, Filter::kDepth, Planes::kPerHogel);
+  dpp(8, DppKernel::kDepth, Planes::kPerHogel);
   // The resolution chosen from the scene's depth (pipeline/auto_resolution.h), at the default
-  // detail and at half and twice it.
-  const std::vector<double> auto_details =
-      details.empty() ? std::vector<double>{kDefaultDetail, 0.5 * kDefaultDetail, 2 * kDefaultDetail} : details;
-  for (double detail : auto_details) {
+  // detail and at half and twice it, and with depth-corrected reconstruction.
+  auto automatic = [&](MethodKind name, double detail, Filter filter, DppKernel kernel) {
     MethodOptions m;
-    m.name = MethodKind::kTwoPlane;
+    m.name = name;
     m.auto_resolution = true;
     m.detail = detail;
-    m.filter = Filter::kLanczos3;
-    out.emplace_back("2pp-auto-detail" + ShortNumber(detail) + "-lanczos3", m);
-  }
-  {
-    MethodOptions m;
-    m.name = MethodKind::kDpp;
-    m.auto_resolution = true;
-    m.detail = kDefaultDetail;
-    m.kernel = DppKernel::kLinear;
-    out.emplace_back("dpp-auto-detail" + ShortNumber(kDefaultDetail) + "-linear", m);
-  }
+    m.filter = filter;
+    m.kernel = kernel;
+    out.emplace_back(std::string(NameOf(name)) + "-auto-detail" + ShortNumber(detail) + "-" +
+                         (name == MethodKind::kDpp ? NameOf(kernel) : NameOf(filter)),
+                     m);
+  };
+  const std::vector<double> auto_details =
+      details.empty() ? std::vector<double>{kDefaultDetail, 0.5 * kDefaultDetail, 2 * kDefaultDetail} : details;
+  for (double detail : auto_details) automatic(MethodKind::kTwoPlane, detail, Filter::kLanczos3, DppKernel::kLinear);
+  automatic(MethodKind::kTwoPlane, 0.5 * kDefaultDetail, Filter::kDepth, DppKernel::kLinear);
+  automatic(MethodKind::kDpp, kDefaultDetail, Filter::kLanczos3, DppKernel::kLinear);
   return out;
 }
 
