@@ -277,6 +277,11 @@ std::vector<std::pair<std::string, std::string>> Job::Check(bool printer_known) 
   if (output.format == FileFormat::kExr && output.bit_depth != 16) {
     issues.emplace_back("output.bit_depth", "must be 16 for exr (half float)");
   }
+  if (method.name == MethodKind::kDpp && method.kernel == DppKernel::kDepth && method.keep_lightfield) {
+    issues.emplace_back("method.keep_lightfield",
+                        "cannot be combined with kernel = \"depth\": its printed images also hold lines "
+                        "traced at depth edges, which the kept samples do not");
+  }
   // Orthogonal planes trace direction by direction, without depth and without the hogel's own
   // lines that the depth filter and kernel trace at edges.
   if (method.planes == Planes::kOrthogonal) {

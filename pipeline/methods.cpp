@@ -179,13 +179,12 @@ class DppMethod : public Method {
     }
     s.edges.clear();
     if (corrected_) {
-      std::vector<float> z;
       for (size_t i = 0; i < pixels; ++i) {
         s.taps.clear();
         table_.SamplesOf(i, &s.taps);
-        z.clear();
-        for (uint32_t t : s.taps) z.push_back(s.depth[t]);
-        if (!OneSurface(z.data(), int(z.size()), span_)) s.edges.push_back(uint32_t(i));
+        s.tap_depths.clear();
+        for (uint32_t t : s.taps) s.tap_depths.push_back(s.depth[t]);
+        if (!OneSurface(s.tap_depths.data(), int(s.tap_depths.size()), span_)) s.edges.push_back(uint32_t(i));
       }
     }
     c->resample_seconds += gather.Seconds();
@@ -270,7 +269,7 @@ class DppMethod : public Method {
   DppTable table_;
   std::vector<std::vector<glm::dvec3>> directions_;
   struct Scratch {
-    std::vector<float> samples, vertices, depth;
+    std::vector<float> samples, vertices, depth, tap_depths;
     std::vector<uint32_t> taps, edges;
   };
   std::vector<Scratch> scratch_;

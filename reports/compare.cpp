@@ -48,18 +48,6 @@ std::vector<HogelIndex> ProbeHogels(int nx, int ny) {
   return probes;
 }
 
-// Nine eyes over the viewing zone: on axis, the four edges and the four corners, at 70% of the
-// window's half-extent, 4 plate widths (at least 300 mm) away.
-std::vector<glm::dvec3> ProbeEyes(const PrintedHologram& h) {
-  const Window& w = h.CanonicalWindow();
-  const double d = std::max(300.0, 4 * std::max(h.Grid().nx, h.Grid().ny) * h.Grid().pitch_mm);
-  std::vector<glm::dvec3> eyes;
-  for (int fy : {0, 1, -1})
-    for (int fx : {0, 1, -1}) {
-      eyes.push_back(d * Window::Direction({0.7 * fx * w.tan_half_x, 0.7 * fy * w.tan_half_y}));
-    }
-  return eyes;
-}
 
 // 2 -> "2", 0.5 -> "0.5", 1.25 -> "1.25": for configuration names.
 std::string ShortNumber(double v) {
@@ -73,6 +61,17 @@ std::string Interval(const Spread& s, int digits) {
 }
 
 }  // namespace
+
+std::vector<glm::dvec3> ProbeEyes(const PrintedHologram& h) {
+  const Window& w = h.CanonicalWindow();
+  const double d = std::max(300.0, 4 * std::max(h.Grid().nx, h.Grid().ny) * h.Grid().pitch_mm);
+  std::vector<glm::dvec3> eyes;
+  for (int fy : {0, 1, -1})
+    for (int fx : {0, 1, -1}) {
+      eyes.push_back(d * Window::Direction({0.7 * fx * w.tan_half_x, 0.7 * fy * w.tan_half_y}));
+    }
+  return eyes;
+}
 
 std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const Job& job,
                                                                          const std::vector<double>& details) {

@@ -22,6 +22,7 @@
 #include <glm/vec3.hpp>
 
 #include "formats/stats_file.h"
+#include "preview/hologram.h"
 #include "jobs/job.h"
 
 namespace hogel {
@@ -62,10 +63,15 @@ struct CompareReport {
   std::vector<std::pair<std::string, std::string>> refused;
 };
 
+// The eyes every comparison views from: on axis, the four edges and the four corners of the
+// viewing zone, at 70% of the window's half-extent, 4 plate widths (at least 300 mm) away.
+std::vector<glm::dvec3> ProbeEyes(const PrintedHologram& hologram);
+
 // The configurations for a job's printer (W x H): 2PP at W/8, W/4, W/2 (Lanczos-3) and W/4
 // (bilinear, nearest); DPP matched to the same three windows (linear) and W/4 (constant);
-// orthogonal planes for 2PP and DPP at W/4; window = "auto" (Lanczos-3) at the default detail,
-// half and twice it, and DPP level = "auto" (linear).
+// orthogonal planes for 2PP and DPP at W/4; depth-corrected 2PP at W/8 and W/4 and DPP matched to
+// W/8; window = "auto" (Lanczos-3) at the default detail, half and twice it, and with the depth
+// filter at half the default detail; DPP level = "auto" (linear).
 // `details`: the detail factors of the auto configurations (empty: kDefaultDetail, half and
 // twice it).
 std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const Job& job,

@@ -256,6 +256,8 @@ TEST(DepthFiles, WhatCannotWorkIsRefused) {
   std::string kernel = SphereJob("tiny", "out", "name = \"dpp\"\nlevel = 3\nkernel = \"depth\"\nplanes = \"orthogonal\"", "");
   kernel.replace(kernel.find("depth = true\n"), 13, "");
   refused(kernel, "method.kernel");
+  std::string kept = SphereJob("tiny", "out", "name = \"dpp\"\nlevel = 3\nkernel = \"depth\"\nkeep_lightfield = true", "");
+  refused(kept, "method.keep_lightfield");
   std::string lone = SphereJob("tiny", "out", "name = \"direct\"", "depth_format = \"exr\"\n");
   lone.replace(lone.find("depth = true\n"), 13, "");
   refused(lone, "depth_format");
