@@ -238,6 +238,20 @@ TEST(DepthFiles, SameFilesOnAnyThreadCountAndAfterAResumeThatLostADepthFile) {
   EXPECT_EQ(Checksums(dir.File("two")), want);
 }
 
+TEST(DepthFiles, PlanShowsTheDepthFilesAndTheEdgeTracing) {
+  test::TempDir dir;
+  const Job job = ParseJob(SphereJob("tiny", dir.File("out"), "name = \"2pp\"\nwindow = [16, 12]\nfilter = \"depth\"", ""),
+                           "job.toml", dir.Path());
+  const JobPlan plan = PlanJob(job, std::nullopt);
+  EXPECT_EQ(plan.samples_per_hogel, 18 * 14) << "the window and its one-sample margin";
+  EXPECT_EQ(plan.depth_bytes_uncompressed, 6 * 64 * 48 * 4);
+  const std::string text = FormatPlan(job, plan);
+  EXPECT_NE(text.find("\ndepth        6 files (exr, float Z)"), std::string::npos) << text;
+  EXPECT_NE(text.find("\nedges        depth-corrected"), std::string::npos) << text;
+  // The plan's count of the margin is the run's.
+  EXPECT_EQ(RunQuiet(job).window_w, 18);
+}
+
 TEST(DepthFiles, WhatCannotWorkIsRefused) {
   test::TempDir dir;
   auto refused = [&](const std::string& text, const std::string& key) {
