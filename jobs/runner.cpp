@@ -128,7 +128,16 @@ std::string Summary(const RunStats& s, const std::string& dir) {
                 FormatBytes(double(s.bytes_uncompressed)).c_str(), Fixed(s.scene_load_s).c_str(),
                 Fixed(s.bvh_build_s).c_str(), Fixed(s.render_wall_s).c_str(),
                 FormatBytes(double(s.peak_rss_bytes)).c_str(), s.threads);
-  return buf;
+  std::string out = buf;
+  if (s.depth_files > 0) {
+    out += "\n  depth: " + std::to_string(s.depth_files) + " files, " +
+           FormatBytes(double(s.depth_bytes)) + " on disk";
+  }
+  if (s.edge_pixels > 0) {
+    out += "\n  depth edges: " + std::to_string(s.edge_pixels) + " printer pixels traced on their own lines (" +
+           Fixed(double(s.edge_pixels) / double(std::max<int64_t>(1, s.hogels)), 0) + " per hogel)";
+  }
+  return out;
 }
 
 }  // namespace
