@@ -212,6 +212,11 @@ TEST(Cli, CtrlCWhileLoadingStopsAtOnce) {
     test::WriteText(dir.File("big.obj"), obj);
   }
   const std::string job = Write(dir, "job.toml", JobText(dir.File("out"), "name = \"2pp\"\n", dir.File("big.obj")));
+  // The yardstick, in the same run: how long the whole import takes (`check` loads the mesh).
+  const auto check_start = std::chrono::steady_clock::now();
+  ASSERT_EQ(test::RunHogel("check " + job).exit_code, 0);
+  const double import_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - check_start).count();
   pid_t pid = fork();
   if (pid == 0) {
     const int null = open("/dev/null", O_WRONLY);
@@ -243,7 +248,9 @@ TEST(Cli, CtrlCWhileLoadingStopsAtOnce) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 130);
-  EXPECT_LT(seconds, 1.0) << "stopped at once, not after loading";
+  // A ratio, not a time: the exit comes long before the import could have finished.
+  EXPECT_LT(seconds, 0.25 * import_seconds) << "stopped at once, not after loading (the import takes "
+                                            << import_seconds << " s)";
   EXPECT_FALSE(fs::exists(dir.File("out")));
 }
 
