@@ -147,6 +147,14 @@ PairedDifference ComparePaired(const std::vector<double>& a, const std::vector<d
   return p;
 }
 
+int CheapestWithin(const std::vector<CompareRow>& rows, double db) {
+  int best = -1;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    if (rows[i].floor_gap_db <= db && (best < 0 || rows[i].samples < rows[size_t(best)].samples)) best = int(i);
+  }
+  return best;
+}
+
 double CostOverFloorDb(double psnr_vs_floor_db, double floor_psnr_db) {
   return 10 * std::log10(1 + std::pow(10.0, (floor_psnr_db - psnr_vs_floor_db) / 10));
 }
@@ -247,12 +255,8 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
       }
     }
   }
-  for (size_t i = 0; i < rows.size(); ++i) {
-    if (rows[i].floor_gap_db <= kNearFloorDb &&
-        (report.cheapest_near_floor < 0 || rows[i].samples < rows[size_t(report.cheapest_near_floor)].samples)) {
-      report.cheapest_near_floor = int(i);
-    }
-  }
+  report.cheapest_near_floor = CheapestWithin(rows, kNearFloorDb);
+  report.cheapest_close_to_floor = CheapestWithin(rows, kCloseToFloorDb);
   const std::vector<glm::dvec3>& eyes = report.eyes;
   // Charts and tables.
   // A chart of one measure against one cost, per family, with the front of that measure and cost.
@@ -352,6 +356,10 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
                  {"psnr_db", report.floor_psnr.mean}, {"supersample", report.floor_supersample},
                  {"converged", report.floor_converged}}},
       {"near_floor_db", kNearFloorDb},
+      {"close_to_floor_db", kCloseToFloorDb},
+      {"cheapest_close_to_floor", report.cheapest_close_to_floor >= 0
+                                      ? nlohmann::json(rows[size_t(report.cheapest_close_to_floor)].name)
+                                      : nlohmann::json(nullptr)},
       {"cheapest_near_floor", report.cheapest_near_floor >= 0
                                   ? nlohmann::json(rows[size_t(report.cheapest_near_floor)].name)
                                   : nlohmann::json(nullptr)},
@@ -399,6 +407,12 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
                   Fmt(c.floor_gap_db, 2) + " dB over the floor).</p>";
   } else {
     floor_text += "No configuration comes within " + Fmt(kNearFloorDb, 1) + " dB of the floor.</p>";
+  }
+  if (report.cheapest_close_to_floor >= 0) {
+    const CompareRow& c = rows[size_t(report.cheapest_close_to_floor)];
+    floor_text += "<p>Within " + Fmt(kCloseToFloorDb, 1) + " dB, the cheapest is <b>" + HtmlEscape(c.name) +
+                  "</b> (" + std::to_string(c.samples) + " samples, " + Fmt(c.floor_gap_db, 2) +
+                  " dB over the floor).</p>";
   }
   // The seed's chapter-6 comparison: 2PP at W/4 against DPP at the level matched to it.
   const CompareRow *a = nullptr, *b = nullptr;

@@ -59,6 +59,8 @@ struct CompareReport {
   bool floor_converged = false;
   // The cheapest configuration (in samples) whose mean cost over the floor is at most 0.5 dB, or -1.
   int cheapest_near_floor = -1;
+  // The same within kCloseToFloorDb, where reconstruction quality decides.
+  int cheapest_close_to_floor = -1;
   // Configurations the job's printer refused (name, message): not run, named on the page.
   std::vector<std::pair<std::string, std::string>> refused;
 };
@@ -96,5 +98,8 @@ double CostOverFloorDb(double psnr_vs_floor_db, double floor_psnr_db);
 
 // Within this many dB of the floor counts as reaching it.
 inline constexpr double kNearFloorDb = 0.5;
+inline constexpr double kCloseToFloorDb = 0.1;
+// The row with the fewest samples whose mean cost over the floor is at most `db`, or -1.
+int CheapestWithin(const std::vector<CompareRow>& rows, double db);
 
 }  // namespace hogel

@@ -212,6 +212,18 @@ TEST(Report, CompareNumbersAreTheStatsFiles) {
   EXPECT_GT(rows.front().floor_gap_db, rows.back().floor_gap_db) << rows.front().name;
   ASSERT_GE(report.cheapest_near_floor, 0);
   EXPECT_LE(rows[size_t(report.cheapest_near_floor)].samples, rows.back().samples);
+  EXPECT_EQ(report.cheapest_near_floor, CheapestWithin(rows, kNearFloorDb));
+  // A tighter target never costs fewer samples.
+  if (report.cheapest_close_to_floor >= 0) {
+    EXPECT_LE(rows[size_t(report.cheapest_close_to_floor)].floor_gap_db, kCloseToFloorDb);
+    EXPECT_GE(rows[size_t(report.cheapest_close_to_floor)].samples,
+              rows[size_t(report.cheapest_near_floor)].samples);
+  }
+  for (const CompareRow& r : rows) {
+    if (r.floor_gap_db <= kNearFloorDb) {
+      EXPECT_GE(r.samples, rows[size_t(report.cheapest_near_floor)].samples) << r.name;
+    }
+  }
   // A second run reads the outputs already there: the same numbers.
   const CompareReport again = RunCompareReport(job, dir.File("cmp"), false);
   for (size_t i = 0; i < rows.size(); ++i) {
