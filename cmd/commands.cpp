@@ -437,11 +437,13 @@ std::vector<Command> AddReportCommands(CLI::App& app) {
                        r.pareto ? "*" : "");
          }
          for (const auto& [name, why] : result.refused) std::printf("not run: %s: %s\n", name.c_str(), why.c_str());
-         if (result.cheapest_near_floor >= 0) {
-           std::printf("cheapest within %.1f dB of the floor: %s\n", kNearFloorDb,
-                       result.rows[size_t(result.cheapest_near_floor)].name.c_str());
-         } else {
-           std::printf("no configuration within %.1f dB of the floor\n", kNearFloorDb);
+         for (const auto& [db, index] : {std::pair{kNearFloorDb, result.cheapest_near_floor},
+                                         std::pair{kCloseToFloorDb, result.cheapest_close_to_floor}}) {
+           if (index >= 0) {
+             std::printf("cheapest within %.1f dB of the floor: %s\n", db, result.rows[size_t(index)].name.c_str());
+           } else {
+             std::printf("no configuration within %.1f dB of the floor\n", db);
+           }
          }
          std::printf("compare report: %s/index.html\n", dir.c_str());
          return 0;
