@@ -10,7 +10,7 @@
 // the cost over the printer floor (reports/compare.h), mean and range over the eyes. Configurations:
 // direct, 2pp 320 x 256 Lanczos-3, 2pp auto (default detail, Lanczos-3), 2pp auto at half the
 // default detail with the depth filter. Defaults: 8 x 8 hogels (the centre of each job's grid is
-// not needed: the scenes are fitted to the plate), 2 rounds, K = 8.
+// not needed: the scenes are fitted to the plate), 3 rounds, K = 8.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -135,7 +135,7 @@ void Scene(const std::string& name, int hogels, int rounds, int subsamples, cons
 }
 
 int Main(int argc, char** argv) {
-  int hogels = 8, rounds = 2, subsamples = kDefaultSubsamples;
+  int hogels = 8, rounds = 3, subsamples = kDefaultSubsamples;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--hogels") hogels = std::max(1, std::atoi(argv[i + 1]));
