@@ -76,7 +76,8 @@ class TwoPlaneMethod : public Method {
         resampler_(o.window_x + 2 * DepthMargin(o), o.window_y + 2 * DepthMargin(o), printer.width,
                    printer.height, o.filter, DepthMargin(o)),
         corrected_(o.filter == Filter::kDepth),
-        // The largest angle between two bilinear taps: the diagonal of the window's central pixel.
+        // The largest angle between two bilinear taps: the diagonal of the window's central pixel
+        // (the widest; toward the borders, where pixels subtend less, the rule is more lenient).
         span_(std::sqrt(2.0) * 2 * std::max(printer.tan_half_x / o.window_x,
                                             printer.tan_half_y / o.window_y)),
         scratch_(MaxWorkerSlots()) {}
