@@ -1,6 +1,7 @@
-// Benchmark: hogel's trace stage against a plain Embree loop tracing the same rays, and end-to-end
-// hogels/s, in one process, interleaved A B A B so that machine noise hits both alike (this machine's
-// speed drifts between runs). Prints ratios, never asserts on time.
+// Benchmark: hogel's trace stage against an independent raw Embree loop tracing the same lines
+// (its own rays, no code shared with the pipeline), and end-to-end hogels/s, in one process,
+// interleaved A B A B so that machine noise hits both alike (this machine's speed drifts between
+// runs). Prints medians, ranges and ratios, never asserts on time.
 //
 //   hogel_bench_trace [MESH] [--hogels N] [--rounds R]
 //
@@ -9,11 +10,16 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
 
 #include "common/parallel.h"
 #include "common/progress.h"
@@ -29,9 +35,10 @@
 namespace hogel {
 namespace {
 
-// The plain loop: the same triangles in a bare Embree scene (same build quality), the same lines
-// (origin where the line enters the bounding sphere, direction -d), rtcIntersect16 on 4 x 4
-// pixel blocks with the coherent flag, nothing else.
+// The self-comparison (labelled so in the output): the same triangles in a bare Embree scene
+// (same build quality), the lines set up by hogel's own Window::Direction and RayScene::SetLine,
+// rtcIntersect16 on every 4 x 4 block (culled packets included) with the coherent flag. It shares
+// hogel's line set-up, so it is not a floor; the independent loop below is.
 class RawEmbree {
  public:
   explicit RawEmbree(const SceneDesc& scene) {
@@ -55,6 +62,7 @@ class RawEmbree {
     rtcReleaseDevice(device_);
   }
   // Traces one hogel's window; returns the number of hits (so the work is not optimised away).
+  RTCScene Scene() const { return scene_; }
   int64_t TraceHogel(const RayScene& bounds, const Window& w, const glm::dvec3& p) const {
     int64_t hits = 0;
     LinePacket packet;
@@ -90,6 +98,70 @@ class RawEmbree {
   RTCScene scene_;
 };
 
+// The independent yardstick: shares no code with hogel's trace. Its own bounding sphere (from the
+// vertices, with the same rule: box centre, half-diagonal x (1 + 1e-4) + 1e-3 mm), its own float
+// rays with unnormalised emitted directions (tx, ty, 1), entering at the sphere on the viewer's
+// side, traced toward -d; lines that miss the sphere are not traced and a packet with none left is
+// skipped (the same culling rule hogel applies). No shading.
+class IndependentLoop {
+ public:
+  IndependentLoop(const RawEmbree& embree, const SceneDesc& scene) : embree_(embree) {
+    glm::vec3 lo(1e30f), hi(-1e30f);
+    for (const Mesh& m : scene.meshes)
+      for (const glm::vec3& v : m.positions) {
+        lo = glm::min(lo, v);
+        hi = glm::max(hi, v);
+      }
+    centre_ = 0.5f * (lo + hi);
+    radius_ = 0.5f * glm::length(hi - lo) * (1.0f + 1e-4f) + 1e-3f;
+  }
+  int64_t TraceHogel(float tan_x, float tan_y, int w, int h, const glm::vec3& p) const {
+    int64_t hits = 0;
+    alignas(64) int valid[16];
+    alignas(64) RTCRayHit16 rh;
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    const float step_x = 2 * tan_x / float(w), step_y = 2 * tan_y / float(h);
+    const glm::vec3 pc = p - centre_;
+    const float cc = glm::dot(pc, pc) - radius_ * radius_;
+    for (int by = 0; by < h; by += 4)
+      for (int bx = 0; bx < w; bx += 4) {
+        int any = 0;
+        for (int k = 0; k < 16; ++k) {
+          const int c = bx + (k & 3), r = by + (k >> 2);
+          const glm::vec3 d(-tan_x + (float(c) + 0.5f) * step_x, tan_y - (float(r) + 0.5f) * step_y, 1.0f);
+          const float a = glm::dot(d, d), b = glm::dot(d, pc), disc = b * b - a * cc;
+          valid[k] = c < w && r < h && disc > 0 ? -1 : 0;
+          if (!valid[k]) continue;
+          ++any;
+          const float root = std::sqrt(disc), enter = (-b + root) / a;
+          rh.ray.org_x[k] = p.x + enter * d.x;
+          rh.ray.org_y[k] = p.y + enter * d.y;
+          rh.ray.org_z[k] = p.z + enter * d.z;
+          rh.ray.dir_x[k] = -d.x;
+          rh.ray.dir_y[k] = -d.y;
+          rh.ray.dir_z[k] = -d.z;
+          rh.ray.tnear[k] = 0;
+          rh.ray.tfar[k] = 2 * root / a;
+          rh.ray.mask[k] = ~0u;
+          rh.ray.flags[k] = 0;
+          rh.ray.time[k] = 0;
+          rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        }
+        if (!any) continue;
+        rtcIntersect16(valid, embree_.Scene(), &ctx, &rh);
+        for (int k = 0; k < 16; ++k) hits += valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+      }
+    return hits;
+  }
+
+ private:
+  const RawEmbree& embree_;
+  glm::vec3 centre_;
+  float radius_;
+};
+
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -114,8 +186,20 @@ int Main(int argc, char** argv) {
   const int64_t rays = int64_t(hogels) * hogels * window.width * window.height;
   WindowTracer tracer(ours, window, 1);
   std::vector<ImageF> images(MaxWorkerSlots()), depths(MaxWorkerSlots());
-  std::vector<double> ours_rate, raw_rate, depth_rate;
+  std::vector<double> ours_rate, raw_rate, depth_rate, independent_rate;
+  const IndependentLoop independent(raw, desc);
+  int64_t last_independent_hits = 0, last_self_hits = 0;
   for (int round = 0; round < rounds; ++round) {
+    Stopwatch i0;
+    std::atomic<int64_t> independent_hits{0};
+    ParallelFor(size_t(hogels) * hogels, 1, [&](size_t b0, size_t e, int) {
+      for (size_t i = b0; i < e; ++i) {
+        independent_hits += independent.TraceHogel(float(window.tan_half_x), float(window.tan_half_y), window.width,
+                                                   window.height, glm::vec3(grid.Center(int(i % hogels), int(i / hogels))));
+      }
+    });
+    independent_rate.push_back(rays / i0.Seconds());
+    last_independent_hits = independent_hits;
     Stopwatch a;
     ParallelFor(size_t(hogels) * hogels, 1, [&](size_t b, size_t e, int slot) {
       for (size_t i = b; i < e; ++i) {
@@ -130,6 +214,7 @@ int Main(int argc, char** argv) {
       for (size_t i = b0; i < e; ++i) hits += raw.TraceHogel(ours, window, grid.Center(int(i % hogels), int(i / hogels)));
     });
     raw_rate.push_back(rays / b.Seconds());
+    last_self_hits = hits;
     // The same trace stage recording each sample's depth (pipeline/ray_scene.h).
     Stopwatch c;
     ParallelFor(size_t(hogels) * hogels, 1, [&](size_t b0, size_t e, int slot) {
@@ -143,9 +228,23 @@ int Main(int argc, char** argv) {
   std::printf("mesh            %s (%lld triangles)\n", mesh.c_str(), (long long)TriangleCount(desc));
   std::printf("rays            %lld per round (%dx%d hogels x 320x256), %d rounds, %d threads\n",
               (long long)rays, hogels, hogels, rounds, ThreadsInUse());
-  std::printf("trace stage     %.1f Mrays/s (hogel: lines, packets, shading, accumulation)\n", Median(ours_rate) / 1e6);
-  std::printf("plain Embree    %.1f Mrays/s (same rays, rtcIntersect16 coherent, no shading)\n", Median(raw_rate) / 1e6);
-  std::printf("ratio           %.2f (goal >= 0.8)\n", Median(ours_rate) / Median(raw_rate));
+  auto range = [](const std::vector<double>& v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "[%.1f, %.1f]", *std::min_element(v.begin(), v.end()) / 1e6,
+                  *std::max_element(v.begin(), v.end()) / 1e6);
+    return std::string(buf);
+  };
+  std::printf("trace stage     %.1f Mrays/s %s (hogel: lines, packets, shading, accumulation)\n",
+              Median(ours_rate) / 1e6, range(ours_rate).c_str());
+  std::printf("raw Embree      %.1f Mrays/s %s (independent: own float rays, same culling, no shading)\n",
+              Median(independent_rate) / 1e6, range(independent_rate).c_str());
+  std::printf("ratio           %.2f: trace stage / independent raw loop (goal >= 0.9)\n",
+              Median(ours_rate) / Median(independent_rate));
+  std::printf("same lines      %lld hits (independent) against %lld (hogel's line set-up)\n",
+              (long long)last_independent_hits, (long long)last_self_hits);
+  std::printf("self-comparison %.1f Mrays/s %s: a loop on hogel's own line set-up, culled packets "
+              "traced too (not a floor): ratio %.2f\n",
+              Median(raw_rate) / 1e6, range(raw_rate).c_str(), Median(ours_rate) / Median(raw_rate));
   std::printf("with depth      %.1f Mrays/s: recording depth costs a ratio of %.3f (1 = nothing)\n",
               Median(depth_rate) / 1e6, Median(depth_rate) / Median(ours_rate));
 
