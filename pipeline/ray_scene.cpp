@@ -122,32 +122,6 @@ RayScene::RayScene(SceneDesc scene) : scene_(std::move(scene)), embree_(std::mak
 
 RayScene::~RayScene() = default;
 
-bool RayScene::SetLine(const glm::dvec3& p, const glm::dvec3& d, int lane,
-                       LinePacket* packet) const {
-  // |p + t d - C|^2 = R^2 with |d| = 1: t^2 + 2 b t + c = 0.
-  glm::dvec3 pc = p - bound_center_;
-  double b = glm::dot(d, pc);
-  double c = glm::dot(pc, pc) - bound_radius_ * bound_radius_;
-  double disc = b * b - c;
-  if (!(disc > 0)) {
-    packet->valid[lane] = 0;
-    return false;
-  }
-  double root = std::sqrt(disc);
-  double t_enter = -b + root;  // the intersection farthest along +d: where the line enters
-  glm::dvec3 o = p + t_enter * d;
-  packet->valid[lane] = -1;
-  packet->ox[lane] = float(o.x);
-  packet->oy[lane] = float(o.y);
-  packet->oz[lane] = float(o.z);
-  packet->dx[lane] = float(d.x);
-  packet->dy[lane] = float(d.y);
-  packet->dz[lane] = float(d.z);
-  packet->t_far[lane] = float(2.0 * root);
-  packet->t_enter[lane] = float(t_enter);
-  return true;
-}
-
 glm::vec3 RayScene::Shade(unsigned geom_id, unsigned prim_id, float u, float v, glm::vec3 ng,
                           glm::vec3 view) const {
   int mesh_index = embree_->mesh_of_geometry[geom_id];

@@ -2,10 +2,12 @@
 // includes Embree. Immutable after construction; Trace16() is thread-safe.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <memory>
 
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
 #include "pipeline/scene.h"
@@ -71,5 +73,32 @@ class RayScene {
   Bounds box_;
   double build_seconds_ = 0.0;
 };
+
+// Inline: called once per line by every tracer.
+inline bool RayScene::SetLine(const glm::dvec3& p, const glm::dvec3& d, int lane,
+                              LinePacket* packet) const {
+  // |p + t d - C|^2 = R^2 with |d| = 1: t^2 + 2 b t + c = 0.
+  glm::dvec3 pc = p - bound_center_;
+  double b = glm::dot(d, pc);
+  double c = glm::dot(pc, pc) - bound_radius_ * bound_radius_;
+  double disc = b * b - c;
+  if (!(disc > 0)) {
+    packet->valid[lane] = 0;
+    return false;
+  }
+  double root = std::sqrt(disc);
+  double t_enter = -b + root;  // the intersection farthest along +d: where the line enters
+  glm::dvec3 o = p + t_enter * d;
+  packet->valid[lane] = -1;
+  packet->ox[lane] = float(o.x);
+  packet->oy[lane] = float(o.y);
+  packet->oz[lane] = float(o.z);
+  packet->dx[lane] = float(d.x);
+  packet->dy[lane] = float(d.y);
+  packet->dz[lane] = float(d.z);
+  packet->t_far[lane] = float(2.0 * root);
+  packet->t_enter[lane] = float(t_enter);
+  return true;
+}
 
 }  // namespace hogel

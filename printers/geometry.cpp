@@ -11,16 +11,9 @@ Window Window::FromFov(double fov_x_deg, double fov_y_deg, int w, int h) {
   return {std::tan(0.5 * fov_x_deg * deg), std::tan(0.5 * fov_y_deg * deg), w, h};
 }
 
-glm::dvec2 Window::PixelToTan(double c, double r) const {
-  glm::dvec2 size = PixelSizeTan();
-  return {-tan_half_x + (c + 0.5) * size.x, tan_half_y - (r + 0.5) * size.y};
-}
-
 glm::dvec2 Window::TanToPixel(glm::dvec2 t) const {
   glm::dvec2 size = PixelSizeTan();
   return {(t.x + tan_half_x) / size.x - 0.5, (tan_half_y - t.y) / size.y - 0.5};
 }
-
-glm::dvec3 Window::Direction(glm::dvec2 t) { return glm::normalize(glm::dvec3(t.x, t.y, 1.0)); }
 
 }  // namespace hogel

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <glm/vec2.hpp>
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
 namespace hogel {
@@ -26,11 +27,15 @@ struct Window {
 
   // Window coordinates of the point (c, r) in pixel units, where pixel (c, r)'s centre is at
   // integer (c, r): PixelToTan(c, r) is that pixel's centre direction.
-  glm::dvec2 PixelToTan(double c, double r) const;
+  // Inline (as Direction): the tracers call both once per line.
+  glm::dvec2 PixelToTan(double c, double r) const {
+    const glm::dvec2 size = PixelSizeTan();
+    return {-tan_half_x + (c + 0.5) * size.x, tan_half_y - (r + 0.5) * size.y};
+  }
   // Inverse of PixelToTan.
   glm::dvec2 TanToPixel(glm::dvec2 t) const;
   // Unit direction of window coordinates t (d.z > 0).
-  static glm::dvec3 Direction(glm::dvec2 t);
+  static glm::dvec3 Direction(glm::dvec2 t) { return glm::normalize(glm::dvec3(t.x, t.y, 1.0)); }
   // Window coordinates of a direction with d.z > 0.
   static glm::dvec2 ToTan(glm::dvec3 d) { return {d.x / d.z, d.y / d.z}; }
   // Size of one pixel in window coordinates.
