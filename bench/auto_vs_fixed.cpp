@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_util.h"
 #include "common/parallel.h"
 #include "common/progress.h"
 #include "formats/stats_file.h"
@@ -68,10 +69,7 @@ struct Runs {
   RunStats stats;
 };
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using bench::Median;
 
 Spread Over(const std::vector<double>& v) { return Spread::Of(v); }
 
@@ -157,11 +155,4 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace hogel
 
-int main(int argc, char** argv) {
-  try {
-    return hogel::Main(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "hogel_bench_auto: %s\n", e.what());
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return hogel::bench::Main("hogel_bench_auto", hogel::Main, argc, argv); }

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_util.h"
 #include "common/parallel.h"
 #include "common/progress.h"
 #include "common/stats.h"
@@ -27,10 +28,7 @@
 namespace hogel {
 namespace {
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using bench::Median;
 
 template <typename F>
 double PixelsPerSecond(F&& f, int repeats, double pixels) {

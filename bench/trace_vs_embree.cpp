@@ -21,6 +21,7 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
+#include "bench/bench_util.h"
 #include "common/parallel.h"
 #include "common/progress.h"
 #include "common/stats.h"
@@ -162,10 +163,7 @@ class IndependentLoop {
   float radius_;
 };
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+using bench::Median;
 
 int Main(int argc, char** argv) {
   std::string mesh = "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";

@@ -1,0 +1,207 @@
+// Benchmark: hogel's output stage against an encode+write floor that shares no code with it,
+// interleaved A B A B in one process (this shared 2-vCPU machine's speed drifts between runs).
+//
+//   hogel_bench_output [--hogels N] [--rounds R]
+//
+// A 2PP job (the duck, the seed printer, LZW TIFF) is rendered once; its files are decoded with
+// libtiff into 8-bit RGB and into the canonical linear float images they encode. Then, per round:
+//   A. hogel's output stage: HogelFileWriter::Consume on the float images (orientation, sRGB
+//      encode, TIFF write, atomic rename, checksum, journal), 2 threads;
+//   B. the floor: a plain libtiff loop writing the 8-bit images with the same settings (LZW,
+//      horizontal predictor, ~64 kB strips) to NAME.partial, renaming it, and hashing the file's
+//      bytes with XXH3, 2 threads.
+// Reports images/s of both (median and range), their ratio (goal >= 0.9), minor page faults per
+// image (getrusage) of both and per hogel of the first, whole run, and checks that hogel's
+// re-encode wrote the pixels it decoded.
+#include <sys/resource.h>
+#include <tiffio.h>
+#include <xxhash.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bench/bench_util.h"
+#include "common/progress.h"
+#include "formats/encode.h"
+#include "formats/hogel_writer.h"
+#include "formats/manifest.h"
+#include "formats/output_dir.h"
+#include "jobs/job.h"
+#include "jobs/output_folder.h"
+#include "jobs/runner.h"
+
+namespace hogel {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Decoded {
+  int width = 0, height = 0;
+  std::vector<uint8_t> rgb;  // file order, 8-bit
+};
+
+Decoded ReadTiff(const std::string& path) {
+  Decoded d;
+  TIFF* tif = TIFFOpen(path.c_str(), "r");
+  if (!tif) throw std::runtime_error(path + ": cannot open");
+  uint32_t w = 0, h = 0;
+  TIFFGetField(tif, TIFFTAG_IMAGEWIDTH, &w);
+  TIFFGetField(tif, TIFFTAG_IMAGELENGTH, &h);
+  d.width = int(w);
+  d.height = int(h);
+  d.rgb.resize(size_t(w) * h * 3);
+  for (uint32_t r = 0; r < h; ++r) {
+    if (TIFFReadScanline(tif, d.rgb.data() + size_t(r) * w * 3, r) < 0) throw std::runtime_error(path + ": read");
+  }
+  TIFFClose(tif);
+  return d;
+}
+
+// The floor's writer: nothing of hogel's.
+uint64_t FloorWrite(const std::string& path, const Decoded& d) {
+  const std::string partial = path + ".partial";
+  TIFF* tif = TIFFOpen(partial.c_str(), "w");
+  if (!tif) throw std::runtime_error(partial + ": cannot create");
+  TIFFSetField(tif, TIFFTAG_IMAGEWIDTH, uint32_t(d.width));
+  TIFFSetField(tif, TIFFTAG_IMAGELENGTH, uint32_t(d.height));
+  TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, uint16_t(3));
+  TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, uint16_t(8));
+  TIFFSetField(tif, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_RGB);
+  TIFFSetField(tif, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG);
+  TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_LZW);
+  TIFFSetField(tif, TIFFTAG_PREDICTOR, PREDICTOR_HORIZONTAL);
+  const uint32_t row_bytes = uint32_t(d.width) * 3;
+  const uint32_t rows_per_strip = std::max<uint32_t>(1, (64u << 10) / row_bytes);
+  TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, rows_per_strip);
+  for (uint32_t row = 0, strip = 0; row < uint32_t(d.height); row += rows_per_strip, ++strip) {
+    const uint32_t rows = std::min<uint32_t>(rows_per_strip, uint32_t(d.height) - row);
+    TIFFWriteEncodedStrip(tif, strip, const_cast<uint8_t*>(d.rgb.data()) + size_t(row) * row_bytes,
+                          tmsize_t(rows) * row_bytes);
+  }
+  TIFFClose(tif);
+  fs::rename(partial, path);
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return XXH3_64bits(bytes.data(), bytes.size());
+}
+
+long MinorFaults() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_minflt;
+}
+
+// Runs f(i) for i < n on 2 plain threads.
+template <typename F>
+double Timed(size_t n, F&& f) {
+  const auto start = std::chrono::steady_clock::now();
+  std::atomic<size_t> next{0};
+  auto worker = [&] {
+    for (size_t i; (i = next++) < n;) f(i);
+  };
+  std::thread a(worker), b(worker);
+  a.join();
+  b.join();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+using bench::Median;
+
+int Main(int argc, char** argv) {
+  int hogels = 8, rounds = 3;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--hogels") hogels = std::max(1, std::atoi(argv[i + 1]));
+    else if (a == "--rounds") rounds = std::max(1, std::atoi(argv[i + 1]));
+    else {
+      std::fprintf(stderr, "usage: hogel_bench_output [--hogels N] [--rounds R]\n");
+      return 2;
+    }
+  }
+  const fs::path tmp = fs::temp_directory_path() / "hogel-bench-output";
+  fs::remove_all(tmp);
+  Job job = LoadJob(std::string(HOGEL_SOURCE_DIR) + "/jobs/duck.toml");
+  job.hogels_x = job.hogels_y = hogels;
+  job.output.dir = (tmp / "render").string();
+  RunOptions o;
+  o.show_progress = o.log = false;
+  Progress progress;
+  const long render_f0 = MinorFaults();
+  const RunStats stats = RunJob(job, o, &progress);
+  const double render_faults = double(MinorFaults() - render_f0) / double(stats.hogels);
+  // The rendered files, decoded: 8-bit for the floor, canonical linear floats for hogel.
+  const OutputSpec spec = MakeOutputSpec(job, {0, 0, hogels, hogels}, stats.job_hash);
+  std::vector<Decoded> files;
+  std::vector<ImageF> canonical;
+  std::vector<HogelIndex> index;
+  for (int r = 0; r < hogels; ++r)
+    for (int c = 0; c < hogels; ++c) {
+      files.push_back(ReadTiff(job.output.dir + "/" + HogelFilePath(spec, {c, r})));
+      const Decoded& d = files.back();
+      ImageF img(d.width, d.height, 3);  // the seed profile writes unrotated, unflipped files
+      for (size_t k = 0; k < d.rgb.size(); ++k) img.pixels[k] = SrgbToLinear(float(d.rgb[k]) / 255.0f);
+      canonical.push_back(std::move(img));
+      index.push_back({c, r});
+    }
+  const size_t n = files.size();
+  const double mb = double(files[0].rgb.size()) * double(n) / 1e6;
+  std::vector<double> ours, floor;
+  double ours_faults = 0, floor_faults = 0;
+  for (int round = 0; round < rounds; ++round) {
+    const fs::path a = tmp / ("hogel-" + std::to_string(round)), b = tmp / ("floor-" + std::to_string(round));
+    fs::create_directories(b);
+    {
+      const OutputDir dir = OutputDir::Open(a.string(), true);
+      Journal journal(dir, kJournalName, stats.job_hash);
+      HogelFileWriter writer(spec, dir, &journal);
+      const long f0 = MinorFaults();
+      ours.push_back(Timed(n, [&](size_t i) { writer.Consume(index[i], canonical[i], nullptr); }));
+      ours_faults += double(MinorFaults() - f0) / double(n);
+    }
+    const long f1 = MinorFaults();
+    floor.push_back(Timed(n, [&](size_t i) {
+      FloorWrite((b / ("hogel_" + std::to_string(i) + ".tif")).string(), files[i]);
+    }));
+    floor_faults += double(MinorFaults() - f1) / double(n);
+    // The same pixels: hogel's re-encode of the decoded images is the image decoded.
+    const Decoded back = ReadTiff((a / HogelFilePath(spec, index[n / 2])).string());
+    if (back.rgb != files[n / 2].rgb) {
+      std::fprintf(stderr, "hogel_bench_output: hogel's re-encode differs from the decoded file\n");
+      return 1;
+    }
+    fs::remove_all(a);
+    fs::remove_all(b);
+  }
+  auto rate = [&](const std::vector<double>& s) { return double(n) / Median(s); };
+  auto range = [&](const std::vector<double>& s) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "[%.1f, %.1f]", double(n) / *std::max_element(s.begin(), s.end()),
+                  double(n) / *std::min_element(s.begin(), s.end()));
+    return std::string(buf);
+  };
+  std::printf("hogel_bench_output: %zu images of %dx%d (%.0f MB of 8-bit RGB), LZW + predictor TIFF, "
+              "%d rounds, 2 threads\n", n, files[0].width, files[0].height, mb, rounds);
+  std::printf("output stage    %.1f images/s %s (hogel: orient, sRGB encode, TIFF, rename, checksum, journal)\n",
+              rate(ours), range(ours).c_str());
+  std::printf("encode floor    %.1f images/s %s (plain libtiff, rename, XXH3 of the file)\n", rate(floor),
+              range(floor).c_str());
+  std::printf("ratio           %.2f: output stage / floor (goal >= 0.9)\n", rate(ours) / rate(floor));
+  std::printf("page faults     %.0f per image (hogel's output stage), %.0f (floor); the whole run "
+              "(scene, trace, resample, output): %.0f per hogel\n",
+              ours_faults / rounds, floor_faults / rounds, render_faults);
+  fs::remove_all(tmp);
+  return 0;
+}
+
+}  // namespace
+}  // namespace hogel
+
+int main(int argc, char** argv) { return hogel::bench::Main("hogel_bench_output", hogel::Main, argc, argv); }
