@@ -134,6 +134,30 @@ void PngFlush(png_structp) {}
 
 }  // namespace
 
+namespace {
+
+// The libpng calls in a frame of their own that holds no C++ objects, so that the longjmp from
+// libpng's error handler back to the setjmp here cannot clobber any (GCC's -Wclobbered).
+bool WritePngStream(png_structp png, png_infop info, const EncodedImage& img, png_text* chunks,
+                    int chunk_count, std::string* out, PngErrorState* state) {
+  if (setjmp(state->jump)) return false;
+  png_set_write_fn(png, out, PngAppend, PngFlush);
+  png_set_IHDR(png, info, uint32_t(img.width), uint32_t(img.height), img.bit_depth,
+               img.channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+  if (chunk_count > 0) png_set_text(png, info, chunks, chunk_count);
+  png_write_info(png, info);
+  if (img.bit_depth == 16) png_set_swap(png);  // our 16-bit samples are little-endian
+  for (int y = 0; y < img.height; ++y) {
+    png_write_row(png, img.bytes.data() + size_t(y) * img.RowBytes());
+  }
+  png_write_end(png, info);
+  return true;
+}
+
+}  // namespace
+
 std::string EncodePng(const EncodedImage& img, const FileTags& tags) {
   std::string out;
   PngErrorState state;
@@ -144,15 +168,6 @@ std::string EncodePng(const EncodedImage& img, const FileTags& tags) {
   if (!tags.software.empty()) text.emplace_back("Software", tags.software);
   for (const auto& kv : tags.fields) text.push_back(kv);
   std::vector<png_text> chunks(text.size());
-  if (!png || !info || setjmp(state.jump)) {
-    png_destroy_write_struct(&png, &info);
-    throw RuntimeError(std::string("PNG encoding failed: ") + state.message);
-  }
-  png_set_write_fn(png, &out, PngAppend, PngFlush);
-  png_set_IHDR(png, info, uint32_t(img.width), uint32_t(img.height), img.bit_depth,
-               img.channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
   for (size_t i = 0; i < text.size(); ++i) {
     chunks[i] = png_text{};
     chunks[i].compression = PNG_TEXT_COMPRESSION_NONE;
@@ -160,14 +175,10 @@ std::string EncodePng(const EncodedImage& img, const FileTags& tags) {
     chunks[i].text = text[i].second.data();
     chunks[i].text_length = text[i].second.size();
   }
-  if (!chunks.empty()) png_set_text(png, info, chunks.data(), int(chunks.size()));
-  png_write_info(png, info);
-  if (img.bit_depth == 16) png_set_swap(png);  // our 16-bit samples are little-endian
-  for (int y = 0; y < img.height; ++y) {
-    png_write_row(png, img.bytes.data() + size_t(y) * img.RowBytes());
-  }
-  png_write_end(png, info);
+  const bool ok = png && info &&
+                  WritePngStream(png, info, img, chunks.data(), int(chunks.size()), &out, &state);
   png_destroy_write_struct(&png, &info);
+  if (!ok) throw RuntimeError(std::string("PNG encoding failed: ") + state.message);
   return out;
 }
 
