@@ -50,8 +50,7 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
   JobPlan plan;
   plan.hogels = rect.Count();
   const int64_t printer_px_all = int64_t(p.slm_width_px) * p.slm_height_px;
-  // The 2pp depth filter traces a one-sample margin around the window (pipeline/methods.cpp).
-  const int margin = m.name == MethodKind::kTwoPlane && m.filter == Filter::kDepth ? 2 : 0;
+  const int margin = 2 * TwoPlaneMargin(m);  // both sides
   int64_t window_px = m.name == MethodKind::kTwoPlane ? int64_t(m.window_x + margin) * (m.window_y + margin)
                                                        : printer_px_all;
   std::vector<glm::dvec3> dpp_directions;

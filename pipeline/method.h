@@ -87,6 +87,11 @@ class SampleSink {
 };
 
 
+// The samples 2pp traces beyond its window on every side: 1 for the depth filter (without it, a
+// silhouette between the outermost sample centres and the window's border, half a sample wide,
+// would be seen by no tap), else 0. A traced 2pp window is (M + 2m) x (N + 2m).
+int TwoPlaneMargin(const MethodOptions& options);
+
 // The pixel-centre directions of a window, row-major (row 0 at the top).
 std::vector<glm::dvec3> WindowDirections(const Window& window);
 

@@ -54,14 +54,10 @@ void TraceEdges(const WindowTracer& printer, const glm::dvec3& p, const std::vec
   c->edge_pixels += int64_t(edges.size());
 }
 
-// The 2pp depth filter's one-sample margin: without it, a silhouette between the outermost sample
-// centres and the window's border (half a sample wide) would be seen by no tap.
-int DepthMargin(const MethodOptions& o) { return o.filter == Filter::kDepth ? 1 : 0; }
-
 // The traced window: M x N over the printer's extent, and with a margin m the (M + 2m) x (N + 2m)
 // window over the extent grown by m pixels on every side (the same pixel centres plus a ring).
 Window TracedWindow(const Window& printer, const MethodOptions& o) {
-  const int m = DepthMargin(o);
+  const int m = TwoPlaneMargin(o);
   return Window{printer.tan_half_x * (o.window_x + 2 * m) / o.window_x,
                 printer.tan_half_y * (o.window_y + 2 * m) / o.window_y, o.window_x + 2 * m,
                 o.window_y + 2 * m};
@@ -73,8 +69,8 @@ class TwoPlaneMethod : public Method {
   TwoPlaneMethod(const RayScene& scene, const Window& printer, const MethodOptions& o)
       : tracer_(scene, TracedWindow(printer, o), o.supersample),
         printer_tracer_(scene, printer, o.supersample),
-        resampler_(o.window_x + 2 * DepthMargin(o), o.window_y + 2 * DepthMargin(o), printer.width,
-                   printer.height, o.filter, DepthMargin(o)),
+        resampler_(o.window_x + 2 * TwoPlaneMargin(o), o.window_y + 2 * TwoPlaneMargin(o), printer.width,
+                   printer.height, o.filter, TwoPlaneMargin(o)),
         corrected_(o.filter == Filter::kDepth),
         // The largest angle between two bilinear taps: the diagonal of the window's central pixel
         // (the widest; toward the borders, where pixels subtend less, the rule is more lenient).
@@ -277,6 +273,10 @@ class DppMethod : public Method {
 };
 
 }  // namespace
+
+int TwoPlaneMargin(const MethodOptions& o) {
+  return o.name == MethodKind::kTwoPlane && o.filter == Filter::kDepth ? 1 : 0;
+}
 
 std::vector<glm::dvec3> WindowDirections(const Window& w) {
   std::vector<glm::dvec3> dirs;
