@@ -212,17 +212,15 @@ TEST(Cli, CtrlCWhileLoadingStopsAtOnce) {
     test::WriteText(dir.File("big.obj"), obj);
   }
   const std::string job = Write(dir, "job.toml", JobText(dir.File("out"), "name = \"2pp\"\n", dir.File("big.obj")));
-  // The yardstick, in the same run: how long the whole import takes (`check` loads the mesh).
-  const auto check_start = std::chrono::steady_clock::now();
-  ASSERT_EQ(test::RunHogel("check " + job).exit_code, 0);
-  const double import_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - check_start).count();
+  // The run's log, in which `scene: N triangles, loaded in ...` marks the end of the import.
+  const std::string log = dir.File("run.log");
   pid_t pid = fork();
   if (pid == 0) {
     const int null = open("/dev/null", O_WRONLY);
+    const int err = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(null, 1);
-    dup2(null, 2);
-    execl(HOGEL_BIN, HOGEL_BIN, "run", "--quiet", job.c_str(), nullptr);
+    dup2(err, 2);
+    execl(HOGEL_BIN, HOGEL_BIN, "run", job.c_str(), nullptr);
     _exit(127);
   }
   // Wait until it is inside the mesh import (it has grown past what start-up needs), however
@@ -241,16 +239,16 @@ TEST(Cli, CtrlCWhileLoadingStopsAtOnce) {
   };
   for (int i = 0; i < 600 && rss_mb() < 300; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   ASSERT_GE(rss_mb(), 300) << "the import never started";
-  const auto sent = std::chrono::steady_clock::now();
+  // Still importing when the signal goes out: the end-of-import line is not in the log yet.
+  ASSERT_EQ(test::ReadText(log).find("scene: "), std::string::npos) << "the import ended too soon";
   kill(pid, SIGINT);
   int status = 0;
   waitpid(pid, &status, 0);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 130);
-  // A ratio, not a time: the exit comes long before the import could have finished.
-  EXPECT_LT(seconds, 0.25 * import_seconds) << "stopped at once, not after loading (the import takes "
-                                            << import_seconds << " s)";
+  // Without a clock: the run stopped inside the import, so the import never logged its end.
+  const std::string text = test::ReadText(log);
+  EXPECT_EQ(text.find("scene: "), std::string::npos) << "stopped at once, not after loading:\n" << text;
   EXPECT_FALSE(fs::exists(dir.File("out")));
 }
 
