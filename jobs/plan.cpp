@@ -103,7 +103,8 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
   int64_t per_thread = printer_px * 3 * 4 * 2 + encoded + window_px * 3 * 4 +
                        int64_t(p.slm_width_px) * (m.name == MethodKind::kTwoPlane ? m.window_y : 0) * 3 * 4;
   // Depth: the printer-size depth image and its encoded copy.
-  if (job.output.depth || margin > 0) per_thread += printer_px * 4 * 2;
+  const bool corrected = margin > 0 || (m.name == MethodKind::kDpp && m.kernel == DppKernel::kDepth);
+  if (job.output.depth || corrected) per_thread += printer_px * 4 * 2;
   plan.working_memory_bytes = per_thread * ThreadsInUse();
   // Per hogel of the run: its place in the render list, the resume set and its manifest entry.
   plan.working_memory_bytes += plan.hogels * 256;
