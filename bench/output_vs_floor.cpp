@@ -153,7 +153,7 @@ int Main(int argc, char** argv) {
     }
   const size_t n = files.size();
   const double mb = double(files[0].rgb.size()) * double(n) / 1e6;
-  std::vector<double> ours, floor;
+  std::vector<double> ours, floor, encode;
   double ours_faults = 0, floor_faults = 0;
   for (int round = 0; round < rounds; ++round) {
     const fs::path a = tmp / ("hogel-" + std::to_string(round)), b = tmp / ("floor-" + std::to_string(round));
@@ -166,6 +166,11 @@ int Main(int argc, char** argv) {
       ours.push_back(Timed(n, [&](size_t i) { writer.Consume(index[i], canonical[i], nullptr); }));
       ours_faults += double(MinorFaults() - f0) / double(n);
     }
+    // hogel's orientation + sRGB encode alone, into an image each thread reuses.
+    encode.push_back(Timed(n, [&](size_t i) {
+      thread_local EncodedImage mine;
+      EncodeInto(canonical[i], spec.encode, &mine);
+    }));
     const long f1 = MinorFaults();
     floor.push_back(Timed(n, [&](size_t i) {
       FloorWrite((b / ("hogel_" + std::to_string(i) + ".tif")).string(), files[i]);
@@ -193,6 +198,9 @@ int Main(int argc, char** argv) {
               rate(ours), range(ours).c_str());
   std::printf("encode floor    %.1f images/s %s (plain libtiff, rename, XXH3 of the file)\n", rate(floor),
               range(floor).c_str());
+  std::printf("of which encode %.1f images/s %s (orientation + sRGB encode alone: %.1f ms per image "
+              "and thread, against %.1f ms for the whole floor)\n",
+              rate(encode), range(encode).c_str(), 2e3 / rate(encode), 2e3 / rate(floor));
   std::printf("ratio           %.2f: output stage / floor (goal >= 0.9)\n", rate(ours) / rate(floor));
   std::printf("page faults     %.0f per image (hogel's output stage), %.0f (floor); the whole run "
               "(scene, trace, resample, output): %.0f per hogel\n",

@@ -98,9 +98,15 @@ const SrgbQuantizer& Quantizer(int bits) {
 }  // namespace
 
 EncodedImage Encode(const ImageF& img, const EncodeSpec& spec) {
+  EncodedImage out;
+  EncodeInto(img, spec, &out);
+  return out;
+}
+
+void EncodeInto(const ImageF& img, const EncodeSpec& spec, EncodedImage* out_image) {
   const Orientation& o = spec.orientation;
   const bool swap = o.rotate_deg == 90 || o.rotate_deg == 270;
-  EncodedImage out;
+  EncodedImage& out = *out_image;
   out.width = swap ? img.height : img.width;
   out.height = swap ? img.width : img.height;
   out.channels = spec.gray ? 1 : 3;
@@ -146,7 +152,6 @@ EncodedImage Encode(const ImageF& img, const EncodeSpec& spec) {
       }
     }
   }
-  return out;
 }
 
 double DepthScaleMm(double max_abs_depth_mm) {
@@ -159,12 +164,20 @@ float DepthFromCode(uint16_t code, double scale_mm) {
 }
 
 EncodedImage EncodeDepth(const ImageF& img, const Orientation& o, bool float32, double scale_mm) {
-  const bool swap = o.rotate_deg == 90 || o.rotate_deg == 270;
   EncodedImage out;
+  EncodeDepthInto(img, o, float32, scale_mm, &out);
+  return out;
+}
+
+void EncodeDepthInto(const ImageF& img, const Orientation& o, bool float32, double scale_mm,
+                     EncodedImage* out_image) {
+  const bool swap = o.rotate_deg == 90 || o.rotate_deg == 270;
+  EncodedImage& out = *out_image;
   out.width = swap ? img.height : img.width;
   out.height = swap ? img.width : img.height;
   out.channels = 1;
   out.bit_depth = float32 ? 32 : 16;
+  out.half_float = false;
   out.bytes.resize(size_t(out.width) * out.height * (out.bit_depth / 8));
   float* const f32 = reinterpret_cast<float*>(out.bytes.data());
   uint16_t* const u16 = reinterpret_cast<uint16_t*>(out.bytes.data());
@@ -184,7 +197,6 @@ EncodedImage EncodeDepth(const ImageF& img, const Orientation& o, bool float32, 
       }
     }
   }
-  return out;
 }
 
 }  // namespace hogel

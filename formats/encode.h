@@ -36,6 +36,8 @@ void FileToCanonical(const Orientation& o, int canonical_w, int canonical_h, int
                      int* r);
 // Orients and encodes.
 EncodedImage Encode(const ImageF& canonical, const EncodeSpec& spec);
+// The same into `out`, reusing its storage (no fresh, zero-filled buffer per image).
+void EncodeInto(const ImageF& canonical, const EncodeSpec& spec, EncodedImage* out);
 
 // Depth files (output.depth): the canonical depth image (mm along each pixel's line from the
 // plate, positive behind it, +infinity where the line meets nothing), oriented like the colour
@@ -47,6 +49,8 @@ inline constexpr int kDepthZeroCode = 32768;
 double DepthScaleMm(double max_abs_depth_mm);
 EncodedImage EncodeDepth(const ImageF& canonical_depth, const Orientation& orientation,
                          bool float32, double scale_mm);
+void EncodeDepthInto(const ImageF& canonical_depth, const Orientation& orientation, bool float32,
+                     double scale_mm, EncodedImage* out);
 // Back from a 16-bit depth code to millimetres (+infinity for code 0).
 float DepthFromCode(uint16_t code, double scale_mm);
 

@@ -43,7 +43,7 @@ HogelFileWriter::HogelFileWriter(OutputSpec spec, const OutputDir& dir, Journal*
     : spec_(std::move(spec)), dir_(dir), journal_(journal) {}
 
 void HogelFileWriter::WriteOne(const std::string& rel, int row, int col0, int col1,
-                               const std::vector<EncodedImage>& pages, bool depth) {
+                               std::span<const EncodedImage> pages, bool depth) {
   const FileFormat format = depth ? spec_.depth.format : spec_.format;
   const Compression compression = depth ? spec_.depth.compression : spec_.compression;
   PendingFile file = dir_.Create(rel);
@@ -76,24 +76,31 @@ void HogelFileWriter::WriteOne(const std::string& rel, int row, int col0, int co
 
 // The depth file first: a hogel counts as finished (for --resume) only with both, and its colour
 // file is what a reader looks for first.
-void HogelFileWriter::WriteAndRecord(int row, int col0, int col1, const Pages& pages) {
-  if (spec_.depth.enabled) WriteOne(DepthFilePath(spec_, {col0, row}), row, col0, col1, pages.depth, true);
-  WriteOne(HogelFilePath(spec_, {col0, row}), row, col0, col1, pages.colour, false);
+void HogelFileWriter::WriteAndRecord(int row, int col0, int col1,
+                                     std::span<const EncodedImage> colour,
+                                     std::span<const EncodedImage> depth) {
+  if (spec_.depth.enabled) WriteOne(DepthFilePath(spec_, {col0, row}), row, col0, col1, depth, true);
+  WriteOne(HogelFilePath(spec_, {col0, row}), row, col0, col1, colour, false);
 }
 
 void HogelFileWriter::Consume(HogelIndex h, const ImageF& image, const ImageF* depth) {
-  EncodedImage encoded = Encode(image, spec_.encode);
-  EncodedImage encoded_depth;
-  if (spec_.depth.enabled) {
-    if (!depth) throw std::logic_error("HogelFileWriter: the job records depth but none was given");
-    encoded_depth = EncodeDepth(*depth, spec_.encode.orientation,
-                                spec_.depth.format == FileFormat::kExr, spec_.depth.scale_mm);
+  if (spec_.depth.enabled && !depth) {
+    throw std::logic_error("HogelFileWriter: the job records depth but none was given");
   }
-  if (spec_.layout != Layout::kPerRow) {
-    Pages pages;
-    pages.colour.push_back(std::move(encoded));
-    if (spec_.depth.enabled) pages.depth.push_back(std::move(encoded_depth));
-    WriteAndRecord(h.row, h.col, h.col + 1, pages);
+  // Per-hogel files: each thread encodes into images it keeps, so that no hogel allocates (and
+  // page-faults) fresh multi-megabyte buffers.
+  thread_local EncodedImage colour_scratch, depth_scratch;
+  const bool per_row = spec_.layout == Layout::kPerRow;
+  EncodedImage row_colour, row_depth;  // per-row pages: owned, they wait for the rest of the row
+  EncodedImage& encoded = per_row ? row_colour : colour_scratch;
+  EncodedImage& encoded_depth = per_row ? row_depth : depth_scratch;
+  EncodeInto(image, spec_.encode, &encoded);
+  if (spec_.depth.enabled) {
+    EncodeDepthInto(*depth, spec_.encode.orientation, spec_.depth.format == FileFormat::kExr,
+                    spec_.depth.scale_mm, &encoded_depth);
+  }
+  if (!per_row) {
+    WriteAndRecord(h.row, h.col, h.col + 1, {&encoded, 1}, {&encoded_depth, 1});
     return;
   }
   const int width = spec_.rect.col1 - spec_.rect.col0;
@@ -113,7 +120,7 @@ void HogelFileWriter::Consume(HogelIndex h, const ImageF& image, const ImageF* d
     pending_count_.erase(h.row);
   }
   // A row's file is named after its first column, whichever hogel completes it.
-  WriteAndRecord(h.row, spec_.rect.col0, spec_.rect.col1, pages);
+  WriteAndRecord(h.row, spec_.rect.col0, spec_.rect.col1, pages.colour, pages.depth);
 }
 
 }  // namespace hogel

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <map>
 #include <mutex>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -69,9 +70,10 @@ class HogelFileWriter : public HogelSink {
   struct Pages {
     std::vector<EncodedImage> colour, depth;
   };
-  void WriteAndRecord(int row, int col0, int col1, const Pages& pages);
+  void WriteAndRecord(int row, int col0, int col1, std::span<const EncodedImage> colour,
+                      std::span<const EncodedImage> depth);
   void WriteOne(const std::string& rel, int row, int col0, int col1,
-                const std::vector<EncodedImage>& pages, bool depth);
+                std::span<const EncodedImage> pages, bool depth);
 
   OutputSpec spec_;
   const OutputDir& dir_;

@@ -20,6 +20,7 @@
 
 #include "common/error.h"
 #include "common/file_io.h"
+#include "common/byte_buffer.h"
 #include "formats/output_dir.h"
 
 namespace hogel {
@@ -87,14 +88,60 @@ bool WriteTiffPage(TIFF* tif, const EncodedImage& img, uint16_t compression, int
   return TIFFWriteDirectory(tif) == 1;
 }
 
-void WriteTiff(const PendingFile& file, const std::vector<const EncodedImage*>& pages,
+// Where libtiff writes: a reused memory buffer (single-page files, then written out in one piece
+// and checksummed on the way) or the pending file's descriptor (multi-page row files, which can be
+// larger than is worth holding twice in memory).
+struct TiffTarget {
+  ByteBuffer* buffer = nullptr;
+  size_t pos = 0;
+};
+
+tmsize_t TiffMemRead(thandle_t h, void* data, tmsize_t n) {
+  auto* t = static_cast<TiffTarget*>(h);
+  const size_t got = t->buffer->ReadAt(t->pos, data, size_t(n));
+  t->pos += got;
+  return tmsize_t(got);
+}
+
+tmsize_t TiffMemWrite(thandle_t h, void* data, tmsize_t n) {
+  auto* t = static_cast<TiffTarget*>(h);
+  t->buffer->WriteAt(t->pos, data, size_t(n));
+  t->pos += size_t(n);
+  return n;
+}
+
+toff_t TiffMemSeek(thandle_t h, toff_t off, int whence) {
+  auto* t = static_cast<TiffTarget*>(h);
+  const int64_t base = whence == SEEK_CUR ? int64_t(t->pos) : whence == SEEK_END ? int64_t(t->buffer->Size()) : 0;
+  const int64_t to = base + int64_t(off);
+  if (to < 0) return toff_t(-1);
+  t->pos = size_t(to);
+  return toff_t(to);
+}
+
+int TiffMemClose(thandle_t) { return 0; }
+toff_t TiffMemSize(thandle_t h) { return toff_t(static_cast<TiffTarget*>(h)->buffer->Size()); }
+int TiffMemMap(thandle_t, void**, toff_t*) { return 0; }
+void TiffMemUnmap(thandle_t, void*, toff_t) {}
+
+// Writes the pages into `memory` when it is given, else into the file's descriptor.
+void WriteTiff(PendingFile& file, ByteBuffer* memory, const std::vector<const EncodedImage*>& pages,
                Compression compression, const std::vector<FileTags>& tags) {
   InstallTiffHandlers();
   tiff_error.clear();
-  // libtiff closes the descriptor it is given: give it a duplicate.
-  int fd = ::dup(file.FileFd());
+  TiffTarget target{memory, 0};
+  int fd = -1;
   errno = 0;
-  TIFF* tif = fd >= 0 ? TIFFFdOpen(fd, file.Path().c_str(), "w") : nullptr;
+  TIFF* tif = nullptr;
+  if (memory) {
+    memory->Clear();
+    tif = TIFFClientOpen(file.Path().c_str(), "w", &target, TiffMemRead, TiffMemWrite, TiffMemSeek,
+                         TiffMemClose, TiffMemSize, TiffMemMap, TiffMemUnmap);
+  } else {
+    // libtiff closes the descriptor it is given: give it a duplicate.
+    fd = ::dup(file.RawFd());
+    tif = fd >= 0 ? TIFFFdOpen(fd, file.Path().c_str(), "w") : nullptr;
+  }
   if (!tif) {
     const int e = errno;
     if (fd >= 0) ::close(fd);
@@ -111,6 +158,7 @@ void WriteTiff(const PendingFile& file, const std::vector<const EncodedImage*>& 
   const int e = errno;
   TIFFClose(tif);
   if (!ok) throw RuntimeError(file.Path() + ": TIFF write failed: " + tiff_error + IoHint(e));
+  if (memory) file.Write(memory->Data(), memory->Size());
 }
 
 struct PngErrorState {
@@ -127,7 +175,7 @@ void PngError(png_structp png, png_const_charp msg) {
 void PngWarning(png_structp, png_const_charp) {}
 
 void PngAppend(png_structp png, png_bytep data, png_size_t n) {
-  static_cast<std::string*>(png_get_io_ptr(png))->append(reinterpret_cast<const char*>(data), n);
+  static_cast<ByteBuffer*>(png_get_io_ptr(png))->Append(data, n);
 }
 
 void PngFlush(png_structp) {}
@@ -139,7 +187,7 @@ namespace {
 // The libpng calls in a frame of their own that holds no C++ objects, so that the longjmp from
 // libpng's error handler back to the setjmp here cannot clobber any (GCC's -Wclobbered).
 bool WritePngStream(png_structp png, png_infop info, const EncodedImage& img, png_text* chunks,
-                    int chunk_count, std::string* out, PngErrorState* state) {
+                    int chunk_count, ByteBuffer* out, PngErrorState* state) {
   if (setjmp(state->jump)) return false;
   png_set_write_fn(png, out, PngAppend, PngFlush);
   png_set_IHDR(png, info, uint32_t(img.width), uint32_t(img.height), img.bit_depth,
@@ -156,10 +204,9 @@ bool WritePngStream(png_structp png, png_infop info, const EncodedImage& img, pn
   return true;
 }
 
-}  // namespace
-
-std::string EncodePng(const EncodedImage& img, const FileTags& tags) {
-  std::string out;
+// Encodes into `out` (cleared first).
+void EncodePngInto(const EncodedImage& img, const FileTags& tags, ByteBuffer* out) {
+  out->Clear();
   PngErrorState state;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, PngError, PngWarning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
@@ -176,41 +223,42 @@ std::string EncodePng(const EncodedImage& img, const FileTags& tags) {
     chunks[i].text_length = text[i].second.size();
   }
   const bool ok = png && info &&
-                  WritePngStream(png, info, img, chunks.data(), int(chunks.size()), &out, &state);
+                  WritePngStream(png, info, img, chunks.data(), int(chunks.size()), out, &state);
   png_destroy_write_struct(&png, &info);
   if (!ok) throw RuntimeError(std::string("PNG encoding failed: ") + state.message);
-  return out;
+}
+
+}  // namespace
+
+std::string EncodePng(const EncodedImage& img, const FileTags& tags) {
+  ByteBuffer bytes;
+  EncodePngInto(img, tags, &bytes);
+  return std::string(reinterpret_cast<const char*>(bytes.Data()), bytes.Size());
 }
 
 namespace {
 
-void WritePng(const PendingFile& file, const EncodedImage& img, const FileTags& tags) {
-  const std::string bytes = EncodePng(img, tags);
-  WriteAll(file.FileFd(), bytes.data(), bytes.size(), file.Path());
-}
-
-// OpenEXR writes through a stream: this one writes to the pending file's descriptor.
-class FdStream : public Imf::OStream {
+// OpenEXR writes through a stream: this one writes into a memory buffer (OpenEXR seeks back to
+// fill in its offset table).
+class MemoryStream : public Imf::OStream {
  public:
-  FdStream(int fd, const std::string& path) : Imf::OStream(path.c_str()), fd_(fd), path_(path) {}
+  MemoryStream(ByteBuffer* out, const std::string& path) : Imf::OStream(path.c_str()), out_(out) {
+    out_->Clear();
+  }
   void write(const char c[], int n) override {
-    WriteAll(fd_, c, size_t(n), path_);
+    out_->WriteAt(pos_, c, size_t(n));
     pos_ += uint64_t(n);
   }
   uint64_t tellp() override { return pos_; }
-  void seekp(uint64_t pos) override {
-    if (::lseek(fd_, off_t(pos), SEEK_SET) < 0) throw RuntimeError(path_ + ": seek failed");
-    pos_ = pos;
-  }
+  void seekp(uint64_t pos) override { pos_ = pos; }
 
  private:
-  int fd_;
-  std::string path_;
+  ByteBuffer* out_;
   uint64_t pos_ = 0;
 };
 
-void WriteExr(const PendingFile& file, const EncodedImage& img, Compression compression,
-              const FileTags& tags) {
+void WriteExr(PendingFile& file, ByteBuffer* memory, const EncodedImage& img,
+              Compression compression, const FileTags& tags) {
   try {
     Imf::Header header(img.width, img.height);
     header.compression() = compression == Compression::kZip ? Imf::ZIP_COMPRESSION : Imf::NO_COMPRESSION;
@@ -230,15 +278,25 @@ void WriteExr(const PendingFile& file, const EncodedImage& img, Compression comp
       char* base = reinterpret_cast<char*>(const_cast<uint8_t*>(img.bytes.data())) + c * value_bytes;
       fb.insert(names[c], Imf::Slice(type, base, px, px * img.width));
     }
-    FdStream stream(file.FileFd(), file.Path());
-    Imf::OutputFile out(stream, header, 0);  // 0: no EXR threads; we parallelise over hogels
-    out.setFrameBuffer(fb);
-    out.writePixels(img.height);
+    MemoryStream stream(memory, file.Path());
+    {
+      Imf::OutputFile out(stream, header, 0);  // 0: no EXR threads; we parallelise over hogels
+      out.setFrameBuffer(fb);
+      out.writePixels(img.height);
+    }  // the offset table is written when the file object goes
   } catch (const RuntimeError&) {
     throw;
   } catch (const std::exception& e) {
     throw RuntimeError(file.Path() + ": EXR write failed: " + e.what());
   }
+  file.Write(memory->Data(), memory->Size());
+}
+
+// Each thread builds its single-image files in one buffer that it keeps (at most the largest
+// file it wrote).
+ByteBuffer& ThreadBuffer() {
+  thread_local ByteBuffer buffer;
+  return buffer;
 }
 
 }  // namespace
@@ -321,20 +379,24 @@ std::string ImageBytesProblem(const std::string& b) {
   return "";
 }
 
-void WriteImage(const PendingFile& file, const EncodedImage& image, FileFormat format,
+void WriteImage(PendingFile& file, const EncodedImage& image, FileFormat format,
                 Compression compression, const FileTags& tags) {
+  ByteBuffer& memory = ThreadBuffer();
   switch (format) {
-    case FileFormat::kTiff: WriteTiff(file, {&image}, compression, {tags}); return;
-    case FileFormat::kPng: WritePng(file, image, tags); return;
-    case FileFormat::kExr: WriteExr(file, image, compression, tags); return;
+    case FileFormat::kTiff: WriteTiff(file, &memory, {&image}, compression, {tags}); return;
+    case FileFormat::kPng:
+      EncodePngInto(image, tags, &memory);
+      file.Write(memory.Data(), memory.Size());
+      return;
+    case FileFormat::kExr: WriteExr(file, &memory, image, compression, tags); return;
   }
 }
 
-void WriteMultiPageTiff(const PendingFile& file, const std::vector<EncodedImage>& pages,
+void WriteMultiPageTiff(PendingFile& file, std::span<const EncodedImage> pages,
                         Compression compression, const std::vector<FileTags>& page_tags) {
   std::vector<const EncodedImage*> ptrs;
   for (const EncodedImage& p : pages) ptrs.push_back(&p);
-  WriteTiff(file, ptrs, compression, page_tags);
+  WriteTiff(file, nullptr, ptrs, compression, page_tags);
 }
 
 void WriteImageFile(const std::string& path, const EncodedImage& image, FileFormat format,

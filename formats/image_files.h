@@ -5,6 +5,7 @@
 // throw RuntimeError naming the file. Thread-safe.
 #pragma once
 
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -25,11 +26,15 @@ struct FileTags {
 
 // Writes one image into `file` (not committed); `compression` must suit `format`
 // (CompressionsFor).
-void WriteImage(const PendingFile& file, const EncodedImage& image, FileFormat format,
+// The file is built in memory (a buffer each thread keeps) and written in one piece, so its
+// checksum comes from the bytes on their way out.
+void WriteImage(PendingFile& file, const EncodedImage& image, FileFormat format,
                 Compression compression, const FileTags& tags = {});
 // A multi-page TIFF, one page per image (all the same size), in the given order; `page_tags` has
 // one entry per page (or is empty).
-void WriteMultiPageTiff(const PendingFile& file, const std::vector<EncodedImage>& pages,
+// libtiff writes it through the file's descriptor (a row file can be large), so the file's
+// checksum is taken by reading it back.
+void WriteMultiPageTiff(PendingFile& file, std::span<const EncodedImage> pages,
                         Compression compression, const std::vector<FileTags>& page_tags = {});
 // A PNG file's bytes, in memory (for files and for images embedded in pages).
 std::string EncodePng(const EncodedImage& image, const FileTags& tags = {});

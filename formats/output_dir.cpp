@@ -103,13 +103,25 @@ PendingFile::~PendingFile() {
   if (!committed_ && folder_) ::unlinkat(folder_.Get(), temp_leaf_.c_str(), 0);
 }
 
+void PendingFile::Write(const void* data, size_t size) {
+  WriteAll(file_.Get(), data, size, path_);
+  hash_.Update(data, size);
+  written_ += int64_t(size);
+}
+
+int PendingFile::RawFd() {
+  raw_ = true;
+  return file_.Get();
+}
+
 int64_t PendingFile::Size() const {
+  if (!raw_) return written_;
   struct stat st {};
   if (::fstat(file_.Get(), &st) != 0) throw RuntimeError(path_ + ": cannot stat: " + Errno(errno));
   return int64_t(st.st_size);
 }
 
-uint64_t PendingFile::Hash() const { return HashFd(file_.Get(), path_); }
+uint64_t PendingFile::Hash() const { return raw_ ? HashFd(file_.Get(), path_) : hash_.Digest(); }
 
 void PendingFile::Commit(bool durable) {
   if (durable && ::fsync(file_.Get()) != 0) {
@@ -186,7 +198,7 @@ PendingFile OutputDir::Create(const std::string& rel) const {
 
 void OutputDir::WriteAtomically(const std::string& rel, const std::string& content) const {
   PendingFile file = Create(rel);
-  WriteAll(file.FileFd(), content.data(), content.size(), file.Path());
+  file.Write(content.data(), content.size());
   file.Commit(/*durable=*/true);
 }
 
@@ -256,7 +268,7 @@ Fd OutputDir::OpenForAppend(const std::string& rel, bool truncate) const {
 
 void WriteFileAtomically(const std::string& path, const std::string& content) {
   PendingFile file = OutputDir::CreateAtPath(path);
-  WriteAll(file.FileFd(), content.data(), content.size(), path);
+  file.Write(content.data(), content.size());
   file.Commit(/*durable=*/true);
 }
 

@@ -18,6 +18,8 @@
 #include <optional>
 #include <string>
 
+#include "common/hash.h"
+
 namespace hogel {
 
 // The suffix of temporary files.
@@ -48,10 +50,15 @@ class PendingFile {
   PendingFile(PendingFile&&) = default;
   PendingFile(const PendingFile&) = delete;
 
-  int FileFd() const { return file_.Get(); }
+  // Appends `size` bytes, checksumming them as they go out. Throws RuntimeError naming the file.
+  void Write(const void* data, size_t size);
+  // The descriptor, for a library that writes (and seeks) itself (libtiff's multi-page files).
+  // Once it is taken, Size() and Hash() read the file back instead.
+  int RawFd();
   // The final path, for messages.
   const std::string& Path() const { return path_; }
-  // Size and XXH3-64 of what was written so far (read back through the descriptor).
+  // Size and XXH3-64 of what was written so far: from the bytes as Write() passed them, or read
+  // back through the descriptor once RawFd() was taken.
   int64_t Size() const;
   uint64_t Hash() const;
   // Renames the temporary file over the final name (after fsync when `durable`). Throws
@@ -63,6 +70,9 @@ class PendingFile {
   Fd file_;
   std::string leaf_, temp_leaf_, path_;
   bool committed_ = false;
+  bool raw_ = false;      // RawFd() was taken: the stream below does not hold every byte
+  int64_t written_ = 0;   // bytes passed to Write()
+  StreamHash hash_;       // of the bytes passed to Write()
 };
 
 // What is at a name, without following a link there.

@@ -31,7 +31,7 @@ void LightFieldKeeper::BeginDirections(int level, const std::vector<int64_t>& tr
 void LightFieldKeeper::Write(const std::string& rel, const std::string& bytes, FileKind kind,
                              HogelIndex h) {
   PendingFile file = dir_->Create(rel);
-  WriteAll(file.FileFd(), bytes.data(), bytes.size(), file.Path());
+  file.Write(bytes.data(), bytes.size());
   ManifestEntry e;
   e.path = rel;
   e.kind = kind;

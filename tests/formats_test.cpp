@@ -8,6 +8,7 @@
 #include <cmath>
 #include <functional>
 #include <filesystem>
+#include <thread>
 
 #include <OpenImageIO/imageio.h>
 
@@ -15,6 +16,7 @@
 #include "common/hash.h"
 #include "formats/output_dir.h"
 #include "formats/encode.h"
+#include "formats/hogel_writer.h"
 #include "formats/image_files.h"
 #include "formats/lightfield.h"
 #include "formats/manifest.h"
@@ -154,6 +156,86 @@ TEST(Files, EveryFormatReadsBackExactly) {
     std::string again = path + ".again." + Ext(c.format);
     Write(again, e, c.format, c.compression);
     EXPECT_EQ(HashFile(path), HashFile(again)) << c.format;
+  }
+}
+
+// Files are built in memory and checksummed on their way out (no read-back pass): the sizes and
+// checksums the writer records must be those of the files on disk, for every format and
+// compression, for per-row files (written through libtiff's descriptor) and depth files, and for a
+// small file that follows a larger one through the same thread's reused buffer.
+TEST(Files, RecordedChecksumsAreThoseOfTheFilesOnDisk) {
+  struct Case {
+    std::string format, compression;
+    int bits;
+    Layout layout;
+  };
+  for (Case c : {Case{"tiff", "none", 8, Layout::kPerHogel}, Case{"tiff", "lzw", 8, Layout::kPerHogel},
+                 Case{"tiff", "deflate", 16, Layout::kPerHogel}, Case{"png", "deflate", 8, Layout::kPerHogel},
+                 Case{"png", "deflate", 16, Layout::kPerHogel}, Case{"exr", "zip", 16, Layout::kPerHogel},
+                 Case{"exr", "none", 16, Layout::kPerHogel}, Case{"tiff", "lzw", 8, Layout::kPerRow}}) {
+    SCOPED_TRACE(c.format + " " + c.compression + " " + std::to_string(c.bits));
+    test::TempDir dir;
+    OutputDir out = OutputDir::Open(dir.Path(), false);
+    OutputSpec spec;
+    spec.layout = c.layout;
+    spec.pattern = c.layout == Layout::kPerRow ? "row_{row:03}.{ext}" : "h_{col:02}_{row:02}.{ext}";
+    spec.format = *FromName<FileFormat>(c.format);
+    spec.compression = *FromName<Compression>(c.compression);
+    spec.encode.bit_depth = c.bits;
+    spec.encode.half_float = c.format == "exr";
+    spec.grid_nx = 3;
+    spec.rect = {0, 0, 3, 2};
+    spec.software = "hogel test";
+    spec.job_hash = "0123456789abcdef";
+    spec.depth.enabled = true;
+    spec.depth.format = c.format == "exr" ? FileFormat::kExr : FileFormat::kTiff;
+    spec.depth.compression = c.format == "exr" ? Compression::kZip : Compression::kDeflate;
+    spec.depth.scale_mm = DepthScaleMm(100);
+    {
+      Journal journal(out, kJournalName, spec.job_hash);
+      HogelFileWriter writer(spec, out, &journal);
+      for (int r = 0; r < 2; ++r)
+        for (int col = 0; col < 3; ++col) {
+          // Sizes vary, largest first, so later files reuse a buffer that held more.
+          const int w = 48 - 8 * col - 4 * r, h = 36 - 6 * col;
+          ImageF depth(w, h, 1);
+          for (size_t i = 0; i < depth.pixels.size(); ++i) depth.pixels[i] = float(i % 97) - 40.0f;
+          if (c.layout == Layout::kPerRow) {
+            writer.Consume({col, r}, Labelled(40, 30), &depth);  // a row's pages share one size
+            continue;
+          }
+          writer.Consume({col, r}, Labelled(w, h), &depth);
+        }
+    }
+    const std::vector<ManifestEntry> entries = ParseJournal(
+        test::ReadText(dir.File(kJournalName)), "journal", spec.job_hash, GridBounds{3, 2});
+    ASSERT_EQ(entries.size(), c.layout == Layout::kPerRow ? 4u : 12u);
+    for (const ManifestEntry& e : entries) {
+      EXPECT_EQ(e.bytes, int64_t(fs::file_size(dir.File(e.path)))) << e.path;
+      EXPECT_EQ(e.xxh3, HashHex(HashFile(dir.File(e.path)))) << e.path;
+    }
+  }
+}
+
+// A file written after a larger one, through the same thread's buffer, has exactly the bytes it
+// has when it is the first file a thread writes.
+TEST(Files, AReusedBufferLeavesNoTraceOfTheFileBefore) {
+  for (const char* format : {"tiff", "png", "exr"}) {
+    test::TempDir dir;
+    EncodeSpec spec;
+    spec.half_float = std::string(format) == "exr";
+    const EncodedImage small = Encode(Labelled(20, 10), spec), big = Encode(Labelled(90, 70), spec);
+    const std::string compression = std::string(format) == "exr" ? "zip" : std::string(format) == "png" ? "deflate" : "lzw";
+    std::thread fresh([&] { Write(dir.File(std::string("first.") + Ext(format)), small, format, compression); });
+    fresh.join();
+    std::thread reused([&] {
+      Write(dir.File(std::string("big.") + Ext(format)), big, format, compression);
+      Write(dir.File(std::string("after.") + Ext(format)), small, format, compression);
+    });
+    reused.join();
+    EXPECT_EQ(test::ReadText(dir.File(std::string("first.") + Ext(format))),
+              test::ReadText(dir.File(std::string("after.") + Ext(format))))
+        << format;
   }
 }
 
