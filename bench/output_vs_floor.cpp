@@ -10,10 +10,15 @@
 //   B. the floor: a plain libtiff loop writing the 8-bit images with the same settings (LZW,
 //      horizontal predictor, ~64 kB strips) to NAME.partial, renaming it, and hashing the file's
 //      bytes with XXH3, 2 threads.
+//   C. hogel's orientation + sRGB encode alone, and a plain float -> byte loop over the same images
+//      (memory speed for reading the float images, which the floor never has to read).
 // Reports images/s of both (median and range), their ratio (goal >= 0.9), minor page faults per
-// image (getrusage) of both and per hogel of the first, whole run, and checks that hogel's
+// image (getrusage) of both and per further hogel of whole runs (a run of 2N hogels less one of N),
+// and checks that hogel's
 // re-encode wrote the pixels it decoded.
 #include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <tiffio.h>
 #include <xxhash.h>
 
@@ -134,9 +139,29 @@ int Main(int argc, char** argv) {
   RunOptions o;
   o.show_progress = o.log = false;
   Progress progress;
-  const long render_f0 = MinorFaults();
+  // Faults per hogel of whole runs, each in a fresh child process: a run of twice the hogels less
+  // this one (a run's first hogels fault in its buffers, scene and libraries once; what each
+  // further hogel costs is the churn that matters).
+  auto run_faults = [&](int rows) {
+    Job j = job;
+    j.hogels_y = rows;
+    j.output.dir = (tmp / ("faults-" + std::to_string(rows))).string();
+    const pid_t child = fork();
+    if (child == 0) {
+      Progress p;
+      RunJob(j, o, &p);
+      _exit(0);
+    }
+    int status = 0;
+    rusage u{};
+    wait4(child, &status, 0, &u);
+    fs::remove_all(j.output.dir);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw std::runtime_error("fault-count run failed");
+    return double(u.ru_minflt);
+  };
+  // Forked before this process starts any threads.
+  const double render_faults = (run_faults(2 * hogels) - run_faults(hogels)) / double(hogels * hogels);
   const RunStats stats = RunJob(job, o, &progress);
-  const double render_faults = double(MinorFaults() - render_f0) / double(stats.hogels);
   // The rendered files, decoded: 8-bit for the floor, canonical linear floats for hogel.
   const OutputSpec spec = MakeOutputSpec(job, {0, 0, hogels, hogels}, stats.job_hash);
   std::vector<Decoded> files;
@@ -153,7 +178,7 @@ int Main(int argc, char** argv) {
     }
   const size_t n = files.size();
   const double mb = double(files[0].rgb.size()) * double(n) / 1e6;
-  std::vector<double> ours, floor, encode;
+  std::vector<double> ours, floor, encode, memory;
   double ours_faults = 0, floor_faults = 0;
   for (int round = 0; round < rounds; ++round) {
     const fs::path a = tmp / ("hogel-" + std::to_string(round)), b = tmp / ("floor-" + std::to_string(round));
@@ -170,6 +195,14 @@ int Main(int argc, char** argv) {
     encode.push_back(Timed(n, [&](size_t i) {
       thread_local EncodedImage mine;
       EncodeInto(canonical[i], spec.encode, &mine);
+    }));
+    // Memory speed for the same step: a plain linear float -> byte conversion of the same images
+    // (reads the floats, writes the bytes, nothing else).
+    memory.push_back(Timed(n, [&](size_t i) {
+      thread_local std::vector<uint8_t> bytes;
+      const std::vector<float>& px = canonical[i].pixels;
+      bytes.resize(px.size());
+      for (size_t k = 0; k < px.size(); ++k) bytes[k] = uint8_t(std::min(px[k], 1.0f) * 255.0f + 0.5f);
     }));
     const long f1 = MinorFaults();
     floor.push_back(Timed(n, [&](size_t i) {
@@ -201,9 +234,11 @@ int Main(int argc, char** argv) {
   std::printf("of which encode %.1f images/s %s (orientation + sRGB encode alone: %.1f ms per image "
               "and thread, against %.1f ms for the whole floor)\n",
               rate(encode), range(encode).c_str(), 2e3 / rate(encode), 2e3 / rate(floor));
+  std::printf("memory speed    %.1f images/s %s (plain float -> byte loop over the same images: %.1f ms "
+              "per image and thread)\n", rate(memory), range(memory).c_str(), 2e3 / rate(memory));
   std::printf("ratio           %.2f: output stage / floor (goal >= 0.9)\n", rate(ours) / rate(floor));
-  std::printf("page faults     %.0f per image (hogel's output stage), %.0f (floor); the whole run "
-              "(scene, trace, resample, output): %.0f per hogel\n",
+  std::printf("page faults     %.0f per image (hogel's output stage), %.0f (floor); whole runs "
+              "(scene, trace, resample, output): %.1f per further hogel\n",
               ours_faults / rounds, floor_faults / rounds, render_faults);
   fs::remove_all(tmp);
   return 0;

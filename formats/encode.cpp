@@ -1,11 +1,13 @@
 #include "formats/encode.h"
 
 #include <Imath/half.h>
+#include <immintrin.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <vector>
 
 namespace hogel {
 
@@ -62,7 +64,21 @@ class SrgbQuantizer {
     }
     byte_code_data_ = byte_code_.data();
     thresholds_data_ = thresholds_.data();
+    if (bits == 8) {
+      // The AVX2 path's table: the same bins from 2^-13 (below code 0's upper threshold, 1.5e-4)
+      // to 1, each with its code at the bin's start and the threshold inside it (2 when none), so
+      // that two gathers from one small table finish a value.
+      for (uint32_t b = kSimdFirstBin; b <= (0x3F800000u >> 15); ++b) {
+        const uint8_t code = byte_code_[b];
+        uint32_t end_bits = (b + 1) << 15;
+        float end;
+        std::memcpy(&end, &end_bits, 4);
+        simd_bins_.push_back({thresholds_[code] < end ? thresholds_[code] : 2.0f, code});
+      }
+    }
   }
+  // 8-bit codes of `n` values through the AVX2 path (requires a CPU with AVX2).
+  void Quantize8Avx2(const float* values, uint8_t* codes, size_t n) const;
   uint16_t operator()(float v) const {
     if (!(v > 0.0f)) return 0;  // also NaN
     if (byte_code_data_) {
@@ -88,14 +104,60 @@ class SrgbQuantizer {
   std::vector<uint8_t> byte_code_;  // 8-bit only: code at the start of each float-bits bin
   const uint8_t* byte_code_data_ = nullptr;
   const float* thresholds_data_ = nullptr;
+  static constexpr uint32_t kSimdFirstBin = (127u - 13u) << 8;  // the bin starting at 2^-13
+  struct SimdBin {
+    float threshold;
+    int32_t code;
+  };
+  std::vector<SimdBin> simd_bins_;
 };
+
+__attribute__((target("avx2"))) void SrgbQuantizer::Quantize8Avx2(const float* values,
+                                                                  uint8_t* codes, size_t n) const {
+  const __m256 low = _mm256_set1_ps(0x1p-13f), one = _mm256_set1_ps(1.0f);
+  const __m256i first = _mm256_set1_epi32(int(kSimdFirstBin));
+  const float* thresholds = &simd_bins_[0].threshold;
+  const int* bin_codes = &simd_bins_[0].code;
+  size_t i = 0;
+  for (; i + 32 <= n; i += 32) {
+    __m256i code[4];
+    for (int k = 0; k < 4; ++k) {
+      // Clamped to [2^-13, 1]; max_ps returns its second operand for NaN, so NaN gives code 0.
+      __m256 v = _mm256_min_ps(_mm256_max_ps(_mm256_loadu_ps(values + i + 8 * k), low), one);
+      const __m256i bin = _mm256_sub_epi32(_mm256_srli_epi32(_mm256_castps_si256(v), 15), first);
+      const __m256 threshold = _mm256_i32gather_ps(thresholds, bin, sizeof(SimdBin));
+      const __m256i start = _mm256_i32gather_epi32(bin_codes, bin, sizeof(SimdBin));
+      const __m256i above = _mm256_castps_si256(_mm256_cmp_ps(v, threshold, _CMP_GE_OQ));
+      code[k] = _mm256_sub_epi32(start, above);  // above is -1 where v >= threshold
+    }
+    // 32 codes to bytes: the packs work within 128-bit lanes, the permutation restores the order.
+    const __m256i bytes = _mm256_packus_epi16(_mm256_packus_epi32(code[0], code[1]),
+                                              _mm256_packus_epi32(code[2], code[3]));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(codes + i),
+                        _mm256_permutevar8x32_epi32(bytes, _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7)));
+  }
+  for (; i < n; ++i) codes[i] = uint8_t((*this)(values[i]));
+}
 
 const SrgbQuantizer& Quantizer(int bits) {
   static const SrgbQuantizer q8(8), q16(16);
   return bits == 16 ? q16 : q8;
 }
 
+bool HasAvx2() {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2;
+}
+
 }  // namespace
+
+bool SrgbSimdAvailable() { return HasAvx2(); }
+
+void QuantizeSrgb8(const float* values, uint8_t* codes, size_t n, bool simd) {
+  const SrgbQuantizer& quantize = Quantizer(8);
+  if (simd && HasAvx2()) return quantize.Quantize8Avx2(values, codes, n);
+  for (size_t i = 0; i < n; ++i) codes[i] = uint8_t(quantize(values[i]));
+}
 
 EncodedImage Encode(const ImageF& img, const EncodeSpec& spec) {
   EncodedImage out;
@@ -119,6 +181,8 @@ void EncodeInto(const ImageF& img, const EncodeSpec& spec, EncodedImage* out_ima
   const int channels = out.channels;
   uint8_t* const u8 = out.bytes.data();
   uint16_t* const u16 = reinterpret_cast<uint16_t*>(out.bytes.data());
+  thread_local std::vector<float> row;
+  row.resize(size_t(out.width) * 3);
   for (int y = 0; y < out.height; ++y) {
     // Along a file row the canonical pixel moves by a constant step.
     int c0, r0, c1 = 0, r1 = 0;
@@ -128,13 +192,18 @@ void EncodeInto(const ImageF& img, const EncodeSpec& spec, EncodedImage* out_ima
         out.width > 1 ? (ptrdiff_t(r1 - r0) * img.width + (c1 - c0)) * img.channels : 0;
     const float* p = img.Pixel(c0, r0);
     const size_t row_start = size_t(y) * out.width * channels;
-    if (!gray && !half && !wide) {  // the common case: 8-bit RGB
-      uint8_t* dst = u8 + row_start;
-      for (int x = 0; x < out.width; ++x, p += step, dst += 3) {
-        dst[0] = uint8_t(quantize(p[0]));
-        dst[1] = uint8_t(quantize(p[1]));
-        dst[2] = uint8_t(quantize(p[2]));
+    if (!gray && !half && !wide) {  // the common case: 8-bit RGB, a file row at a time
+      const float* values = p;
+      if (step != 3) {  // rotated or mirrored: the row's pixels gathered in file order first
+        float* dst = row.data();
+        for (int x = 0; x < out.width; ++x, p += step, dst += 3) {
+          dst[0] = p[0];
+          dst[1] = p[1];
+          dst[2] = p[2];
+        }
+        values = row.data();
       }
+      QuantizeSrgb8(values, u8 + row_start, size_t(out.width) * 3, true);
       continue;
     }
     size_t o_index = row_start;

@@ -3,6 +3,7 @@
 // 16-bit integers, or linear half floats for EXR.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -53,6 +54,12 @@ void EncodeDepthInto(const ImageF& canonical_depth, const Orientation& orientati
                      double scale_mm, EncodedImage* out);
 // Back from a 16-bit depth code to millimetres (+infinity for code 0).
 float DepthFromCode(uint16_t code, double scale_mm);
+
+// 8-bit sRGB codes of linear values (clamped to [0, 1], NaN as 0), exactly the codes Encode
+// writes. `simd`: through AVX2 where the CPU has it (two table gathers per 8 values) — the same
+// codes either way (tested), so files do not depend on the machine.
+void QuantizeSrgb8(const float* values, uint8_t* codes, size_t n, bool simd);
+bool SrgbSimdAvailable();
 
 // sRGB transfer functions on [0, 1].
 float LinearToSrgb(float v);

@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <functional>
 #include <filesystem>
 #include <thread>
@@ -86,6 +88,38 @@ TEST(Encode, QuantisationMatchesTheSrgbCurve) {
       int got = bits == 16 ? reinterpret_cast<const uint16_t*>(e.bytes.data())[i] : e.bytes[i];
       ASSERT_LE(std::abs(got - expected), 1) << bits << "-bit value " << img.pixels[i];
     }
+  }
+}
+
+// The AVX2 quantiser gives the scalar one's codes for every float in [0, 1] (a stride through all
+// of them, plus every float near each of the 255 thresholds), and for negatives, values above 1,
+// infinities and NaN: files must not depend on the machine that wrote them.
+TEST(Encode, SimdQuantisationEqualsScalar) {
+  if (!SrgbSimdAvailable()) GTEST_SKIP() << "this CPU has no AVX2; only the scalar path runs";
+  std::vector<float> v;
+  for (uint32_t bits = 0; bits <= 0x3F800000u; bits += 61) {
+    float f;
+    std::memcpy(&f, &bits, 4);
+    v.push_back(f);
+  }
+  for (int k = 0; k < 255; ++k) {  // the floats around each threshold
+    float t = SrgbToLinear((float(k) + 0.5f) / 255.0f);
+    for (int step = 0; step < 40; ++step) t = std::nextafter(t, 0.0f);
+    for (int step = 0; step < 80; ++step, t = std::nextafter(t, 2.0f)) v.push_back(t);
+  }
+  for (float f : {-1.0f, -0.0f, 1.0f, 1.5f, std::numeric_limits<float>::infinity(),
+                  -std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN(),
+                  std::numeric_limits<float>::denorm_min()}) {
+    v.push_back(f);
+  }
+  std::vector<uint8_t> simd(v.size()), scalar(v.size());
+  QuantizeSrgb8(v.data(), simd.data(), v.size(), true);
+  QuantizeSrgb8(v.data(), scalar.data(), v.size(), false);
+  for (size_t i = 0; i < v.size(); ++i) ASSERT_EQ(simd[i], scalar[i]) << "value " << v[i];
+  // And the scalar codes are sRGB's: round(255 * srgb(v)) within one code (float pow rounding).
+  for (size_t i = 0; i < v.size(); i += 97) {
+    if (!(v[i] == v[i])) continue;
+    ASSERT_LE(std::abs(int(scalar[i]) - int(std::lround(LinearToSrgb(v[i]) * 255.0f))), 1) << v[i];
   }
 }
 
