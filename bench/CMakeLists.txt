@@ -11,5 +11,6 @@ add_executable(hogel_bench_auto auto_vs_fixed.cpp)
 target_link_libraries(hogel_bench_auto PRIVATE hogel_reports hogel_preview hogel_jobs hogel_warnings)
 target_compile_definitions(hogel_bench_auto PRIVATE HOGEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(hogel_bench_output output_vs_floor.cpp)
-target_link_libraries(hogel_bench_output PRIVATE hogel_jobs hogel_formats hogel_warnings TIFF::TIFF xxhash_lib)
+target_link_libraries(hogel_bench_output PRIVATE hogel_jobs hogel_formats hogel_warnings TIFF::TIFF PNG::PNG
+  OpenEXR::OpenEXR Imath::Imath xxhash_lib)
 target_compile_definitions(hogel_bench_output PRIVATE HOGEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

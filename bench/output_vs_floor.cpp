@@ -1,26 +1,34 @@
-// Benchmark: hogel's output stage against an encode+write floor that shares no code with it,
+// Benchmark: hogel's output stage against encode+write floors that share no code with it,
 // interleaved A B A B in one process (this shared 2-vCPU machine's speed drifts between runs).
 //
-//   hogel_bench_output [--hogels N] [--rounds R]
+//   hogel_bench_output [--hogels N] [--rounds R] [--format tiff|png|exr]
 //
 // A 2PP job (the duck, the seed printer, LZW TIFF) is rendered once; its files are decoded with
-// libtiff into 8-bit RGB and into the canonical linear float images they encode. Then, per round:
-//   A. hogel's output stage: HogelFileWriter::Consume on the float images (orientation, sRGB
-//      encode, TIFF write, atomic rename, checksum, journal), 2 threads;
-//   B. the floor: a plain libtiff loop writing the 8-bit images with the same settings (LZW,
-//      horizontal predictor, ~64 kB strips) to NAME.partial, renaming it, and hashing the file's
-//      bytes with XXH3, 2 threads.
-//   C. hogel's orientation + sRGB encode alone, and a plain float -> byte loop over the same images
-//      (memory speed for reading the float images, which the floor never has to read).
+// libtiff into 8-bit RGB and into the canonical linear float images they encode. Then, for each
+// format and compression (TIFF LZW, none, deflate; PNG; EXR ZIP, none), per round:
+//   A. hogel's output stage: HogelFileWriter::Consume on the float images (orientation, sRGB or
+//      half encode, file, atomic rename, checksum, journal), 2 threads;
+//   B. the floor: a plain libtiff / libpng / OpenEXR loop writing the decoded images (8-bit, or
+//      the same values as half floats for EXR) with the same settings (TIFF: horizontal predictor
+//      when compressed, ~64 kB strips) to NAME.partial, renaming it, and hashing the file's bytes
+//      with XXH3, 2 threads;
+//   C. (TIFF LZW) hogel's orientation + sRGB encode alone, and a plain float -> byte loop over the
+//      same images: memory speed for reading the float images, which the floors never read.
 // Reports images/s of both (median and range), their ratio (goal >= 0.9), minor page faults per
-// image (getrusage) of both and per further hogel of whole runs (a run of 2N hogels less one of N),
-// and checks that hogel's
-// re-encode wrote the pixels it decoded.
+// image (getrusage) of both, and per further hogel of whole runs (a forked run of 2N hogels less
+// one of N); checks that hogel's re-encode wrote the pixels it decoded.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <png.h>
 #include <tiffio.h>
 #include <xxhash.h>
+
+#include <Imath/half.h>
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfOutputFile.h>
 
 #include <algorithm>
 #include <atomic>
@@ -70,8 +78,16 @@ Decoded ReadTiff(const std::string& path) {
   return d;
 }
 
-// The floor's writer: nothing of hogel's.
-uint64_t FloorWrite(const std::string& path, const Decoded& d) {
+// The floors' writers: nothing of hogel's. Each writes NAME.partial, renames it and returns the
+// XXH3 of the file read back.
+uint64_t RenameAndHash(const std::string& partial, const std::string& path) {
+  fs::rename(partial, path);
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return XXH3_64bits(bytes.data(), bytes.size());
+}
+
+uint64_t FloorTiff(const std::string& path, const Decoded& d, uint16_t compression) {
   const std::string partial = path + ".partial";
   TIFF* tif = TIFFOpen(partial.c_str(), "w");
   if (!tif) throw std::runtime_error(partial + ": cannot create");
@@ -81,8 +97,8 @@ uint64_t FloorWrite(const std::string& path, const Decoded& d) {
   TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, uint16_t(8));
   TIFFSetField(tif, TIFFTAG_PHOTOMETRIC, PHOTOMETRIC_RGB);
   TIFFSetField(tif, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG);
-  TIFFSetField(tif, TIFFTAG_COMPRESSION, COMPRESSION_LZW);
-  TIFFSetField(tif, TIFFTAG_PREDICTOR, PREDICTOR_HORIZONTAL);
+  TIFFSetField(tif, TIFFTAG_COMPRESSION, compression);
+  if (compression != COMPRESSION_NONE) TIFFSetField(tif, TIFFTAG_PREDICTOR, PREDICTOR_HORIZONTAL);
   const uint32_t row_bytes = uint32_t(d.width) * 3;
   const uint32_t rows_per_strip = std::max<uint32_t>(1, (64u << 10) / row_bytes);
   TIFFSetField(tif, TIFFTAG_ROWSPERSTRIP, rows_per_strip);
@@ -92,10 +108,43 @@ uint64_t FloorWrite(const std::string& path, const Decoded& d) {
                           tmsize_t(rows) * row_bytes);
   }
   TIFFClose(tif);
-  fs::rename(partial, path);
-  std::ifstream in(path, std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return XXH3_64bits(bytes.data(), bytes.size());
+  return RenameAndHash(partial, path);
+}
+
+uint64_t FloorPng(const std::string& path, const Decoded& d) {
+  const std::string partial = path + ".partial";
+  FILE* f = std::fopen(partial.c_str(), "wb");
+  if (!f) throw std::runtime_error(partial + ": cannot create");
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  png_init_io(png, f);
+  png_set_IHDR(png, info, uint32_t(d.width), uint32_t(d.height), 8, PNG_COLOR_TYPE_RGB,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  for (int y = 0; y < d.height; ++y) png_write_row(png, d.rgb.data() + size_t(y) * d.width * 3);
+  png_write_end(png, info);
+  png_destroy_write_struct(&png, &info);
+  std::fclose(f);
+  return RenameAndHash(partial, path);
+}
+
+uint64_t FloorExr(const std::string& path, const std::vector<Imath::half>& rgb, int w, int h,
+                  bool zip) {
+  const std::string partial = path + ".partial";
+  {
+    Imf::Header header(w, h);
+    header.compression() = zip ? Imf::ZIP_COMPRESSION : Imf::NO_COMPRESSION;
+    Imf::FrameBuffer fb;
+    for (int c = 0; c < 3; ++c) {
+      const char* name = c == 0 ? "R" : c == 1 ? "G" : "B";
+      header.channels().insert(name, Imf::Channel(Imf::HALF));
+      fb.insert(name, Imf::Slice(Imf::HALF, (char*)(rgb.data() + c), 6, 6 * size_t(w)));
+    }
+    Imf::OutputFile out(partial.c_str(), header, 0);
+    out.setFrameBuffer(fb);
+    out.writePixels(h);
+  }
+  return RenameAndHash(partial, path);
 }
 
 long MinorFaults() {
@@ -122,12 +171,14 @@ using bench::Median;
 
 int Main(int argc, char** argv) {
   int hogels = 8, rounds = 3;
+  std::string only_format;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--hogels") hogels = std::max(1, std::atoi(argv[i + 1]));
     else if (a == "--rounds") rounds = std::max(1, std::atoi(argv[i + 1]));
+    else if (a == "--format") only_format = argv[i + 1];
     else {
-      std::fprintf(stderr, "usage: hogel_bench_output [--hogels N] [--rounds R]\n");
+      std::fprintf(stderr, "usage: hogel_bench_output [--hogels N] [--rounds R] [--format tiff|png|exr]\n");
       return 2;
     }
   }
@@ -163,13 +214,13 @@ int Main(int argc, char** argv) {
   const double render_faults = (run_faults(2 * hogels) - run_faults(hogels)) / double(hogels * hogels);
   const RunStats stats = RunJob(job, o, &progress);
   // The rendered files, decoded: 8-bit for the floor, canonical linear floats for hogel.
-  const OutputSpec spec = MakeOutputSpec(job, {0, 0, hogels, hogels}, stats.job_hash);
+  const OutputSpec base_spec = MakeOutputSpec(job, {0, 0, hogels, hogels}, stats.job_hash);
   std::vector<Decoded> files;
   std::vector<ImageF> canonical;
   std::vector<HogelIndex> index;
   for (int r = 0; r < hogels; ++r)
     for (int c = 0; c < hogels; ++c) {
-      files.push_back(ReadTiff(job.output.dir + "/" + HogelFilePath(spec, {c, r})));
+      files.push_back(ReadTiff(job.output.dir + "/" + HogelFilePath(base_spec, {c, r})));
       const Decoded& d = files.back();
       ImageF img(d.width, d.height, 3);  // the seed profile writes unrotated, unflipped files
       for (size_t k = 0; k < d.rgb.size(); ++k) img.pixels[k] = SrgbToLinear(float(d.rgb[k]) / 255.0f);
@@ -178,46 +229,8 @@ int Main(int argc, char** argv) {
     }
   const size_t n = files.size();
   const double mb = double(files[0].rgb.size()) * double(n) / 1e6;
-  std::vector<double> ours, floor, encode, memory;
-  double ours_faults = 0, floor_faults = 0;
-  for (int round = 0; round < rounds; ++round) {
-    const fs::path a = tmp / ("hogel-" + std::to_string(round)), b = tmp / ("floor-" + std::to_string(round));
-    fs::create_directories(b);
-    {
-      const OutputDir dir = OutputDir::Open(a.string(), true);
-      Journal journal(dir, kJournalName, stats.job_hash);
-      HogelFileWriter writer(spec, dir, &journal);
-      const long f0 = MinorFaults();
-      ours.push_back(Timed(n, [&](size_t i) { writer.Consume(index[i], canonical[i], nullptr); }));
-      ours_faults += double(MinorFaults() - f0) / double(n);
-    }
-    // hogel's orientation + sRGB encode alone, into an image each thread reuses.
-    encode.push_back(Timed(n, [&](size_t i) {
-      thread_local EncodedImage mine;
-      EncodeInto(canonical[i], spec.encode, &mine);
-    }));
-    // Memory speed for the same step: a plain linear float -> byte conversion of the same images
-    // (reads the floats, writes the bytes, nothing else).
-    memory.push_back(Timed(n, [&](size_t i) {
-      thread_local std::vector<uint8_t> bytes;
-      const std::vector<float>& px = canonical[i].pixels;
-      bytes.resize(px.size());
-      for (size_t k = 0; k < px.size(); ++k) bytes[k] = uint8_t(std::min(px[k], 1.0f) * 255.0f + 0.5f);
-    }));
-    const long f1 = MinorFaults();
-    floor.push_back(Timed(n, [&](size_t i) {
-      FloorWrite((b / ("hogel_" + std::to_string(i) + ".tif")).string(), files[i]);
-    }));
-    floor_faults += double(MinorFaults() - f1) / double(n);
-    // The same pixels: hogel's re-encode of the decoded images is the image decoded.
-    const Decoded back = ReadTiff((a / HogelFilePath(spec, index[n / 2])).string());
-    if (back.rgb != files[n / 2].rgb) {
-      std::fprintf(stderr, "hogel_bench_output: hogel's re-encode differs from the decoded file\n");
-      return 1;
-    }
-    fs::remove_all(a);
-    fs::remove_all(b);
-  }
+  std::vector<std::vector<Imath::half>> halves;  // the EXR floor's input: the same linear values
+  for (const ImageF& img : canonical) halves.emplace_back(img.pixels.begin(), img.pixels.end());
   auto rate = [&](const std::vector<double>& s) { return double(n) / Median(s); };
   auto range = [&](const std::vector<double>& s) {
     char buf[64];
@@ -225,21 +238,94 @@ int Main(int argc, char** argv) {
                   double(n) / *std::min_element(s.begin(), s.end()));
     return std::string(buf);
   };
-  std::printf("hogel_bench_output: %zu images of %dx%d (%.0f MB of 8-bit RGB), LZW + predictor TIFF, "
-              "%d rounds, 2 threads\n", n, files[0].width, files[0].height, mb, rounds);
-  std::printf("output stage    %.1f images/s %s (hogel: orient, sRGB encode, TIFF, rename, checksum, journal)\n",
-              rate(ours), range(ours).c_str());
-  std::printf("encode floor    %.1f images/s %s (plain libtiff, rename, XXH3 of the file)\n", rate(floor),
-              range(floor).c_str());
-  std::printf("of which encode %.1f images/s %s (orientation + sRGB encode alone: %.1f ms per image "
-              "and thread, against %.1f ms for the whole floor)\n",
-              rate(encode), range(encode).c_str(), 2e3 / rate(encode), 2e3 / rate(floor));
-  std::printf("memory speed    %.1f images/s %s (plain float -> byte loop over the same images: %.1f ms "
-              "per image and thread)\n", rate(memory), range(memory).c_str(), 2e3 / rate(memory));
-  std::printf("ratio           %.2f: output stage / floor (goal >= 0.9)\n", rate(ours) / rate(floor));
-  std::printf("page faults     %.0f per image (hogel's output stage), %.0f (floor); whole runs "
-              "(scene, trace, resample, output): %.1f per further hogel\n",
-              ours_faults / rounds, floor_faults / rounds, render_faults);
+  std::printf("hogel_bench_output: %zu images of %dx%d (%.0f MB of 8-bit RGB), %d rounds, 2 threads, "
+              "images/s median [range]\n", n, files[0].width, files[0].height, mb, rounds);
+  std::printf("%-6s %-8s %-24s %-24s %-6s %s\n", "format", "compr.", "output stage", "floor", "ratio",
+              "faults/image (ours, floor)");
+  struct Case {
+    FileFormat format;
+    Compression compression;
+  };
+  const Case cases[] = {{FileFormat::kTiff, Compression::kLzw},     {FileFormat::kTiff, Compression::kNone},
+                        {FileFormat::kTiff, Compression::kDeflate}, {FileFormat::kPng, Compression::kDeflate},
+                        {FileFormat::kExr, Compression::kZip},      {FileFormat::kExr, Compression::kNone}};
+  std::vector<double> encode, memory;
+  for (const Case& c : cases) {
+    if (!only_format.empty() && only_format != NameOf(c.format)) continue;
+    OutputSpec spec = base_spec;
+    spec.format = c.format;
+    spec.compression = c.compression;
+    spec.encode.half_float = c.format == FileFormat::kExr;
+    std::vector<double> ours, floor;
+    double ours_faults = 0, floor_faults = 0;
+    for (int round = 0; round < rounds; ++round) {
+      const fs::path a = tmp / ("hogel-" + std::to_string(round)), b = tmp / ("floor-" + std::to_string(round));
+      fs::create_directories(b);
+      {
+        const OutputDir dir = OutputDir::Open(a.string(), true);
+        Journal journal(dir, kJournalName, stats.job_hash);
+        HogelFileWriter writer(spec, dir, &journal);
+        const long f0 = MinorFaults();
+        ours.push_back(Timed(n, [&](size_t i) { writer.Consume(index[i], canonical[i], nullptr); }));
+        ours_faults += double(MinorFaults() - f0) / double(n);
+      }
+      if (c.format == FileFormat::kTiff && c.compression == Compression::kLzw) {
+        // hogel's orientation + sRGB encode alone, into an image each thread reuses.
+        encode.push_back(Timed(n, [&](size_t i) {
+          thread_local EncodedImage mine;
+          EncodeInto(canonical[i], spec.encode, &mine);
+        }));
+        // Memory speed for that step: a plain linear float -> byte conversion of the same
+        // images (reads the floats, writes the bytes, nothing else).
+        memory.push_back(Timed(n, [&](size_t i) {
+          thread_local std::vector<uint8_t> bytes;
+          const std::vector<float>& px = canonical[i].pixels;
+          bytes.resize(px.size());
+          for (size_t k = 0; k < px.size(); ++k) bytes[k] = uint8_t(std::min(px[k], 1.0f) * 255.0f + 0.5f);
+        }));
+      }
+      const long f1 = MinorFaults();
+      floor.push_back(Timed(n, [&](size_t i) {
+        const std::string path = (b / ("hogel_" + std::to_string(i) + "." + FormatExtension(c.format))).string();
+        if (c.format == FileFormat::kTiff) {
+          FloorTiff(path, files[i], c.compression == Compression::kLzw ? COMPRESSION_LZW
+                                    : c.compression == Compression::kNone ? COMPRESSION_NONE
+                                                                          : COMPRESSION_ADOBE_DEFLATE);
+        } else if (c.format == FileFormat::kPng) {
+          FloorPng(path, files[i]);
+        } else {
+          FloorExr(path, halves[i], files[i].width, files[i].height, c.compression == Compression::kZip);
+        }
+      }));
+      floor_faults += double(MinorFaults() - f1) / double(n);
+      if (c.format == FileFormat::kTiff) {
+        // The same pixels: hogel's re-encode of the decoded images is the image decoded.
+        const Decoded back = ReadTiff((a / HogelFilePath(spec, index[n / 2])).string());
+        if (back.rgb != files[n / 2].rgb) {
+          std::fprintf(stderr, "hogel_bench_output: hogel's re-encode differs from the decoded file\n");
+          return 1;
+        }
+      }
+      fs::remove_all(a);
+      fs::remove_all(b);
+    }
+    char ours_text[64], floor_text[64];
+    std::snprintf(ours_text, sizeof ours_text, "%.1f %s", rate(ours), range(ours).c_str());
+    std::snprintf(floor_text, sizeof floor_text, "%.1f %s", rate(floor), range(floor).c_str());
+    std::printf("%-6s %-8s %-24s %-24s %-6.2f %.0f, %.0f\n", NameOf(c.format).c_str(),
+                NameOf(c.compression).c_str(), ours_text, floor_text, rate(ours) / rate(floor),
+                ours_faults / rounds, floor_faults / rounds);
+    std::fflush(stdout);
+  }
+  if (!encode.empty()) {
+    std::printf("8-bit encode    %.1f images/s %s: hogel's orientation + sRGB encode alone, %.1f ms per "
+                "image and thread\n", rate(encode), range(encode).c_str(), 2e3 / rate(encode));
+    std::printf("memory speed    %.1f images/s %s: a plain float -> byte loop over the same images, "
+                "%.1f ms (the floors start from decoded bytes and never read the floats)\n",
+                rate(memory), range(memory).c_str(), 2e3 / rate(memory));
+  }
+  std::printf("page faults     whole runs (scene, trace, resample, output): %.1f per further hogel\n",
+              render_faults);
   fs::remove_all(tmp);
   return 0;
 }

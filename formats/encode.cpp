@@ -153,6 +153,33 @@ bool HasAvx2() {
 
 bool SrgbSimdAvailable() { return HasAvx2(); }
 
+namespace {
+
+bool HasF16c() {
+  static const bool f16c = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("f16c");
+  return f16c;
+}
+
+__attribute__((target("avx2,f16c"))) void HalfBitsF16c(const float* values, uint16_t* bits,
+                                                       size_t n) {
+  const __m256 zero = _mm256_setzero_ps();
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    // max(v, 0) with 0 as the second operand: NaN gives 0, as std::max(0.0f, v) does.
+    const __m256 v = _mm256_max_ps(_mm256_loadu_ps(values + i), zero);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(bits + i),
+                     _mm256_cvtps_ph(v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC));
+  }
+  for (; i < n; ++i) bits[i] = Imath::half(std::max(0.0f, values[i])).bits();
+}
+
+}  // namespace
+
+void HalfBits(const float* values, uint16_t* bits, size_t n, bool simd) {
+  if (simd && HasF16c()) return HalfBitsF16c(values, bits, n);
+  for (size_t i = 0; i < n; ++i) bits[i] = Imath::half(std::max(0.0f, values[i])).bits();
+}
+
 void QuantizeSrgb8(const float* values, uint8_t* codes, size_t n, bool simd) {
   const SrgbQuantizer& quantize = Quantizer(8);
   if (simd && HasAvx2()) return quantize.Quantize8Avx2(values, codes, n);
@@ -192,7 +219,7 @@ void EncodeInto(const ImageF& img, const EncodeSpec& spec, EncodedImage* out_ima
         out.width > 1 ? (ptrdiff_t(r1 - r0) * img.width + (c1 - c0)) * img.channels : 0;
     const float* p = img.Pixel(c0, r0);
     const size_t row_start = size_t(y) * out.width * channels;
-    if (!gray && !half && !wide) {  // the common case: 8-bit RGB, a file row at a time
+    if (!gray && (half || !wide)) {  // 8-bit RGB (the common case) or half RGB, a row at a time
       const float* values = p;
       if (step != 3) {  // rotated or mirrored: the row's pixels gathered in file order first
         float* dst = row.data();
@@ -203,7 +230,11 @@ void EncodeInto(const ImageF& img, const EncodeSpec& spec, EncodedImage* out_ima
         }
         values = row.data();
       }
-      QuantizeSrgb8(values, u8 + row_start, size_t(out.width) * 3, true);
+      if (half) {
+        HalfBits(values, u16 + row_start, size_t(out.width) * 3, true);
+      } else {
+        QuantizeSrgb8(values, u8 + row_start, size_t(out.width) * 3, true);
+      }
       continue;
     }
     size_t o_index = row_start;

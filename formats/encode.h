@@ -60,6 +60,9 @@ float DepthFromCode(uint16_t code, double scale_mm);
 // codes either way (tested), so files do not depend on the machine.
 void QuantizeSrgb8(const float* values, uint8_t* codes, size_t n, bool simd);
 bool SrgbSimdAvailable();
+// EXR's half floats of linear values (negatives and NaN as 0): Imath's rounding, through F16C where
+// the CPU has it (the same bits either way, tested).
+void HalfBits(const float* values, uint16_t* bits, size_t n, bool simd);
 
 // sRGB transfer functions on [0, 1].
 float LinearToSrgb(float v);

@@ -123,6 +123,23 @@ TEST(Encode, SimdQuantisationEqualsScalar) {
   }
 }
 
+// EXR's half floats through F16C are Imath's, for a stride through every float (both signs,
+// denormals, overflow to infinity) and NaN.
+TEST(Encode, SimdHalfFloatsEqualImath) {
+  std::vector<float> v;
+  for (uint64_t bits = 0; bits <= 0xFFFFFFFFull; bits += 4099) {
+    float f;
+    const uint32_t b = uint32_t(bits);
+    std::memcpy(&f, &b, 4);
+    v.push_back(f);
+  }
+  for (float f : {65504.0f, 65520.0f, 65519.99f, 5.96e-8f, 2.98e-8f, 1.0f, 0.0f}) v.push_back(f);
+  std::vector<uint16_t> simd(v.size()), scalar(v.size());
+  HalfBits(v.data(), simd.data(), v.size(), true);
+  HalfBits(v.data(), scalar.data(), v.size(), false);
+  for (size_t i = 0; i < v.size(); ++i) ASSERT_EQ(simd[i], scalar[i]) << "value " << v[i];
+}
+
 TEST(Encode, FlipsAndRotationsMoveThePixelsTheProfileSays) {
   const int w = 5, h = 3;
   ImageF img = Labelled(w, h);
