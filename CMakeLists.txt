@@ -58,6 +58,10 @@ endif()
 # Every module's headers are included as "module/file.h" from the top of the tree.
 add_library(hogel_includes INTERFACE)
 target_include_directories(hogel_includes INTERFACE ${PROJECT_SOURCE_DIR})
+# Math functions need not set errno (nothing here reads it after a math call): sqrt becomes one
+# instruction that the packet loops vectorise, instead of a call on the slow path. Results are
+# unchanged (sqrt is correctly rounded either way); this is not -ffast-math.
+target_compile_options(hogel_includes INTERFACE -fno-math-errno)
 # JSON_DISABLE_ENUM_SERIALIZATION: an enum written to JSON must be written by name (NameOf);
 # nlohmann would otherwise write its number without a word.
 target_compile_definitions(hogel_includes INTERFACE JSON_DISABLE_ENUM_SERIALIZATION=1

@@ -37,7 +37,7 @@ namespace hogel {
 namespace {
 
 // The self-comparison (labelled so in the output): the same triangles in a bare Embree scene
-// (same build quality), the lines set up by hogel's own Window::Direction and RayScene::SetLine,
+// (same build quality), the lines set up by hogel's own PencilDirection and RayScene::SetLines,
 // rtcIntersect16 on every 4 x 4 block (culled packets included) with the coherent flag. It shares
 // hogel's line set-up, so it is not a floor; the independent loop below is.
 class RawEmbree {
@@ -73,8 +73,10 @@ class RawEmbree {
     ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     for (int by = 0; by < w.height; by += 4)
       for (int bx = 0; bx < w.width; bx += 4) {
+        LaneDirs dirs;
+        for (int k = 0; k < 16; ++k) dirs.Set(k, PencilDirection(w, bx + (k & 3), by + (k >> 2), 0, 0, 1));
+        bounds.SetLines(p, dirs, 16, &packet);
         for (int k = 0; k < 16; ++k) {
-          bounds.SetLine(p, Window::Direction(w.PixelToTan(bx + (k & 3), by + (k >> 2))), k, &packet);
           rh.ray.org_x[k] = packet.ox[k];
           rh.ray.org_y[k] = packet.oy[k];
           rh.ray.org_z[k] = packet.oz[k];

@@ -26,6 +26,18 @@ struct LinePacket {
   alignas(64) float t_enter[16];  // distance from the line's point (the hogel centre) to the origin
 };
 
+// The emitted directions (unit vectors) of up to 16 lines, one per lane, in float: the form every
+// tracer sets its lines up in, so that a packet's set-up is a few vector instructions.
+struct LaneDirs {
+  alignas(64) float x[16], y[16], z[16];
+  void Set(int k, const glm::vec3& d) {
+    x[k] = d.x;
+    y[k] = d.y;
+    z[k] = d.z;
+  }
+  void Set(int k, const glm::dvec3& d) { Set(k, glm::vec3(d)); }
+};
+
 // Depth of a sample: the distance along its line from the line's point on the plate to the surface
 // it met, measured into the scene (toward -d): positive behind the plate, negative in front of
 // it, +infinity for the background. The hit point is p - depth * d, its z is -depth * d.z.
@@ -50,10 +62,14 @@ class RayScene {
   const glm::vec3& Background() const { return scene_.background; }
   double BuildSeconds() const { return build_seconds_; }
 
-  // Where the line through `p` with emitted direction `d` (unit) enters the bounding sphere from
-  // the +d side: sets the lane of `packet` (origin, t_far) and returns true, or returns false
-  // when the line misses the bounds (README, "Geometry conventions": start where the line enters the scene).
-  bool SetLine(const glm::dvec3& p, const glm::dvec3& d, int lane, LinePacket* packet) const;
+  // Sets up lanes [0, lanes) of `packet` (the others invalid): lane k is the line through `p`
+  // (one point for all lanes) or points[k] (one per lane) with emitted direction dirs[k]. Each
+  // starts where it enters the bounding sphere from the +d side (README, "Geometry conventions":
+  // start where the line enters the scene) and is invalid when it misses the sphere. Returns the
+  // number of valid lanes. Float arithmetic over the 16 lanes; the point's offset from the
+  // sphere's centre in double.
+  int SetLines(const glm::dvec3& p, const LaneDirs& dirs, int lanes, LinePacket* packet) const;
+  int SetLines(const glm::dvec3* points, const LaneDirs& dirs, int lanes, LinePacket* packet) const;
 
   // Traces the packet's valid lanes and writes each lane's linear RGB radiance (the background
   // for invalid lanes and misses) and, when `depth` is given, its depth (above).
@@ -74,31 +90,68 @@ class RayScene {
   double build_seconds_ = 0.0;
 };
 
-// Inline: called once per line by every tracer.
-inline bool RayScene::SetLine(const glm::dvec3& p, const glm::dvec3& d, int lane,
-                              LinePacket* packet) const {
-  // |p + t d - C|^2 = R^2 with |d| = 1: t^2 + 2 b t + c = 0.
-  glm::dvec3 pc = p - bound_center_;
-  double b = glm::dot(d, pc);
-  double c = glm::dot(pc, pc) - bound_radius_ * bound_radius_;
-  double disc = b * b - c;
-  if (!(disc > 0)) {
-    packet->valid[lane] = 0;
-    return false;
+namespace ray_scene_detail {
+
+// Lane k of the packet from its offset (qx, qy, qz)[k] = point - sphere centre, the point itself
+// (px, py, pz)[k] and its direction. The entry distance t solves |q + t d|^2 = R^2 with |d| = 1;
+// the discriminant is R^2 - |q - (q.d) d|^2 (the squared distance of the line from the centre
+// subtracted: no cancellation between two large squares far from the sphere).
+// kStride 0: one point for all lanes, 1: one per lane.
+template <int kStride>
+inline int SetLanes(const float* qx, const float* qy, const float* qz, const float* px,
+                    const float* py, const float* pz, const LaneDirs& d, int lanes, float r2,
+                    LinePacket* packet) {
+  int valid = 0;
+  for (int k = 0; k < 16; ++k) {
+    const int i = k * kStride;
+    const float b = d.x[k] * qx[i] + d.y[k] * qy[i] + d.z[k] * qz[i];
+    const float ex = qx[i] - b * d.x[k], ey = qy[i] - b * d.y[k], ez = qz[i] - b * d.z[k];
+    const float disc = r2 - (ex * ex + ey * ey + ez * ez);
+    // Branch-free, so that the loop vectorises (GCC turns a clamp before the square root into a
+    // branch it cannot if-convert): a missed lane gets valid 0 and values nobody reads.
+    const int in = int(k < lanes) & int(disc > 0.0f);
+    const float root = std::sqrt(std::fabs(disc));
+    const float t_enter = root - b;  // the intersection farthest along +d: where the line enters
+    packet->valid[k] = -in;
+    packet->ox[k] = px[i] + t_enter * d.x[k];
+    packet->oy[k] = py[i] + t_enter * d.y[k];
+    packet->oz[k] = pz[i] + t_enter * d.z[k];
+    packet->dx[k] = d.x[k];
+    packet->dy[k] = d.y[k];
+    packet->dz[k] = d.z[k];
+    packet->t_far[k] = 2.0f * root;
+    packet->t_enter[k] = t_enter;
+    valid += in;
   }
-  double root = std::sqrt(disc);
-  double t_enter = -b + root;  // the intersection farthest along +d: where the line enters
-  glm::dvec3 o = p + t_enter * d;
-  packet->valid[lane] = -1;
-  packet->ox[lane] = float(o.x);
-  packet->oy[lane] = float(o.y);
-  packet->oz[lane] = float(o.z);
-  packet->dx[lane] = float(d.x);
-  packet->dy[lane] = float(d.y);
-  packet->dz[lane] = float(d.z);
-  packet->t_far[lane] = float(2.0 * root);
-  packet->t_enter[lane] = float(t_enter);
-  return true;
+  return valid;
+}
+
+}  // namespace ray_scene_detail
+
+// Inline: called once per packet by every tracer.
+inline int RayScene::SetLines(const glm::dvec3& p, const LaneDirs& dirs, int lanes,
+                              LinePacket* packet) const {
+  const glm::dvec3 q = p - bound_center_;
+  const float qx = float(q.x), qy = float(q.y), qz = float(q.z);
+  const float px = float(p.x), py = float(p.y), pz = float(p.z);
+  return ray_scene_detail::SetLanes<0>(&qx, &qy, &qz, &px, &py, &pz, dirs, lanes,
+                                       float(bound_radius_ * bound_radius_), packet);
+}
+
+inline int RayScene::SetLines(const glm::dvec3* points, const LaneDirs& dirs, int lanes,
+                              LinePacket* packet) const {
+  alignas(64) float qx[16] = {}, qy[16] = {}, qz[16] = {}, px[16] = {}, py[16] = {}, pz[16] = {};
+  for (int k = 0; k < lanes; ++k) {
+    const glm::dvec3 q = points[k] - bound_center_;
+    qx[k] = float(q.x);
+    qy[k] = float(q.y);
+    qz[k] = float(q.z);
+    px[k] = float(points[k].x);
+    py[k] = float(points[k].y);
+    pz[k] = float(points[k].z);
+  }
+  return ray_scene_detail::SetLanes<1>(qx, qy, qz, px, py, pz, dirs, lanes,
+                                       float(bound_radius_ * bound_radius_), packet);
 }
 
 }  // namespace hogel

@@ -9,23 +9,12 @@ WindowTracer::WindowTracer(const RayScene& scene, const Window& window, int supe
 
 namespace {
 
-// The packet loop: lane k is the line through point(k) with emitted direction dir(k).
-template <typename Point, typename Dir>
-void TraceLanes(const RayScene& scene, Point point, Dir dir, int lanes, float weight,
+// The packet loop: the packet is set up; lanes [0, lanes) add (or write) their radiance.
+void TraceLanes(const RayScene& scene, LinePacket& packet, int any, int lanes, float weight,
                 float* const* outs, bool add, TraceCounters* counters, float* const* depth_outs) {
-  LinePacket packet;
   glm::vec3 radiance[16];
   alignas(64) float depth[16];
-  int any = 0;
-  for (int k = 0; k < 16; ++k) {
-    if (k >= lanes) {
-      packet.valid[k] = 0;
-    } else if (scene.SetLine(point(k), dir(k), k, &packet)) {
-      ++any;
-    } else {
-      ++counters->culled;
-    }
-  }
+  counters->culled += lanes - any;
   if (any > 0) {
     scene.Trace16(packet, radiance, depth_outs ? depth : nullptr);
     counters->traced += any;
@@ -44,32 +33,40 @@ void TraceLanes(const RayScene& scene, Point point, Dir dir, int lanes, float we
   }
 }
 
+LaneDirs ToLaneDirs(const glm::dvec3* dirs, int lanes) {
+  LaneDirs d;
+  for (int k = 0; k < 16; ++k) d.Set(k, k < lanes ? dirs[k] : glm::dvec3(0, 0, 1));
+  return d;
+}
+
 }  // namespace
+
+void TracePacket(const RayScene& scene, const glm::dvec3& p, const LaneDirs& dirs, int lanes,
+                 float weight, float* const* outs, TraceCounters* counters, float* const* depth_outs) {
+  LinePacket packet;
+  const int any = scene.SetLines(p, dirs, lanes, &packet);
+  TraceLanes(scene, packet, any, lanes, weight, outs, true, counters, depth_outs);
+}
 
 void TracePacket(const RayScene& scene, const glm::dvec3& p, const glm::dvec3* dirs, int lanes,
                  float weight, float* const* outs, TraceCounters* counters, float* const* depth_outs) {
-  TraceLanes(scene, [&](int) -> const glm::dvec3& { return p; },
-             [&](int k) -> const glm::dvec3& { return dirs[k]; }, lanes, weight, outs, true,
-             counters, depth_outs);
+  TracePacket(scene, p, ToLaneDirs(dirs, lanes), lanes, weight, outs, counters, depth_outs);
 }
 
 void TraceParallelLines(const RayScene& scene, const glm::dvec3* points, const glm::dvec3& d,
                         int lanes, float* const* outs, TraceCounters* counters) {
-  TraceLanes(scene, [&](int k) -> const glm::dvec3& { return points[k]; },
-             [&](int) -> const glm::dvec3& { return d; }, lanes, 1.0f, outs, false, counters, nullptr);
+  LaneDirs dirs = {};
+  for (int k = 0; k < 16; ++k) dirs.Set(k, d);
+  LinePacket packet;
+  const int any = scene.SetLines(points, dirs, lanes, &packet);
+  TraceLanes(scene, packet, any, lanes, 1.0f, outs, false, counters, nullptr);
 }
 
 void TraceLines(const RayScene& scene, const glm::dvec3* points, const glm::dvec3* dirs, int lanes,
                 float weight, float* const* outs, TraceCounters* counters, float* const* depth_outs) {
-  TraceLanes(scene, [&](int k) -> const glm::dvec3& { return points[k]; },
-             [&](int k) -> const glm::dvec3& { return dirs[k]; }, lanes, weight, outs, true,
-             counters, depth_outs);
-}
-
-glm::dvec3 PencilDirection(const Window& window, int x, int y, int sx, int sy, int n) {
-  // Sub-sample offset inside the pixel, in pixel units, centred on the pixel centre.
-  const double ox = (sx + 0.5) / n - 0.5, oy = (sy + 0.5) / n - 0.5;
-  return Window::Direction(window.PixelToTan(x + ox, y + oy));
+  LinePacket packet;
+  const int any = scene.SetLines(points, ToLaneDirs(dirs, lanes), lanes, &packet);
+  TraceLanes(scene, packet, any, lanes, weight, outs, true, counters, depth_outs);
 }
 
 void WindowTracer::Render(const glm::dvec3& p, ImageF* out, TraceCounters* counters, ImageF* depth) const {
@@ -80,20 +77,35 @@ void WindowTracer::Render(const glm::dvec3& p, ImageF* out, TraceCounters* count
     std::fill(depth->pixels.begin(), depth->pixels.end(), kBackgroundDepth);
   }
   const float weight = 1.0f / float(n * n);
-  glm::dvec3 dirs[16];
+  const PencilGrid pencils(window_, n);
+  LaneDirs dirs = {};
   float* outs[16];
   float* depth_outs[16];
+  int lane_x[16], lane_y[16];
   for (int by = 0; by < h; by += 4) {
     for (int bx = 0; bx < w; bx += 4) {
+      // The block's pixels, row by row (a block at the right or bottom edge has fewer).
+      int lanes = 0;
+      for (int k = 0; k < 16; ++k) {
+        const int x = bx + (k & 3), y = by + (k >> 2);
+        if (x >= w || y >= h) continue;
+        lane_x[lanes] = x;
+        lane_y[lanes] = y;
+        if (depth) depth_outs[lanes] = depth->Pixel(x, y);
+        outs[lanes++] = out->Pixel(x, y);
+      }
       for (int sy = 0; sy < n; ++sy) {
         for (int sx = 0; sx < n; ++sx) {
-          int lanes = 0;
+          alignas(64) float tx[16], ty[16];
           for (int k = 0; k < 16; ++k) {
-            int x = bx + (k & 3), y = by + (k >> 2);
-            if (x >= w || y >= h) continue;
-            dirs[lanes] = PencilDirection(window_, x, y, sx, sy, n);
-            if (depth) depth_outs[lanes] = depth->Pixel(x, y);
-            outs[lanes++] = out->Pixel(x, y);
+            tx[k] = pencils.TanX(k < lanes ? lane_x[k] : bx, sx);
+            ty[k] = pencils.TanY(k < lanes ? lane_y[k] : by, sy);
+          }
+          for (int k = 0; k < 16; ++k) {  // PencilGrid::Unit, 16 lanes at once
+            const float inv = 1.0f / std::sqrt(tx[k] * tx[k] + ty[k] * ty[k] + 1.0f);
+            dirs.x[k] = tx[k] * inv;
+            dirs.y[k] = ty[k] * inv;
+            dirs.z[k] = inv;
           }
           TracePacket(scene_, p, dirs, lanes, weight, outs, counters, depth ? depth_outs : nullptr);
         }
@@ -106,7 +118,8 @@ void WindowTracer::RenderPixels(const glm::dvec3& p, const std::vector<uint32_t>
                                 TraceCounters* counters, ImageF* depth) const {
   const int w = window_.width, n = supersample_;
   const float weight = 1.0f / float(n * n);
-  glm::dvec3 dirs[16];
+  const PencilGrid pencils(window_, n);
+  LaneDirs dirs = {};
   float* outs[16];
   float* depth_outs[16];
   for (size_t base = 0; base < pixels.size(); base += 16) {
@@ -121,7 +134,7 @@ void WindowTracer::RenderPixels(const glm::dvec3& p, const std::vector<uint32_t>
       for (int sx = 0; sx < n; ++sx) {
         for (int k = 0; k < lanes; ++k) {
           const int x = int(pixels[base + k] % uint32_t(w)), y = int(pixels[base + k] / uint32_t(w));
-          dirs[k] = PencilDirection(window_, x, y, sx, sy, n);
+          dirs.Set(k, pencils.Direction(x, y, sx, sy));
         }
         TracePacket(scene_, p, dirs, lanes, weight, outs, counters, depth ? depth_outs : nullptr);
       }

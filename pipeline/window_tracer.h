@@ -5,7 +5,10 @@
 // lanes are coherent. The block order is fixed, so results do not depend on the thread count.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 #include "common/image.h"
@@ -24,6 +27,10 @@ struct TraceCounters {
 // depth_outs[k] becomes the smaller of itself and the lane's depth (pipeline/ray_scene.h: the
 // nearest surface of a pixel's sub-samples). Lines that miss the scene bounds get the background
 // without being traced. The one packet loop of all methods.
+void TracePacket(const RayScene& scene, const glm::dvec3& p, const LaneDirs& dirs, int lanes,
+                 float weight, float* const* outs, TraceCounters* counters,
+                 float* const* depth_outs = nullptr);
+// The same with the directions in double (converted to float per packet).
 void TracePacket(const RayScene& scene, const glm::dvec3& p, const glm::dvec3* dirs, int lanes,
                  float weight, float* const* outs, TraceCounters* counters,
                  float* const* depth_outs = nullptr);
@@ -38,9 +45,42 @@ void TraceLines(const RayScene& scene, const glm::dvec3* points, const glm::dvec
                 float weight, float* const* outs, TraceCounters* counters,
                 float* const* depth_outs = nullptr);
 
-// The direction of sub-sample (sx, sy) of n x n spread uniformly, in window coordinates, across
-// pixel (x, y)'s pencil (n = 1: the pixel centre). The one supersampling rule of every tracer.
-glm::dvec3 PencilDirection(const Window& window, int x, int y, int sx, int sy, int n);
+// The directions of the n x n sub-samples spread uniformly, in window coordinates, across each
+// pixel's pencil (n = 1: the pixel centre), as every tracer traces them: window coordinates in
+// double, the unit vector in float. The one supersampling rule of every tracer; the sizes and
+// offsets are computed once, so that the window tracer's packet loop is a few multiply-adds and a
+// square root per line.
+class PencilGrid {
+ public:
+  PencilGrid(const Window& window, int n)
+      : tan_x_(-window.tan_half_x), tan_y_(window.tan_half_y), size_(window.PixelSizeTan()) {
+    if (n < 1 || n > kMaxSub) throw std::logic_error("PencilGrid: more sub-samples than it holds");
+    for (int s = 0; s < n; ++s) offset_[s] = (s + 0.5) / n - 0.5;
+  }
+  // Window coordinates of sub-sample sx of column x and sy of row y: PixelToTan at the pixel
+  // centre plus the sub-sample's offset.
+  float TanX(int x, int sx) const { return float(tan_x_ + ((x + offset_[sx]) + 0.5) * size_.x); }
+  float TanY(int y, int sy) const { return float(tan_y_ - ((y + offset_[sy]) + 0.5) * size_.y); }
+  // The unit direction of window coordinates (tx, ty).
+  static glm::vec3 Unit(float tx, float ty) {
+    const float inv = 1.0f / std::sqrt(tx * tx + ty * ty + 1.0f);
+    return {tx * inv, ty * inv, inv};
+  }
+  // Sub-sample (sx, sy) of pixel (x, y).
+  glm::vec3 Direction(int x, int y, int sx, int sy) const { return Unit(TanX(x, sx), TanY(y, sy)); }
+  // Sub-samples per axis: jobs allow 16 (jobs/job.cpp), as does the preview's printer floor.
+  static constexpr int kMaxSub = 16;
+
+ private:
+  double tan_x_, tan_y_;
+  glm::dvec2 size_;
+  double offset_[kMaxSub] = {};
+};
+
+// One sub-sample's direction (PencilGrid, for callers that need a single one).
+inline glm::vec3 PencilDirection(const Window& window, int x, int y, int sx, int sy, int n) {
+  return PencilGrid(window, n).Direction(x, y, sx, sy);
+}
 
 class WindowTracer {
  public:

@@ -78,10 +78,9 @@ TEST(Depth, SingleRaysAndPacketsReportTheSameDepth) {
   const RayScene scene(desc);
   const Window w = TinyWindow();
   LinePacket packet;
-  int valid = 0;
-  for (int k = 0; k < 16; ++k) {
-    valid += scene.SetLine({1.5, -0.5, 0}, PencilDirection(w, 8 + 3 * k, 20 + k, 0, 0, 1), k, &packet);
-  }
+  LaneDirs dirs;
+  for (int k = 0; k < 16; ++k) dirs.Set(k, PencilDirection(w, 8 + 3 * k, 20 + k, 0, 0, 1));
+  const int valid = scene.SetLines({1.5, -0.5, 0}, dirs, 16, &packet);
   ASSERT_GT(valid, 8);
   glm::vec3 a[16], b[16];
   float da[16], db[16];

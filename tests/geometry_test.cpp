@@ -324,9 +324,9 @@ TEST(Geometry, PacketsAgreeWithSingleRays) {
     for (int y = 0; y < window.height; y += 4)
       for (int x = 0; x < window.width; x += 4) {
         LinePacket packet;
-        for (int k = 0; k < 16; ++k)
-          scene.SetLine(p, Window::Direction(window.PixelToTan(x + (k & 3), y + (k >> 2))), k,
-                        &packet);
+        LaneDirs dirs;
+        for (int k = 0; k < 16; ++k) dirs.Set(k, PencilDirection(window, x + (k & 3), y + (k >> 2), 0, 0, 1));
+        scene.SetLines(p, dirs, 16, &packet);
         glm::vec3 a[16], b[16];
         scene.Trace16(packet, a);
         scene.Trace1(packet, b);
