@@ -1,9 +1,18 @@
 // Benchmark: preview views per second for a 150 x 150-hogel hologram at the seed printer's
 // 1280 x 1024, with and without pupil sampling. The hologram is rendered once into a cache folder
-// (2PP 320 x 256 on the duck, LZW TIFF; ~2 GB) and reused.
+// (2PP 320 x 256 on the duck, LZW TIFF; ~2 GB) and reused. First, a pinhole view against a decode
+// floor (a plain libtiff loop reading, hashing and decoding every file), interleaved.
 //
 //   hogel_bench_preview [--hogels N] [--cache DIR]
+#include <tiffio.h>
+#include <xxhash.h>
+
+#include <algorithm>
+#include <atomic>
 #include <cstdio>
+#include <cstdlib>
+#include <thread>
+#include <vector>
 #include <filesystem>
 #include <string>
 
@@ -45,6 +54,51 @@ int Main(int argc, char** argv) {
   PrintedHologram h = PrintedHologram::Open(cache);
   std::printf("%dx%d hogels of 1280x1024, %d threads; every view reads every hogel once per batch\n",
               n, n, ThreadsInUse());
+  // The decode floor, interleaved with one pinhole view: every hogel file read, hashed (XXH3, as
+  // the preview verifies each file) and decoded by a plain libtiff loop into a buffer each thread
+  // keeps, on as many threads; nothing of hogel's but the list of files.
+  {
+    std::vector<std::string> paths;
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < n; ++c) paths.push_back(h.FileOf({c, r}).first);
+    std::vector<double> floor_s, view_s;
+    for (int round = 0; round < 3; ++round) {
+      Stopwatch f;
+      std::atomic<size_t> next{0};
+      auto worker = [&] {
+        std::vector<char> bytes;
+        std::vector<uint8_t> pixels;
+        for (size_t i; (i = next++) < paths.size();) {
+          FILE* file = std::fopen(paths[i].c_str(), "rb");
+          std::fseek(file, 0, SEEK_END);
+          bytes.resize(size_t(std::ftell(file)));
+          std::fseek(file, 0, SEEK_SET);
+          if (std::fread(bytes.data(), 1, bytes.size(), file) != bytes.size()) std::abort();
+          std::fclose(file);
+          volatile uint64_t sum = XXH3_64bits(bytes.data(), bytes.size());
+          (void)sum;
+          TIFF* tif = TIFFOpen(paths[i].c_str(), "r");
+          pixels.resize(size_t(TIFFStripSize(tif)));
+          for (tstrip_t s = 0; s < TIFFNumberOfStrips(tif); ++s) {
+            TIFFReadEncodedStrip(tif, s, pixels.data(), tmsize_t(pixels.size()));
+          }
+          TIFFClose(tif);
+        }
+      };
+      std::vector<std::thread> threads;
+      for (int t = 0; t < ThreadsInUse(); ++t) threads.emplace_back(worker);
+      for (std::thread& t : threads) t.join();
+      floor_s.push_back(f.Seconds());
+      Stopwatch v;
+      SynthesizeViews(h, {{0, 0, 1500}}, {0, 1}, nullptr);
+      view_s.push_back(v.Seconds());
+    }
+    std::sort(floor_s.begin(), floor_s.end());
+    std::sort(view_s.begin(), view_s.end());
+    std::printf("  decode floor (libtiff, read + XXH3 + decode every file) %.1f s, 1 pinhole view %.1f s: "
+                "ratio %.2f (medians of 3, interleaved; goal >= 0.9)\n",
+                floor_s[1], view_s[1], floor_s[1] / view_s[1]);
+  }
   std::vector<glm::dvec3> sweep;
   for (int r = 0; r < 5; ++r)
     for (int c = 0; c < 7; ++c) sweep.push_back({(c - 3) * 150.0, (r - 2) * 150.0, 1500.0});

@@ -34,6 +34,18 @@ void FileToCanonical(const Orientation& o, int cw, int ch, int x, int y, int* c,
   *r = o.flip_y ? ch - 1 - fy : fy;
 }
 
+void CanonicalToFile(const Orientation& o, int cw, int ch, int c, int r, int* x, int* y) {
+  // Flip into F (cw x ch), then rotate clockwise into the file: FileToCanonical run backwards.
+  const int fx = o.flip_x ? cw - 1 - c : c;
+  const int fy = o.flip_y ? ch - 1 - r : r;
+  switch (o.rotate_deg) {
+    case 90: *x = ch - 1 - fy; *y = fx; break;
+    case 180: *x = cw - 1 - fx; *y = ch - 1 - fy; break;
+    case 270: *x = fy; *y = cw - 1 - fx; break;
+    default: *x = fx; *y = fy; break;
+  }
+}
+
 namespace {
 
 // Exact sRGB quantisation without a pow per sample. Code k is chosen when the linear value lies

@@ -35,6 +35,9 @@ struct EncodedImage {
 // The canonical pixel (c, r) that ends up at file pixel (x, y) of an oriented image of size w x h.
 void FileToCanonical(const Orientation& o, int canonical_w, int canonical_h, int x, int y, int* c,
                      int* r);
+// Its inverse: the file pixel (x, y) that canonical pixel (c, r) of a w x h canonical image lands on.
+void CanonicalToFile(const Orientation& o, int canonical_w, int canonical_h, int c, int r, int* x,
+                     int* y);
 // Orients and encodes.
 EncodedImage Encode(const ImageF& canonical, const EncodeSpec& spec);
 // The same into `out`, reusing its storage (no fresh, zero-filled buffer per image).

@@ -110,19 +110,54 @@ tmsize_t TiffMemWrite(thandle_t h, void* data, tmsize_t n) {
   return n;
 }
 
-toff_t TiffMemSeek(thandle_t h, toff_t off, int whence) {
-  auto* t = static_cast<TiffTarget*>(h);
-  const int64_t base = whence == SEEK_CUR ? int64_t(t->pos) : whence == SEEK_END ? int64_t(t->buffer->Size()) : 0;
+// lseek's rule on a position in `size` bytes of memory (seeking past the end is allowed).
+toff_t SeekInMemory(size_t* pos, size_t size, toff_t off, int whence) {
+  const int64_t base = whence == SEEK_CUR ? int64_t(*pos) : whence == SEEK_END ? int64_t(size) : 0;
   const int64_t to = base + int64_t(off);
   if (to < 0) return toff_t(-1);
-  t->pos = size_t(to);
+  *pos = size_t(to);
   return toff_t(to);
+}
+
+toff_t TiffMemSeek(thandle_t h, toff_t off, int whence) {
+  auto* t = static_cast<TiffTarget*>(h);
+  return SeekInMemory(&t->pos, t->buffer->Size(), off, whence);
 }
 
 int TiffMemClose(thandle_t) { return 0; }
 toff_t TiffMemSize(thandle_t h) { return toff_t(static_cast<TiffTarget*>(h)->buffer->Size()); }
 int TiffMemMap(thandle_t, void**, toff_t*) { return 0; }
 void TiffMemUnmap(thandle_t, void*, toff_t) {}
+
+// Reading from memory: the file's bytes, mapped for libtiff.
+struct TiffSource {
+  const std::string* bytes;
+  size_t pos = 0;
+};
+
+tmsize_t TiffSourceRead(thandle_t h, void* data, tmsize_t n) {
+  auto* s = static_cast<TiffSource*>(h);
+  const size_t got = s->pos >= s->bytes->size() ? 0 : std::min(size_t(n), s->bytes->size() - s->pos);
+  std::memcpy(data, s->bytes->data() + s->pos, got);
+  s->pos += got;
+  return tmsize_t(got);
+}
+
+tmsize_t TiffSourceWrite(thandle_t, void*, tmsize_t) { return -1; }
+
+toff_t TiffSourceSeek(thandle_t h, toff_t off, int whence) {
+  auto* s = static_cast<TiffSource*>(h);
+  return SeekInMemory(&s->pos, s->bytes->size(), off, whence);
+}
+
+toff_t TiffSourceSize(thandle_t h) { return toff_t(static_cast<TiffSource*>(h)->bytes->size()); }
+
+int TiffSourceMap(thandle_t h, void** base, toff_t* size) {
+  auto* s = static_cast<TiffSource*>(h);
+  *base = const_cast<char*>(s->bytes->data());
+  *size = toff_t(s->bytes->size());
+  return 1;
+}
 
 // Writes the pages into `memory` when it is given, else into the file's descriptor.
 void WriteTiff(PendingFile& file, ByteBuffer* memory, const std::vector<const EncodedImage*>& pages,
@@ -377,6 +412,55 @@ std::string ImageBytesProblem(const std::string& b) {
     return "PNG file ends before its IEND chunk (truncated)";
   }
   return "";
+}
+
+bool ReadTiffFromMemory(const std::string& bytes, int width, int height, TiffImageInfo* info,
+                        std::vector<uint8_t>* codes8, std::vector<uint16_t>* codes16) {
+  InstallTiffHandlers();
+  tiff_error.clear();
+  TiffSource source{&bytes, 0};
+  TIFF* tif = TIFFClientOpen("hogel file", "r", &source, TiffSourceRead, TiffSourceWrite,
+                             TiffSourceSeek, TiffMemClose, TiffSourceSize, TiffSourceMap, TiffMemUnmap);
+  if (!tif) throw RuntimeError("TIFF: cannot open: " + tiff_error);
+  struct Closer {
+    TIFF* t;
+    ~Closer() { TIFFClose(t); }
+  } closer{tif};
+  uint32_t w = 0, h = 0;
+  uint16_t spp = 0, bits = 0, planar = PLANARCONFIG_CONTIG, photometric = 0;
+  TIFFGetField(tif, TIFFTAG_IMAGEWIDTH, &w);
+  TIFFGetField(tif, TIFFTAG_IMAGELENGTH, &h);
+  TIFFGetFieldDefaulted(tif, TIFFTAG_SAMPLESPERPIXEL, &spp);
+  TIFFGetFieldDefaulted(tif, TIFFTAG_BITSPERSAMPLE, &bits);
+  TIFFGetFieldDefaulted(tif, TIFFTAG_PLANARCONFIG, &planar);
+  const bool photometric_known = TIFFGetField(tif, TIFFTAG_PHOTOMETRIC, &photometric) == 1;
+  const uint16_t expected = spp == 1 ? PHOTOMETRIC_MINISBLACK : PHOTOMETRIC_RGB;
+  if (TIFFIsTiled(tif) || planar != PLANARCONFIG_CONTIG || (spp != 1 && spp != 3) ||
+      !photometric_known || photometric != expected ||
+      (bits != 8 && bits != 16) || int64_t(w) != width || int64_t(h) != height) {
+    return false;
+  }
+  const size_t row_bytes = size_t(w) * spp * (bits / 8), total = row_bytes * h;
+  uint8_t* out;
+  if (bits == 8) {
+    codes8->resize(total);
+    out = codes8->data();
+  } else {
+    codes16->resize(total / 2);
+    out = reinterpret_cast<uint8_t*>(codes16->data());
+  }
+  uint32_t rows_per_strip = h;
+  TIFFGetFieldDefaulted(tif, TIFFTAG_ROWSPERSTRIP, &rows_per_strip);
+  rows_per_strip = std::clamp<uint32_t>(rows_per_strip, 1, h);
+  for (uint32_t row = 0, strip = 0; row < h; row += rows_per_strip, ++strip) {
+    const size_t want = std::min<size_t>(rows_per_strip, h - row) * row_bytes;
+    if (TIFFReadEncodedStrip(tif, strip, out + row * row_bytes, tmsize_t(want)) != tmsize_t(want)) {
+      throw RuntimeError("TIFF: cannot decode strip " + std::to_string(strip) + ": " +
+                         (tiff_error.empty() ? "truncated or corrupt" : tiff_error));
+    }
+  }
+  *info = {int(w), int(h), int(spp), int(bits)};
+  return true;
 }
 
 void WriteImage(PendingFile& file, const EncodedImage& image, FileFormat format,

@@ -43,6 +43,17 @@ std::string EncodePng(const EncodedImage& image, const FileTags& tags = {});
 // header cannot make a library allocate gigabytes for a few kilobytes. Returns "" or what is
 // wrong. TIFF is left to libtiff, which checks its offsets itself.
 std::string ImageBytesProblem(const std::string& bytes);
+// A single-page TIFF decoded from memory with libtiff, which reads the strips straight from the
+// bytes (mapped, no copy), into buffers the caller reuses: 8-bit codes into *codes8 or 16-bit into
+// *codes16 (native endian), row-major and interleaved. Returns false, touching nothing, when the
+// file is not the kind hogel writes (strips, contiguous, 1 or 3 samples of 8 or 16 bits) or not
+// `width` x `height` (nothing is allocated for a size a corrupt header claims; another reader then
+// says what is wrong); throws RuntimeError with libtiff's message when it fails on the data.
+struct TiffImageInfo {
+  int width = 0, height = 0, channels = 0, bits = 0;
+};
+bool ReadTiffFromMemory(const std::string& bytes, int width, int height, TiffImageInfo* info,
+                        std::vector<uint8_t>* codes8, std::vector<uint16_t>* codes16);
 // The same, written atomically to a path (for tools and tests).
 void WriteImageFile(const std::string& path, const EncodedImage& image, FileFormat format,
                     Compression compression, const FileTags& tags = {});

@@ -148,25 +148,26 @@ void PrintedHologram::CheckFiles() const {
 
 // Reads page `page` of an opened hogel file back to the canonical image in linear light.
 struct HologramDecoder {
-  static ImageF Decode(const PrintedHologram::Layout& layout, OIIO::ImageInput* in,
-                       const std::string& path, int page, HogelIndex h) {
-    const int file_w_ = layout.file_w, file_h_ = layout.file_h;
-    const bool linear_ = layout.linear;
-    const Window& window_ = layout.window;
-    const Orientation& orientation_ = layout.orientation;
-    if (page > 0 && !in->seek_subimage(page, 0)) {
-      throw InputError(path, HogelName(h) + ": has no page " + std::to_string(page));
+  // False when the file is not a TIFF of the kind hogel writes or not of the manifest's size
+  // (then OpenImageIO decodes it, or says what is wrong).
+  static bool DecodeTiff(const PrintedHologram::Layout& layout, const std::string& bytes,
+                         const std::string& path, HogelIndex h, DecodedHogel* out) {
+    TiffImageInfo info;
+    try {
+      if (!ReadTiffFromMemory(bytes, layout.file_w, layout.file_h, &info, &out->codes8_,
+                              &out->codes16_)) {
+        return false;
+      }
+    } catch (const RuntimeError& e) {
+      throw InputError(path, HogelName(h) + ": cannot decode (truncated or corrupt?): " + e.what());
     }
-    const OIIO::ImageSpec& spec = in->spec();
-    if (spec.width != file_w_ || spec.height != file_h_) {
-      throw InputError(path, HogelName(h) + ": is " + std::to_string(spec.width) + "x" +
-                                 std::to_string(spec.height) + ", the manifest says " +
-                                 std::to_string(file_w_) + "x" + std::to_string(file_h_));
-    }
-    const int ch = spec.nchannels;
-    // Integer files are sRGB-encoded: decode them through a table, not a pow per sample.
-    const bool integer = !linear_ && (spec.format == OIIO::TypeDesc::UINT8 || spec.format == OIIO::TypeDesc::UINT16);
-    const bool wide = spec.format == OIIO::TypeDesc::UINT16;
+    Prepare(layout, info.channels, out);
+    out->kind_ = info.bits == 16 ? DecodedHogel::Kind::kCodes16 : DecodedHogel::Kind::kCodes8;
+    return true;
+  }
+
+  // The orientation, sizes and tables of a decode.
+  static void Prepare(const PrintedHologram::Layout& layout, int channels, DecodedHogel* out) {
     static const std::vector<float> lut8 = [] {
       std::vector<float> t(256);
       for (int i = 0; i < 256; ++i) t[i] = SrgbToLinear(i / 255.0f);
@@ -177,43 +178,66 @@ struct HologramDecoder {
       for (int i = 0; i < 65536; ++i) t[i] = SrgbToLinear(i / 65535.0f);
       return t;
     }();
+    out->orientation_ = layout.orientation;
+    out->canonical_w_ = layout.window.width;
+    out->canonical_h_ = layout.window.height;
+    out->file_w_ = layout.file_w;
+    out->channels_ = channels;
+    out->lut8_ = &lut8;
+    out->lut16_ = &lut16;
+  }
+
+  static void Decode(const PrintedHologram::Layout& layout, OIIO::ImageInput* in,
+                     const std::string& path, int page, HogelIndex h, DecodedHogel* out) {
+    if (page > 0 && !in->seek_subimage(page, 0)) {
+      throw InputError(path, HogelName(h) + ": has no page " + std::to_string(page));
+    }
+    const OIIO::ImageSpec& spec = in->spec();
+    if (spec.width != layout.file_w || spec.height != layout.file_h) {
+      throw InputError(path, HogelName(h) + ": is " + std::to_string(spec.width) + "x" +
+                                 std::to_string(spec.height) + ", the manifest says " +
+                                 std::to_string(layout.file_w) + "x" + std::to_string(layout.file_h));
+    }
+    const int ch = spec.nchannels;
+    // Integer files are sRGB-encoded: decoded through a table, not a pow per sample.
+    const bool integer = !layout.linear && (spec.format == OIIO::TypeDesc::UINT8 || spec.format == OIIO::TypeDesc::UINT16);
+    const bool wide = spec.format == OIIO::TypeDesc::UINT16;
     const size_t samples = size_t(spec.width) * spec.height * ch;
-    std::vector<float> raw;
-    std::vector<uint8_t> codes8;
-    std::vector<uint16_t> codes16;
+    Prepare(layout, ch, out);
     bool ok;
-    // Native integer reads: converting through OIIO's float path costs more than the decode.
+    // Native integer reads (converting through OIIO's float path costs more than the decode),
+    // into buffers kept from the last decode.
     if (integer && wide) {
-      codes16.resize(samples);
-      ok = in->read_image(page, 0, 0, ch, OIIO::TypeDesc::UINT16, codes16.data());
+      out->kind_ = DecodedHogel::Kind::kCodes16;
+      out->codes16_.resize(samples);
+      ok = in->read_image(page, 0, 0, ch, OIIO::TypeDesc::UINT16, out->codes16_.data());
     } else if (integer) {
-      codes8.resize(samples);
-      ok = in->read_image(page, 0, 0, ch, OIIO::TypeDesc::UINT8, codes8.data());
+      out->kind_ = DecodedHogel::Kind::kCodes8;
+      out->codes8_.resize(samples);
+      ok = in->read_image(page, 0, 0, ch, OIIO::TypeDesc::UINT8, out->codes8_.data());
     } else {
-      raw.resize(samples);
-      ok = in->read_image(page, 0, 0, ch, OIIO::TypeDesc::FLOAT, raw.data());
+      out->kind_ = layout.linear ? DecodedHogel::Kind::kLinear : DecodedHogel::Kind::kSrgbFloat;
+      out->raw_.resize(samples);
+      ok = in->read_image(page, 0, 0, ch, OIIO::TypeDesc::FLOAT, out->raw_.data());
     }
     if (!ok) {
       throw InputError(path, HogelName(h) + ": cannot decode (truncated or corrupt?): " +
                                  in->geterror());
     }
-    auto value = [&](size_t i) {
-      if (!integer) return linear_ ? raw[i] : SrgbToLinear(raw[i]);
-      return wide ? lut16[codes16[i]] : lut8[codes8[i]];
-    };
-    // Back to the canonical orientation, in linear light.
-    ImageF out(window_.width, window_.height, 3);
-    for (int y = 0; y < file_h_; ++y)
-      for (int x = 0; x < file_w_; ++x) {
-        int c, r;
-        FileToCanonical(orientation_, window_.width, window_.height, x, y, &c, &r);
-        const size_t base = (size_t(y) * file_w_ + x) * ch;
-        float* d = out.Pixel(c, r);
-        for (int k = 0; k < 3; ++k) d[k] = value(base + (ch >= 3 ? k : 0));
-      }
-    return out;
   }
 };
+
+namespace {
+
+// Every pixel of a decoded hogel, back to the canonical orientation in linear light.
+ImageF ToCanonical(const DecodedHogel& d) {
+  ImageF out(d.CanonicalWidth(), d.CanonicalHeight(), 3);
+  for (int r = 0; r < out.height; ++r)
+    for (int c = 0; c < out.width; ++c) d.Linear(c, r, out.Pixel(c, r));
+  return out;
+}
+
+}  // namespace
 
 std::pair<std::string, int> PrintedHologram::FileOf(HogelIndex h) const {
   const File& f = files_.at({h.col, h.row});
@@ -221,6 +245,12 @@ std::pair<std::string, int> PrintedHologram::FileOf(HogelIndex h) const {
 }
 
 ImageF PrintedHologram::DecodeHogel(HogelIndex h) const {
+  DecodedHogel d;
+  DecodeHogelInto(h, &d);
+  return ToCanonical(d);
+}
+
+void PrintedHologram::DecodeHogelInto(HogelIndex h, DecodedHogel* out) const {
   const auto [path, page] = FileOf(h);
   const File& f = files_.at({h.col, h.row});
   // The bytes the manifest describes, checked before a decoder sees them: a file altered without
@@ -261,22 +291,34 @@ ImageF PrintedHologram::DecodeHogel(HogelIndex h) const {
       }
     }
   }
-  if (!shared) return DecodeBytes(bytes, path, page, h);
+  if (!shared) return DecodeBytesInto(bytes, path, page, h, out);
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw InputError(path, HogelName(h) + ": cannot decode: " + OIIO::geterror());
-  return HologramDecoder::Decode(layout_, in.get(), path, page, h);
+  HologramDecoder::Decode(layout_, in.get(), path, page, h, out);
 }
 
 ImageF PrintedHologram::DecodeBytes(const std::string& bytes, const std::string& path, int page,
                                     HogelIndex h) const {
+  DecodedHogel d;
+  DecodeBytesInto(bytes, path, page, h, &d);
+  return ToCanonical(d);
+}
+
+void PrintedHologram::DecodeBytesInto(const std::string& bytes, const std::string& path, int page,
+                                      HogelIndex h, DecodedHogel* out) const {
   if (const std::string problem = ImageBytesProblem(bytes); !problem.empty()) {
     throw InputError(path, HogelName(h) + ": cannot decode: " + problem);
   }
+  // A TIFF as hogel writes it: libtiff straight from the bytes (through OpenImageIO, libtiff
+  // copied and zero-filled each strip, which took longer than decoding it).
+  const bool tiff = page == 0 && !layout_.linear && bytes.size() >= 4 &&
+                    (bytes.compare(0, 4, "II*\0", 4) == 0 || bytes.compare(0, 4, "MM\0*", 4) == 0);
+  if (tiff && HologramDecoder::DecodeTiff(layout_, bytes, path, h, out)) return;
   OIIO::Filesystem::IOMemReader memory(bytes.data(), bytes.size());
   OIIO::ImageSpec config;
   auto in = OIIO::ImageInput::open(path, &config, &memory);
   if (!in) throw InputError(path, HogelName(h) + ": cannot decode: " + OIIO::geterror());
-  return HologramDecoder::Decode(layout_, in.get(), path, page, h);
+  HologramDecoder::Decode(layout_, in.get(), path, page, h, out);
 }
 
 

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common/image.h"
+#include "formats/encode.h"
 #include "printers/geometry.h"
 #include "pipeline/method.h"
 #include "printers/profile.h"
@@ -23,6 +24,42 @@ namespace hogel {
 
 // The largest manifest.json the preview reads.
 inline constexpr int64_t kMaxManifestFileBytes = int64_t(1) << 30;
+
+// A hogel image as its file holds it (file order, the file's codes), in buffers that are reused
+// when it is decoded into again; pixels are converted to canonical linear light one at a time.
+class DecodedHogel {
+ public:
+  // Canonical pixel (c, r) of the W x H window, linear RGB (grey files: the grey value thrice).
+  void Linear(int c, int r, float out[3]) const {
+    int x, y;
+    CanonicalToFile(orientation_, canonical_w_, canonical_h_, c, r, &x, &y);
+    const size_t base = (size_t(y) * file_w_ + x) * channels_;
+    for (int k = 0; k < 3; ++k) out[k] = Value(base + (channels_ >= 3 ? k : 0));
+  }
+  int CanonicalWidth() const { return canonical_w_; }
+  int CanonicalHeight() const { return canonical_h_; }
+
+ private:
+  friend struct HologramDecoder;
+  float Value(size_t i) const {
+    switch (kind_) {
+      case Kind::kCodes8: return (*lut8_)[codes8_[i]];
+      case Kind::kCodes16: return (*lut16_)[codes16_[i]];
+      case Kind::kLinear: return raw_[i];
+      case Kind::kSrgbFloat: return SrgbToLinear(raw_[i]);
+    }
+    return 0.0f;
+  }
+  enum class Kind { kCodes8, kCodes16, kLinear, kSrgbFloat };
+  Kind kind_ = Kind::kCodes8;
+  Orientation orientation_;
+  int canonical_w_ = 0, canonical_h_ = 0, file_w_ = 0, channels_ = 3;
+  std::vector<uint8_t> codes8_;
+  std::vector<uint16_t> codes16_;
+  std::vector<float> raw_;
+  const std::vector<float>* lut8_ = nullptr;   // sRGB code -> linear
+  const std::vector<float>* lut16_ = nullptr;
+};
 
 class PrintedHologram {
  public:
@@ -34,6 +71,8 @@ class PrintedHologram {
   static PrintedHologram FromManifest(const std::string& dir, const std::string& text, bool verify);
   // Decodes a hogel file's bytes (page `page`) as DecodeHogel does, without the checksum.
   ImageF DecodeBytes(const std::string& bytes, const std::string& path, int page, HogelIndex h) const;
+  void DecodeBytesInto(const std::string& bytes, const std::string& path, int page, HogelIndex h,
+                       DecodedHogel* out) const;
 
   const std::string& Dir() const { return dir_; }
   const HogelGrid& Grid() const { return grid_; }
@@ -44,6 +83,8 @@ class PrintedHologram {
 
   // The canonical (unoriented) image of a hogel in linear light. Thread-safe.
   ImageF DecodeHogel(HogelIndex h) const;
+  // The same checks and decode, into `out`'s buffers without converting the pixels.
+  void DecodeHogelInto(HogelIndex h, DecodedHogel* out) const;
   // The file holding hogel h and its page (0 for per-hogel files).
   std::pair<std::string, int> FileOf(HogelIndex h) const;
 

@@ -38,13 +38,14 @@ BilinearTaps Taps(int width, int height, glm::dvec2 px) {
   return t;
 }
 
-// Bilinear interpolation of pixel(x, y) (3 floats) at `px`; adds the result to sum.
+// Bilinear interpolation of pixel(x, y, out) (writes 3 floats) at `px`; adds the result to sum.
 template <typename Pixel>
 void AddBilinear(const BilinearTaps& t, Pixel pixel, float* sum) {
-  const float* a = pixel(t.x0, t.y0);
-  const float* b = pixel(t.x1, t.y0);
-  const float* c = pixel(t.x0, t.y1);
-  const float* d = pixel(t.x1, t.y1);
+  float a[3], b[3], c[3], d[3];
+  pixel(t.x0, t.y0, a);
+  pixel(t.x1, t.y0, b);
+  pixel(t.x0, t.y1, c);
+  pixel(t.x1, t.y1, d);
   for (int k = 0; k < 3; ++k) {
     sum[k] += (1 - t.fy) * ((1 - t.fx) * a[k] + t.fx * b[k]) + t.fy * ((1 - t.fx) * c[k] + t.fx * d[k]);
   }
@@ -86,8 +87,8 @@ std::vector<std::vector<glm::dvec3>> Pupils(const std::vector<glm::dvec3>& eyes,
   return pupils;
 }
 
-// Fills hogel (col, row)'s pixels of every view from its printed image, pixel(x, y) -> 3 floats
-// of the W x H window: the mean over the pupil of the bilinear reads of every line.
+// Fills hogel (col, row)'s pixels of every view from its printed image, pixel(x, y, out) writing
+// the 3 floats of pixel (x, y) of the W x H window: the mean over the pupil of the bilinear reads of every line.
 template <typename Pixel>
 void ViewHogel(const HogelGrid& g, const Window& w, int col, int row, int k,
                const std::vector<std::vector<glm::dvec3>>& pupils, Pixel pixel,
@@ -135,8 +136,11 @@ std::vector<ImageF> SynthesizeViews(const PrintedHologram& h, const std::vector<
   ParallelFor(size_t(g.nx) * g.ny, 1, [&](size_t begin, size_t end, int) {
     for (size_t i = begin; i < end; ++i) {
       const int col = int(i % g.nx), row = int(i / g.nx);
-      const ImageF image = h.DecodeHogel({col, row});
-      auto pixel = [&](int x, int y) { return image.Pixel(x, y); };
+      // Decoded into buffers the thread keeps, and only the pixels the views read are converted
+      // to linear light (a full float image per hogel cost more than decoding its file).
+      thread_local DecodedHogel image;
+      h.DecodeHogelInto({col, row}, &image);
+      auto pixel = [&](int x, int y, float* out) { image.Linear(x, y, out); };
       ViewHogel(g, w, col, row, k, pupils, pixel, &views);
       if (progress) progress->Advance();
     }
@@ -222,9 +226,10 @@ std::vector<ImageF> PrinterFloorViews(const RayScene& scene, const HogelGrid& g,
           v = SrgbToLinear(std::round(LinearToSrgb(std::clamp(v, 0.0f, 1.0f)) * float(levels)) / float(levels));
         }
       }
-      auto pixel = [&](int x, int y) {
+      auto pixel = [&](int x, int y, float* out) {
         const int64_t at = int64_t(y) * w.width + x;
-        return &printed[size_t(std::lower_bound(needed.begin(), needed.end(), at) - needed.begin()) * 3];
+        const size_t slot = size_t(std::lower_bound(needed.begin(), needed.end(), at) - needed.begin());
+        std::copy_n(&printed[slot * 3], 3, out);
       };
       ViewHogel(g, w, col, row, k, pupils, pixel, &views);
     }

@@ -140,6 +140,31 @@ TEST(Encode, SimdHalfFloatsEqualImath) {
   for (size_t i = 0; i < v.size(); ++i) ASSERT_EQ(simd[i], scalar[i]) << "value " << v[i];
 }
 
+// CanonicalToFile undoes FileToCanonical for every orientation a profile can name (the preview
+// reads single pixels through it).
+TEST(Encode, CanonicalToFileIsTheInverse) {
+  for (int rotate : {0, 90, 180, 270})
+    for (bool fx : {false, true})
+      for (bool fy : {false, true}) {
+        Orientation o;
+        o.rotate_deg = rotate;
+        o.flip_x = fx;
+        o.flip_y = fy;
+        const int cw = 5, ch = 3;
+        const bool swap = rotate == 90 || rotate == 270;
+        const int file_w = swap ? ch : cw, file_h = swap ? cw : ch;
+        for (int r = 0; r < ch; ++r)
+          for (int c = 0; c < cw; ++c) {
+            int x, y, c2, r2;
+            CanonicalToFile(o, cw, ch, c, r, &x, &y);
+            ASSERT_TRUE(x >= 0 && x < file_w && y >= 0 && y < file_h) << rotate << fx << fy;
+            FileToCanonical(o, cw, ch, x, y, &c2, &r2);
+            ASSERT_EQ(c2, c) << rotate << fx << fy;
+            ASSERT_EQ(r2, r) << rotate << fx << fy;
+          }
+      }
+}
+
 TEST(Encode, FlipsAndRotationsMoveThePixelsTheProfileSays) {
   const int w = 5, h = 3;
   ImageF img = Labelled(w, h);

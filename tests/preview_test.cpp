@@ -14,6 +14,7 @@
 
 #include "common/error.h"
 #include "common/hash.h"
+#include "formats/encode.h"
 #include "jobs/job.h"
 #include "jobs/runner.h"
 #include "jobs/scene_setup.h"
@@ -242,6 +243,67 @@ TEST(SubHogelViews, OnePerHogelIsTheHogelCentreModel) {
 // The printer floor depends on the printer and the scene, not on how a job sampled it: the same
 // for a 2PP and a DPP run of one job, and (up to the files' 8-bit quantisation) the view of a
 // `direct` run at the floor's supersampling.
+// TIFF hogel files are decoded by libtiff straight from their bytes; that decode is OpenImageIO's
+// (an independent reader) pixel for pixel, through a rotated and mirrored profile, for 8- and
+// 16-bit, RGB and grey files.
+TEST(Preview, TiffFilesDecodeAsOpenImageIoReadsThem) {
+  std::string tiny = test::ReadText(std::string(HOGEL_SOURCE_DIR) + "/printers/tiny.toml");
+  auto set = [&](const std::string& key, const std::string& value) {
+    const size_t at = tiny.find("\n" + key + " = ");  // at the start of a line
+    ASSERT_NE(at, std::string::npos) << key;
+    tiny.replace(at + 1, tiny.find('\n', at + 1) - at - 1, key + " = " + value);
+  };
+  set("format", "\"tiff\"");
+  set("compression", "\"lzw\"");
+  set("rotate_deg", "90");
+  set("flip_x", "true");
+  for (const char* variant : {"rgb8", "gray16"}) {
+    SCOPED_TRACE(variant);
+    test::TempDir dir;
+    std::string profile = tiny;
+    if (std::string(variant) == "gray16") {
+      profile.replace(profile.find("pixel_format = \"rgb\""), 20, "pixel_format = \"gray\"");
+      profile.replace(profile.find("bit_depth = 8"), 13, "bit_depth = 16");
+    }
+    test::WriteText(dir.File("tiff.toml"), profile);
+    std::string job = SphereJob(dir.File("out"), "name = \"direct\"\n");
+    job.replace(job.find("hogels = [32, 32]"), 17, "hogels = [3, 2]");
+    job.replace(job.find("printer = \"tiny\""), 16, "printer = \"" + dir.File("tiff.toml") + "\"");
+    RunText(job, dir.Path());
+    PrintedHologram h = PrintedHologram::Open(dir.File("out"));
+    const Window& w = h.CanonicalWindow();
+    Orientation o;
+    o.rotate_deg = 90;
+    o.flip_x = true;
+    const int levels = std::string(variant) == "gray16" ? 65535 : 255;
+    for (int row = 0; row < 2; ++row)
+      for (int col = 0; col < 3; ++col) {
+        const ImageF ours = h.DecodeHogel({col, row});
+        auto in = OIIO::ImageInput::open(h.FileOf({col, row}).first);
+        ASSERT_TRUE(in);
+        const OIIO::ImageSpec spec = in->spec();
+        ASSERT_EQ(spec.width, w.height);  // rotated a quarter turn
+        std::vector<uint16_t> codes(size_t(spec.width) * spec.height * spec.nchannels);
+        ASSERT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT16, codes.data()));
+        int lit = 0;
+        for (int y = 0; y < spec.height; ++y)
+          for (int x = 0; x < spec.width; ++x) {
+            int c, r;
+            FileToCanonical(o, w.width, w.height, x, y, &c, &r);
+            for (int k = 0; k < 3; ++k) {
+              const int ch = spec.nchannels >= 3 ? k : 0;
+              const uint16_t code = codes[(size_t(y) * spec.width + x) * spec.nchannels + ch];
+              // OIIO reads 8-bit codes scaled to 16 bits (x 257).
+              const float want = SrgbToLinear(float(levels == 255 ? code / 257 : code) / float(levels));
+              ASSERT_EQ(ours.Pixel(c, r)[k], want) << x << "," << y;
+              lit += want > 0.1f;
+            }
+          }
+        EXPECT_GT(lit, 0);  // the sphere is in these files
+      }
+  }
+}
+
 TEST(PrinterFloor, IsThePrinterNotTheMethod) {
   test::TempDir dir;
   std::vector<std::vector<ImageF>> floors;
