@@ -230,17 +230,20 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kerne
   });
   // The samples the window needs (every ring member too), and the vertices, numbered by their
   // sorted rings so that the numbering does not depend on the thread count.
-  std::vector<int64_t> needed;
+  // A flag per sample of the set, not a sort of every pixel's taps: the same sorted, unique list.
+  std::vector<uint8_t> is_needed(size_t(set.Size()), 0);
   std::map<std::vector<int64_t>, uint32_t> vertex_ids;
   for (const PixelTaps& p : pixel_taps) {
-    needed.push_back(p.t);
+    is_needed[size_t(p.t)] = 1;
     if (!p.ring) continue;
-    needed.push_back(p.n);
-    needed.insert(needed.end(), p.ring->begin(), p.ring->end());
-    vertex_ids.emplace(*p.ring, 0);
+    is_needed[size_t(p.n)] = 1;
+    for (int64_t t : *p.ring) is_needed[size_t(t)] = 1;
+    vertex_ids.try_emplace(*p.ring, 0);  // copies the ring only when it is new
   }
-  std::sort(needed.begin(), needed.end());
-  needed.erase(std::unique(needed.begin(), needed.end()), needed.end());
+  std::vector<int64_t> needed;
+  for (int64_t t = 0; t < set.Size(); ++t) {
+    if (is_needed[size_t(t)]) needed.push_back(t);
+  }
   double needed_deg = 0;
   for (int64_t t : needed) {
     needed_deg = std::max(needed_deg, std::acos(std::clamp(set.Sample(t).z, -1.0, 1.0)) * 180 / M_PI);
@@ -278,13 +281,18 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kerne
   }
   table.taps.reserve(pixels * table.taps_per_pixel);
   table.weights.reserve(pixels * table.taps_per_pixel);
+  // Ring ids by the ring's address (each Adjacency keeps its rings in place), so that the map of
+  // rings is searched once per ring and thread, not once per pixel.
+  std::unordered_map<const std::vector<int64_t>*, uint32_t> ring_ids;
   for (const PixelTaps& p : pixel_taps) {
     table.taps.push_back(IndexOf(table.triangles, p.t));
     table.weights.push_back(float(p.l[0]));
     if (!linear) continue;
     table.taps.push_back(IndexOf(table.triangles, p.n));
     table.weights.push_back(float(p.l[1]));
-    table.taps.push_back(d + vertex_ids.at(*p.ring));
+    auto [at, added] = ring_ids.try_emplace(p.ring, 0);
+    if (added) at->second = vertex_ids.at(*p.ring);
+    table.taps.push_back(d + at->second);
     table.weights.push_back(float(p.l[2]));
   }
   table.build_seconds = watch.Seconds();
