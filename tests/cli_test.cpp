@@ -237,7 +237,14 @@ TEST(Cli, CtrlCWhileLoadingStopsAtOnce) {
     }
     return kb / 1024;
   };
-  for (int i = 0; i < 600 && rss_mb() < 300; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  // No deadline (ctest's timeout catches a hang): the only way out before 300 MB is the run ending.
+  bool ended = false;
+  while (!ended && rss_mb() < 300) {
+    int early = 0;
+    ended = waitpid(pid, &early, WNOHANG) == pid;
+    if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_FALSE(ended) << "the run ended before its import grew past 300 MB:\n" << test::ReadText(log);
   ASSERT_GE(rss_mb(), 300) << "the import never started";
   // Still importing when the signal goes out: the end-of-import line is not in the log yet.
   ASSERT_EQ(test::ReadText(log).find("scene: "), std::string::npos) << "the import ended too soon";
