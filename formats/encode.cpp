@@ -168,7 +168,7 @@ bool SrgbSimdAvailable() { return HasAvx2(); }
 namespace {
 
 bool HasF16c() {
-  static const bool f16c = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("f16c");
+  static const bool f16c = HasAvx2() && __builtin_cpu_supports("f16c");
   return f16c;
 }
 

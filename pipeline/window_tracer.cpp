@@ -101,12 +101,7 @@ void WindowTracer::Render(const glm::dvec3& p, ImageF* out, TraceCounters* count
             tx[k] = pencils.TanX(k < lanes ? lane_x[k] : bx, sx);
             ty[k] = pencils.TanY(k < lanes ? lane_y[k] : by, sy);
           }
-          for (int k = 0; k < 16; ++k) {  // PencilGrid::Unit, 16 lanes at once
-            const float inv = 1.0f / std::sqrt(tx[k] * tx[k] + ty[k] * ty[k] + 1.0f);
-            dirs.x[k] = tx[k] * inv;
-            dirs.y[k] = ty[k] * inv;
-            dirs.z[k] = inv;
-          }
+          for (int k = 0; k < 16; ++k) dirs.Set(k, PencilGrid::Unit(tx[k], ty[k]));
           TracePacket(scene_, p, dirs, lanes, weight, outs, counters, depth ? depth_outs : nullptr);
         }
       }
