@@ -37,6 +37,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -171,12 +172,12 @@ using bench::Median;
 
 int Main(int argc, char** argv) {
   int hogels = 8, rounds = 3;
-  std::string only_format;
+  std::optional<FileFormat> only_format;  // --format: that format's cases only
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--hogels") hogels = std::max(1, std::atoi(argv[i + 1]));
     else if (a == "--rounds") rounds = std::max(1, std::atoi(argv[i + 1]));
-    else if (a == "--format") only_format = argv[i + 1];
+    else if (a == "--format" && (only_format = FromName<FileFormat>(argv[i + 1]))) continue;
     else {
       std::fprintf(stderr, "usage: hogel_bench_output [--hogels N] [--rounds R] [--format tiff|png|exr]\n");
       return 2;
@@ -251,7 +252,7 @@ int Main(int argc, char** argv) {
                         {FileFormat::kExr, Compression::kZip},      {FileFormat::kExr, Compression::kNone}};
   std::vector<double> encode, memory;
   for (const Case& c : cases) {
-    if (!only_format.empty() && only_format != NameOf(c.format)) continue;
+    if (only_format && *only_format != c.format) continue;
     OutputSpec spec = base_spec;
     spec.format = c.format;
     spec.compression = c.compression;

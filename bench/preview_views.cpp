@@ -70,6 +70,10 @@ int Main(int argc, char** argv) {
         std::vector<uint8_t> pixels;
         for (size_t i; (i = next++) < paths.size();) {
           FILE* file = std::fopen(paths[i].c_str(), "rb");
+          if (!file) {
+            std::fprintf(stderr, "hogel_bench_preview: cannot open %s\n", paths[i].c_str());
+            std::abort();
+          }
           std::fseek(file, 0, SEEK_END);
           bytes.resize(size_t(std::ftell(file)));
           std::fseek(file, 0, SEEK_SET);
