@@ -2,12 +2,13 @@
 //
 //   hogel_bench_dpp [MESH] [--hogels N]
 //
-//  1. Direction-set build time per level (level 9: 5.2 M triangles).
+//  1. Direction-set build time per frequency (512: 5.2 M triangles) and how even the sets are.
 //  2. The seed printer's resampling: DPP gather (constant, linear) and 2PP Lanczos-3, in printer
 //     pixels/s, against a plain memcpy of the same output bytes.
 //  3. DPP at the seed's rule against 2PP 320 x 256 on the same job: traced samples, trace time,
 //     whole-run time, next to D/N^2 and the Table 6.1 prediction.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -40,8 +41,8 @@ double PixelsPerSecond(F&& f, int repeats, double pixels) {
 void ResamplingThroughput() {
   const Window seed = Window::FromFov(110, 98, 1280, 1024);
   const size_t pixels = size_t(seed.width) * seed.height;
-  const int level = MatchLevel(Window{seed.tan_half_x, seed.tan_half_y, 320, 256});
-  DirectionSet set(level);
+  const int frequency = MatchFrequency(Window{seed.tan_half_x, seed.tan_half_y, 320, 256});
+  const DirectionSet set = DirectionSet::AtFrequency(frequency);
   std::printf("\nresampling to the seed printer (1280x1024 px, one thread)\n");
   std::vector<float> src(pixels * 3, 0.5f), dst(pixels * 3), scratch;
   struct Case {
@@ -51,7 +52,7 @@ void ResamplingThroughput() {
   std::vector<DppTable> tables;
   for (DppKernel k : {DppKernel::kConstant, DppKernel::kLinear}) {
     tables.push_back(BuildDppTable(set, seed, k, DppSelection::kWindow, 0));
-    std::printf("  dpp %-9s table: level %d, D = %lld, %.1f MB, built in %.2f s\n", Name(k).data(), level,
+    std::printf("  dpp %-9s table: frequency %d, D = %lld, %.1f MB, built in %.2f s\n", Name(k).data(), frequency,
                 (long long)tables.back().Directions(), tables.back().Bytes() / 1e6,
                 tables.back().build_seconds);
   }
@@ -76,11 +77,14 @@ void ResamplingThroughput() {
 
 void DirectionSetBuild() {
   std::printf("direction sets (all threads)\n");
-  for (int level = 5; level <= DirectionSet::kMaxLevel; ++level) {
+  // Levels (powers of two: midpoint subdivision only) and odd frequencies (the equal-arc grid).
+  for (int n : {32, 33, 64, 65, 101, 128, 129, 256, 257, 512, 511}) {
     Stopwatch w;
-    DirectionSet set(level);
-    std::printf("  level %d: %8lld triangles in %.3f s, max/min solid angle %.4f\n", level,
-                (long long)set.Size(), w.Seconds(), set.MaxSolidAngle() / set.MinSolidAngle());
+    const DirectionSet set = DirectionSet::AtFrequency(n);
+    const double seconds = w.Seconds(), mean = 4 * M_PI / double(set.Size());
+    std::printf("  frequency %3d: %8lld triangles in %.3f s, largest/mean solid angle %.4f, "
+                "largest/smallest %.4f\n", n, (long long)set.Size(), seconds,
+                set.MaxSolidAngle() / mean, set.MaxSolidAngle() / set.MinSolidAngle());
   }
 }
 
@@ -116,11 +120,11 @@ void DppAgainst2pp(const std::string& mesh, int hogels) {
   const double ratio = double(b.directions) / (320.0 * 256.0);
   std::printf("  2pp: %lld samples/hogel, trace %.2f s, resample %.2f s, render %.2f s (thread s)\n",
               (long long)a.samples_per_hogel, a.trace_thread_s, a.resample_thread_s, a.render_wall_s);
-  std::printf("  dpp: level %d, D = %lld samples/hogel, trace %.2f s, gather %.2f s, render %.2f s, "
-              "table %.2f s\n", b.dpp_level, (long long)b.directions, b.trace_thread_s,
+  std::printf("  dpp: frequency %d, D = %lld samples/hogel, trace %.2f s, gather %.2f s, render %.2f s, "
+              "table %.2f s\n", b.dpp_frequency, (long long)b.directions, b.trace_thread_s,
               b.resample_thread_s, b.render_wall_s, b.table_build_s);
   std::printf("  D/N^2 = %.3f; trace time dpp/2pp = %.2f; render wall dpp/2pp = %.2f "
-              "(Table 6.1 predicts %.3f for a continuous level)\n",
+              "(Table 6.1 predicts %.3f for a continuous frequency)\n",
               ratio, Median(trace_ratio), Median(wall_ratio),
               PredictedDppRatio(SeedWindowSolidAngle(110, 98), 110, 98));
 }

@@ -20,6 +20,7 @@
 #include "jobs/job.h"
 #include "jobs/runner.h"
 #include "jobs/scene_setup.h"
+#include "pipeline/direction_set.h"
 #include "pipeline/ray_scene.h"
 #include "pipeline/mesh_import.h"
 #include "preview/preview_command.h"
@@ -146,7 +147,8 @@ nlohmann::json PlanJson(const Job& job, const JobPlan& plan, const std::string& 
   }
   if (plan.dpp) {
     const JobPlan::Dpp& d = *plan.dpp;
-    j["dpp"] = {{"level", d.level},
+    j["dpp"] = {{"frequency", d.frequency},
+                {"level", DirectionSet::LevelOf(d.frequency)},
                 {"directions", d.directions},
                 {"inside_window", d.inside_window},
                 {"margin", d.margin},

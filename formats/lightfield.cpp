@@ -9,6 +9,7 @@
 #include "common/file_io.h"
 #include "common/hash.h"
 #include "formats/output_dir.h"
+#include "pipeline/direction_set.h"
 
 namespace hogel {
 namespace {
@@ -47,19 +48,21 @@ class Reader {
   size_t pos_ = 0;
 };
 
-// The largest light-field file: a level-9 table (5.2 M records of 32 bytes).
+// The largest light-field file: a frequency-512 table (5.2 M records of 32 bytes).
 constexpr int64_t kMaxFileBytes = (int64_t(20) << 18) * 32 + 4096;
 
-void CheckMagic(Reader& r, const char (&magic)[8], const char* kind) {
+// Checks the magic and returns the version, which must be one of `versions` ("1" or "1 and 2").
+uint32_t CheckMagic(Reader& r, const char (&magic)[8], const char* kind, uint32_t newest) {
   if (r.Left() < 8 || std::memcmp(r.Bytes().data(), magic, 8) != 0) {
     r.Fail(std::string("not a hogel ") + kind + " file (bad magic)");
   }
   r.Get<uint64_t>("the magic");
   uint32_t version = r.Get<uint32_t>("the version");
-  if (version != kLightFieldVersion) {
-    r.Fail("version " + std::to_string(version) + " is not supported (this build reads version " +
-           std::to_string(kLightFieldVersion) + ")");
+  if (version < 1 || version > newest) {
+    r.Fail("version " + std::to_string(version) + " is not supported (this build reads versions 1.." +
+           std::to_string(newest) + ")");
   }
+  return version;
 }
 
 // The payload must be exactly `payload` bytes followed by the checksum of everything before it.
@@ -86,8 +89,9 @@ uint64_t Finish(std::string* bytes) {
 
 std::string EncodeDirectionTable(const DirectionTable& t, uint64_t* checksum) {
   std::string out(kDirsMagic, 8);
-  Put(&out, kLightFieldVersion);
-  Put(&out, uint32_t(t.level));
+  const int level = DirectionSet::LevelOf(t.frequency);
+  Put(&out, level >= 0 ? kLevelTableVersion : kFrequencyTableVersion);
+  Put(&out, uint32_t(level >= 0 ? level : t.frequency));
   Put(&out, uint64_t(t.triangles.size()));
   for (size_t i = 0; i < t.triangles.size(); ++i) {
     Put(&out, uint64_t(t.triangles[i]));
@@ -101,7 +105,7 @@ std::string EncodeDirectionTable(const DirectionTable& t, uint64_t* checksum) {
 
 std::string EncodeHogelSamples(const HogelSamples& s) {
   std::string out(kSampMagic, 8);
-  Put(&out, kLightFieldVersion);
+  Put(&out, kSampleFileVersion);
   Put(&out, uint32_t(3));
   Put(&out, int32_t(s.col));
   Put(&out, int32_t(s.row));
@@ -114,13 +118,26 @@ std::string EncodeHogelSamples(const HogelSamples& s) {
 
 DirectionTable DecodeDirectionTable(std::string bytes, const std::string& path, uint64_t* checksum) {
   Reader r(path, std::move(bytes));
-  CheckMagic(r, kDirsMagic, "direction-table");
+  const uint32_t version = CheckMagic(r, kDirsMagic, "direction-table", kFrequencyTableVersion);
   DirectionTable t;
-  const uint32_t level = r.Get<uint32_t>("the level");
+  const uint32_t resolution = r.Get<uint32_t>(version == kLevelTableVersion ? "the level" : "the frequency");
   uint64_t count = r.Get<uint64_t>("the count");
-  if (level > 9) r.Fail("level " + std::to_string(level) + " is out of range 0..9");
-  t.level = int(level);
-  if (count > (uint64_t(20) << (2 * level))) r.Fail("count exceeds the level's triangles");
+  if (version == kLevelTableVersion) {
+    if (resolution > uint32_t(DirectionSet::kMaxLevel)) {
+      r.Fail("level " + std::to_string(resolution) + " is out of range 0.." +
+             std::to_string(DirectionSet::kMaxLevel));
+    }
+    t.frequency = 1 << resolution;
+  } else {
+    if (resolution < 1 || resolution > uint32_t(DirectionSet::kMaxFrequency)) {
+      r.Fail("frequency " + std::to_string(resolution) + " is out of range 1.." +
+             std::to_string(DirectionSet::kMaxFrequency));
+    }
+    t.frequency = int(resolution);
+  }
+  if (count > uint64_t(DirectionSet::TriangleCount(t.frequency))) {
+    r.Fail("count exceeds the frequency's triangles");
+  }
   CheckRest(r, count * kDirRecord);
   for (uint64_t i = 0; i < count; ++i) {
     t.triangles.push_back(int64_t(r.Get<uint64_t>("a record")));
@@ -133,7 +150,7 @@ DirectionTable DecodeDirectionTable(std::string bytes, const std::string& path, 
 
 HogelSamples DecodeHogelSamples(std::string bytes, const std::string& path) {
   Reader r(path, std::move(bytes));
-  CheckMagic(r, kSampMagic, "light-field sample");
+  CheckMagic(r, kSampMagic, "light-field sample", kSampleFileVersion);
   HogelSamples s;
   uint32_t channels = r.Get<uint32_t>("the channel count");
   if (channels != 3) r.Fail("has " + std::to_string(channels) + " channels; expected 3");

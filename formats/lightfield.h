@@ -3,7 +3,7 @@
 //
 // Both files are little-endian, versioned and checksummed:
 //
-//   directions.hdt   magic "HGLDIRS\0" (8 bytes) | u32 version = 1 | u32 level | u64 count D |
+//   directions.hdt   magic "HGLDIRS\0" (8 bytes) | u32 version | u32 resolution | u64 count D |
 //                    D records of { u64 triangle index, f32 x, f32 y, f32 z, f64 solid angle sr } |
 //                    u64 XXH3-64 of all preceding bytes
 //   <hogel>.hls      magic "HGLSAMP\0" | u32 version = 1 | u32 channels = 3 | i32 col | i32 row |
@@ -11,8 +11,12 @@
 //                    D * channels f32 linear radiances, in the table's order |
 //                    u64 XXH3-64 of all preceding bytes
 //
-// Triangle indices are those of pipeline/direction_set.h at `level` (hierarchical order), so the
-// directions can also be recomputed exactly. Readers check the magic ("not a ... file"), the
+// The direction table's version says what `resolution` is: version 1, the seed's level L
+// (frequency 2^L, 0..9); version 2, the geodesic frequency n (1..512). Writers use version 1 when
+// the frequency is a power of two, so those files are what earlier builds wrote and read, and
+// version 2 only for the frequencies version 1 cannot say. Sample files are version 1.
+// Triangle indices are those of pipeline/direction_set.h at that frequency (hierarchical order),
+// so the directions can also be recomputed exactly. Readers check the magic ("not a ... file"), the
 // version, every size against the bytes present (no trailing bytes) and the checksum ("corrupt").
 #pragma once
 
@@ -22,10 +26,12 @@
 
 namespace hogel {
 
-inline constexpr uint32_t kLightFieldVersion = 1;
+inline constexpr uint32_t kSampleFileVersion = 1;
+inline constexpr uint32_t kLevelTableVersion = 1;      // resolution = level
+inline constexpr uint32_t kFrequencyTableVersion = 2;  // resolution = frequency
 
 struct DirectionTable {
-  int level = 0;
+  int frequency = 1;
   std::vector<int64_t> triangles;
   std::vector<float> xyz;            // 3 per direction
   std::vector<double> solid_angles;  // steradians

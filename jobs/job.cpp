@@ -142,17 +142,29 @@ void ReadMethod(ConfigTable& t, const PrinterProfile& printer, MethodOptions* m)
     m->filter = t.Enum("filter", m->filter);
   }
   if (m->name == MethodKind::kDpp) {
+    // The resolution: level (the seed's, frequency 2^L), frequency, "auto" or match_2pp.
     if (read_auto("level")) {
       if (t.Has("match_2pp")) t.Error("match_2pp", "cannot be combined with level = \"auto\"");
+      if (t.Has("frequency")) t.Error("frequency", "cannot be combined with level = \"auto\"");
     } else {
       refuse_auto_keys("level");
-      m->level = int(t.Integer("level", m->level, 0, DirectionSet::kMaxLevel));
+      if (t.Has("level") && t.Has("frequency")) {
+        t.Error("frequency", "cannot be combined with level; give one of them");
+      }
+      if (t.Has("level")) {
+        m->frequency = 1 << int(t.Integer("level", 0, 0, DirectionSet::kMaxLevel));
+      }
+      if (t.Has("frequency")) {
+        m->frequency = int(t.Integer("frequency", 1, 1, DirectionSet::kMaxFrequency));
+      }
     }
     auto match = t.Integers("match_2pp", {m->match_2pp_x, m->match_2pp_y}, 2, 1, kMaxWindowPx);
     m->match_2pp_x = int(match[0]);
     m->match_2pp_y = int(match[1]);
-    if (!m->auto_resolution && t.Has("level") && t.Has("match_2pp")) {
-      t.Error("match_2pp", "cannot be combined with level; give one of them");
+    if (!m->auto_resolution && t.Has("match_2pp")) {
+      for (std::string_view k : {"level", "frequency"}) {
+        if (t.Has(k)) t.Error("match_2pp", "cannot be combined with " + std::string(k) + "; give one of them");
+      }
     }
     m->selection = t.Enum("selection", m->selection);
     m->cone_half_angle_deg = t.NumberOpen("cone_half_angle_deg", m->cone_half_angle_deg, 0, 180);
@@ -229,12 +241,13 @@ void Job::CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* 
                              std::to_string(method.min_window_y) + "]; it may not exceed the printer's [" +
                              std::to_string(p.slm_width_px) + ", " + std::to_string(p.slm_height_px) + "]");
   }
-  if (method.name == MethodKind::kDpp && method.level < 0 && !method.auto_resolution) {
+  if (method.name == MethodKind::kDpp && method.frequency < 0 && !method.auto_resolution) {
     Window printer_window = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
-    if (ResolveDppLevel(method, printer_window) < 0) {
+    if (ResolveDppFrequency(method, printer_window) < 0) {
       issues->emplace_back("method.match_2pp",
-                           "asks for samples finer than level 9 can give; use a smaller 2PP window "
-                           "or an explicit level");
+                           "asks for samples finer than frequency " +
+                               std::to_string(DirectionSet::kMaxFrequency) +
+                               " can give; use a smaller 2PP window or an explicit frequency");
     }
   }
   if (p.layout == Layout::kPerRow && output.format != FileFormat::kTiff) {

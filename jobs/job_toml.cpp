@@ -6,6 +6,7 @@
 #include "common/hash.h"
 #include "common/toml_text.h"
 #include "jobs/job.h"
+#include "pipeline/direction_set.h"
 
 namespace hogel {
 namespace {
@@ -82,8 +83,11 @@ toml::table MethodTable(const MethodOptions& m, JobTableUse use) {
   if (m.name == MethodKind::kDpp) {
     if (m.auto_resolution) {
       insert_auto("level");
-    } else if (m.level >= 0) {
-      t.insert("level", int64_t(m.level));
+    } else if (m.frequency > 0) {
+      // The seed's level where the frequency is one (so such jobs keep the hash they had).
+      const int level = DirectionSet::LevelOf(m.frequency);
+      if (level >= 0) t.insert("level", int64_t(level));
+      else t.insert("frequency", int64_t(m.frequency));
     } else {
       t.insert("match_2pp", toml::array{int64_t(m.match_2pp_x), int64_t(m.match_2pp_y)});
     }

@@ -15,11 +15,11 @@ std::string HogelSamplesPath(HogelIndex h) {
   return buf;
 }
 
-void LightFieldKeeper::BeginDirections(int level, const std::vector<int64_t>& triangles,
+void LightFieldKeeper::BeginDirections(int frequency, const std::vector<int64_t>& triangles,
                                        const std::vector<glm::dvec3>& directions,
                                        const std::vector<double>& solid_angles) {
   DirectionTable table;
-  table.level = level;
+  table.frequency = frequency;
   table.triangles = triangles;
   for (const glm::dvec3& d : directions) {
     table.xyz.insert(table.xyz.end(), {float(d.x), float(d.y), float(d.z)});

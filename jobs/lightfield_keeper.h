@@ -23,7 +23,7 @@ class LightFieldKeeper : public SampleSink {
   LightFieldKeeper() = default;
   // Keeps the direction table in memory until Start() (the method is built before the output
   // folder is touched).
-  void BeginDirections(int level, const std::vector<int64_t>& triangles,
+  void BeginDirections(int frequency, const std::vector<int64_t>& triangles,
                        const std::vector<glm::dvec3>& directions,
                        const std::vector<double>& solid_angles) override;
   // Writes the direction table into `dir`; from now on samples go there. Both must outlive the

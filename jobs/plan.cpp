@@ -20,8 +20,8 @@ JobPlan::Dpp PlanDpp(const Job& job, std::vector<glm::dvec3>* directions) {
   const MethodOptions& m = job.method;
   Window printer = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
   JobPlan::Dpp d;
-  d.level = ResolveDppLevel(m, printer);
-  DirectionSet set(d.level);
+  d.frequency = ResolveDppFrequency(m, printer);
+  const DirectionSet set = DirectionSet::AtFrequency(d.frequency);
   DppTable table = BuildDppTable(set, printer, m.kernel, m.selection, m.cone_half_angle_deg);
   d.directions = table.Directions();
   for (int64_t t : table.triangles) directions->push_back(set.Sample(t));
@@ -29,10 +29,10 @@ JobPlan::Dpp PlanDpp(const Job& job, std::vector<glm::dvec3>* directions) {
   d.margin = table.margin;
   d.table_seconds = table.build_seconds;
   d.max_sample_sr = set.MaxSolidAngle();
-  if (m.level < 0) {
+  if (m.frequency < 0) {
     d.n2 = int64_t(m.match_2pp_x) * m.match_2pp_y;
   } else {
-    // The 2PP window whose centre pixel is as large as this level's largest sample.
+    // The 2PP window whose centre pixel is as large as this set's largest sample.
     d.n2 = int64_t(std::llround(4 * printer.tan_half_x * printer.tan_half_y / d.max_sample_sr));
   }
   d.ratio = double(d.directions) / double(d.n2);
@@ -60,8 +60,8 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
       window_px = plan.dpp->directions;
     } else {
       // Without the table: the window's solid angle over the mean sample size, plus a margin.
-      int level = ResolveDppLevel(m, Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px));
-      double mean = 4 * M_PI / double(DirectionSet::TriangleCount(std::max(0, level)));
+      int n = ResolveDppFrequency(m, Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px));
+      double mean = 4 * M_PI / double(DirectionSet::TriangleCount(std::max(1, n)));
       window_px = int64_t(1.3 * ExactWindowSolidAngle(p.fov_x_deg, p.fov_y_deg) / mean) + 1;
     }
   }
@@ -116,8 +116,8 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
   if (m.name == MethodKind::kDpp) {
     // The direction set of the level (a sample and a solid angle per triangle, 32 bytes), the
     // gather table (up to 6 taps of 8 bytes per pixel) and the selected directions.
-    const int level = ResolveDppLevel(m, Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px));
-    plan.working_memory_bytes += DirectionSet::TriangleCount(std::max(0, level)) * 32 +
+    const int n = ResolveDppFrequency(m, Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px));
+    plan.working_memory_bytes += DirectionSet::TriangleCount(std::max(1, n)) * 32 +
                                  printer_px_all * 6 * 8 + plan.samples_per_hogel * 24;
   }
   if (p.layout == Layout::kPerRow) plan.working_memory_bytes += encoded * (rect.col1 - rect.col0) * 2;
@@ -145,7 +145,7 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
   std::string out = buf;
   const int quarter_x = std::max(1, p.slm_width_px / 4), quarter_y = std::max(1, p.slm_height_px / 4);
   const bool quarter = job.method.name == MethodKind::kTwoPlane ? job.method.window_x == quarter_x && job.method.window_y == quarter_y
-                       : job.method.name == MethodKind::kDpp && job.method.level < 0
+                       : job.method.name == MethodKind::kDpp && job.method.frequency < 0
                            ? job.method.match_2pp_x == quarter_x && job.method.match_2pp_y == quarter_y
                            : false;
   if (job.method.name == MethodKind::kTwoPlane) {
@@ -153,7 +153,7 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
            (quarter ? " (a quarter of the printer's " + std::to_string(p.slm_width_px) + "x" +
                           std::to_string(p.slm_height_px) + " per axis, the default)"
                     : "");
-  } else if (job.method.name == MethodKind::kDpp && job.method.level < 0) {
+  } else if (job.method.name == MethodKind::kDpp && job.method.frequency < 0) {
     out += "\nmatch_2pp    " + std::to_string(job.method.match_2pp_x) + "x" +
            std::to_string(job.method.match_2pp_y) +
            (quarter ? " (a quarter of the printer's " + std::to_string(p.slm_width_px) + "x" +
@@ -177,18 +177,22 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
   if (plan.dpp) {
     const JobPlan::Dpp& d = *plan.dpp;
     std::snprintf(buf, sizeof buf,
-                  "\ndpp          level %d (%lld triangles, largest sample %.4g sr), %s, %s kernel\n"
+                  "\ndpp          frequency %d%s (%lld triangles, largest sample %.4g sr), %s, %s kernel\n"
                   "             D = %lld directions: %lld inside the window, %lld margin\n"
                   "             N^2 = %lld (2PP %s), D/N^2 = %.3f\n"
                   "             seed Table 6.1 prediction D/N^2 = %.3f (2 fov sin(fov/2)), "
                   "%.3f (exact window solid angle)\n"
                   "             resampling table built in %.2f s",
-                  d.level, (long long)DirectionSet::TriangleCount(d.level), d.max_sample_sr,
+                  d.frequency,
+                  DirectionSet::LevelOf(d.frequency) >= 0
+                      ? (" = level " + std::to_string(DirectionSet::LevelOf(d.frequency))).c_str()
+                      : "",
+                  (long long)DirectionSet::TriangleCount(d.frequency), d.max_sample_sr,
                   Name(job.method.selection).data(), Name(job.method.kernel).data(), (long long)d.directions,
                   (long long)d.inside_window, (long long)d.margin, (long long)d.n2,
-                  job.method.level < 0 ? (std::to_string(job.method.match_2pp_x) + "x" +
+                  job.method.frequency < 0 ? (std::to_string(job.method.match_2pp_x) + "x" +
                                           std::to_string(job.method.match_2pp_y) + ", matched").c_str()
-                                       : "window with pixels as large as the level's samples",
+                                       : "window with pixels as large as the set's samples",
                   d.ratio, d.predicted_seed, d.predicted_exact, d.table_seconds);
     out += buf;
   }

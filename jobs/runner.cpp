@@ -212,7 +212,7 @@ std::optional<AutoResolution> ResolveAutoResolution(const RayScene& scene, Job* 
     m.window_x = r.window_x;
     m.window_y = r.window_y;
   } else if (m.name == MethodKind::kDpp) {
-    m.level = -1;
+    m.frequency = -1;
     m.match_2pp_x = r.window_x;
     m.match_2pp_y = r.window_y;
   }
@@ -280,13 +280,14 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   stats.samples_per_hogel = report.lines_per_hogel;
   stats.table_bytes = int64_t(report.table_bytes);
   stats.table_build_s = report.table_seconds;
-  stats.dpp_level = report.dpp_level;
+  stats.dpp_frequency = report.dpp_frequency;
+  stats.dpp_level = DirectionSet::LevelOf(report.dpp_frequency);
   stats.directions = report.directions;
   stats.directions_inside_window = report.directions_inside_window;
   stats.directions_margin = report.directions_margin;
   stats.cone_half_angle_deg = report.cone_half_angle_deg;
-  if (report.dpp_level >= 0) {
-    Log(o, "DPP level " + std::to_string(report.dpp_level) + ": " +
+  if (report.dpp_frequency > 0) {
+    Log(o, "DPP frequency " + std::to_string(report.dpp_frequency) + ": " +
                std::to_string(report.directions) + " directions (" +
                std::to_string(report.directions_inside_window) + " inside the window, " +
                std::to_string(report.directions_margin) + " margin), table " +

@@ -39,11 +39,11 @@ std::optional<AutoResolution> ResolveAutoResolution(const RayScene& scene, Job* 
 AutoResolutionInput AutoInputOf(const Job& job);
 
 struct JobPlan {
-  // dpp, when planned in detail: the level, the selection and the seed's Table 6.1 comparison.
+  // dpp, when planned in detail: the frequency, the selection and the seed's Table 6.1 comparison.
   struct Dpp {
-    int level = -1;
+    int frequency = -1;
     int64_t directions = 0, inside_window = 0, margin = 0;
-    double max_sample_sr = 0;        // the level's largest sample solid angle
+    double max_sample_sr = 0;        // the set's largest sample solid angle
     int64_t n2 = 0;                  // the 2PP window it is compared with (M x N)
     double ratio = 0;                // directions / n2
     double predicted_seed = 0;       // Table 6.1 with the seed's 2 fov sin(fov/2)

@@ -39,7 +39,7 @@ void WindowForDepth(double depth_mm, const AutoResolutionInput& in, AutoResoluti
   r->clamped_to_printer = wx > p.width || wy > p.height;
   r->window_x = std::clamp(wx, std::min(min_x, p.width), p.width);
   r->window_y = std::clamp(wy, std::min(min_y, p.height), p.height);
-  r->dpp_level = MatchLevel(Window{p.tan_half_x, p.tan_half_y, r->window_x, r->window_y});
+  r->dpp_frequency = MatchFrequency(Window{p.tan_half_x, p.tan_half_y, r->window_x, r->window_y});
 }
 
 AutoResolution ChooseResolution(const RayScene& scene, const AutoResolutionInput& in) {
@@ -111,10 +111,10 @@ std::vector<std::string> AutoResolution::Explain(const AutoResolutionInput& in) 
                                       : "") +
                   Printf(", %.4f of the printer's %.0f x %.0f pixels", double(window_x) * window_y /
                          (double(in.printer.width) * in.printer.height), in.printer.width, in.printer.height));
-  if (dpp_level >= 0) {
-    lines.push_back(Printf("dpp level: %.0f, the seed's match to that window", dpp_level));
+  if (dpp_frequency > 0) {
+    lines.push_back(Printf("dpp frequency: %.0f, the seed's match to that window", dpp_frequency));
   } else {
-    lines.push_back("dpp level: none up to 9 is as fine as that window");
+    lines.push_back(Printf("dpp frequency: none up to %.0f is as fine as that window", DirectionSet::kMaxFrequency));
   }
   return lines;
 }

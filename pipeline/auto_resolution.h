@@ -9,8 +9,8 @@
 //
 // and the 2PP window is the one whose pixel spacing in window coordinates (the tangent plane, so
 // the spacing at the centre, the window's coarsest) is dt: M = ceil(2 tan(fovx/2) / dt), N alike,
-// clamped between the job's min_window (at least 2 x 2) and the printer's W x H. DPP's level is the
-// seed's match to that window (MatchLevel).
+// clamped between the job's min_window (at least 2 x 2) and the printer's W x H. DPP's frequency is
+// the seed's match to that window (MatchFrequency).
 //
 // |z|max is the largest distance from the plate of what the hologram shows: the scene's bounding
 // box, refined by a pre-pass that traces a coarse window (64 columns) from up to 5 x 5 hogels
@@ -50,8 +50,8 @@ struct AutoResolution {
   double spacing_rad = 0;                 // dt before clamping (infinite when depth_mm is 0)
   int window_x = 0, window_y = 0;         // the chosen 2PP window
   bool clamped_to_min = false, clamped_to_printer = false;
-  int dpp_level = -1;                     // MatchLevel(window)
-  // One line each: the depth range, the spacing, the window, the level, against the printer.
+  int dpp_frequency = -1;                 // MatchFrequency(window)
+  // One line each: the depth range, the spacing, the window, the DPP frequency, against the printer.
   std::vector<std::string> Explain(const AutoResolutionInput& in) const;
 };
 

@@ -1,8 +1,11 @@
 #include "pipeline/direction_set.h"
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include <glm/geometric.hpp>
 
@@ -45,11 +48,68 @@ Tri BaseTri(int f) {
 
 void Leaves(const Tri& t, int levels_left, glm::dvec3** sample, double** area) {
   if (levels_left == 0) {
-    *(*sample)++ = glm::normalize(t.a + t.b + t.c);
+    if (sample) *(*sample)++ = glm::normalize(t.a + t.b + t.c);
     *(*area)++ = SphericalTriangleArea(t.a, t.b, t.c);
     return;
   }
   for (int k = 0; k < 4; ++k) Leaves(Child(t, k), levels_left - 1, sample, area);
+}
+
+// The point a fraction t of the way along the arc from p to q (p and q exactly at the ends).
+glm::dvec3 Slerp(const glm::dvec3& p, const glm::dvec3& q, double t) {
+  if (t == 0) return p;
+  if (t == 1) return q;
+  const double omega = std::atan2(glm::length(glm::cross(p, q)), glm::dot(p, q));
+  const double s = std::sin(omega);
+  return p * (std::sin((1 - t) * omega) / s) + q * (std::sin(t * omega) / s);
+}
+
+// Grid vertex (i, j) of a face has weights i, j and l = b - i - j on the face's corners 0, 1, 2;
+// the vertices are stored row by row of i.
+size_t VertexIndex(int b, int i, int j) { return size_t(i) * (b + 1) - size_t(i) * (i - 1) / 2 + j; }
+size_t VerticesPerFace(int b) { return size_t(b + 1) * (b + 2) / 2; }
+
+// The b x b grid vertices of base face f (see the header).
+std::vector<glm::dvec3> FaceGrid(int f, int b) {
+  const auto& v = DirectionSet::BaseVertices();
+  const auto& id = DirectionSet::BaseFaces()[f];
+  const glm::dvec3 corner[3] = {v[id[0]], v[id[1]], v[id[2]]};
+  // On the base edge from corner x (weight wx) to corner y (weight wy): always computed from the
+  // end with the lower vertex id, so that both faces along the edge get the same bits.
+  auto edge = [&](int x, int y, int wx, int wy) {
+    return id[x] < id[y] ? Slerp(corner[x], corner[y], double(wy) / b)
+                         : Slerp(corner[y], corner[x], double(wx) / b);
+  };
+  // From corner r towards corners p and q (weights wp, wq > 0 in total): the arcs' points at the
+  // fraction (wp + wq) / b, and the point between them at the fraction wq / (wp + wq).
+  auto from = [&](int p, int q, int r, int wp, int wq) {
+    const double s = double(wp + wq) / b;
+    return Slerp(Slerp(corner[r], corner[p], s), Slerp(corner[r], corner[q], s),
+                 double(wq) / (wp + wq));
+  };
+  std::vector<glm::dvec3> out(VerticesPerFace(b));
+  for (int i = 0; i <= b; ++i) {
+    for (int j = 0; i + j <= b; ++j) {
+      const int l = b - i - j;
+      glm::dvec3& p = out[VertexIndex(b, i, j)];
+      if (i == b) p = corner[0];
+      else if (j == b) p = corner[1];
+      else if (l == b) p = corner[2];
+      else if (l == 0) p = edge(0, 1, i, j);
+      else if (i == 0) p = edge(1, 2, j, l);
+      else if (j == 0) p = edge(2, 0, l, i);
+      else p = glm::normalize(from(0, 1, 2, i, j) + from(1, 2, 0, j, l) + from(2, 0, 1, l, i));
+    }
+  }
+  return out;
+}
+
+// Grid triangles: up (i, j) has corners (i+1, j), (i, j+1), (i, j), so that at b = 1 it is the
+// base face itself in its own corner order; down (i, j) has (i+1, j), (i+1, j+1), (i, j+1).
+Tri MakeGridTri(const glm::dvec3* verts, int b, int i, int j, bool up) {
+  auto p = [&](int a, int c) { return verts[VertexIndex(b, a, c)]; };
+  if (up) return {p(i + 1, j), p(i, j + 1), p(i, j)};
+  return {p(i + 1, j), p(i + 1, j + 1), p(i, j + 1)};
 }
 
 }  // namespace
@@ -97,19 +157,45 @@ const std::array<std::array<int, 3>, 20>& DirectionSet::BaseFaces() {
   return faces;
 }
 
-DirectionSet::DirectionSet(int level) : level_(level) {
+DirectionSet DirectionSet::AtFrequency(int frequency) {
+  if (frequency < 1 || frequency > kMaxFrequency) {
+    throw std::invalid_argument("DPP frequency " + std::to_string(frequency) + " is outside 1.." +
+                                std::to_string(kMaxFrequency));
+  }
+  return DirectionSet(frequency);
+}
+
+DirectionSet DirectionSet::AtLevel(int level) {
   if (level < 0 || level > kMaxLevel) {
     throw std::invalid_argument("DPP level " + std::to_string(level) + " is outside 0.." +
                                 std::to_string(kMaxLevel));
   }
-  const int64_t per_face = int64_t(1) << (2 * level);
-  samples_.resize(size_t(20 * per_face));
-  solid_angles_.resize(samples_.size());
+  return DirectionSet(1 << level);
+}
+
+DirectionSet::DirectionSet(int frequency) : frequency_(frequency), grid_(frequency), levels_(0) {
+  while (grid_ % 2 == 0) {
+    grid_ /= 2;
+    ++levels_;
+  }
+  const int b = grid_;
+  const size_t per_face = VerticesPerFace(b);
+  grid_vertices_.resize(20 * per_face);
   ParallelFor(20, 1, [&](size_t begin, size_t end, int) {
     for (size_t f = begin; f < end; ++f) {
-      glm::dvec3* s = &samples_[f * per_face];
-      double* a = &solid_angles_[f * per_face];
-      Leaves(BaseTri(int(f)), level, &s, &a);
+      std::vector<glm::dvec3> grid = FaceGrid(int(f), b);
+      std::copy(grid.begin(), grid.end(), grid_vertices_.begin() + f * per_face);
+    }
+  });
+  const int64_t grid_tris = int64_t(20) * b * b, leaves = int64_t(1) << (2 * levels_);
+  samples_.resize(size_t(grid_tris * leaves));
+  solid_angles_.resize(samples_.size());
+  ParallelFor(size_t(grid_tris), 1, [&](size_t begin, size_t end, int) {
+    for (size_t g = begin; g < end; ++g) {
+      glm::dvec3* s = &samples_[g * leaves];
+      double* a = &solid_angles_[g * leaves];
+      const auto c = GridCorners(int(g / (size_t(b) * b)), GridTriangle(int64_t(g % (size_t(b) * b))));
+      Leaves({c[0], c[1], c[2]}, levels_, &s, &a);
     }
   });
   max_solid_angle_ = 0;
@@ -120,11 +206,131 @@ DirectionSet::DirectionSet(int level) : level_(level) {
   }
 }
 
+double DirectionSet::FrequencyMaxSolidAngle(int frequency) {
+  if (frequency < 1 || frequency > kMaxFrequency) {
+    throw std::invalid_argument("DPP frequency " + std::to_string(frequency) + " is outside 1.." +
+                                std::to_string(kMaxFrequency));
+  }
+  // Pure geometry, the same for every job: computed once per frequency and kept.
+  static std::array<std::atomic<double>, kMaxFrequency + 1> cache{};
+  double v = cache[size_t(frequency)].load();
+  if (v != 0) return v;
+  int b = frequency, levels = 0;
+  while (b % 2 == 0) {
+    b /= 2;
+    ++levels;
+  }
+  const std::vector<glm::dvec3> grid = FaceGrid(0, b);
+  std::vector<double> best(MaxWorkerSlots(), 0.0);
+  ParallelFor(size_t(b) * b, 16, [&](size_t begin, size_t end, int slot) {
+    std::vector<double> areas(size_t(1) << (2 * levels));
+    for (size_t s = begin; s < end; ++s) {
+      // Row i of the face and the triangle's place in it (the order does not matter here).
+      int i = 0;
+      while (size_t(2 * b * (i + 1) - (i + 1) * (i + 1)) <= s) ++i;
+      const int p = int(s) - (2 * b * i - i * i);
+      const Tri t = MakeGridTri(grid.data(), b, i, p / 2, p % 2 == 0);
+      double* a = areas.data();
+      Leaves(t, levels, nullptr, &a);
+      for (double x : areas) best[size_t(slot)] = std::max(best[size_t(slot)], x);
+    }
+  });
+  v = *std::max_element(best.begin(), best.end());
+  cache[size_t(frequency)].store(v);
+  return v;
+}
+
+DirectionSet::GridTri DirectionSet::GridTriangle(int64_t s) const {
+  const int b = grid_;
+  auto row_start = [b](int i) { return int64_t(2) * b * i - int64_t(i) * i; };
+  int i = int(b - std::sqrt(std::max(0.0, double(b) * b - double(s))));
+  i = std::clamp(i, 0, b - 1);
+  while (i + 1 < b && row_start(i + 1) <= s) ++i;
+  while (i > 0 && row_start(i) > s) --i;
+  int p = int(s - row_start(i));
+  if (i % 2 == 1) p = 2 * (b - i) - 2 - p;  // odd rows run backwards
+  return {i, p / 2, p % 2 == 0};
+}
+
+int64_t DirectionSet::GridIndex(int i, int j, bool up) const {
+  const int b = grid_;
+  int p = 2 * j + (up ? 0 : 1);
+  if (i % 2 == 1) p = 2 * (b - i) - 2 - p;
+  return int64_t(2) * b * i - int64_t(i) * i + p;
+}
+
+const glm::dvec3& DirectionSet::GridVertex(int face, int i, int j) const {
+  return grid_vertices_[size_t(face) * VerticesPerFace(grid_) + VertexIndex(grid_, i, j)];
+}
+
+std::array<glm::dvec3, 3> DirectionSet::GridCorners(int face, const GridTri& g) const {
+  const Tri t = MakeGridTri(&GridVertex(face, 0, 0), grid_, g.i, g.j, g.up);
+  return {t.a, t.b, t.c};
+}
+
 std::array<glm::dvec3, 3> DirectionSet::Corners(int64_t t, int level) const {
-  if (level < 0) level = level_;
-  Tri tri = BaseTri(int(t >> (2 * level)));
+  if (level < 0) level = levels_;
+  const int64_t g = t >> (2 * level), per_face = int64_t(grid_) * grid_;
+  const auto c = GridCorners(int(g / per_face), GridTriangle(g % per_face));
+  Tri tri{c[0], c[1], c[2]};
   for (int l = level - 1; l >= 0; --l) tri = Child(tri, int((t >> (2 * l)) & 3));
   return {tri.a, tri.b, tri.c};
+}
+
+int64_t DirectionSet::LocateInFace(int face, const glm::dvec3& d) const {
+  const int b = grid_;
+  if (b == 1) return 0;
+  // A first guess from d's angular distances to the face's edges (the grid's rows are nearly at
+  // equal angles), then a walk across the edges d lies outside of, by exact side tests.
+  const Tri base = BaseTri(face);
+  const double height = std::asin(glm::dot(base.a, glm::normalize(glm::cross(base.b, base.c))));
+  auto weight = [&](const glm::dvec3& p, const glm::dvec3& q) {
+    return std::asin(std::clamp(glm::dot(d, glm::normalize(glm::cross(p, q))), -1.0, 1.0)) / height;
+  };
+  const double wa = std::max(0.0, weight(base.b, base.c)), wb = std::max(0.0, weight(base.c, base.a)),
+               wc = std::max(0.0, weight(base.a, base.b)), sum = std::max(wa + wb + wc, 1e-300);
+  const double fi = b * wa / sum, fj = b * wb / sum;
+  int i = std::clamp(int(fi), 0, b - 1);
+  int j = std::clamp(int(fj), 0, b - 1 - i);
+  bool up = (fi - i) + (fj - j) < 1 || i + j == b - 1;
+  for (int step = 0; step < 4 * b + 16; ++step) {
+    const auto c = GridCorners(face, {i, j, up});
+    // Across which edge, if any: the one d is furthest outside of, among those inside the face.
+    int across = -1;
+    double worst = 0;
+    for (int e = 0; e < 3; ++e) {
+      const bool inner = up ? (e == 0 ? i + j <= b - 2 : e == 1 ? i >= 1 : j >= 1) : true;
+      const double side = glm::dot(d, glm::cross(c[size_t(e)], c[size_t((e + 1) % 3)]));
+      if (inner && side < worst) {
+        worst = side;
+        across = e;
+      }
+    }
+    if (across < 0) return GridIndex(i, j, up);
+    if (up) {
+      if (across == 1) --i;
+      else if (across == 2) --j;
+    } else {
+      if (across == 0) ++i;
+      else if (across == 1) ++j;
+    }
+    up = !up;
+  }
+  // The walk did not settle (not seen; a guard against cycling): the best triangle of the face.
+  int64_t best = 0;
+  double best_score = -std::numeric_limits<double>::max();
+  for (int64_t s = 0; s < int64_t(b) * b; ++s) {
+    const auto c = GridCorners(face, GridTriangle(s));
+    double score = std::numeric_limits<double>::max();
+    for (int e = 0; e < 3; ++e) {
+      score = std::min(score, glm::dot(d, glm::normalize(glm::cross(c[size_t(e)], c[size_t((e + 1) % 3)]))));
+    }
+    if (score > best_score) {
+      best_score = score;
+      best = s;
+    }
+  }
+  return best;
 }
 
 int64_t DirectionSet::Locate(const glm::dvec3& d) const {
@@ -141,9 +347,11 @@ int64_t DirectionSet::Locate(const glm::dvec3& d) const {
       best = f;
     }
   }
-  Tri tri = BaseTri(best);
-  int64_t index = best;
-  for (int l = 0; l < level_; ++l) {
+  const int64_t s = LocateInFace(best, d);
+  const auto c = GridCorners(best, GridTriangle(s));
+  Tri tri{c[0], c[1], c[2]};
+  int64_t index = int64_t(best) * grid_ * grid_ + s;
+  for (int l = 0; l < levels_; ++l) {
     int k = ChildContaining(tri, d);
     tri = Child(tri, k);
     index = index * 4 + k;

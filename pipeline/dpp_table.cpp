@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -206,7 +205,7 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kerne
   Stopwatch watch;
   const bool linear = kernel != DppKernel::kConstant;  // depth blends with the linear taps
   DppTable table;
-  table.level = set.Level();
+  table.frequency = set.Frequency();
   table.taps_per_pixel = linear ? 3 : 1;
   // Per pixel taps, in parallel over rows; each pixel's result depends only on its direction,
   // so the table is the same for any thread count. Ring pointers stay valid: every Adjacency
@@ -256,8 +255,8 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kerne
       char buf[256];
       std::snprintf(buf, sizeof buf,
                     "a cone of half-angle %.3f deg misses samples the printer window needs; the "
-                    "window needs at least %.3f deg at level %d",
-                    half, needed_deg, set.Level());
+                    "window needs at least %.3f deg at frequency %d",
+                    half, needed_deg, set.Frequency());
       throw std::invalid_argument(buf);
     }
     const double cos_half = std::cos(half * M_PI / 180);
@@ -345,21 +344,21 @@ double PredictedDppRatio(double window_solid_angle, double fov_x_deg, double fov
          (4 * std::tan(0.5 * fov_x_deg * deg) * std::tan(0.5 * fov_y_deg * deg));
 }
 
-double LevelMaxSolidAngle(int level) {
-  // Pure geometry, the same for every job: computed once per level and kept.
-  static std::array<std::atomic<double>, DirectionSet::kMaxLevel + 1> cache{};
-  double v = cache[level].load();
-  if (v == 0) {
-    v = DirectionSet(level).MaxSolidAngle();
-    cache[level].store(v);
+int MatchFrequency(const Window& window) {
+  const double target = MaxPixelSolidAngle(window);
+  // No frequency's largest sample is smaller than its mean, 4 pi / (20 n^2): start there.
+  const double lowest = std::floor(std::sqrt(4 * M_PI / (20 * target)));
+  for (int n = int(std::clamp(lowest, 1.0, double(DirectionSet::kMaxFrequency) + 1));
+       n <= DirectionSet::kMaxFrequency; ++n) {
+    if (DirectionSet::FrequencyMaxSolidAngle(n) <= target) return n;
   }
-  return v;
+  return -1;
 }
 
 int MatchLevel(const Window& window) {
   const double target = MaxPixelSolidAngle(window);
   for (int level = 0; level <= DirectionSet::kMaxLevel; ++level) {
-    if (LevelMaxSolidAngle(level) <= target) return level;
+    if (DirectionSet::FrequencyMaxSolidAngle(1 << level) <= target) return level;
   }
   return -1;
 }

@@ -47,7 +47,7 @@ struct EnumNames<DppSelection> {
 };
 
 struct DppTable {
-  int level = 0;
+  int frequency = 1;               // of the direction set (pipeline/direction_set.h)
   std::vector<int64_t> triangles;   // the selected samples' triangle indices, increasing (the
                                     // hierarchical, space-filling order used for tracing)
   // Vertex values (linear kernel): vertex v is the mean of samples
@@ -106,10 +106,10 @@ double ExactWindowSolidAngle(double fov_x_deg, double fov_y_deg);
 // Seed Table 6.1: D / N^2 = window solid angle / window area in window coordinates (4 tan a tan b).
 double PredictedDppRatio(double window_solid_angle, double fov_x_deg, double fov_y_deg);
 
-// The largest sample solid angle of a level (memoised: pure geometry).
-double LevelMaxSolidAngle(int level);
-// The seed's rule: the smallest level whose largest sample solid angle does not exceed the largest
-// solid angle of a pixel of `window`; -1 if even kMaxLevel is coarser.
+// The seed's rule, at any frequency: the smallest frequency whose largest sample solid angle does
+// not exceed the largest solid angle of a pixel of `window`; -1 if even kMaxFrequency is coarser.
+int MatchFrequency(const Window& window);
+// The seed's own rule, over its levels only (n = 2^L, so D steps by 4x): the smallest level, or -1.
 int MatchLevel(const Window& window);
 
 // n x n supersampling of a sample's pencil: n^2 directions at the centroids of the n^2 equal flat

@@ -55,9 +55,10 @@ struct MethodOptions {
   double detail = kDefaultDetail;    // auto: twice the value samples twice as finely
   int min_window_x = 0, min_window_y = 0;  // auto: never coarser than this (0 = no bound)
   Filter filter = Filter::kLanczos3;  // 2pp: resampling filter (depth: pipeline/resample.h)
-  int level = -1;                    // dpp: subdivision level 0..9, or -1 to use match_2pp
+  int frequency = -1;                // dpp: geodesic frequency 1..512 (level L = 2^L), or -1 to
+                                     //      use match_2pp
   int match_2pp_x = 320;             // dpp: the 2PP window whose largest pixel solid angle the
-  int match_2pp_y = 256;             //      level's largest sample must not exceed (seed's rule)
+  int match_2pp_y = 256;             //      set's largest sample must not exceed (seed's rule)
   DppSelection selection = DppSelection::kWindow;
   double cone_half_angle_deg = 0;    // dpp cone: half-angle around +z, 0 = as narrow as possible
   DppKernel kernel = DppKernel::kLinear;
@@ -69,17 +70,17 @@ struct MethodOptions {
   bool operator==(const MethodOptions&) const = default;
 };
 
-// The DPP level a job uses: the explicit one, or the seed's rule against match_2pp over the
-// printer's window. -1 when no level up to 9 is fine enough.
-int ResolveDppLevel(const MethodOptions& options, const Window& printer);
+// The DPP frequency a job uses: the explicit one, or the seed's rule against match_2pp over the
+// printer's window (MatchFrequency). -1 when no frequency up to 512 is fine enough.
+int ResolveDppFrequency(const MethodOptions& options, const Window& printer);
 
 // Receives the raw DPP samples of each hogel (keep_lightfield). Called from worker threads.
 class SampleSink {
  public:
   virtual ~SampleSink() = default;
-  // Called once, before any samples: the level, and per selected sample its triangle index,
+  // Called once, before any samples: the frequency, and per selected sample its triangle index,
   // direction and solid angle (sr), in the order of the samples.
-  virtual void BeginDirections(int level, const std::vector<int64_t>& triangles,
+  virtual void BeginDirections(int frequency, const std::vector<int64_t>& triangles,
                                const std::vector<glm::dvec3>& directions,
                                const std::vector<double>& solid_angles) = 0;
   // `rgb`: 3 linear floats per selected direction, in the table's order.
@@ -102,7 +103,7 @@ struct MethodReport {
   int traced_w = 0, traced_h = 0;  // traced window (direct, 2pp); dpp: D x 1
   size_t table_bytes = 0;       // precomputed resampling tables
   double table_seconds = 0;     // time to build them
-  int dpp_level = -1;
+  int dpp_frequency = -1;
   int64_t directions = 0;       // dpp: D, the selected samples
   int64_t directions_inside_window = 0, directions_margin = 0;
   double cone_half_angle_deg = 0;

@@ -133,16 +133,16 @@ class TwoPlaneMethod : public Method {
 // dpp: trace the selected isotropic samples, gather them into the printer window.
 class DppMethod : public Method {
  public:
-  DppMethod(const RayScene& scene, const Window& printer, const MethodOptions& o, int level,
-            SampleSink* keep)
+  DppMethod(const RayScene& scene, const Window& printer, const MethodOptions& o,
+            int frequency, SampleSink* keep)
       : scene_(scene), printer_(printer), supersample_(std::max(1, o.supersample)), keep_(keep),
         corrected_(o.kernel == DppKernel::kDepth), printer_tracer_(scene, printer, o.supersample),
-        // The largest angle between two samples a pixel blends (its triangle, the neighbour and
-        // the ring of a vertex): about three sample spacings at the level's largest sample.
-        span_(3 * std::sqrt(LevelMaxSolidAngle(level))),
         scratch_(MaxWorkerSlots()) {
     Stopwatch watch;
-    DirectionSet set(level);
+    const DirectionSet set = DirectionSet::AtFrequency(frequency);
+    // The largest angle between two samples a pixel blends (its triangle, the neighbour and the
+    // ring of a vertex): about three sample spacings at the set's largest sample.
+    span_ = 3 * std::sqrt(set.MaxSolidAngle());
     table_ = BuildDppTable(set, printer, o.kernel, o.selection, o.cone_half_angle_deg);
     // Directions in table order; with supersampling, sub-direction s of every sample in row s.
     const int n2 = supersample_ * supersample_;
@@ -155,7 +155,7 @@ class DppMethod : public Method {
     if (keep_) {
       std::vector<double> solid_angles;
       for (int64_t t : table_.triangles) solid_angles.push_back(set.SolidAngle(t));
-      keep_->BeginDirections(level, table_.triangles, WithoutSupersampling(set), solid_angles);
+      keep_->BeginDirections(frequency, table_.triangles, WithoutSupersampling(set), solid_angles);
     }
   }
 
@@ -204,7 +204,7 @@ class DppMethod : public Method {
     r.traced_h = 1;
     r.table_bytes = table_.Bytes();
     r.table_seconds = table_.build_seconds;
-    r.dpp_level = table_.level;
+    r.dpp_frequency = table_.frequency;
     r.directions = table_.Directions();
     r.directions_inside_window = table_.inside_window;
     r.directions_margin = table_.margin;
@@ -286,9 +286,9 @@ std::vector<glm::dvec3> WindowDirections(const Window& w) {
   return dirs;
 }
 
-int ResolveDppLevel(const MethodOptions& o, const Window& printer) {
-  if (o.level >= 0) return o.level;
-  return MatchLevel(Window{printer.tan_half_x, printer.tan_half_y, o.match_2pp_x, o.match_2pp_y});
+int ResolveDppFrequency(const MethodOptions& o, const Window& printer) {
+  if (o.frequency > 0) return o.frequency;
+  return MatchFrequency(Window{printer.tan_half_x, printer.tan_half_y, o.match_2pp_x, o.match_2pp_y});
 }
 
 std::unique_ptr<Method> Method::Create(const MethodOptions& o, const RayScene& scene,
@@ -298,13 +298,14 @@ std::unique_ptr<Method> Method::Create(const MethodOptions& o, const RayScene& s
     case MethodKind::kTwoPlane: return std::make_unique<TwoPlaneMethod>(scene, printer, o);
     case MethodKind::kDpp: break;
   }
-  const int level = ResolveDppLevel(o, printer);
-  if (level < 0) {
-    throw std::invalid_argument("no DPP level up to 9 has samples as fine as a pixel of a " +
+  const int frequency = ResolveDppFrequency(o, printer);
+  if (frequency < 0) {
+    throw std::invalid_argument("no DPP frequency up to " + std::to_string(DirectionSet::kMaxFrequency) +
+                                " has samples as fine as a pixel of a " +
                                 std::to_string(o.match_2pp_x) + "x" +
-                                std::to_string(o.match_2pp_y) + " 2PP window; give a level");
+                                std::to_string(o.match_2pp_y) + " 2PP window; give a frequency");
   }
-  return std::make_unique<DppMethod>(scene, printer, o, level, keep);
+  return std::make_unique<DppMethod>(scene, printer, o, frequency, keep);
 }
 
 }  // namespace hogel

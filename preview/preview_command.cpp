@@ -95,7 +95,7 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
   const std::string stats_path = (fs::path(o.dir) / kStatsName).string();
   if (h.Method() == MethodKind::kDpp && fs::exists(stats_path)) {
     RunStats s = ReadStats(stats_path);
-    DirectionSet set(s.dpp_level);
+    const DirectionSet set = DirectionSet::AtFrequency(s.dpp_frequency);
     const Window& w = h.CanonicalWindow();
     // Boundaries are drawn at the output resolution (at least 8 image pixels per hogel pixel), so
     // that pencils only a pixel or two wide still show as thin lines, not solid colour.
@@ -118,12 +118,12 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
         for (int c = 0; c < 3; ++c) p[c] = edge ? (c == 0 ? 1.0f : 0.1f) : src[c];
       }
     WriteViewPng(base + ".pencils.png", outlined, 1);
-    std::printf("  with the level-%d pencil boundaries: %s.pencils.png\n", s.dpp_level, base.c_str());
+    std::printf("  with the frequency-%d pencil boundaries: %s.pencils.png\n", s.dpp_frequency, base.c_str());
     const std::string kept = (fs::path(o.dir) / HogelSamplesPath(hi)).string();
     if (fs::exists(kept)) {
       DirectionTable table = ReadDirectionTable((fs::path(o.dir) / kDirectionTableName).string());
       HogelSamples samples = ReadHogelSamples(kept);
-      DppTable constant = BuildDppTable(DirectionSet(table.level), w, DppKernel::kConstant, DppSelection::kWindow, 0);
+      DppTable constant = BuildDppTable(DirectionSet::AtFrequency(table.frequency), w, DppKernel::kConstant, DppSelection::kWindow, 0);
       ImageF lf(w.width, w.height, 3);
       std::vector<float> scratch;
       // The kept samples are in the job's selection order; map the constant kernel's onto them.

@@ -27,22 +27,28 @@ std::vector<Table61Row> Table61(int grid) {
     r.ratio_seed = r.d_omega_seed / r.n2_omega;
     r.ratio_exact = r.d_omega_exact / r.n2_omega;
     const Window w = Window::FromFov(fov, fov, grid, grid);
+    r.frequency = MatchFrequency(w);
     r.level = MatchLevel(w);
     r.n2 = int64_t(grid) * grid;
-    if (r.level >= 0) {
-      DirectionSet set(r.level);
+    if (r.frequency > 0) {
+      const DirectionSet set = DirectionSet::AtFrequency(r.frequency);
       r.d_window = BuildDppTable(set, w, DppKernel::kConstant, DppSelection::kWindow, 0).Directions();
       r.d_cone = BuildDppTable(set, w, DppKernel::kConstant, DppSelection::kCone, 0).Directions();
       r.ratio_window = double(r.d_window) / double(r.n2);
       r.ratio_cone = double(r.d_cone) / double(r.n2);
+    }
+    if (r.level >= 0) {
+      r.d_window_level = BuildDppTable(DirectionSet::AtLevel(r.level), w, DppKernel::kConstant,
+                                       DppSelection::kWindow, 0).Directions();
+      r.ratio_window_level = double(r.d_window_level) / double(r.n2);
     }
     rows.push_back(r);
   }
   return rows;
 }
 
-std::vector<Table62Row> Table62(int width, int height, int dpp_level) {
-  DirectionSet set(dpp_level);
+std::vector<Table62Row> Table62(int width, int height, int dpp_frequency) {
+  const DirectionSet set = DirectionSet::AtFrequency(dpp_frequency);
   std::vector<Table62Row> rows;
   for (int fov = 20; fov <= 170; fov += 10) {
     Table62Row r;
@@ -66,15 +72,16 @@ void WriteSampleCountsReport(const std::string& dir, const std::optional<Printer
   fs::create_directories(dir);
   const int grid = 64;
   std::vector<Table61Row> t61 = Table61(grid);
-  std::vector<Table62Row> t62 = Table62(1280, 1024, 7);
+  std::vector<Table62Row> t62 = Table62(1280, 1024, 128);
   std::vector<std::vector<std::string>> rows61{
-      {"fov deg", "N^2 w", "D w (seed)", "D w (exact)", "D/N^2 seed", "D/N^2 exact", "level",
-       "N^2", "D window", "D cone", "D/N^2 window", "D/N^2 cone"}};
+      {"fov deg", "N^2 w", "D w (seed)", "D w (exact)", "D/N^2 seed", "D/N^2 exact", "frequency",
+       "N^2", "D window", "D cone", "D/N^2 window", "D/N^2 cone", "level", "D/N^2 window, level"}};
   nlohmann::json j61 = nlohmann::json::array();
   Chart ratio{"table61_ratio", "DPP samples per 2PP sample (seed Table 6.1)", "field of view (deg)", "D / N^2"};
   Series seed{"seed: 2 fov sin(fov/2)"}, exact{"exact window solid angle"},
       window{"measured: window selection", {}, {}, "points pt 7"},
-      cone{"measured: cone selection", {}, {}, "points pt 9"};
+      cone{"measured: cone selection", {}, {}, "points pt 9"},
+      by_level{"measured: window selection, levels only (seed)", {}, {}, "points pt 5"};
   Chart counts{"table61_counts", "Samples times the largest sample solid angle", "field of view (deg)",
                "samples x omega_max (sr)"};
   counts.log_y = true;
@@ -82,34 +89,41 @@ void WriteSampleCountsReport(const std::string& dir, const std::optional<Printer
   for (const Table61Row& r : t61) {
     rows61.push_back({Fmt(r.fov_deg, 0), Fmt(r.n2_omega, 3), Fmt(r.d_omega_seed, 3),
                       Fmt(r.d_omega_exact, 3), Fmt(r.ratio_seed, 3), Fmt(r.ratio_exact, 3),
-                      std::to_string(r.level), std::to_string(r.n2), std::to_string(r.d_window),
-                      std::to_string(r.d_cone), Fmt(r.ratio_window, 3), Fmt(r.ratio_cone, 3)});
+                      std::to_string(r.frequency), std::to_string(r.n2), std::to_string(r.d_window),
+                      std::to_string(r.d_cone), Fmt(r.ratio_window, 3), Fmt(r.ratio_cone, 3),
+                      std::to_string(r.level), Fmt(r.ratio_window_level, 3)});
     j61.push_back({{"fov_deg", r.fov_deg}, {"n2_omega", r.n2_omega}, {"d_omega_seed", r.d_omega_seed},
                    {"d_omega_exact", r.d_omega_exact}, {"ratio_seed", r.ratio_seed},
-                   {"ratio_exact", r.ratio_exact}, {"level", r.level}, {"n2", r.n2},
+                   {"ratio_exact", r.ratio_exact}, {"frequency", r.frequency}, {"n2", r.n2},
                    {"d_window", r.d_window}, {"d_cone", r.d_cone},
-                   {"ratio_window", r.ratio_window}, {"ratio_cone", r.ratio_cone}});
+                   {"ratio_window", r.ratio_window}, {"ratio_cone", r.ratio_cone},
+                   {"level", r.level}, {"d_window_level", r.d_window_level},
+                   {"ratio_window_level", r.ratio_window_level}});
     for (Series* s : {&seed, &exact}) s->x.push_back(r.fov_deg);
     seed.y.push_back(r.ratio_seed);
     exact.y.push_back(r.ratio_exact);
-    if (r.level >= 0) {
+    if (r.frequency > 0) {
       window.x.push_back(r.fov_deg);
       window.y.push_back(r.ratio_window);
       cone.x.push_back(r.fov_deg);
       cone.y.push_back(r.ratio_cone);
+    }
+    if (r.level >= 0) {
+      by_level.x.push_back(r.fov_deg);
+      by_level.y.push_back(r.ratio_window_level);
     }
     for (Series* s : {&n2, &dseed, &dexact}) s->x.push_back(r.fov_deg);
     n2.y.push_back(r.n2_omega);
     dseed.y.push_back(r.d_omega_seed);
     dexact.y.push_back(r.d_omega_exact);
   }
-  ratio.series = {seed, exact, window, cone};
+  ratio.series = {seed, exact, window, cone, by_level};
   counts.series = {n2, dseed, dexact};
   std::vector<std::vector<std::string>> rows62{{"fov x deg", "fov y deg", "2PP saving %", "DPP saving %"}};
   nlohmann::json j62 = nlohmann::json::array();
   Chart savings{"table62_savings", "Positional saving with direction-orthogonal planes (seed Table 6.2)",
                 "horizontal field of view (deg)", "saving (%)"};
-  Series s2{"2PP 1280x1024"}, sd{"DPP level 7, inside the window"};
+  Series s2{"2PP 1280x1024"}, sd{"DPP frequency 128 (level 7), inside the window"};
   for (const Table62Row& r : t62) {
     rows62.push_back({Fmt(r.fov_x_deg, 0), Fmt(r.fov_y_deg, 1), Fmt(100 * r.saving_2pp, 0),
                       Fmt(100 * r.saving_dpp, 0)});
@@ -129,38 +143,41 @@ void WriteSampleCountsReport(const std::string& dir, const std::optional<Printer
        "<p>Square windows. N^2 is the 2PP sample count and D the DPP count for the same largest "
        "sample solid angle w. Analytic: the seed's 2 fov sin(fov/2) and the exact planar-window "
        "solid angle 4 asin(sin^2(fov/2)). Measured: a " + std::to_string(grid) + " x " +
-       std::to_string(grid) + " 2PP grid and printer window, the level the seed's rule picks, and "
-       "the samples its window (constant kernel) and cone selections keep; the factor-4 steps "
-       "between levels make the measured ratio jump.</p>" + HtmlTable(rows61) +
+       std::to_string(grid) + " 2PP grid and printer window, the geodesic frequency the seed's rule "
+       "picks (the smallest whose largest sample is no larger than the centre pixel), and the "
+       "samples its window (constant kernel) and cone selections keep. The last columns restrict "
+       "the rule to the seed's levels (frequency 2^L): their factor-4 steps make that ratio "
+       "jump.</p>" + HtmlTable(rows61) +
            RenderChart(dir, ratio) + RenderChart(dir, counts)},
       {"Table 6.2: positional savings of direction-orthogonal planes",
        "<p>1 - mean cos(theta) over the directions: a 1280 x 1024 2PP window (square pixels, so the "
-       "vertical fov follows the horizontal one), and the DPP level-7 samples inside the same "
-       "window.</p>" + HtmlTable(rows62) + RenderChart(dir, savings)}};
+       "vertical fov follows the horizontal one), and the DPP frequency-128 (level-7) samples inside "
+       "the same window.</p>" + HtmlTable(rows62) + RenderChart(dir, savings)}};
   if (printer) {
     const PrinterProfile& p = *printer;
     Window w = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
     Window match{w.tan_half_x, w.tan_half_y, std::max(1, p.slm_width_px / 4), std::max(1, p.slm_height_px / 4)};
-    const int level = MatchLevel(match);
-    std::vector<std::vector<std::string>> rows{{"printer", "window", "2PP N^2", "level", "D window",
+    const int frequency = MatchFrequency(match);
+    std::vector<std::vector<std::string>> rows{{"printer", "window", "2PP N^2", "frequency", "D window",
                                                 "D/N^2", "seed prediction", "exact prediction",
                                                 "2PP saving %"}};
     std::string d = "-", ratio_text = "-";
-    if (level >= 0) {
-      DppTable t = BuildDppTable(DirectionSet(level), w, DppKernel::kLinear, DppSelection::kWindow, 0);
+    if (frequency > 0) {
+      DppTable t = BuildDppTable(DirectionSet::AtFrequency(frequency), w, DppKernel::kLinear,
+                                 DppSelection::kWindow, 0);
       d = std::to_string(t.Directions());
       ratio_text = Fmt(double(t.Directions()) / (double(match.width) * match.height), 3);
-      all["printer"] = {{"name", p.name}, {"level", level}, {"d_window", t.Directions()},
+      all["printer"] = {{"name", p.name}, {"frequency", frequency}, {"d_window", t.Directions()},
                         {"n2", int64_t(match.width) * match.height}};
     }
     rows.push_back({p.name, Fmt(p.fov_x_deg, 1) + " x " + Fmt(p.fov_y_deg, 1) + " deg",
                     std::to_string(match.width) + " x " + std::to_string(match.height),
-                    std::to_string(level), d, ratio_text,
+                    std::to_string(frequency), d, ratio_text,
                     Fmt(PredictedDppRatio(SeedWindowSolidAngle(p.fov_x_deg, p.fov_y_deg), p.fov_x_deg, p.fov_y_deg), 3),
                     Fmt(PredictedDppRatio(ExactWindowSolidAngle(p.fov_x_deg, p.fov_y_deg), p.fov_x_deg, p.fov_y_deg), 3),
                     Fmt(100 * PredictedPositionalSaving(WindowDirections(w)), 1)});
     sections.push_back({"Printer " + p.name,
-                        "<p>DPP at the level the seed's rule picks against 2PP at a quarter of the "
+                        "<p>DPP at the frequency the seed's rule picks against 2PP at a quarter of the "
                         "printer's resolution, linear kernel, window selection.</p>" + HtmlTable(rows)});
   }
   WriteFileAtomically((fs::path(dir) / "sample_counts.json").string(), all.dump(1) + "\n");

@@ -48,7 +48,7 @@ StabilityRow Try(const std::string& group, const std::string& config, const std:
     std::snprintf(buf, sizeof buf, "%lld samples per hogel", (long long)plan.samples_per_hogel);
     row.outcome = buf;
     if (plan.dpp) {
-      std::snprintf(buf, sizeof buf, "; DPP level %d, D = %lld, D/N^2 = %.3f", plan.dpp->level,
+      std::snprintf(buf, sizeof buf, "; DPP frequency %d, D = %lld, D/N^2 = %.3f", plan.dpp->frequency,
                     (long long)plan.dpp->directions, plan.dpp->ratio);
       row.outcome += buf;
     }
@@ -115,8 +115,9 @@ std::vector<StabilityRow> RunStabilityReport(const std::string& dir) {
   }
   // Directions exactly on vertices and edges of the tessellation, and a hair from the poles: the
   // kernels still give one containing triangle and weights that are a partition of unity.
-  {
-    DirectionSet set(7);
+  // At level 7 (frequency 128, midpoints only) and at the odd frequency 75 (the equal-arc grid).
+  for (int frequency : {128, 75}) {
+    const DirectionSet set = DirectionSet::AtFrequency(frequency);
     const auto& v = DirectionSet::BaseVertices();
     std::vector<std::pair<std::string, std::vector<glm::dvec3>>> probes(3);
     probes[0].first = "directions on the 12 base vertices";
@@ -129,7 +130,7 @@ std::vector<StabilityRow> RunStabilityReport(const std::string& dir) {
       for (double y : {1.0, -1.0})
         probes[2].second.push_back(glm::normalize(glm::dvec3(1e-12 * std::cos(k), y, 1e-12 * std::sin(k))));
     for (const auto& [name, dirs] : probes) {
-      StabilityRow r{"edges and poles", name + " (level 7, linear kernel)"};
+      StabilityRow r{"edges and poles", name + " (frequency " + std::to_string(frequency) + ", linear kernel)"};
       double worst = 0;
       bool finite = true;
       for (const glm::dvec3& d : dirs) {

@@ -114,7 +114,7 @@ TEST(Cli, PlanExplainsAutoAndRunAgrees) {
   const std::string job = Write(dir, "job.toml", JobText(dir.File("out"), "name = \"2pp\"\nwindow = \"auto\"\n"));
   test::CommandResult r = test::RunHogel("plan " + job);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  for (const char* line : {"auto depth: ", "auto spacing: ", "auto window: ", "auto dpp level: "}) {
+  for (const char* line : {"auto depth: ", "auto spacing: ", "auto window: ", "auto dpp frequency: "}) {
     EXPECT_NE(r.output.find(line), std::string::npos) << line << "\n" << r.output;
   }
   r = test::RunHogel("plan --json " + job);

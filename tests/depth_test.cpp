@@ -123,7 +123,7 @@ TEST(AutoResolution, AFlatRectGetsTheFormulasSpacing) {
   EXPECT_NEAR(r.spacing_rad, 0.1, 1e-6);
   EXPECT_EQ(r.window_x, 20);
   EXPECT_EQ(r.window_y, 15);
-  EXPECT_EQ(r.dpp_level, MatchLevel(Window{1.0, 0.75, 20, 15}));
+  EXPECT_EQ(r.dpp_frequency, MatchFrequency(Window{1.0, 0.75, 20, 15}));
   // In front of the plate alike.
   const AutoResolution front = Choose(RectJob(dir, 10, ""));
   EXPECT_EQ(front.window_x, 20);
@@ -170,7 +170,7 @@ TEST(AutoResolution, PlanAndRunAgree) {
       EXPECT_EQ(stats.window_w, chosen.window_x);
       EXPECT_EQ(stats.window_h, chosen.window_y);
     } else {
-      EXPECT_EQ(stats.dpp_level, chosen.dpp_level);
+      EXPECT_EQ(stats.dpp_frequency, chosen.dpp_frequency);
     }
     EXPECT_NEAR(stats.auto_depth_mm, 9.0, 1e-4);
     ASSERT_EQ(stats.resolution.size(), 4u);

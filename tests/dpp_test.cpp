@@ -37,7 +37,7 @@ TEST(DirectionSet, BaseIcosahedronHasPolesOnY) {
 TEST(DirectionSet, EveryLevelTilesTheSphere) {
   std::vector<double> ratio;
   for (int level = 0; level <= DirectionSet::kMaxLevel; ++level) {
-    DirectionSet set(level);
+    const DirectionSet set = DirectionSet::AtLevel(level);
     ASSERT_EQ(set.Size(), 20 * (int64_t(1) << (2 * level)));
     double total = 0;  // Kahan: 5 M terms
     double carry = 0;
@@ -69,7 +69,7 @@ TEST(DirectionSet, EveryLevelTilesTheSphere) {
 }
 
 TEST(DirectionSet, HierarchyAndLocation) {
-  DirectionSet set(5);
+  const DirectionSet set = DirectionSet::AtLevel(5);
   for (int64_t t = 0; t < set.Size(); ++t) {
     ASSERT_EQ(set.Locate(set.Sample(t)), t);
     // The parent at every coarser level contains the sample; its index is t >> 2 per level.
@@ -77,7 +77,7 @@ TEST(DirectionSet, HierarchyAndLocation) {
       ASSERT_TRUE(Inside(set.Corners(t >> (2 * (5 - l)), l), set.Sample(t), 1e-12));
     }
   }
-  DirectionSet fine(9);
+  const DirectionSet fine = DirectionSet::AtLevel(9);
   std::mt19937_64 rng(7);
   for (int i = 0; i < 20000; ++i) {
     int64_t t = int64_t(rng() % uint64_t(fine.Size()));
@@ -85,8 +85,8 @@ TEST(DirectionSet, HierarchyAndLocation) {
   }
 }
 
-TEST(DirectionSet, LocatesVerticesEdgesAndPoles) {
-  DirectionSet set(3);
+void ExpectVerticesEdgesAndPolesLocated(const DirectionSet& set) {
+  SCOPED_TRACE("frequency " + std::to_string(set.Frequency()));
   for (int64_t t = 0; t < set.Size(); ++t) {
     const auto c = set.Corners(t);
     for (int e = 0; e < 3; ++e) {
@@ -111,11 +111,113 @@ TEST(DirectionSet, LocatesVerticesEdgesAndPoles) {
   }
 }
 
+TEST(DirectionSet, LocatesVerticesEdgesAndPoles) {
+  // Level 3, and odd and even frequencies of the equal-arc grid (5; 6 = 3 x 2; 12 = 3 x 4).
+  for (int n : {8, 5, 6, 12}) ExpectVerticesEdgesAndPolesLocated(DirectionSet::AtFrequency(n));
+}
+
+TEST(DirectionSet, EveryFrequencyTilesTheSphere) {
+  for (int n : {1, 2, 3, 5, 6, 7, 12, 31, 75, 96, 127, 255}) {
+    SCOPED_TRACE("frequency " + std::to_string(n));
+    const DirectionSet set = DirectionSet::AtFrequency(n);
+    ASSERT_EQ(set.Size(), 20 * int64_t(n) * n);
+    EXPECT_EQ(set.GridFrequency() << set.Levels(), n);
+    EXPECT_EQ(set.GridFrequency() % 2, 1);
+    double total = 0, carry = 0;  // Kahan
+    for (int64_t t = 0; t < set.Size(); ++t) {
+      const double y = set.SolidAngle(t) - carry, sum = total + y;
+      carry = (sum - total) - y;
+      total = sum;
+      ASSERT_GT(set.SolidAngle(t), 0);
+    }
+    EXPECT_NEAR(total, 4 * M_PI, 1e-9);
+    // Distinct unit samples, each in its own triangle.
+    std::vector<glm::dvec3> s(size_t(set.Size()));
+    for (int64_t t = 0; t < set.Size(); ++t) {
+      s[size_t(t)] = set.Sample(t);
+      ASSERT_NEAR(glm::length(s[size_t(t)]), 1.0, 1e-12);
+      ASSERT_TRUE(Inside(set.Corners(t), s[size_t(t)], 0)) << t;
+    }
+    std::sort(s.begin(), s.end(), [](const glm::dvec3& a, const glm::dvec3& b) {
+      return std::tie(a.x, a.y, a.z) < std::tie(b.x, b.y, b.z);
+    });
+    EXPECT_EQ(std::adjacent_find(s.begin(), s.end()), s.end());
+    // The one-face largest solid angle (what the seed's rule compares) is the set's, but for the
+    // rounding of the base vertices (about 1e-12 relative).
+    EXPECT_NEAR(DirectionSet::FrequencyMaxSolidAngle(n), set.MaxSolidAngle(), 1e-10 * set.MaxSolidAngle());
+    // Near-equal triangles: the equal-arc grid is more even than midpoint subdivision (1.21).
+    const double largest_over_mean = set.MaxSolidAngle() * double(set.Size()) / (4 * M_PI);
+    if (set.Levels() == 0 && n >= 5) {
+      EXPECT_LT(largest_over_mean, 1.09);
+    }
+    EXPECT_LT(largest_over_mean, 1.22);
+  }
+}
+
+TEST(DirectionSet, PowersOfTwoAreTheSeedsLevels) {
+  // The same triangles in the same order, bit for bit (the golden DPP job pins the output too).
+  for (int level : {0, 1, 4}) {
+    const DirectionSet a = DirectionSet::AtLevel(level), b = DirectionSet::AtFrequency(1 << level);
+    ASSERT_EQ(a.Size(), b.Size());
+    for (int64_t t = 0; t < a.Size(); ++t) ASSERT_EQ(a.Corners(t), b.Corners(t));
+  }
+  // Level 0 is the icosahedron itself, in base-face order.
+  const DirectionSet ico = DirectionSet::AtFrequency(1);
+  const auto& v = DirectionSet::BaseVertices();
+  for (int f = 0; f < 20; ++f) {
+    const auto& face = DirectionSet::BaseFaces()[size_t(f)];
+    EXPECT_EQ(ico.Corners(f), (std::array<glm::dvec3, 3>{v[face[0]], v[face[1]], v[face[2]]}));
+  }
+  EXPECT_EQ(DirectionSet::LevelOf(128), 7);
+  EXPECT_EQ(DirectionSet::LevelOf(96), -1);
+}
+
+TEST(DirectionSet, AnyFrequencyLocatesEveryDirectionAndKeepsItsHierarchy) {
+  // 24 = 3 x 2^3: grid triangles with three levels below; 75: the grid alone.
+  for (int n : {24, 75}) {
+    SCOPED_TRACE("frequency " + std::to_string(n));
+    const DirectionSet set = DirectionSet::AtFrequency(n);
+    for (int64_t t = 0; t < set.Size(); ++t) {
+      ASSERT_EQ(set.Locate(set.Sample(t)), t);
+      for (int l = set.Levels() - 1; l >= 0; --l) {
+        ASSERT_TRUE(Inside(set.Corners(t >> (2 * (set.Levels() - l)), l), set.Sample(t), 1e-12));
+      }
+    }
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> g;
+    for (int i = 0; i < 20000; ++i) {
+      const glm::dvec3 d = glm::normalize(glm::dvec3(g(rng), g(rng), g(rng)));
+      ASSERT_TRUE(Inside(set.Corners(set.Locate(d)), d, 1e-12)) << i;
+    }
+  }
+}
+
+TEST(DppTable, MatchingAnyFrequencyFollowsTheContinuousPrediction) {
+  // The seed printer against 2PP 320 x 256: the seed's levels give level 7 (D/N^2 = 0.87 in the
+  // seed's terms); any frequency gets close to Table 6.1's 0.44 (0.41 for the exact window).
+  const Window seed = Window::FromFov(110, 98, 1280, 1024);
+  const Window match{seed.tan_half_x, seed.tan_half_y, 320, 256};
+  EXPECT_EQ(MatchLevel(match), 7);
+  const int n = MatchFrequency(match);
+  ASSERT_GT(n, 0);
+  EXPECT_LT(n, 128);
+  const double target = MaxPixelSolidAngle(match);
+  EXPECT_LE(DirectionSet::FrequencyMaxSolidAngle(n), target);
+  EXPECT_GT(DirectionSet::FrequencyMaxSolidAngle(n - 1), target);
+  const DppTable table = BuildDppTable(DirectionSet::AtFrequency(n), seed, DppKernel::kConstant,
+                                       DppSelection::kWindow, 0);
+  const double ratio = double(table.Directions()) / (320.0 * 256.0);
+  const double predicted = PredictedDppRatio(ExactWindowSolidAngle(110, 98), 110, 98);
+  EXPECT_GT(ratio, predicted);
+  EXPECT_LT(ratio, 1.25 * predicted) << "D/N^2 " << ratio << " against " << predicted;
+}
+
 TEST(DppTable, WeightsArePartitionsOfUnityOnTheSeedPrinter) {
   const Window seed = Window::FromFov(110, 98, 1280, 1024);
-  const int level = MatchLevel(Window{seed.tan_half_x, seed.tan_half_y, 320, 256});
-  ASSERT_EQ(level, 7);
-  DirectionSet set(level);
+  // Level 7, and the frequency the seed's rule now picks (odd: the equal-arc grid).
+  for (int n : {128, MatchFrequency(Window{seed.tan_half_x, seed.tan_half_y, 320, 256})}) {
+  SCOPED_TRACE("frequency " + std::to_string(n));
+  const DirectionSet set = DirectionSet::AtFrequency(n);
   for (DppKernel kernel : {DppKernel::kConstant, DppKernel::kLinear}) {
     DppTable table = BuildDppTable(set, seed, kernel, DppSelection::kWindow, 0);
     ASSERT_EQ(table.Directions(), table.inside_window + table.margin);
@@ -136,11 +238,12 @@ TEST(DppTable, WeightsArePartitionsOfUnityOnTheSeedPrinter) {
       EXPECT_LT(table.margin, table.Directions() / 50);
     }
   }
+  }
 }
 
 TEST(DppTable, ConeSelectionHoldsTheWindowAndRefusesTooNarrowCones) {
   const Window w = Window::FromFov(90, 73.74, 64, 48);
-  DirectionSet set(4);
+  const DirectionSet set = DirectionSet::AtLevel(4);
   DppTable window = BuildDppTable(set, w, DppKernel::kLinear, DppSelection::kWindow, 0);
   DppTable cone = BuildDppTable(set, w, DppKernel::kLinear, DppSelection::kCone, 0);
   EXPECT_GE(cone.Directions(), window.Directions());
@@ -152,9 +255,9 @@ TEST(DppTable, ConeSelectionHoldsTheWindowAndRefusesTooNarrowCones) {
 
 // The largest slope of a smooth function of direction, sampled at the centroids and interpolated
 // by `kernel` along a fine scan line that crosses many triangles.
-double WorstSlope(DppKernel kernel) {
+double WorstSlope(DppKernel kernel, int frequency) {
   const Window w = Window::FromFov(100, 0.001, 4000, 1);
-  DirectionSet set(4);
+  const DirectionSet set = DirectionSet::AtFrequency(frequency);
   DppTable table = BuildDppTable(set, w, kernel, DppSelection::kWindow, 0);
   std::vector<float> samples;
   for (int64_t t : table.triangles) {
@@ -176,9 +279,11 @@ double WorstSlope(DppKernel kernel) {
 TEST(DppTable, LinearKernelIsContinuous) {
   // |grad f| <= 3. The linear interpolant's slope stays within a small multiple of it; the
   // constant kernel jumps at every pencil boundary (slope ~ jump / step, in the hundreds).
-  double linear = WorstSlope(DppKernel::kLinear), constant = WorstSlope(DppKernel::kConstant);
-  EXPECT_LT(linear, 10.0);
-  EXPECT_GT(constant, 100.0);
+  for (int n : {16, 15}) {  // level 4, and the odd frequency just below it
+    double linear = WorstSlope(DppKernel::kLinear, n), constant = WorstSlope(DppKernel::kConstant, n);
+    EXPECT_LT(linear, 10.0) << n;
+    EXPECT_GT(constant, 100.0) << n;
+  }
 }
 
 TEST(DppTable, SolidAnglesAndPredictions) {
@@ -195,7 +300,7 @@ TEST(DppTable, SolidAnglesAndPredictions) {
 }
 
 TEST(DppTable, PencilDirectionsStayInTheirTriangle) {
-  DirectionSet set(3);
+  const DirectionSet set = DirectionSet::AtLevel(3);
   for (int n : {1, 2, 3, 4}) {
     auto dirs = PencilDirections(set, 77, n);
     ASSERT_EQ(dirs.size(), size_t(n * n));

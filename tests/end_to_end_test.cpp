@@ -235,7 +235,7 @@ TEST(EndToEnd, DppKeepsALightFieldThatResamplesWithoutRendering) {
                      "job.toml", dir.Path());
   RunStats s = RunQuiet(job, 2);
   EXPECT_EQ(s.method, "dpp");
-  EXPECT_GE(s.dpp_level, 3);
+  EXPECT_GE(s.dpp_frequency, 8);
   EXPECT_EQ(s.directions, s.directions_inside_window + s.directions_margin);
   EXPECT_EQ(s.samples_per_hogel, s.directions);
   EXPECT_EQ(s.samples_traced + s.lines_culled, 30 * s.directions);
@@ -246,13 +246,13 @@ TEST(EndToEnd, DppKeepsALightFieldThatResamplesWithoutRendering) {
   // give exactly the printed hogel.
   uint64_t checksum = 0;
   DirectionTable directions = ReadDirectionTable(out + "/lightfield/directions.hdt", &checksum);
-  EXPECT_EQ(directions.level, s.dpp_level);
+  EXPECT_EQ(directions.frequency, s.dpp_frequency);
   ASSERT_EQ(int64_t(directions.triangles.size()), s.directions);
   HogelSamples samples = ReadHogelSamples(out + "/lightfield/0002/0003.hls");
   EXPECT_EQ(samples.table_checksum, checksum);
   EXPECT_EQ(samples.col, 3);
   const Window tiny = Window::FromFov(90.0, job.printer.fov_y_deg, 64, 48);
-  DppTable table = BuildDppTable(DirectionSet(directions.level), tiny, DppKernel::kLinear, DppSelection::kWindow, 0);
+  DppTable table = BuildDppTable(DirectionSet::AtFrequency(directions.frequency), tiny, DppKernel::kLinear, DppSelection::kWindow, 0);
   ASSERT_EQ(table.triangles, directions.triangles);
   std::vector<float> pixels(64 * 48 * 3), scratch;
   table.Gather(samples.rgb.data(), &scratch, pixels.data(), 64 * 48);

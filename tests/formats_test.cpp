@@ -554,9 +554,9 @@ TEST(Stats, RoundTripsAndRejectsOtherVersions) {
   EXPECT_THROW(ReadStats(dir.File("bad.json")), RuntimeError);
 }
 
-DirectionTable SomeTable() {
+DirectionTable SomeTable(int frequency = 8) {
   DirectionTable t;
-  t.level = 3;
+  t.frequency = frequency;
   for (int i = 0; i < 50; ++i) {
     t.triangles.push_back(i * 7);
     t.xyz.insert(t.xyz.end(), {0.1f * i, -0.5f, 0.25f});
@@ -588,6 +588,36 @@ void ExpectRejected(Read read, const std::string& path, const std::string& fragm
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
   }
+}
+
+TEST(LightField, DirectionTablesSayLevelsInVersion1AndOtherFrequenciesInVersion2) {
+  auto u32_at = [](const std::string& b, size_t at) {
+    uint32_t v;
+    std::memcpy(&v, b.data() + at, 4);
+    return v;
+  };
+  // A power of two is written as the seed's level, version 1: what earlier builds wrote and read.
+  const std::string level = EncodeDirectionTable(SomeTable(8));
+  EXPECT_EQ(u32_at(level, 8), 1u);
+  EXPECT_EQ(u32_at(level, 12), 3u);
+  EXPECT_EQ(DecodeDirectionTable(level, "l.hdt").frequency, 8);
+  // Any other frequency needs version 2.
+  const std::string odd = EncodeDirectionTable(SomeTable(75));
+  EXPECT_EQ(u32_at(odd, 8), 2u);
+  EXPECT_EQ(u32_at(odd, 12), 75u);
+  EXPECT_EQ(DecodeDirectionTable(odd, "o.hdt"), SomeTable(75));
+  // Out-of-range resolutions are refused with the version's own words.
+  auto decode = [](const std::string& path) { DecodeDirectionTable(test::ReadText(path), path); };
+  test::TempDir dir;
+  std::string bad = level;
+  bad[12] = 10;
+  test::WriteText(dir.File("level10.hdt"), bad);
+  ExpectRejected(decode, dir.File("level10.hdt"), "level 10 is out of range 0..9");
+  bad = odd;
+  bad[12] = 1;  // 513 = 0x201; 512 is the largest frequency
+  bad[13] = 2;
+  test::WriteText(dir.File("f513.hdt"), bad);
+  ExpectRejected(decode, dir.File("f513.hdt"), "frequency 513 is out of range 1..512");
 }
 
 TEST(LightField, TruncatedOrAlteredFilesAreRejected) {

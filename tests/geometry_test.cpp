@@ -131,10 +131,11 @@ MethodOptions TwoPlane(int w, int h, const std::string& filter, int supersample)
   return o;
 }
 
-MethodOptions Dpp(int level, const std::string& kernel, int supersample) {
+// `frequency_or_level`: below 10 the seed's level L (frequency 2^L), else the frequency itself.
+MethodOptions Dpp(int frequency_or_level, const std::string& kernel, int supersample) {
   MethodOptions o;
   o.name = MethodKind::kDpp;
-  o.level = level;
+  o.frequency = frequency_or_level < 10 ? 1 << frequency_or_level : frequency_or_level;
   o.kernel = *FromName<DppKernel>(kernel);
   o.supersample = supersample;
   return o;
@@ -161,11 +162,12 @@ TEST(Geometry, DppSphereToleranceFollowsTheSampleSpacing) {
   // Coarser levels: samples further apart than a printer pixel. The tolerance is half the sample
   // spacing (sqrt of the mean sample solid angle) in printer pixels, and never under half a pixel.
   const double pixel_rad = 2.0 / 64;  // the tiny printer's centre pixel, radians
-  for (int level : {4, 5}) {
-    const double spacing_rad = std::sqrt(4 * M_PI / (20.0 * std::pow(4.0, level)));
+  // Levels 4 and 5 (frequencies 16, 32) and the odd frequencies between (the equal-arc grid).
+  for (int frequency : {16, 21, 32, 45}) {
+    const double spacing_rad = std::sqrt(4 * M_PI / (20.0 * frequency * frequency));
     const double tolerance = std::max(0.5, 0.5 * spacing_rad / pixel_rad);
-    ExpectSphereAtPredictedPixel({0.7, -0.4, 6.0}, Dpp(level, "linear", 4), tolerance);
-    ExpectSphereAtPredictedPixel({-0.5, 0.3, -5.0}, Dpp(level, "linear", 4), tolerance);
+    ExpectSphereAtPredictedPixel({0.7, -0.4, 6.0}, Dpp(frequency, "linear", 4), tolerance);
+    ExpectSphereAtPredictedPixel({-0.5, 0.3, -5.0}, Dpp(frequency, "linear", 4), tolerance);
   }
 }
 

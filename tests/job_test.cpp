@@ -247,16 +247,29 @@ TEST(Job, DppKeys) {
   Job job = ParseJob(DppJob("level = 4\nselection = \"cone\"\ncone_half_angle_deg = 60.0\n"
                             "kernel = \"constant\"\nkeep_lightfield = true\nsupersample = 2\n"),
                      "job.toml", "/tmp");
-  EXPECT_EQ(job.method.level, 4);
+  EXPECT_EQ(job.method.frequency, 16);
   EXPECT_EQ(job.method.selection, DppSelection::kCone);
   EXPECT_DOUBLE_EQ(job.method.cone_half_angle_deg, 60.0);
   EXPECT_TRUE(job.method.keep_lightfield);
   EXPECT_EQ(ParseJob(JobToToml(job), "r.toml", "/"), job);
   Job matched = ParseJob(DppJob("match_2pp = [32, 24]\n"), "job.toml", "/tmp");
-  EXPECT_EQ(matched.method.level, -1);
+  EXPECT_EQ(matched.method.frequency, -1);
   EXPECT_EQ(matched.method.match_2pp_x, 32);
   EXPECT_EQ(ParseJob(JobToToml(matched), "r.toml", "/"), matched);
   ExpectRejected(DppJob("level = 10\n"), "level", "method.level", "[0, 9]");
+  // Any geodesic frequency; a power of two is written back as the seed's level (the same hash).
+  Job odd = ParseJob(DppJob("frequency = 75\n"), "job.toml", "/tmp");
+  EXPECT_EQ(odd.method.frequency, 75);
+  EXPECT_EQ(ParseJob(JobToToml(odd), "r.toml", "/"), odd);
+  Job pow2 = ParseJob(DppJob("frequency = 16\n"), "job.toml", "/tmp");
+  EXPECT_EQ(pow2.method.frequency, 16);
+  EXPECT_NE(JobToToml(pow2).find("level = 4"), std::string::npos) << JobToToml(pow2);
+  ExpectRejected(DppJob("frequency = 0\n"), "frequency", "method.frequency", "[1, 512]");
+  ExpectRejected(DppJob("frequency = 513\n"), "frequency", "method.frequency", "[1, 512]");
+  ExpectRejected(DppJob("level = 3\nfrequency = 8\n"), "frequency", "method.frequency",
+                 "cannot be combined");
+  ExpectRejected(DppJob("frequency = 9\nmatch_2pp = [32, 24]\n"), "match_2pp", "method.match_2pp",
+                 "cannot be combined");
   ExpectRejected(DppJob("level = 3\nmatch_2pp = [32, 24]\n"), "match_2pp", "method.match_2pp",
                  "cannot be combined");
   ExpectRejected(DppJob("cone_half_angle_deg = 50.0\n"), "cone_half_angle_deg",
@@ -267,7 +280,7 @@ TEST(Job, DppKeys) {
   ExpectRejected(DppJob("selection = \"all\"\n"), "selection", "method.selection");
   ExpectRejected(DppJob("window = [32, 24]\n"), "window", "unknown key 'method.window'");
   ExpectRejected(DppJob("match_2pp = [16384, 16384]\n"), "match_2pp", "method.match_2pp",
-                 "finer than level 9");
+                 "finer than frequency 512");
 }
 
 TEST(Job, OrthogonalPlanesKeys) {

@@ -70,7 +70,7 @@ TEST(Ortho, SavingMatchesSeedTable62) {
   const double saving_2pp = 1.0 - double(CountOrthoSamples(two_plane, grid, rect, {})) / per_hogel;
   EXPECT_NEAR(saving_2pp, 0.28, 0.01);
   // The DPP set is more uniform, with fewer glancing samples: its saving is smaller.
-  DirectionSet set(6);
+  const DirectionSet set = DirectionSet::AtLevel(6);
   DppTable table = BuildDppTable(set, Window{printer.tan_half_x, printer.tan_half_y, 320, 256},
                                  DppKernel::kLinear, DppSelection::kWindow, 0);
   std::vector<glm::dvec3> dpp;
@@ -123,7 +123,7 @@ TEST(Ortho, OutputDoesNotDependOnTheTiling) {
   two.window_y = 24;
   MethodOptions dpp;
   dpp.name = MethodKind::kDpp;
-  dpp.level = 4;
+  dpp.frequency = 16;
   for (const MethodOptions& m : {two, dpp}) {
     int64_t one_tile = 0, many_tiles = 0;
     auto whole = RenderOrtho(scene, m, int64_t(1) << 30, &one_tile);

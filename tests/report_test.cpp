@@ -135,6 +135,9 @@ TEST(Report, Table61MatchesTheSeed) {
   EXPECT_LT(at(110).ratio_exact, at(110).ratio_seed);  // the exact window is smaller
   for (const auto& r : rows) {
     EXPECT_GE(r.level, 0) << r.fov_deg;
+    EXPECT_GE(r.frequency, 1) << r.fov_deg;
+    // Any frequency steps far more finely than the levels: never more samples than at the level.
+    EXPECT_LE(r.d_window, r.d_window_level) << r.fov_deg;
     EXPECT_GE(r.d_cone, r.d_window);
   }
 }
