@@ -46,6 +46,26 @@ Tri BaseTri(int f) {
   return {v[face[0]], v[face[1]], v[face[2]]};
 }
 
+// The unit normals of each base face's edge planes, edge e from corner e to corner e + 1 (inward:
+// d is inside the face when all three dot products are >= 0), and the face's angular height.
+struct BaseEdges {
+  glm::dvec3 normal[3];
+  double height;
+};
+const std::array<BaseEdges, 20>& BaseFaceEdges() {
+  static const std::array<BaseEdges, 20> edges = [] {
+    std::array<BaseEdges, 20> out;
+    for (int f = 0; f < 20; ++f) {
+      const Tri t = BaseTri(f);
+      const glm::dvec3 c[3] = {t.a, t.b, t.c};
+      for (int e = 0; e < 3; ++e) out[size_t(f)].normal[e] = glm::normalize(glm::cross(c[e], c[(e + 1) % 3]));
+      out[size_t(f)].height = std::asin(glm::dot(t.c, out[size_t(f)].normal[0]));
+    }
+    return out;
+  }();
+  return edges;
+}
+
 void Leaves(const Tri& t, int levels_left, glm::dvec3** sample, double** area) {
   if (levels_left == 0) {
     if (sample) *(*sample)++ = glm::normalize(t.a + t.b + t.c);
@@ -282,13 +302,13 @@ int64_t DirectionSet::LocateInFace(int face, const glm::dvec3& d) const {
   if (b == 1) return 0;
   // A first guess from d's angular distances to the face's edges (the grid's rows are nearly at
   // equal angles), then a walk across the edges d lies outside of, by exact side tests.
-  const Tri base = BaseTri(face);
-  const double height = std::asin(glm::dot(base.a, glm::normalize(glm::cross(base.b, base.c))));
-  auto weight = [&](const glm::dvec3& p, const glm::dvec3& q) {
-    return std::asin(std::clamp(glm::dot(d, glm::normalize(glm::cross(p, q))), -1.0, 1.0)) / height;
+  const BaseEdges& edges = BaseFaceEdges()[size_t(face)];
+  // Corner 0's weight is its distance from the opposite edge (1 -> 2), and so on.
+  auto weight = [&](int opposite_edge) {
+    return std::max(0.0, std::asin(std::clamp(glm::dot(d, edges.normal[opposite_edge]), -1.0, 1.0)) /
+                             edges.height);
   };
-  const double wa = std::max(0.0, weight(base.b, base.c)), wb = std::max(0.0, weight(base.c, base.a)),
-               wc = std::max(0.0, weight(base.a, base.b)), sum = std::max(wa + wb + wc, 1e-300);
+  const double wa = weight(1), wb = weight(2), wc = weight(0), sum = std::max(wa + wb + wc, 1e-300);
   const double fi = b * wa / sum, fj = b * wb / sum;
   int i = std::clamp(int(fi), 0, b - 1);
   int j = std::clamp(int(fj), 0, b - 1 - i);
@@ -338,10 +358,8 @@ int64_t DirectionSet::Locate(const glm::dvec3& d) const {
   int best = 0;
   double best_score = -std::numeric_limits<double>::max();
   for (int f = 0; f < 20; ++f) {
-    Tri t = BaseTri(f);
-    double score = std::min({glm::dot(d, glm::normalize(glm::cross(t.a, t.b))),
-                             glm::dot(d, glm::normalize(glm::cross(t.b, t.c))),
-                             glm::dot(d, glm::normalize(glm::cross(t.c, t.a)))});
+    const glm::dvec3* n = BaseFaceEdges()[size_t(f)].normal;
+    double score = std::min({glm::dot(d, n[0]), glm::dot(d, n[1]), glm::dot(d, n[2])});
     if (score > best_score) {
       best_score = score;
       best = f;

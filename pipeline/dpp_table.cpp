@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -45,11 +46,17 @@ class Adjacency {
     return it->second = nb;
   }
 
-  // The triangles around vertex `w`, which is a corner of t (5 or 6 of them).
-  const std::vector<int64_t>& Ring(int64_t t, const glm::dvec3& w) {
+  // A vertex ring and, once the table numbers its vertices, its vertex id.
+  struct RingEntry {
+    std::vector<int64_t> ring;
+    uint32_t id = 0;
+  };
+
+  // The triangles around vertex `w`, which is a corner of t (5 or 6 of them), sorted.
+  RingEntry& Ring(int64_t t, const glm::dvec3& w) {
     auto [it, fresh] = rings_.try_emplace(Key(w));
     if (!fresh) return it->second;
-    std::vector<int64_t>& ring = it->second;
+    std::vector<int64_t>& ring = it->second.ring;
     int64_t x = t;
     for (int step = 0; step < 7; ++step) {
       ring.push_back(x);
@@ -59,7 +66,13 @@ class Adjacency {
     }
     if (x != t || ring.size() < 5) throw std::logic_error("DPP adjacency: broken vertex ring");
     std::sort(ring.begin(), ring.end());
-    return ring;
+    return it->second;
+  }
+
+  // Every ring met so far (each vertex once per Adjacency; map entries stay in place).
+  template <typename F>
+  void ForEachRing(F&& f) {
+    for (auto& [key, entry] : rings_) f(entry);
   }
 
  private:
@@ -73,7 +86,7 @@ class Adjacency {
 
   const DirectionSet& set_;
   std::unordered_map<int64_t, int64_t> neighbours_;
-  std::map<VecKey, std::vector<int64_t>> rings_;
+  std::map<VecKey, RingEntry> rings_;
 };
 
 double Det(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
@@ -81,10 +94,11 @@ double Det(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
 }
 
 // One pixel's linear-kernel taps before compaction: samples t and n and the ring of vertex w.
+// Trivially constructible: the table build allocates one per printer pixel without filling it.
 struct PixelTaps {
-  int64_t t = 0, n = 0;
-  const std::vector<int64_t>* ring = nullptr;  // owned by the Adjacency cache; null: constant
-  double l[3] = {1, 0, 0};                      // weights of t, n and the vertex
+  int64_t t, n;
+  Adjacency::RingEntry* ring;  // owned by the Adjacency cache; null: constant kernel
+  double l[3];                 // weights of t, n and the vertex
 };
 
 // Linear-kernel taps of direction d (see the header).
@@ -122,10 +136,6 @@ PixelTaps LinearTaps(const DirectionSet& set, Adjacency& adj, const glm::dvec3& 
   for (double& x : p.l) x /= sum;
   p.ring = &adj.Ring(t, w);
   return p;
-}
-
-uint32_t IndexOf(const std::vector<int64_t>& sorted, int64_t t) {
-  return uint32_t(std::lower_bound(sorted.begin(), sorted.end(), t) - sorted.begin());
 }
 
 }  // namespace
@@ -209,9 +219,9 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kerne
   table.taps_per_pixel = linear ? 3 : 1;
   // Per pixel taps, in parallel over rows; each pixel's result depends only on its direction,
   // so the table is the same for any thread count. Ring pointers stay valid: every Adjacency
-  // lives until the end of this function.
+  // lives until the end of this function. PixelTaps is trivial, so this array is not zero-filled.
   const size_t pixels = size_t(w.width) * w.height;
-  std::vector<PixelTaps> pixel_taps(pixels);
+  std::unique_ptr<PixelTaps[]> pixel_taps(new PixelTaps[pixels]);
   std::vector<std::unique_ptr<Adjacency>> adjacency(MaxWorkerSlots());
   ParallelFor(size_t(w.height), 4, [&](size_t begin, size_t end, int slot) {
     if (!adjacency[slot]) adjacency[slot] = std::make_unique<Adjacency>(set);
@@ -222,7 +232,7 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kerne
         if (linear) {
           p = LinearTaps(set, *adjacency[slot], d);
         } else {
-          p.t = set.Locate(d);
+          p = {set.Locate(d), 0, nullptr, {1, 0, 0}};
         }
       }
     }
@@ -230,14 +240,19 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kerne
   // The samples the window needs (every ring member too), and the vertices, numbered by their
   // sorted rings so that the numbering does not depend on the thread count.
   // A flag per sample of the set, not a sort of every pixel's taps: the same sorted, unique list.
+  // Rings come from the adjacency caches (each holds every ring its pixels used), not per pixel.
   std::vector<uint8_t> is_needed(size_t(set.Size()), 0);
+  for (size_t i = 0; i < pixels; ++i) {
+    is_needed[size_t(pixel_taps[i].t)] = 1;
+    if (linear) is_needed[size_t(pixel_taps[i].n)] = 1;
+  }
   std::map<std::vector<int64_t>, uint32_t> vertex_ids;
-  for (const PixelTaps& p : pixel_taps) {
-    is_needed[size_t(p.t)] = 1;
-    if (!p.ring) continue;
-    is_needed[size_t(p.n)] = 1;
-    for (int64_t t : *p.ring) is_needed[size_t(t)] = 1;
-    vertex_ids.try_emplace(*p.ring, 0);  // copies the ring only when it is new
+  for (auto& a : adjacency) {
+    if (!a) continue;
+    a->ForEachRing([&](Adjacency::RingEntry& e) {
+      for (int64_t t : e.ring) is_needed[size_t(t)] = 1;
+      vertex_ids.try_emplace(e.ring, 0);
+    });
   }
   std::vector<int64_t> needed;
   for (int64_t t = 0; t < set.Size(); ++t) {
@@ -261,12 +276,13 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kerne
     }
     const double cos_half = std::cos(half * M_PI / 180);
     for (int64_t t = 0; t < set.Size(); ++t) {
-      if (set.Sample(t).z >= cos_half || std::binary_search(needed.begin(), needed.end(), t)) {
-        table.triangles.push_back(t);
-      }
+      if (set.Sample(t).z >= cos_half || is_needed[size_t(t)]) table.triangles.push_back(t);
     }
     table.cone_half_angle_deg = half;
   }
+  // Each selected triangle's place in the selection (the taps index samples by it).
+  std::vector<uint32_t> index_of(size_t(set.Size()), 0);
+  for (size_t i = 0; i < table.triangles.size(); ++i) index_of[size_t(table.triangles[i])] = uint32_t(i);
   for (int64_t t : table.triangles) {
     const glm::dvec3& s = set.Sample(t);
     bool inside = s.z > 0 && std::abs(s.x / s.z) <= w.tan_half_x && std::abs(s.y / s.z) <= w.tan_half_y;
@@ -275,25 +291,29 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kerne
   const uint32_t d = uint32_t(table.triangles.size());
   for (auto& [ring, id] : vertex_ids) {
     id = uint32_t(table.ring_offsets.size() - 1);
-    for (int64_t t : ring) table.ring_members.push_back(IndexOf(table.triangles, t));
+    for (int64_t t : ring) table.ring_members.push_back(index_of[size_t(t)]);
     table.ring_offsets.push_back(uint32_t(table.ring_members.size()));
   }
-  table.taps.reserve(pixels * table.taps_per_pixel);
-  table.weights.reserve(pixels * table.taps_per_pixel);
-  // Ring ids by the ring's address (each Adjacency keeps its rings in place), so that the map of
-  // rings is searched once per ring and thread, not once per pixel.
-  std::unordered_map<const std::vector<int64_t>*, uint32_t> ring_ids;
-  for (const PixelTaps& p : pixel_taps) {
-    table.taps.push_back(IndexOf(table.triangles, p.t));
-    table.weights.push_back(float(p.l[0]));
-    if (!linear) continue;
-    table.taps.push_back(IndexOf(table.triangles, p.n));
-    table.weights.push_back(float(p.l[1]));
-    auto [at, added] = ring_ids.try_emplace(p.ring, 0);
-    if (added) at->second = vertex_ids.at(*p.ring);
-    table.taps.push_back(d + at->second);
-    table.weights.push_back(float(p.l[2]));
+  for (auto& a : adjacency) {
+    if (a) a->ForEachRing([&](Adjacency::RingEntry& e) { e.id = vertex_ids.at(e.ring); });
   }
+  const int n = table.taps_per_pixel;
+  table.taps.resize(pixels * size_t(n));
+  table.weights.resize(pixels * size_t(n));
+  ParallelFor(pixels, 4096, [&](size_t begin, size_t end, int) {
+    for (size_t i = begin; i < end; ++i) {
+      const PixelTaps& p = pixel_taps[i];
+      uint32_t* taps = &table.taps[i * size_t(n)];
+      float* weights = &table.weights[i * size_t(n)];
+      taps[0] = index_of[size_t(p.t)];
+      weights[0] = float(p.l[0]);
+      if (!linear) continue;
+      taps[1] = index_of[size_t(p.n)];
+      weights[1] = float(p.l[1]);
+      taps[2] = d + p.ring->id;
+      weights[2] = float(p.l[2]);
+    }
+  });
   table.build_seconds = watch.Seconds();
   return table;
 }
@@ -306,7 +326,7 @@ std::vector<std::pair<int64_t, double>> DppWeightsAt(const DirectionSet& set, co
   std::map<int64_t, double> w;
   w[p.t] += p.l[0];
   w[p.n] += p.l[1];
-  for (int64_t r : *p.ring) w[r] += p.l[2] / double(p.ring->size());
+  for (int64_t r : p.ring->ring) w[r] += p.l[2] / double(p.ring->ring.size());
   return {w.begin(), w.end()};
 }
 
