@@ -199,6 +199,27 @@ DirectionSet::DirectionSet(int frequency) : frequency_(frequency), grid_(frequen
     ++levels_;
   }
   const int b = grid_;
+  // The order of a face's grid triangles, the same for every face: bands of four rows, from the
+  // face's third corner, each band column by column (alternately up and down the band) and the
+  // bands alternately left to right and right to left. Consecutive triangles share an edge within
+  // a column, and 16 consecutive ones cover about 2 columns x 4 rows: compact packets for tracing.
+  grid_rank_.assign(size_t(b) * b * 2, -1);
+  for (int i0 = 0, band = 0; i0 < b; i0 += 4, ++band) {
+    const int last_j = b - 1 - i0;  // the band's first row is its longest
+    for (int step = 0; step <= last_j; ++step) {
+      const int j = band % 2 == 0 ? step : last_j - step;
+      std::vector<GridTri> column;
+      for (int i = i0; i < std::min(i0 + 4, b - j); ++i) {
+        column.push_back({i, j, true});
+        if (i + j <= b - 2) column.push_back({i, j, false});
+      }
+      if (step % 2 == 1) std::reverse(column.begin(), column.end());
+      for (const GridTri& g : column) {
+        grid_rank_[(size_t(g.i) * b + g.j) * 2 + (g.up ? 0 : 1)] = int64_t(grid_order_.size());
+        grid_order_.push_back(g);
+      }
+    }
+  }
   const size_t per_face = VerticesPerFace(b);
   grid_vertices_.resize(20 * per_face);
   ParallelFor(20, 1, [&](size_t begin, size_t end, int) {
@@ -245,7 +266,8 @@ double DirectionSet::FrequencyMaxSolidAngle(int frequency) {
   ParallelFor(size_t(b) * b, 16, [&](size_t begin, size_t end, int slot) {
     std::vector<double> areas(size_t(1) << (2 * levels));
     for (size_t s = begin; s < end; ++s) {
-      // Row i of the face and the triangle's place in it (the order does not matter here).
+      // Row i of the face and the triangle's place in it, row by row (the order does not matter
+      // here).
       int i = 0;
       while (size_t(2 * b * (i + 1) - (i + 1) * (i + 1)) <= s) ++i;
       const int p = int(s) - (2 * b * i - i * i);
@@ -260,23 +282,10 @@ double DirectionSet::FrequencyMaxSolidAngle(int frequency) {
   return v;
 }
 
-DirectionSet::GridTri DirectionSet::GridTriangle(int64_t s) const {
-  const int b = grid_;
-  auto row_start = [b](int i) { return int64_t(2) * b * i - int64_t(i) * i; };
-  int i = int(b - std::sqrt(std::max(0.0, double(b) * b - double(s))));
-  i = std::clamp(i, 0, b - 1);
-  while (i + 1 < b && row_start(i + 1) <= s) ++i;
-  while (i > 0 && row_start(i) > s) --i;
-  int p = int(s - row_start(i));
-  if (i % 2 == 1) p = 2 * (b - i) - 2 - p;  // odd rows run backwards
-  return {i, p / 2, p % 2 == 0};
-}
+DirectionSet::GridTri DirectionSet::GridTriangle(int64_t s) const { return grid_order_[size_t(s)]; }
 
 int64_t DirectionSet::GridIndex(int i, int j, bool up) const {
-  const int b = grid_;
-  int p = 2 * j + (up ? 0 : 1);
-  if (i % 2 == 1) p = 2 * (b - i) - 2 - p;
-  return int64_t(2) * b * i - int64_t(i) * i + p;
+  return grid_rank_[(size_t(i) * grid_ + j) * 2 + (up ? 0 : 1)];
 }
 
 const glm::dvec3& DirectionSet::GridVertex(int face, int i, int j) const {

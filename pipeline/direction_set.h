@@ -20,8 +20,9 @@
 //
 // Triangles are numbered in hierarchical order: base face f holds grid triangles
 // [f * b^2, (f+1) * b^2), each of which holds 4^k leaves, so leaf t lies in grid triangle t / 4^k.
-// Grid triangles run row by row from the face's third corner towards its first, alternately in
-// each direction (consecutive triangles share an edge or a vertex). Below them, the children of
+// Grid triangles run in bands of four rows from the face's third corner towards its first, each
+// band column by column (direction_set.cpp says exactly how), so that 16 consecutive ones cover
+// about 4 x 4 grid cells. Below them, the children of
 // triangle t are 4t .. 4t+3 and its parent is t / 4. Child c of (a, b, c) with edge midpoints ab,
 // bc, ca is 0: (a, ab, ca), 1: (ab, b, bc), 2: (ca, bc, c), 3: (bc, ca, ab). This order is a
 // space-filling curve over the sphere: consecutive samples are neighbours, which keeps 16-ray
@@ -97,6 +98,8 @@ class DirectionSet {
 
   int frequency_, grid_, levels_;
   std::vector<glm::dvec3> grid_vertices_;  // per face, (b+1)(b+2)/2, by (i, j)
+  std::vector<GridTri> grid_order_;         // a face's grid triangles in index order
+  std::vector<int64_t> grid_rank_;          // and back: (i * b + j) * 2 + (up ? 0 : 1) -> index
   std::vector<glm::dvec3> samples_;
   std::vector<double> solid_angles_;
   double max_solid_angle_ = 0, min_solid_angle_ = 0;
