@@ -6,7 +6,8 @@
 //  2. The seed printer's resampling: DPP gather (constant, linear) and 2PP Lanczos-3, in printer
 //     pixels/s, against a plain memcpy of the same output bytes.
 //  3. DPP at the seed's rule against 2PP 320 x 256 on the same job: traced samples, trace time,
-//     whole-run time, next to D/N^2 and the Table 6.1 prediction.
+//     render and whole-run time, next to D/N^2 and the Table 6.1 prediction; once as is (the
+//     output stage dominates) and once with 3 x 3 supersampling for both (the trace dominates).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -104,29 +105,42 @@ RunStats RunMethod(const std::string& mesh, int hogels, const std::string& metho
   return s;
 }
 
-void DppAgainst2pp(const std::string& mesh, int hogels) {
-  std::printf("\nDPP at the seed's rule vs 2PP 320x256, seed printer, %dx%d hogels, %s\n", hogels,
-              hogels, mesh.c_str());
-  const std::string two = "name = \"2pp\"\nwindow = [320, 256]\nfilter = \"lanczos3\"\n";
-  const std::string dpp = "name = \"dpp\"\nmatch_2pp = [320, 256]\nkernel = \"linear\"\n";
-  std::vector<double> trace_ratio, wall_ratio;
+// `extra`: method keys both runs get (e.g. supersampling, which makes the job trace-bound).
+void DppAgainst2pp(const std::string& mesh, int hogels, const std::string& label,
+                   const std::string& extra) {
+  std::printf("\nDPP at the seed's rule vs 2PP 320x256, seed printer, %dx%d hogels, %s, %s\n", hogels,
+              hogels, label.c_str(), mesh.c_str());
+  const std::string two = "name = \"2pp\"\nwindow = [320, 256]\nfilter = \"lanczos3\"\n" + extra;
+  const std::string dpp = "name = \"dpp\"\nmatch_2pp = [320, 256]\nkernel = \"linear\"\n" + extra;
+  std::vector<double> trace_ratio, render_ratio, total_ratio;
   RunStats a, b;
   for (int round = 0; round < 3; ++round) {
     a = RunMethod(mesh, hogels, two);
     b = RunMethod(mesh, hogels, dpp);
     trace_ratio.push_back(b.trace_thread_s / a.trace_thread_s);
-    wall_ratio.push_back(b.render_wall_s / a.render_wall_s);
+    render_ratio.push_back(b.render_wall_s / a.render_wall_s);
+    total_ratio.push_back(b.total_wall_s / a.total_wall_s);
   }
   const double ratio = double(b.directions) / (320.0 * 256.0);
-  std::printf("  2pp: %lld samples/hogel, trace %.2f s, resample %.2f s, render %.2f s (thread s)\n",
-              (long long)a.samples_per_hogel, a.trace_thread_s, a.resample_thread_s, a.render_wall_s);
-  std::printf("  dpp: frequency %d, D = %lld samples/hogel, trace %.2f s, gather %.2f s, render %.2f s, "
-              "table %.2f s\n", b.dpp_frequency, (long long)b.directions, b.trace_thread_s,
-              b.resample_thread_s, b.render_wall_s, b.table_build_s);
-  std::printf("  D/N^2 = %.3f; trace time dpp/2pp = %.2f; render wall dpp/2pp = %.2f "
-              "(Table 6.1 predicts %.3f for a continuous frequency)\n",
-              ratio, Median(trace_ratio), Median(wall_ratio),
-              PredictedDppRatio(SeedWindowSolidAngle(110, 98), 110, 98));
+  std::printf("  2pp: %lld lines/hogel, trace %.2f s, resample %.2f s, encode+write %.2f s (thread s), "
+              "render %.2f s, total %.2f s (wall)\n",
+              (long long)a.samples_per_hogel, a.trace_thread_s, a.resample_thread_s,
+              a.encode_write_thread_s, a.render_wall_s, a.total_wall_s);
+  std::printf("  dpp: frequency %d, D = %lld, %lld lines/hogel, trace %.2f s, gather %.2f s, "
+              "encode+write %.2f s (thread s), render %.2f s, total %.2f s (wall), table %.2f s\n",
+              b.dpp_frequency, (long long)b.directions, (long long)b.samples_per_hogel,
+              b.trace_thread_s, b.resample_thread_s, b.encode_write_thread_s, b.render_wall_s,
+              b.total_wall_s, b.table_build_s);
+  std::printf("  D/N^2 = %.3f (Table 6.1 predicts %.3f for a continuous frequency); dpp/2pp: trace "
+              "%.2f [%.2f, %.2f], render wall %.2f [%.2f, %.2f], total wall %.2f [%.2f, %.2f] "
+              "(the table build is in the total, once per run)\n",
+              ratio, PredictedDppRatio(SeedWindowSolidAngle(110, 98), 110, 98), Median(trace_ratio),
+              *std::min_element(trace_ratio.begin(), trace_ratio.end()),
+              *std::max_element(trace_ratio.begin(), trace_ratio.end()), Median(render_ratio),
+              *std::min_element(render_ratio.begin(), render_ratio.end()),
+              *std::max_element(render_ratio.begin(), render_ratio.end()), Median(total_ratio),
+              *std::min_element(total_ratio.begin(), total_ratio.end()),
+              *std::max_element(total_ratio.begin(), total_ratio.end()));
 }
 
 int Main(int argc, char** argv) {
@@ -143,7 +157,8 @@ int Main(int argc, char** argv) {
     ThreadLimit one(1);
     ResamplingThroughput();
   }
-  DppAgainst2pp(mesh, hogels);
+  DppAgainst2pp(mesh, hogels, "output-bound (one line per sample)", "");
+  DppAgainst2pp(mesh, hogels, "trace-bound (supersample = 3: 9 lines per sample)", "supersample = 3\n");
   return 0;
 }
 

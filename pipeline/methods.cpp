@@ -144,13 +144,23 @@ class DppMethod : public Method {
     // ring of a vertex): about three sample spacings at the set's largest sample.
     span_ = 3 * std::sqrt(set.MaxSolidAngle());
     table_ = BuildDppTable(set, printer, o.kernel, o.selection, o.cone_half_angle_deg);
-    // Directions in table order; with supersampling, sub-direction s of every sample in row s.
-    const int n2 = supersample_ * supersample_;
-    directions_.assign(size_t(n2), {});
+    // The lines in packets of 16, sample by sample in table order and, with supersampling, the
+    // n^2 sub-directions of each sample's pencil one after another: a packet covers one sample's
+    // pencil or a few neighbouring ones, as coherent as 2PP's sub-pixels. Each sample still adds
+    // its sub-directions in their order, so the sums are the same as tracing them one pass each.
+    const size_t n2 = size_t(supersample_) * supersample_;
+    lines_ = size_t(table_.Directions()) * n2;
+    packets_.resize((lines_ + 15) / 16);
+    size_t line = 0;
     for (int64_t t : table_.triangles) {
-      std::vector<glm::dvec3> pencil = PencilDirections(set, t, supersample_);
-      for (int s = 0; s < n2; ++s) directions_[s].push_back(pencil[s]);
+      const std::vector<glm::dvec3> pencil = PencilDirections(set, t, supersample_);
+      first_directions_.push_back(pencil[0]);
+      for (const glm::dvec3& d : pencil) {
+        packets_[line / 16].Set(int(line % 16), d);
+        ++line;
+      }
     }
+    for (; line < packets_.size() * 16; ++line) packets_[line / 16].Set(int(line % 16), glm::dvec3(0, 0, 1));
     table_.build_seconds = watch.Seconds();
     if (keep_) {
       std::vector<double> solid_angles;
@@ -188,8 +198,8 @@ class DppMethod : public Method {
     TraceEdges(printer_tracer_, p, s.edges, out, depth, c);
   }
 
-  // With supersampling, directions_[0] holds each pencil's first sub-direction, not its sample.
-  std::vector<glm::dvec3> SampleDirections() const override { return directions_[0]; }
+  // With supersampling, each pencil's first sub-direction, not its sample.
+  std::vector<glm::dvec3> SampleDirections() const override { return first_directions_; }
 
   void FinishHogel(HogelIndex h, const std::vector<float>& samples, ImageF* out, int slot,
                    HogelCounters* c) override {
@@ -221,18 +231,18 @@ class DppMethod : public Method {
     const size_t d = size_t(table_.Directions());
     out->assign(d * 3, 0.0f);
     if (depth) depth->assign(d, kBackgroundDepth);
-    const float weight = 1.0f / float(directions_.size());
+    const size_t n2 = size_t(supersample_) * supersample_;
+    const float weight = 1.0f / float(n2);
     float* outs[16];
     float* depth_outs[16];
-    for (const std::vector<glm::dvec3>& dirs : directions_) {
-      for (size_t base = 0; base < d; base += 16) {
-        const int lanes = int(std::min<size_t>(16, d - base));
-        for (int k = 0; k < lanes; ++k) {
-          outs[k] = &(*out)[(base + k) * 3];
-          if (depth) depth_outs[k] = &(*depth)[base + k];
-        }
-        TracePacket(scene_, p, &dirs[base], lanes, weight, outs, counters, depth ? depth_outs : nullptr);
+    for (size_t base = 0; base < lines_; base += 16) {
+      const int lanes = int(std::min<size_t>(16, lines_ - base));
+      for (int k = 0; k < lanes; ++k) {
+        const size_t sample = (base + size_t(k)) / n2;
+        outs[k] = &(*out)[sample * 3];
+        if (depth) depth_outs[k] = &(*depth)[sample];
       }
+      TracePacket(scene_, p, packets_[base / 16], lanes, weight, outs, counters, depth ? depth_outs : nullptr);
     }
   }
 
@@ -264,7 +274,9 @@ class DppMethod : public Method {
   WindowTracer printer_tracer_;  // depth kernel: the printer pixels at edges
   double span_;
   DppTable table_;
-  std::vector<std::vector<glm::dvec3>> directions_;
+  size_t lines_ = 0;                        // D x supersample^2
+  std::vector<LaneDirs> packets_;           // lines_ directions, 16 per packet (see above)
+  std::vector<glm::dvec3> first_directions_;  // per sample, its pencil's first direction
   struct Scratch {
     std::vector<float> samples, vertices, depth, tap_depths;
     std::vector<uint32_t> taps, edges;
