@@ -134,6 +134,10 @@ DirectionTable DecodeDirectionTable(std::string bytes, const std::string& path, 
              std::to_string(DirectionSet::kMaxFrequency));
     }
     t.frequency = int(resolution);
+    if (DirectionSet::LevelOf(t.frequency) >= 0) {
+      r.Fail("frequency " + std::to_string(resolution) + " is a power of two, which version 1 says as level " +
+             std::to_string(DirectionSet::LevelOf(t.frequency)) + " (version 2 is only for the others)");
+    }
   }
   if (count > uint64_t(DirectionSet::TriangleCount(t.frequency))) {
     r.Fail("count exceeds the frequency's triangles");

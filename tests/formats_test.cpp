@@ -618,6 +618,12 @@ TEST(LightField, DirectionTablesSayLevelsInVersion1AndOtherFrequenciesInVersion2
   bad[13] = 2;
   test::WriteText(dir.File("f513.hdt"), bad);
   ExpectRejected(decode, dir.File("f513.hdt"), "frequency 513 is out of range 1..512");
+  // One way to write each frequency: a power of two in version 2 is refused.
+  bad = odd;
+  bad[12] = 8;
+  bad[13] = 0;
+  test::WriteText(dir.File("v2level.hdt"), bad);
+  ExpectRejected(decode, dir.File("v2level.hdt"), "frequency 8 is a power of two");
 }
 
 TEST(LightField, TruncatedOrAlteredFilesAreRejected) {
