@@ -94,11 +94,18 @@ std::vector<StabilityRow> RunStabilityReport(const std::string& dir) {
     }
     rows.push_back(r);
   }
-  // DPP levels, very low to the highest, and beyond.
+  // DPP levels (frequencies 2^L), very low to the highest, and beyond.
   for (int level : {0, 1, 3, 6, 9, 10}) {
     rows.push_back(Try("level", "DPP level " + std::to_string(level),
                        JobText(kSphere, "name = \"dpp\"\nlevel = " + std::to_string(level) + "\n",
                                Printer(90, 90, 64, 64), scratch), level <= 6));
+  }
+  // DPP frequencies that are not levels: the smallest odd ones, the seed printer's match, the
+  // largest, and beyond (planned only above 91).
+  for (int n : {3, 5, 91, 511, 513}) {
+    rows.push_back(Try("level", "DPP frequency " + std::to_string(n),
+                       JobText(kSphere, "name = \"dpp\"\nfrequency = " + std::to_string(n) + "\n",
+                               Printer(90, 90, 64, 64), scratch), n <= 91));
   }
   // 2PP resolutions from tiny to the printer's, and beyond.
   for (int n : {1, 2, 8, 64, 65}) {

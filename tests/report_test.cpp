@@ -260,7 +260,8 @@ TEST(Report, StabilityRefusesTheDocumentedConfigurations) {
     EXPECT_EQ(r.outcome.find("nan"), std::string::npos) << r.config << ": " << r.outcome;
   }
   const std::set<std::string> documented = {
-      "square window 180.0 deg, DPP matched to 64x64", "DPP level 10", "2PP window 65x65",
+      "square window 180.0 deg, DPP matched to 64x64", "DPP level 10", "DPP frequency 513",
+      "2PP window 65x65",
       "DPP matched to a 16384x16384 window", "cone narrower than the window",
       "orthogonal planes, budget below one hogel", "field of view 200 deg", "pitch 0"};
   EXPECT_EQ(refused, documented);
