@@ -1,7 +1,9 @@
 // Benchmark: preview views per second for a 150 x 150-hogel hologram at the seed printer's
 // 1280 x 1024, with and without pupil sampling. The hologram is rendered once into a cache folder
 // (2PP 320 x 256 on the duck, LZW TIFF; ~2 GB) and reused. First, a pinhole view against a decode
-// floor (a plain libtiff loop reading, hashing and decoding every file), interleaved.
+// floor (a plain libtiff loop reading, hashing and decoding every file), interleaved. Then the
+// same view from each preview-pyramid level against the files, interleaved: time, the PSNR
+// between the two views, and the time a 300 x 300-hogel hologram would take at that rate.
 //
 //   hogel_bench_preview [--hogels N] [--cache DIR]
 #include <tiffio.h>
@@ -35,7 +37,7 @@ int Main(int argc, char** argv) {
     if (a == "--hogels" && i + 1 < argc) n = std::stoi(argv[++i]);
     else if (a == "--cache" && i + 1 < argc) cache = argv[++i];
   }
-  cache += "-" + std::to_string(n);
+  cache += "-" + std::to_string(n) + "-pyramid";  // (earlier caches have no preview pyramid)
   if (!std::filesystem::exists(cache + "/manifest.json")) {
     std::printf("rendering the %dx%d hologram into %s (once)...\n", n, n, cache.c_str());
     std::string text =
@@ -102,6 +104,30 @@ int Main(int argc, char** argv) {
     std::printf("  decode floor (libtiff, read + XXH3 + decode every file) %.1f s, 1 pinhole view %.1f s: "
                 "ratio %.2f (medians of 3, interleaved; goal >= 0.9)\n",
                 floor_s[1], view_s[1], floor_s[1] / view_s[1]);
+  }
+  // The preview pyramid's levels against the files: the same pinhole view, interleaved.
+  for (int f : h.PyramidLevels()) {
+    ViewOptions exact{0, 1};
+    ViewOptions level = exact;
+    level.pyramid_factor = f;
+    std::vector<double> exact_s, level_s;
+    std::vector<ImageF> a, b;
+    for (int round = 0; round < 3; ++round) {
+      Stopwatch e;
+      a = SynthesizeViews(h, {{0, 0, 1500}}, exact, nullptr);
+      exact_s.push_back(e.Seconds());
+      Stopwatch l;
+      std::vector<std::string> fallbacks;
+      b = SynthesizeViews(h, {{0, 0, 1500}}, level, nullptr, &fallbacks);
+      level_s.push_back(l.Seconds());
+      if (!fallbacks.empty()) std::printf("  (%zu hogels read from their files: %s)\n", fallbacks.size(), fallbacks[0].c_str());
+    }
+    std::sort(exact_s.begin(), exact_s.end());
+    std::sort(level_s.begin(), level_s.end());
+    std::printf("  pyramid 1/%-2d 1 pinhole view %.2f s against the files' %.2f s (%.1fx faster), view "
+                "PSNR against the files' %.2f dB; 300x300 hogels at this rate: %.1f s\n",
+                f, level_s[1], exact_s[1], exact_s[1] / level_s[1], SrgbPsnr(b[0], a[0]),
+                level_s[1] * 90000.0 / (double(n) * n));
   }
   std::vector<glm::dvec3> sweep;
   for (int r = 0; r < 5; ++r)

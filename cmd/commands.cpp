@@ -319,6 +319,14 @@ Command AddPreviewCommand(CLI::App& app) {
   p->add_flag("--no-truth", a->no_truth, "skip ground truth and metrics");
   p->add_flag("--no-floor", a->no_floor, "skip the printer floor (the same view of an ideal print)");
   p->add_flag("--no-verify", a->no_verify, "do not check the hogel files' checksums against the manifest");
+  CLI::Option* exact = p->add_flag("--exact", a->o.exact,
+              "read the full hogel files, not the run's preview pyramid (by default a reduced "
+              "level is read where its blur stays within a view pixel)");
+  p->add_option("--pyramid", a->o.pyramid,
+                "read the run's 1/F preview-pyramid level whatever the rule says (a quick coarse "
+                "look; 1 = the full files)")
+      ->check(CLI::Range(1, 16384))
+      ->excludes(exact);
   p->add_flag("--sweep", a->o.sweep, "a grid of eye positions across the viewing zone");
   p->add_option("--distance", a->o.distance_mm, "sweep distance, mm")->check(CLI::Range(1.0, 1e7));
   p->add_option("--grid", a->grid, "sweep grid COLSxROWS (default 7x5)");

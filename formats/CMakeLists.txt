@@ -6,6 +6,7 @@ add_library(hogel_formats STATIC
   lightfield.cpp
   manifest.cpp
   output_dir.cpp
+  pyramid.cpp
   stats_file.cpp)
 target_link_libraries(hogel_formats
   PUBLIC hogel_common hogel_printers nlohmann_json::nlohmann_json

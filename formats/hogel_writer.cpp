@@ -4,6 +4,8 @@
 #include <stdexcept>
 
 #include "common/hash.h"
+#include "common/stats.h"
+#include "formats/pyramid.h"
 #include "printers/file_pattern.h"
 
 namespace hogel {
@@ -74,6 +76,39 @@ void HogelFileWriter::WriteOne(const std::string& rel, int row, int col0, int co
   for (const EncodedImage& p : pages) bytes_uncompressed_ += int64_t(p.bytes.size());
 }
 
+void HogelFileWriter::WritePyramid(HogelIndex h, const ImageF& image) {
+  Stopwatch watch;
+  thread_local ImageF levels[2];
+  thread_local EncodedImage encoded;
+  EncodeSpec spec;  // canonical orientation, 8-bit sRGB RGB, whatever the printer's files are
+  const ImageF* finer = &image;
+  int finer_factor = 1;
+  for (size_t i = 0; i < spec_.pyramid_factors.size(); ++i) {
+    const int f = spec_.pyramid_factors[i];
+    ImageF& reduced = levels[i % 2];
+    ReduceImage(*finer, f / finer_factor, &reduced);  // from the level before: f / finer's factor
+    finer = &reduced;
+    finer_factor = f;
+    EncodeInto(reduced, spec, &encoded);
+    const std::string rel = PyramidPath(f, h);
+    PendingFile file = dir_.Create(rel);
+    WriteImage(file, encoded, FileFormat::kTiff, Compression::kLzw, HogelTags(spec_, h));
+    ManifestEntry e;
+    e.path = rel;
+    e.row = h.row;
+    e.col0 = h.col;
+    e.col1 = h.col + 1;
+    e.bytes = file.Size();
+    e.xxh3 = HashHex(file.Hash());
+    e.kind = FileKind::kPyramid;
+    file.Commit();
+    journal_->Append(e);
+    ++pyramid_files_;
+    pyramid_bytes_ += e.bytes;
+  }
+  pyramid_ns_ += int64_t(watch.Seconds() * 1e9);
+}
+
 // The depth file first: a hogel counts as finished (for --resume) only with both, and its colour
 // file is what a reader looks for first.
 void HogelFileWriter::WriteAndRecord(int row, int col0, int col1,
@@ -94,6 +129,9 @@ void HogelFileWriter::Consume(HogelIndex h, const ImageF& image, const ImageF* d
   EncodedImage row_colour, row_depth;  // per-row pages: owned, they wait for the rest of the row
   EncodedImage& encoded = per_row ? row_colour : colour_scratch;
   EncodedImage& encoded_depth = per_row ? row_depth : depth_scratch;
+  // The pyramid before the printer file: a hogel counts as finished (for --resume) only with all
+  // its files, and its printer file is what a reader looks for first.
+  if (!spec_.pyramid_factors.empty()) WritePyramid(h, image);
   EncodeInto(image, spec_.encode, &encoded);
   if (spec_.depth.enabled) {
     EncodeDepthInto(*depth, spec_.encode.orientation, spec_.depth.format == FileFormat::kExr,

@@ -41,6 +41,7 @@ struct OutputSpec {
   std::string software;              // written into every file ("hogel 0.2.0")
   std::string job_hash;              // written into every file
   DepthOutput depth;
+  std::vector<int> pyramid_factors;  // output.preview_pyramid: the levels written (formats/pyramid.h)
 };
 
 // Relative path of a hogel's file (per_hogel) or of its row's file (per_row).
@@ -65,6 +66,10 @@ class HogelFileWriter : public HogelSink {
   // Depth files.
   int64_t DepthFilesWritten() const { return depth_files_; }
   int64_t DepthBytesOnDisk() const { return depth_bytes_; }
+  // Preview pyramid files, and the thread time spent reducing, encoding and writing them.
+  int64_t PyramidFilesWritten() const { return pyramid_files_; }
+  int64_t PyramidBytesOnDisk() const { return pyramid_bytes_; }
+  double PyramidSeconds() const { return double(pyramid_ns_) * 1e-9; }
 
  private:
   struct Pages {
@@ -74,12 +79,14 @@ class HogelFileWriter : public HogelSink {
                       std::span<const EncodedImage> depth);
   void WriteOne(const std::string& rel, int row, int col0, int col1,
                 std::span<const EncodedImage> pages, bool depth);
+  void WritePyramid(HogelIndex h, const ImageF& image);
 
   OutputSpec spec_;
   const OutputDir& dir_;
   Journal* journal_;
   std::atomic<int64_t> files_{0}, bytes_on_disk_{0}, bytes_uncompressed_{0};
   std::atomic<int64_t> depth_files_{0}, depth_bytes_{0};
+  std::atomic<int64_t> pyramid_files_{0}, pyramid_bytes_{0}, pyramid_ns_{0};
   std::mutex rows_mutex_;
   std::map<int, Pages> pending_rows_;  // per_row: pages by column
   std::map<int, int> pending_count_;

@@ -73,7 +73,7 @@ ManifestEntry EntryFromJson(const nlohmann::json& j, const std::string& where,
     const std::string kind = j.value("kind", NameOf(FileKind::kHogelImage));
     const std::optional<FileKind> parsed = FromName<FileKind>(kind);
     if (!parsed) {
-      throw RuntimeError(where + ": kind \"" + kind.substr(0, 40) + "\" is not hogel, samples, directions or depth");
+      throw RuntimeError(where + ": kind \"" + kind.substr(0, 40) + "\" is not hogel, samples, directions, depth or pyramid");
     }
     e.kind = *parsed;
     if (e.kind != FileKind::kDirectionTable) {
@@ -179,8 +179,10 @@ std::vector<ManifestEntry> ParseManifest(const std::string& text, const std::str
   if (j.contains("lightfield") && j["lightfield"].is_object() && j["lightfield"].contains("files")) {
     read_list(j["lightfield"]["files"], "lightfield.files");
   }
-  if (j.contains("depth") && j["depth"].is_object() && j["depth"].contains("files")) {
-    read_list(j["depth"]["files"], "depth.files");
+  for (const char* section : {"depth", "pyramid"}) {
+    if (j.contains(section) && j[section].is_object() && j[section].contains("files")) {
+      read_list(j[section]["files"], std::string(section) + ".files");
+    }
   }
   return entries;
 }
@@ -244,21 +246,25 @@ std::string ManifestText(nlohmann::json info, std::vector<ManifestEntry> entries
   info["manifest_version"] = kManifestVersion;
   info["hogels_in_this_output"] = Coverage(entries);
   nlohmann::json files = nlohmann::json::array(), kept = nlohmann::json::array(),
-                 depth = nlohmann::json::array();
+                 depth = nlohmann::json::array(), pyramid = nlohmann::json::array();
   for (const ManifestEntry& e : entries) {
-    (e.kind == FileKind::kHogelImage ? files : e.kind == FileKind::kDepth ? depth : kept)
+    (e.kind == FileKind::kHogelImage ? files
+     : e.kind == FileKind::kDepth    ? depth
+     : e.kind == FileKind::kPyramid  ? pyramid
+                                     : kept)
         .push_back(EntryToJson(e));
   }
   info["files"] = std::move(files);
   if (!kept.empty()) info["lightfield"]["files"] = std::move(kept);
   if (!depth.empty()) info["depth"]["files"] = std::move(depth);
+  if (!pyramid.empty()) info["pyramid"]["files"] = std::move(pyramid);
   return info.dump(1) + "\n";
 }
 
 int64_t MaxManifestBytes(const GridBounds& b) {
-  // Three files per hogel at most (image, samples, depth), each entry well under 8 kB, plus the
-  // header.
-  return (int64_t(b.nx) * b.ny * 3 + 64) * 8192;
+  // Five files per hogel at most (image, samples, depth, two pyramid levels), each entry well
+  // under 8 kB, plus the header.
+  return (int64_t(b.nx) * b.ny * 5 + 64) * 8192;
 }
 
 }  // namespace hogel

@@ -31,12 +31,15 @@ enum class FileKind {
   kLightFieldSamples,  // a kept DPP light field: the samples of hogel (col0, row)
   kDirectionTable,     // a kept DPP light field's direction table (row, cols unused)
   kDepth,              // output.depth: the depth images of hogels [col0, col1) of `row`
+  kPyramid,            // output.preview_pyramid: a reduced image of hogel (col0, row), derived
+                       // data for previews (formats/pyramid.h; the factor is in its path)
 };
 template <>
 struct EnumNames<FileKind> {
-  static constexpr std::array<std::pair<FileKind, std::string_view>, 4> kNames{
+  static constexpr std::array<std::pair<FileKind, std::string_view>, 5> kNames{
       {{FileKind::kHogelImage, "hogel"}, {FileKind::kLightFieldSamples, "samples"},
-       {FileKind::kDirectionTable, "directions"}, {FileKind::kDepth, "depth"}}};
+       {FileKind::kDirectionTable, "directions"}, {FileKind::kDepth, "depth"},
+       {FileKind::kPyramid, "pyramid"}}};
 };
 
 // One output file: hogels [col0, col1) of `row` (one hogel for per-hogel layouts, pages in column
@@ -98,7 +101,8 @@ std::string ParsedJobHash(const nlohmann::json& header);
 nlohmann::json Coverage(const std::vector<ManifestEntry>& entries);
 // manifest.json text: `info` (geometry, job) plus the printer files sorted by (row, col0) under
 // "files", the kept light-field files under "lightfield.files", the depth files under
-// "depth.files", and "hogels_in_this_output" = Coverage(entries).
+// "depth.files", the preview pyramid under "pyramid.files", and "hogels_in_this_output" =
+// Coverage(entries).
 std::string ManifestText(nlohmann::json info, std::vector<ManifestEntry> entries);
 // The largest manifest or journal text a grid can justify, in bytes (for bounded reads).
 int64_t MaxManifestBytes(const GridBounds& bounds);

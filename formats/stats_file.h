@@ -40,6 +40,10 @@ struct RunStats {
   int64_t lightfield_bytes = 0;          // dpp keep_lightfield: bytes of sample files
   int64_t depth_files = 0;               // output.depth: depth files written
   int64_t depth_bytes = 0;               // output.depth: their bytes
+  int64_t pyramid_files = 0;             // output.preview_pyramid: reduced images written
+  int64_t pyramid_bytes = 0;             // their bytes
+  double pyramid_thread_s = 0;           // reducing, encoding and writing them (part of
+                                         // encode_write_thread_s)
   int64_t edge_pixels = 0;               // depth filter/kernel: printer pixels traced at edges
   std::string planes = "per_hogel";      // "per_hogel" or "orthogonal"
   int64_t ortho_lattice_samples = 0;     // orthogonal: orthographic samples set up (traced+culled)

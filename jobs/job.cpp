@@ -383,6 +383,7 @@ Job ParseJob(const std::string& text, const std::string& file, const std::string
     job.output.depth = out->Bool("depth", job.output.depth);
     job.output.depth_format = out->Enum("depth_format", job.output.depth_format);
     if (out->Has("depth_format") && !job.output.depth) out->Error("depth_format", "needs depth = true");
+    job.output.preview_pyramid = out->Bool("preview_pyramid", job.output.preview_pyramid);
   }
   root->ReportUnused();
   // Cross-field checks in the same pass as the per-key ones, so every problem is reported at once;

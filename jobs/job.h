@@ -63,6 +63,8 @@ struct OutputOptions {
   // printers, tiff (16-bit, multi-page) for per-row printers unless given.
   bool depth = false;
   FileFormat depth_format = FileFormat::kExr;
+  // Reduced copies of every hogel image for fast previews (formats/pyramid.h).
+  bool preview_pyramid = true;
   bool operator==(const OutputOptions&) const = default;
 };
 

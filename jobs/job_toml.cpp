@@ -127,6 +127,8 @@ toml::table JobTable(const Job& job, JobTableUse use) {
     output.insert("depth", true);
     output.insert("depth_format", N(job.output.depth_format));
   }
+  // Only when turned off, for the same reason.
+  if (!job.output.preview_pyramid) output.insert("preview_pyramid", false);
   t.insert("output", std::move(output));
   toml::table printer;
   AddPrinterToToml(job.printer, &printer);

@@ -5,6 +5,7 @@
 
 #include "common/error.h"
 #include "common/hash.h"
+#include "formats/pyramid.h"
 #include "formats/stats_file.h"
 #include "jobs/lightfield_keeper.h"
 
@@ -60,6 +61,9 @@ OutputSpec MakeOutputSpec(const Job& job, const HogelRect& rect, const std::stri
   spec.depth.enabled = job.output.depth;
   spec.depth.format = job.output.depth_format;
   spec.depth.compression = CompressionsFor(job.output.depth_format).back();  // lossless, smallest
+  if (job.output.preview_pyramid) {
+    spec.pyramid_factors = PyramidFactors(job.printer.slm_width_px, job.printer.slm_height_px);
+  }
   return spec;
 }
 
@@ -113,6 +117,13 @@ std::vector<ManifestEntry> ResumableEntries(const OutputDir& dir, const Job& job
     } else if (e.kind == FileKind::kDepth && spec.depth.enabled) {
       if (!per_row && e.col1 != e.col0 + 1) continue;
       expected = DepthFilePath(spec, {e.col0, e.row});
+    } else if (e.kind == FileKind::kPyramid) {
+      // One of this run's levels, at its own path (a level no longer written is not kept).
+      if (e.col1 != e.col0 + 1) continue;
+      for (int f : spec.pyramid_factors) {
+        if (e.path == PyramidPath(f, {e.col0, e.row})) expected = e.path;
+      }
+      if (expected.empty()) continue;
     } else {
       continue;  // the direction table is written again; foreign kinds are not ours to keep
     }
@@ -122,7 +133,7 @@ std::vector<ManifestEntry> ResumableEntries(const OutputDir& dir, const Job& job
   // A per-row file this run rewrites must hold exactly this run's columns.
   const HogelRect& rect = spec.rect;
   for (const auto& [path, e] : by_path) {
-    if (per_row && e.kind != FileKind::kLightFieldSamples && e.row >= rect.row0 && e.row < rect.row1 &&
+    if (per_row && e.kind != FileKind::kLightFieldSamples && e.kind != FileKind::kPyramid && e.row >= rect.row0 && e.row < rect.row1 &&
         (e.col0 != rect.col0 || e.col1 != rect.col1)) {
       throw RuntimeError(dir.Display(path) + " holds columns " + std::to_string(e.col0) + "-" +
                          std::to_string(e.col1 - 1) + " of row " + std::to_string(e.row) +
@@ -136,15 +147,22 @@ std::vector<ManifestEntry> ResumableEntries(const OutputDir& dir, const Job& job
   }
   // A hogel is kept only with all its files; the files of the others are written again.
   std::set<std::pair<int, int>> images, sampled, depths;
+  std::map<std::pair<int, int>, size_t> levels;  // pyramid files per hogel
   for (const auto& [path, e] : by_path) {
+    if (e.kind == FileKind::kPyramid) {
+      ++levels[{e.col0, e.row}];
+      continue;
+    }
     for (int c = e.col0; c < e.col1; ++c) {
       (e.kind == FileKind::kHogelImage ? images : e.kind == FileKind::kDepth ? depths : sampled)
           .insert({c, e.row});
     }
   }
   auto complete = [&](int c, int r) {
+    const auto l = levels.find({c, r});
     return images.count({c, r}) && (!samples || sampled.count({c, r})) &&
-           (!spec.depth.enabled || depths.count({c, r}));
+           (!spec.depth.enabled || depths.count({c, r})) &&
+           (l == levels.end() ? 0 : l->second) == spec.pyramid_factors.size();
   };
   std::vector<ManifestEntry> kept;
   for (auto& [path, e] : by_path) {

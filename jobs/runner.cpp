@@ -18,6 +18,7 @@
 #include "formats/encode.h"
 #include "formats/image_files.h"
 #include "formats/manifest.h"
+#include "formats/pyramid.h"
 #include "jobs/lightfield_keeper.h"
 #include "jobs/scene_setup.h"
 #include "pipeline/direction_set.h"
@@ -48,8 +49,15 @@ void CheckResources(const Job& job, const JobPlan& plan) {
   if (std::string problem = ResourceProblem(job, plan); !problem.empty()) throw RuntimeError(problem);
 }
 
+// The largest distance from the plate of anything in the box (0 for an empty scene).
+double SceneDepthMm(const Bounds& box) {
+  return box.Empty() ? 0.0 : std::max(std::abs(box.lo.z), std::abs(box.hi.z));
+}
+
+// `scene_depth_mm`: the largest |z| of the scene's box (the preview's rule for pyramid levels).
 nlohmann::json ManifestInfo(const Job& job, const std::string& hash,
-                            const std::vector<std::string>& warnings, double depth_scale_mm) {
+                            const std::vector<std::string>& warnings, double depth_scale_mm,
+                            double scene_depth_mm) {
   const PrinterProfile& p = job.printer;
   Window w = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
   bool swap = p.orientation.rotate_deg == 90 || p.orientation.rotate_deg == 270;
@@ -105,6 +113,15 @@ nlohmann::json ManifestInfo(const Job& job, const std::string& hash,
     }
     j["depth"] = depth;
   }
+  if (const std::vector<int> factors = PyramidFactors(p.slm_width_px, p.slm_height_px);
+      job.output.preview_pyramid && !factors.empty()) {
+    j["pyramid"] = {{"factors", factors},
+                    {"files", std::string(kPyramidDir) + "/{factor}/{row:04}/{col:04}.tif"},
+                    {"meaning", "the canonical image (unoriented) reduced by the factor per axis, "
+                                "each pixel the mean of a factor x factor block in linear light; "
+                                "8-bit sRGB RGB, LZW TIFF; derived data for previews"},
+                    {"scene_depth_mm", scene_depth_mm}};
+  }
   j["pixels"] = {{"format", NameOf(job.output.format)},
                  {"channels", NameOf(p.pixel_format)},
                  {"bit_depth", job.output.bit_depth},
@@ -132,6 +149,11 @@ std::string Summary(const RunStats& s, const std::string& dir) {
   if (s.depth_files > 0) {
     out += "\n  depth: " + std::to_string(s.depth_files) + " files, " +
            FormatBytes(double(s.depth_bytes)) + " on disk";
+  }
+  if (s.pyramid_files > 0) {
+    out += "\n  preview pyramid: " + std::to_string(s.pyramid_files) + " files, " +
+           FormatBytes(double(s.pyramid_bytes)) + " on disk, " + Fixed(s.pyramid_thread_s) +
+           " s thread time";
   }
   if (s.edge_pixels > 0) {
     out += "\n  depth edges: " + std::to_string(s.edge_pixels) + " printer pixels traced on their own lines (" +
@@ -390,7 +412,8 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   std::optional<std::string> journal_text = dir.Read(kJournalName, MaxManifestBytes(bounds));
   if (!journal_text) throw RuntimeError(dir.Display(kJournalName) + ": the journal disappeared");
   dir.WriteAtomically(kManifestName,
-                      ManifestText(ManifestInfo(job, hash, stats.warnings, spec.depth.scale_mm),
+                      ManifestText(ManifestInfo(job, hash, stats.warnings, spec.depth.scale_mm,
+                                                SceneDepthMm(scene.Box())),
                                    ParseJournal(*journal_text, dir.Display(kJournalName), hash, bounds)));
   dir.RemoveFile(kJournalName);
 
@@ -408,6 +431,9 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   stats.lightfield_bytes = keeper ? keeper->Bytes() : 0;
   stats.depth_files = writer.DepthFilesWritten();
   stats.depth_bytes = writer.DepthBytesOnDisk();
+  stats.pyramid_files = writer.PyramidFilesWritten();
+  stats.pyramid_bytes = writer.PyramidBytesOnDisk();
+  stats.pyramid_thread_s = writer.PyramidSeconds();
   stats.edge_pixels = t.edge_pixels;
   stats.peak_rss_bytes = PeakRssBytes();
   stats.total_wall_s = total.Seconds();

@@ -15,6 +15,7 @@
 #include "formats/encode.h"
 #include "formats/image_files.h"
 #include "formats/manifest.h"
+#include "formats/pyramid.h"
 
 namespace hogel {
 namespace {
@@ -110,6 +111,30 @@ PrintedHologram PrintedHologram::FromManifest(const std::string& dir, const std:
       if (e.kind != FileKind::kHogelImage) continue;
       for (int c = e.col0; c < e.col1; ++c) p.files_[{c, e.row}] = {e.path, c - e.col0, e.bytes, e.xxh3};
     }
+    if (m.contains("pyramid")) {
+      const auto& py = m.at("pyramid");
+      for (const auto& f : py.at("factors")) {
+        const int factor = Bounded<int>(f, 2, 16384, "pyramid.factors[]", where);
+        if (p.layout_.window.width % factor != 0 || p.layout_.window.height % factor != 0) {
+          throw InputError(where, "bad manifest: pyramid factor " + std::to_string(factor) +
+                                      " does not divide the canonical size");
+        }
+        p.pyramid_factors_.push_back(factor);
+      }
+      p.scene_depth_mm_ = Bounded<double>(py.at("scene_depth_mm"), 0, 1e9, "pyramid.scene_depth_mm", where);
+      const auto& levels = py.value("files", nlohmann::json::array());
+      if (!levels.is_array()) throw InputError(where, "bad manifest: 'pyramid.files' is not a list");
+      for (size_t i = 0; i < levels.size(); ++i) {
+        const std::string at = where + ": pyramid.files[" + std::to_string(i) + "]";
+        ManifestEntry e = EntryFromJson(levels[i], at, bounds);
+        int factor = 0;
+        for (int f : p.pyramid_factors_) {
+          if (e.kind == FileKind::kPyramid && e.path == PyramidPath(f, {e.col0, e.row})) factor = f;
+        }
+        if (factor == 0) throw InputError(at, "bad manifest: not a pyramid file of this hologram's levels");
+        p.pyramid_[{e.col0, e.row, factor}] = {e.path, 0, e.bytes, e.xxh3};
+      }
+    }
   } catch (const nlohmann::json::exception& e) {
     throw InputError(manifest_path, std::string("bad manifest: ") + e.what());
   } catch (const RuntimeError& e) {
@@ -164,6 +189,13 @@ struct HologramDecoder {
     Prepare(layout, info.channels, out);
     out->kind_ = info.bits == 16 ? DecodedHogel::Kind::kCodes16 : DecodedHogel::Kind::kCodes8;
     return true;
+  }
+
+  // DecodeTiff, for files that must hold 8-bit RGB (the preview pyramid).
+  static bool DecodeRgb8Tiff(const PrintedHologram::Layout& layout, const std::string& bytes,
+                             const std::string& path, HogelIndex h, DecodedHogel* out) {
+    return DecodeTiff(layout, bytes, path, h, out) && out->channels_ == 3 &&
+           out->kind_ == DecodedHogel::Kind::kCodes8;
   }
 
   // The orientation, sizes and tables of a decode.
@@ -295,6 +327,50 @@ void PrintedHologram::DecodeHogelInto(HogelIndex h, DecodedHogel* out) const {
   auto in = OIIO::ImageInput::open(path);
   if (!in) throw InputError(path, HogelName(h) + ": cannot decode: " + OIIO::geterror());
   HologramDecoder::Decode(layout_, in.get(), path, page, h, out);
+}
+
+bool PrintedHologram::DecodePyramidInto(HogelIndex h, int factor, DecodedHogel* out,
+                                        std::string* why) const {
+  const auto it = pyramid_.find({h.col, h.row, factor});
+  if (it == pyramid_.end()) {
+    *why = HogelName(h) + ": the manifest lists no 1/" + std::to_string(factor) + " pyramid level";
+    return false;
+  }
+  const File& f = it->second;
+  const std::string path = (fs::path(dir_) / f.path).string();
+  std::string bytes;
+  try {
+    bytes = ReadInputFile(path, f.bytes, "pyramid file");
+  } catch (const InputError& e) {
+    *why = e.what();
+    return false;
+  }
+  if (int64_t(bytes.size()) != f.bytes) {
+    *why = path + ": " + std::to_string(bytes.size()) + " bytes, the manifest says " + std::to_string(f.bytes);
+    return false;
+  }
+  if (verify_) {
+    if (const std::string sum = HashHex(Hash64(bytes)); sum != f.xxh3) {
+      *why = path + ": checksum " + sum + " differs from the manifest's " + f.xxh3 + " (altered)";
+      return false;
+    }
+  }
+  Layout level;  // canonical orientation, 8-bit sRGB
+  level.window = {layout_.window.tan_half_x, layout_.window.tan_half_y, layout_.window.width / factor,
+                  layout_.window.height / factor};
+  level.file_w = level.window.width;
+  level.file_h = level.window.height;
+  try {
+    if (!HologramDecoder::DecodeRgb8Tiff(level, bytes, path, h, out)) {
+      *why = path + ": not an 8-bit RGB TIFF of " + std::to_string(level.file_w) + "x" +
+             std::to_string(level.file_h);
+      return false;
+    }
+  } catch (const InputError& e) {
+    *why = e.what();
+    return false;
+  }
+  return true;
 }
 
 ImageF PrintedHologram::DecodeBytes(const std::string& bytes, const std::string& path, int page,

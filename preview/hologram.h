@@ -11,6 +11,7 @@
 #include <mutex>
 #include <set>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -88,6 +89,16 @@ class PrintedHologram {
   // The file holding hogel h and its page (0 for per-hogel files).
   std::pair<std::string, int> FileOf(HogelIndex h) const;
 
+  // The preview pyramid the run wrote (formats/pyramid.h): its factors, finest first (empty when
+  // there is none), and the largest distance of the scene from the plate that it recorded.
+  const std::vector<int>& PyramidLevels() const { return pyramid_factors_; }
+  double SceneDepthMm() const { return scene_depth_mm_; }
+  // Hogel h's level-`factor` image, checked against the manifest's size and (when verifying)
+  // checksum, decoded into `out` (canonical, W/factor x H/factor). False, with what is wrong in
+  // `why`, when the manifest lists no such file or it is missing, altered or does not decode:
+  // the caller then reads the hogel's own file. Thread-safe.
+  bool DecodePyramidInto(HogelIndex h, int factor, DecodedHogel* out, std::string* why) const;
+
  private:
   // Every listed file exists with its recorded size.
   void CheckFiles() const;
@@ -113,6 +124,9 @@ class PrintedHologram {
     std::string xxh3;
   };
   std::map<std::pair<int, int>, File> files_;  // (col, row) -> its file
+  std::vector<int> pyramid_factors_;
+  double scene_depth_mm_ = 0;
+  std::map<std::tuple<int, int, int>, File> pyramid_;  // (col, row, factor) -> its level file
   // Multi-page files are verified once, then decoded page by page from disk.
   struct Verified {
     std::mutex mutex;

@@ -1,5 +1,6 @@
 #include "preview/preview_command.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -38,12 +39,49 @@ int AutoScale(const HogelGrid& g, int subsamples, int requested) {
   return std::max(1, 512 / (std::max(g.nx, g.ny) * subsamples));
 }
 
-ViewOptions ViewOptionsOf(const PreviewOptions& o) {
+// The view options, with the pyramid level the rule allows (preview/views.h) unless --exact;
+// says which it reads.
+ViewOptions ViewOptionsOf(const PreviewOptions& o, const PrintedHologram& h) {
   ViewOptions vo;
   vo.pupil_mm = o.pupil_mm;
   vo.pupil_samples = o.pupil_samples;
   vo.subsamples = o.subsamples;
+  std::string reason = "the full files (--exact)";
+  const std::vector<int>& levels = h.PyramidLevels();
+  if (o.pyramid > 1 && std::find(levels.begin(), levels.end(), o.pyramid) == levels.end()) {
+    std::string have;
+    for (int f : levels) have += " " + std::to_string(f);
+    throw InputError("--pyramid", "is " + std::to_string(o.pyramid) + "; this run's pyramid has " +
+                                      (levels.empty() ? std::string("no levels") : "the levels" + have) +
+                                      " (1 = the full files)");
+  }
+  if (o.pyramid > 0) {
+    vo.pyramid_factor = o.pyramid;
+    reason = o.pyramid == 1 ? "the full files (--pyramid 1)"
+                            : "pyramid level 1/" + std::to_string(o.pyramid) + " (--pyramid)";
+  } else if (!o.exact) {
+    vo.pyramid_factor = PyramidFactorFor(h, o.subsamples, &reason);
+  }
+  std::printf("reading %s\n", reason.c_str());
   return vo;
+}
+
+// Views of the hologram; hogels whose pyramid level could not be used are read from their files
+// and reported.
+std::vector<ImageF> Views(const PrintedHologram& h, const std::vector<glm::dvec3>& eyes,
+                          const ViewOptions& vo, bool show_progress) {
+  Progress progress(int64_t(h.Grid().nx) * h.Grid().ny);
+  std::optional<ProgressDisplay> display;
+  if (show_progress) display.emplace(progress, "hogels read", ProgressDisplay::StderrIsTerminal());
+  std::vector<std::string> fallbacks;
+  std::vector<ImageF> views = SynthesizeViews(h, eyes, vo, &progress, &fallbacks);
+  display.reset();
+  if (!fallbacks.empty()) {
+    std::sort(fallbacks.begin(), fallbacks.end());
+    std::fprintf(stderr, "hogel: warning: %zu hogel(s) read from their files instead of the pyramid; "
+                 "first: %s\n", fallbacks.size(), fallbacks[0].c_str());
+  }
+  return views;
 }
 
 // The printer floor of the views against their ground truth, with a line saying how it was made.
@@ -153,14 +191,8 @@ void Sweep(const PrintedHologram& h, const PreviewOptions& o, double distance, c
       glm::dvec2 t(0.95 * w.tan_half_x * fx, 0.95 * w.tan_half_y * fy);
       eyes.push_back(distance * Window::Direction(t));
     }
-  const ViewOptions vo = ViewOptionsOf(o);
-  Progress progress(int64_t(h.Grid().nx) * h.Grid().ny);
-  std::vector<ImageF> views;
-  {
-    std::optional<ProgressDisplay> display;
-    if (o.show_progress) display.emplace(progress, "hogels read", ProgressDisplay::StderrIsTerminal());
-    views = SynthesizeViews(h, eyes, vo, &progress);
-  }
+  const ViewOptions vo = ViewOptionsOf(o, h);
+  const std::vector<ImageF> views = Views(h, eyes, vo, o.show_progress);
   std::vector<SweepEntry> entries;
   std::vector<ImageF> truths;
   std::optional<PrinterFloor> floor;
@@ -245,14 +277,8 @@ void RunPreview(const PreviewOptions& o) {
   }
   const glm::dvec3 eye = o.eye ? *o.eye : glm::dvec3(0, 0, distance);
   if (!(eye.z > 0)) throw InputError("--eye", "must be in front of the plate (z > 0)");
-  const ViewOptions vo = ViewOptionsOf(o);
-  Progress progress(int64_t(h.Grid().nx) * h.Grid().ny);
-  std::vector<ImageF> views;
-  {
-    std::optional<ProgressDisplay> display;
-    if (o.show_progress) display.emplace(progress, "hogels read", ProgressDisplay::StderrIsTerminal());
-    views = SynthesizeViews(h, {eye}, vo, &progress);
-  }
+  const ViewOptions vo = ViewOptionsOf(o, h);
+  const std::vector<ImageF> views = Views(h, {eye}, vo, o.show_progress);
   const std::string out = o.output.empty() ? (fs::path(o.dir) / "preview.png").string() : o.output;
   const std::string stem = fs::path(out).replace_extension("").string();
   const int scale = AutoScale(h.Grid(), vo.subsamples, o.scale);
@@ -275,6 +301,7 @@ void RunPreview(const PreviewOptions& o) {
                         {"angle_deg", e.angle_deg},
                         {"pupil_mm", o.pupil_mm},
                         {"subsamples", vo.subsamples},
+                        {"pyramid_factor", vo.pyramid_factor},
                         {"psnr_db", m.psnr_db},
                         {"ssim", m.ssim},
                         {"max_abs", m.max_abs}};

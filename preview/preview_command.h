@@ -23,6 +23,9 @@ struct PreviewOptions {
   bool truth = true;                    // also render ground truth from job.resolved.toml
   bool floor = true;                    // with truth: also the printer floor (preview/views.h)
   bool verify = true;                   // check hogel files against the manifest's checksums
+  bool exact = false;                   // read the hogel files, never the preview pyramid
+  int pyramid = 0;                      // read this pyramid level (1/f; 1 = the files), not the
+                                        // one the rule picks (0)
   bool sweep = false;
   double distance_mm = 0;               // sweep distance (default as the eye)
   int sweep_columns = 7, sweep_rows = 5;

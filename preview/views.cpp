@@ -1,6 +1,7 @@
 #include "preview/views.h"
 
 #include <algorithm>
+#include <mutex>
 #include <atomic>
 #include <cmath>
 
@@ -126,22 +127,59 @@ glm::dvec3 ViewPoint(const HogelGrid& g, int u, int v, int k) {
   return {((u + 0.5) / k - g.nx / 2.0) * g.pitch_mm, (g.ny / 2.0 - (v + 0.5) / k) * g.pitch_mm, 0.0};
 }
 
+int PyramidFactorFor(const PrintedHologram& h, int subsamples, std::string* reason) {
+  const Window& w = h.CanonicalWindow();
+  const double pixel_rad = 2 * w.tan_half_x / w.width;  // the centre pixel, the largest
+  const double view_mm = h.Grid().pitch_mm / std::max(subsamples, kDefaultSubsamples);
+  const double depth = h.SceneDepthMm();
+  int chosen = 1;
+  for (int f : h.PyramidLevels()) {
+    if (f * pixel_rad * depth <= view_mm) chosen = f;
+  }
+  char buf[320];
+  if (h.PyramidLevels().empty()) {
+    std::snprintf(buf, sizeof buf, "the run wrote no preview pyramid");
+  } else {
+    std::snprintf(buf, sizeof buf,
+                  "%s: a 1/f level blurs by f x %.3g mrad, which at the scene's |z|max %.4g mm "
+                  "must stay within pitch / max(K, %d) = %.4g mm",
+                  chosen > 1 ? ("pyramid level 1/" + std::to_string(chosen)).c_str()
+                             : "the full files (no pyramid level is fine enough)",
+                  pixel_rad * 1e3, depth, kDefaultSubsamples, view_mm);
+  }
+  if (reason) *reason = buf;
+  return chosen;
+}
+
 std::vector<ImageF> SynthesizeViews(const PrintedHologram& h, const std::vector<glm::dvec3>& eyes,
-                                    const ViewOptions& o, Progress* progress) {
+                                    const ViewOptions& o, Progress* progress,
+                                    std::vector<std::string>* fallbacks) {
   const HogelGrid& g = h.Grid();
   const int k = Subsamples(o);
   std::vector<ImageF> views(eyes.size(), ImageF(g.nx * k, g.ny * k, 3));
   const std::vector<std::vector<glm::dvec3>> pupils = Pupils(eyes, o);
   const Window& w = h.CanonicalWindow();
+  const int f = std::max(1, o.pyramid_factor);
+  // The level covers the same window with f x f fewer pixels.
+  const Window level{w.tan_half_x, w.tan_half_y, w.width / f, w.height / f};
+  std::mutex fallback_mutex;
   ParallelFor(size_t(g.nx) * g.ny, 1, [&](size_t begin, size_t end, int) {
     for (size_t i = begin; i < end; ++i) {
       const int col = int(i % g.nx), row = int(i / g.nx);
       // Decoded into buffers the thread keeps, and only the pixels the views read are converted
       // to linear light (a full float image per hogel cost more than decoding its file).
       thread_local DecodedHogel image;
-      h.DecodeHogelInto({col, row}, &image);
+      std::string why;
+      const bool reduced = f > 1 && h.DecodePyramidInto({col, row}, f, &image, &why);
+      if (f > 1 && !reduced) {
+        if (fallbacks) {
+          std::lock_guard<std::mutex> lock(fallback_mutex);
+          fallbacks->push_back(why);
+        }
+      }
+      if (!reduced) h.DecodeHogelInto({col, row}, &image);
       auto pixel = [&](int x, int y, float* out) { image.Linear(x, y, out); };
-      ViewHogel(g, w, col, row, k, pupils, pixel, &views);
+      ViewHogel(g, reduced ? level : w, col, row, k, pupils, pixel, &views);
       if (progress) progress->Advance();
     }
   });

@@ -34,6 +34,7 @@ struct ViewOptions {
   double pupil_mm = 0;     // 0: a pinhole eye
   int pupil_samples = 16;  // points over the pupil when pupil_mm > 0
   int subsamples = 1;      // K: view pixels per hogel along each axis
+  int pyramid_factor = 1;  // read the run's 1/f preview-pyramid level instead of the files (1)
 };
 
 // What `hogel preview` and the reports use unless told otherwise.
@@ -46,11 +47,28 @@ glm::dvec3 ViewPoint(const HogelGrid& grid, int u, int v, int k);
 // Deterministic points over the pupil (a sunflower spiral), or the eye itself.
 std::vector<glm::dvec3> PupilPoints(const glm::dvec3& eye, const ViewOptions& options);
 
+// The preview pyramid (formats/pyramid.h). Reading a hogel's 1/f level instead of its file
+// blurs the directions it shows by f pixels. An angular blur e smears what a hogel shows of a
+// point at distance z from the plate over e * z. The level may be read when f times the window's
+// centre pixel (its largest, in radians) times the scene's largest |z| is at most pitch / K' with
+// K' = max(K, kDefaultSubsamples): within a view pixel of the default viewer model or of a finer
+// one. (Not of a coarser one: a view of one pixel per hogel point-samples each hogel image, and
+// blur that stays within its 2 mm still changes those samples where the surface has detail: on
+// the seed printer's duck, views read from the 1/16 level (a 0.7 mm blur) agree with views read
+// from the files at 28 dB PSNR and lose 6 dB against ground truth at one pixel per hogel; from
+// the 1/4 level (0.17 mm) they agree at 35-36 dB.) This
+// picks the coarsest such level the run wrote, or 1 (the files); `reason` says why, with the
+// numbers.
+int PyramidFactorFor(const PrintedHologram& hologram, int subsamples, std::string* reason);
+
 // One view per eye (linear RGB, nx K x ny K), decoding each hogel once for all eyes. Parallel over
-// hogels; progress counts hogels.
+// hogels; progress counts hogels. With options.pyramid_factor > 1 each hogel's pyramid level is
+// read instead of its file; where that level is missing, altered or undecodable the file is read
+// and `fallbacks` (if given) gets what was wrong, one line per such hogel.
 std::vector<ImageF> SynthesizeViews(const PrintedHologram& hologram,
                                     const std::vector<glm::dvec3>& eyes,
-                                    const ViewOptions& options, Progress* progress);
+                                    const ViewOptions& options, Progress* progress,
+                                    std::vector<std::string>* fallbacks = nullptr);
 
 // The same views traced from the scene.
 std::vector<ImageF> GroundTruthViews(const RayScene& scene, const HogelGrid& grid,

@@ -101,6 +101,16 @@ TEST(Cli, ThreadsQuietAndOutEverywhereWorkIsDone) {
   r = test::RunHogel("preview " + dir.File("elsewhere") + " -j 1 -q --no-truth");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(fs::exists(dir.File("elsewhere/preview.png")));
+  // The preview pyramid: a level asked for is read; one the run did not write is refused with the
+  // ones it did; --exact and --pyramid together are a command-line mistake.
+  r = test::RunHogel("preview " + dir.File("elsewhere") + " -q --no-truth --pyramid 16 -o " + dir.File("p16.png"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("reading pyramid level 1/16 (--pyramid)"), std::string::npos) << r.output;
+  r = test::RunHogel("preview " + dir.File("elsewhere") + " -q --no-truth --pyramid 8");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("this run's pyramid has the levels 4 16"), std::string::npos) << r.output;
+  r = test::RunHogel("preview " + dir.File("elsewhere") + " -q --no-truth --exact --pyramid 4");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
   r = test::RunHogel("plan " + job + " -j 1");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   r = test::RunHogel("report sample-counts -j 1 -q --out " + dir.File("counts"));

@@ -70,6 +70,16 @@ void ExpectOutputMatchesManifest(const std::string& dir, int expected_files) {
     EXPECT_EQ(in->spec().width, m["geometry"]["file_size_px"][0].get<int>());
     EXPECT_EQ(in->spec().height, m["geometry"]["file_size_px"][1].get<int>());
   }
+  // The preview pyramid: derived files, each listed with its size and checksum.
+  if (m.contains("pyramid")) {
+    for (const auto& f : m["pyramid"]["files"]) {
+      const std::string path = dir + "/" + f["path"].get<std::string>();
+      listed.insert(f["path"].get<std::string>());
+      ASSERT_TRUE(fs::exists(path)) << path;
+      EXPECT_EQ(int64_t(fs::file_size(path)), f["bytes"].get<int64_t>());
+      EXPECT_EQ(HashHex(HashFile(path)), f["xxh3"].get<std::string>());
+    }
+  }
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     const std::string rel = fs::relative(e.path(), dir).string();
     if (e.is_regular_file() && rel.rfind("lightfield/", 0) != 0) {
@@ -136,8 +146,11 @@ TEST(EndToEnd, InterruptedJobResumesToIdenticalOutput) {
   EXPECT_FALSE(fs::exists(dir.File("out/stats.json")));
   EXPECT_TRUE(fs::exists(dir.File("out/manifest.journal")));
   // Damage one finished file: resume must notice and render it again.
-  std::vector<ManifestEntry> done = ParseJournal(test::ReadText(dir.File("out/manifest.journal")),
-                                                "journal", JobHashWithScene(job), GridBounds{6, 5});
+  std::vector<ManifestEntry> done;  // the printer files (the journal lists the pyramid's too)
+  for (const ManifestEntry& e : ParseJournal(test::ReadText(dir.File("out/manifest.journal")),
+                                             "journal", JobHashWithScene(job), GridBounds{6, 5})) {
+    if (e.kind == FileKind::kHogelImage) done.push_back(e);
+  }
   ASSERT_GE(done.size(), 10u);
   ASSERT_LT(done.size(), 30u);
   test::WriteText(dir.File("out/" + done[0].path), "garbage");

@@ -129,6 +129,13 @@ TEST(Job, HashDependsOnWhatIsRendered) {
   fewer_tiles.method.memory_budget_mb = 4096;
   EXPECT_EQ(JobHash(tiles, {}), JobHash(fewer_tiles, {}));
   EXPECT_NE(JobHash(tiles, {}), JobHash(a, {}));
+  // The preview pyramid is part of what a run writes; left on (the default) a job keeps its hash.
+  Job no_pyramid = ParseJob(Replace(kJob, "[output]\n", "[output]\npreview_pyramid = false\n"), "job.toml", "/tmp");
+  EXPECT_FALSE(no_pyramid.output.preview_pyramid);
+  EXPECT_TRUE(a.output.preview_pyramid);
+  EXPECT_NE(JobHash(no_pyramid, {}), JobHash(a, {}));
+  EXPECT_EQ(ParseJob(JobToToml(no_pyramid), "r.toml", "/"), no_pyramid);
+  EXPECT_EQ(JobToToml(a).find("preview_pyramid"), std::string::npos);
   // A texture the mesh uses is part of what is rendered: its bytes, or its absence.
   test::TempDir dir;
   test::WriteText(dir.File("t.png"), "one");

@@ -279,8 +279,10 @@ TEST(OutputSafety, ResumeTrustsOnlyTheFilesThisJobWouldWrite) {
   std::string hash = m["job_hash"];
   fs::remove(out + "/manifest.json");
   fs::remove(out + "/00/00.png");
+  std::string pyramid;  // every hogel's pyramid files, intact: only the printer files decide
+  for (const auto& f : m["pyramid"]["files"]) pyramid += f.dump() + "\n";
   test::WriteText(out + "/manifest.journal", "{\"job_hash\": \"" + hash + "\"}\n" + lie.dump() + "\n" +
-                                                 m["files"][1].dump() + "\n");
+                                                 m["files"][1].dump() + "\n" + pyramid);
   RunStats s = RunText(JobText(out), dir.Path(), /*resume=*/true);
   EXPECT_EQ(s.hogels, 11);
   EXPECT_EQ(Manifest(out)["files"], expected);
@@ -314,6 +316,7 @@ TEST(OutputSafety, KeptLightFieldsAreVerifiedAndListed) {
   const std::string hash = m["job_hash"];
   std::string journal = "{\"job_hash\": \"" + hash + "\"}\n";
   for (const auto& f : m["files"]) journal += f.dump() + "\n";
+  for (const auto& f : m["pyramid"]["files"]) journal += f.dump() + "\n";
   for (const auto& f : m["lightfield"]["files"]) {
     nlohmann::json e = f;
     journal += e.dump() + "\n";

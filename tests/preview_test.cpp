@@ -304,6 +304,146 @@ TEST(Preview, TiffFilesDecodeAsOpenImageIoReadsThem) {
   }
 }
 
+// The preview pyramid on a run of the tiny printer (64 x 48: levels 1/4 and 1/16).
+std::string DemoJob(const std::string& out, const std::string& output_keys = "") {
+  return "[scene]\nbuiltin = \"demo\"\n[hologram]\nhogels = [6, 4]\nprinter = \"tiny\"\n"
+         "[method]\nname = \"2pp\"\nwindow = [32, 24]\n[output]\ndir = \"" + out + "\"\n" +
+         output_keys;
+}
+
+TEST(Pyramid, LevelsAreBoxMeansOfTheHogelImagesListedInTheManifest) {
+  test::TempDir dir;
+  const std::string out = dir.File("out");
+  RunText(DemoJob(out), dir.Path());
+  PrintedHologram h = PrintedHologram::Open(out);
+  ASSERT_EQ(h.PyramidLevels(), (std::vector<int>{4, 16}));
+  const nlohmann::json m = nlohmann::json::parse(test::ReadText(out + "/manifest.json"));
+  ASSERT_EQ(m["pyramid"]["files"].size(), 2u * 6 * 4);
+  for (const auto& e : m["pyramid"]["files"]) {
+    const std::string bytes = test::ReadText(out + "/" + e["path"].get<std::string>());
+    EXPECT_EQ(int64_t(bytes.size()), e["bytes"].get<int64_t>());
+    EXPECT_EQ(HashHex(Hash64(bytes)), e["xxh3"].get<std::string>());
+  }
+  // Level 1/4 of hogel (2, 1): each pixel the mean of its 4 x 4 block of the hogel's image, to
+  // within the 8-bit sRGB codes both are stored in (the level is reduced from the float image the
+  // file was encoded from, this test from the file).
+  const ImageF full = h.DecodeHogel({2, 1});
+  DecodedHogel level;
+  std::string why;
+  ASSERT_TRUE(h.DecodePyramidInto({2, 1}, 4, &level, &why)) << why;
+  ASSERT_EQ(level.CanonicalWidth(), 16);
+  ASSERT_EQ(level.CanonicalHeight(), 12);
+  int worst = 0;
+  for (int r = 0; r < 12; ++r)
+    for (int c = 0; c < 16; ++c) {
+      float got[3], mean[3] = {0, 0, 0};
+      level.Linear(c, r, got);
+      for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 4; ++x)
+          for (int k = 0; k < 3; ++k) mean[k] += full.Pixel(c * 4 + x, r * 4 + y)[k] / 16;
+      for (int k = 0; k < 3; ++k) {
+        worst = std::max(worst, std::abs(int(std::lround(255 * LinearToSrgb(got[k]))) -
+                                         int(std::lround(255 * LinearToSrgb(mean[k])))));
+      }
+    }
+  EXPECT_LE(worst, 2);
+  // Turned off: no pyramid files, no section.
+  const std::string plain = dir.File("plain");
+  RunText(DemoJob(plain, "preview_pyramid = false\n"), dir.Path());
+  EXPECT_FALSE(fs::exists(plain + "/pyramid"));
+  EXPECT_TRUE(PrintedHologram::Open(plain).PyramidLevels().empty());
+}
+
+TEST(Pyramid, ViewsFromALevelAgreeWithTheFilesAndAnAlteredLevelIsNotUsed) {
+  test::TempDir dir;
+  const std::string out = dir.File("out");
+  RunText(DemoJob(out), dir.Path());
+  PrintedHologram h = PrintedHologram::Open(out);
+  const std::vector<glm::dvec3> eyes = {{0, 0, 100}, {30, -20, 100}};
+  ViewOptions exact;
+  exact.subsamples = 4;
+  ViewOptions reduced = exact;
+  reduced.pyramid_factor = 4;
+  const std::vector<ImageF> a = SynthesizeViews(h, eyes, exact, nullptr);
+  std::vector<std::string> fallbacks;
+  const std::vector<ImageF> b = SynthesizeViews(h, eyes, reduced, nullptr, &fallbacks);
+  EXPECT_TRUE(fallbacks.empty());
+  for (size_t e = 0; e < eyes.size(); ++e) {
+    const double psnr = SrgbPsnr(a[e], b[e]);
+    EXPECT_GT(psnr, 20.0) << "eye " << e;  // a 4-pixel blur of the tiny printer's 31 mrad pixels
+    EXPECT_LT(psnr, 99.0) << "eye " << e << ": the level was read";
+  }
+  // One level file altered in place (same size): that hogel is read from its file, and said so.
+  const std::string victim = out + "/pyramid/4/0001/0002.tif";
+  std::string bytes = test::ReadText(victim);
+  bytes[bytes.size() / 2] ^= 0x5a;
+  test::WriteText(victim, bytes);
+  fallbacks.clear();
+  const std::vector<ImageF> c = SynthesizeViews(h, eyes, reduced, nullptr, &fallbacks);
+  ASSERT_EQ(fallbacks.size(), 1u);
+  EXPECT_NE(fallbacks[0].find("0001/0002.tif"), std::string::npos) << fallbacks[0];
+  EXPECT_NE(fallbacks[0].find("checksum"), std::string::npos) << fallbacks[0];
+  for (size_t e = 0; e < eyes.size(); ++e)
+    for (int y = 1 * 4; y < 2 * 4; ++y)
+      for (int x = 2 * 4; x < 3 * 4; ++x)
+        for (int k = 0; k < 3; ++k) {
+          ASSERT_EQ(c[e].Pixel(x, y)[k], a[e].Pixel(x, y)[k]) << "hogel (2, 1) comes from its file";
+        }
+  // A missing level file likewise.
+  fs::remove(victim);
+  fallbacks.clear();
+  SynthesizeViews(h, eyes, reduced, nullptr, &fallbacks);
+  ASSERT_EQ(fallbacks.size(), 1u);
+}
+
+TEST(Pyramid, TheRuleReadsALevelOnlyWhereItsBlurStaysWithinAViewPixel) {
+  test::TempDir dir;
+  // The demo scene reaches 24 mm from the plate; the tiny printer's centre pixel is 31 mrad: even
+  // the files blur more than pitch / 8 there, so no level is fine enough.
+  const std::string deep = dir.File("deep");
+  RunText(DemoJob(deep), dir.Path());
+  std::string reason;
+  EXPECT_EQ(PyramidFactorFor(PrintedHologram::Open(deep), 8, &reason), 1);
+  EXPECT_NE(reason.find("no pyramid level is fine enough"), std::string::npos) << reason;
+  // A sphere 0.8 mm from the plate at most: 4 x 31 mrad x 0.8 mm = 0.1 mm <= 1 mm / 8.
+  const std::string flat = dir.File("flat");
+  RunText("[scene]\n[[scene.objects]]\ntype = \"sphere\"\ncenter_mm = [0.0, 0.0, -0.5]\n"
+          "radius_mm = 0.3\n[hologram]\nhogels = [4, 4]\nprinter = \"tiny\"\n[method]\n"
+          "name = \"direct\"\n[output]\ndir = \"" + flat + "\"\n", dir.Path());
+  const PrintedHologram h = PrintedHologram::Open(flat);
+  EXPECT_NEAR(h.SceneDepthMm(), 0.8, 1e-3);
+  EXPECT_EQ(PyramidFactorFor(h, 8, &reason), 4) << reason;
+  EXPECT_EQ(PyramidFactorFor(h, 1, &reason), 4) << "one pixel per hogel is held to pitch / 8 too";
+  EXPECT_EQ(PyramidFactorFor(h, 64, &reason), 1) << reason;
+}
+
+TEST(Pyramid, SameLevelsOnAnyThreadCountAndAfterAResumeThatLostOne) {
+  test::TempDir dir;
+  auto run = [&](const std::string& out, int threads, bool resume) {
+    Job job = ParseJob(DemoJob(out), "job.toml", dir.Path());
+    RunOptions o;
+    o.threads = threads;
+    o.resume = resume;
+    o.show_progress = o.log = false;
+    Progress progress;
+    return RunJob(job, o, &progress);
+  };
+  auto levels = [](const std::string& out) {
+    return nlohmann::json::parse(test::ReadText(out + "/manifest.json"))["pyramid"]["files"].dump();
+  };
+  const RunStats one = run(dir.File("one"), 1, false);
+  run(dir.File("two"), 2, false);
+  EXPECT_EQ(one.pyramid_files, 48);
+  EXPECT_GT(one.pyramid_bytes, 0);
+  EXPECT_EQ(levels(dir.File("one")), levels(dir.File("two")));
+  // A lost level file: the resume renders that hogel again, and only it.
+  fs::remove(dir.File("two/pyramid/16/0002/0003.tif"));
+  const RunStats resumed = run(dir.File("two"), 2, true);
+  EXPECT_EQ(resumed.hogels, 1);
+  EXPECT_EQ(resumed.hogels_resumed, 23);
+  EXPECT_EQ(levels(dir.File("two")), levels(dir.File("one")));
+}
+
 TEST(PrinterFloor, IsThePrinterNotTheMethod) {
   test::TempDir dir;
   std::vector<std::vector<ImageF>> floors;
