@@ -22,21 +22,22 @@ std::string PyramidPath(int factor, HogelIndex h) {
 
 namespace {
 
-// Box means of F x F blocks of an RGB image (of the printable range: each value clamped to [0, 1]
-// first, as the 8-bit files clip it), the block's pixels summed a row at a time (F known
-// at compile time so the inner sums unroll and vectorise).
+// Box means of n x n blocks of an RGB image (of the printable range: each value clamped to [0, 1]
+// first, as the 8-bit files clip it), the block's pixels summed a row at a time. F > 0 fixes n at
+// compile time, so that the inner sums unroll and vectorise; F = 0 takes n from `runtime_n`.
 template <int F>
-void ReduceRgb(const ImageF& in, ImageF* out) {
-  const int w = in.width / F, h = in.height / F;
-  const float scale = 1.0f / float(F * F);
+void ReduceRgb(const ImageF& in, ImageF* out, int runtime_n) {
+  const int n = F > 0 ? F : runtime_n;
+  const int w = in.width / n, h = in.height / n;
+  const float scale = 1.0f / float(n * n);
   for (int y = 0; y < h; ++y) {
     float* o = out->Pixel(0, y);
     std::fill(o, o + size_t(w) * 3, 0.0f);
-    for (int dy = 0; dy < F; ++dy) {
-      const float* p = in.Pixel(0, y * F + dy);
-      for (int x = 0; x < w; ++x, p += 3 * F) {
+    for (int dy = 0; dy < n; ++dy) {
+      const float* p = in.Pixel(0, y * n + dy);
+      for (int x = 0; x < w; ++x, p += 3 * n) {
         float r = 0, g = 0, b = 0;
-        for (int dx = 0; dx < F; ++dx) {
+        for (int dx = 0; dx < n; ++dx) {
           r += std::clamp(p[3 * dx], 0.0f, 1.0f);
           g += std::clamp(p[3 * dx + 1], 0.0f, 1.0f);
           b += std::clamp(p[3 * dx + 2], 0.0f, 1.0f);
@@ -58,22 +59,9 @@ void ReduceImage(const ImageF& in, int f, ImageF* out) {
   }
   out->Reshape(in.width / f, in.height / f, 3);
   switch (f) {
-    case 2: return ReduceRgb<2>(in, out);
-    case 4: return ReduceRgb<4>(in, out);
-    default: break;
-  }
-  const int w = in.width / f, h = in.height / f;
-  const float scale = 1.0f / float(f * f);
-  for (int y = 0; y < h; ++y) {
-    float* o = out->Pixel(0, y);
-    std::fill(o, o + size_t(w) * 3, 0.0f);
-    for (int dy = 0; dy < f; ++dy) {
-      const float* p = in.Pixel(0, y * f + dy);
-      for (int x = 0; x < w; ++x)
-        for (int dx = 0; dx < f; ++dx, p += 3)
-          for (int c = 0; c < 3; ++c) o[3 * x + c] += std::clamp(p[c], 0.0f, 1.0f);
-    }
-    for (size_t i = 0; i < size_t(w) * 3; ++i) o[i] *= scale;
+    case 2: return ReduceRgb<2>(in, out, f);
+    case 4: return ReduceRgb<4>(in, out, f);
+    default: return ReduceRgb<0>(in, out, f);
   }
 }
 

@@ -22,6 +22,7 @@
 #include "formats/image_files.h"
 #include "formats/lightfield.h"
 #include "formats/manifest.h"
+#include "formats/pyramid.h"
 #include "formats/stats_file.h"
 #include "tests/test_util.h"
 
@@ -552,6 +553,32 @@ TEST(Stats, RoundTripsAndRejectsOtherVersions) {
   EXPECT_THROW(ReadStats(dir.File("v2.json")), RuntimeError);
   test::WriteText(dir.File("bad.json"), "{\"stats_version\": 1}");
   EXPECT_THROW(ReadStats(dir.File("bad.json")), RuntimeError);
+}
+
+TEST(Pyramid, ReducedImagesAreBlockMeansOfTheClippedValues) {
+  ImageF in(24, 12, 3);
+  for (size_t i = 0; i < in.pixels.size(); ++i) in.pixels[i] = float((i * 37) % 101) / 80.0f - 0.1f;
+  for (int f : {2, 3, 4}) {  // the unrolled cases and the general one
+    ImageF out;
+    ReduceImage(in, f, &out);
+    ASSERT_EQ(out.width, 24 / f);
+    ASSERT_EQ(out.height, 12 / f);
+    for (int y = 0; y < out.height; ++y)
+      for (int x = 0; x < out.width; ++x)
+        for (int c = 0; c < 3; ++c) {
+          double mean = 0;
+          for (int dy = 0; dy < f; ++dy)
+            for (int dx = 0; dx < f; ++dx) {
+              mean += std::clamp(double(in.Pixel(x * f + dx, y * f + dy)[c]), 0.0, 1.0) / (f * f);
+            }
+          ASSERT_NEAR(out.Pixel(x, y)[c], mean, 1e-6) << f << " " << x << " " << y;
+        }
+  }
+  ImageF out;
+  EXPECT_THROW(ReduceImage(in, 5, &out), std::logic_error);
+  EXPECT_EQ(PyramidFactors(1280, 1024), (std::vector<int>{4, 16}));
+  EXPECT_EQ(PyramidFactors(1920, 1080), (std::vector<int>{4}));  // 1080 / 16 is not whole
+  EXPECT_EQ(PyramidPath(16, {3, 2}), "pyramid/16/0002/0003.tif");
 }
 
 DirectionTable SomeTable(int frequency = 8) {

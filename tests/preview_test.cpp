@@ -37,12 +37,14 @@ std::string SphereJob(const std::string& out, const std::string& method) {
          "[output]\ndir = \"" + out + "\"\n";
 }
 
-void RunText(const std::string& text, const std::string& dir) {
+RunStats RunText(const std::string& text, const std::string& dir, int threads = 0, bool resume = false) {
   Job job = ParseJob(text, "job.toml", dir);
   RunOptions o;
+  o.threads = threads;
+  o.resume = resume;
   o.show_progress = o.log = false;
   Progress progress;
-  RunJob(job, o, &progress);
+  return RunJob(job, o, &progress);
 }
 
 glm::dvec3 Centroid(const ImageF& v) {
@@ -420,13 +422,7 @@ TEST(Pyramid, TheRuleReadsALevelOnlyWhereItsBlurStaysWithinAViewPixel) {
 TEST(Pyramid, SameLevelsOnAnyThreadCountAndAfterAResumeThatLostOne) {
   test::TempDir dir;
   auto run = [&](const std::string& out, int threads, bool resume) {
-    Job job = ParseJob(DemoJob(out), "job.toml", dir.Path());
-    RunOptions o;
-    o.threads = threads;
-    o.resume = resume;
-    o.show_progress = o.log = false;
-    Progress progress;
-    return RunJob(job, o, &progress);
+    return RunText(DemoJob(out), dir.Path(), threads, resume);
   };
   auto levels = [](const std::string& out) {
     return nlohmann::json::parse(test::ReadText(out + "/manifest.json"))["pyramid"]["files"].dump();
