@@ -145,6 +145,10 @@ nlohmann::json PlanJson(const Job& job, const JobPlan& plan, const std::string& 
     j["depth"] = {{"format", NameOf(job.output.depth_format)},
                   {"bytes_uncompressed", plan.depth_bytes_uncompressed}};
   }
+  if (!plan.pyramid_factors.empty()) {
+    j["pyramid"] = {{"factors", plan.pyramid_factors},
+                    {"bytes_uncompressed", plan.pyramid_bytes_uncompressed}};
+  }
   if (plan.dpp) {
     const JobPlan::Dpp& d = *plan.dpp;
     j["dpp"] = {{"frequency", d.frequency},

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "common/parallel.h"
+#include "formats/pyramid.h"
 #include "jobs/runner.h"
 #include "pipeline/direction_set.h"
 #include "pipeline/dpp_table.h"
@@ -97,6 +98,10 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
     plan.depth_bytes_uncompressed =
         printer_px * (job.output.depth_format == FileFormat::kExr ? 4 : 2) * plan.hogels;
   }
+  if (job.output.preview_pyramid) {
+    plan.pyramid_factors = PyramidFactors(p.slm_width_px, p.slm_height_px);
+    for (int f : plan.pyramid_factors) plan.pyramid_bytes_uncompressed += printer_px / (f * f) * 3 * plan.hogels;
+  }
   plan.files = p.layout == Layout::kPerRow ? (rect.row1 - rect.row0) : plan.hogels;
   // Per thread: the float hogel image, its oriented copy, the encoded bytes, the traced window
   // and the resampler's intermediate rows. Per-row layouts also hold a row of encoded pages.
@@ -173,6 +178,13 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
                                                         : std::string(Name(job.output.depth_format)) + ", 16-bit") +
            ") in " + job.output.dir + "/depth, " + FormatBytes(double(plan.depth_bytes_uncompressed)) +
            " uncompressed";
+  }
+  if (!plan.pyramid_factors.empty()) {
+    std::string levels;
+    for (int f : plan.pyramid_factors) levels += (levels.empty() ? "1/" : ", 1/") + std::to_string(f);
+    out += "\npyramid      " + std::to_string(plan.pyramid_factors.size() * size_t(plan.hogels)) +
+           " preview files (" + levels + " per axis, 8-bit RGB) in " + job.output.dir + "/pyramid, " +
+           FormatBytes(double(plan.pyramid_bytes_uncompressed)) + " uncompressed";
   }
   if (plan.dpp) {
     const JobPlan::Dpp& d = *plan.dpp;

@@ -65,6 +65,8 @@ struct JobPlan {
   int64_t bytes_uncompressed = 0;
   int64_t files = 0;
   int64_t depth_bytes_uncompressed = 0;  // output.depth: the depth files' pixels
+  std::vector<int> pyramid_factors;      // output.preview_pyramid: the levels (formats/pyramid.h)
+  int64_t pyramid_bytes_uncompressed = 0;  // their 8-bit RGB pixels
   int64_t working_memory_bytes = 0;  // estimate of the render's peak working set
 };
 
