@@ -10,9 +10,7 @@ add_library(hogel_formats STATIC
   stats_file.cpp)
 target_link_libraries(hogel_formats
   PUBLIC hogel_common hogel_printers nlohmann_json::nlohmann_json
-  # glm: formats/lightfield.cpp reads the direction-set limits from pipeline/direction_set.h
-  # (constants only; no link dependency on the pipeline).
-  PRIVATE hogel_warnings glm::glm TIFF::TIFF PNG::PNG OpenEXR::OpenEXR Imath::Imath)
+  PRIVATE hogel_warnings TIFF::TIFF PNG::PNG OpenEXR::OpenEXR Imath::Imath)
 
 # Texture decoding needs OpenImageIO, which is heavy to load (about 0.5 s per process): its own target,
 # linked only by the programs that import textured meshes.

@@ -7,9 +7,9 @@
 
 #include "common/error.h"
 #include "common/file_io.h"
+#include "common/geodesic.h"
 #include "common/hash.h"
 #include "formats/output_dir.h"
-#include "pipeline/direction_set.h"
 
 namespace hogel {
 namespace {
@@ -89,7 +89,7 @@ uint64_t Finish(std::string* bytes) {
 
 std::string EncodeDirectionTable(const DirectionTable& t, uint64_t* checksum) {
   std::string out(kDirsMagic, 8);
-  const int level = DirectionSet::LevelOf(t.frequency);
+  const int level = DppLevelOf(t.frequency);
   Put(&out, level >= 0 ? kLevelTableVersion : kFrequencyTableVersion);
   Put(&out, uint32_t(level >= 0 ? level : t.frequency));
   Put(&out, uint64_t(t.triangles.size()));
@@ -123,23 +123,23 @@ DirectionTable DecodeDirectionTable(std::string bytes, const std::string& path, 
   const uint32_t resolution = r.Get<uint32_t>(version == kLevelTableVersion ? "the level" : "the frequency");
   uint64_t count = r.Get<uint64_t>("the count");
   if (version == kLevelTableVersion) {
-    if (resolution > uint32_t(DirectionSet::kMaxLevel)) {
+    if (resolution > uint32_t(kMaxDppLevel)) {
       r.Fail("level " + std::to_string(resolution) + " is out of range 0.." +
-             std::to_string(DirectionSet::kMaxLevel));
+             std::to_string(kMaxDppLevel));
     }
     t.frequency = 1 << resolution;
   } else {
-    if (resolution < 1 || resolution > uint32_t(DirectionSet::kMaxFrequency)) {
+    if (resolution < 1 || resolution > uint32_t(kMaxDppFrequency)) {
       r.Fail("frequency " + std::to_string(resolution) + " is out of range 1.." +
-             std::to_string(DirectionSet::kMaxFrequency));
+             std::to_string(kMaxDppFrequency));
     }
     t.frequency = int(resolution);
-    if (DirectionSet::LevelOf(t.frequency) >= 0) {
+    if (DppLevelOf(t.frequency) >= 0) {
       r.Fail("frequency " + std::to_string(resolution) + " is a power of two, which version 1 says as level " +
-             std::to_string(DirectionSet::LevelOf(t.frequency)) + " (version 2 is only for the others)");
+             std::to_string(DppLevelOf(t.frequency)) + " (version 2 is only for the others)");
     }
   }
-  if (count > uint64_t(DirectionSet::TriangleCount(t.frequency))) {
+  if (count > uint64_t(DppTriangleCount(t.frequency))) {
     r.Fail("count exceeds the frequency's triangles");
   }
   CheckRest(r, count * kDirRecord);

@@ -38,12 +38,14 @@
 
 #include <glm/vec3.hpp>
 
+#include "common/geodesic.h"
+
 namespace hogel {
 
 class DirectionSet {
  public:
-  static constexpr int kMaxLevel = 9;
-  static constexpr int kMaxFrequency = 1 << kMaxLevel;
+  static constexpr int kMaxLevel = kMaxDppLevel;
+  static constexpr int kMaxFrequency = kMaxDppFrequency;
 
   // Frequency n, 1 .. kMaxFrequency; throws std::invalid_argument otherwise.
   static DirectionSet AtFrequency(int frequency);
@@ -69,14 +71,9 @@ class DirectionSet {
   // the triangles sharing it, always the same one.
   int64_t Locate(const glm::dvec3& d) const;
 
-  static int64_t TriangleCount(int frequency) { return int64_t(20) * frequency * frequency; }
+  static int64_t TriangleCount(int frequency) { return DppTriangleCount(frequency); }
   // log2(n) when n is a power of two (the seed's level), else -1.
-  static constexpr int LevelOf(int frequency) {
-    if (frequency < 1 || (frequency & (frequency - 1)) != 0) return -1;
-    int level = 0;
-    while ((1 << level) < frequency) ++level;
-    return level;
-  }
+  static constexpr int LevelOf(int frequency) { return DppLevelOf(frequency); }
   // The largest sample solid angle at frequency n, computed on one base face (the 20 are
   // congruent); memoised, thread-safe.
   static double FrequencyMaxSolidAngle(int frequency);
