@@ -1,17 +1,19 @@
 #!/usr/bin/env bash
 # Every mesh Assimp can read among Debian's assimp-testmodels (and a few hand-made bad files),
 # through `hogel run` on a small grid, one process each: the run must either render (exit 0) or
-# refuse the file with exactly one message (exit 2, one line "hogel: error: ..."), within a time
-# bound. A crash, an abort, a hang, another exit code or a second line fails the sweep.
+# refuse the file with exactly one message (exit 2, one line "hogel: error: ..."). A crash, an
+# abort, another exit code or a second line fails the sweep. There is no time bound per model (a
+# slow machine is not a failure): a hang is caught by ctest's timeout, and then the folder
+# ${TMPDIR:-/tmp}/hogel-sweep-*/running/ names the models that were still running.
 #
-# usage: tests/mesh_sweep.sh HOGEL_BINARY [MODELS_DIR] [SECONDS_PER_MODEL]
+# usage: tests/mesh_sweep.sh HOGEL_BINARY [MODELS_DIR]
 set -euo pipefail
 trap 'echo "mesh sweep: a command failed at line $LINENO" >&2' ERR
 
-hogel=${1:?usage: mesh_sweep.sh HOGEL_BINARY [MODELS_DIR] [SECONDS_PER_MODEL]}
+hogel=${1:?usage: mesh_sweep.sh HOGEL_BINARY [MODELS_DIR]}
 models=${2:-/usr/share/assimp/models}
-limit=${3:-60}
 work=$(mktemp -d "${TMPDIR:-/tmp}/hogel-sweep-XXXXXX")
+mkdir -p "$work/running"
 trap 'rm -rf "$work"' EXIT
 
 # Hand-made files that once crashed, hung or ran away (each refused now with a message).
@@ -60,10 +62,13 @@ window = [16, 12]
 [output]
 dir = "$dir/out"
 EOF
-  local start end code=0
+  local start end code=0 marker
+  marker="$work/running/$(basename "$dir")"
+  printf '%s\n' "$mesh" > "$marker"
   start=$(date +%s%N)
-  timeout -s KILL "$limit" "$hogel" run --quiet "$dir/job.toml" > "$dir/log" 2>&1 || code=$?
+  "$hogel" run --quiet "$dir/job.toml" > "$dir/log" 2>&1 || code=$?
   end=$(date +%s%N)
+  rm -f "$marker"
   local lines verdict=ok
   lines=$(wc -l < "$dir/log")
   if [[ $code -eq 0 ]]; then
@@ -71,8 +76,6 @@ EOF
   elif [[ $code -eq 2 ]]; then
     [[ $lines -eq 1 ]] && grep -q '^hogel: error: ' "$dir/log" || verdict="exit 2 with $lines lines"
     [[ ! -e "$dir/out/manifest.json" ]] || verdict="refused but left a manifest"
-  elif [[ $code -eq 137 ]]; then
-    verdict="killed after ${limit} s (a hang?)"
   else
     verdict="exit $code"
   fi
@@ -81,7 +84,7 @@ EOF
   rm -rf "$dir"
 }
 export -f probe
-export hogel limit work
+export hogel work
 
 results="$work/results.tsv"
 xargs -a "$list" -d '\n' -P "$(nproc)" -I{} bash -c 'probe "$1"' _ {} > "$results"
