@@ -44,6 +44,21 @@ FileTags HogelTags(const OutputSpec& spec, HogelIndex h, bool depth) {
 HogelFileWriter::HogelFileWriter(OutputSpec spec, const OutputDir& dir, Journal* journal)
     : spec_(std::move(spec)), dir_(dir), journal_(journal) {}
 
+ManifestEntry HogelFileWriter::Commit(PendingFile& file, const std::string& rel, int row, int col0,
+                                     int col1, FileKind kind) {
+  ManifestEntry e;
+  e.path = rel;
+  e.row = row;
+  e.col0 = col0;
+  e.col1 = col1;
+  e.bytes = file.Size();
+  e.xxh3 = HashHex(file.Hash());
+  e.kind = kind;
+  file.Commit();
+  journal_->Append(e);
+  return e;
+}
+
 void HogelFileWriter::WriteOne(const std::string& rel, int row, int col0, int col1,
                                std::span<const EncodedImage> pages, bool depth) {
   const FileFormat format = depth ? spec_.depth.format : spec_.format;
@@ -56,16 +71,7 @@ void HogelFileWriter::WriteOne(const std::string& rel, int row, int col0, int co
     for (int c = col0; c < col1; ++c) tags.push_back(HogelTags(spec_, {c, row}, depth));
     WriteMultiPageTiff(file, pages, compression, tags);
   }
-  ManifestEntry e;
-  e.path = rel;
-  e.row = row;
-  e.col0 = col0;
-  e.col1 = col1;
-  e.bytes = file.Size();
-  e.xxh3 = HashHex(file.Hash());
-  e.kind = depth ? FileKind::kDepth : FileKind::kHogelImage;
-  file.Commit();
-  journal_->Append(e);
+  const ManifestEntry e = Commit(file, rel, row, col0, col1, depth ? FileKind::kDepth : FileKind::kHogelImage);
   if (depth) {
     ++depth_files_;
     depth_bytes_ += e.bytes;
@@ -93,16 +99,7 @@ void HogelFileWriter::WritePyramid(HogelIndex h, const ImageF& image) {
     const std::string rel = PyramidPath(f, h);
     PendingFile file = dir_.Create(rel);
     WriteImage(file, encoded, FileFormat::kTiff, Compression::kLzw, HogelTags(spec_, h));
-    ManifestEntry e;
-    e.path = rel;
-    e.row = h.row;
-    e.col0 = h.col;
-    e.col1 = h.col + 1;
-    e.bytes = file.Size();
-    e.xxh3 = HashHex(file.Hash());
-    e.kind = FileKind::kPyramid;
-    file.Commit();
-    journal_->Append(e);
+    const ManifestEntry e = Commit(file, rel, h.row, h.col, h.col + 1, FileKind::kPyramid);
     ++pyramid_files_;
     pyramid_bytes_ += e.bytes;
   }

@@ -80,6 +80,9 @@ class HogelFileWriter : public HogelSink {
   void WriteOne(const std::string& rel, int row, int col0, int col1,
                 std::span<const EncodedImage> pages, bool depth);
   void WritePyramid(HogelIndex h, const ImageF& image);
+  // Commits a written file and records it in the journal: its entry.
+  ManifestEntry Commit(PendingFile& file, const std::string& rel, int row, int col0, int col1,
+                       FileKind kind);
 
   OutputSpec spec_;
   const OutputDir& dir_;

@@ -44,6 +44,11 @@ std::vector<ManifestEntry> ListedEntries(const OutputDir& dir, const std::string
 
 }  // namespace
 
+std::vector<int> PyramidFactorsOf(const Job& job) {
+  if (!job.output.preview_pyramid) return {};
+  return PyramidFactors(job.printer.slm_width_px, job.printer.slm_height_px);
+}
+
 OutputSpec MakeOutputSpec(const Job& job, const HogelRect& rect, const std::string& job_hash) {
   OutputSpec spec;
   spec.layout = job.printer.layout;
@@ -61,9 +66,7 @@ OutputSpec MakeOutputSpec(const Job& job, const HogelRect& rect, const std::stri
   spec.depth.enabled = job.output.depth;
   spec.depth.format = job.output.depth_format;
   spec.depth.compression = CompressionsFor(job.output.depth_format).back();  // lossless, smallest
-  if (job.output.preview_pyramid) {
-    spec.pyramid_factors = PyramidFactors(job.printer.slm_width_px, job.printer.slm_height_px);
-  }
+  spec.pyramid_factors = PyramidFactorsOf(job);
   return spec;
 }
 

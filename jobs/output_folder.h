@@ -17,6 +17,9 @@ namespace hogel {
 inline constexpr const char* kResolvedJobName = "job.resolved.toml";
 
 // What this run writes, and where.
+// The preview-pyramid levels a job writes (formats/pyramid.h): none when output.preview_pyramid
+// is off.
+std::vector<int> PyramidFactorsOf(const Job& job);
 OutputSpec MakeOutputSpec(const Job& job, const HogelRect& rect, const std::string& job_hash);
 
 // Throws RuntimeError when a name hogel writes in the folder (manifest.json, stats.json, the

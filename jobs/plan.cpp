@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include "common/parallel.h"
-#include "formats/pyramid.h"
+#include "jobs/output_folder.h"
 #include "jobs/runner.h"
 #include "pipeline/direction_set.h"
 #include "pipeline/dpp_table.h"
@@ -98,10 +98,8 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
     plan.depth_bytes_uncompressed =
         printer_px * (job.output.depth_format == FileFormat::kExr ? 4 : 2) * plan.hogels;
   }
-  if (job.output.preview_pyramid) {
-    plan.pyramid_factors = PyramidFactors(p.slm_width_px, p.slm_height_px);
-    for (int f : plan.pyramid_factors) plan.pyramid_bytes_uncompressed += printer_px / (f * f) * 3 * plan.hogels;
-  }
+  plan.pyramid_factors = PyramidFactorsOf(job);
+  for (int f : plan.pyramid_factors) plan.pyramid_bytes_uncompressed += printer_px / (f * f) * 3 * plan.hogels;
   plan.files = p.layout == Layout::kPerRow ? (rect.row1 - rect.row0) : plan.hogels;
   // Per thread: the float hogel image, its oriented copy, the encoded bytes, the traced window
   // and the resampler's intermediate rows. Per-row layouts also hold a row of encoded pages.

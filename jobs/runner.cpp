@@ -113,8 +113,7 @@ nlohmann::json ManifestInfo(const Job& job, const std::string& hash,
     }
     j["depth"] = depth;
   }
-  if (const std::vector<int> factors = PyramidFactors(p.slm_width_px, p.slm_height_px);
-      job.output.preview_pyramid && !factors.empty()) {
+  if (const std::vector<int> factors = PyramidFactorsOf(job); !factors.empty()) {
     j["pyramid"] = {{"factors", factors},
                     {"files", std::string(kPyramidDir) + "/{factor}/{row:04}/{col:04}.tif"},
                     {"meaning", "the canonical image (unoriented) reduced by the factor per axis, "

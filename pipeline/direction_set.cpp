@@ -132,6 +132,23 @@ Tri MakeGridTri(const glm::dvec3* verts, int b, int i, int j, bool up) {
   return {p(i + 1, j), p(i + 1, j + 1), p(i, j + 1)};
 }
 
+// n = b * 2^levels with b odd (the grid frequency and the midpoint levels below it).
+void SplitFrequency(int n, int* b, int* levels) {
+  *b = n;
+  *levels = 0;
+  while (*b % 2 == 0) {
+    *b /= 2;
+    ++*levels;
+  }
+}
+
+void CheckFrequency(int frequency) {
+  if (frequency < 1 || frequency > DirectionSet::kMaxFrequency) {
+    throw std::invalid_argument("DPP frequency " + std::to_string(frequency) + " is outside 1.." +
+                                std::to_string(DirectionSet::kMaxFrequency));
+  }
+}
+
 }  // namespace
 
 double SphericalTriangleArea(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
@@ -178,10 +195,7 @@ const std::array<std::array<int, 3>, 20>& DirectionSet::BaseFaces() {
 }
 
 DirectionSet DirectionSet::AtFrequency(int frequency) {
-  if (frequency < 1 || frequency > kMaxFrequency) {
-    throw std::invalid_argument("DPP frequency " + std::to_string(frequency) + " is outside 1.." +
-                                std::to_string(kMaxFrequency));
-  }
+  CheckFrequency(frequency);
   return DirectionSet(frequency);
 }
 
@@ -193,11 +207,8 @@ DirectionSet DirectionSet::AtLevel(int level) {
   return DirectionSet(1 << level);
 }
 
-DirectionSet::DirectionSet(int frequency) : frequency_(frequency), grid_(frequency), levels_(0) {
-  while (grid_ % 2 == 0) {
-    grid_ /= 2;
-    ++levels_;
-  }
+DirectionSet::DirectionSet(int frequency) : frequency_(frequency) {
+  SplitFrequency(frequency, &grid_, &levels_);
   const int b = grid_;
   // The order of a face's grid triangles, the same for every face: bands of four rows, from the
   // face's third corner, each band column by column (alternately up and down the band) and the
@@ -248,34 +259,27 @@ DirectionSet::DirectionSet(int frequency) : frequency_(frequency), grid_(frequen
 }
 
 double DirectionSet::FrequencyMaxSolidAngle(int frequency) {
-  if (frequency < 1 || frequency > kMaxFrequency) {
-    throw std::invalid_argument("DPP frequency " + std::to_string(frequency) + " is outside 1.." +
-                                std::to_string(kMaxFrequency));
-  }
+  CheckFrequency(frequency);
   // Pure geometry, the same for every job: computed once per frequency and kept.
   static std::array<std::atomic<double>, kMaxFrequency + 1> cache{};
   double v = cache[size_t(frequency)].load();
   if (v != 0) return v;
-  int b = frequency, levels = 0;
-  while (b % 2 == 0) {
-    b /= 2;
-    ++levels;
-  }
+  int b, levels;
+  SplitFrequency(frequency, &b, &levels);
   const std::vector<glm::dvec3> grid = FaceGrid(0, b);
   std::vector<double> best(MaxWorkerSlots(), 0.0);
-  ParallelFor(size_t(b) * b, 16, [&](size_t begin, size_t end, int slot) {
+  // Row by row of face 0's grid (the order does not matter here): row i has the up triangles
+  // j = 0 .. b-1-i and the down ones j = 0 .. b-2-i.
+  ParallelFor(size_t(b), 1, [&](size_t begin, size_t end, int slot) {
     std::vector<double> areas(size_t(1) << (2 * levels));
-    for (size_t s = begin; s < end; ++s) {
-      // Row i of the face and the triangle's place in it, row by row (the order does not matter
-      // here).
-      int i = 0;
-      while (size_t(2 * b * (i + 1) - (i + 1) * (i + 1)) <= s) ++i;
-      const int p = int(s) - (2 * b * i - i * i);
-      const Tri t = MakeGridTri(grid.data(), b, i, p / 2, p % 2 == 0);
-      double* a = areas.data();
-      Leaves(t, levels, nullptr, &a);
-      for (double x : areas) best[size_t(slot)] = std::max(best[size_t(slot)], x);
-    }
+    for (int i = int(begin); i < int(end); ++i)
+      for (int j = 0; i + j < b; ++j)
+        for (bool up : {true, false}) {
+          if (!up && i + j > b - 2) continue;
+          double* a = areas.data();
+          Leaves(MakeGridTri(grid.data(), b, i, j, up), levels, nullptr, &a);
+          for (double x : areas) best[size_t(slot)] = std::max(best[size_t(slot)], x);
+        }
   });
   v = *std::max_element(best.begin(), best.end());
   cache[size_t(frequency)].store(v);

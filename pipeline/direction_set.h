@@ -93,7 +93,7 @@ class DirectionSet {
   const glm::dvec3& GridVertex(int face, int i, int j) const;
   int64_t LocateInFace(int face, const glm::dvec3& d) const;
 
-  int frequency_, grid_, levels_;
+  int frequency_, grid_ = 1, levels_ = 0;
   std::vector<glm::dvec3> grid_vertices_;  // per face, (b+1)(b+2)/2, by (i, j)
   std::vector<GridTri> grid_order_;         // a face's grid triangles in index order
   std::vector<int64_t> grid_rank_;          // and back: (i * b + j) * 2 + (up ? 0 : 1) -> index

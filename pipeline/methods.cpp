@@ -235,12 +235,16 @@ class DppMethod : public Method {
     const float weight = 1.0f / float(n2);
     float* outs[16];
     float* depth_outs[16];
+    size_t sample = 0, sub = 0;  // of the next line: lines run sample by sample, n2 each
     for (size_t base = 0; base < lines_; base += 16) {
       const int lanes = int(std::min<size_t>(16, lines_ - base));
       for (int k = 0; k < lanes; ++k) {
-        const size_t sample = (base + size_t(k)) / n2;
         outs[k] = &(*out)[sample * 3];
         if (depth) depth_outs[k] = &(*depth)[sample];
+        if (++sub == n2) {
+          sub = 0;
+          ++sample;
+        }
       }
       TracePacket(scene_, p, packets_[base / 16], lanes, weight, outs, counters, depth ? depth_outs : nullptr);
     }

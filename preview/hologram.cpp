@@ -291,19 +291,7 @@ void PrintedHologram::DecodeHogelInto(HogelIndex h, DecodedHogel* out) const {
   const bool shared = f.page > 0 || (files_.count({h.col + 1, h.row}) &&
                                      files_.at({h.col + 1, h.row}).path == f.path);
   std::string bytes;
-  if (!shared) {
-    try {
-      bytes = ReadInputFile(path, f.bytes, "hogel file");
-    } catch (const InputError&) {
-      throw InputError(path, HogelName(h) + ": cannot read the file, or it is larger than the " +
-                                 std::to_string(f.bytes) + " bytes the manifest says");
-    }
-    if (int64_t(bytes.size()) != f.bytes) {
-      throw InputError(path, HogelName(h) + ": " + std::to_string(bytes.size()) +
-                                 " bytes, the manifest says " + std::to_string(f.bytes) +
-                                 " (truncated or replaced)");
-    }
-  }
+  if (!shared) bytes = ReadListed(path, f, h, "hogel file");
   if (verify_) {
     bool known;
     {
@@ -311,12 +299,8 @@ void PrintedHologram::DecodeHogelInto(HogelIndex h, DecodedHogel* out) const {
       known = verified_->paths.count(f.path) > 0;
     }
     if (!known) {
-      const std::string sum = HashHex(shared ? HashFile(path) : Hash64(bytes));
-      if (sum != f.xxh3) {
-        throw InputError(path, HogelName(h) + ": checksum " + sum + " differs from the manifest's " +
-                                   f.xxh3 + " (the file was altered; preview with --no-verify to "
-                                   "look anyway)");
-      }
+      CheckSum(path, f, h, HashHex(shared ? HashFile(path) : Hash64(bytes)),
+               "the file was altered; preview with --no-verify to look anyway");
       if (shared) {
         std::lock_guard<std::mutex> lock(verified_->mutex);
         verified_->paths.insert(f.path);
@@ -338,29 +322,14 @@ bool PrintedHologram::DecodePyramidInto(HogelIndex h, int factor, DecodedHogel* 
   }
   const File& f = it->second;
   const std::string path = (fs::path(dir_) / f.path).string();
-  std::string bytes;
-  try {
-    bytes = ReadInputFile(path, f.bytes, "pyramid file");
-  } catch (const InputError& e) {
-    *why = e.what();
-    return false;
-  }
-  if (int64_t(bytes.size()) != f.bytes) {
-    *why = path + ": " + std::to_string(bytes.size()) + " bytes, the manifest says " + std::to_string(f.bytes);
-    return false;
-  }
-  if (verify_) {
-    if (const std::string sum = HashHex(Hash64(bytes)); sum != f.xxh3) {
-      *why = path + ": checksum " + sum + " differs from the manifest's " + f.xxh3 + " (altered)";
-      return false;
-    }
-  }
   Layout level;  // canonical orientation, 8-bit sRGB
   level.window = {layout_.window.tan_half_x, layout_.window.tan_half_y, layout_.window.width / factor,
                   layout_.window.height / factor};
   level.file_w = level.window.width;
   level.file_h = level.window.height;
   try {
+    const std::string bytes = ReadListed(path, f, h, "pyramid file");
+    if (verify_) CheckSum(path, f, h, HashHex(Hash64(bytes)), "altered");
     if (!HologramDecoder::DecodeRgb8Tiff(level, bytes, path, h, out)) {
       *why = path + ": not an 8-bit RGB TIFF of " + std::to_string(level.file_w) + "x" +
              std::to_string(level.file_h);
@@ -371,6 +340,31 @@ bool PrintedHologram::DecodePyramidInto(HogelIndex h, int factor, DecodedHogel* 
     return false;
   }
   return true;
+}
+
+std::string PrintedHologram::ReadListed(const std::string& path, const File& f, HogelIndex h,
+                                        const char* kind) const {
+  std::string bytes;
+  try {
+    bytes = ReadInputFile(path, f.bytes, kind);
+  } catch (const InputError&) {
+    throw InputError(path, HogelName(h) + ": cannot read the file, or it is larger than the " +
+                               std::to_string(f.bytes) + " bytes the manifest says");
+  }
+  if (int64_t(bytes.size()) != f.bytes) {
+    throw InputError(path, HogelName(h) + ": " + std::to_string(bytes.size()) +
+                               " bytes, the manifest says " + std::to_string(f.bytes) +
+                               " (truncated or replaced)");
+  }
+  return bytes;
+}
+
+void PrintedHologram::CheckSum(const std::string& path, const File& f, HogelIndex h,
+                               const std::string& sum, const char* hint) {
+  if (sum != f.xxh3) {
+    throw InputError(path, HogelName(h) + ": checksum " + sum + " differs from the manifest's " +
+                               f.xxh3 + " (" + hint + ")");
+  }
 }
 
 ImageF PrintedHologram::DecodeBytes(const std::string& bytes, const std::string& path, int page,

@@ -102,6 +102,13 @@ class PrintedHologram {
  private:
   // Every listed file exists with its recorded size.
   void CheckFiles() const;
+  struct File;
+  // The whole of file `f` (of hogel h, a `kind` for messages), of the size the manifest records;
+  // throws InputError naming it.
+  std::string ReadListed(const std::string& path, const File& f, HogelIndex h, const char* kind) const;
+  // Throws InputError when `sum` is not the manifest's checksum of `f`; `hint` ends the message.
+  static void CheckSum(const std::string& path, const File& f, HogelIndex h, const std::string& sum,
+                       const char* hint);
 
   std::string dir_;
   HogelGrid grid_;

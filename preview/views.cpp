@@ -171,11 +171,9 @@ std::vector<ImageF> SynthesizeViews(const PrintedHologram& h, const std::vector<
       thread_local DecodedHogel image;
       std::string why;
       const bool reduced = f > 1 && h.DecodePyramidInto({col, row}, f, &image, &why);
-      if (f > 1 && !reduced) {
-        if (fallbacks) {
-          std::lock_guard<std::mutex> lock(fallback_mutex);
-          fallbacks->push_back(why);
-        }
+      if (f > 1 && !reduced && fallbacks) {
+        std::lock_guard<std::mutex> lock(fallback_mutex);
+        fallbacks->push_back(why);
       }
       if (!reduced) h.DecodeHogelInto({col, row}, &image);
       auto pixel = [&](int x, int y, float* out) { image.Linear(x, y, out); };
