@@ -161,7 +161,9 @@ nlohmann::json PlanJson(const Job& job, const JobPlan& plan, const std::string& 
                 {"ratio", d.ratio},
                 {"predicted_seed", d.predicted_seed},
                 {"predicted_exact", d.predicted_exact},
-                {"table_seconds", d.table_seconds}};
+                {"table_seconds", d.table_seconds},
+                {"table_source", NameOf(d.table_cached ? TableSource::kCache : TableSource::kBuilt)},
+                {"table_file", d.table_file}};
   }
   if (plan.ortho) {
     const JobPlan::Ortho& o = *plan.ortho;

@@ -73,7 +73,11 @@ void WriteAll(int fd, const void* data, size_t size, const std::string& path) {
   }
 }
 
-std::string ReadRegularFile(int fd, const std::string& path, int64_t max_bytes) {
+namespace {
+
+// Reads the regular file into `out` (any resizable container of char).
+template <typename Buffer>
+void ReadRegularFileInto(int fd, const std::string& path, int64_t max_bytes, Buffer* out) {
   struct stat st {};
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     throw RuntimeError(path + ": is not a regular file");
@@ -82,18 +86,28 @@ std::string ReadRegularFile(int fd, const std::string& path, int64_t max_bytes) 
     throw RuntimeError(path + ": is " + Bytes(st.st_size) + ", more than the " + Bytes(max_bytes) +
                        " it can hold");
   }
-  std::string out;
-  out.resize(size_t(st.st_size));
+  out->resize(size_t(st.st_size));
   size_t done = 0;
-  while (done < out.size()) {
-    ssize_t n = ::pread(fd, out.data() + done, out.size() - done, off_t(done));
+  while (done < out->size()) {
+    ssize_t n = ::pread(fd, out->data() + done, out->size() - done, off_t(done));
     if (n < 0 && errno == EINTR) continue;
     if (n < 0) throw RuntimeError(path + ": read error: " + std::strerror(errno));
     if (n == 0) break;  // shrank while reading
     done += size_t(n);
   }
-  out.resize(done);
+  out->resize(done);
+}
+
+}  // namespace
+
+std::string ReadRegularFile(int fd, const std::string& path, int64_t max_bytes) {
+  std::string out;
+  ReadRegularFileInto(fd, path, max_bytes, &out);
   return out;
+}
+
+void ReadRegularFile(int fd, const std::string& path, int64_t max_bytes, LargeVector<char>* out) {
+  ReadRegularFileInto(fd, path, max_bytes, out);
 }
 
 std::string ReadInputFile(const std::string& path, int64_t max_bytes, const std::string& what) {

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <string>
 
+#include "common/large_alloc.h"
+
 namespace hogel {
 
 // Writes all `size` bytes to `fd`; throws RuntimeError naming `path` (and "no space left on
@@ -15,6 +17,8 @@ void WriteAll(int fd, const void* data, size_t size, const std::string& path);
 // The rest of the regular file open on `fd`. Throws RuntimeError naming `path` when it is not a
 // regular file or holds more than `max_bytes`.
 std::string ReadRegularFile(int fd, const std::string& path, int64_t max_bytes);
+// The same into `out` (a large file on huge pages, common/large_alloc.h).
+void ReadRegularFile(int fd, const std::string& path, int64_t max_bytes, LargeVector<char>* out);
 // Reads an input file (job, profile, mesh header, texture): a regular file of at most `max_bytes`.
 // Throws InputError naming the file and saying what it is (`what`, e.g. "job file").
 std::string ReadInputFile(const std::string& path, int64_t max_bytes, const std::string& what);

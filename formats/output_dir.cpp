@@ -223,17 +223,31 @@ std::optional<OutputDir::FileInfo> OutputDir::Inspect(const std::string& rel) co
   return FileInfo{int64_t(st.st_size), HashFd(file.Get(), Display(rel))};
 }
 
-std::optional<std::string> OutputDir::Read(const std::string& rel, int64_t max_bytes) const {
+// The regular file at `rel`, opened without following a link; an invalid Fd when missing.
+Fd OutputDir::OpenToRead(const std::string& rel) const {
   std::string leaf;
   std::optional<Fd> parent = Parent(rel, false, &leaf);
-  if (!parent) return std::nullopt;
+  if (!parent) return Fd();
   Fd file(::openat(parent->Get(), leaf.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC));
   if (!file) {
-    if (errno == ENOENT) return std::nullopt;
+    if (errno == ENOENT) return Fd();
     if (errno == ELOOP) ThrowNotAFolder(parent->Get(), leaf, Display(rel));
     throw RuntimeError(Display(rel) + ": cannot open: " + Errno(errno));
   }
+  return file;
+}
+
+std::optional<std::string> OutputDir::Read(const std::string& rel, int64_t max_bytes) const {
+  Fd file = OpenToRead(rel);
+  if (!file) return std::nullopt;
   return ReadRegularFile(file.Get(), Display(rel), max_bytes);
+}
+
+bool OutputDir::Read(const std::string& rel, int64_t max_bytes, LargeVector<char>* out) const {
+  Fd file = OpenToRead(rel);
+  if (!file) return false;
+  ReadRegularFile(file.Get(), Display(rel), max_bytes, out);
+  return true;
 }
 
 bool OutputDir::RemoveFile(const std::string& rel) const {

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "common/hash.h"
+#include "common/large_alloc.h"
 
 namespace hogel {
 
@@ -107,6 +108,8 @@ class OutputDir {
   // The contents of the regular file at `rel`; nullopt when missing. Throws RuntimeError when it
   // is not a regular file or larger than `max_bytes`.
   std::optional<std::string> Read(const std::string& rel, int64_t max_bytes) const;
+  // The same into `out` (large files, on huge pages); false when missing.
+  bool Read(const std::string& rel, int64_t max_bytes, LargeVector<char>* out) const;
   // Removes the regular file at `rel` (never a link's target, never a folder); false when there
   // was nothing to remove. Then removes the folders on its path that became empty.
   bool RemoveFile(const std::string& rel) const;
@@ -120,6 +123,7 @@ class OutputDir {
   // The folder holding `rel`'s last component; nullopt when a component is missing (and not
   // `create`). Throws RuntimeError on links and non-folders.
   std::optional<Fd> Parent(const std::string& rel, bool create, std::string* leaf) const;
+  Fd OpenToRead(const std::string& rel) const;
 
   std::string path_;
   Fd fd_;

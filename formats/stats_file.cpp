@@ -12,7 +12,7 @@ namespace hogel {
   X(job_hash) X(method) X(printer) X(grid_nx) X(grid_ny) X(hogels) X(hogels_resumed)      \
   X(window_w) X(window_h) X(supersample) X(samples_per_hogel) X(samples_traced)           \
   X(lines_culled) X(printer_pixels) X(files) X(bytes_uncompressed) X(bytes_on_disk)       \
-  X(table_bytes) X(table_build_s) X(dpp_frequency) X(dpp_level) X(directions) X(directions_inside_window)      \
+  X(table_bytes) X(table_build_s) X(table_source) X(dpp_frequency) X(dpp_level) X(directions) X(directions_inside_window)      \
   X(directions_margin) X(cone_half_angle_deg) X(lightfield_bytes) X(depth_files) X(depth_bytes) X(pyramid_files) X(pyramid_bytes) X(pyramid_thread_s) X(edge_pixels) X(planes)                  \
   X(ortho_lattice_samples) X(ortho_per_hogel_samples) X(positional_saving)                   \
   X(positional_saving_predicted) X(ortho_tiles) X(ortho_tile_w) X(ortho_tile_h)              \

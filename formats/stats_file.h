@@ -10,7 +10,7 @@
 
 namespace hogel {
 
-inline constexpr int kStatsVersion = 5;
+inline constexpr int kStatsVersion = 6;
 inline constexpr const char* kStatsName = "stats.json";
 
 struct RunStats {
@@ -30,7 +30,9 @@ struct RunStats {
   int64_t bytes_uncompressed = 0; // encoded pixel bytes before compression
   int64_t bytes_on_disk = 0;      // bytes of the files written
   int64_t table_bytes = 0;        // precomputed resampling tables
-  double table_build_s = 0;       // seconds to build them (dpp)
+  double table_build_s = 0;       // seconds to build them, or to read them from the cache (dpp)
+  std::string table_source = "none";  // "built" by this run, read from the output folder's
+                                      // "cache", or "none" (direct)
   int dpp_frequency = -1;         // dpp: geodesic frequency n, D_all = 20 n^2 (-1 for other methods)
   int dpp_level = -1;             // dpp: log2(n), the seed's level, where n is a power of two; else -1
   int64_t directions = 0;         // dpp: D, selected isotropic samples per hogel

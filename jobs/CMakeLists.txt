@@ -5,7 +5,8 @@ add_library(hogel_jobs STATIC
   output_folder.cpp
   plan.cpp
   runner.cpp
-  scene_setup.cpp)
+  scene_setup.cpp
+  table_cache.cpp)
 target_link_libraries(hogel_jobs
   PUBLIC hogel_common hogel_printers hogel_pipeline hogel_formats
   PRIVATE hogel_warnings hogel_toml hogel_textures)

@@ -8,6 +8,7 @@
 #include "formats/pyramid.h"
 #include "formats/stats_file.h"
 #include "jobs/lightfield_keeper.h"
+#include "jobs/table_cache.h"
 
 namespace hogel {
 namespace {
@@ -79,11 +80,11 @@ void CheckReservedNames(const OutputDir& dir) {
                          "folder: remove it, or write to another folder");
     }
   }
-  for (const char* folder : {kLightFieldDir, kDepthDir}) {
+  for (const char* folder : {kLightFieldDir, kDepthDir, kCacheDir}) {
     EntryKind k = dir.Kind(folder);
     if (k != EntryKind::kMissing && k != EntryKind::kDirectory) {
       throw RuntimeError(dir.Display(folder) + " is not a folder (a link?); hogel keeps " +
-                         (folder == kDepthDir ? "depth images" : "light fields") +
+                         (folder == kDepthDir ? "depth images" : folder == kCacheDir ? "tables" : "light fields") +
                          " there and never follows links: remove it, or write to another folder");
     }
   }

@@ -4,8 +4,10 @@
 #include <cstdio>
 
 #include "common/parallel.h"
+#include "common/stats.h"
 #include "jobs/output_folder.h"
 #include "jobs/runner.h"
+#include "jobs/table_cache.h"
 #include "pipeline/direction_set.h"
 #include "pipeline/dpp_table.h"
 #include "pipeline/method.h"
@@ -23,12 +25,21 @@ JobPlan::Dpp PlanDpp(const Job& job, std::vector<glm::dvec3>* directions) {
   JobPlan::Dpp d;
   d.frequency = ResolveDppFrequency(m, printer);
   const DirectionSet set = DirectionSet::AtFrequency(d.frequency);
-  DppTable table = BuildDppTable(set, printer, m.kernel, m.selection, m.cone_half_angle_deg);
+  // Through the output folder's cache, read only: plan writes nothing.
+  FolderTableCache cache(job.output.dir);
+  Stopwatch watch;
+  TableSource source = TableSource::kBuilt;
+  DppTable table = FindOrBuildDppTable(set, printer, m.kernel, m.selection, m.cone_half_angle_deg,
+                                       &cache, &source);
+  d.table_seconds = watch.Seconds();
+  d.table_file = FolderTableCache::RelativePath(
+      "dpp", DppTableKey(d.frequency, printer, m.kernel, m.selection, m.cone_half_angle_deg));
+  d.table_cached = source == TableSource::kCache;
+  d.table_warnings = cache.Warnings();
   d.directions = table.Directions();
   for (int64_t t : table.triangles) directions->push_back(set.Sample(t));
   d.inside_window = table.inside_window;
   d.margin = table.margin;
-  d.table_seconds = table.build_seconds;
   d.max_sample_sr = set.MaxSolidAngle();
   if (m.frequency < 0) {
     d.n2 = int64_t(m.match_2pp_x) * m.match_2pp_y;
@@ -192,7 +203,7 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
                   "             N^2 = %lld (2PP %s), D/N^2 = %.3f\n"
                   "             seed Table 6.1 prediction D/N^2 = %.3f (2 fov sin(fov/2)), "
                   "%.3f (exact window solid angle)\n"
-                  "             resampling table built in %.2f s",
+                  "             resampling table %s in %.2f s",
                   d.frequency,
                   DirectionSet::LevelOf(d.frequency) >= 0
                       ? (" = level " + std::to_string(DirectionSet::LevelOf(d.frequency))).c_str()
@@ -203,8 +214,13 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
                   job.method.frequency < 0 ? (std::to_string(job.method.match_2pp_x) + "x" +
                                           std::to_string(job.method.match_2pp_y) + ", matched").c_str()
                                        : "window with pixels as large as the set's samples",
-                  d.ratio, d.predicted_seed, d.predicted_exact, d.table_seconds);
+                  d.ratio, d.predicted_seed, d.predicted_exact,
+                  d.table_cached ? "read from the output folder's cache" : "built",
+                  d.table_seconds);
     out += buf;
+    out += std::string("\n             ") + (d.table_cached ? "" : "a run keeps it as ") +
+           job.output.dir + "/" + d.table_file;
+    for (const std::string& w : d.table_warnings) out += "\n             warning: " + w;
   }
   if (plan.ortho) {
     const JobPlan::Ortho& o = *plan.ortho;

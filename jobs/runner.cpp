@@ -14,6 +14,7 @@
 #include "common/stats.h"
 #include "formats/output_dir.h"
 #include "jobs/output_folder.h"
+#include "jobs/table_cache.h"
 #include "formats/hogel_writer.h"
 #include "formats/encode.h"
 #include "formats/image_files.h"
@@ -288,9 +289,12 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   if (job.method.name == MethodKind::kDpp && job.method.keep_lightfield) {
     keeper = std::make_unique<LightFieldKeeper>();
   }
+  // Tables kept by an earlier run into this folder are read now (nothing is written before the
+  // folder is locked); a table built now is kept there once it is.
+  FolderTableCache cache(job.output.dir);
   std::unique_ptr<Method> method;
   try {
-    method = Method::Create(resolved.method, scene, printer, keeper.get());
+    method = Method::Create(resolved.method, scene, printer, keeper.get(), &cache);
   } catch (const std::invalid_argument& e) {
     throw InputError(job.file.path, std::string("[method]: ") + e.what());
   }
@@ -301,6 +305,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   stats.samples_per_hogel = report.lines_per_hogel;
   stats.table_bytes = int64_t(report.table_bytes);
   stats.table_build_s = report.table_seconds;
+  stats.table_source = NameOf(report.table_source);
   stats.dpp_frequency = report.dpp_frequency;
   stats.dpp_level = DirectionSet::LevelOf(report.dpp_frequency);
   stats.directions = report.directions;
@@ -312,8 +317,10 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
                std::to_string(report.directions) + " directions (" +
                std::to_string(report.directions_inside_window) + " inside the window, " +
                std::to_string(report.directions_margin) + " margin), table " +
-               FormatBytes(double(report.table_bytes)) + " in " + Fixed(report.table_seconds) +
-               " s");
+               FormatBytes(double(report.table_bytes)) +
+               (report.table_source == TableSource::kCache ? " read from " + cache.Read().front()
+                                                           : std::string(" built")) +
+               " in " + Fixed(report.table_seconds) + " s");
   }
 
   OrthoOptions ortho;
@@ -334,6 +341,8 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   const OutputDir dir = OutputDir::Open(job.output.dir, /*create=*/true);
   FolderLock lock(dir);
   CheckReservedNames(dir);
+  cache.Store(dir);
+  for (const std::string& w : cache.Warnings()) Log(o, "warning: " + w);
   OutputSpec spec = MakeOutputSpec(job, rect, hash);
   if (spec.depth.enabled) spec.depth.scale_mm = DepthScaleMm(MaxLineDepth(
       scene.Box(), HogelGrid{job.hogels_x, job.hogels_y, job.printer.hogel_pitch_mm}));
@@ -416,6 +425,9 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
                                    ParseJournal(*journal_text, dir.Display(kJournalName), hash, bounds)));
   dir.RemoveFile(kJournalName);
 
+  // The cache's warnings go to stats.json only: the manifest describes the output, which the cache
+  // never changes.
+  stats.warnings.insert(stats.warnings.end(), cache.Warnings().begin(), cache.Warnings().end());
   stats.hogels = t.hogels;
   stats.samples_traced = t.lines_traced;
   stats.lines_culled = t.lines_culled;

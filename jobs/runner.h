@@ -48,7 +48,10 @@ struct JobPlan {
     double ratio = 0;                // directions / n2
     double predicted_seed = 0;       // Table 6.1 with the seed's 2 fov sin(fov/2)
     double predicted_exact = 0;      // Table 6.1 with the exact planar-window solid angle
-    double table_seconds = 0;
+    double table_seconds = 0;        // to build the resampling table, or to read it
+    bool table_cached = false;       // read from the output folder's cache (jobs/table_cache.h)
+    std::string table_file;          // where a run keeps it, relative to the output folder
+    std::vector<std::string> table_warnings;  // cache files found unusable
   };
   std::optional<Dpp> dpp;
   // orthogonal planes, when planned in detail: lattice samples against per-hogel samples.

@@ -10,6 +10,9 @@
 
 #include <glm/geometric.hpp>
 
+#include "common/binary.h"
+#include "common/error.h"
+#include "common/geodesic.h"
 #include "common/parallel.h"
 #include "common/stats.h"
 
@@ -221,7 +224,7 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kerne
   // so the table is the same for any thread count. Ring pointers stay valid: every Adjacency
   // lives until the end of this function. PixelTaps is trivial, so this array is not zero-filled.
   const size_t pixels = size_t(w.width) * w.height;
-  std::unique_ptr<PixelTaps[]> pixel_taps(new PixelTaps[pixels]);
+  LargeArray<PixelTaps> pixel_taps(pixels);
   std::vector<std::unique_ptr<Adjacency>> adjacency(MaxWorkerSlots());
   ParallelFor(size_t(w.height), 4, [&](size_t begin, size_t end, int slot) {
     if (!adjacency[slot]) adjacency[slot] = std::make_unique<Adjacency>(set);
@@ -315,6 +318,131 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kerne
     }
   });
   table.build_seconds = watch.Seconds();
+  return table;
+}
+
+std::string DppTableKey(int frequency, const Window& w, DppKernel kernel, DppSelection selection,
+                        double cone_half_angle_deg) {
+  // Hexadecimal floats: the key changes with any bit of the window's extent.
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "dpp-table %d; frequency %d; window %dx%d, tan half-angles %a %a; kernel %s; "
+                "selection %s; cone %a",
+                kDppTableVersion, frequency, w.width, w.height, w.tan_half_x, w.tan_half_y,
+                std::string(NameOf(kernel)).c_str(), std::string(NameOf(selection)).c_str(),
+                selection == DppSelection::kCone ? cone_half_angle_deg : 0.0);
+  return buf;
+}
+
+LargeVector<char> EncodeDppTable(const DppTable& t) {
+  LargeVector<char> out;
+  out.reserve(t.Bytes() + 64);
+  PutBinary(&out, uint32_t(t.frequency));
+  PutBinary(&out, uint32_t(t.taps_per_pixel));
+  PutBinary(&out, uint64_t(t.triangles.size()));
+  PutBinary(&out, uint64_t(t.ring_offsets.size()));
+  PutBinary(&out, uint64_t(t.ring_members.size()));
+  PutBinary(&out, uint64_t(t.taps.size()));
+  PutBinary(&out, int64_t(t.inside_window));
+  PutBinary(&out, int64_t(t.margin));
+  PutBinary(&out, t.cone_half_angle_deg);
+  PutBinaryArray(&out, t.triangles);
+  PutBinaryArray(&out, t.ring_offsets);
+  PutBinaryArray(&out, t.ring_members);
+  PutBinaryArray(&out, t.taps);
+  PutBinaryArray(&out, t.weights);
+  return out;
+}
+
+DppTable DecodeDppTable(std::string_view bytes, const std::string& path, int frequency, size_t pixels,
+                        DppKernel kernel) {
+  BinaryReader r(path, bytes);
+  DppTable t;
+  t.frequency = int(r.Get<uint32_t>("the frequency"));
+  if (t.frequency != frequency) {
+    r.Fail("holds frequency " + std::to_string(t.frequency) + ", expected " + std::to_string(frequency));
+  }
+  t.taps_per_pixel = int(r.Get<uint32_t>("the taps per pixel"));
+  const int expected_taps = kernel == DppKernel::kConstant ? 1 : 3;
+  if (t.taps_per_pixel != expected_taps) {
+    r.Fail(std::to_string(t.taps_per_pixel) + " taps per pixel, expected " +
+           std::to_string(expected_taps) + " for the " + std::string(NameOf(kernel)) + " kernel");
+  }
+  const uint64_t d = r.Get<uint64_t>("the sample count");
+  const uint64_t offsets = r.Get<uint64_t>("the vertex count");
+  const uint64_t members = r.Get<uint64_t>("the ring member count");
+  const uint64_t taps = r.Get<uint64_t>("the tap count");
+  t.inside_window = r.Get<int64_t>("the inside count");
+  t.margin = r.Get<int64_t>("the margin count");
+  t.cone_half_angle_deg = r.Get<double>("the cone");
+  const uint64_t all = uint64_t(DppTriangleCount(frequency));
+  if (d < 1 || d > all || offsets < 1 || offsets > all * 3 || members > all * 18 ||
+      taps != uint64_t(pixels) * uint64_t(t.taps_per_pixel)) {
+    r.Fail("impossible sizes: " + std::to_string(d) + " samples, " + std::to_string(offsets - 1) +
+           " vertices, " + std::to_string(members) + " ring members, " + std::to_string(taps) +
+           " taps (expected " + std::to_string(pixels * size_t(t.taps_per_pixel)) + ")");
+  }
+  if (t.inside_window < 0 || t.margin < 0 || uint64_t(t.inside_window + t.margin) != d) {
+    r.Fail("inside and margin counts do not add up to the " + std::to_string(d) + " samples");
+  }
+  if (r.Left() != d * 8 + offsets * 4 + members * 4 + taps * 8) {
+    r.Fail("size mismatch: the header announces " + std::to_string(d * 8 + offsets * 4 + members * 4 + taps * 8) +
+           " bytes of arrays, there are " + std::to_string(r.Left()));
+  }
+  r.GetArray(d, "the samples", &t.triangles);
+  r.GetArray(offsets, "the ring offsets", &t.ring_offsets);
+  r.GetArray(members, "the ring members", &t.ring_members);
+  r.GetArray(taps, "the taps", &t.taps);
+  r.GetArray(taps, "the weights", &t.weights);
+  for (size_t i = 0; i < t.triangles.size(); ++i) {
+    if (t.triangles[i] < 0 || uint64_t(t.triangles[i]) >= all || (i > 0 && t.triangles[i] <= t.triangles[i - 1])) {
+      r.Fail("sample " + std::to_string(i) + " (triangle " + std::to_string(t.triangles[i]) +
+             ") is out of range or out of order");
+    }
+  }
+  if (t.ring_offsets[0] != 0 || t.ring_offsets.back() != members) r.Fail("ring offsets do not span the ring members");
+  for (size_t v = 1; v < t.ring_offsets.size(); ++v) {
+    if (t.ring_offsets[v] <= t.ring_offsets[v - 1]) r.Fail("vertex " + std::to_string(v - 1) + " has an empty ring");
+  }
+  for (uint32_t m : t.ring_members) {
+    if (m >= d) r.Fail("a ring member (" + std::to_string(m) + ") is not a sample");
+  }
+  const uint64_t indices = d + (offsets - 1);
+  const size_t n = size_t(t.taps_per_pixel);
+  for (size_t i = 0; i < pixels; ++i) {
+    double sum = 0;
+    for (size_t k = 0; k < n; ++k) {
+      const float wk = t.weights[i * n + k];
+      if (t.taps[i * n + k] >= indices || !(wk >= 0)) {
+        r.Fail("pixel " + std::to_string(i) + " has a tap out of range or a negative weight");
+      }
+      sum += wk;
+    }
+    if (std::abs(sum - 1) > 1e-4) r.Fail("pixel " + std::to_string(i) + "'s weights sum to " + std::to_string(sum));
+  }
+  return t;
+}
+
+DppTable FindOrBuildDppTable(const DirectionSet& set, const Window& printer, DppKernel kernel,
+                             DppSelection selection, double cone_half_angle_deg, TableCache* cache,
+                             TableSource* source) {
+  const char* kind = "dpp";
+  const std::string key = DppTableKey(set.Frequency(), printer, kernel, selection, cone_half_angle_deg);
+  if (cache) {
+    if (std::optional<CachedBytes> cached = cache->Find(kind, key)) {
+      try {
+        DppTable table = DecodeDppTable(cached->bytes, "the cached DPP table", set.Frequency(),
+                                        size_t(printer.width) * printer.height, kernel);
+        *source = TableSource::kCache;
+        return table;
+      } catch (const InputError& e) {
+        cache->Reject(kind, key, e.Items().empty() ? e.what() : e.Items()[0].message);
+      }
+    }
+  }
+  DppTable table = BuildDppTable(set, printer, kernel, selection, cone_half_angle_deg);
+  *source = TableSource::kBuilt;
+  if (cache) cache->Keep(kind, key, EncodeDppTable(table));
   return table;
 }
 

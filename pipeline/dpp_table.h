@@ -23,6 +23,8 @@
 #include <vector>
 
 #include "common/enum_names.h"
+#include "common/large_alloc.h"
+#include "pipeline/cached_tables.h"
 #include "pipeline/direction_set.h"
 #include "printers/geometry.h"
 
@@ -57,8 +59,8 @@ struct DppTable {
   // Per printer pixel, taps_per_pixel (index, weight) pairs; an index < D is a sample, D + v is
   // vertex v. Weights are >= 0 and sum to 1 per pixel.
   int taps_per_pixel = 1;
-  std::vector<uint32_t> taps;
-  std::vector<float> weights;
+  LargeVector<uint32_t> taps;       // (large: on huge pages, common/large_alloc.h)
+  LargeVector<float> weights;
   int64_t inside_window = 0;        // selected samples whose direction lies inside the window
   int64_t margin = 0;               // selected samples outside it (needed by the kernel or cone)
   double cone_half_angle_deg = 0;   // cone selections: the half-angle used
@@ -88,6 +90,27 @@ struct DppTable {
 // (with the numbers) when a given cone is too narrow for the window.
 DppTable BuildDppTable(const DirectionSet& set, const Window& printer, DppKernel kernel,
                        DppSelection selection, double cone_half_angle_deg);
+
+// What determines a table, as text (the frequency, the printer window to the bit, the kernel, the
+// selection and the requested cone), with kDppTableVersion: the key a cached table is kept under.
+// Bump kDppTableVersion whenever BuildDppTable can give another table for the same inputs, so that
+// tables kept by earlier builds are rebuilt rather than used (tests pin a table's checksum).
+inline constexpr int kDppTableVersion = 1;
+std::string DppTableKey(int frequency, const Window& printer, DppKernel kernel, DppSelection selection,
+                        double cone_half_angle_deg);
+// The table as bytes (everything but build_seconds), and back. DecodeDppTable checks that the
+// bytes describe a usable table for `frequency`, `pixels` printer pixels and `kernel` — sizes,
+// increasing samples, indices in range, weights >= 0 summing to 1 per pixel — and throws
+// InputError(`path`, what is wrong) otherwise, so a table read from disk can never index out of
+// range.
+LargeVector<char> EncodeDppTable(const DppTable& table);
+DppTable DecodeDppTable(std::string_view bytes, const std::string& path, int frequency, size_t pixels,
+                        DppKernel kernel);
+// BuildDppTable through `cache` (may be null): the table it holds for this configuration when that
+// decodes, else built and offered to it (Keep). `source` says which; the table is the same.
+DppTable FindOrBuildDppTable(const DirectionSet& set, const Window& printer, DppKernel kernel,
+                             DppSelection selection, double cone_half_angle_deg, TableCache* cache,
+                             TableSource* source);
 
 // The kernel's weights for one direction, by triangle index (what a table row holds, expanded):
 // for probing directions on vertices, edges and poles.

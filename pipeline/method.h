@@ -8,12 +8,14 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/enum_names.h"
 #include "common/image.h"
 #include "pipeline/auto_resolution.h"
+#include "pipeline/cached_tables.h"
 #include "pipeline/dpp_table.h"
 #include "pipeline/resample.h"
 #include "pipeline/ray_scene.h"
@@ -102,7 +104,8 @@ struct MethodReport {
   int64_t lines_per_hogel = 0;  // lines per hogel before culling (samples x supersampling)
   int traced_w = 0, traced_h = 0;  // traced window (direct, 2pp); dpp: D x 1
   size_t table_bytes = 0;       // precomputed resampling tables
-  double table_seconds = 0;     // time to build them
+  double table_seconds = 0;     // time to build them, or to read them from the cache
+  TableSource table_source = TableSource::kNone;
   int dpp_frequency = -1;
   int64_t directions = 0;       // dpp: D, the selected samples
   int64_t directions_inside_window = 0, directions_margin = 0;
@@ -139,9 +142,12 @@ class Method {
                            int slot, HogelCounters* counters) = 0;
 
   // Throws std::invalid_argument describing a configuration that cannot work. `keep` receives
-  // DPP samples when keep_lightfield is set.
+  // DPP samples when keep_lightfield is set. With `cache`, the DPP table is read from it when it
+  // holds this configuration's (checked, never trusted), else built and offered to it; the
+  // method's output is the same either way.
   static std::unique_ptr<Method> Create(const MethodOptions& options, const RayScene& scene,
-                                        const Window& printer_window, SampleSink* keep = nullptr);
+                                        const Window& printer_window, SampleSink* keep = nullptr,
+                                        TableCache* cache = nullptr);
 };
 
 }  // namespace hogel

@@ -69,8 +69,10 @@ class TwoPlaneMethod : public Method {
   TwoPlaneMethod(const RayScene& scene, const Window& printer, const MethodOptions& o)
       : tracer_(scene, TracedWindow(printer, o), o.supersample),
         printer_tracer_(scene, printer, o.supersample),
+        table_watch_(),
         resampler_(o.window_x + 2 * TwoPlaneMargin(o), o.window_y + 2 * TwoPlaneMargin(o), printer.width,
                    printer.height, o.filter, TwoPlaneMargin(o)),
+        table_seconds_(table_watch_.Seconds()),
         corrected_(o.filter == Filter::kDepth),
         // The largest angle between two bilinear taps: the diagonal of the window's central pixel
         // (the widest; toward the borders, where pixels subtend less, the rule is more lenient).
@@ -99,6 +101,8 @@ class TwoPlaneMethod : public Method {
     r.traced_w = tracer_.GetWindow().width;
     r.traced_h = tracer_.GetWindow().height;
     r.table_bytes = resampler_.TableBytes();
+    r.table_seconds = table_seconds_;
+    r.table_source = TableSource::kBuilt;  // separable taps: microseconds, not worth a file
     return r;
   }
   std::vector<glm::dvec3> SampleDirections() const override {
@@ -124,7 +128,9 @@ class TwoPlaneMethod : public Method {
   };
   WindowTracer tracer_;
   WindowTracer printer_tracer_;  // depth filter: the printer pixels at edges
+  Stopwatch table_watch_;        // started just before resampler_ is built (member order)
   Resampler resampler_;
+  double table_seconds_;
   bool corrected_;
   double span_;
   std::vector<Scratch> scratch_;
@@ -134,7 +140,7 @@ class TwoPlaneMethod : public Method {
 class DppMethod : public Method {
  public:
   DppMethod(const RayScene& scene, const Window& printer, const MethodOptions& o,
-            int frequency, SampleSink* keep)
+            int frequency, SampleSink* keep, TableCache* cache)
       : scene_(scene), printer_(printer), supersample_(std::max(1, o.supersample)), keep_(keep),
         corrected_(o.kernel == DppKernel::kDepth), printer_tracer_(scene, printer, o.supersample),
         scratch_(MaxWorkerSlots()) {
@@ -143,7 +149,8 @@ class DppMethod : public Method {
     // The largest angle between two samples a pixel blends (its triangle, the neighbour and the
     // ring of a vertex): about three sample spacings at the set's largest sample.
     span_ = 3 * std::sqrt(set.MaxSolidAngle());
-    table_ = BuildDppTable(set, printer, o.kernel, o.selection, o.cone_half_angle_deg);
+    table_ = FindOrBuildDppTable(set, printer, o.kernel, o.selection, o.cone_half_angle_deg, cache,
+                                 &table_source_);
     // The lines in packets of 16, sample by sample in table order and, with supersampling, the
     // n^2 sub-directions of each sample's pencil one after another: a packet covers one sample's
     // pencil or a few neighbouring ones, as coherent as 2PP's sub-pixels. Each sample still adds
@@ -214,6 +221,7 @@ class DppMethod : public Method {
     r.traced_h = 1;
     r.table_bytes = table_.Bytes();
     r.table_seconds = table_.build_seconds;
+    r.table_source = table_source_;
     r.dpp_frequency = table_.frequency;
     r.directions = table_.Directions();
     r.directions_inside_window = table_.inside_window;
@@ -277,6 +285,7 @@ class DppMethod : public Method {
   bool corrected_;
   WindowTracer printer_tracer_;  // depth kernel: the printer pixels at edges
   double span_;
+  TableSource table_source_ = TableSource::kNone;
   DppTable table_;
   size_t lines_ = 0;                        // D x supersample^2
   std::vector<LaneDirs> packets_;           // lines_ directions, 16 per packet (see above)
@@ -308,7 +317,8 @@ int ResolveDppFrequency(const MethodOptions& o, const Window& printer) {
 }
 
 std::unique_ptr<Method> Method::Create(const MethodOptions& o, const RayScene& scene,
-                                       const Window& printer, SampleSink* keep) {
+                                       const Window& printer, SampleSink* keep,
+                                       TableCache* cache) {
   switch (o.name) {
     case MethodKind::kDirect: return std::make_unique<DirectMethod>(scene, printer, o.supersample);
     case MethodKind::kTwoPlane: return std::make_unique<TwoPlaneMethod>(scene, printer, o);
@@ -321,7 +331,7 @@ std::unique_ptr<Method> Method::Create(const MethodOptions& o, const RayScene& s
                                 std::to_string(o.match_2pp_x) + "x" +
                                 std::to_string(o.match_2pp_y) + " 2PP window; give a frequency");
   }
-  return std::make_unique<DppMethod>(scene, printer, o, frequency, keep);
+  return std::make_unique<DppMethod>(scene, printer, o, frequency, keep, cache);
 }
 
 }  // namespace hogel

@@ -7,6 +7,8 @@
 
 #include <glm/geometric.hpp>
 
+#include "common/error.h"
+#include "common/hash.h"
 #include "pipeline/direction_set.h"
 #include "pipeline/dpp_table.h"
 #include "printers/geometry.h"
@@ -251,6 +253,111 @@ TEST(DppTable, ConeSelectionHoldsTheWindowAndRefusesTooNarrowCones) {
   DppTable wide = BuildDppTable(set, w, DppKernel::kLinear, DppSelection::kCone, 89);
   EXPECT_GT(wide.Directions(), cone.Directions());
   EXPECT_THROW(BuildDppTable(set, w, DppKernel::kLinear, DppSelection::kCone, 30), std::invalid_argument);
+}
+
+// ---- tables kept on disk (jobs/table_cache.h stores these bytes) -----------------------------
+
+void ExpectSameTable(const DppTable& a, const DppTable& b) {
+  EXPECT_EQ(a.frequency, b.frequency);
+  EXPECT_EQ(a.triangles, b.triangles);
+  EXPECT_EQ(a.ring_offsets, b.ring_offsets);
+  EXPECT_EQ(a.ring_members, b.ring_members);
+  EXPECT_EQ(a.taps_per_pixel, b.taps_per_pixel);
+  EXPECT_TRUE(a.taps == b.taps);
+  EXPECT_TRUE(a.weights == b.weights);
+  EXPECT_EQ(a.inside_window, b.inside_window);
+  EXPECT_EQ(a.margin, b.margin);
+  EXPECT_EQ(a.cone_half_angle_deg, b.cone_half_angle_deg);
+}
+
+std::string View(const LargeVector<char>& bytes) { return std::string(bytes.data(), bytes.size()); }
+
+TEST(DppTable, BytesRoundTripExactly) {
+  const Window w = Window::FromFov(90, 73.74, 64, 48);
+  for (int n : {8, 9}) {
+    const DirectionSet set = DirectionSet::AtFrequency(n);
+    for (DppKernel k : {DppKernel::kConstant, DppKernel::kLinear, DppKernel::kDepth}) {
+      for (DppSelection sel : {DppSelection::kWindow, DppSelection::kCone}) {
+        const DppTable t = BuildDppTable(set, w, k, sel, 0);
+        const std::string bytes = View(EncodeDppTable(t));
+        ExpectSameTable(t, DecodeDppTable(bytes, "t", n, 64 * 48, k));
+      }
+    }
+  }
+}
+
+// When this fails, BuildDppTable gives another table for the same inputs: tables that earlier
+// builds kept in output folders' caches would no longer be what this build computes. Bump
+// kDppTableVersion (pipeline/dpp_table.h), so that they are rebuilt, and update the checksums.
+TEST(DppTable, BuildIsPinnedToTheCacheVersion) {
+  const Window w = Window::FromFov(90, 73.74, 64, 48);
+  EXPECT_EQ(kDppTableVersion, 1);
+  const LargeVector<char> linear = EncodeDppTable(
+      BuildDppTable(DirectionSet::AtFrequency(12), w, DppKernel::kLinear, DppSelection::kWindow, 0));
+  const LargeVector<char> cone = EncodeDppTable(
+      BuildDppTable(DirectionSet::AtFrequency(9), w, DppKernel::kConstant, DppSelection::kCone, 0));
+  EXPECT_EQ(HashHex(Hash64(linear.data(), linear.size())), "bcfe89307b46b865");
+  EXPECT_EQ(HashHex(Hash64(cone.data(), cone.size())), "30a7dd24fe99b6e7");
+}
+
+TEST(DppTable, KeyNamesEverythingThatDeterminesTheTable) {
+  const Window w = Window::FromFov(90, 73.74, 64, 48);
+  const std::string base = DppTableKey(12, w, DppKernel::kLinear, DppSelection::kWindow, 0);
+  Window wider = w;
+  wider.tan_half_x = std::nextafter(w.tan_half_x, 2.0);
+  Window taller = w;
+  taller.height += 1;
+  const std::vector<std::string> others = {
+      DppTableKey(13, w, DppKernel::kLinear, DppSelection::kWindow, 0),
+      DppTableKey(12, wider, DppKernel::kLinear, DppSelection::kWindow, 0),
+      DppTableKey(12, taller, DppKernel::kLinear, DppSelection::kWindow, 0),
+      DppTableKey(12, w, DppKernel::kDepth, DppSelection::kWindow, 0),
+      DppTableKey(12, w, DppKernel::kLinear, DppSelection::kCone, 0),
+      DppTableKey(12, w, DppKernel::kLinear, DppSelection::kCone, 60)};
+  for (const std::string& k : others) EXPECT_NE(k, base);
+  EXPECT_NE(others[4], others[5]);
+  // A cone angle means nothing to a window selection.
+  EXPECT_EQ(DppTableKey(12, w, DppKernel::kLinear, DppSelection::kWindow, 60), base);
+  EXPECT_NE(base.find("dpp-table " + std::to_string(kDppTableVersion)), std::string::npos);
+}
+
+// Bytes that are intact but do not describe a usable table (a bug in the build that kept them, or
+// a cache edited by hand) are refused with the reason, never indexed.
+TEST(DppTable, UnusableBytesAreRefused) {
+  const Window w = Window::FromFov(90, 73.74, 64, 48);
+  const DppTable good = BuildDppTable(DirectionSet::AtFrequency(8), w, DppKernel::kLinear, DppSelection::kWindow, 0);
+  auto refused = [&](const std::string& bytes, int n, DppKernel k, const std::string& why) {
+    try {
+      DecodeDppTable(bytes, "t", n, 64 * 48, k);
+      ADD_FAILURE() << "accepted; expected: " << why;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+  };
+  const std::string bytes = View(EncodeDppTable(good));
+  refused(bytes, 9, DppKernel::kLinear, "holds frequency 8, expected 9");
+  refused(bytes, 8, DppKernel::kConstant, "3 taps per pixel, expected 1");
+  refused(bytes.substr(0, bytes.size() - 1), 8, DppKernel::kLinear, "size mismatch");
+  refused(bytes + "x", 8, DppKernel::kLinear, "size mismatch");
+  refused(bytes.substr(0, 20), 8, DppKernel::kLinear, "truncated");
+  DppTable bad = good;
+  bad.taps[100] = uint32_t(good.Directions() + good.Vertices());
+  refused(View(EncodeDppTable(bad)), 8, DppKernel::kLinear, "pixel 33 has a tap out of range");
+  bad = good;
+  bad.weights[30] = 0.5f;
+  refused(View(EncodeDppTable(bad)), 8, DppKernel::kLinear, "pixel 10's weights sum to");
+  bad = good;
+  bad.weights[31] = -bad.weights[31];
+  refused(View(EncodeDppTable(bad)), 8, DppKernel::kLinear, "negative weight");
+  bad = good;
+  bad.ring_members[0] = uint32_t(good.Directions());
+  refused(View(EncodeDppTable(bad)), 8, DppKernel::kLinear, "is not a sample");
+  bad = good;
+  std::swap(bad.triangles[0], bad.triangles[1]);
+  refused(View(EncodeDppTable(bad)), 8, DppKernel::kLinear, "out of order");
+  bad = good;
+  bad.margin += 1;
+  refused(View(EncodeDppTable(bad)), 8, DppKernel::kLinear, "do not add up");
 }
 
 // The largest slope of a smooth function of direction, sampled at the centroids and interpolated

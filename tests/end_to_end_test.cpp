@@ -82,7 +82,8 @@ void ExpectOutputMatchesManifest(const std::string& dir, int expected_files) {
   }
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     const std::string rel = fs::relative(e.path(), dir).string();
-    if (e.is_regular_file() && rel.rfind("lightfield/", 0) != 0) {
+    // lightfield/ is listed in its own section; cache/ holds tables, not output.
+    if (e.is_regular_file() && rel.rfind("lightfield/", 0) != 0 && rel.rfind("cache/", 0) != 0) {
       EXPECT_TRUE(listed.count(rel)) << e.path();
     }
   }
@@ -292,6 +293,85 @@ TEST(EndToEnd, DppIsDeterministicAndResumes) {
   EXPECT_THROW(RunQuiet(two, 2, false, &progress), RuntimeError);
   RunQuiet(two, 2, /*resume=*/true);
   EXPECT_EQ(Checksums(dir.File("one")), Checksums(dir.File("two")));
+}
+
+// The DPP table kept in the output folder's cache/: a second run reads it, and a corrupt,
+// truncated or foreign file is never used — rebuilt with a warning — and none of it changes a byte
+// of the output.
+TEST(EndToEnd, DppTableCacheIsUsedOnlyWhenItIsThisConfigurations) {
+  test::TempDir dir;
+  const std::string out = dir.File("out");
+  const std::string keys = "match_2pp = [32, 24]\nkernel = \"linear\"\n";
+  const Job job = ParseJob(DppJob(out, keys), "job.toml", dir.Path());
+  auto cache_files = [&](const std::string& folder) {
+    std::vector<std::string> files;
+    if (!fs::exists(folder + "/cache")) return files;
+    for (const auto& e : fs::directory_iterator(folder + "/cache")) files.push_back(e.path().string());
+    return files;
+  };
+  auto has_warning = [](const RunStats& s, const std::string& fragment) {
+    for (const std::string& w : s.warnings) {
+      if (w.find(fragment) != std::string::npos && w.find("cache/dpp-") != std::string::npos) return true;
+    }
+    return false;
+  };
+
+  const RunStats first = RunQuiet(job, 2);
+  EXPECT_EQ(first.table_source, "built");
+  ASSERT_EQ(cache_files(out).size(), 1u);
+  const std::string cached = cache_files(out)[0];
+  const std::vector<std::string> expected = Checksums(out);
+  const std::string manifest = test::ReadText(out + "/" + kManifestName);
+  ExpectOutputMatchesManifest(out, 30);
+  EXPECT_EQ(manifest.find("cache"), std::string::npos) << "the cache is not output";
+
+  // Hit: a fresh run of the same job, and a resumed one.
+  const RunStats second = RunQuiet(job, 1);
+  EXPECT_EQ(second.table_source, "cache");
+  EXPECT_TRUE(second.warnings.empty());
+  EXPECT_EQ(Checksums(out), expected);
+  EXPECT_EQ(test::ReadText(out + "/" + kManifestName), manifest);
+  Progress progress;
+  progress.StopAfter(5);
+  EXPECT_THROW(RunQuiet(job, 2, false, &progress), RuntimeError);
+  EXPECT_EQ(RunQuiet(job, 2, /*resume=*/true).table_source, "cache");
+  EXPECT_EQ(Checksums(out), expected);
+
+  // Corrupt: one flipped byte in the middle of the table.
+  std::string bytes = test::ReadText(cached);
+  bytes[bytes.size() / 2] ^= 0x10;
+  test::WriteText(cached, bytes);
+  const RunStats corrupt = RunQuiet(job, 2);
+  EXPECT_EQ(corrupt.table_source, "built");
+  EXPECT_TRUE(has_warning(corrupt, "checksum mismatch")) << ::testing::PrintToString(corrupt.warnings);
+  EXPECT_EQ(Checksums(out), expected);
+  EXPECT_EQ(test::ReadText(out + "/" + kManifestName), manifest) << "the warning is not in the manifest";
+  EXPECT_EQ(RunQuiet(job, 2).table_source, "cache") << "the rebuilt table replaced the corrupt file";
+
+  // Truncated (a torn write).
+  fs::resize_file(cached, fs::file_size(cached) - 1000);
+  const RunStats torn = RunQuiet(job, 2);
+  EXPECT_EQ(torn.table_source, "built");
+  EXPECT_TRUE(has_warning(torn, "size mismatch")) << ::testing::PrintToString(torn.warnings);
+  EXPECT_EQ(Checksums(out), expected);
+
+  // Stale: another configuration's table (the constant kernel's) at this configuration's name.
+  const std::string other = dir.File("other");
+  RunQuiet(ParseJob(DppJob(other, "match_2pp = [32, 24]\nkernel = \"constant\"\n"), "job.toml", dir.Path()), 2);
+  ASSERT_EQ(cache_files(other).size(), 1u);
+  EXPECT_NE(fs::path(cache_files(other)[0]).filename(), fs::path(cached).filename());
+  fs::copy_file(cache_files(other)[0], cached, fs::copy_options::overwrite_existing);
+  const RunStats stale = RunQuiet(job, 2);
+  EXPECT_EQ(stale.table_source, "built");
+  EXPECT_TRUE(has_warning(stale, "kept for another configuration")) << ::testing::PrintToString(stale.warnings);
+  EXPECT_EQ(Checksums(out), expected);
+  EXPECT_EQ(cache_files(out).size(), 1u);
+
+  // Not a file of ours: a link at the cache folder is refused like the other folders hogel owns.
+  fs::remove_all(out + "/cache");
+  fs::create_directory_symlink(other + "/cache", out + "/cache");
+  EXPECT_THROW(RunQuiet(job, 2), RuntimeError);
+  EXPECT_EQ(cache_files(other).size(), 1u);
 }
 
 // ---- the CLI ----------------------------------------------------------------------------------
