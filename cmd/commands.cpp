@@ -20,6 +20,8 @@
 #include "jobs/job.h"
 #include "jobs/runner.h"
 #include "jobs/scene_setup.h"
+#include "jobs/shards.h"
+#include "jobs/verify.h"
 #include "pipeline/direction_set.h"
 #include "pipeline/ray_scene.h"
 #include "pipeline/mesh_import.h"
@@ -194,15 +196,20 @@ Progress* RunningProgress() { return g_progress; }
 
 std::vector<Command> AddJobCommands(CLI::App& app) {
   struct Args {
-    std::string job, hogels, out;
-    bool resume = false, json = false;
+    std::string job, hogels, out, shard, dir;
+    bool resume = false, json = false, allow_missing = false;
     Common common;
   };
   auto a = std::make_shared<Args>();
   CLI::App* run = app.add_subcommand("run", "Render a job: hogel files, manifest.json, stats.json");
   run->add_option("JOB", a->job, "job file (TOML)")->required();
   run->add_flag("--resume", a->resume, "keep the files that are complete and are this job's; render the rest");
-  run->add_option("--hogels", a->hogels, "render only COL0,ROW0,COL1,ROW1 (half-open)");
+  CLI::Option* hogels =
+      run->add_option("--hogels", a->hogels, "render only COL0,ROW0,COL1,ROW1 (half-open), as a shard");
+  run->add_option("--shard", a->shard,
+                  "render shard I of N (I/N: a block of whole rows), or `slurm` (the Slurm array task's), "
+                  "into a folder other shards share; then `hogel merge`")
+      ->excludes(hogels);
   run->add_option("--out", a->out, "output folder (instead of the job's [output] dir)");
   AddThreads(run, &a->common);
   AddQuiet(run, &a->common);
@@ -210,7 +217,22 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
       "  hogel run jobs/demo.toml                  render the demo job (built-in scene, seed printer)\n"
       "  hogel run job.toml --hogels 0,0,8,8       render only hogels col 0-7, row 0-7\n"
       "  hogel run job.toml --resume               continue an interrupted run\n"
+      "  hogel run job.toml --shard 0/4            the first of four blocks of rows (then: hogel merge)\n"
       "  hogel run job.toml --out /data/print1 -j 8 -q\n"));
+  CLI::App* merge = app.add_subcommand("merge", "Write the manifest and stats of an output folder rendered in shards");
+  merge->add_option("OUTDIR", a->dir, "the shared output folder")->required();
+  merge->add_flag("--allow-missing", a->allow_missing,
+                  "merge what the shards finished even if hogels are missing (they are listed)");
+  AddQuiet(merge, &a->common);
+  merge->footer(Footer(
+      "  hogel merge out/duck                      after every `hogel run --shard I/N` has finished\n"
+      "  hogel merge out/duck --allow-missing      a partial merge, to preview what is there\n"));
+  CLI::App* verify = app.add_subcommand("verify", "Check every file of an output folder against its manifest");
+  verify->add_option("OUTDIR", a->dir, "an output folder with manifest.json")->required();
+  AddThreads(verify, &a->common);
+  AddQuiet(verify, &a->common, "print only the problems");
+  verify->footer(Footer(
+      "  hogel verify out/duck                     sizes and XXH3 checksums of every listed file\n"));
   CLI::App* plan = app.add_subcommand("plan", "Show what a job would produce, without rendering");
   plan->add_option("JOB", a->job, "job file (TOML)")->required();
   plan->add_option("--hogels", a->hogels, "plan only COL0,ROW0,COL1,ROW1 (half-open)");
@@ -237,6 +259,7 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
          RunOptions options;
          options.resume = a->resume;
          options.hogels = ParseRect(a->hogels);
+         if (!a->shard.empty()) options.hogels = ShardRows(a->shard, job.hogels_x, job.hogels_y);
          options.threads = a->common.threads;
          options.show_progress = options.log = !a->common.quiet;
          options.before_writing = [] { g_writing = 1; };
@@ -244,6 +267,41 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
          g_progress = &progress;
          RunJob(job, options, &progress);
          return 0;
+       }},
+      {merge,
+       [a] {
+         const MergeResult r = MergeShards(a->dir, a->allow_missing);
+         for (const std::string& w : r.warnings) std::fprintf(stderr, "hogel: warning: %s\n", w.c_str());
+         if (!r.missing.empty()) {
+           std::string list;
+           for (size_t i = 0; i < r.missing.size() && i < 10; ++i) {
+             list += (i ? ", " : "") + std::string("(") + std::to_string(r.missing[i].col) + ", " +
+                     std::to_string(r.missing[i].row) + ")";
+           }
+           std::fprintf(stderr, "hogel: %zu hogels missing (column, row): %s%s\n", r.missing.size(),
+                        list.c_str(), r.missing.size() > 10 ? ", ..." : "");
+         }
+         if (!a->common.quiet) {
+           std::fprintf(stderr, "hogel: merged %d shards: %lld hogels -> %s/manifest.json\n", r.shards,
+                        (long long)r.hogels, a->dir.c_str());
+         }
+         return 0;
+       }},
+      {verify,
+       [a] {
+         ThreadLimit limit(a->common.threads);
+         static Progress progress;
+         g_progress = &progress;
+         std::signal(SIGINT, OnInterrupt);
+         const VerifyResult r = VerifyOutput(a->dir, !a->common.quiet, &progress);
+         for (const std::string& p : r.problems) std::printf("%s\n", p.c_str());
+         if (!a->common.quiet || !r.problems.empty()) {
+           std::fprintf(stderr, "hogel: %lld files, %s checked: %lld missing, %lld corrupt%s\n",
+                        (long long)r.files, FormatBytes(double(r.bytes)).c_str(), (long long)r.missing,
+                        (long long)r.corrupt,
+                        r.uncovered > 0 ? (", " + std::to_string(r.uncovered) + " hogels in no file").c_str() : "");
+         }
+         return r.problems.empty() ? 0 : 1;
        }},
       {plan,
        [a] {
@@ -325,6 +383,8 @@ Command AddPreviewCommand(CLI::App& app) {
   p->add_flag("--no-truth", a->no_truth, "skip ground truth and metrics");
   p->add_flag("--no-floor", a->no_floor, "skip the printer floor (the same view of an ideal print)");
   p->add_flag("--no-verify", a->no_verify, "do not check the hogel files' checksums against the manifest");
+  p->add_flag("--allow-missing", a->o.allow_missing,
+              "preview a partial output (hogel merge --allow-missing): hogels without files are dark");
   CLI::Option* exact = p->add_flag("--exact", a->o.exact,
               "read the full hogel files, not the run's preview pyramid (by default a reduced "
               "level is read where its blur stays within a view pixel)");

@@ -105,9 +105,12 @@ ManifestEntry EntryFromJson(const nlohmann::json& j, const std::string& where,
   }
 }
 
-Journal::Journal(const OutputDir& dir, const std::string& name, const std::string& job_hash)
+Journal::Journal(const OutputDir& dir, const std::string& name, const std::string& job_hash,
+                 const nlohmann::json& info)
     : path_(dir.Display(name)), fd_(dir.OpenForAppend(name, /*truncate=*/true)) {
-  const std::string header = nlohmann::json({{"job_hash", job_hash}}).dump() + "\n";
+  nlohmann::json first = {{"job_hash", job_hash}};
+  if (!info.is_null()) first["info"] = info;
+  const std::string header = first.dump() + "\n";
   WriteAll(fd_.Get(), header.data(), header.size(), path_);
 }
 
@@ -137,7 +140,13 @@ void CheckHash(const std::string& found, const std::string& wanted, const std::s
 
 std::vector<ManifestEntry> ParseJournal(const std::string& text, const std::string& where,
                                         const std::string& job_hash, const GridBounds& bounds) {
-  std::vector<ManifestEntry> entries;
+  return ParseJournalWithHeader(text, where, job_hash, bounds).entries;
+}
+
+ParsedJournal ParseJournalWithHeader(const std::string& text, const std::string& where,
+                                     const std::string& job_hash, const GridBounds& bounds) {
+  ParsedJournal parsed;
+  std::vector<ManifestEntry>& entries = parsed.entries;
   size_t start = 0;
   int number = 0;
   while (start < text.size()) {
@@ -156,11 +165,13 @@ std::vector<ManifestEntry> ParseJournal(const std::string& text, const std::stri
       const std::string hash = ParsedJobHash(j);
       if (hash.empty()) throw RuntimeError(where + ": not a hogel journal (no job hash on line 1)");
       CheckHash(hash, job_hash, where);
+      parsed.job_hash = hash;
+      if (j.contains("info")) parsed.info = j["info"];
       continue;
     }
     entries.push_back(EntryFromJson(j, where + ":" + std::to_string(number), bounds));
   }
-  return entries;
+  return parsed;
 }
 
 std::vector<ManifestEntry> ParseManifest(const std::string& text, const std::string& where,

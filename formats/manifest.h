@@ -71,8 +71,11 @@ ManifestEntry EntryFromJson(const nlohmann::json& j, const std::string& where,
 // Append-only, thread-safe log of finished files, in an output folder.
 class Journal {
  public:
-  // Creates (truncating) the journal `name` in `dir`; the first line records the job hash.
-  Journal(const OutputDir& dir, const std::string& name, const std::string& job_hash);
+  // Creates (truncating) the journal `name` in `dir`; the first line records the job hash and,
+  // when given, `info` (what the manifest of these files will say beside them: a shard's journal
+  // carries it so that `hogel merge` can write the manifest without the job).
+  Journal(const OutputDir& dir, const std::string& name, const std::string& job_hash,
+          const nlohmann::json& info = nullptr);
   Journal(const Journal&) = delete;
   Journal& operator=(const Journal&) = delete;
   void Append(const ManifestEntry& entry);
@@ -90,6 +93,14 @@ inline constexpr const char* kAnyJob = "*";
 // another job throws RuntimeError; a torn last line (a crash mid-write) is ignored.
 std::vector<ManifestEntry> ParseJournal(const std::string& text, const std::string& where,
                                         const std::string& job_hash, const GridBounds& bounds);
+// The same, with the first line's hash and info (null when it has none).
+struct ParsedJournal {
+  std::string job_hash;
+  nlohmann::json info;
+  std::vector<ManifestEntry> entries;
+};
+ParsedJournal ParseJournalWithHeader(const std::string& text, const std::string& where,
+                                     const std::string& job_hash, const GridBounds& bounds);
 // The entries of manifest.json text (printer files and kept light-field files).
 std::vector<ManifestEntry> ParseManifest(const std::string& text, const std::string& where,
                                          const std::string& job_hash, const GridBounds& bounds);

@@ -1,5 +1,9 @@
 #include "formats/output_dir.h"
 
+#include <dirent.h>
+
+#include <algorithm>
+
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/stat.h>
@@ -208,19 +212,34 @@ EntryKind OutputDir::Kind(const std::string& rel) const {
   return parent ? KindAt(parent->Get(), leaf) : EntryKind::kMissing;
 }
 
-std::optional<OutputDir::FileInfo> OutputDir::Inspect(const std::string& rel) const {
+// The regular file at `rel` and its size; an invalid Fd when there is none (or a link on the way).
+Fd OutputDir::OpenRegular(const std::string& rel, int64_t* size) const {
   std::string leaf;
   std::optional<Fd> parent;
   try {
     parent = Parent(rel, false, &leaf);
   } catch (const RuntimeError&) {
-    return std::nullopt;  // a link or a file on the way: nothing of ours is there
+    return Fd();  // a link or a file on the way: nothing of ours is there
   }
-  if (!parent) return std::nullopt;
+  if (!parent) return Fd();
   Fd file(::openat(parent->Get(), leaf.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC));
   struct stat st {};
-  if (!file || ::fstat(file.Get(), &st) != 0 || !S_ISREG(st.st_mode)) return std::nullopt;
-  return FileInfo{int64_t(st.st_size), HashFd(file.Get(), Display(rel))};
+  if (!file || ::fstat(file.Get(), &st) != 0 || !S_ISREG(st.st_mode)) return Fd();
+  *size = int64_t(st.st_size);
+  return file;
+}
+
+std::optional<OutputDir::FileInfo> OutputDir::Inspect(const std::string& rel) const {
+  int64_t size = 0;
+  Fd file = OpenRegular(rel, &size);
+  if (!file) return std::nullopt;
+  return FileInfo{size, HashFd(file.Get(), Display(rel))};
+}
+
+std::optional<int64_t> OutputDir::SizeOf(const std::string& rel) const {
+  int64_t size = 0;
+  if (!OpenRegular(rel, &size)) return std::nullopt;
+  return size;
 }
 
 // The regular file at `rel`, opened without following a link; an invalid Fd when missing.
@@ -286,12 +305,14 @@ void WriteFileAtomically(const std::string& path, const std::string& content) {
   file.Commit(/*durable=*/true);
 }
 
-FolderLock::FolderLock(const OutputDir& dir, const std::string& name) : dir_(dir), name_(name) {
+FolderLock::FolderLock(const OutputDir& dir, const std::string& name, LockMode mode)
+    : dir_(dir), name_(name), mode_(mode) {
   const int folder = dir.FolderFd();
+  const bool shared = mode == LockMode::kShared;
   for (int attempt = 0; attempt < 8; ++attempt) {
     Fd fd(::openat(folder, name.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644));
     if (!fd) throw RuntimeError(dir.Display(name) + ": cannot create the lock file: " + Errno(errno));
-    if (::flock(fd.Get(), LOCK_EX | LOCK_NB) != 0) {
+    if (::flock(fd.Get(), (shared ? LOCK_SH : LOCK_EX) | LOCK_NB) != 0) {
       if (errno != EWOULDBLOCK) {
         throw RuntimeError(dir.Display(name) + ": cannot lock: " + Errno(errno));
       }
@@ -299,8 +320,10 @@ FolderLock::FolderLock(const OutputDir& dir, const std::string& name) : dir_(dir
       ssize_t n = ::pread(fd.Get(), pid, sizeof pid - 1, 0);
       std::string who = n > 0 ? " (pid " + std::string(pid, size_t(n) - (pid[n - 1] == '\n')) + ")" : "";
       throw RuntimeError(dir.Path() + ": another hogel run" + who +
-                         " is writing into this folder; wait for it to finish, or write to another "
-                         "folder");
+                         (shared ? " holds this folder for itself (a run of the whole grid, or a "
+                                   "merge); wait for it to finish, or write to another folder"
+                                 : " is writing into this folder; wait for it to finish, or write "
+                                   "to another folder"));
     }
     // The previous holder removes the file before unlocking: make sure we hold the file that is
     // there now, not an unlinked one.
@@ -308,8 +331,12 @@ FolderLock::FolderLock(const OutputDir& dir, const std::string& name) : dir_(dir
     if (::fstat(fd.Get(), &held) == 0 &&
         ::fstatat(folder, name.c_str(), &now, AT_SYMLINK_NOFOLLOW) == 0 &&
         held.st_ino == now.st_ino && held.st_dev == now.st_dev) {
-      std::string pid = std::to_string(::getpid()) + "\n";
-      if (::ftruncate(fd.Get(), 0) == 0) WriteAll(fd.Get(), pid.data(), pid.size(), name);
+      // Shared holders leave the file as it is: it may name an earlier exclusive holder's pid,
+      // which is harmless (the lock, not the text, decides).
+      if (!shared) {
+        std::string pid = std::to_string(::getpid()) + "\n";
+        if (::ftruncate(fd.Get(), 0) == 0) WriteAll(fd.Get(), pid.data(), pid.size(), name);
+      }
       fd_ = std::move(fd);
       return;
     }
@@ -318,7 +345,48 @@ FolderLock::FolderLock(const OutputDir& dir, const std::string& name) : dir_(dir
 }
 
 FolderLock::~FolderLock() {
-  if (fd_) ::unlinkat(dir_.FolderFd(), name_.c_str(), 0);
+  if (!fd_) return;
+  // The last holder removes the file. A shared holder is the last when it can have the lock to
+  // itself; a process that opened the file meanwhile finds it unlinked and opens a new one.
+  if (mode_ == LockMode::kExclusive || ::flock(fd_.Get(), LOCK_EX | LOCK_NB) == 0) {
+    ::unlinkat(dir_.FolderFd(), name_.c_str(), 0);
+  }
+}
+
+bool FolderLock::Held(const OutputDir& dir, const std::string& name) {
+  Fd fd(::openat(dir.FolderFd(), name.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC));
+  if (!fd) return false;
+  return ::flock(fd.Get(), LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+}
+
+BriefWriteLock::BriefWriteLock(const OutputDir& dir)
+    : fd_(::openat(dir.FolderFd(), ".", O_RDONLY | O_DIRECTORY | O_CLOEXEC)) {
+  if (!fd_) throw RuntimeError(dir.Path() + ": cannot open the folder: " + Errno(errno));
+  while (::flock(fd_.Get(), LOCK_EX) != 0) {
+    if (errno != EINTR) throw RuntimeError(dir.Path() + ": cannot lock the folder: " + Errno(errno));
+  }
+}
+
+std::optional<OutputDir> OutputDir::Subfolder(const std::string& rel, bool create) const {
+  std::string leaf;
+  std::optional<Fd> folder = Parent(rel + "/x", create, &leaf);  // the folder holding "x"
+  if (!folder) return std::nullopt;
+  return OutputDir(Display(rel), std::move(*folder));
+}
+
+std::vector<std::string> OutputDir::RegularFiles() const {
+  Fd copy(::openat(fd_.Get(), ".", O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+  if (!copy) throw RuntimeError(path_ + ": cannot open the folder: " + Errno(errno));
+  DIR* d = ::fdopendir(copy.Release());
+  if (!d) throw RuntimeError(path_ + ": cannot list the folder: " + Errno(errno));
+  std::vector<std::string> names;
+  while (dirent* e = ::readdir(d)) {
+    const std::string name = e->d_name;
+    if (name != "." && name != ".." && KindAt(fd_.Get(), name) == EntryKind::kRegular) names.push_back(name);
+  }
+  ::closedir(d);
+  std::sort(names.begin(), names.end());
+  return names;
 }
 
 }  // namespace hogel

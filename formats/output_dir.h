@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "common/hash.h"
 #include "common/large_alloc.h"
@@ -105,6 +106,8 @@ class OutputDir {
     uint64_t xxh3 = 0;
   };
   std::optional<FileInfo> Inspect(const std::string& rel) const;
+  // The size of the regular file at `rel` (no read); nullopt as for Inspect.
+  std::optional<int64_t> SizeOf(const std::string& rel) const;
   // The contents of the regular file at `rel`; nullopt when missing. Throws RuntimeError when it
   // is not a regular file or larger than `max_bytes`.
   std::optional<std::string> Read(const std::string& rel, int64_t max_bytes) const;
@@ -116,6 +119,12 @@ class OutputDir {
   // Opens (for append, creating) the regular file `rel`; truncates it when `truncate`.
   Fd OpenForAppend(const std::string& rel, bool truncate) const;
 
+  // The folder `rel` below this one, as an OutputDir (created when `create`; nullopt when missing).
+  // Throws RuntimeError on a link or a non-folder on the way.
+  std::optional<OutputDir> Subfolder(const std::string& rel, bool create) const;
+  // The names of the regular files directly in this folder, sorted.
+  std::vector<std::string> RegularFiles() const;
+
   int FolderFd() const { return fd_.Get(); }
 
  private:
@@ -124,23 +133,43 @@ class OutputDir {
   // `create`). Throws RuntimeError on links and non-folders.
   std::optional<Fd> Parent(const std::string& rel, bool create, std::string* leaf) const;
   Fd OpenToRead(const std::string& rel) const;
+  Fd OpenRegular(const std::string& rel, int64_t* size) const;
 
   std::string path_;
   Fd fd_;
 };
 
-// An exclusive lock on an output folder, held while a run writes into it (flock on a lock file
-// that exists only while the lock is held). `name` is the lock file's name in the folder, so that
-// locks can later cover parts of a folder. Throws RuntimeError when another process holds it.
+// A lock on an output folder (flock on a lock file that exists only while someone holds it).
+// kExclusive: a run of the whole grid, a merge — nobody else writes. kShared: a shard, which
+// writes only its own rectangle and also holds its own exclusive lock (shards/NAME.lock), so that
+// shards run side by side while a whole run or a merge waits for none of them. `name` is the lock
+// file in `dir`. Throws RuntimeError, naming the holder's pid where known, when it cannot be had.
+enum class LockMode { kExclusive, kShared };
 class FolderLock {
  public:
-  FolderLock(const OutputDir& dir, const std::string& name = ".hogel.lock");
+  FolderLock(const OutputDir& dir, const std::string& name = ".hogel.lock",
+             LockMode mode = LockMode::kExclusive);
   ~FolderLock();
   FolderLock(const FolderLock&) = delete;
+  // Whether `name` in `dir` is locked through another open file (a shard that is running, in
+  // another process or this one), without waiting.
+  static bool Held(const OutputDir& dir, const std::string& name);
 
  private:
   const OutputDir& dir_;
   std::string name_;
+  LockMode mode_;
+  Fd fd_;
+};
+
+// Serialises writers of files that every shard may write (the table cache, a kept light field's
+// direction table): an exclusive flock on the folder itself, waited for, held for one write.
+class BriefWriteLock {
+ public:
+  explicit BriefWriteLock(const OutputDir& dir);
+  BriefWriteLock(const BriefWriteLock&) = delete;
+
+ private:
   Fd fd_;
 };
 

@@ -6,7 +6,9 @@ add_library(hogel_jobs STATIC
   plan.cpp
   runner.cpp
   scene_setup.cpp
-  table_cache.cpp)
+  shards.cpp
+  table_cache.cpp
+  verify.cpp)
 target_link_libraries(hogel_jobs
   PUBLIC hogel_common hogel_printers hogel_pipeline hogel_formats
   PRIVATE hogel_warnings hogel_toml hogel_textures)

@@ -49,7 +49,10 @@ void LightFieldKeeper::Start(const OutputDir& dir, Journal* journal) {
   if (table_bytes_.empty()) throw RuntimeError("light field: no direction table to write");
   dir_ = &dir;
   journal_ = journal;
-  Write(kDirectionTableName, table_bytes_, FileKind::kDirectionTable, {0, 0});
+  {
+    BriefWriteLock shared_file(dir);  // every shard of the job writes the same table
+    Write(kDirectionTableName, table_bytes_, FileKind::kDirectionTable, {0, 0});
+  }
   table_bytes_ = std::string();
 }
 

@@ -8,6 +8,7 @@
 #include "formats/pyramid.h"
 #include "formats/stats_file.h"
 #include "jobs/lightfield_keeper.h"
+#include "jobs/shards.h"
 #include "jobs/table_cache.h"
 
 namespace hogel {
@@ -27,7 +28,22 @@ bool Intact(const OutputDir& dir, const ManifestEntry& e) {
   return info && info->bytes == e.bytes && HashHex(info->xxh3) == e.xxh3;
 }
 
-// The entries of the manifest and journal; `hash` may be kAnyJob.
+// The shards' journals (shards/*.journal), by name.
+std::vector<std::string> ShardJournals(const OutputDir& dir) {
+  std::vector<std::string> out;
+  const std::optional<OutputDir> shards = dir.Subfolder(kShardsDir, /*create=*/false);
+  if (!shards) return out;
+  const std::string suffix = ".journal";
+  for (const std::string& f : shards->RegularFiles()) {
+    if (f.size() > suffix.size() && f.compare(f.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      out.push_back(std::string(kShardsDir) + "/" + f);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 std::vector<ManifestEntry> ListedEntries(const OutputDir& dir, const std::string& hash,
                                          const GridBounds& bounds) {
   std::vector<ManifestEntry> all;
@@ -35,13 +51,19 @@ std::vector<ManifestEntry> ListedEntries(const OutputDir& dir, const std::string
   if (auto text = dir.Read(kManifestName, max_bytes)) {
     all = ParseManifest(*text, dir.Display(kManifestName), hash, bounds);
   }
-  if (auto text = dir.Read(kJournalName, max_bytes)) {
-    for (ManifestEntry& e : ParseJournal(*text, dir.Display(kJournalName), hash, bounds)) {
-      all.push_back(std::move(e));
+  std::vector<std::string> journals = ShardJournals(dir);
+  journals.insert(journals.begin(), kJournalName);
+  for (const std::string& journal : journals) {
+    if (auto text = dir.Read(journal, max_bytes)) {
+      for (ManifestEntry& e : ParseJournal(*text, dir.Display(journal), hash, bounds)) {
+        all.push_back(std::move(e));
+      }
     }
   }
   return all;
 }
+
+namespace {
 
 }  // namespace
 
@@ -80,11 +102,11 @@ void CheckReservedNames(const OutputDir& dir) {
                          "folder: remove it, or write to another folder");
     }
   }
-  for (const char* folder : {kLightFieldDir, kDepthDir, kCacheDir}) {
+  for (const char* folder : {kLightFieldDir, kDepthDir, kCacheDir, kShardsDir}) {
     EntryKind k = dir.Kind(folder);
     if (k != EntryKind::kMissing && k != EntryKind::kDirectory) {
       throw RuntimeError(dir.Display(folder) + " is not a folder (a link?); hogel keeps " +
-                         (folder == kDepthDir ? "depth images" : folder == kCacheDir ? "tables" : "light fields") +
+                         (folder == kDepthDir ? "depth images" : folder == kCacheDir ? "tables" : folder == kShardsDir ? "the shards' journals" : "light fields") +
                          " there and never follows links: remove it, or write to another folder");
     }
   }
@@ -102,6 +124,87 @@ int64_t RemovePreviousRun(const OutputDir& dir) {
     if (HasOutputExtension(e.path) && Intact(dir, e) && dir.RemoveFile(e.path)) ++removed;
   }
   for (const char* name : {kManifestName, kStatsName, kJournalName}) dir.RemoveFile(name);
+  RemoveShardLists(dir);
+  return removed;
+}
+
+void RemoveShardLists(const OutputDir& dir) {
+  const std::optional<OutputDir> shards = dir.Subfolder(kShardsDir, /*create=*/false);
+  if (!shards) return;
+  for (const std::string& f : shards->RegularFiles()) {
+    for (const char* suffix : {".journal", ".stats.json", ".job.toml"}) {
+      const std::string n = suffix;
+      if (f.size() > n.size() && f.compare(f.size() - n.size(), n.size(), n) == 0 &&
+          ShardName::Parse(f.substr(0, f.size() - n.size()), kAnyGrid.nx, kAnyGrid.ny)) {
+        dir.RemoveFile(std::string(kShardsDir) + "/" + f);
+      }
+    }
+  }
+}
+
+void CheckNoOverlappingShardRuns(const OutputDir& shards, const std::string& name, const HogelRect& rect,
+                                 const Job& job, bool per_row) {
+  const std::string suffix = ".lock";
+  for (const std::string& f : shards.RegularFiles()) {
+    if (f.size() <= suffix.size() || f.compare(f.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
+    const std::string other = f.substr(0, f.size() - suffix.size());
+    if (other == name) continue;
+    const std::optional<HogelRect> r = ShardName::Parse(other, job.hogels_x, job.hogels_y);
+    if (r && ShardsOverlap(rect, *r, per_row) && FolderLock::Held(shards, f)) {
+      throw RuntimeError(shards.Display(f) + ": shard " + other + " is running and overlaps this one (" +
+                         name + (per_row ? "; a per-row printer's shards may not share a row" : "") +
+                         "): wait for it, or render another rectangle");
+    }
+  }
+}
+
+void RemoveListsOfAnotherJob(const OutputDir& dir, const std::string& hash, const GridBounds& bounds) {
+  std::optional<std::string> text;
+  try {
+    text = dir.Read(kManifestName, MaxManifestBytes(bounds));
+  } catch (const RuntimeError&) {
+    return;
+  }
+  if (!text) return;
+  const nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
+  if (!j.is_discarded() && ParsedJobHash(j) == hash) return;
+  dir.RemoveFile(kManifestName);
+  dir.RemoveFile(kStatsName);
+}
+
+int64_t RemoveShardRect(const OutputDir& dir, const HogelRect& rect, const std::string& shard,
+                        const GridBounds& bounds) {
+  std::vector<ManifestEntry> old;
+  try {
+    old = ListedEntries(dir, kAnyJob, bounds);
+  } catch (const RuntimeError&) {
+    old.clear();  // unreadable lists: remove nothing they name
+  }
+  auto inside = [&](const ManifestEntry& e) {
+    return e.kind != FileKind::kDirectionTable && e.row >= rect.row0 && e.row < rect.row1 &&
+           e.col0 >= rect.col0 && e.col1 <= rect.col1;
+  };
+  // A file that holds hogels both inside and outside the rectangle (a per-row file of more
+  // columns) would be rewritten with only this shard's: refused before anything is removed.
+  for (const ManifestEntry& e : old) {
+    const bool touches = e.kind != FileKind::kDirectionTable && e.row >= rect.row0 && e.row < rect.row1 &&
+                         e.col0 < rect.col1 && rect.col0 < e.col1;
+    if (touches && !inside(e) && Intact(dir, e)) {
+      throw RuntimeError(dir.Display(e.path) + " holds columns " + std::to_string(e.col0) + "-" +
+                         std::to_string(e.col1 - 1) + " of row " + std::to_string(e.row) +
+                         "; this shard renders columns " + std::to_string(rect.col0) + "-" +
+                         std::to_string(rect.col1 - 1) +
+                         " and would rewrite it without the others: printer files hold whole rows "
+                         "of a shard, so render the same columns");
+    }
+  }
+  int64_t removed = 0;
+  for (const ManifestEntry& e : old) {
+    if (inside(e) && HasOutputExtension(e.path) && Intact(dir, e) && dir.RemoveFile(e.path)) ++removed;
+  }
+  for (const std::string& f : {ShardJournal(shard), ShardStats(shard)}) {
+    dir.RemoveFile(std::string(kShardsDir) + "/" + f);
+  }
   return removed;
 }
 

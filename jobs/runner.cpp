@@ -14,6 +14,7 @@
 #include "common/stats.h"
 #include "formats/output_dir.h"
 #include "jobs/output_folder.h"
+#include "jobs/shards.h"
 #include "jobs/table_cache.h"
 #include "formats/hogel_writer.h"
 #include "formats/encode.h"
@@ -336,12 +337,28 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   }
 
   // 2. The output folder: locked for this run, the previous run's files removed (a fresh run) or
-  // verified and kept (--resume). Nothing is followed through a link.
+  // verified and kept (--resume). Nothing is followed through a link. A shard (--hogels, --shard)
+  // shares the folder with other shards: it locks only its own rectangle and touches nothing
+  // outside it (jobs/shards.h).
   if (o.before_writing) o.before_writing();
+  const bool shard = o.hogels.has_value();
+  const std::string shard_name = ShardName::Of(rect, job.hogels_x);
+  const bool per_row = job.printer.layout == Layout::kPerRow;
+  const GridBounds bounds{job.hogels_x, job.hogels_y};
   const OutputDir dir = OutputDir::Open(job.output.dir, /*create=*/true);
-  FolderLock lock(dir);
+  FolderLock lock(dir, ".hogel.lock", shard ? LockMode::kShared : LockMode::kExclusive);
   CheckReservedNames(dir);
-  cache.Store(dir);
+  std::optional<OutputDir> shards_dir;
+  std::optional<FolderLock> shard_lock;
+  if (shard) {
+    shards_dir = dir.Subfolder(kShardsDir, /*create=*/true);
+    shard_lock.emplace(*shards_dir, ShardLock(shard_name));
+    CheckNoOverlappingShardRuns(*shards_dir, shard_name, rect, job, per_row);
+  }
+  {
+    BriefWriteLock shared_files(dir);
+    cache.Store(dir);
+  }
   for (const std::string& w : cache.Warnings()) Log(o, "warning: " + w);
   OutputSpec spec = MakeOutputSpec(job, rect, hash);
   if (spec.depth.enabled) spec.depth.scale_mm = DepthScaleMm(MaxLineDepth(
@@ -349,10 +366,18 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   std::vector<ManifestEntry> kept;
   if (o.resume) {
     kept = ResumableEntries(dir, job, spec, hash);
+    // A shard keeps (and lists again) only the files of its own rectangle.
+    std::erase_if(kept, [&](const ManifestEntry& e) {
+      return e.row < rect.row0 || e.row >= rect.row1 || e.col0 < rect.col0 || e.col1 > rect.col1;
+    });
+  } else if (shard) {
+    RemoveShardRect(dir, rect, shard_name, bounds);
+    RemoveListsOfAnotherJob(dir, hash, bounds);
   } else {
     RemovePreviousRun(dir);
   }
-  dir.WriteAtomically(kResolvedJobName, JobToToml(job));
+  const std::string shard_files = std::string(kShardsDir) + "/";
+  dir.WriteAtomically(shard ? shard_files + ShardJob(shard_name) : std::string(kResolvedJobName), JobToToml(job));
   std::set<std::pair<int, int>> done;
   for (const ManifestEntry& e : kept) {
     if (e.kind != FileKind::kHogelImage) continue;
@@ -367,7 +392,11 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   stats.hogels_resumed = rect.Count() - int64_t(todo.size());
   if (o.resume) Log(o, "resume: " + std::to_string(stats.hogels_resumed) + " hogels already complete");
 
-  auto journal = std::make_unique<Journal>(dir, kJournalName, hash);
+  // What the manifest will say beside the files; a shard's journal carries it for `hogel merge`.
+  const nlohmann::json info =
+      ManifestInfo(job, hash, stats.warnings, spec.depth.scale_mm, SceneDepthMm(scene.Box()));
+  const std::string journal_name = shard ? shard_files + ShardJournal(shard_name) : std::string(kJournalName);
+  auto journal = std::make_unique<Journal>(dir, journal_name, hash, shard ? info : nlohmann::json());
   for (const ManifestEntry& e : kept) journal->Append(e);
   if (keeper) keeper->Start(dir, journal.get());
   HogelFileWriter writer(spec, dir, journal.get());
@@ -414,16 +443,16 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
                        "continue");
   }
   // 3. The manifest lists exactly what the journal recorded (read back from disk), then the
-  // journal goes.
+  // journal goes. A shard keeps its journal (hogel merge writes the manifest from the shards').
   journal.reset();
-  const GridBounds bounds{job.hogels_x, job.hogels_y};
-  std::optional<std::string> journal_text = dir.Read(kJournalName, MaxManifestBytes(bounds));
-  if (!journal_text) throw RuntimeError(dir.Display(kJournalName) + ": the journal disappeared");
-  dir.WriteAtomically(kManifestName,
-                      ManifestText(ManifestInfo(job, hash, stats.warnings, spec.depth.scale_mm,
-                                                SceneDepthMm(scene.Box())),
-                                   ParseJournal(*journal_text, dir.Display(kJournalName), hash, bounds)));
-  dir.RemoveFile(kJournalName);
+  if (!shard) {
+    std::optional<std::string> journal_text = dir.Read(kJournalName, MaxManifestBytes(bounds));
+    if (!journal_text) throw RuntimeError(dir.Display(kJournalName) + ": the journal disappeared");
+    dir.WriteAtomically(kManifestName,
+                        ManifestText(info, ParseJournal(*journal_text, dir.Display(kJournalName), hash, bounds)));
+    dir.RemoveFile(kJournalName);
+    RemoveShardLists(dir);  // a resumed whole run took in what they listed
+  }
 
   // The cache's warnings go to stats.json only: the manifest describes the output, which the cache
   // never changes.
@@ -448,8 +477,13 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   stats.edge_pixels = t.edge_pixels;
   stats.peak_rss_bytes = PeakRssBytes();
   stats.total_wall_s = total.Seconds();
-  dir.WriteAtomically(kStatsName, StatsToJson(stats).dump(1) + "\n");
+  dir.WriteAtomically(shard ? shard_files + ShardStats(shard_name) : std::string(kStatsName),
+                      StatsToJson(stats).dump(1) + "\n");
   Log(o, Summary(stats, job.output.dir));
+  if (shard) {
+    Log(o, "shard " + shard_name + " is complete; once every shard is, `hogel merge " + job.output.dir +
+               "` writes the manifest");
+  }
   return stats;
 }
 

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <mutex>
 #include <cctype>
 #include <filesystem>
 #include <fstream>
@@ -209,6 +210,10 @@ const aiScene* Read(Assimp::Importer& importer, const std::string& path) {
   const aiScene* scene = nullptr;
   std::string said;
   {
+    // Both are process-wide (file descriptors 1 and 2, the address-space limit): one import at a
+    // time, or two jobs in one process (shards in a test) would restore each other's state.
+    static std::mutex import_mutex;
+    std::lock_guard<std::mutex> one_import(import_mutex);
     StrayOutputCapture capture;
     ImportMemoryLimit limit(ImportBudget(bytes));
     try {

@@ -43,20 +43,20 @@ T Bounded(const nlohmann::json& v, T lo, T hi, const std::string& what, const st
 
 }  // namespace
 
-PrintedHologram PrintedHologram::Open(const std::string& dir, bool verify) {
+PrintedHologram PrintedHologram::Open(const std::string& dir, bool verify, bool allow_missing) {
   const std::string manifest_path = (fs::path(dir) / kManifestName).string();
   if (!fs::exists(manifest_path)) {
     throw InputError(manifest_path, "no manifest: is this the output folder of a finished "
                                     "`hogel run` (an interrupted run has only a journal)?");
   }
   PrintedHologram p = FromManifest(
-      dir, ReadInputFile(manifest_path, kMaxManifestFileBytes, "manifest"), verify);
+      dir, ReadInputFile(manifest_path, kMaxManifestFileBytes, "manifest"), verify, allow_missing);
   p.CheckFiles();
   return p;
 }
 
 PrintedHologram PrintedHologram::FromManifest(const std::string& dir, const std::string& text,
-                                              bool verify) {
+                                              bool verify, bool allow_missing) {
   PrintedHologram p;
   p.dir_ = dir;
   p.verify_ = verify;
@@ -143,11 +143,15 @@ PrintedHologram PrintedHologram::FromManifest(const std::string& dir, const std:
   for (int r = 0; r < p.grid_.ny; ++r)
     for (int c = 0; c < p.grid_.nx; ++c)
       if (!p.files_.count({c, r})) {
+        if (allow_missing) {
+          p.missing_.push_back({c, r});
+          continue;
+        }
         throw InputError(manifest_path, "lists no file for " + HogelName({c, r}) + " of the " +
                                             std::to_string(p.grid_.nx) + "x" +
                                             std::to_string(p.grid_.ny) +
-                                            " grid (rendered with --hogels?); a preview needs "
-                                            "every hogel");
+                                            " grid (a partial merge?); preview with --allow-missing "
+                                            "to show the missing hogels dark");
       }
   return p;
 }

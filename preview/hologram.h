@@ -66,10 +66,13 @@ class PrintedHologram {
  public:
   // Throws InputError naming the folder / file / hogel when something is missing or inconsistent.
   // `verify`: check every file's XXH3 checksum against the manifest when it is decoded.
-  static PrintedHologram Open(const std::string& dir, bool verify = true);
+  // `allow_missing`: hogels the manifest lists no file for (a partial `hogel merge`) are allowed;
+  // Missing() lists them and the views show them dark.
+  static PrintedHologram Open(const std::string& dir, bool verify = true, bool allow_missing = false);
   // From manifest text alone, checking its geometry and entries but not the files (for tools
   // and fuzzing). Throws InputError naming DIR/manifest.json.
-  static PrintedHologram FromManifest(const std::string& dir, const std::string& text, bool verify);
+  static PrintedHologram FromManifest(const std::string& dir, const std::string& text, bool verify,
+                                      bool allow_missing = false);
   // Decodes a hogel file's bytes (page `page`) as DecodeHogel does, without the checksum.
   ImageF DecodeBytes(const std::string& bytes, const std::string& path, int page, HogelIndex h) const;
   void DecodeBytesInto(const std::string& bytes, const std::string& path, int page, HogelIndex h,
@@ -86,6 +89,10 @@ class PrintedHologram {
   ImageF DecodeHogel(HogelIndex h) const;
   // The same checks and decode, into `out`'s buffers without converting the pixels.
   void DecodeHogelInto(HogelIndex h, DecodedHogel* out) const;
+  // Whether the manifest lists a file for hogel h; the hogels it does not (with allow_missing),
+  // row by row.
+  bool Has(HogelIndex h) const { return files_.count({h.col, h.row}) > 0; }
+  const std::vector<HogelIndex>& Missing() const { return missing_; }
   // The file holding hogel h and its page (0 for per-hogel files).
   std::pair<std::string, int> FileOf(HogelIndex h) const;
 
@@ -112,6 +119,7 @@ class PrintedHologram {
 
   std::string dir_;
   HogelGrid grid_;
+  std::vector<HogelIndex> missing_;
   // How pixels are laid out in the files.
   struct Layout {
     Window window;  // canonical

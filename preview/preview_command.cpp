@@ -124,6 +124,10 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
                                     "; the grid is " + std::to_string(h.Grid().nx) + "x" +
                                     std::to_string(h.Grid().ny));
   }
+  if (!h.Has(hi)) {
+    throw InputError("--hogel", "is " + std::to_string(hi.col) + "," + std::to_string(hi.row) +
+                                    ", which this output has no file for");
+  }
   ImageF image = h.DecodeHogel(hi);
   const int scale = o.scale > 0 ? o.scale : 1;
   const std::string base = o.output.empty()
@@ -261,7 +265,17 @@ void CheckViewMemory(const HogelGrid& g, const PreviewOptions& o) {
 }  // namespace
 
 void RunPreview(const PreviewOptions& o) {
-  PrintedHologram h = PrintedHologram::Open(o.dir, o.verify);
+  PrintedHologram h = PrintedHologram::Open(o.dir, o.verify, o.allow_missing);
+  if (!h.Missing().empty()) {
+    std::string list;
+    for (size_t i = 0; i < h.Missing().size() && i < 10; ++i) {
+      list += (i ? ", " : "") + std::string("(") + std::to_string(h.Missing()[i].col) + ", " +
+              std::to_string(h.Missing()[i].row) + ")";
+    }
+    std::fprintf(stderr, "hogel: %zu of %lld hogels have no file and are shown dark (column, row): %s%s\n",
+                 h.Missing().size(), (long long)h.Grid().nx * h.Grid().ny, list.c_str(),
+                 h.Missing().size() > 10 ? ", ..." : "");
+  }
   if (o.hogel) {
     ShowHogel(h, o);
     return;

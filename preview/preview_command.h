@@ -23,6 +23,7 @@ struct PreviewOptions {
   bool truth = true;                    // also render ground truth from job.resolved.toml
   bool floor = true;                    // with truth: also the printer floor (preview/views.h)
   bool verify = true;                   // check hogel files against the manifest's checksums
+  bool allow_missing = false;           // a partial output: hogels without files are dark
   bool exact = false;                   // read the hogel files, never the preview pyramid
   int pyramid = 0;                      // read this pyramid level (1/f; 1 = the files), not the
                                         // one the rule picks (0)

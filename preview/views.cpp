@@ -166,6 +166,10 @@ std::vector<ImageF> SynthesizeViews(const PrintedHologram& h, const std::vector<
   ParallelFor(size_t(g.nx) * g.ny, 1, [&](size_t begin, size_t end, int) {
     for (size_t i = begin; i < end; ++i) {
       const int col = int(i % g.nx), row = int(i / g.nx);
+      if (!h.Has({col, row})) {  // a partial output (--allow-missing): the hogel stays dark
+        if (progress) progress->Advance();
+        continue;
+      }
       // Decoded into buffers the thread keeps, and only the pixels the views read are converted
       // to linear light (a full float image per hogel cost more than decoding its file).
       thread_local DecodedHogel image;

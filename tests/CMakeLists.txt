@@ -27,6 +27,8 @@ hogel_add_test(jobs depth_files SOURCES depth_files_test.cpp LIBS hogel_jobs Ope
 add_dependencies(test_jobs_end_to_end hogel)
 hogel_add_test(jobs output_safety SOURCES output_safety_test.cpp LIBS hogel_jobs)
 add_dependencies(test_jobs_output_safety hogel)
+hogel_add_test(jobs shards SOURCES shards_test.cpp LIBS hogel_jobs)
+add_dependencies(test_jobs_shards hogel)
 hogel_add_test(jobs inputs SOURCES input_safety_test.cpp LIBS hogel_jobs hogel_textures)
 add_dependencies(test_jobs_inputs hogel)
 hogel_add_test(cmd cli SOURCES cli_test.cpp LIBS hogel_formats)

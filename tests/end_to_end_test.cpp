@@ -21,6 +21,7 @@
 #include "jobs/job.h"
 #include "jobs/runner.h"
 #include "jobs/scene_setup.h"
+#include "jobs/shards.h"
 #include "pipeline/direction_set.h"
 #include "pipeline/dpp_table.h"
 #include "tests/test_util.h"
@@ -82,8 +83,10 @@ void ExpectOutputMatchesManifest(const std::string& dir, int expected_files) {
   }
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     const std::string rel = fs::relative(e.path(), dir).string();
-    // lightfield/ is listed in its own section; cache/ holds tables, not output.
-    if (e.is_regular_file() && rel.rfind("lightfield/", 0) != 0 && rel.rfind("cache/", 0) != 0) {
+    // lightfield/ is listed in its own section; cache/ holds tables and shards/ the shards' own
+    // records, not output.
+    if (e.is_regular_file() && rel.rfind("lightfield/", 0) != 0 && rel.rfind("cache/", 0) != 0 &&
+        rel.rfind("shards/", 0) != 0) {
       EXPECT_TRUE(listed.count(rel)) << e.path();
     }
   }
@@ -208,6 +211,10 @@ TEST(EndToEnd, PerRowLayoutAndSubRectangle) {
   RunStats s = RunJob(parsed, o, &progress);
   EXPECT_EQ(s.hogels, 6);
   EXPECT_EQ(s.files, 2);
+  // A rectangle is a shard: its manifest comes from `hogel merge` (partial: --allow-missing).
+  EXPECT_FALSE(fs::exists(dir.File("out/manifest.json")));
+  EXPECT_THROW(MergeShards(dir.File("out"), false), RuntimeError);
+  EXPECT_EQ(MergeShards(dir.File("out"), true).hogels, 6);
   ExpectOutputMatchesManifest(dir.File("out"), 2);
   auto in = OIIO::ImageInput::open(dir.File("out/row_01.tif"));
   ASSERT_TRUE(in);
@@ -532,7 +539,16 @@ TEST(Cli, CommandsAndHelp) {
   test::CommandResult run = test::RunHogel("run --hogels 0,0,2,2 " + dir.File("job.toml"));
   EXPECT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("done: 4 hogels"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("hogel merge"), std::string::npos) << run.output;
+  test::CommandResult merge = test::RunHogel("merge " + dir.File("out"));
+  EXPECT_EQ(merge.exit_code, 1) << merge.output;
+  EXPECT_NE(merge.output.find("26 of the 30 hogels are in no shard"), std::string::npos) << merge.output;
+  merge = test::RunHogel("merge --allow-missing " + dir.File("out"));
+  EXPECT_EQ(merge.exit_code, 0) << merge.output;
   ExpectOutputMatchesManifest(dir.File("out"), 4);
+  test::CommandResult verify = test::RunHogel("verify " + dir.File("out"));
+  EXPECT_EQ(verify.exit_code, 1) << verify.output;
+  EXPECT_NE(verify.output.find("26 hogels, the first (2, 0)"), std::string::npos) << verify.output;
 }
 
 }  // namespace

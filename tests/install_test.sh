@@ -38,6 +38,8 @@ unset HOGEL_PRINTER_PATH
 version=$("$prefix/bin/hogel" --version) || fail "--version"
 [[ "$version" == "hogel "* ]] || fail "--version printed '$version'"
 "$prefix/bin/hogel" run --quiet --hogels 0,0,1,1 job.toml || fail "run with the installed seed-2mm"
+grep -q '"printer": "seed-2mm"' out/shards/0000-0001.0000-0001.stats.json || fail "the shard's stats do not name seed-2mm"
+"$prefix/bin/hogel" merge --quiet --allow-missing out || fail "merge with the installed binary"
 grep -q '"printer": "seed-2mm"' out/stats.json || fail "stats.json does not name seed-2mm"
 
 # HOGEL_PRINTER_PATH comes first.

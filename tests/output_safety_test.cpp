@@ -16,6 +16,7 @@
 #include "formats/output_dir.h"
 #include "jobs/job.h"
 #include "jobs/runner.h"
+#include "jobs/shards.h"
 #include "printers/file_pattern.h"
 #include "tests/test_util.h"
 
@@ -110,13 +111,14 @@ TEST(OutputSafety, RefusedRunsLeaveTheFolderExactlyAsItWas) {
   EXPECT_EQ(Snapshot(out), before);
 }
 
-TEST(OutputSafety, ResumingAnotherRectangleKeepsBothAndTheManifestSaysSo) {
+TEST(OutputSafety, TwoRectanglesKeepBothAndTheMergedManifestSaysSo) {
   test::TempDir dir;
   const std::string out = dir.File("out"), ref = dir.File("ref");
   RunText(JobText(ref), dir.Path());
   RunText(JobText(out), dir.Path(), false, HogelRect{0, 0, 4, 1});
   RunStats s = RunText(JobText(out), dir.Path(), /*resume=*/true, HogelRect{0, 1, 4, 3});
   EXPECT_EQ(s.hogels, 8);
+  EXPECT_EQ(MergeShards(out, false).hogels, 12);
   nlohmann::json m = Manifest(out);
   ASSERT_EQ(m["files"].size(), 12u);
   EXPECT_EQ(m["hogels_in_this_output"]["hogels"], 12);
@@ -128,6 +130,8 @@ TEST(OutputSafety, ResumingAnotherRectangleKeepsBothAndTheManifestSaysSo) {
   const std::string part = dir.File("part");
   RunText(JobText(part), dir.Path(), false, HogelRect{0, 0, 2, 1});
   RunText(JobText(part), dir.Path(), true, HogelRect{2, 2, 4, 3});
+  EXPECT_THROW(MergeShards(part, false), RuntimeError);
+  EXPECT_EQ(MergeShards(part, true).missing.size(), 8u);
   m = Manifest(part);
   EXPECT_EQ(m["files"].size(), 4u);
   EXPECT_EQ(m["hogels_in_this_output"]["hogels"], 4);

@@ -1,0 +1,60 @@
+// Shards: runs that render a rectangle of a job's hogels into a folder shared with other shards
+// (`hogel run --shard I/N`, `--hogels`, and the ranks of an MPI run), and `hogel merge`, which
+// writes the folder's manifest.json and stats.json once every shard has finished.
+//
+// A shard owns its rectangle: it writes the hogel files of that rectangle and its own files under
+// shards/ — NAME.lock while it runs, NAME.job.toml, NAME.journal (the files it finished, with the
+// job hash and the manifest's header on the first line), and NAME.stats.json when it is done.
+// NAME is the rectangle: "R0-R1" for whole rows (4-digit, half-open), "R0-R1.C0-C1" otherwise.
+// A shard never removes or rewrites a file outside its rectangle, and two shards whose rectangles
+// (whole rows, for printers that write a file per row) overlap never run at the same time.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "formats/manifest.h"
+#include "formats/output_dir.h"
+#include "formats/stats_file.h"
+#include "jobs/job.h"
+
+namespace hogel {
+
+inline constexpr const char* kShardsDir = "shards";
+
+struct ShardName {
+  static std::string Of(const HogelRect& rect, int grid_nx);
+  // The rectangle a name stands for; nullopt when `name` is not one, or lies outside the grid.
+  static std::optional<HogelRect> Parse(const std::string& name, int grid_nx, int grid_ny);
+};
+inline std::string ShardJournal(const std::string& name) { return name + ".journal"; }
+inline std::string ShardStats(const std::string& name) { return name + ".stats.json"; }
+inline std::string ShardLock(const std::string& name) { return name + ".lock"; }
+inline std::string ShardJob(const std::string& name) { return name + ".job.toml"; }
+
+// --shard I/N: rows split into N contiguous blocks as equal as can be (block i is rows
+// [floor(i ny / N), floor((i + 1) ny / N))). --shard slurm: I and N from the Slurm array job's
+// SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN and SLURM_ARRAY_TASK_COUNT. Throws InputError
+// naming --shard (or the variable) and what was expected.
+HogelRect ShardRows(const std::string& spec, int grid_nx, int grid_ny);
+
+// Whether two shards' rectangles share a hogel, or (`per_row`) a row.
+bool ShardsOverlap(const HogelRect& a, const HogelRect& b, bool per_row);
+
+// What `hogel merge` did.
+struct MergeResult {
+  int shards = 0;
+  int64_t hogels = 0;                 // covered by the merged manifest
+  std::vector<HogelIndex> missing;    // with allow_missing: hogels no shard finished
+  std::vector<std::string> warnings;  // shards that had not finished, taken as far as they got
+};
+// Writes OUTDIR/manifest.json from the shard journals, and OUTDIR/stats.json summing the shards'
+// stats (counts and thread times summed, walls the largest, each shard's own under "shards"), and
+// job.resolved.toml. Refuses — RuntimeError naming the shards — shards of different jobs,
+// overlapping shards, two shards listing one file, a shard that has not finished, and hogels no
+// shard covers; with `allow_missing` the last two are accepted (an unfinished shard's finished
+// files are merged) and listed. Holds the folder's exclusive lock: no shard may be running.
+MergeResult MergeShards(const std::string& dir, bool allow_missing);
+
+}  // namespace hogel
