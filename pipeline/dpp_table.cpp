@@ -382,7 +382,8 @@ DppTable DecodeDppTable(std::string_view bytes, const std::string& path, int fre
            " vertices, " + std::to_string(members) + " ring members, " + std::to_string(taps) +
            " taps (expected " + std::to_string(pixels * size_t(t.taps_per_pixel)) + ")");
   }
-  if (t.inside_window < 0 || t.margin < 0 || uint64_t(t.inside_window + t.margin) != d) {
+  if (t.inside_window < 0 || t.margin < 0 || uint64_t(t.inside_window) > d ||
+      uint64_t(t.margin) != d - uint64_t(t.inside_window)) {
     r.Fail("inside and margin counts do not add up to the " + std::to_string(d) + " samples");
   }
   if (r.Left() != d * 8 + offsets * 4 + members * 4 + taps * 8) {
