@@ -41,7 +41,7 @@ FileTags HogelTags(const OutputSpec& spec, HogelIndex h, bool depth) {
   return tags;
 }
 
-HogelFileWriter::HogelFileWriter(OutputSpec spec, const OutputDir& dir, Journal* journal)
+HogelFileWriter::HogelFileWriter(OutputSpec spec, const OutputDir& dir, EntryLog* journal)
     : spec_(std::move(spec)), dir_(dir), journal_(journal) {}
 
 ManifestEntry HogelFileWriter::Commit(PendingFile& file, const std::string& rel, int row, int col0,

@@ -55,7 +55,7 @@ FileTags HogelTags(const OutputSpec& spec, HogelIndex h, bool depth = false);
 class HogelFileWriter : public HogelSink {
  public:
   // `dir` and `journal` must outlive the writer.
-  HogelFileWriter(OutputSpec spec, const OutputDir& dir, Journal* journal);
+  HogelFileWriter(OutputSpec spec, const OutputDir& dir, EntryLog* journal);
   // `depth` is required when spec.depth.enabled and ignored otherwise.
   void Consume(HogelIndex hogel, const ImageF& image, const ImageF* depth) override;
 
@@ -86,7 +86,7 @@ class HogelFileWriter : public HogelSink {
 
   OutputSpec spec_;
   const OutputDir& dir_;
-  Journal* journal_;
+  EntryLog* journal_;
   std::atomic<int64_t> files_{0}, bytes_on_disk_{0}, bytes_uncompressed_{0};
   std::atomic<int64_t> depth_files_{0}, depth_bytes_{0};
   std::atomic<int64_t> pyramid_files_{0}, pyramid_bytes_{0}, pyramid_ns_{0};

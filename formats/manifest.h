@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <mutex>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -68,8 +69,33 @@ nlohmann::json EntryToJson(const ManifestEntry& e);
 ManifestEntry EntryFromJson(const nlohmann::json& j, const std::string& where,
                             const GridBounds& bounds);
 
+// Where finished files are recorded, from worker threads: the journal on disk, or (a rank of an
+// MPI run) a list that goes to the rank that keeps the journal. Thread-safe.
+class EntryLog {
+ public:
+  virtual ~EntryLog() = default;
+  virtual void Append(const ManifestEntry& entry) = 0;
+};
+
+// Entries kept in memory until taken.
+class EntryList : public EntryLog {
+ public:
+  void Append(const ManifestEntry& entry) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    entries_.push_back(entry);
+  }
+  std::vector<ManifestEntry> Take() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return std::exchange(entries_, {});
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<ManifestEntry> entries_;
+};
+
 // Append-only, thread-safe log of finished files, in an output folder.
-class Journal {
+class Journal : public EntryLog {
  public:
   // Creates (truncating) the journal `name` in `dir`; the first line records the job hash and,
   // when given, `info` (what the manifest of these files will say beside them: a shard's journal
@@ -78,7 +104,7 @@ class Journal {
           const nlohmann::json& info = nullptr);
   Journal(const Journal&) = delete;
   Journal& operator=(const Journal&) = delete;
-  void Append(const ManifestEntry& entry);
+  void Append(const ManifestEntry& entry) override;
 
  private:
   std::string path_;

@@ -45,11 +45,11 @@ void LightFieldKeeper::Write(const std::string& rel, const std::string& bytes, F
   bytes_ += e.bytes;
 }
 
-void LightFieldKeeper::Start(const OutputDir& dir, Journal* journal) {
+void LightFieldKeeper::Start(const OutputDir& dir, EntryLog* journal, bool write_table) {
   if (table_bytes_.empty()) throw RuntimeError("light field: no direction table to write");
   dir_ = &dir;
   journal_ = journal;
-  {
+  if (write_table) {
     BriefWriteLock shared_file(dir);  // every shard of the job writes the same table
     Write(kDirectionTableName, table_bytes_, FileKind::kDirectionTable, {0, 0});
   }

@@ -28,7 +28,8 @@ class LightFieldKeeper : public SampleSink {
                        const std::vector<double>& solid_angles) override;
   // Writes the direction table into `dir`; from now on samples go there. Both must outlive the
   // keeper's use.
-  void Start(const OutputDir& dir, Journal* journal);
+  // `write_table` false: another process of the run writes it (an MPI rank other than 0).
+  void Start(const OutputDir& dir, EntryLog* journal, bool write_table = true);
   void ConsumeSamples(HogelIndex hogel, const std::vector<float>& rgb) override;
   int64_t Bytes() const { return bytes_; }
 
@@ -36,7 +37,7 @@ class LightFieldKeeper : public SampleSink {
   void Write(const std::string& rel, const std::string& bytes, FileKind kind, HogelIndex h);
 
   const OutputDir* dir_ = nullptr;
-  Journal* journal_ = nullptr;
+  EntryLog* journal_ = nullptr;
   std::string table_bytes_;
   uint64_t table_checksum_ = 0;
   std::atomic<int64_t> bytes_{0};

@@ -13,6 +13,7 @@
 #include "common/parallel.h"
 #include "common/stats.h"
 #include "formats/output_dir.h"
+#include "jobs/cluster.h"
 #include "jobs/output_folder.h"
 #include "jobs/shards.h"
 #include "jobs/table_cache.h"
@@ -342,12 +343,20 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   // outside it (jobs/shards.h).
   if (o.before_writing) o.before_writing();
   const bool shard = o.hogels.has_value();
+  // An MPI run: rank 0 prepares the folder as a single run would; the others wait for it, then
+  // write only the hogel files of the rows they are given (jobs/cluster.h).
+  const bool follower = o.cluster && !o.cluster->Coordinator();
+  if (o.cluster && shard) throw InputError("--shard", "an MPI run renders the whole job; shard a job or run it with mpirun, not both");
+  if (follower) o.cluster->WaitForStart();
   const std::string shard_name = ShardName::Of(rect, job.hogels_x);
   const bool per_row = job.printer.layout == Layout::kPerRow;
   const GridBounds bounds{job.hogels_x, job.hogels_y};
-  const OutputDir dir = OutputDir::Open(job.output.dir, /*create=*/true);
-  FolderLock lock(dir, ".hogel.lock", shard ? LockMode::kShared : LockMode::kExclusive);
-  CheckReservedNames(dir);
+  const OutputDir dir = OutputDir::Open(job.output.dir, /*create=*/!follower);
+  std::optional<FolderLock> lock;  // rank 0's holds the folder for every rank
+  if (!follower) {
+    lock.emplace(dir, ".hogel.lock", shard ? LockMode::kShared : LockMode::kExclusive);
+    CheckReservedNames(dir);
+  }
   std::optional<OutputDir> shards_dir;
   std::optional<FolderLock> shard_lock;
   if (shard) {
@@ -355,7 +364,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
     shard_lock.emplace(*shards_dir, ShardLock(shard_name));
     CheckNoOverlappingShardRuns(*shards_dir, shard_name, rect, job, per_row);
   }
-  {
+  if (!follower) {
     BriefWriteLock shared_files(dir);
     cache.Store(dir);
   }
@@ -364,7 +373,9 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   if (spec.depth.enabled) spec.depth.scale_mm = DepthScaleMm(MaxLineDepth(
       scene.Box(), HogelGrid{job.hogels_x, job.hogels_y, job.printer.hogel_pitch_mm}));
   std::vector<ManifestEntry> kept;
-  if (o.resume) {
+  if (follower) {
+    // rank 0 has removed or kept the previous run's files
+  } else if (o.resume) {
     kept = ResumableEntries(dir, job, spec, hash);
     // A shard keeps (and lists again) only the files of its own rectangle.
     std::erase_if(kept, [&](const ManifestEntry& e) {
@@ -377,7 +388,9 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
     RemovePreviousRun(dir);
   }
   const std::string shard_files = std::string(kShardsDir) + "/";
-  dir.WriteAtomically(shard ? shard_files + ShardJob(shard_name) : std::string(kResolvedJobName), JobToToml(job));
+  if (!follower) {
+    dir.WriteAtomically(shard ? shard_files + ShardJob(shard_name) : std::string(kResolvedJobName), JobToToml(job));
+  }
   std::set<std::pair<int, int>> done;
   for (const ManifestEntry& e : kept) {
     if (e.kind != FileKind::kHogelImage) continue;
@@ -390,41 +403,81 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
     }
   }
   stats.hogels_resumed = rect.Count() - int64_t(todo.size());
-  if (o.resume) Log(o, "resume: " + std::to_string(stats.hogels_resumed) + " hogels already complete");
+  if (o.resume && !follower) Log(o, "resume: " + std::to_string(stats.hogels_resumed) + " hogels already complete");
 
   // What the manifest will say beside the files; a shard's journal carries it for `hogel merge`.
   const nlohmann::json info =
       ManifestInfo(job, hash, stats.warnings, spec.depth.scale_mm, SceneDepthMm(scene.Box()));
   const std::string journal_name = shard ? shard_files + ShardJournal(shard_name) : std::string(kJournalName);
-  auto journal = std::make_unique<Journal>(dir, journal_name, hash, shard ? info : nlohmann::json());
-  for (const ManifestEntry& e : kept) journal->Append(e);
-  if (keeper) keeper->Start(dir, journal.get());
-  HogelFileWriter writer(spec, dir, journal.get());
+  std::unique_ptr<Journal> journal;
+  EntryList reported;  // an MPI rank's finished files, until its next request carries them
+  if (!follower) {
+    journal = std::make_unique<Journal>(dir, journal_name, hash, shard ? info : nlohmann::json());
+    for (const ManifestEntry& e : kept) journal->Append(e);
+  }
+  EntryLog* log = follower ? static_cast<EntryLog*>(&reported) : journal.get();
+  if (keeper) keeper->Start(dir, log, /*write_table=*/!follower);
+  HogelFileWriter writer(spec, dir, log);
   Log(o, "rendering " + std::to_string(todo.size()) + " hogels with " + NameOf(job.method.name) + ", " +
              std::to_string(stats.samples_per_hogel) + " lines each, " +
-             std::to_string(stats.threads) + " threads");
+             std::to_string(stats.threads) + " threads" +
+             (o.cluster ? " on each of " + std::to_string(o.cluster->Size()) + " MPI ranks" : std::string()));
   progress->SetTotal(int64_t(todo.size()));
   RenderTotals t;
   const HogelGrid grid{job.hogels_x, job.hogels_y, p.hogel_pitch_mm};
   stats.planes = NameOf(job.method.planes);
+  // Renders `hogels` of `area`, adding to t and to the orthogonal-plane counts.
+  auto render = [&](const std::vector<HogelIndex>& hogels, const HogelRect& area) {
+    RenderTotals b;
+    if (job.method.planes == Planes::kOrthogonal) {
+      OrthoTotals ot = RenderHogelsOrthogonal(*method, scene, grid, area, hogels, ortho, &writer, progress);
+      b = ot.render;
+      stats.ortho_lattice_samples += ot.lattice_samples;
+      stats.ortho_per_hogel_samples += ot.per_hogel_samples;
+      stats.ortho_tiles += ot.tiles;
+      stats.ortho_tile_w = std::max(stats.ortho_tile_w, ot.tile_w);
+      stats.ortho_tile_h = std::max(stats.ortho_tile_h, ot.tile_h);
+      stats.ortho_tile_buffer_bytes = std::max(stats.ortho_tile_buffer_bytes, ot.tile_buffer_bytes);
+    } else {
+      b = RenderHogels(*method, grid, hogels, &writer, progress, job.output.depth);
+    }
+    t.hogels += b.hogels;
+    t.lines_traced += b.lines_traced;
+    t.lines_culled += b.lines_culled;
+    t.printer_pixels += b.printer_pixels;
+    t.edge_pixels += b.edge_pixels;
+    t.trace_seconds += b.trace_seconds;
+    t.resample_seconds += b.resample_seconds;
+    t.sink_seconds += b.sink_seconds;
+    t.wall_seconds += b.wall_seconds;
+    return b.hogels;
+  };
   {
     std::optional<ProgressDisplay> display;
     if (o.show_progress) display.emplace(*progress, "hogels", ProgressDisplay::StderrIsTerminal());
-    if (job.method.planes == Planes::kOrthogonal) {
-      OrthoTotals ot = RenderHogelsOrthogonal(*method, scene, grid, rect, todo, ortho, &writer, progress);
-      t = ot.render;
-      stats.ortho_lattice_samples = ot.lattice_samples;
-      stats.ortho_per_hogel_samples = ot.per_hogel_samples;
-      stats.positional_saving =
-          ot.per_hogel_samples > 0 ? 1.0 - double(ot.lattice_samples) / double(ot.per_hogel_samples) : 0;
-      stats.positional_saving_predicted = PredictedPositionalSaving(WindowDirections(printer));
-      stats.ortho_tiles = ot.tiles;
-      stats.ortho_tile_w = ot.tile_w;
-      stats.ortho_tile_h = ot.tile_h;
-      stats.ortho_tile_buffer_bytes = ot.tile_buffer_bytes;
+    if (!o.cluster) {
+      render(todo, rect);
     } else {
-      t = RenderHogels(*method, grid, todo, &writer, progress, job.output.depth);
+      // A row at a time, to whichever rank asks (rank 0 renders too).
+      if (!follower) {
+        std::vector<std::vector<HogelIndex>> rows;
+        for (const HogelIndex& h : todo) {
+          if (rows.empty() || rows.back().front().row != h.row) rows.emplace_back();
+          rows.back().push_back(h);
+        }
+        o.cluster->Start(std::move(rows), journal.get(), progress);
+      }
+      int64_t finished = 0;
+      while (std::optional<std::vector<HogelIndex>> row = o.cluster->Next(reported.Take(), finished)) {
+        if (progress->Cancelled() || row->empty()) break;
+        finished = render(*row, HogelRect{0, row->front().row, job.hogels_x, row->front().row + 1});
+      }
     }
+  }
+  if (job.method.planes == Planes::kOrthogonal) {
+    stats.positional_saving = stats.ortho_per_hogel_samples > 0
+        ? 1.0 - double(stats.ortho_lattice_samples) / double(stats.ortho_per_hogel_samples) : 0;
+    stats.positional_saving_predicted = PredictedPositionalSaving(WindowDirections(printer));
   }
   if (job.method.planes == Planes::kOrthogonal) {
     char buf[256];
@@ -442,18 +495,6 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
                        " hogels; the finished files are kept: run again with --resume to "
                        "continue");
   }
-  // 3. The manifest lists exactly what the journal recorded (read back from disk), then the
-  // journal goes. A shard keeps its journal (hogel merge writes the manifest from the shards').
-  journal.reset();
-  if (!shard) {
-    std::optional<std::string> journal_text = dir.Read(kJournalName, MaxManifestBytes(bounds));
-    if (!journal_text) throw RuntimeError(dir.Display(kJournalName) + ": the journal disappeared");
-    dir.WriteAtomically(kManifestName,
-                        ManifestText(info, ParseJournal(*journal_text, dir.Display(kJournalName), hash, bounds)));
-    dir.RemoveFile(kJournalName);
-    RemoveShardLists(dir);  // a resumed whole run took in what they listed
-  }
-
   // The cache's warnings go to stats.json only: the manifest describes the output, which the cache
   // never changes.
   stats.warnings.insert(stats.warnings.end(), cache.Warnings().begin(), cache.Warnings().end());
@@ -477,8 +518,36 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   stats.edge_pixels = t.edge_pixels;
   stats.peak_rss_bytes = PeakRssBytes();
   stats.total_wall_s = total.Seconds();
+  if (follower) {  // rank 0 writes the manifest and the stats of all ranks
+    o.cluster->Finish(stats);
+    return stats;
+  }
+  std::vector<RunStats> ranks{stats};
+  if (o.cluster) {
+    for (RunStats& r : o.cluster->Finish(stats)) ranks.push_back(std::move(r));
+  }
+
+  // 3. The manifest lists exactly what the journal recorded (read back from disk), then the
+  // journal goes. A shard keeps its journal (hogel merge writes the manifest from the shards').
+  journal.reset();
+  if (!shard) {
+    std::optional<std::string> journal_text = dir.Read(kJournalName, MaxManifestBytes(bounds));
+    if (!journal_text) throw RuntimeError(dir.Display(kJournalName) + ": the journal disappeared");
+    dir.WriteAtomically(kManifestName,
+                        ManifestText(info, ParseJournal(*journal_text, dir.Display(kJournalName), hash, bounds)));
+    dir.RemoveFile(kJournalName);
+    RemoveShardLists(dir);  // a resumed whole run took in what they listed
+  }
+
+  nlohmann::json stats_json = StatsToJson(stats);
+  if (o.cluster) {
+    // The job's totals (counts and thread times summed, walls the largest), each rank's own below.
+    stats_json = StatsToJson(SumRunStats(ranks));
+    stats_json["ranks"] = nlohmann::json::array();
+    for (const RunStats& r : ranks) stats_json["ranks"].push_back(StatsToJson(r));
+  }
   dir.WriteAtomically(shard ? shard_files + ShardStats(shard_name) : std::string(kStatsName),
-                      StatsToJson(stats).dump(1) + "\n");
+                      stats_json.dump(1) + "\n");
   Log(o, Summary(stats, job.output.dir));
   if (shard) {
     Log(o, "shard " + shard_name + " is complete; once every shard is, `hogel merge " + job.output.dir +

@@ -24,6 +24,8 @@ struct RunOptions {
   // Called once everything has been checked, just before the output folder is first touched
   // (the CLI stops exiting at once on Ctrl-C from then on).
   std::function<void()> before_writing;
+  // An MPI run's processes (jobs/cluster.h); null for a single process.
+  class Cluster* cluster = nullptr;
 };
 
 // Runs the job. Throws InputError / RuntimeError; on failure the output folder holds only

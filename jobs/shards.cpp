@@ -117,12 +117,13 @@ struct FoundShard {
   RunStats stats;
 };
 
-// Sums what adds up across shards; the largest of what runs side by side.
-RunStats SumStats(const std::vector<FoundShard>& shards) {
-  RunStats total = shards.front().stats;
+}  // namespace
+
+RunStats SumRunStats(const std::vector<RunStats>& runs) {
+  RunStats total = runs.front();
   total.threads = 0;
-  for (size_t i = 0; i < shards.size(); ++i) {
-    const RunStats& s = shards[i].stats;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    const RunStats& s = runs[i];
     if (i > 0) {
 #define HOGEL_SUM(f) total.f += s.f;
       HOGEL_SUM(hogels) HOGEL_SUM(hogels_resumed) HOGEL_SUM(samples_traced) HOGEL_SUM(lines_culled)
@@ -152,7 +153,6 @@ RunStats SumStats(const std::vector<FoundShard>& shards) {
   return total;
 }
 
-}  // namespace
 
 MergeResult MergeShards(const std::string& path, bool allow_missing) {
   const OutputDir dir = OutputDir::Open(path, /*create=*/false);
@@ -299,7 +299,9 @@ MergeResult MergeShards(const std::string& path, bool allow_missing) {
   for (const FoundShard& s : shards) if (s.finished) finished.push_back(s);
   nlohmann::json stats = nlohmann::json::object();
   if (!finished.empty()) {
-    stats = StatsToJson(SumStats(finished));
+    std::vector<RunStats> runs;
+    for (const FoundShard& s : finished) runs.push_back(s.stats);
+    stats = StatsToJson(SumRunStats(runs));
     nlohmann::json each = nlohmann::json::array();
     for (const FoundShard& s : finished) {
       each.push_back({{"name", s.name},

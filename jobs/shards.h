@@ -42,6 +42,10 @@ HogelRect ShardRows(const std::string& spec, int grid_nx, int grid_ny);
 // Whether two shards' rectangles share a hogel, or (`per_row`) a row.
 bool ShardsOverlap(const HogelRect& a, const HogelRect& b, bool per_row);
 
+// The stats of runs of one job's parts (shards, MPI ranks): counts and thread times summed, wall
+// times and peak RSS the largest (they ran side by side), warnings once each.
+RunStats SumRunStats(const std::vector<RunStats>& runs);
+
 // What `hogel merge` did.
 struct MergeResult {
   int shards = 0;
