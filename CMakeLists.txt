@@ -35,6 +35,13 @@ target_include_directories(hogel_toml INTERFACE
 target_compile_definitions(hogel_toml INTERFACE TOML_HEADER_ONLY=1 TOML_FLOAT_CHARCONV=1)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+# Optional: the MPI runner (`mpirun -np K hogel run JOB`, jobs/mpi_cluster.cpp), built when MPI is
+# found (Debian: libopenmpi-dev; scripts/deps.sh installs it, so the tested build has it).
+option(HOGEL_WITH_MPI "Build the MPI runner when MPI is found" ON)
+if(HOGEL_WITH_MPI)
+  find_package(MPI COMPONENTS C)
+endif()
+set(HOGEL_HAVE_MPI ${MPI_C_FOUND})
 find_library(XXHASH_LIBRARY NAMES xxhash REQUIRED)
 find_path(XXHASH_INCLUDE_DIR NAMES xxhash.h REQUIRED)
 add_library(xxhash_lib INTERFACE)

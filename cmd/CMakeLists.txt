@@ -1,2 +1,6 @@
 add_executable(hogel hogel.cpp commands.cpp)
 target_link_libraries(hogel PRIVATE hogel_jobs hogel_preview hogel_reports hogel_textures hogel_warnings CLI11::CLI11)
+if(HOGEL_HAVE_MPI)
+  target_link_libraries(hogel PRIVATE hogel_mpi)
+  target_compile_definitions(hogel PRIVATE HOGEL_HAVE_MPI=1)
+endif()

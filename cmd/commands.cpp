@@ -22,6 +22,9 @@
 #include "jobs/scene_setup.h"
 #include "jobs/shards.h"
 #include "jobs/verify.h"
+#ifdef HOGEL_HAVE_MPI
+#include "jobs/mpi_cluster.h"
+#endif
 #include "pipeline/direction_set.h"
 #include "pipeline/ray_scene.h"
 #include "pipeline/mesh_import.h"
@@ -265,6 +268,26 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
          options.before_writing = [] { g_writing = 1; };
          static Progress progress;
          g_progress = &progress;
+#ifdef HOGEL_HAVE_MPI
+         // Started by mpirun with several ranks: one job over all of them (jobs/cluster.h). An
+         // error on any rank ends every rank (MPI_Abort) with the finished files kept.
+         if (StartedByMpirun()) {
+           std::unique_ptr<Cluster> cluster = StartMpi();
+           options.cluster = cluster.get();
+           if (cluster->Rank() > 0) options.show_progress = options.log = false;
+           const std::string rank = cluster->Rank() > 0 ? "MPI rank " + std::to_string(cluster->Rank()) + ": " : "";
+           try {
+             RunJob(job, options, &progress);
+           } catch (const InputError& e) {
+             std::fprintf(stderr, "hogel: error: %s%s\n", rank.c_str(), e.what());
+             AbortMpi(2);
+           } catch (const std::exception& e) {
+             std::fprintf(stderr, "hogel: error: %s%s\n", rank.c_str(), OneLine(e.what()).c_str());
+             AbortMpi(progress.Cancelled() ? 130 : 1);
+           }
+           return 0;
+         }
+#endif
          RunJob(job, options, &progress);
          return 0;
        }},

@@ -542,7 +542,8 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   nlohmann::json stats_json = StatsToJson(stats);
   if (o.cluster) {
     // The job's totals (counts and thread times summed, walls the largest), each rank's own below.
-    stats_json = StatsToJson(SumRunStats(ranks));
+    stats = SumRunStats(ranks);
+    stats_json = StatsToJson(stats);
     stats_json["ranks"] = nlohmann::json::array();
     for (const RunStats& r : ranks) stats_json["ranks"].push_back(StatsToJson(r));
   }

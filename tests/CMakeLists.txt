@@ -44,6 +44,12 @@ add_test(NAME meshes/sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mesh_sweep.sh $<T
 set_tests_properties(meshes/sweep PROPERTIES TIMEOUT 900)
 add_subdirectory(fuzz)
 
+# The MPI runner, started for real with Open MPI's mpirun on this machine (2 and 3 ranks).
+if(HOGEL_HAVE_MPI)
+  add_test(NAME jobs/mpi COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_test.sh $<TARGET_FILE:hogel>)
+  set_tests_properties(jobs/mpi PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+endif()
+
 # Golden outputs: the checksums of a small job per method, pinned (tests/golden/check.sh --bless).
 add_test(NAME golden/outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden/check.sh $<TARGET_FILE:hogel>)
 set_tests_properties(golden/outputs PROPERTIES TIMEOUT 600)
