@@ -56,7 +56,8 @@ extern "C" void OnInterrupt(int) {
   std::signal(SIGTERM, SIG_DFL);
 }
 
-// "A,B,C" -> integers in [min, max], exactly `count` of them; throws InputError naming the option.
+// "A,B,C" -> integers in [min, max], exactly `count` of them (0: one or more); throws InputError
+// naming the option.
 // Parsed with from_chars: "99999999999" is out of range, never wrapped around.
 std::vector<int64_t> ParseInts(const std::string& option, const std::string& text, size_t count,
                                int64_t min, int64_t max, const std::string& expected) {
@@ -76,7 +77,7 @@ std::vector<int64_t> ParseInts(const std::string& option, const std::string& tex
     if (*next != ',') break;
     p = next + 1;
   }
-  if (v.size() != count || text.empty() || text.back() == ',') {
+  if ((count > 0 && v.size() != count) || v.empty() || text.empty() || text.back() == ',') {
     throw InputError(option, "is \"" + ShortValue(text) + "\"; expected " + expected);
   }
   return v;
@@ -200,7 +201,8 @@ Progress* RunningProgress() { return g_progress; }
 std::vector<Command> AddJobCommands(CLI::App& app) {
   struct Args {
     std::string job, hogels, out, shard, dir;
-    bool resume = false, json = false, allow_missing = false;
+    std::string nodes = "1,4,16";
+    bool resume = false, json = false, allow_missing = false, estimate = false;
     Common common;
   };
   auto a = std::make_shared<Args>();
@@ -240,6 +242,9 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
   plan->add_option("JOB", a->job, "job file (TOML)")->required();
   plan->add_option("--hogels", a->hogels, "plan only COL0,ROW0,COL1,ROW1 (half-open)");
   plan->add_flag("--json", a->json, "print the plan as JSON (stable keys)");
+  plan->add_flag("--estimate", a->estimate,
+                 "render a sample of hogels (in a temporary folder) to estimate wall time and output bytes");
+  plan->add_option("--nodes", a->nodes, "with --estimate: node counts to estimate for, e.g. 1,4,16 (the default)");
   AddThreads(plan, &a->common);
   plan->footer(Footer(
       "  hogel plan jobs/duck.toml                 hogels, samples, bytes, memory\n"
@@ -345,13 +350,28 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
          // what running refuses.
          const std::string refused = ResourceProblem(job, PlanJob(job, rect));
          const JobPlan job_plan = PlanJob(job, rect, /*detailed=*/refused.empty());
+         std::optional<JobEstimate> estimate;
+         if (a->estimate && refused.empty()) {
+           std::vector<int> nodes;
+           for (int64_t k : ParseInts("--nodes", a->nodes, 0, 1, 100000, "node counts, e.g. 1,4,16")) nodes.push_back(int(k));
+           estimate = EstimateJob(job, nodes, a->common.threads);
+         }
          if (a->json) {
            nlohmann::json j = PlanJson(job, job_plan, refused);
            if (!resolution.empty()) j["auto"] = {{"depth_mm", auto_depth_mm}, {"reasoning", resolution}};
+           if (estimate) {
+             nlohmann::json walls = nlohmann::json::array();
+             for (const JobEstimate::Nodes& n : estimate->walls) walls.push_back({{"nodes", n.nodes}, {"wall_s", n.wall_s}});
+             j["estimate"] = {{"sample_hogels", estimate->sample_hogels}, {"per_hogel_s", estimate->per_hogel_s},
+                              {"fixed_s", estimate->fixed_s}, {"bytes_per_hogel", estimate->bytes_per_hogel},
+                              {"output_bytes", estimate->output_bytes}, {"free_bytes", estimate->free_bytes},
+                              {"walls", walls}};
+           }
            std::printf("%s\n", j.dump(1).c_str());
          } else {
            for (const std::string& line : resolution) std::printf("auto %s\n", line.c_str());
            std::printf("%s\n", FormatPlan(job, job_plan).c_str());
+           if (estimate) std::printf("%s\n", FormatEstimate(job, *estimate).c_str());
          }
          if (!refused.empty()) throw RuntimeError("`hogel run` would refuse this job: " + refused);
          return 0;

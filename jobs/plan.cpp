@@ -1,7 +1,12 @@
 // `hogel plan`: what a job would produce — hogels, samples, bytes, memory, and for DPP and
 // orthogonal planes the counts against the seed's tables — without rendering.
 #include <cmath>
+#include <sys/statvfs.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 
 #include "common/parallel.h"
 #include "common/stats.h"
@@ -231,6 +236,63 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
                   double(o.lattice_samples), double(o.per_hogel_samples), 100 * o.saving,
                   100 * o.predicted, (long long)o.tile_hogels, (long long)job.method.memory_budget_mb);
     out += buf;
+  }
+  return out;
+}
+
+JobEstimate EstimateJob(const Job& job, const std::vector<int>& nodes, int threads) {
+  const int w = std::min(3, job.hogels_x), h = std::min(3, job.hogels_y);
+  const int c0 = (job.hogels_x - w) / 2, r0 = (job.hogels_y - h) / 2;
+  char pattern[] = "/tmp/hogel-estimate-XXXXXX";
+  if (!::mkdtemp(pattern)) throw RuntimeError(std::string("cannot create a temporary folder: ") + std::strerror(errno));
+  const std::string temp = pattern;
+  Job sample = job;
+  sample.output.dir = temp;
+  RunOptions o;
+  o.hogels = HogelRect{c0, r0, c0 + w, r0 + h};
+  o.threads = threads;
+  o.show_progress = o.log = false;
+  Progress progress;
+  RunStats s;
+  try {
+    s = RunJob(sample, o, &progress);
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove_all(temp, ec);
+    throw;
+  }
+  std::error_code ec;
+  std::filesystem::remove_all(temp, ec);
+  JobEstimate e;
+  e.sample_hogels = s.hogels;
+  e.fixed_s = std::max(0.0, s.total_wall_s - s.render_wall_s);
+  e.per_hogel_s = s.hogels > 0 ? s.render_wall_s / double(s.hogels) : 0;
+  e.bytes_per_hogel = s.hogels > 0
+      ? (s.bytes_on_disk + s.depth_bytes + s.pyramid_bytes + s.lightfield_bytes) / s.hogels : 0;
+  const int64_t hogels = int64_t(job.hogels_x) * job.hogels_y;
+  e.output_bytes = e.bytes_per_hogel * hogels;
+  e.free_bytes = FreeBytesAt(job.output.dir);
+  for (int k : nodes) e.walls.push_back({k, e.fixed_s + double(hogels) * e.per_hogel_s / double(k)});
+  return e;
+}
+
+std::string FormatEstimate(const Job& job, const JobEstimate& e) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "estimate     from %lld sample hogels rendered here: %.3f s per hogel (all threads), "
+                "%.2f s per process for scene, BVH and tables\n"
+                "             output about %s (%s per hogel, sampled compression)",
+                (long long)e.sample_hogels, e.per_hogel_s, e.fixed_s,
+                FormatBytes(double(e.output_bytes)).c_str(), FormatBytes(double(e.bytes_per_hogel)).c_str());
+  std::string out = buf;
+  for (const JobEstimate::Nodes& n : e.walls) {
+    std::snprintf(buf, sizeof buf, "\n             %3d node%s like this one: about %s", n.nodes,
+                  n.nodes == 1 ? " " : "s", FormatDuration(n.wall_s).c_str());
+    out += buf;
+  }
+  if (e.free_bytes >= 0 && e.output_bytes > e.free_bytes) {
+    out += "\n             warning: " + job.output.dir + " has " + FormatBytes(double(e.free_bytes)) +
+           " free, less than the estimated output";
   }
   return out;
 }

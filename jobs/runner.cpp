@@ -166,6 +166,18 @@ std::string Summary(const RunStats& s, const std::string& dir) {
 
 }  // namespace
 
+int64_t FreeBytesAt(const std::string& dir) {
+  // The folder may not exist yet: ask the file system it will be on.
+  fs::path existing(dir);
+  std::error_code ec;
+  while (!existing.empty() && !fs::exists(existing, ec) && existing != existing.parent_path()) {
+    existing = existing.parent_path();
+  }
+  struct statvfs fs_info {};
+  if (statvfs(existing.c_str(), &fs_info) != 0) return -1;
+  return int64_t(fs_info.f_bavail) * int64_t(fs_info.f_frsize);
+}
+
 std::string ResourceProblem(const Job& job, const JobPlan& plan) {
   const int64_t memory = PhysicalMemoryBytes();
   if (plan.working_memory_bytes > memory * 8 / 10) {
@@ -173,15 +185,8 @@ std::string ResourceProblem(const Job& job, const JobPlan& plan) {
            " of working memory, more than 80% of this machine's " + FormatBytes(double(memory)) +
            "; use fewer threads, a per_hogel layout, or a smaller printer window";
   }
-  // The folder may not exist yet: ask the file system it will be on.
-  fs::path existing(job.output.dir);
-  std::error_code ec;
-  while (!existing.empty() && !fs::exists(existing, ec) && existing != existing.parent_path()) {
-    existing = existing.parent_path();
-  }
-  struct statvfs fs_info {};
-  if (statvfs(existing.c_str(), &fs_info) == 0 && job.output.compression == Compression::kNone) {
-    const int64_t free_bytes = int64_t(fs_info.f_bavail) * int64_t(fs_info.f_frsize);
+  const int64_t free_bytes = FreeBytesAt(job.output.dir);
+  if (free_bytes >= 0 && job.output.compression == Compression::kNone) {
     if (plan.bytes_uncompressed > free_bytes) {
       return job.output.dir + ": the output needs " + FormatBytes(double(plan.bytes_uncompressed)) +
              " but only " + FormatBytes(double(free_bytes)) + " are free";

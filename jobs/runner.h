@@ -78,8 +78,29 @@ struct JobPlan {
 // `detailed` also builds DPP tables to count the selected directions exactly (a second or two).
 JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool detailed = false);
 std::string FormatPlan(const Job& job, const JobPlan& plan);
+// Free bytes for an unprivileged writer on the file system `dir` is (or will be) on; -1 unknown.
+int64_t FreeBytesAt(const std::string& dir);
 // Why `run` would refuse the job for this machine (working memory, free disk), or "".
 std::string ResourceProblem(const Job& job, const JobPlan& plan);
+
+// `hogel plan --estimate`: the job's cost on this machine, measured by rendering a sample of its
+// hogels (the central block of up to 3 x 3, where the scene usually is) through the real writer
+// into a temporary folder that is removed afterwards, then scaled to the grid.
+struct JobEstimate {
+  int64_t sample_hogels = 0;
+  double fixed_s = 0;          // per process: scene load, BVH, tables (paid once per node)
+  double per_hogel_s = 0;      // render wall per hogel on this machine, all threads
+  int64_t bytes_per_hogel = 0;  // on disk: printer, depth, light-field and pyramid files
+  int64_t output_bytes = 0;     // for the job's hogels
+  int64_t free_bytes = -1;      // where the output folder is (-1 when unknown)
+  struct Nodes {
+    int nodes = 1;
+    double wall_s = 0;          // fixed + hogels x per hogel / nodes
+  };
+  std::vector<Nodes> walls;
+};
+JobEstimate EstimateJob(const Job& job, const std::vector<int>& nodes, int threads);
+std::string FormatEstimate(const Job& job, const JobEstimate& e);
 
 // `hogel check`: what a run checks before it writes — the plan against this machine's resources,
 // the mesh and its textures loaded and validated. Throws InputError / RuntimeError.

@@ -287,5 +287,38 @@ TEST(Shards, VerifyFindsAlteredAndMissingFiles) {
   EXPECT_NE(cli.output.find("1 missing, 1 corrupt"), std::string::npos) << cli.output;
 }
 
+// `plan --estimate`: a 3 x 3 sample rendered through the real writer, scaled to the grid, its
+// temporary folder gone; bytes and time in the range of a real run's.
+TEST(Shards, PlanEstimatesFromARenderedSample) {
+  test::TempDir dir;
+  const std::string out = dir.File("out");
+  const Job job = ParseJob(JobText(out), "job.toml", dir.Path());
+  auto temp_folders = [] {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator("/tmp")) n += e.path().filename().string().rfind("hogel-estimate-", 0) == 0;
+    return n;
+  };
+  const int before = temp_folders();
+  const JobEstimate e = EstimateJob(job, {1, 2, 8}, 2);
+  EXPECT_EQ(temp_folders(), before);
+  EXPECT_FALSE(fs::exists(out)) << "an estimate writes nothing into the job's folder";
+  EXPECT_EQ(e.sample_hogels, 9);
+  EXPECT_GT(e.per_hogel_s, 0);
+  EXPECT_GT(e.free_bytes, 0);
+  ASSERT_EQ(e.walls.size(), 3u);
+  EXPECT_GT(e.walls[0].wall_s, e.walls[1].wall_s);
+  EXPECT_GT(e.walls[1].wall_s, e.walls[2].wall_s);
+  const RunStats real = RunShard(JobText(out), dir.Path(), std::nullopt);
+  const int64_t bytes = real.bytes_on_disk + real.depth_bytes + real.pyramid_bytes + real.lightfield_bytes;
+  EXPECT_GT(e.output_bytes, bytes / 2);
+  EXPECT_LT(e.output_bytes, bytes * 2);
+  const std::string text = FormatEstimate(job, e);
+  EXPECT_NE(text.find("8 nodes like this one"), std::string::npos) << text;
+  test::WriteText(dir.File("job.toml"), JobText(out));
+  const test::CommandResult cli = test::RunHogel("plan --estimate --nodes 3 --json " + dir.File("job.toml"));
+  EXPECT_EQ(cli.exit_code, 0) << cli.output;
+  EXPECT_NE(cli.output.find("\"nodes\": 3"), std::string::npos) << cli.output;
+}
+
 }  // namespace
 }  // namespace hogel
