@@ -50,6 +50,14 @@ if(HOGEL_HAVE_MPI)
   set_tests_properties(jobs/mpi PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 endif()
 
+# The Slurm scripts against a private single-node Slurm (munged, slurmctld, slurmd started by
+# tests/slurm/local_slurm.sh; skipped where they cannot start).
+if(HOGEL_HAVE_MPI)
+  set(HOGEL_SLURM_MPI with-mpi)
+endif()
+add_test(NAME scripts/slurm COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:hogel> ${HOGEL_SLURM_MPI})
+set_tests_properties(scripts/slurm PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+
 # Golden outputs: the checksums of a small job per method, pinned (tests/golden/check.sh --bless).
 add_test(NAME golden/outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden/check.sh $<TARGET_FILE:hogel>)
 set_tests_properties(golden/outputs PROPERTIES TIMEOUT 600)
