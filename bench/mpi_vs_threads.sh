@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # MPI overhead: the same job as 1 process x 2 threads and as `mpirun -np 2` x 1 thread, alternated
 # A B A B in one session (this shared machine's speed drifts), compared by total wall time; then
-# `hogel merge` + `hogel verify` time per 1000 hogels on a job rendered as 4 shards.
+# `hogel merge` + `hogel verify` time per 1000 hogels on jobs rendered as 4 shards.
 #
 #   bench/mpi_vs_threads.sh [--rounds R] [--hogel PATH]
 #
@@ -38,11 +38,20 @@ printf 'mpi/threads wall: median %.3f [%.3f, %.3f] over %d rounds (load: %s)\n' 
   "$(echo "$sorted" | sed -n "$(( (rounds + 1) / 2 ))p")" "$(echo "$sorted" | head -1)" "$(echo "$sorted" | tail -1)" \
   "$rounds" "$(cut -d' ' -f1-3 /proc/loadavg)"
 
-# Merge and verify: 4 shards of the same job (64 hogels, 3 files each with the pyramid).
+# Merge and verify: 4 shards of a 40 x 25 = 1000-hogel job on the small test printer (64 x 48 PNG
+# per hogel, plus the preview pyramid), and the seed-printer job above (64 hogels of 1280 x 1024).
+per_1000() {  # DIR HOGELS LABEL
+  local m v files bytes
+  m=$(seconds "$hogel" merge --quiet "$1")
+  v=$(seconds "$hogel" verify --quiet "$1")
+  files=$(grep -c '"xxh3"' "$1/manifest.json")
+  bytes=$(du -sb "$1" | cut -f1)
+  printf '%s: merge %.3f s, verify %.3f s for %d hogels (%d files, %d MB); per 1000 hogels merge %.2f s, verify %.2f s\n' \
+    "$3" "$m" "$v" "$2" "$files" "$((bytes / 1000000))" "$(echo "$m * 1000 / $2" | bc -l)" "$(echo "$v * 1000 / $2" | bc -l)"
+}
 for i in 0 1 2 3; do "$hogel" run --quiet "$work/job.toml" --out "$work/shards" --shard "$i/4"; done
-m=$(seconds "$hogel" merge --quiet "$work/shards")
-v=$(seconds "$hogel" verify --quiet "$work/shards")
-files=$(grep -c '"xxh3"' "$work/shards/manifest.json")
-bytes=$(du -sb "$work/shards" | cut -f1)
-printf 'merge %.3f s, verify %.3f s for 64 hogels (%d files, %s MB): per 1000 hogels merge %.2f s, verify %.2f s\n' \
-  "$m" "$v" "$files" "$((bytes / 1000000))" "$(echo "$m * 1000 / 64" | bc -l)" "$(echo "$v * 1000 / 64" | bc -l)"
+per_1000 "$work/shards" 64 "seed printer"
+sed -e 's/hogels = \[8, 8\]/hogels = [40, 25]/' -e 's/printer = "seed-2mm"/printer = "tiny"/' \
+  -e 's/window = \[320, 256\]/window = [32, 24]/' "$work/job.toml" > "$work/small.toml"
+for i in 0 1 2 3; do "$hogel" run --quiet "$work/small.toml" --out "$work/small" --shard "$i/4"; done
+per_1000 "$work/small" 1000 "small printer"

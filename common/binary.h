@@ -21,15 +21,21 @@ namespace hogel {
 static_assert(std::endian::native == std::endian::little, "hogel's binary files are little-endian");
 
 // `Bytes` is std::string or another container of char (LargeVector<char> for large files).
+// (Grown by resize and filled by memcpy: GCC 12's -Wstringop-overflow misreads insert() here.)
+template <typename Bytes>
+void PutBinaryBytes(Bytes* out, const void* data, size_t n) {
+  if (n == 0) return;
+  const size_t at = out->size();
+  out->resize(at + n);
+  std::memcpy(out->data() + at, data, n);
+}
 template <typename Bytes, typename T>
 void PutBinary(Bytes* out, T v) {
-  const char* p = reinterpret_cast<const char*>(&v);
-  out->insert(out->end(), p, p + sizeof v);
+  PutBinaryBytes(out, &v, sizeof v);
 }
 template <typename Bytes, typename Array>
 void PutBinaryArray(Bytes* out, const Array& v) {
-  const char* p = reinterpret_cast<const char*>(v.data());
-  out->insert(out->end(), p, p + v.size() * sizeof(v[0]));
+  PutBinaryBytes(out, v.data(), v.size() * sizeof(v[0]));
 }
 // Appends the checksum of everything in `bytes`, and returns it.
 inline uint64_t AppendChecksum(std::string* bytes) {
