@@ -3,25 +3,26 @@
 # A B A B in one session (this shared machine's speed drifts), compared by total wall time; then
 # `hogel merge` + `hogel verify` time per 1000 hogels on jobs rendered as 4 shards.
 #
-#   bench/mpi_vs_threads.sh [--rounds R] [--hogel PATH]
+#   bench/mpi_vs_threads.sh [--hogels N] [--rounds R] [--hogel PATH]
 #
 # The job: the built-in demo scene on the seed printer (1280 x 1024 per hogel), 2PP 320 x 256,
-# 8 x 8 hogels. Skipped (exit 0, with a message) without mpirun.
+# N x N hogels (default 8). Skipped (exit 0, with a message) without mpirun.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-rounds=3 hogel="$root/build/bin/hogel"
+rounds=3 n=8 hogel="$root/build/bin/hogel"
 while [ $# -gt 0 ]; do
   case "$1" in
     --rounds) rounds="$2"; shift 2 ;;
+    --hogels) n="$2"; shift 2 ;;
     --hogel) hogel="$2"; shift 2 ;;
-    *) echo "usage: $0 [--rounds R] [--hogel PATH]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--hogels N] [--rounds R] [--hogel PATH]" >&2; exit 2 ;;
   esac
 done
 command -v mpirun > /dev/null || { echo "skipped: mpirun not found (Debian: openmpi-bin)"; exit 0; }
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-sed -e 's/hogels = \[16, 16\]/hogels = [8, 8]/' -e "s|^dir = .*|dir = \"$work/out\"|" \
+sed -e "s/hogels = \[16, 16\]/hogels = [$n, $n]/" -e "s|^dir = .*|dir = \"$work/out\"|" \
   -e 's|^builtin = .*|builtin = "demo"|' "$root/jobs/demo.toml" > "$work/job.toml"
 seconds() { local t0 t1; t0=$(date +%s.%N); "$@" > /dev/null 2>&1; t1=$(date +%s.%N); echo "$t1 - $t0" | bc -l; }
 ratios=()
@@ -50,8 +51,8 @@ per_1000() {  # DIR HOGELS LABEL
     "$3" "$m" "$v" "$2" "$files" "$((bytes / 1000000))" "$(echo "$m * 1000 / $2" | bc -l)" "$(echo "$v * 1000 / $2" | bc -l)"
 }
 for i in 0 1 2 3; do "$hogel" run --quiet "$work/job.toml" --out "$work/shards" --shard "$i/4"; done
-per_1000 "$work/shards" 64 "seed printer"
-sed -e 's/hogels = \[8, 8\]/hogels = [40, 25]/' -e 's/printer = "seed-2mm"/printer = "tiny"/' \
+per_1000 "$work/shards" $((n * n)) "seed printer"
+sed -e "s/hogels = \[$n, $n\]/hogels = [40, 25]/" -e 's/printer = "seed-2mm"/printer = "tiny"/' \
   -e 's/window = \[320, 256\]/window = [32, 24]/' "$work/job.toml" > "$work/small.toml"
 for i in 0 1 2 3; do "$hogel" run --quiet "$work/small.toml" --out "$work/small" --shard "$i/4"; done
 per_1000 "$work/small" 1000 "small printer"
