@@ -37,7 +37,8 @@ class Cluster {
   virtual std::optional<std::vector<HogelIndex>> Next(std::vector<ManifestEntry> finished,
                                                       int64_t hogels_finished) = 0;
   // The other ranks: report what this rank's run cost, and return. Rank 0: returns every other
-  // rank's report once all are in (after its own last Next).
+  // rank's report once all are in (after its own last Next); throws RuntimeError when the run was
+  // interrupted before every rank reported (the caller then writes no manifest).
   virtual std::vector<RunStats> Finish(const RunStats& mine) = 0;
 };
 

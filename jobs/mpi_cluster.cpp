@@ -90,6 +90,13 @@ class MpiCluster : public Cluster {
       return {};
     }
     dispatcher_.join();
+    // The dispatcher stops early only when the run was interrupted (mpirun stops every rank once
+    // one dies): the rows it had handed out may not be finished, so no manifest may be written.
+    if (int(reports_.size()) != size_ - 1) {
+      throw RuntimeError("MPI: " + std::to_string(size_ - 1 - int(reports_.size())) + " of the " +
+                         std::to_string(size_ - 1) + " other ranks did not finish (one stopped or was "
+                         "killed); the files they reported are kept: run again with --resume");
+    }
     return std::move(reports_);
   }
 
