@@ -43,12 +43,13 @@ for ranks in 2 3; do
   [ "$n" -eq $((ranks + 1)) ] || fail "$ranks ranks: stats.json should hold the total and $ranks ranks ($n job hashes)"
 done
 
-# Kill rank 1 once a few hogels are done.
+# Kill rank 1 once a few hogels are done. No deadline: the wait ends when rank 1 is found or the
+# job ends on its own (a slow machine is not a failure; ctest's timeout catches a hang).
 out="$work/killed"
 mpi 2 "$hogel" run --quiet -j 1 "$work/job.toml" --out "$out" > "$work/killed.log" 2>&1 &
 launcher=$!
 victim=""
-for _ in $(seq 1 600); do
+while kill -0 "$launcher" 2> /dev/null; do
   if [ -f "$out/manifest.journal" ] && [ "$(wc -l < "$out/manifest.journal")" -gt 8 ]; then
     for p in $(pgrep -f "hogel run --quiet -j 1" || true); do
       if tr '\0' '\n' < "/proc/$p/environ" 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=1"; then victim=$p; fi
@@ -57,7 +58,7 @@ for _ in $(seq 1 600); do
   fi
   sleep 0.05
 done
-[ -n "$victim" ] || fail "did not find rank 1 running (log: $(cat "$work/killed.log"))"
+[ -n "$victim" ] || fail "the job ended before rank 1 was found running (log: $(cat "$work/killed.log"))"
 kill -9 "$victim"
 if wait "$launcher"; then fail "the job succeeded although rank 1 was killed"; fi
 [ ! -f "$out/manifest.json" ] || fail "a killed job wrote a manifest"

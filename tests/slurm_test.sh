@@ -39,10 +39,9 @@ cd "$work"
 HOGEL="$hogel" HOGEL_THREADS=1 sbatch --wait --array=0-2 --cpus-per-task=1 --output="$work/task-%a.log" \
   "$root/scripts/slurm/hogel-array.sbatch" "$work/job.toml" "$work/array" > "$work/sbatch.log" 2>&1 ||
   fail "the array job failed"
-for _ in $(seq 1 240); do
-  [ -f "$work/array/manifest.json" ] && [ -z "$(squeue -h 2> /dev/null)" ] && break
-  sleep 0.5
-done
+# The merge job runs once the array has succeeded: wait until the queue is empty (no deadline;
+# ctest's timeout catches a hang).
+while [ -n "$(squeue -h 2> /dev/null)" ]; do sleep 0.5; done
 [ -f "$work/array/manifest.json" ] || fail "the merge job wrote no manifest (queue: $(squeue 2>&1))"
 for t in 0 1 2; do
   [ -f "$work/array/shards/$(printf '%04d-%04d' $((t * 5 / 3)) $(((t + 1) * 5 / 3))).stats.json" ] || fail "task $t left no shard stats"

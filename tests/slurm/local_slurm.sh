@@ -65,7 +65,10 @@ CONF
 export SLURM_CONF="$dir/slurm.conf"
 /usr/sbin/slurmctld -f "$SLURM_CONF" || { stop; skip "slurmctld did not start: $(tail -3 "$dir/slurmctld.log" 2> /dev/null)"; }
 /usr/sbin/slurmd -f "$SLURM_CONF" || { stop; skip "slurmd did not start: $(tail -3 "$dir/slurmd.log" 2> /dev/null)"; }
-for _ in $(seq 1 60); do
+# Until the node is idle, or a daemon has died (then skipped with its log). No deadline: a slow
+# machine is not a reason to skip; the caller's timeout catches a hang.
+alive() { pgrep -f "$1 -f $SLURM_CONF" > /dev/null; }  # by command line: pid files come later
+while alive slurmctld && alive slurmd; do
   if sinfo -h -o %t 2> /dev/null | grep -q idle; then
     echo "export SLURM_CONF=$SLURM_CONF"
     exit 0
@@ -73,4 +76,4 @@ for _ in $(seq 1 60); do
   sleep 0.5
 done
 stop
-skip "the node did not become idle: $(sinfo 2>&1 | tail -2)"
+skip "a Slurm daemon stopped before the node became idle: $(tail -3 "$dir/slurmctld.log" "$dir/slurmd.log" 2>&1)"
