@@ -33,11 +33,8 @@ std::vector<std::string> ShardJournals(const OutputDir& dir) {
   std::vector<std::string> out;
   const std::optional<OutputDir> shards = dir.Subfolder(kShardsDir, /*create=*/false);
   if (!shards) return out;
-  const std::string suffix = ".journal";
-  for (const std::string& f : shards->RegularFiles()) {
-    if (f.size() > suffix.size() && f.compare(f.size() - suffix.size(), suffix.size(), suffix) == 0) {
-      out.push_back(std::string(kShardsDir) + "/" + f);
-    }
+  for (const std::string& name : ShardsWith(*shards, kShardJournal)) {
+    out.push_back(std::string(kShardsDir) + "/" + ShardJournal(name));
   }
   return out;
 }
@@ -131,12 +128,10 @@ int64_t RemovePreviousRun(const OutputDir& dir) {
 void RemoveShardLists(const OutputDir& dir) {
   const std::optional<OutputDir> shards = dir.Subfolder(kShardsDir, /*create=*/false);
   if (!shards) return;
-  for (const std::string& f : shards->RegularFiles()) {
-    for (const char* suffix : {".journal", ".stats.json", ".job.toml"}) {
-      const std::string n = suffix;
-      if (f.size() > n.size() && f.compare(f.size() - n.size(), n.size(), n) == 0 &&
-          ShardName::Parse(f.substr(0, f.size() - n.size()), kAnyGrid.nx, kAnyGrid.ny)) {
-        dir.RemoveFile(std::string(kShardsDir) + "/" + f);
+  for (std::string_view suffix : {kShardJournal, kShardStats, kShardJob}) {
+    for (const std::string& name : ShardsWith(*shards, suffix)) {
+      if (ShardName::Parse(name, kAnyGrid.nx, kAnyGrid.ny)) {
+        dir.RemoveFile(std::string(kShardsDir) + "/" + name + std::string(suffix));
       }
     }
   }
@@ -144,11 +139,9 @@ void RemoveShardLists(const OutputDir& dir) {
 
 void CheckNoOverlappingShardRuns(const OutputDir& shards, const std::string& name, const HogelRect& rect,
                                  const Job& job, bool per_row) {
-  const std::string suffix = ".lock";
-  for (const std::string& f : shards.RegularFiles()) {
-    if (f.size() <= suffix.size() || f.compare(f.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
-    const std::string other = f.substr(0, f.size() - suffix.size());
+  for (const std::string& other : ShardsWith(shards, kShardLock)) {
     if (other == name) continue;
+    const std::string f = ShardLock(other);
     const std::optional<HogelRect> r = ShardName::Parse(other, job.hogels_x, job.hogels_y);
     if (r && ShardsOverlap(rect, *r, per_row) && FolderLock::Held(shards, f)) {
       throw RuntimeError(shards.Display(f) + ": shard " + other + " is running and overlaps this one (" +

@@ -99,7 +99,7 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
     JobPlan::Ortho ortho;
     ortho.lattice_samples = CountOrthoSamples(dirs, HogelGrid{job.hogels_x, job.hogels_y, p.hogel_pitch_mm}, rect, o);
     ortho.per_hogel_samples = int64_t(dirs.size()) * rect.Count();
-    ortho.saving = 1.0 - double(ortho.lattice_samples) / double(ortho.per_hogel_samples);
+    ortho.saving = MeasuredPositionalSaving(ortho.lattice_samples, ortho.per_hogel_samples);
     ortho.predicted = PredictedPositionalSaving(WindowDirections(printer));
     ortho.tile_hogels = (m.memory_budget_mb << 20) / (int64_t(dirs.size()) * 12);
     plan.ortho = ortho;

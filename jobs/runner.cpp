@@ -446,15 +446,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
     } else {
       b = RenderHogels(*method, grid, hogels, &writer, progress, job.output.depth);
     }
-    t.hogels += b.hogels;
-    t.lines_traced += b.lines_traced;
-    t.lines_culled += b.lines_culled;
-    t.printer_pixels += b.printer_pixels;
-    t.edge_pixels += b.edge_pixels;
-    t.trace_seconds += b.trace_seconds;
-    t.resample_seconds += b.resample_seconds;
-    t.sink_seconds += b.sink_seconds;
-    t.wall_seconds += b.wall_seconds;
+    t += b;
     return b.hogels;
   };
   {
@@ -480,8 +472,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
     }
   }
   if (job.method.planes == Planes::kOrthogonal) {
-    stats.positional_saving = stats.ortho_per_hogel_samples > 0
-        ? 1.0 - double(stats.ortho_lattice_samples) / double(stats.ortho_per_hogel_samples) : 0;
+    stats.positional_saving = MeasuredPositionalSaving(stats.ortho_lattice_samples, stats.ortho_per_hogel_samples);
     stats.positional_saving_predicted = PredictedPositionalSaving(WindowDirections(printer));
   }
   if (job.method.planes == Planes::kOrthogonal) {

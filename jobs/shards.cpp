@@ -9,6 +9,7 @@
 #include "common/error.h"
 #include "common/text.h"
 #include "jobs/output_folder.h"
+#include "pipeline/ortho.h"
 
 namespace hogel {
 namespace {
@@ -102,6 +103,14 @@ HogelRect ShardRows(const std::string& spec, int nx, int ny) {
   return HogelRect{0, row0, nx, row1};
 }
 
+std::vector<std::string> ShardsWith(const OutputDir& shards, std::string_view suffix) {
+  std::vector<std::string> names;
+  for (const std::string& f : shards.RegularFiles()) {
+    if (f.size() > suffix.size() && f.ends_with(suffix)) names.push_back(f.substr(0, f.size() - suffix.size()));
+  }
+  return names;
+}
+
 bool ShardsOverlap(const HogelRect& a, const HogelRect& b, bool per_row) {
   const bool rows = a.row0 < b.row1 && b.row0 < a.row1;
   return rows && (per_row || (a.col0 < b.col1 && b.col0 < a.col1));
@@ -147,9 +156,7 @@ RunStats SumRunStats(const std::vector<RunStats>& runs) {
     }
     total.threads += s.threads;
   }
-  total.positional_saving = total.ortho_per_hogel_samples > 0
-                                ? 1.0 - double(total.ortho_lattice_samples) / double(total.ortho_per_hogel_samples)
-                                : 0;
+  total.positional_saving = MeasuredPositionalSaving(total.ortho_lattice_samples, total.ortho_per_hogel_samples);
   return total;
 }
 
@@ -162,16 +169,15 @@ MergeResult MergeShards(const std::string& path, bool allow_missing) {
   if (!shards_dir) throw RuntimeError(dir.Display(kShardsDir) + ": no shards to merge (render with --shard I/N or --hogels first)");
   const std::vector<std::string> names = shards_dir->RegularFiles();
   auto has = [&](const std::string& n) { return std::binary_search(names.begin(), names.end(), n); };
-  const std::string suffix = ".journal";
 
   // The grid: from the first journal's header (every shard's must agree).
   MergeResult result;
   std::vector<FoundShard> shards;
   int nx = 0, ny = 0;
-  for (const std::string& file : names) {
-    if (file.size() <= suffix.size() || file.compare(file.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
+  for (const std::string& name : ShardsWith(*shards_dir, kShardJournal)) {
+    const std::string file = ShardJournal(name);
     FoundShard s;
-    s.name = file.substr(0, file.size() - suffix.size());
+    s.name = name;
     const std::string where = shards_dir->Display(file);
     std::optional<std::string> text = shards_dir->Read(file, MaxManifestBytes(kAnyGrid));
     if (!text) continue;

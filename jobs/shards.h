@@ -12,6 +12,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "formats/manifest.h"
@@ -28,10 +29,14 @@ struct ShardName {
   // The rectangle a name stands for; nullopt when `name` is not one, or lies outside the grid.
   static std::optional<HogelRect> Parse(const std::string& name, int grid_nx, int grid_ny);
 };
-inline std::string ShardJournal(const std::string& name) { return name + ".journal"; }
-inline std::string ShardStats(const std::string& name) { return name + ".stats.json"; }
-inline std::string ShardLock(const std::string& name) { return name + ".lock"; }
-inline std::string ShardJob(const std::string& name) { return name + ".job.toml"; }
+inline constexpr std::string_view kShardJournal = ".journal", kShardStats = ".stats.json",
+                                  kShardLock = ".lock", kShardJob = ".job.toml";
+inline std::string ShardJournal(const std::string& name) { return name + std::string(kShardJournal); }
+inline std::string ShardStats(const std::string& name) { return name + std::string(kShardStats); }
+inline std::string ShardLock(const std::string& name) { return name + std::string(kShardLock); }
+inline std::string ShardJob(const std::string& name) { return name + std::string(kShardJob); }
+// The names NAME of the regular files NAME + `suffix` in `shards` (the shards/ folder), sorted.
+std::vector<std::string> ShardsWith(const OutputDir& shards, std::string_view suffix);
 
 // --shard I/N: rows split into N contiguous blocks as equal as can be (block i is rows
 // [floor(i ny / N), floor((i + 1) ny / N))). --shard slurm: I and N from the Slurm array job's

@@ -88,13 +88,10 @@ void FolderTableCache::Store(const OutputDir& dir) {
         continue;
       }
       const std::string header = FileHeader(p.key, p.payload.size());
-      StreamHash sum;
-      sum.Update(header.data(), header.size());
-      sum.Update(p.payload.data(), p.payload.size());
-      const uint64_t checksum = sum.Digest();
       PendingFile file = dir.Create(p.rel);
       file.Write(header.data(), header.size());
       file.Write(p.payload.data(), p.payload.size());
+      const uint64_t checksum = file.Hash();  // of the bytes written so far, taken on the way out
       file.Write(&checksum, sizeof checksum);
       file.Commit(/*durable=*/false);  // a torn cache file fails its checksum and is rebuilt
       written_.push_back(p.rel);

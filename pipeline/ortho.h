@@ -68,6 +68,10 @@ int64_t CountOrthoSamples(const std::vector<glm::dvec3>& dirs, const HogelGrid& 
                           const HogelRect& rect, const OrthoOptions& options);
 // Seed Table 6.2: 1 - mean cos(theta) over the directions.
 double PredictedPositionalSaving(const std::vector<glm::dvec3>& dirs);
+// The saving measured: 1 - lattice samples / per-hogel samples (0 when there are none).
+inline double MeasuredPositionalSaving(int64_t lattice_samples, int64_t per_hogel_samples) {
+  return per_hogel_samples > 0 ? 1.0 - double(lattice_samples) / double(per_hogel_samples) : 0;
+}
 
 // Traces the light field of the hogels of `tile` for `dirs`: (*out)[(h * D + k) * 3 ...] for hogel
 // h = (row - tile.row0) * width + (col - tile.col0) and direction k. Parallel over directions.

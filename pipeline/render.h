@@ -24,6 +24,19 @@ struct RenderTotals {
   double resample_seconds = 0;  // thread time
   double sink_seconds = 0;      // thread time in the sink (encode + write)
   double wall_seconds = 0;
+  // Adds another batch's (the rows an MPI rank renders one after another): wall times add too.
+  RenderTotals& operator+=(const RenderTotals& o) {
+    hogels += o.hogels;
+    lines_traced += o.lines_traced;
+    lines_culled += o.lines_culled;
+    printer_pixels += o.printer_pixels;
+    edge_pixels += o.edge_pixels;
+    trace_seconds += o.trace_seconds;
+    resample_seconds += o.resample_seconds;
+    sink_seconds += o.sink_seconds;
+    wall_seconds += o.wall_seconds;
+    return *this;
+  }
 };
 
 // Renders `hogels` (any order; each is independent) and hands each image, and with `depth` its
