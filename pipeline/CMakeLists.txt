@@ -12,6 +12,10 @@ add_library(hogel_pipeline STATIC
   scene.cpp
   window_tracer.cpp
   auto_resolution.cpp)
+# Lets the compiler turn shading's branch-free lane loops into vector code (it may evaluate both
+# sides of a select). Values are unchanged: IEEE results do not depend on it, only whether
+# floating-point exception flags could be raised where the source does not raise them.
+set_source_files_properties(ray_scene.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 target_link_libraries(hogel_pipeline
   PUBLIC hogel_common hogel_printers glm::glm
   PRIVATE hogel_warnings embree assimp::assimp)

@@ -51,6 +51,12 @@ glm::vec3 SampleTexture(const ImageF& tex, glm::vec2 uv) {
          fy * ((1 - fx) * texel(x0, y0 + 1) + fx * texel(x0 + 1, y0 + 1));
 }
 
+// The Blinn-Phong highlight base[i]^exponent[i] of n entries. std::pow, not a faster
+// approximation: one that let this loop vectorise was measured as no gain within noise.
+void HighlightPow(const float* base, const float* exponent, int n, float* out) {
+  for (int i = 0; i < n; ++i) out[i] = std::pow(base[i], exponent[i]);
+}
+
 }  // namespace
 
 double MaxLineDepth(const Bounds& box, const HogelGrid& grid) {
@@ -122,9 +128,21 @@ RayScene::RayScene(SceneDesc scene) : scene_(std::move(scene)), embree_(std::mak
 
 RayScene::~RayScene() = default;
 
-glm::vec3 RayScene::Shade(unsigned geom_id, unsigned prim_id, float u, float v, glm::vec3 ng,
-                          glm::vec3 view) const {
-  int mesh_index = embree_->mesh_of_geometry[geom_id];
+// The hits of one packet, one per entry, as structures of arrays: what shading needs after
+// Embree, gathered hit by hit (meshes, materials and textures are looked up there) so that the
+// lighting runs over all of them in vector form.
+struct RayScene::HitLanes {
+  int count = 0;
+  int lane[16];                              // the packet lane of each hit
+  alignas(64) float nx[16], ny[16], nz[16];  // shading normal, unnormalised, on the geometric side
+  alignas(64) float vx[16], vy[16], vz[16];  // the emitted direction: toward the viewer
+  alignas(64) float ar[16], ag[16], ab[16];  // albedo
+  alignas(64) float specular[16], shininess[16];
+};
+
+void RayScene::GatherHit(unsigned geom_id, unsigned prim_id, float u, float v, glm::vec3 ng,
+                         glm::vec3 view, int lane, HitLanes* hits) const {
+  const int mesh_index = embree_->mesh_of_geometry[geom_id];
   const Material* mat;
   glm::vec3 n = ng;
   glm::vec2 uv(0.0f);
@@ -132,7 +150,7 @@ glm::vec3 RayScene::Shade(unsigned geom_id, unsigned prim_id, float u, float v, 
     const Mesh& mesh = scene_.meshes[mesh_index];
     mat = &scene_.materials[mesh.material];
     const uint32_t* tri = &mesh.indices[3 * size_t(prim_id)];
-    float w = 1.0f - u - v;
+    const float w = 1.0f - u - v;
     if (!mesh.normals.empty()) {
       n = w * mesh.normals[tri[0]] + u * mesh.normals[tri[1]] + v * mesh.normals[tri[2]];
       if (glm::dot(n, ng) < 0) n = -n;  // keep shading normals on the geometric side
@@ -141,23 +159,83 @@ glm::vec3 RayScene::Shade(unsigned geom_id, unsigned prim_id, float u, float v, 
   } else {
     mat = &scene_.materials[scene_.spheres[prim_id].material];
   }
-  float len = glm::length(n);
-  n = len > 0 ? n / len : view;
-  if (glm::dot(n, view) < 0) n = -n;  // two-sided: light the side the viewer sees
   glm::vec3 albedo = mat->base_color;
   if (mat->texture >= 0) albedo *= SampleTexture(scene_.textures[mat->texture], uv);
-  glm::vec3 color = albedo * scene_.ambient;
+  const int i = hits->count++;
+  hits->lane[i] = lane;
+  hits->nx[i] = n.x, hits->ny[i] = n.y, hits->nz[i] = n.z;
+  hits->vx[i] = view.x, hits->vy[i] = view.y, hits->vz[i] = view.z;
+  hits->ar[i] = albedo.r, hits->ag[i] = albedo.g, hits->ab[i] = albedo.b;
+  hits->specular[i] = mat->specular;
+  hits->shininess[i] = mat->shininess;
+}
+
+void RayScene::ShadeHits(HitLanes* hits, glm::vec3 radiance[16]) const {
+  // The loops run over `count` rounded up to a multiple of 4 (the vector width); the entries past
+  // `count` get harmless values and are computed and dropped. No loop has a branch, so the
+  // compiler turns each into vector code (this file is built with -fno-trapping-math so that it
+  // may evaluate both sides of a select). The arithmetic is glm's, in glm's order (normalize is
+  // v * (1 / sqrt(dot(v, v))), dot sums x, y and z in that order), so each hit gets exactly what
+  // a hit-by-hit glm form gives it.
+  const int n = (hits->count + 3) & ~3;
+  for (int i = hits->count; i < n; ++i) {
+    hits->nx[i] = hits->ny[i] = hits->vx[i] = hits->vy[i] = 0.0f;
+    hits->nz[i] = hits->vz[i] = 1.0f;
+    hits->ar[i] = hits->ag[i] = hits->ab[i] = hits->specular[i] = 0.0f;
+    hits->shininess[i] = 1.0f;
+  }
+  alignas(64) float nx[16], ny[16], nz[16], cr[16], cg[16], cb[16];
+  for (int i = 0; i < n; ++i) {
+    const float len = std::sqrt(hits->nx[i] * hits->nx[i] + hits->ny[i] * hits->ny[i] +
+                                hits->nz[i] * hits->nz[i]);
+    // Every value is computed and then selected (no arithmetic under a condition), so that the
+    // compiler may if-convert the loop.
+    const float safe = len > 0 ? len : 1.0f;
+    const float qx = hits->nx[i] / safe, qy = hits->ny[i] / safe, qz = hits->nz[i] / safe;
+    const float x = len > 0 ? qx : hits->vx[i];
+    const float y = len > 0 ? qy : hits->vy[i];
+    const float z = len > 0 ? qz : hits->vz[i];
+    // Two-sided: light the side the viewer sees.
+    const bool back = x * hits->vx[i] + y * hits->vy[i] + z * hits->vz[i] < 0;
+    nx[i] = back ? -x : x;
+    ny[i] = back ? -y : y;
+    nz[i] = back ? -z : z;
+    cr[i] = hits->ar[i] * scene_.ambient;
+    cg[i] = hits->ag[i] * scene_.ambient;
+    cb[i] = hits->ab[i] * scene_.ambient;
+  }
   for (const Light& light : scene_.lights) {
-    float n_dot_l = glm::dot(n, light.direction);
-    if (n_dot_l <= 0) continue;
-    glm::vec3 radiance = light.color * light.intensity;
-    color += albedo * radiance * n_dot_l;
-    if (mat->specular > 0) {
-      glm::vec3 h = glm::normalize(light.direction + view);
-      color += radiance * mat->specular * std::pow(std::max(0.0f, glm::dot(n, h)), mat->shininess);
+    const glm::vec3 l = light.direction;
+    const glm::vec3 rad = light.color * light.intensity;
+    alignas(64) float n_dot_l[16], base[16], highlight[16];
+    for (int i = 0; i < n; ++i) {
+      const float d = nx[i] * l.x + ny[i] * l.y + nz[i] * l.z;
+      n_dot_l[i] = d;
+      const bool lit = d > 0;
+      const float dr = hits->ar[i] * rad.r * d, dg = hits->ag[i] * rad.g * d,
+                  db = hits->ab[i] * rad.b * d;
+      cr[i] += lit ? dr : 0.0f;
+      cg[i] += lit ? dg : 0.0f;
+      cb[i] += lit ? db : 0.0f;
+    }
+    for (int i = 0; i < n; ++i) {
+      const float hx = l.x + hits->vx[i], hy = l.y + hits->vy[i], hz = l.z + hits->vz[i];
+      const float inv = 1.0f / std::sqrt(hx * hx + hy * hy + hz * hz);
+      const float n_dot_h = nx[i] * (hx * inv) + ny[i] * (hy * inv) + nz[i] * (hz * inv);
+      base[i] = n_dot_h > 0 ? n_dot_h : 0.0f;  // std::max(0, n_dot_h), NaN to 0 alike
+    }
+    HighlightPow(base, hits->shininess, n, highlight);
+    for (int i = 0; i < n; ++i) {
+      const bool on = (n_dot_l[i] > 0) & (hits->specular[i] > 0);
+      const float sr = rad.r * hits->specular[i] * highlight[i],
+                  sg = rad.g * hits->specular[i] * highlight[i],
+                  sb = rad.b * hits->specular[i] * highlight[i];
+      cr[i] += on ? sr : 0.0f;
+      cg[i] += on ? sg : 0.0f;
+      cb[i] += on ? sb : 0.0f;
     }
   }
-  return color;
+  for (int i = 0; i < hits->count; ++i) radiance[hits->lane[i]] = glm::vec3(cr[i], cg[i], cb[i]);
 }
 
 void RayScene::Trace16(const LinePacket& packet, glm::vec3 radiance[16], float depth[16]) const {
@@ -182,6 +260,15 @@ void RayScene::Trace16(const LinePacket& packet, glm::vec3 radiance[16], float d
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   rtcIntersect16(packet.valid, embree_->scene, &context, &rh);
+  // Shading reads each hit's three vertex indices, then their normals and UVs: scattered reads
+  // that miss the cache on large meshes. Asking for every hit's indices first lets the misses
+  // overlap instead of waiting for them hit by hit.
+  for (int k = 0; k < 16; ++k) {
+    if (!packet.valid[k] || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+    const int m = embree_->mesh_of_geometry[rh.hit.geomID[k]];
+    if (m >= 0) __builtin_prefetch(&scene_.meshes[m].indices[3 * size_t(rh.hit.primID[k])]);
+  }
+  HitLanes hits;
   for (int k = 0; k < 16; ++k) {
     if (!packet.valid[k] || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
       radiance[k] = scene_.background;
@@ -189,15 +276,17 @@ void RayScene::Trace16(const LinePacket& packet, glm::vec3 radiance[16], float d
       continue;
     }
     if (depth) depth[k] = rh.ray.tfar[k] - packet.t_enter[k];
-    glm::vec3 view(packet.dx[k], packet.dy[k], packet.dz[k]);
-    radiance[k] = Shade(rh.hit.geomID[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k],
-                        glm::vec3(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]), view);
+    GatherHit(rh.hit.geomID[k], rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k],
+              glm::vec3(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]),
+              glm::vec3(packet.dx[k], packet.dy[k], packet.dz[k]), k, &hits);
   }
+  if (hits.count > 0) ShadeHits(&hits, radiance);
 }
 
 void RayScene::Trace1(const LinePacket& packet, glm::vec3 radiance[16], float depth[16]) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
+  HitLanes hits;
   for (int k = 0; k < 16; ++k) {
     radiance[k] = scene_.background;
     if (depth) depth[k] = kBackgroundDepth;
@@ -217,10 +306,11 @@ void RayScene::Trace1(const LinePacket& packet, glm::vec3 radiance[16], float de
     rtcIntersect1(embree_->scene, &context, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
     if (depth) depth[k] = rh.ray.tfar - packet.t_enter[k];
-    glm::vec3 view(packet.dx[k], packet.dy[k], packet.dz[k]);
-    radiance[k] = Shade(rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v,
-                        glm::vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z), view);
+    GatherHit(rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v,
+              glm::vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z),
+              glm::vec3(packet.dx[k], packet.dy[k], packet.dz[k]), k, &hits);
   }
+  if (hits.count > 0) ShadeHits(&hits, radiance);
 }
 
 }  // namespace hogel

@@ -79,8 +79,13 @@ class RayScene {
 
  private:
   struct Embree;
-  glm::vec3 Shade(unsigned geom_id, unsigned prim_id, float u, float v, glm::vec3 ng,
-                  glm::vec3 view) const;
+  struct HitLanes;
+  // Adds one hit (Embree's ids, barycentrics and geometric normal; the emitted direction; its
+  // packet lane) to `hits`.
+  void GatherHit(unsigned geom_id, unsigned prim_id, float u, float v, glm::vec3 ng, glm::vec3 view,
+                 int lane, HitLanes* hits) const;
+  // Blinn-Phong with ambient, two-sided, for every gathered hit: radiance[lane] of each.
+  void ShadeHits(HitLanes* hits, glm::vec3 radiance[16]) const;
 
   SceneDesc scene_;
   std::unique_ptr<Embree> embree_;

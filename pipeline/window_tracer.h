@@ -84,8 +84,13 @@ inline glm::vec3 PencilDirection(const Window& window, int x, int y, int sx, int
 
 class WindowTracer {
  public:
-  // `supersample` >= 1 directions per pixel axis.
-  WindowTracer(const RayScene& scene, const Window& window, int supersample);
+  // Above this many lines per hogel, Render computes each packet's directions as it goes
+  // instead of reading them from a table made once (12 bytes a line: 48 MB).
+  static constexpr int64_t kMaxTableLines = int64_t(1) << 22;
+  // `supersample` >= 1 directions per pixel axis. `max_table_lines` is for tests that compare
+  // the two ways of getting the directions (they give the same floats).
+  WindowTracer(const RayScene& scene, const Window& window, int supersample,
+               int64_t max_table_lines = kMaxTableLines);
 
   // Renders the window seen from hogel centre `p` (mm) into `out` (resized to W x H x 3), and
   // with `depth` each pixel's depth (W x H x 1: the nearest of its sub-samples').
@@ -108,6 +113,17 @@ class WindowTracer {
   const RayScene& scene_;
   Window window_;
   int supersample_;
+  // Lanes of the block at (bx, by): their pixels' columns and rows; returns how many are real.
+  int BlockLanes(int bx, int by, int lane_x[16], int lane_y[16]) const;
+  // The lanes' directions for sub-sample (sx, sy).
+  void BlockDirs(const int lane_x[16], const int lane_y[16], int sx, int sy, LaneDirs* dirs) const;
+
+  // PencilGrid's window coordinates of every column (tan_x_) and row (tan_y_), sub-sample by
+  // sub-sample (W and H per sub-sample), computed once.
+  std::vector<float> tan_x_, tan_y_;
+  // Every packet's directions in Render's order (block by block, sub-sample by sub-sample), when
+  // they fit kMaxTableLines; empty otherwise. The same for every hogel.
+  std::vector<LaneDirs> dir_table_;
 };
 
 }  // namespace hogel

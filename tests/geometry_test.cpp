@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <set>
@@ -310,6 +311,40 @@ TEST(Geometry, LinesMissingTheBoundsAreCulled) {
   tracer.Render({0, 0, 0}, &img, &counters);
   EXPECT_EQ(counters.traced + counters.culled, 64 * 48);
   EXPECT_GT(counters.culled, 64 * 48 * 9 / 10);
+}
+
+TEST(Geometry, WindowDirectionTableGivesTheComputedDirections) {
+  // Render reads each packet's directions from a table made once per window when it fits, and
+  // computes them packet by packet otherwise; both must give the same bytes. Windows with edge
+  // blocks (not multiples of 4) and supersampling included, depth too.
+  SceneDesc desc;
+  for (const ObjectSpec& o : BuiltinSceneObjects(BuiltinScene::kDemo)) AddObject(o, &desc);
+  desc.lights.push_back({glm::normalize(glm::vec3(-0.5f, 0.7f, 1.0f)), glm::vec3(1.0f), 0.8f});
+  RayScene scene(desc);
+  for (const Window& window : {TinyWindow(), Window::FromFov(80.0, 60.0, 30, 21)}) {
+    for (int n : {1, 3}) {
+      const WindowTracer table(scene, window, n), computed(scene, window, n, 0);
+      ImageF a, b, da, db;
+      TraceCounters ca, cb;
+      const glm::dvec3 p(1.3, -0.7, 0.0);
+      table.Render(p, &a, &ca, &da);
+      computed.Render(p, &b, &cb, &db);
+      ASSERT_EQ(a.pixels.size(), size_t(window.width) * window.height * 3);
+      EXPECT_EQ(0, std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(float)))
+          << window.width << "x" << window.height << " n=" << n;
+      EXPECT_EQ(0, std::memcmp(da.pixels.data(), db.pixels.data(), da.pixels.size() * sizeof(float)));
+      EXPECT_EQ(ca.traced, cb.traced);
+      EXPECT_GT(ca.traced, 0);
+      // A reused image (stale contents) is overwritten completely.
+      table.Render({-2.1, 0.4, 0.0}, &a, &ca, &da);
+      computed.Render({-2.1, 0.4, 0.0}, &b, &cb, &db);
+      ImageF fresh, fresh_depth;
+      table.Render({-2.1, 0.4, 0.0}, &fresh, &ca, &fresh_depth);
+      EXPECT_EQ(0, std::memcmp(a.pixels.data(), fresh.pixels.data(), a.pixels.size() * sizeof(float)));
+      EXPECT_EQ(0, std::memcmp(b.pixels.data(), fresh.pixels.data(), b.pixels.size() * sizeof(float)));
+      EXPECT_EQ(0, std::memcmp(da.pixels.data(), fresh_depth.pixels.data(), da.pixels.size() * sizeof(float)));
+    }
+  }
 }
 
 TEST(Geometry, PacketsAgreeWithSingleRays) {
