@@ -25,6 +25,7 @@ find_package(PNG REQUIRED)
 find_package(TBB REQUIRED)
 find_package(glm REQUIRED)
 find_package(assimp REQUIRED)
+find_package(meshoptimizer 0.18 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
 # toml++ as a header-only library, with <charconv> floats: Debian's compiled library prints doubles
 # with 17 significant digits (0.1 -> 0.10000000000000001); the header-only build, told that GCC's

@@ -28,6 +28,7 @@
 #include "pipeline/direction_set.h"
 #include "pipeline/ray_scene.h"
 #include "pipeline/mesh_import.h"
+#include "pipeline/mesh_simplify.h"
 #include "preview/preview_command.h"
 #include "preview/views.h"
 #include "printers/profile.h"
@@ -339,12 +340,32 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
          // "auto" needs the scene: the same choice `run` makes, explained line by line.
          std::vector<std::string> resolution;
          double auto_depth_mm = 0;
-         if (job.method.auto_resolution && ResourceProblem(job, PlanJob(job, rect)).empty()) {
-           const RayScene scene(BuildScene(job));
-           const Job written = job;
-           const std::optional<AutoResolution> chosen = ResolveAutoResolution(scene, &job);
-           resolution = chosen->Explain(AutoInputOf(written));
-           auto_depth_mm = chosen->depth_mm;
+         // Simplification too: it runs on the imported mesh, as `run` runs it.
+         std::string simplified;
+         nlohmann::json simplify_json;
+         const bool needs_scene = job.method.auto_resolution || job.scene.SimplifyRequested();
+         if (needs_scene && ResourceProblem(job, PlanJob(job, rect)).empty()) {
+           SceneDesc desc = BuildScene(job);
+           if (job.scene.SimplifyRequested()) {
+             const SimplifySummary& s = desc.simplify;
+             const int64_t after = TriangleCount(desc);
+             simplified = s.meshes_simplified > 0
+                              ? FormatSimplify(s, after)
+                              : "nothing to simplify: no mesh has " +
+                                    std::to_string(kMinTrianglesToSimplify) + " triangles";
+             simplify_json = {{"meshes_simplified", s.meshes_simplified},
+                              {"triangles_before", s.meshes_simplified > 0 ? s.triangles_before : after},
+                              {"triangles_after", after}, {"bound_min_mm", s.bound_min_mm},
+                              {"bound_max_mm", s.bound_max_mm}, {"error_mm", s.error_max_mm},
+                              {"seconds", s.seconds}};
+           }
+           if (job.method.auto_resolution) {
+             const RayScene scene(std::move(desc));
+             const Job written = job;
+             const std::optional<AutoResolution> chosen = ResolveAutoResolution(scene, &job);
+             resolution = chosen->Explain(AutoInputOf(written));
+             auto_depth_mm = chosen->depth_mm;
+           }
          }
          // The tables are built only for a job `run` would accept: planning must not allocate
          // what running refuses.
@@ -359,6 +380,7 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
          if (a->json) {
            nlohmann::json j = PlanJson(job, job_plan, refused);
            if (!resolution.empty()) j["auto"] = {{"depth_mm", auto_depth_mm}, {"reasoning", resolution}};
+           if (!simplify_json.is_null()) j["simplify"] = simplify_json;
            if (estimate) {
              nlohmann::json walls = nlohmann::json::array();
              for (const JobEstimate::Nodes& n : estimate->walls) walls.push_back({{"nodes", n.nodes}, {"wall_s", n.wall_s}});
@@ -369,6 +391,7 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
            }
            std::printf("%s\n", j.dump(1).c_str());
          } else {
+           if (!simplified.empty()) std::printf("simplify     %s\n", simplified.c_str());
            for (const std::string& line : resolution) std::printf("auto %s\n", line.c_str());
            std::printf("%s\n", FormatPlan(job, job_plan).c_str());
            if (estimate) std::printf("%s\n", FormatEstimate(job, *estimate).c_str());

@@ -16,7 +16,7 @@ namespace hogel {
   X(directions_margin) X(cone_half_angle_deg) X(lightfield_bytes) X(depth_files) X(depth_bytes) X(pyramid_files) X(pyramid_bytes) X(pyramid_thread_s) X(edge_pixels) X(planes)                  \
   X(ortho_lattice_samples) X(ortho_per_hogel_samples) X(positional_saving)                   \
   X(positional_saving_predicted) X(ortho_tiles) X(ortho_tile_w) X(ortho_tile_h)              \
-  X(ortho_tile_buffer_bytes) X(triangles) X(spheres) X(scene_load_s) X(bvh_build_s) X(render_wall_s)  \
+  X(ortho_tile_buffer_bytes) X(triangles) X(spheres) X(triangles_before_simplify) X(simplify_bound_min_mm) X(simplify_bound_max_mm) X(simplify_error_mm) X(simplify_s) X(scene_load_s) X(bvh_build_s) X(render_wall_s)  \
   X(trace_thread_s) X(resample_thread_s) X(encode_write_thread_s) X(total_wall_s)         \
   X(peak_rss_bytes) X(threads) X(warnings) X(auto_depth_mm) X(resolution)
 

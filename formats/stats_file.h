@@ -10,7 +10,7 @@
 
 namespace hogel {
 
-inline constexpr int kStatsVersion = 6;
+inline constexpr int kStatsVersion = 7;
 inline constexpr const char* kStatsName = "stats.json";
 
 struct RunStats {
@@ -56,6 +56,12 @@ struct RunStats {
   int ortho_tile_w = 0, ortho_tile_h = 0;  // orthogonal: tile size, hogels
   int64_t ortho_tile_buffer_bytes = 0;   // orthogonal: largest light-field tile buffer
   int64_t triangles = 0, spheres = 0;
+  // Mesh simplification (scene.simplify): the triangles before it, the error bounds given to the
+  // meshes it simplified (smallest and largest, mm), the largest error it reached (mm), its time
+  // (part of scene_load_s). All 0 when nothing was simplified.
+  int64_t triangles_before_simplify = 0;
+  double simplify_bound_min_mm = 0, simplify_bound_max_mm = 0, simplify_error_mm = 0;
+  double simplify_s = 0;
   // Seconds. Wall clock for the run's stages; thread time (summed over workers) for the per-hogel
   // stages, whose wall times overlap.
   double scene_load_s = 0;

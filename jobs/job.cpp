@@ -99,6 +99,16 @@ void ReadScene(ConfigTable& t, const std::string& base_dir, SceneSpec* s) {
   s->background = Vec3(t, "background", s->background, 0.0, 1e3);
   s->ambient = t.Number("ambient", s->ambient, 0.0, 1e3);
   s->strict_textures = t.Bool("strict_textures", s->strict_textures);
+  if (t.IsTable("simplify")) {
+    auto simplify = t.Table("simplify");
+    s->simplify_target_error_mm = simplify->Number("target_error_mm", 0.0, 1e-9, kHuge);
+    if (!simplify->Has("target_error_mm")) {
+      simplify->Error("target_error_mm", "is missing; expected the error bound in mm");
+    }
+  } else {
+    s->simplify = t.Enum("simplify", s->simplify);
+  }
+  s->simplify_detail = t.Number("simplify_detail", s->simplify_detail, 1e-3, 1e3);
 }
 
 std::vector<LightSpec> DefaultLights() {

@@ -28,6 +28,16 @@ struct EnumNames<Placement> {
       {{Placement::kNone, "none"}, {Placement::kFit, "fit"}, {Placement::kTransform, "transform"}}};
 };
 
+// Mesh detail (pipeline/mesh_simplify.h): kAuto simplifies each mesh to the error bound the
+// printer cannot resolve at the mesh's depth (SimplifyBoundMm); `simplify = { target_error_mm
+// = X }` gives the bound instead (SceneSpec::simplify_target_error_mm).
+enum class SimplifyMode { kNone, kAuto };
+template <>
+struct EnumNames<SimplifyMode> {
+  static constexpr std::array<std::pair<SimplifyMode, std::string_view>, 2> kNames{
+      {{SimplifyMode::kNone, "none"}, {SimplifyMode::kAuto, "auto"}}};
+};
+
 struct SceneSpec {
   // Exactly one source: a mesh file, a built-in scene, or a list of objects.
   std::string mesh;                      // absolute path of an Assimp-readable file
@@ -44,6 +54,12 @@ struct SceneSpec {
   // A texture that is missing or cannot be decoded: false renders the material's base colour with
   // a warning (in the log, stats and manifest); true refuses the job.
   bool strict_textures = false;
+  SimplifyMode simplify = SimplifyMode::kNone;
+  std::optional<double> simplify_target_error_mm;  // the table form; then `simplify` is unused
+  double simplify_detail = 1.0;  // multiplies the automatic bound (larger: coarser meshes)
+  bool SimplifyRequested() const {
+    return simplify_target_error_mm.has_value() || simplify == SimplifyMode::kAuto;
+  }
   bool operator==(const SceneSpec&) const = default;
 };
 

@@ -50,6 +50,13 @@ toml::table SceneTable(const SceneSpec& s) {
   t.insert("background", Vec(s.background));
   t.insert("ambient", s.ambient);
   t.insert("strict_textures", s.strict_textures);
+  // Written only when not the default, so that jobs without them keep their hash.
+  if (s.simplify_target_error_mm) {
+    t.insert("simplify", toml::table{{"target_error_mm", *s.simplify_target_error_mm}});
+  } else if (s.simplify != SimplifyMode::kNone) {
+    t.insert("simplify", N(s.simplify));
+  }
+  if (s.simplify_detail != 1.0) t.insert("simplify_detail", s.simplify_detail);
   if (!s.objects.empty()) {
     toml::array objects;
     for (const ObjectSpec& o : s.objects) objects.push_back(ObjectTable(o));

@@ -277,6 +277,16 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   Log(o, "scene: " + std::to_string(stats.triangles) + " triangles, " +
              std::to_string(stats.spheres) + " spheres, loaded in " + Fixed(stats.scene_load_s) +
              " s");
+  if (desc.simplify.meshes_simplified > 0) {
+    const SimplifySummary& s = desc.simplify;
+    stats.triangles_before_simplify = s.triangles_before;
+    stats.simplify_bound_min_mm = s.bound_min_mm;
+    stats.simplify_bound_max_mm = s.bound_max_mm;
+    stats.simplify_error_mm = s.error_max_mm;
+    stats.simplify_s = s.seconds;
+    Log(o, "simplified " + std::to_string(s.meshes_simplified) + " meshes: " +
+               FormatSimplify(s, stats.triangles));
+  }
   RayScene scene(std::move(desc));
   stats.bvh_build_s = scene.BuildSeconds();
   Log(o, "BVH built in " + Fixed(stats.bvh_build_s) + " s");

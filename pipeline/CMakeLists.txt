@@ -3,6 +3,8 @@ add_library(hogel_pipeline STATIC
   dpp_table.cpp
   mesh_import.cpp
   mesh_precheck.cpp
+  mesh_simplify.cpp
+  mesh_tools.cpp
   ortho.cpp
   methods.cpp
   procedural.cpp
@@ -18,4 +20,4 @@ add_library(hogel_pipeline STATIC
 set_source_files_properties(ray_scene.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 target_link_libraries(hogel_pipeline
   PUBLIC hogel_common hogel_printers glm::glm
-  PRIVATE hogel_warnings embree assimp::assimp)
+  PRIVATE hogel_warnings embree assimp::assimp meshoptimizer::meshoptimizer)

@@ -53,6 +53,15 @@ struct TextureSource {
   bool found = false;
 };
 
+// What mesh simplification did to a scene (jobs/scene_setup.cpp), for stats and plan.
+struct SimplifySummary {
+  int meshes_simplified = 0;      // meshes it ran on (those large enough)
+  int64_t triangles_before = 0;   // of the whole scene, before
+  double bound_min_mm = 0, bound_max_mm = 0;  // the bounds it was given
+  double error_max_mm = 0;        // the largest error it reached
+  double seconds = 0;
+};
+
 struct SceneDesc {
   std::vector<Mesh> meshes;
   std::vector<Sphere> spheres;
@@ -63,6 +72,7 @@ struct SceneDesc {
   glm::vec3 background{0.0f};          // radiance of lines that meet nothing
   std::vector<TextureSource> texture_sources;  // external texture files, in the order first used
   std::vector<std::string> warnings;           // what the import let pass (a missing texture, ...)
+  SimplifySummary simplify;
 };
 
 struct Bounds {

@@ -6,7 +6,8 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libembree-dev libopenimageio-dev libopenexr-dev libimath-dev libtiff-dev libpng-dev
-  libtbb-dev libglm-dev libassimp-dev libtomlplusplus-dev nlohmann-json3-dev libcli11-dev
+  libtbb-dev libglm-dev libassimp-dev libmeshoptimizer-dev libtomlplusplus-dev nlohmann-json3-dev
+  libcli11-dev
   libxxhash-dev libgtest-dev libbenchmark-dev
   libopenmpi-dev openmpi-bin slurm-wlm munge
   assimp-testmodels openimageio-tools chromium gnuplot-nox

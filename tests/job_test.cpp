@@ -250,6 +250,36 @@ std::string DppJob(const std::string& method_keys) {
   return text;
 }
 
+TEST(Job, SimplifyKeys) {
+  const std::string with = Replace(kJob, "background = [0.0, 0.0, 0.1]", "background = [0.0, 0.0, 0.1]\nsimplify = \"auto\"\nsimplify_detail = 2.0");
+  const Job a = ParseJob(with, "job.toml", "/tmp");
+  EXPECT_EQ(a.scene.simplify, SimplifyMode::kAuto);
+  EXPECT_FALSE(a.scene.simplify_target_error_mm.has_value());
+  EXPECT_EQ(a.scene.simplify_detail, 2.0);
+  EXPECT_TRUE(a.scene.SimplifyRequested());
+  EXPECT_EQ(ParseJob(JobToToml(a), "r.toml", "/"), a);
+  const Job b = ParseJob(Replace(kJob, "background = [0.0, 0.0, 0.1]", "background = [0.0, 0.0, 0.1]\nsimplify = { target_error_mm = 0.05 }"), "job.toml", "/tmp");
+  EXPECT_EQ(*b.scene.simplify_target_error_mm, 0.05);
+  EXPECT_EQ(ParseJob(JobToToml(b), "r.toml", "/"), b);
+  // The default, written or not, keeps the hash of a job that never heard of it; the others
+  // change it.
+  const Job none = ParseJob(Replace(kJob, "background = [0.0, 0.0, 0.1]", "background = [0.0, 0.0, 0.1]\nsimplify = \"none\""), "job.toml", "/tmp");
+  const Job plain = ParseJob(kJob, "job.toml", "/tmp");
+  EXPECT_FALSE(plain.scene.SimplifyRequested());
+  EXPECT_EQ(JobHash(none, {}), JobHash(plain, {}));
+  EXPECT_NE(JobHash(a, {}), JobHash(plain, {}));
+  EXPECT_NE(JobHash(b, {}), JobHash(plain, {}));
+  EXPECT_NE(JobHash(a, {}), JobHash(b, {}));
+  ExpectRejected(Replace(kJob, "background = [0.0, 0.0, 0.1]", "background = [0.0, 0.0, 0.1]\nsimplify = \"sometimes\""),
+                 "simplify", "scene.simplify", "\"auto\"");
+  ExpectRejected(Replace(kJob, "background = [0.0, 0.0, 0.1]", "background = [0.0, 0.0, 0.1]\nsimplify = { }"),
+                 "simplify", "target_error_mm", "is missing");
+  ExpectRejected(Replace(kJob, "background = [0.0, 0.0, 0.1]", "background = [0.0, 0.0, 0.1]\nsimplify = { target_error_mm = -1.0 }"),
+                 "simplify", "target_error_mm");
+  ExpectRejected(Replace(kJob, "background = [0.0, 0.0, 0.1]", "background = [0.0, 0.0, 0.1]\nsimplify_detail = 0.0"),
+                 "simplify_detail", "scene.simplify_detail");
+}
+
 TEST(Job, DppKeys) {
   Job job = ParseJob(DppJob("level = 4\nselection = \"cone\"\ncone_half_angle_deg = 60.0\n"
                             "kernel = \"constant\"\nkeep_lightfield = true\nsupersample = 2\n"),

@@ -1,0 +1,19 @@
+// Mesh utilities for making test and benchmark meshes: midpoint subdivision and a binary PLY
+// writer that Assimp reads back (positions, normals, UVs).
+#pragma once
+
+#include <string>
+
+#include "pipeline/scene.h"
+
+namespace hogel {
+
+// Each triangle into four through its edge midpoints (shared between neighbours, so a closed
+// mesh stays closed); normals (renormalised) and UVs interpolated. The surface is unchanged.
+Mesh Subdivided(const Mesh& mesh);
+
+// Writes `mesh` as binary little-endian PLY (float x y z [nx ny nz] [u v]; int vertex indices).
+// Throws RuntimeError when the file cannot be written.
+void WritePly(const Mesh& mesh, const std::string& path);
+
+}  // namespace hogel
