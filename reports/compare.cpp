@@ -73,10 +73,9 @@ std::vector<glm::dvec3> ProbeEyes(const PrintedHologram& h) {
   return eyes;
 }
 
-std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const Job& job,
-                                                                         const std::vector<double>& details) {
+std::vector<CompareConfig> CompareConfigurations(const Job& job, const std::vector<double>& details) {
   const int w = job.printer.slm_width_px, h = job.printer.slm_height_px;
-  std::vector<std::pair<std::string, MethodOptions>> out;
+  std::vector<CompareConfig> out;
   auto two = [&](int div, Filter filter, Planes planes) {
     MethodOptions m;
     m.name = MethodKind::kTwoPlane;
@@ -84,8 +83,9 @@ std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const J
     m.window_y = std::max(1, h / div);
     m.filter = filter;
     m.planes = planes;
-    out.emplace_back("2pp-" + std::to_string(m.window_x) + "x" + std::to_string(m.window_y) + "-" +
-                         NameOf(filter) + (planes == Planes::kOrthogonal ? "-ortho" : ""), m);
+    out.push_back({"2pp-" + std::to_string(m.window_x) + "x" + std::to_string(m.window_y) + "-" +
+                       NameOf(filter) + (planes == Planes::kOrthogonal ? "-ortho" : ""),
+                   m, std::nullopt});
   };
   auto dpp = [&](int div, DppKernel kernel, Planes planes) {
     MethodOptions m;
@@ -94,8 +94,9 @@ std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const J
     m.match_2pp_y = std::max(1, h / div);
     m.kernel = kernel;
     m.planes = planes;
-    out.emplace_back("dpp-match" + std::to_string(m.match_2pp_x) + "x" + std::to_string(m.match_2pp_y) +
-                         "-" + NameOf(kernel) + (planes == Planes::kOrthogonal ? "-ortho" : ""), m);
+    out.push_back({"dpp-match" + std::to_string(m.match_2pp_x) + "x" + std::to_string(m.match_2pp_y) +
+                       "-" + NameOf(kernel) + (planes == Planes::kOrthogonal ? "-ortho" : ""),
+                   m, std::nullopt});
   };
   for (int div : {8, 4, 2}) two(div, Filter::kLanczos3, Planes::kPerHogel);
   two(4, Filter::kBilinear, Planes::kPerHogel);
@@ -116,15 +117,27 @@ std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const J
     m.detail = detail;
     m.filter = filter;
     m.kernel = kernel;
-    out.emplace_back(std::string(NameOf(name)) + "-auto-detail" + ShortNumber(detail) + "-" +
-                         (name == MethodKind::kDpp ? NameOf(kernel) : NameOf(filter)),
-                     m);
+    out.push_back({std::string(NameOf(name)) + "-auto-detail" + ShortNumber(detail) + "-" +
+                       (name == MethodKind::kDpp ? NameOf(kernel) : NameOf(filter)),
+                   m, std::nullopt});
   };
   const std::vector<double> auto_details =
       details.empty() ? std::vector<double>{kDefaultDetail, 0.5 * kDefaultDetail, 2 * kDefaultDetail} : details;
   for (double detail : auto_details) automatic(MethodKind::kTwoPlane, detail, Filter::kLanczos3, DppKernel::kLinear);
   automatic(MethodKind::kTwoPlane, 0.5 * kDefaultDetail, Filter::kDepth, DppKernel::kLinear);
   automatic(MethodKind::kDpp, kDefaultDetail, Filter::kLanczos3, DppKernel::kLinear);
+  if (!job.scene.mesh.empty()) {
+    // The 2PP W/4 Lanczos-3 configuration on a simplified mesh.
+    const auto base = std::find_if(out.begin(), out.end(), [&](const CompareConfig& c) {
+      return c.method.name == MethodKind::kTwoPlane && c.method.filter == Filter::kLanczos3 &&
+             c.method.planes == Planes::kPerHogel && !c.method.auto_resolution &&
+             c.method.window_x == std::max(1, w / 4);
+    });
+    const CompareConfig quarter = *base;
+    for (double detail : {1.0, 0.25}) {
+      out.push_back({quarter.name + "-simplify-detail" + ShortNumber(detail), quarter.method, detail});
+    }
+  }
   return out;
 }
 
@@ -163,7 +176,12 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
                                const std::vector<double>& details) {
   fs::create_directories(dir);
   CompareReport report;
-  Job reference_job = job;
+  // Ground truth, the reference and every configuration but the simplified ones see the full mesh.
+  Job full = job;
+  full.scene.simplify = SimplifyMode::kNone;
+  full.scene.simplify_target_error_mm.reset();
+  full.scene.simplify_detail = 1.0;
+  Job reference_job = full;
   reference_job.method = MethodOptions{};
   reference_job.method.name = MethodKind::kDirect;
   const std::string ref_dir = (fs::path(dir) / "runs" / "direct").string();
@@ -173,7 +191,7 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
   report.eyes = ProbeEyes(reference);
   ViewOptions vo;
   vo.subsamples = report.subsamples = kDefaultSubsamples;
-  const RayScene scene(BuildScene(job));
+  const RayScene scene(BuildScene(full));
   const std::vector<ImageF> truths =
       GroundTruthViews(scene, reference.Grid(), reference.CanonicalWindow(), report.eyes, vo);
   const PrinterFloor floor =
@@ -220,13 +238,19 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
     row.hogel_psnr_db /= double(probes.size());
   };
   std::vector<CompareRow>& rows = report.rows;
-  for (const auto& [name, method] : CompareConfigurations(job, details)) {
-    Job j = job;
-    j.method = method;
+  for (const CompareConfig& config : CompareConfigurations(full, details)) {
+    Job j = full;
+    j.method = config.method;
+    if (config.simplify_detail) {
+      j.scene.simplify = SimplifyMode::kAuto;
+      j.scene.simplify_detail = *config.simplify_detail;
+    }
+    const std::string& name = config.name;
     const std::string out = (fs::path(dir) / "runs" / name).string();
     CompareRow row;
     row.name = name;
-    row.method = method;
+    row.method = config.method;
+    row.simplify_detail = config.simplify_detail;
     try {
       row.stats = RunOrReuse(j, out, show_progress);
     } catch (const InputError& e) {
@@ -283,19 +307,25 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
     }
     for (MethodKind family : {MethodKind::kDirect, MethodKind::kTwoPlane, MethodKind::kDpp}) {
       for (Planes planes : {Planes::kPerHogel, Planes::kOrthogonal}) {
-        Series s{NameOf(family) + (planes == Planes::kOrthogonal ? " orthogonal planes" : ""), {}, {},
-                 bars ? "pt 7 ps 1.3" : "points pt 7 ps 1.3"};
-        for (const CompareRow& r : rows) {
-          if (r.method.name != family || r.method.planes != planes) continue;
-          s.x.push_back(cost(r));
-          s.y.push_back(value(r));
-          if (bars) {
-            const Spread& spread = what == Measure::kOverFloor ? r.over_floor_db : r.psnr;
-            s.low.push_back(spread.min);
-            s.high.push_back(spread.max);
+        for (bool simplified : {false, true}) {
+          Series s{NameOf(family) + (planes == Planes::kOrthogonal ? " orthogonal planes" : "") +
+                       (simplified ? ", mesh simplified" : ""),
+                   {}, {}, bars ? "pt 7 ps 1.3" : "points pt 7 ps 1.3"};
+          for (const CompareRow& r : rows) {
+            if (r.method.name != family || r.method.planes != planes ||
+                r.simplify_detail.has_value() != simplified) {
+              continue;
+            }
+            s.x.push_back(cost(r));
+            s.y.push_back(value(r));
+            if (bars) {
+              const Spread& spread = what == Measure::kOverFloor ? r.over_floor_db : r.psnr;
+              s.low.push_back(spread.min);
+              s.high.push_back(spread.max);
+            }
           }
+          if (!s.x.empty()) c.series.push_back(s);
         }
-        if (!s.x.empty()) c.series.push_back(s);
       }
     }
     if (what == Measure::kHogelPsnr) return RenderChart(dir, c);
@@ -337,6 +367,8 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
                      Fmt(r.hogel_psnr_db, 2), r.pareto ? "yes" : ""});
     configurations.push_back(
         {{"name", r.name}, {"method", NameOf(r.method.name)}, {"planes", NameOf(r.method.planes)},
+         {"simplify_detail", r.simplify_detail ? nlohmann::json(*r.simplify_detail) : nlohmann::json()},
+         {"triangles", r.stats.triangles},
          {"samples", r.samples}, {"samples_traced", r.stats.samples_traced},
          {"total_wall_s", r.stats.total_wall_s}, {"bytes_on_disk", r.stats.bytes_on_disk},
          {"bytes_uncompressed", r.stats.bytes_uncompressed}, {"job_hash", r.stats.job_hash},
@@ -417,6 +449,7 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
   // The seed's chapter-6 comparison: 2PP at W/4 against DPP at the level matched to it.
   const CompareRow *a = nullptr, *b = nullptr;
   for (const CompareRow& r : rows) {
+    if (r.simplify_detail) continue;
     const MethodOptions& m = r.method;
     const int quarter = std::max(1, job.printer.slm_width_px / 4);
     if (m.name == MethodKind::kTwoPlane && m.planes == Planes::kPerHogel &&

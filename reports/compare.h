@@ -16,6 +16,7 @@
 // (9 probe hogels) is the second measure.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,7 @@ struct CompareRow {
   double hogel_psnr_db = 0;  // probe hogel images against the direct run's
   int64_t samples = 0;  // lines set up (traced + culled), or lattice samples for orthogonal planes
   bool pareto = false;  // no other configuration is as close to the floor and cheaper in samples
+  std::optional<double> simplify_detail;  // the configuration simplified the mesh
 };
 
 struct CompareReport {
@@ -73,11 +75,18 @@ std::vector<glm::dvec3> ProbeEyes(const PrintedHologram& hologram);
 // (bilinear, nearest); DPP matched to the same three windows (linear) and W/4 (constant);
 // orthogonal planes for 2PP and DPP at W/4; depth-corrected 2PP at W/8 and W/4 and DPP matched to
 // W/8; window = "auto" (Lanczos-3) at the default detail, half and twice it, and with the depth
-// filter at half the default detail; DPP level = "auto" (linear).
+// filter at half the default detail; DPP level = "auto" (linear). For a mesh scene, 2PP at W/4
+// (Lanczos-3) again with scene.simplify = "auto" at detail 1 and 0.25. Every other configuration,
+// the reference and the ground truth use the full mesh, whatever the job says.
 // `details`: the detail factors of the auto configurations (empty: kDefaultDetail, half and
 // twice it).
-std::vector<std::pair<std::string, MethodOptions>> CompareConfigurations(const Job& job,
-                                                                         const std::vector<double>& details = {});
+// One configuration: a method, and for mesh scenes optionally scene.simplify = "auto" at a detail.
+struct CompareConfig {
+  std::string name;
+  MethodOptions method;
+  std::optional<double> simplify_detail;  // set: the mesh simplified (jobs/scene_setup.h)
+};
+std::vector<CompareConfig> CompareConfigurations(const Job& job, const std::vector<double>& details = {});
 
 // Runs (or reuses, when a finished run of the same job hash is there) every configuration and
 // the reference into dir/runs/NAME, measures, and writes dir/index.html with CSV/JSON/SVG.

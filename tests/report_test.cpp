@@ -209,6 +209,19 @@ TEST(Report, CompareNumbersAreTheStatsFiles) {
     pareto += r["pareto"].get<bool>();
   }
   EXPECT_GE(pareto, 1);
+  // A mesh scene: the simplified configurations ran on fewer triangles (the duck has 4212, one
+  // mesh, so it is simplified), every other one on the full mesh.
+  int simplified = 0;
+  for (const auto& r : j) {
+    if (r["simplify_detail"].is_null()) {
+      EXPECT_EQ(r["triangles"].get<int64_t>(), 4212) << r["name"];
+    } else {
+      ++simplified;
+      EXPECT_LT(r["triangles"].get<int64_t>(), 4212) << r["name"];
+      EXPECT_NE(r["name"].get<std::string>().find("-simplify-"), std::string::npos);
+    }
+  }
+  EXPECT_EQ(simplified, 2);
   // The direct run is an ideal print up to its files' quantisation and one line per pixel: at
   // the floor within the stated margin; the coarsest 2PP window is farther from it.
   EXPECT_LT(rows.back().floor_gap_db, kNearFloorDb);
