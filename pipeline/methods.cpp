@@ -68,7 +68,7 @@ class TwoPlaneMethod : public Method {
  public:
   TwoPlaneMethod(const RayScene& scene, const Window& printer, const MethodOptions& o)
       : tracer_(scene, TracedWindow(printer, o), o.supersample),
-        printer_tracer_(scene, printer, o.supersample),
+        printer_tracer_(scene, printer, o.supersample, /*max_table_lines=*/0),  // RenderPixels only
         table_watch_(),
         resampler_(o.window_x + 2 * TwoPlaneMargin(o), o.window_y + 2 * TwoPlaneMargin(o), printer.width,
                    printer.height, o.filter, TwoPlaneMargin(o)),
@@ -142,7 +142,8 @@ class DppMethod : public Method {
   DppMethod(const RayScene& scene, const Window& printer, const MethodOptions& o,
             int frequency, SampleSink* keep, TableCache* cache)
       : scene_(scene), printer_(printer), supersample_(std::max(1, o.supersample)), keep_(keep),
-        corrected_(o.kernel == DppKernel::kDepth), printer_tracer_(scene, printer, o.supersample),
+        corrected_(o.kernel == DppKernel::kDepth),
+        printer_tracer_(scene, printer, o.supersample, /*max_table_lines=*/0),  // RenderPixels only
         scratch_(MaxWorkerSlots()) {
     Stopwatch watch;
     const DirectionSet set = DirectionSet::AtFrequency(frequency);

@@ -87,8 +87,9 @@ class WindowTracer {
   // Above this many lines per hogel, Render computes each packet's directions as it goes
   // instead of reading them from a table made once (12 bytes a line: 48 MB).
   static constexpr int64_t kMaxTableLines = int64_t(1) << 22;
-  // `supersample` >= 1 directions per pixel axis. `max_table_lines` is for tests that compare
-  // the two ways of getting the directions (they give the same floats).
+  // `supersample` >= 1 directions per pixel axis. `max_table_lines` 0: no table, for a tracer
+  // used only through RenderPixels, and for tests that compare the two ways of getting the
+  // directions (they give the same floats).
   WindowTracer(const RayScene& scene, const Window& window, int supersample,
                int64_t max_table_lines = kMaxTableLines);
 
