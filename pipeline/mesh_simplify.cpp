@@ -24,6 +24,7 @@ SimplifyResult SimplifyMesh(double bound_mm, Mesh* mesh) {
                                         positions, vertex_count, sizeof(glm::vec3), 0,
                                         float(kQuadricShare * bound_mm / scale), 0,
                                         &relative_error);
+  if (count == 0) return r;  // nothing would be left: keep the mesh as it is
   kept.resize(count);
   // Keep only the vertices the kept triangles use, numbered in first-use order.
   constexpr uint32_t kUnused = std::numeric_limits<uint32_t>::max();
