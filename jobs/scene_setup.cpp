@@ -61,7 +61,7 @@ void SimplifyScene(const Job& job, SceneDesc* scene) {
 
 }  // namespace
 
-SceneDesc BuildScene(const Job& job) {
+SceneDesc BuildScene(const Job& job, bool simplify) {
   const SceneSpec& spec = job.scene;
   SceneDesc scene;
   std::string source = "scene";
@@ -97,13 +97,13 @@ SceneDesc BuildScene(const Job& job) {
   // Placement must not have produced non-finite data, nor coordinates beyond what the tracer's
   // floats can hold with room to spare.
   ValidateScene(scene, source, kMaxSceneCoordinateMm);
-  SimplifyScene(job, &scene);
+  if (simplify) SimplifyScene(job, &scene);
   return scene;
 }
 
 std::string JobHashWithScene(const Job& job) {
   return JobHash(job, job.scene.mesh.empty() ? std::vector<TextureSource>{}
-                                             : BuildScene(job).texture_sources);
+                                             : BuildScene(job, /*simplify=*/false).texture_sources);
 }
 
 }  // namespace hogel

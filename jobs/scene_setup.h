@@ -8,7 +8,8 @@ namespace hogel {
 
 // Imports or builds the scene, places it in the hologram frame and adds lights and background.
 // Throws InputError for a missing, corrupt, empty or non-finite scene.
-SceneDesc BuildScene(const Job& job);
+// `simplify` false skips scene.simplify (for callers that only need what the import found).
+SceneDesc BuildScene(const Job& job, bool simplify = true);
 // scene.simplify = "auto": the error bound (mm) for a mesh whose box (hologram mm) is `box`:
 // detail × max(pitch / 2, Δθ × depth). Δθ is the printer's angular pixel spacing at the window
 // centre on its finer axis (min over x, y of 2·tan(fov / 2) / pixels, radians); depth is the
