@@ -303,11 +303,16 @@ TEST(Shards, PlanEstimatesFromARenderedSample) {
   EXPECT_EQ(temp_folders(), before);
   EXPECT_FALSE(fs::exists(out)) << "an estimate writes nothing into the job's folder";
   EXPECT_EQ(e.sample_hogels, 9);
-  EXPECT_GT(e.per_hogel_s, 0);
+  EXPECT_GT(e.per_hogel_s, 0);  // the sample rendered: no claim about how fast
   EXPECT_GT(e.free_bytes, 0);
+  // The walls follow the stated rule (fixed + hogels x per hogel / nodes) for each node count,
+  // whatever this machine's speed: so more nodes never take longer.
   ASSERT_EQ(e.walls.size(), 3u);
-  EXPECT_GT(e.walls[0].wall_s, e.walls[1].wall_s);
-  EXPECT_GT(e.walls[1].wall_s, e.walls[2].wall_s);
+  const int64_t hogels = int64_t(job.hogels_x) * job.hogels_y;
+  for (size_t i = 0; i < e.walls.size(); ++i) {
+    EXPECT_EQ(e.walls[i].nodes, std::vector<int>({1, 2, 8})[i]);
+    EXPECT_DOUBLE_EQ(e.walls[i].wall_s, e.fixed_s + double(hogels) * e.per_hogel_s / e.walls[i].nodes);
+  }
   const RunStats real = RunShard(JobText(out), dir.Path(), std::nullopt);
   const int64_t bytes = real.bytes_on_disk + real.depth_bytes + real.pyramid_bytes + real.lightfield_bytes;
   EXPECT_GT(e.output_bytes, bytes / 2);
