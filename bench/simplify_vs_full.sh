@@ -61,10 +61,9 @@ if [ -n "$report" ]; then
   python3 - "$report/compare.json" <<'PY'
 import json, sys
 rows = {r["name"]: r for r in json.load(open(sys.argv[1]))["configurations"]}
-full = next(r for n, r in rows.items() if n.startswith("2pp-") and n.endswith("-lanczos3") and "auto" not in n
-            and n.split("-")[1] == next(k for k in rows if k.endswith("-simplify-detail1")).split("-")[1])
 for n, r in rows.items():
     if "-simplify-" in n:
+        full = rows[n.split("-simplify-")[0]]  # the same configuration on the full mesh
         print("%s: %d triangles, view PSNR %.2f dB (full mesh %.2f dB: %+.2f dB), over the floor %.2f dB (full %.2f dB)"
               % (n, r["triangles"], r["view_psnr_db"], full["view_psnr_db"], r["view_psnr_db"] - full["view_psnr_db"],
                  r["over_floor_db"], full["over_floor_db"]))

@@ -354,7 +354,7 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
                               : "nothing to simplify: no mesh has " +
                                     std::to_string(kMinTrianglesToSimplify) + " triangles";
              simplify_json = {{"meshes_simplified", s.meshes_simplified},
-                              {"triangles_before", s.meshes_simplified > 0 ? s.triangles_before : after},
+                              {"triangles_before", s.triangles_before},
                               {"triangles_after", after}, {"bound_min_mm", s.bound_min_mm},
                               {"bound_max_mm", s.bound_max_mm}, {"error_mm", s.error_max_mm},
                               {"seconds", s.seconds}};

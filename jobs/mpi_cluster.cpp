@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cstdio>
 #include <cstdlib>
 #include <deque>
 #include <mutex>
@@ -90,6 +91,7 @@ class MpiCluster : public Cluster {
       return {};
     }
     dispatcher_.join();
+    if (!dispatch_error_.empty()) throw RuntimeError(dispatch_error_);
     // The dispatcher stops early only when the run was interrupted (mpirun stops every rank once
     // one dies): the rows it had handed out may not be finished, so no manifest may be written.
     if (int(reports_.size()) != size_ - 1) {
@@ -111,8 +113,20 @@ class MpiCluster : public Cluster {
   }
 
   // Rank 0's second thread: answers requests until every other rank has sent its stats. It polls
-  // (a blocking receive spins a core that rank 0's own rendering needs).
+  // (a blocking receive spins a core that rank 0's own rendering needs). A message it cannot read
+  // (or a journal it cannot write) stops the run: rank 0 stops taking rows, and Finish throws.
   void Dispatch() {
+    try {
+      Serve();
+    } catch (const std::exception& e) {
+      dispatch_error_ = std::string("MPI: rank 0 stopped handing out rows: ") + e.what();
+      // Said here: the run then ends as an interrupted one, whose message does not know why.
+      std::fprintf(stderr, "hogel: error: %s\n", dispatch_error_.c_str());
+      progress_->Cancel();
+    }
+  }
+
+  void Serve() {
     int running = size_ - 1;
     const GridBounds any = kAnyGrid;
     while (running > 0 && !progress_->Cancelled()) {
@@ -152,6 +166,7 @@ class MpiCluster : public Cluster {
   Progress* progress_ = nullptr;
   std::thread dispatcher_;
   std::vector<RunStats> reports_;
+  std::string dispatch_error_;  // set by the dispatcher thread, read after joining it
 };
 
 }  // namespace

@@ -1,8 +1,6 @@
 // `hogel plan`: what a job would produce — hogels, samples, bytes, memory, and for DPP and
 // orthogonal planes the counts against the seed's tables — without rendering.
 #include <cmath>
-#include <sys/statvfs.h>
-
 #include <cerrno>
 #include <cstdio>
 #include <cstring>

@@ -484,8 +484,6 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   if (job.method.planes == Planes::kOrthogonal) {
     stats.positional_saving = MeasuredPositionalSaving(stats.ortho_lattice_samples, stats.ortho_per_hogel_samples);
     stats.positional_saving_predicted = PredictedPositionalSaving(WindowDirections(printer));
-  }
-  if (job.method.planes == Planes::kOrthogonal) {
     char buf[256];
     std::snprintf(buf, sizeof buf,
                   "orthogonal planes: %lld lattice samples against %lld per hogel: saving %.1f%% "
@@ -545,11 +543,11 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
     RemoveShardLists(dir);  // a resumed whole run took in what they listed
   }
 
+  // An MPI run's stats are the job's totals (counts and thread times summed, walls the largest),
+  // each rank's own below.
+  if (o.cluster) stats = SumRunStats(ranks);
   nlohmann::json stats_json = StatsToJson(stats);
   if (o.cluster) {
-    // The job's totals (counts and thread times summed, walls the largest), each rank's own below.
-    stats = SumRunStats(ranks);
-    stats_json = StatsToJson(stats);
     stats_json["ranks"] = nlohmann::json::array();
     for (const RunStats& r : ranks) stats_json["ranks"].push_back(StatsToJson(r));
   }

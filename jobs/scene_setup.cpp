@@ -44,13 +44,13 @@ void SimplifyScene(const Job& job, SceneDesc* scene) {
   SimplifySummary& sum = scene->simplify;
   sum.triangles_before = TriangleCount(*scene);
   for (Mesh& mesh : scene->meshes) {
-    if (int64_t(mesh.indices.size() / 3) < kMinTrianglesToSimplify) continue;
     Bounds box;
     for (const glm::vec3& p : mesh.positions) box.Extend(glm::dvec3(p));
     const double bound = spec.simplify_target_error_mm
                              ? *spec.simplify_target_error_mm
                              : SimplifyBoundMm(job.printer, box, spec.simplify_detail);
     const SimplifyResult r = SimplifyMesh(bound, &mesh);
+    if (!r.simplified) continue;  // too small to be worth it (SimplifyMesh's rule)
     sum.bound_min_mm = sum.meshes_simplified == 0 ? bound : std::min(sum.bound_min_mm, bound);
     sum.bound_max_mm = std::max(sum.bound_max_mm, bound);
     sum.error_max_mm = std::max(sum.error_max_mm, r.error_mm);

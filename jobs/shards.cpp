@@ -140,7 +140,7 @@ RunStats SumRunStats(const std::vector<RunStats>& runs) {
       HOGEL_SUM(lightfield_bytes) HOGEL_SUM(depth_files) HOGEL_SUM(depth_bytes) HOGEL_SUM(pyramid_files)
       HOGEL_SUM(pyramid_bytes) HOGEL_SUM(pyramid_thread_s) HOGEL_SUM(edge_pixels)
       HOGEL_SUM(ortho_lattice_samples) HOGEL_SUM(ortho_per_hogel_samples) HOGEL_SUM(ortho_tiles)
-      HOGEL_SUM(scene_load_s) HOGEL_SUM(bvh_build_s) HOGEL_SUM(table_build_s) HOGEL_SUM(trace_thread_s)
+      HOGEL_SUM(scene_load_s) HOGEL_SUM(simplify_s) HOGEL_SUM(bvh_build_s) HOGEL_SUM(table_build_s) HOGEL_SUM(trace_thread_s)
       HOGEL_SUM(resample_thread_s) HOGEL_SUM(encode_write_thread_s)
 #undef HOGEL_SUM
       total.render_wall_s = std::max(total.render_wall_s, s.render_wall_s);

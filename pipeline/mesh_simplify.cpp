@@ -44,6 +44,7 @@ SimplifyResult SimplifyMesh(double bound_mm, Mesh* mesh) {
   mesh->normals = std::move(normals_out);
   mesh->uvs = std::move(uvs_out);
   mesh->indices = std::move(kept);
+  r.simplified = true;
   r.triangles_after = int64_t(mesh->indices.size() / 3);
   r.error_mm = double(relative_error) * scale;
   return r;

@@ -19,6 +19,7 @@ inline constexpr int64_t kMinTrianglesToSimplify = 4096;
 inline constexpr double kQuadricShare = 0.35;
 
 struct SimplifyResult {
+  bool simplified = false;  // the simplifier ran (false: the mesh was left as it was)
   int64_t triangles_before = 0, triangles_after = 0;
   double error_mm = 0;  // the simplifier's own measure of the error it reached, in mm
 };

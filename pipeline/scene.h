@@ -55,7 +55,7 @@ struct TextureSource {
 
 // What mesh simplification did to a scene (jobs/scene_setup.cpp), for stats and plan.
 struct SimplifySummary {
-  int meshes_simplified = 0;      // meshes it ran on (those large enough)
+  int meshes_simplified = 0;      // meshes it ran on (SimplifyResult::simplified)
   int64_t triangles_before = 0;   // of the whole scene, before
   double bound_min_mm = 0, bound_max_mm = 0;  // the bounds it was given
   double error_max_mm = 0;        // the largest error it reached

@@ -105,6 +105,7 @@ TEST(Simplify, SphereWithinItsBound) {
     const SimplifyResult r = SimplifyMesh(bound, &mesh);
     std::printf("bound %.3g mm: %lld -> %lld triangles, reached %.4g mm\n", bound,
                 (long long)r.triangles_before, (long long)r.triangles_after, r.error_mm);
+    EXPECT_TRUE(r.simplified);
     EXPECT_EQ(r.triangles_before, 327680);
     EXPECT_LT(r.triangles_after, r.triangles_before / 10) << bound;
     EXPECT_LE(r.error_mm, bound * 1.0001);
@@ -161,6 +162,7 @@ TEST(Simplify, SmallMeshesAreLeftAlone) {
   Mesh mesh = Icosphere({0, 0, -20}, 8, 2);  // 320 triangles
   const Mesh before = mesh;
   const SimplifyResult r = SimplifyMesh(1.0, &mesh);
+  EXPECT_FALSE(r.simplified);
   EXPECT_EQ(r.triangles_after, 320);
   EXPECT_EQ(mesh.indices, before.indices);
   EXPECT_EQ(mesh.positions, before.positions);
@@ -268,11 +270,12 @@ TEST(Simplify, AJobSimplifiesItsMesh) {
   EXPECT_DOUBLE_EQ(simplified.simplify_bound_max_mm, 1.0);
   EXPECT_GT(simplified.simplify_error_mm, 0.0);
   EXPECT_LE(simplified.simplify_error_mm, 1.0);
-  EXPECT_GT(simplified.simplify_s, 0.0);
+  // Its time is part of the scene's load time; a run that simplified nothing records none.
+  EXPECT_LE(simplified.simplify_s, simplified.scene_load_s);
+  EXPECT_EQ(full.simplify_s, 0.0);
   EXPECT_NE(full.job_hash, simplified.job_hash);
-  std::printf("auto: %lld -> %lld triangles, BVH %.3f s -> %.3f s, simplification %.3f s\n",
-              (long long)simplified.triangles_before_simplify, (long long)simplified.triangles,
-              full.bvh_build_s, simplified.bvh_build_s, simplified.simplify_s);
+  std::printf("auto: %lld -> %lld triangles\n", (long long)simplified.triangles_before_simplify,
+              (long long)simplified.triangles);
 }
 
 }  // namespace
