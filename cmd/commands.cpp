@@ -171,6 +171,13 @@ nlohmann::json PlanJson(const Job& job, const JobPlan& plan, const std::string& 
                 {"table_seconds", d.table_seconds},
                 {"table_source", NameOf(d.table_cached ? TableSource::kCache : TableSource::kBuilt)},
                 {"table_file", d.table_file}};
+    if (job.method.adaptive.Enabled()) {
+      j["adaptive"] = {{"min_level", job.method.adaptive.CoarseLevel()},
+                       {"max_level", job.method.adaptive.max_level},
+                       {"tolerance", job.method.adaptive.tolerance},
+                       {"coarse_samples", d.adaptive_coarse},
+                       {"max_samples", d.directions}};
+    }
   }
   if (plan.ortho) {
     const JobPlan::Ortho& o = *plan.ortho;

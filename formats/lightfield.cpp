@@ -1,5 +1,6 @@
 #include "formats/lightfield.h"
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 #include <fstream>
@@ -41,15 +42,31 @@ std::string EncodeDirectionTable(const DirectionTable& t, uint64_t* checksum) {
 }
 
 std::string EncodeHogelSamples(const HogelSamples& s) {
+  const bool leaves = !s.leaf_starts.empty();
   std::string out(kSampMagic, 8);
-  PutBinary(&out, kSampleFileVersion);
+  PutBinary(&out, leaves ? kLeafSampleFileVersion : kSampleFileVersion);
   PutBinary(&out, uint32_t(3));
   PutBinary(&out, int32_t(s.col));
   PutBinary(&out, int32_t(s.row));
-  PutBinary(&out, uint64_t(s.rgb.size() / 3));
+  PutBinary(&out, uint64_t(leaves ? s.directions : s.rgb.size() / 3));
   PutBinary(&out, s.table_checksum);
+  if (leaves) {
+    PutBinary(&out, uint64_t(s.leaf_starts.size()));
+    out.append(reinterpret_cast<const char*>(s.leaf_starts.data()), s.leaf_starts.size() * sizeof(uint32_t));
+    out.append(reinterpret_cast<const char*>(s.leaf_levels.data()), s.leaf_levels.size());
+  }
   out.append(reinterpret_cast<const char*>(s.rgb.data()), s.rgb.size() * sizeof(float));
   AppendChecksum(&out);
+  return out;
+}
+
+std::vector<float> HogelSamples::PerDirection() const {
+  if (leaf_starts.empty()) return rgb;
+  std::vector<float> out(size_t(directions) * 3);
+  for (size_t i = 0; i < leaf_starts.size(); ++i) {
+    const size_t end = i + 1 < leaf_starts.size() ? leaf_starts[i + 1] : size_t(directions);
+    for (size_t d = leaf_starts[i]; d < end; ++d) std::copy_n(&rgb[i * 3], 3, &out[d * 3]);
+  }
   return out;
 }
 
@@ -91,7 +108,7 @@ DirectionTable DecodeDirectionTable(std::string bytes, const std::string& path, 
 
 HogelSamples DecodeHogelSamples(std::string bytes, const std::string& path) {
   BinaryReader r(path, bytes);
-  r.CheckMagic(kSampMagic, "light-field sample", kSampleFileVersion);
+  const uint32_t version = r.CheckMagic(kSampMagic, "light-field sample", kLeafSampleFileVersion);
   HogelSamples s;
   uint32_t channels = r.Get<uint32_t>("the channel count");
   if (channels != 3) r.Fail("has " + std::to_string(channels) + " channels; expected 3");
@@ -100,9 +117,35 @@ HogelSamples DecodeHogelSamples(std::string bytes, const std::string& path) {
   uint64_t count = r.Get<uint64_t>("the count");
   s.table_checksum = r.Get<uint64_t>("the table checksum");
   if (count > (uint64_t(20) << 18)) r.Fail("count " + std::to_string(count) + " is impossible");
-  r.CheckPayloadAndChecksum(count * 3 * sizeof(float));
-  s.rgb.resize(count * 3);
-  std::memcpy(s.rgb.data(), r.Bytes().data() + r.Pos(), s.rgb.size() * sizeof(float));
+  uint64_t values = count;
+  if (version == kLeafSampleFileVersion) {
+    s.directions = count;
+    values = r.Get<uint64_t>("the leaf count");
+    if (values < 1 || values > count) {
+      r.Fail("holds " + std::to_string(values) + " leaves for " + std::to_string(count) +
+             " directions; expected 1.." + std::to_string(count));
+    }
+    r.CheckPayloadAndChecksum(values * (4 + 1 + 3 * sizeof(float)));
+    r.GetArray(values, "the leaf starts", &s.leaf_starts);
+    r.GetArray(values, "the leaf levels", &s.leaf_levels);
+    for (size_t i = 0; i < s.leaf_starts.size(); ++i) {
+      if (i == 0 ? s.leaf_starts[0] != 0 : s.leaf_starts[i] <= s.leaf_starts[i - 1]) {
+        r.Fail("leaf " + std::to_string(i) + " starts at direction " + std::to_string(s.leaf_starts[i]) +
+               "; expected 0 for the first and increasing starts");
+      }
+      if (s.leaf_starts[i] >= count) {
+        r.Fail("leaf " + std::to_string(i) + " starts at direction " + std::to_string(s.leaf_starts[i]) +
+               ", past the " + std::to_string(count) + " directions");
+      }
+      if (s.leaf_levels[i] > kMaxDppLevel) {
+        r.Fail("leaf " + std::to_string(i) + " has level " + std::to_string(s.leaf_levels[i]) +
+               "; expected 0.." + std::to_string(kMaxDppLevel));
+      }
+    }
+  } else {
+    r.CheckPayloadAndChecksum(count * 3 * sizeof(float));
+  }
+  r.GetArray(values * 3, "the samples", &s.rgb);
   return s;
 }
 

@@ -6,15 +6,22 @@
 //   directions.hdt   magic "HGLDIRS\0" (8 bytes) | u32 version | u32 resolution | u64 count D |
 //                    D records of { u64 triangle index, f32 x, f32 y, f32 z, f64 solid angle sr } |
 //                    u64 XXH3-64 of all preceding bytes
-//   <hogel>.hls      magic "HGLSAMP\0" | u32 version = 1 | u32 channels = 3 | i32 col | i32 row |
+//   <hogel>.hls      magic "HGLSAMP\0" | u32 version | u32 channels = 3 | i32 col | i32 row |
 //                    u64 count D | u64 checksum of the direction table it belongs to |
-//                    D * channels f32 linear radiances, in the table's order |
+//                    version 1: D * channels f32 linear radiances, in the table's order;
+//                    version 2 (adaptive DPP): u64 leaves K | K u32 starts | K u8 levels |
+//                    K * channels f32 | then, for both:
 //                    u64 XXH3-64 of all preceding bytes
+//
+// A version-2 file holds a hogel's mixed-level leaves (pipeline/adaptive_dpp.h): leaf i is the
+// triangle at hierarchy level levels[i] that covers the table's directions [starts[i],
+// starts[i+1]) (the last to D); each of them has the leaf's value. starts[0] = 0 and they
+// increase. Writers use version 1 for uniform samples, so those files are what earlier builds wrote.
 //
 // The direction table's version says what `resolution` is: version 1, the seed's level L
 // (frequency 2^L, 0..9); version 2, the geodesic frequency n (1..512). Writers use version 1 when
 // the frequency is a power of two, so those files are what earlier builds wrote and read, and
-// version 2 only for the frequencies version 1 cannot say. Sample files are version 1.
+// version 2 only for the frequencies version 1 cannot say.
 // Triangle indices are those of pipeline/direction_set.h at that frequency (hierarchical order),
 // so the directions can also be recomputed exactly. Readers check the magic ("not a ... file"), the
 // version, every size against the bytes present (no trailing bytes) and the checksum ("corrupt").
@@ -26,7 +33,8 @@
 
 namespace hogel {
 
-inline constexpr uint32_t kSampleFileVersion = 1;
+inline constexpr uint32_t kSampleFileVersion = 1;        // one value per direction
+inline constexpr uint32_t kLeafSampleFileVersion = 2;    // mixed-level leaves
 inline constexpr uint32_t kLevelTableVersion = 1;      // resolution = level
 inline constexpr uint32_t kFrequencyTableVersion = 2;  // resolution = frequency
 
@@ -41,8 +49,14 @@ struct DirectionTable {
 struct HogelSamples {
   int col = 0, row = 0;
   uint64_t table_checksum = 0;
-  std::vector<float> rgb;  // 3 per direction
+  std::vector<float> rgb;  // 3 per direction, or with leaves 3 per leaf
+  // Mixed-level leaves (version 2); empty for one value per direction.
+  uint64_t directions = 0;  // D, with leaves (else rgb.size() / 3)
+  std::vector<uint32_t> leaf_starts;
+  std::vector<uint8_t> leaf_levels;
   bool operator==(const HogelSamples&) const = default;
+  // 3 floats per direction: rgb itself, or each leaf's value over the directions it covers.
+  std::vector<float> PerDirection() const;
 };
 
 // The bytes of the files; `checksum` receives the table's trailing checksum.

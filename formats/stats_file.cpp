@@ -13,7 +13,7 @@ namespace hogel {
   X(window_w) X(window_h) X(supersample) X(samples_per_hogel) X(samples_traced)           \
   X(lines_culled) X(printer_pixels) X(files) X(bytes_uncompressed) X(bytes_on_disk)       \
   X(table_bytes) X(table_build_s) X(table_source) X(dpp_frequency) X(dpp_level) X(directions) X(directions_inside_window)      \
-  X(directions_margin) X(cone_half_angle_deg) X(lightfield_bytes) X(depth_files) X(depth_bytes) X(pyramid_files) X(pyramid_bytes) X(pyramid_thread_s) X(edge_pixels) X(planes)                  \
+  X(directions_margin) X(cone_half_angle_deg) X(lightfield_bytes) X(adaptive_samples_min) X(adaptive_samples_max) X(adaptive_leaves) X(adaptive_samples_by_level) X(depth_files) X(depth_bytes) X(pyramid_files) X(pyramid_bytes) X(pyramid_thread_s) X(edge_pixels) X(planes)                  \
   X(ortho_lattice_samples) X(ortho_per_hogel_samples) X(positional_saving)                   \
   X(positional_saving_predicted) X(ortho_tiles) X(ortho_tile_w) X(ortho_tile_h)              \
   X(ortho_tile_buffer_bytes) X(triangles) X(spheres) X(triangles_before_simplify) X(simplify_bound_min_mm) X(simplify_bound_max_mm) X(simplify_error_mm) X(simplify_s) X(scene_load_s) X(bvh_build_s) X(render_wall_s)  \

@@ -10,7 +10,7 @@
 
 namespace hogel {
 
-inline constexpr int kStatsVersion = 7;
+inline constexpr int kStatsVersion = 8;
 inline constexpr const char* kStatsName = "stats.json";
 
 struct RunStats {
@@ -40,6 +40,13 @@ struct RunStats {
   int64_t directions_margin = 0;         // dpp: outside it (kernel support or cone)
   double cone_half_angle_deg = 0;        // dpp cone selections
   int64_t lightfield_bytes = 0;          // dpp keep_lightfield: bytes of sample files
+  // Adaptive DPP (method.adaptive): samples traced per hogel, fewest and most (directions, before
+  // supersampling and culling); the leaves kept, all hogels; samples traced at each hierarchy level
+  // (index = level), all hogels. Their mean per hogel is the sum over levels / hogels. All 0 / empty
+  // for uniform sampling.
+  int64_t adaptive_samples_min = 0, adaptive_samples_max = 0;
+  int64_t adaptive_leaves = 0;
+  std::vector<int64_t> adaptive_samples_by_level;
   int64_t depth_files = 0;               // output.depth: depth files written
   int64_t depth_bytes = 0;               // output.depth: their bytes
   int64_t pyramid_files = 0;             // output.preview_pyramid: reduced images written

@@ -152,8 +152,20 @@ void ReadMethod(ConfigTable& t, const PrinterProfile& printer, MethodOptions* m)
     m->filter = t.Enum("filter", m->filter);
   }
   if (m->name == MethodKind::kDpp) {
-    // The resolution: level (the seed's, frequency 2^L), frequency, "auto" or match_2pp.
-    if (read_auto("level")) {
+    // The resolution: level (the seed's, frequency 2^L), frequency, "auto", match_2pp, or
+    // adaptive's max_level.
+    if (auto adaptive = t.Table("adaptive")) {
+      for (std::string_view k : {"level", "frequency", "match_2pp", "detail", "min_window"}) {
+        if (t.Has(k)) t.Error(k, "cannot be combined with adaptive, whose max_level sets the frequency");
+      }
+      AdaptiveOptions& a = m->adaptive;
+      if (!adaptive->Has("max_level")) adaptive->Error("max_level", "is missing; expected the finest level, 1.." + std::to_string(DirectionSet::kMaxLevel));
+      if (!adaptive->Has("tolerance")) adaptive->Error("tolerance", "is missing; expected the largest difference left unrefined (linear RGB; depth relative to the scene's size), >= 0");
+      a.max_level = int(adaptive->Integer("max_level", 1, 1, DirectionSet::kMaxLevel));
+      a.tolerance = adaptive->Number("tolerance", 0.0, 0.0, 1e3);
+      a.min_level = int(adaptive->Integer("min_level", a.CoarseLevel(), 0, a.max_level));
+      m->frequency = 1 << a.max_level;
+    } else if (read_auto("level")) {
       if (t.Has("match_2pp")) t.Error("match_2pp", "cannot be combined with level = \"auto\"");
       if (t.Has("frequency")) t.Error("frequency", "cannot be combined with level = \"auto\"");
     } else {
@@ -171,7 +183,7 @@ void ReadMethod(ConfigTable& t, const PrinterProfile& printer, MethodOptions* m)
     auto match = t.Integers("match_2pp", {m->match_2pp_x, m->match_2pp_y}, 2, 1, kMaxWindowPx);
     m->match_2pp_x = int(match[0]);
     m->match_2pp_y = int(match[1]);
-    if (!m->auto_resolution && t.Has("match_2pp")) {
+    if (!m->auto_resolution && !m->adaptive.Enabled() && t.Has("match_2pp")) {
       for (std::string_view k : {"level", "frequency"}) {
         if (t.Has(k)) t.Error("match_2pp", "cannot be combined with " + std::string(k) + "; give one of them");
       }
@@ -317,6 +329,10 @@ std::vector<std::pair<std::string, std::string>> Job::Check(bool printer_known) 
     }
     if (method.name == MethodKind::kDpp && method.kernel == DppKernel::kDepth) {
       issues.emplace_back("method.kernel", "\"depth\" needs planes = \"per_hogel\"");
+    }
+    if (method.adaptive.Enabled()) {
+      issues.emplace_back("method.adaptive", "needs planes = \"per_hogel\": it refines each hogel's own "
+                                             "samples");
     }
   }
   if (scene.placement == Placement::kTransform) {

@@ -88,7 +88,11 @@ toml::table MethodTable(const MethodOptions& m, JobTableUse use) {
     t.insert("filter", N(m.filter));
   }
   if (m.name == MethodKind::kDpp) {
-    if (m.auto_resolution) {
+    if (m.adaptive.Enabled()) {
+      t.insert("adaptive", toml::table{{"max_level", int64_t(m.adaptive.max_level)},
+                                       {"min_level", int64_t(m.adaptive.CoarseLevel())},
+                                       {"tolerance", m.adaptive.tolerance}});
+    } else if (m.auto_resolution) {
       insert_auto("level");
     } else if (m.frequency > 0) {
       // The seed's level where the frequency is one (so such jobs keep the hash they had).

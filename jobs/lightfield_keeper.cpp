@@ -56,9 +56,18 @@ void LightFieldKeeper::Start(const OutputDir& dir, EntryLog* journal, bool write
   table_bytes_ = std::string();
 }
 
-void LightFieldKeeper::ConsumeSamples(HogelIndex h, const std::vector<float>& rgb) {
-  Write(HogelSamplesPath(h), EncodeHogelSamples(HogelSamples{h.col, h.row, table_checksum_, rgb}),
-        FileKind::kLightFieldSamples, h);
+void LightFieldKeeper::ConsumeSamples(HogelIndex h, const std::vector<float>& rgb,
+                                      const SampleLeaves* leaves) {
+  HogelSamples s{h.col, h.row, table_checksum_, {}, 0, {}, {}};
+  if (leaves) {
+    s.rgb = leaves->rgb;
+    s.directions = rgb.size() / 3;
+    s.leaf_starts = leaves->starts;
+    s.leaf_levels = leaves->levels;
+  } else {
+    s.rgb = rgb;
+  }
+  Write(HogelSamplesPath(h), EncodeHogelSamples(s), FileKind::kLightFieldSamples, h);
 }
 
 }  // namespace hogel

@@ -30,7 +30,8 @@ class LightFieldKeeper : public SampleSink {
   // keeper's use.
   // `write_table` false: another process of the run writes it (an MPI rank other than 0).
   void Start(const OutputDir& dir, EntryLog* journal, bool write_table = true);
-  void ConsumeSamples(HogelIndex hogel, const std::vector<float>& rgb) override;
+  void ConsumeSamples(HogelIndex hogel, const std::vector<float>& rgb,
+                      const SampleLeaves* leaves) override;
   int64_t Bytes() const { return bytes_; }
 
  private:

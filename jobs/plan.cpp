@@ -41,6 +41,12 @@ JobPlan::Dpp PlanDpp(const Job& job, std::vector<glm::dvec3>* directions) {
   d.table_warnings = cache.Warnings();
   d.directions = table.Directions();
   for (int64_t t : table.triangles) directions->push_back(set.Sample(t));
+  if (m.adaptive.Enabled()) {
+    const int shift = 2 * (m.adaptive.max_level - m.adaptive.CoarseLevel());
+    for (size_t i = 0; i < table.triangles.size(); ++i) {
+      d.adaptive_coarse += i == 0 || (table.triangles[i] >> shift) != (table.triangles[i - 1] >> shift);
+    }
+  }
   d.inside_window = table.inside_window;
   d.margin = table.margin;
   d.max_sample_sr = set.MaxSolidAngle();
@@ -176,6 +182,16 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
            (quarter ? " (a quarter of the printer's " + std::to_string(p.slm_width_px) + "x" +
                           std::to_string(p.slm_height_px) + " per axis, the default)"
                     : "");
+  }
+  if (job.method.adaptive.Enabled()) {
+    const AdaptiveOptions& a = job.method.adaptive;
+    char tolerance[32];
+    std::snprintf(tolerance, sizeof tolerance, "%g", a.tolerance);
+    out += "\nadaptive     levels " + std::to_string(a.CoarseLevel()) + ".." + std::to_string(a.max_level) +
+           ", tolerance " + tolerance + ": each hogel traces level " + std::to_string(a.CoarseLevel()) +
+           (plan.dpp ? " (" + std::to_string(plan.dpp->adaptive_coarse) + " samples)" : std::string()) +
+           " and refines where neighbours differ; the samples above are the most (uniform level " +
+           std::to_string(a.max_level) + "), the run counts them (stats adaptive_samples_*)";
   }
   if ((job.method.name == MethodKind::kTwoPlane && job.method.filter == Filter::kDepth) ||
       (job.method.name == MethodKind::kDpp && job.method.kernel == DppKernel::kDepth)) {

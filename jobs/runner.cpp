@@ -157,6 +157,19 @@ std::string Summary(const RunStats& s, const std::string& dir) {
            FormatBytes(double(s.pyramid_bytes)) + " on disk, " + Fixed(s.pyramid_thread_s) +
            " s thread time";
   }
+  if (!s.adaptive_samples_by_level.empty()) {
+    int64_t traced = 0;
+    for (int64_t n : s.adaptive_samples_by_level) traced += n;
+    out += "\n  adaptive: " + std::to_string(s.adaptive_samples_min) + ".." +
+           std::to_string(s.adaptive_samples_max) + " samples per hogel, mean " +
+           Fixed(double(traced) / double(std::max<int64_t>(1, s.hogels)), 0) + " (uniform: " +
+           std::to_string(s.directions) + "); by level";
+    for (size_t l = 0; l < s.adaptive_samples_by_level.size(); ++l) {
+      if (s.adaptive_samples_by_level[l] == 0) continue;
+      out += " " + std::to_string(l) + ": " +
+             Fixed(100.0 * double(s.adaptive_samples_by_level[l]) / double(std::max<int64_t>(1, traced)), 0) + "%";
+    }
+  }
   if (s.edge_pixels > 0) {
     out += "\n  depth edges: " + std::to_string(s.edge_pixels) + " printer pixels traced on their own lines (" +
            Fixed(double(s.edge_pixels) / double(std::max<int64_t>(1, s.hogels)), 0) + " per hogel)";
@@ -520,6 +533,13 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   stats.pyramid_bytes = writer.PyramidBytesOnDisk();
   stats.pyramid_thread_s = writer.PyramidSeconds();
   stats.edge_pixels = t.edge_pixels;
+  if (job.method.adaptive.Enabled() && t.adaptive.hogels > 0) {
+    stats.adaptive_samples_min = t.adaptive.traced_min;
+    stats.adaptive_samples_max = t.adaptive.traced_max;
+    stats.adaptive_leaves = t.adaptive.leaves;
+    stats.adaptive_samples_by_level.assign(t.adaptive.traced_by_level.begin(),
+                                           t.adaptive.traced_by_level.begin() + job.method.adaptive.max_level + 1);
+  }
   stats.peak_rss_bytes = PeakRssBytes();
   stats.total_wall_s = total.Seconds();
   if (follower) {  // rank 0 writes the manifest and the stats of all ranks

@@ -54,6 +54,8 @@ struct JobPlan {
     bool table_cached = false;       // read from the output folder's cache (jobs/table_cache.h)
     std::string table_file;          // where a run keeps it, relative to the output folder
     std::vector<std::string> table_warnings;  // cache files found unusable
+    int64_t adaptive_coarse = 0;     // adaptive: the coarse level's triangles, the fewest samples
+                                     // a hogel traces (directions: the most, at the finest level)
   };
   std::optional<Dpp> dpp;
   // orthogonal planes, when planned in detail: lattice samples against per-hogel samples.

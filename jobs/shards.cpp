@@ -147,6 +147,14 @@ RunStats SumRunStats(const std::vector<RunStats>& runs) {
       total.total_wall_s = std::max(total.total_wall_s, s.total_wall_s);
       total.peak_rss_bytes = std::max(total.peak_rss_bytes, s.peak_rss_bytes);
       total.ortho_tile_buffer_bytes = std::max(total.ortho_tile_buffer_bytes, s.ortho_tile_buffer_bytes);
+      if (s.hogels > 0) {  // runs that rendered nothing say nothing about samples per hogel
+        const bool first = total.adaptive_samples_by_level.empty();
+        total.adaptive_samples_min = first ? s.adaptive_samples_min : std::min(total.adaptive_samples_min, s.adaptive_samples_min);
+        total.adaptive_samples_max = std::max(total.adaptive_samples_max, s.adaptive_samples_max);
+        total.adaptive_leaves += s.adaptive_leaves;
+        total.adaptive_samples_by_level.resize(std::max(total.adaptive_samples_by_level.size(), s.adaptive_samples_by_level.size()));
+        for (size_t l = 0; l < s.adaptive_samples_by_level.size(); ++l) total.adaptive_samples_by_level[l] += s.adaptive_samples_by_level[l];
+      }
       if (s.table_source == "built") total.table_source = "built";
       for (const std::string& w : s.warnings) {
         if (std::find(total.warnings.begin(), total.warnings.end(), w) == total.warnings.end()) {

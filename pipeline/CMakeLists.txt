@@ -13,7 +13,8 @@ add_library(hogel_pipeline STATIC
   resample.cpp
   scene.cpp
   window_tracer.cpp
-  auto_resolution.cpp)
+  auto_resolution.cpp
+  adaptive_dpp.cpp)
 # Lets the compiler turn shading's branch-free lane loops into vector code (it may evaluate both
 # sides of a select). Values are unchanged: IEEE results do not depend on it, only whether
 # floating-point exception flags could be raised where the source does not raise them.

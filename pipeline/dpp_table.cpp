@@ -512,9 +512,13 @@ int MatchLevel(const Window& window) {
   return -1;
 }
 
-std::vector<glm::dvec3> PencilDirections(const DirectionSet& set, int64_t triangle, int n) {
-  if (n <= 1) return {set.Sample(triangle)};
-  const auto c = set.Corners(triangle);
+std::vector<glm::dvec3> PencilDirections(const DirectionSet& set, int64_t triangle, int n, int level) {
+  if (level < 0 || level == set.Levels()) {
+    if (n <= 1) return {set.Sample(triangle)};
+    level = set.Levels();
+  }
+  const auto c = set.Corners(triangle, level);
+  if (n <= 1) return {glm::normalize(c[0] + c[1] + c[2])};
   auto point = [&](double i, double j) { return c[0] + (c[1] - c[0]) * (i / n) + (c[2] - c[0]) * (j / n); };
   std::vector<glm::dvec3> out;
   for (int i = 0; i < n; ++i)

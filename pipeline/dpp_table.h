@@ -137,6 +137,9 @@ int MatchLevel(const Window& window);
 
 // n x n supersampling of a sample's pencil: n^2 directions at the centroids of the n^2 equal flat
 // sub-triangles of its triangle, projected onto the sphere. n = 1 gives the sample itself.
-std::vector<glm::dvec3> PencilDirections(const DirectionSet& set, int64_t triangle, int n);
+// `level`: of a coarser hierarchy level (pipeline/direction_set.h), triangle `triangle` of that
+// level, whose sample is its normalised centroid; default the leaves.
+std::vector<glm::dvec3> PencilDirections(const DirectionSet& set, int64_t triangle, int n,
+                                         int level = -1);
 
 }  // namespace hogel

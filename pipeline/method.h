@@ -14,6 +14,7 @@
 
 #include "common/enum_names.h"
 #include "common/image.h"
+#include "pipeline/adaptive_dpp.h"
 #include "pipeline/auto_resolution.h"
 #include "pipeline/cached_tables.h"
 #include "pipeline/dpp_table.h"
@@ -65,6 +66,8 @@ struct MethodOptions {
   double cone_half_angle_deg = 0;    // dpp cone: half-angle around +z, 0 = as narrow as possible
   DppKernel kernel = DppKernel::kLinear;
   bool keep_lightfield = false;      // dpp: also write the samples (formats/lightfield.h)
+  AdaptiveOptions adaptive;          // dpp: refine per hogel (pipeline/adaptive_dpp.h); sets the
+                                     //      frequency to 2^max_level
   Planes planes = Planes::kPerHogel;
   double ortho_spacing = 1.0;                 // orthogonal: sample spacing in hogel pitches
   OrthoReconstruction ortho_reconstruction = OrthoReconstruction::kBilinear;  // orthogonal
@@ -72,8 +75,9 @@ struct MethodOptions {
   bool operator==(const MethodOptions&) const = default;
 };
 
-// The DPP frequency a job uses: the explicit one, or the seed's rule against match_2pp over the
-// printer's window (MatchFrequency). -1 when no frequency up to 512 is fine enough.
+// The DPP frequency a job uses: adaptive's finest level, the explicit one, or the seed's rule
+// against match_2pp over the printer's window (MatchFrequency). -1 when no frequency up to 512 is
+// fine enough.
 int ResolveDppFrequency(const MethodOptions& options, const Window& printer);
 
 // Receives the raw DPP samples of each hogel (keep_lightfield). Called from worker threads.
@@ -85,8 +89,10 @@ class SampleSink {
   virtual void BeginDirections(int frequency, const std::vector<int64_t>& triangles,
                                const std::vector<glm::dvec3>& directions,
                                const std::vector<double>& solid_angles) = 0;
-  // `rgb`: 3 linear floats per selected direction, in the table's order.
-  virtual void ConsumeSamples(HogelIndex hogel, const std::vector<float>& rgb) = 0;
+  // `rgb`: 3 linear floats per selected direction, in the table's order. Adaptive DPP also passes
+  // the hogel's `leaves`, from which `rgb` follows (pipeline/adaptive_dpp.h); else null.
+  virtual void ConsumeSamples(HogelIndex hogel, const std::vector<float>& rgb,
+                              const SampleLeaves* leaves) = 0;
 };
 
 
@@ -117,6 +123,7 @@ struct HogelCounters {
   double trace_seconds = 0;     // thread time
   double resample_seconds = 0;  // thread time
   int64_t edge_pixels = 0;      // depth filter/kernel: printer pixels traced at depth edges
+  AdaptiveCounts adaptive;      // adaptive DPP
 };
 
 class Method {

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "common/parallel.h"
@@ -152,6 +153,11 @@ class DppMethod : public Method {
     span_ = 3 * std::sqrt(set.MaxSolidAngle());
     table_ = FindOrBuildDppTable(set, printer, o.kernel, o.selection, o.cone_half_angle_deg, cache,
                                  &table_source_);
+    if (o.adaptive.Enabled()) {
+      const Bounds& box = scene.Box();
+      adaptive_.emplace(set, table_.triangles, o.adaptive.max_level - o.adaptive.CoarseLevel(),
+                        o.adaptive.tolerance, supersample_, box.Empty() ? 1.0 : glm::length(box.hi - box.lo));
+    }
     // The lines in packets of 16, sample by sample in table order and, with supersampling, the
     // n^2 sub-directions of each sample's pencil one after another: a packet covers one sample's
     // pencil or a few neighbouring ones, as coherent as 2PP's sub-pixels. Each sample still adds
@@ -182,9 +188,14 @@ class DppMethod : public Method {
     Scratch& s = scratch_[slot];
     Stopwatch trace;
     const bool need_depth = corrected_ || depth;
-    TraceSamples(p, &s.samples, need_depth ? &s.depth : nullptr, &c->trace);
+    if (adaptive_) {
+      adaptive_->Trace(scene_, p, &s.adaptive, &s.samples, need_depth ? &s.depth : nullptr,
+                       &s.leaves, &c->trace, &c->adaptive);
+    } else {
+      TraceSamples(p, &s.samples, need_depth ? &s.depth : nullptr, &c->trace);
+    }
     c->trace_seconds += trace.Seconds();
-    Finish(h, s.samples, out, slot, c);
+    Finish(h, s.samples, out, slot, c, adaptive_ ? &s.leaves : nullptr);
     if (!need_depth) return;
     Stopwatch gather;
     const size_t pixels = size_t(printer_.width) * printer_.height;
@@ -212,7 +223,8 @@ class DppMethod : public Method {
   void FinishHogel(HogelIndex h, const std::vector<float>& samples, ImageF* out, int slot,
                    HogelCounters* c) override {
     if (corrected_) throw std::logic_error("the depth kernel traces each hogel's own lines");
-    Finish(h, samples, out, slot, c);
+    if (adaptive_) throw std::logic_error("adaptive DPP traces each hogel's own lines");
+    Finish(h, samples, out, slot, c, nullptr);
   }
 
   MethodReport Report() const override {
@@ -260,8 +272,8 @@ class DppMethod : public Method {
   }
 
   void Finish(HogelIndex h, const std::vector<float>& samples, ImageF* out, int slot,
-              HogelCounters* c) {
-    if (keep_) keep_->ConsumeSamples(h, samples);
+              HogelCounters* c, const SampleLeaves* leaves) {
+    if (keep_) keep_->ConsumeSamples(h, samples, leaves);
     Stopwatch gather;
     Gather(samples, &scratch_[slot].vertices, out);
     c->resample_seconds += gather.Seconds();
@@ -288,12 +300,15 @@ class DppMethod : public Method {
   double span_;
   TableSource table_source_ = TableSource::kNone;
   DppTable table_;
+  std::optional<AdaptiveSampler> adaptive_;
   size_t lines_ = 0;                        // D x supersample^2
   std::vector<LaneDirs> packets_;           // lines_ directions, 16 per packet (see above)
   std::vector<glm::dvec3> first_directions_;  // per sample, its pencil's first direction
   struct Scratch {
     std::vector<float> samples, vertices, depth, tap_depths;
     std::vector<uint32_t> taps, edges;
+    AdaptiveSampler::Scratch adaptive;
+    SampleLeaves leaves;
   };
   std::vector<Scratch> scratch_;
 };
@@ -313,6 +328,7 @@ std::vector<glm::dvec3> WindowDirections(const Window& w) {
 }
 
 int ResolveDppFrequency(const MethodOptions& o, const Window& printer) {
+  if (o.adaptive.Enabled()) return 1 << o.adaptive.max_level;
   if (o.frequency > 0) return o.frequency;
   return MatchFrequency(Window{printer.tan_half_x, printer.tan_half_y, o.match_2pp_x, o.match_2pp_y});
 }

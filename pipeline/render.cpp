@@ -44,6 +44,7 @@ RenderTotals RenderHogels(Method& method, const HogelGrid& grid,
     t.trace_seconds += s.counters.trace_seconds;
     t.resample_seconds += s.counters.resample_seconds;
     t.sink_seconds += s.sink_seconds;
+    t.adaptive.Add(s.counters.adaptive);
   }
   t.wall_seconds = wall.Seconds();
   return t;

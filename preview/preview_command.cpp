@@ -165,6 +165,7 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
     if (fs::exists(kept)) {
       DirectionTable table = ReadDirectionTable((fs::path(o.dir) / kDirectionTableName).string());
       HogelSamples samples = ReadHogelSamples(kept);
+      const std::vector<float> values = samples.PerDirection();
       DppTable constant = BuildDppTable(DirectionSet::AtFrequency(table.frequency), w, DppKernel::kConstant, DppSelection::kWindow, 0);
       ImageF lf(w.width, w.height, 3);
       std::vector<float> scratch;
@@ -173,7 +174,7 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
       for (int64_t t : constant.triangles) {
         auto at = std::lower_bound(table.triangles.begin(), table.triangles.end(), t);
         size_t k = size_t(at - table.triangles.begin());
-        reordered.insert(reordered.end(), samples.rgb.begin() + k * 3, samples.rgb.begin() + k * 3 + 3);
+        reordered.insert(reordered.end(), values.begin() + k * 3, values.begin() + k * 3 + 3);
       }
       constant.Gather(reordered.data(), &scratch, lf.pixels.data(), size_t(w.width) * w.height);
       WriteViewPng(base + ".lightfield.png", lf, scale);

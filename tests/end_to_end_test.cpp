@@ -6,7 +6,9 @@
 #include <sys/mount.h>
 
 #include <atomic>
+#include <cstring>
 #include <filesystem>
+#include <numeric>
 #include <thread>
 
 #include <OpenImageIO/imageio.h>
@@ -249,6 +251,38 @@ std::string DppJob(const std::string& out, const std::string& method_keys) {
   return job;
 }
 
+// The kept samples of hogel (3, 2), gathered again through a table built from the kept direction
+// table's frequency, give exactly the printed hogel.
+void ExpectKeptSamplesGiveThePrintedHogel(const std::string& out, const Job& job, const RunStats& s,
+                                          uint32_t sample_file_version) {
+  uint64_t checksum = 0;
+  DirectionTable directions = ReadDirectionTable(out + "/lightfield/directions.hdt", &checksum);
+  EXPECT_EQ(directions.frequency, s.dpp_frequency);
+  ASSERT_EQ(int64_t(directions.triangles.size()), s.directions);
+  const std::string bytes = test::ReadText(out + "/lightfield/0002/0003.hls");
+  uint32_t version = 0;
+  std::memcpy(&version, bytes.data() + 8, 4);
+  EXPECT_EQ(version, sample_file_version);
+  HogelSamples samples = ReadHogelSamples(out + "/lightfield/0002/0003.hls");
+  EXPECT_EQ(samples.table_checksum, checksum);
+  EXPECT_EQ(samples.col, 3);
+  const Window tiny = Window::FromFov(90.0, job.printer.fov_y_deg, 64, 48);
+  DppTable table = BuildDppTable(DirectionSet::AtFrequency(directions.frequency), tiny, DppKernel::kLinear, DppSelection::kWindow, 0);
+  ASSERT_EQ(table.triangles, directions.triangles);
+  std::vector<float> pixels(64 * 48 * 3), scratch;
+  const std::vector<float> values = samples.PerDirection();
+  ASSERT_EQ(int64_t(values.size()), 3 * s.directions);
+  table.Gather(values.data(), &scratch, pixels.data(), 64 * 48);
+  ImageF image(64, 48, 3);
+  image.pixels = pixels;
+  EncodedImage encoded = Encode(image, EncodeSpec{});
+  auto in = OIIO::ImageInput::open(out + "/02/03.png");
+  ASSERT_TRUE(in);
+  std::vector<uint8_t> printed(64 * 48 * 3);
+  in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, printed.data());
+  EXPECT_EQ(printed, encoded.bytes);
+}
+
 TEST(EndToEnd, DppKeepsALightFieldThatResamplesWithoutRendering) {
   test::TempDir dir;
   std::string out = dir.File("out");
@@ -263,28 +297,34 @@ TEST(EndToEnd, DppKeepsALightFieldThatResamplesWithoutRendering) {
   EXPECT_GT(s.lightfield_bytes, 30 * s.directions * 12);
   ExpectOutputMatchesManifest(out, 30);
   EXPECT_EQ(Manifest(out)["lightfield"]["directions"], "lightfield/directions.hdt");
-  // The kept samples, gathered again through a table built from the kept direction table's level,
-  // give exactly the printed hogel.
-  uint64_t checksum = 0;
-  DirectionTable directions = ReadDirectionTable(out + "/lightfield/directions.hdt", &checksum);
-  EXPECT_EQ(directions.frequency, s.dpp_frequency);
-  ASSERT_EQ(int64_t(directions.triangles.size()), s.directions);
-  HogelSamples samples = ReadHogelSamples(out + "/lightfield/0002/0003.hls");
-  EXPECT_EQ(samples.table_checksum, checksum);
-  EXPECT_EQ(samples.col, 3);
-  const Window tiny = Window::FromFov(90.0, job.printer.fov_y_deg, 64, 48);
-  DppTable table = BuildDppTable(DirectionSet::AtFrequency(directions.frequency), tiny, DppKernel::kLinear, DppSelection::kWindow, 0);
-  ASSERT_EQ(table.triangles, directions.triangles);
-  std::vector<float> pixels(64 * 48 * 3), scratch;
-  table.Gather(samples.rgb.data(), &scratch, pixels.data(), 64 * 48);
-  ImageF image(64, 48, 3);
-  image.pixels = pixels;
-  EncodedImage encoded = Encode(image, EncodeSpec{});
-  auto in = OIIO::ImageInput::open(out + "/02/03.png");
-  ASSERT_TRUE(in);
-  std::vector<uint8_t> printed(64 * 48 * 3);
-  in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, printed.data());
-  EXPECT_EQ(printed, encoded.bytes);
+  ExpectKeptSamplesGiveThePrintedHogel(out, job, s, kSampleFileVersion);
+}
+
+// Adaptive DPP keeps each hogel's mixed-level leaves (sample files version 2); they give the printed
+// hogel exactly, and the stats describe the refinement.
+TEST(EndToEnd, AdaptiveDppKeepsMixedLevelLeaves) {
+  test::TempDir dir;
+  std::string out = dir.File("out");
+  Job job = ParseJob(DppJob(out, "adaptive = { max_level = 5, min_level = 3, tolerance = 0.03 }\n"
+                                 "kernel = \"linear\"\nkeep_lightfield = true\n"),
+                     "job.toml", dir.Path());
+  RunStats s = RunQuiet(job, 2);
+  EXPECT_EQ(s.dpp_frequency, 32);
+  EXPECT_EQ(s.dpp_level, 5);
+  ASSERT_EQ(s.adaptive_samples_by_level.size(), 6u);
+  EXPECT_EQ(s.adaptive_samples_by_level[2], 0);
+  EXPECT_GT(s.adaptive_samples_by_level[3], 0);
+  EXPECT_GT(s.adaptive_samples_by_level[5], 0) << "the duck's silhouette refines to the finest level";
+  const int64_t traced = std::accumulate(s.adaptive_samples_by_level.begin(), s.adaptive_samples_by_level.end(), int64_t(0));
+  EXPECT_EQ(traced, s.samples_traced + s.lines_culled);
+  EXPECT_LT(traced, 30 * s.directions) << "fewer samples than uniform level 5";
+  EXPECT_LE(s.adaptive_samples_min, s.adaptive_samples_max);
+  EXPECT_LE(s.adaptive_samples_min * 30, traced);
+  EXPECT_GE(s.adaptive_samples_max * 30, traced);
+  EXPECT_GT(s.adaptive_leaves, 0);
+  EXPECT_LE(s.adaptive_leaves, 30 * s.directions);
+  ExpectOutputMatchesManifest(out, 30);
+  ExpectKeptSamplesGiveThePrintedHogel(out, job, s, kLeafSampleFileVersion);
 }
 
 TEST(EndToEnd, DppIsDeterministicAndResumes) {

@@ -617,6 +617,47 @@ void ExpectRejected(Read read, const std::string& path, const std::string& fragm
   }
 }
 
+// Adaptive DPP's mixed-level leaves: version 2, read back exactly, expanded to every direction, and
+// every impossible leaf list refused even under a valid checksum.
+TEST(LightField, MixedLevelLeavesRoundTripAndAreChecked) {
+  HogelSamples s{3, 4, 77, {}, 10, {0, 3, 4, 8}, {5, 6, 6, 5}};
+  for (int i = 0; i < 12; ++i) s.rgb.push_back(0.125f * float(i));
+  const std::string bytes = EncodeHogelSamples(s);
+  uint32_t version = 0;
+  std::memcpy(&version, bytes.data() + 8, 4);
+  EXPECT_EQ(version, kLeafSampleFileVersion);
+  const HogelSamples back = DecodeHogelSamples(bytes, "l.hls");
+  EXPECT_EQ(back, s);
+  const std::vector<float> expected = {0, 0.125f, 0.25f, 0, 0.125f, 0.25f, 0, 0.125f, 0.25f,
+                                       0.375f, 0.5f, 0.625f,
+                                       0.75f, 0.875f, 1, 0.75f, 0.875f, 1, 0.75f, 0.875f, 1, 0.75f, 0.875f, 1,
+                                       1.125f, 1.25f, 1.375f, 1.125f, 1.25f, 1.375f};
+  EXPECT_EQ(back.PerDirection(), expected);
+  // Uniform samples stay version 1, what earlier builds read.
+  const std::string uniform = EncodeHogelSamples(HogelSamples{1, 2, 3, std::vector<float>(6, 0.5f)});
+  std::memcpy(&version, uniform.data() + 8, 4);
+  EXPECT_EQ(version, kSampleFileVersion);
+  test::TempDir dir;
+  auto decode = [](const std::string& path) { DecodeHogelSamples(test::ReadText(path), path); };
+  auto refused = [&](HogelSamples bad, const std::string& name, const std::string& fragment) {
+    test::WriteText(dir.File(name), EncodeHogelSamples(bad));
+    ExpectRejected(decode, dir.File(name), fragment);
+  };
+  HogelSamples bad = s;
+  bad.leaf_starts = {1, 3, 4, 8};
+  refused(bad, "first.hls", "expected 0 for the first and increasing starts");
+  bad.leaf_starts = {0, 4, 4, 8};
+  refused(bad, "order.hls", "increasing starts");
+  bad.leaf_starts = {0, 3, 4, 10};
+  refused(bad, "past.hls", "past the 10 directions");
+  bad = s;
+  bad.leaf_levels[2] = 10;
+  refused(bad, "level.hls", "level 10");
+  bad = s;
+  bad.directions = 3;
+  refused(bad, "many.hls", "4 leaves for 3 directions");
+}
+
 TEST(LightField, DirectionTablesSayLevelsInVersion1AndOtherFrequenciesInVersion2) {
   auto u32_at = [](const std::string& b, size_t at) {
     uint32_t v;

@@ -21,49 +21,15 @@
 #include "pipeline/procedural.h"
 #include "pipeline/render.h"
 #include "printers/geometry.h"
+#include "tests/render_util.h"
 
 namespace hogel {
 namespace {
 
-// Keeps every hogel image in memory.
-class CollectSink : public HogelSink {
- public:
-  void Consume(HogelIndex h, const ImageF& image, const ImageF*) override {
-    std::lock_guard<std::mutex> lock(mutex_);
-    images[{h.col, h.row}] = image;
-  }
-  std::map<std::pair<int, int>, ImageF> images;
-
- private:
-  std::mutex mutex_;
-};
-
-// The tiny printer: 64 x 48 pixels over 90 x 73.74 degrees (square pixels), 1 mm hogels.
-Window TinyWindow() { return Window::FromFov(90.0, 2 * std::atan(0.75) * 180 / M_PI, 64, 48); }
-
-SceneDesc FlatSphere(glm::vec3 center, float radius) {
-  SceneDesc scene;
-  Material m;
-  m.base_color = glm::vec3(1.0f);
-  m.specular = 0;
-  scene.materials.push_back(m);
-  scene.spheres.push_back({center, radius, 0});
-  scene.ambient = 1.0f;  // no lights: the sphere is flat white, the background black
-  return scene;
-}
-
-std::map<std::pair<int, int>, ImageF> RenderAll(const SceneDesc& desc, const MethodOptions& options,
-                                                const Window& window, const HogelGrid& grid) {
-  RayScene scene(desc);
-  std::unique_ptr<Method> method = Method::Create(options, scene, window);
-  std::vector<HogelIndex> hogels;
-  for (int r = 0; r < grid.ny; ++r)
-    for (int c = 0; c < grid.nx; ++c) hogels.push_back({c, r});
-  CollectSink sink;
-  Progress progress;
-  RenderHogels(*method, grid, hogels, &sink, &progress);
-  return sink.images;
-}
+using test::CollectSink;
+using test::FlatSphere;
+using test::RenderAll;
+using test::TinyWindow;
 
 struct Centroid {
   double x = 0, y = 0, mass = 0;

@@ -280,6 +280,33 @@ TEST(Job, SimplifyKeys) {
                  "simplify_detail", "scene.simplify_detail");
 }
 
+TEST(Job, AdaptiveDppKeys) {
+  Job job = ParseJob(DppJob("adaptive = { max_level = 7, tolerance = 0.02 }\n"), "job.toml", "/tmp");
+  EXPECT_TRUE(job.method.adaptive.Enabled());
+  EXPECT_EQ(job.method.adaptive.max_level, 7);
+  EXPECT_EQ(job.method.adaptive.min_level, 5) << "two levels above the finest by default";
+  EXPECT_EQ(job.method.adaptive.tolerance, 0.02);
+  EXPECT_EQ(job.method.frequency, 128);
+  EXPECT_EQ(ParseJob(JobToToml(job), "r.toml", "/"), job);
+  Job coarse = ParseJob(DppJob("adaptive = { max_level = 7, min_level = 3, tolerance = 0.0 }\n"), "job.toml", "/tmp");
+  EXPECT_EQ(coarse.method.adaptive.min_level, 3);
+  EXPECT_EQ(ParseJob(JobToToml(coarse), "r.toml", "/"), coarse);
+  EXPECT_NE(JobHash(job, {}), JobHash(coarse, {}));
+  // Uniform DPP at the same level is another job.
+  EXPECT_NE(JobHash(job, {}), JobHash(ParseJob(DppJob("level = 7\n"), "job.toml", "/tmp"), {}));
+  ExpectRejected(DppJob("adaptive = { tolerance = 0.1 }\n"), "adaptive", "max_level", "is missing");
+  ExpectRejected(DppJob("adaptive = { max_level = 6 }\n"), "adaptive", "tolerance", "is missing");
+  ExpectRejected(DppJob("adaptive = { max_level = 10, tolerance = 0.1 }\n"), "adaptive", "max_level", "[1, 9]");
+  ExpectRejected(DppJob("adaptive = { max_level = 6, min_level = 7, tolerance = 0.1 }\n"), "adaptive",
+                 "min_level", "[0, 6]");
+  ExpectRejected(DppJob("adaptive = { max_level = 6, tolerance = -0.1 }\n"), "adaptive", "tolerance");
+  ExpectRejected(DppJob("adaptive = { max_level = 6, tolerance = 0.1, levels = 2 }\n"), "adaptive", "levels");
+  ExpectRejected(DppJob("level = 5\nadaptive = { max_level = 6, tolerance = 0.1 }\n"), "level = 5",
+                 "method.level", "cannot be combined with adaptive");
+  ExpectRejected(DppJob("adaptive = { max_level = 6, tolerance = 0.1 }\nplanes = \"orthogonal\"\n"),
+                 "adaptive", "method.adaptive", "per_hogel");
+}
+
 TEST(Job, DppKeys) {
   Job job = ParseJob(DppJob("level = 4\nselection = \"cone\"\ncone_half_angle_deg = 60.0\n"
                             "kernel = \"constant\"\nkeep_lightfield = true\nsupersample = 2\n"),

@@ -13,18 +13,14 @@
 #include "pipeline/dpp_table.h"
 #include "pipeline/method.h"
 #include "pipeline/ortho.h"
+#include "tests/render_util.h"
 #include "pipeline/procedural.h"
 #include "pipeline/window_tracer.h"
 
 namespace hogel {
 namespace {
 
-SceneDesc Demo() {
-  SceneDesc desc;
-  for (const ObjectSpec& o : BuiltinSceneObjects(BuiltinScene::kDemo)) AddObject(o, &desc);
-  desc.lights.push_back({glm::normalize(glm::vec3(-0.5f, 0.7f, 1.0f)), glm::vec3(1.0f), 0.8f});
-  return desc;
-}
+using test::Demo;
 
 bool NearInteger(double x) { return std::abs(x - std::round(x)) < 1e-9; }
 
