@@ -14,5 +14,7 @@ add_executable(hogel_bench_output output_vs_floor.cpp)
 target_link_libraries(hogel_bench_output PRIVATE hogel_jobs hogel_formats hogel_warnings TIFF::TIFF PNG::PNG
   OpenEXR::OpenEXR Imath::Imath xxhash_lib)
 target_compile_definitions(hogel_bench_output PRIVATE HOGEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(hogel_bench_adaptive adaptive_vs_uniform.cpp)
+target_link_libraries(hogel_bench_adaptive PRIVATE hogel_jobs hogel_warnings)
 add_executable(hogel_make_heavy_mesh make_heavy_mesh.cpp)
 target_link_libraries(hogel_make_heavy_mesh PRIVATE hogel_pipeline hogel_textures hogel_warnings)

@@ -126,6 +126,24 @@ std::vector<CompareConfig> CompareConfigurations(const Job& job, const std::vect
   for (double detail : auto_details) automatic(MethodKind::kTwoPlane, detail, Filter::kLanczos3, DppKernel::kLinear);
   automatic(MethodKind::kTwoPlane, 0.5 * kDefaultDetail, Filter::kDepth, DppKernel::kLinear);
   automatic(MethodKind::kDpp, kDefaultDetail, Filter::kLanczos3, DppKernel::kLinear);
+  // Adaptive DPP (pipeline/adaptive_dpp.h) at two tolerances, beside uniform DPP at the same
+  // finest level: the seed's level for the W/4 window (the smallest as fine as its pixels).
+  const int level = MatchLevel(Window::FromFov(job.printer.fov_x_deg, job.printer.fov_y_deg,
+                                               std::max(1, w / 4), std::max(1, h / 4)));
+  if (level > 0) {
+    MethodOptions m;
+    m.name = MethodKind::kDpp;
+    m.frequency = 1 << level;
+    m.kernel = DppKernel::kLinear;
+    const std::string uniform = "dpp-level" + std::to_string(level) + "-linear";
+    out.push_back({uniform, m, std::nullopt});
+    for (double tolerance : {0.01, 0.04}) {
+      m.adaptive.max_level = level;
+      m.adaptive.min_level = m.adaptive.CoarseLevel();
+      m.adaptive.tolerance = tolerance;
+      out.push_back({uniform + "-adaptive" + ShortNumber(tolerance), m, std::nullopt});
+    }
+  }
   if (!job.scene.mesh.empty()) {
     // The 2PP W/4 Lanczos-3 configuration on a simplified mesh.
     const auto base = std::find_if(out.begin(), out.end(), [&](const CompareConfig& c) {
@@ -307,13 +325,19 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
     }
     for (MethodKind family : {MethodKind::kDirect, MethodKind::kTwoPlane, MethodKind::kDpp}) {
       for (Planes planes : {Planes::kPerHogel, Planes::kOrthogonal}) {
-        for (bool simplified : {false, true}) {
+        // Each family's plain configurations, those on a simplified mesh and the adaptive ones.
+        enum class Variant { kPlain, kSimplified, kAdaptive };
+        auto variant_of = [](const CompareRow& r) {
+          return r.simplify_detail ? Variant::kSimplified
+                 : r.method.adaptive.Enabled() ? Variant::kAdaptive : Variant::kPlain;
+        };
+        for (Variant variant : {Variant::kPlain, Variant::kSimplified, Variant::kAdaptive}) {
           Series s{NameOf(family) + (planes == Planes::kOrthogonal ? " orthogonal planes" : "") +
-                       (simplified ? ", mesh simplified" : ""),
+                       (variant == Variant::kSimplified ? ", mesh simplified"
+                        : variant == Variant::kAdaptive ? " adaptive" : ""),
                    {}, {}, bars ? "pt 7 ps 1.3" : "points pt 7 ps 1.3"};
           for (const CompareRow& r : rows) {
-            if (r.method.name != family || r.method.planes != planes ||
-                r.simplify_detail.has_value() != simplified) {
+            if (r.method.name != family || r.method.planes != planes || variant_of(r) != variant) {
               continue;
             }
             s.x.push_back(cost(r));
@@ -368,6 +392,7 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
     configurations.push_back(
         {{"name", r.name}, {"method", NameOf(r.method.name)}, {"planes", NameOf(r.method.planes)},
          {"simplify_detail", r.simplify_detail ? nlohmann::json(*r.simplify_detail) : nlohmann::json()},
+         {"adaptive_tolerance", r.method.adaptive.Enabled() ? nlohmann::json(r.method.adaptive.tolerance) : nlohmann::json()},
          {"triangles", r.stats.triangles},
          {"samples", r.samples}, {"samples_traced", r.stats.samples_traced},
          {"total_wall_s", r.stats.total_wall_s}, {"bytes_on_disk", r.stats.bytes_on_disk},
@@ -457,7 +482,7 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
       a = &r;
     }
     if (m.name == MethodKind::kDpp && m.planes == Planes::kPerHogel && m.kernel == DppKernel::kLinear &&
-        m.match_2pp_x == quarter) {
+        m.frequency < 0 && !m.auto_resolution && !m.adaptive.Enabled() && m.match_2pp_x == quarter) {
       b = &r;
     }
   }

@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 #include <nlohmann/json.hpp>
 
@@ -222,6 +223,24 @@ TEST(Report, CompareNumbersAreTheStatsFiles) {
     }
   }
   EXPECT_EQ(simplified, 2);
+  // Adaptive DPP at two tolerances: never more samples than all its levels hold (the finest
+  // level's plus at most a third for the coarser ones), and on this tiny printer's coarse levels
+  // (everything refines: measured 9969 and 9961 samples against uniform's 9072) the same views.
+  std::map<std::string, const nlohmann::json*> by_name;
+  for (const auto& r : j) by_name[r["name"].get<std::string>()] = &r;
+  const auto uniform = std::find_if(by_name.begin(), by_name.end(), [](const auto& e) {
+    return e.first.rfind("dpp-level", 0) == 0 && e.first.find("adaptive") == std::string::npos;
+  });
+  ASSERT_NE(uniform, by_name.end());
+  EXPECT_TRUE((*uniform->second)["adaptive_tolerance"].is_null());
+  const nlohmann::json& fine = *by_name.at(uniform->first + "-adaptive0.01");
+  const nlohmann::json& loose = *by_name.at(uniform->first + "-adaptive0.04");
+  EXPECT_EQ(fine["adaptive_tolerance"].get<double>(), 0.01);
+  const int64_t uniform_samples = (*uniform->second)["samples"].get<int64_t>();
+  for (const nlohmann::json* r : {&fine, &loose}) {
+    EXPECT_LE((*r)["samples"].get<int64_t>() * 3, uniform_samples * 4) << (*r)["name"];
+    EXPECT_NEAR((*r)["view_psnr_db"].get<double>(), (*uniform->second)["view_psnr_db"].get<double>(), 0.5);
+  }
   // The direct run is an ideal print up to its files' quantisation and one line per pixel: at
   // the floor within the stated margin; the coarsest 2PP window is farther from it.
   EXPECT_LT(rows.back().floor_gap_db, kNearFloorDb);
