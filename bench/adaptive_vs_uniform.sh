@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
-# Adaptive DPP against uniform DPP at the same finest level, on the duck and the heavy mesh at the
-# seed printer: uniform `level = L` and `adaptive = { max_level = L, tolerance = T }` for each T,
-# alternated in one session. Prints, per scene and tolerance, the ratios adaptive/uniform of
-# samples (traced + culled lines), trace thread time and total wall (median and range over the
-# rounds), and the mean view PSNR against ground truth over a 3 x 3 sweep of eyes
-# (`hogel preview --sweep --subsamples 8 --exact`: the eye resolves inside hogels) for both, with the difference.
+# Adaptive DPP against uniform DPP at the same finest level, on the report scenes at the seed
+# printer (the duck, the heavy mesh, the built-in demo, the deep scene; default the first two):
+# uniform `level = L` and `adaptive = { max_level = L, tolerance = T }` for each T, alternated in
+# one session. Prints, per scene and tolerance, the ratios adaptive/uniform of samples (traced +
+# culled lines), trace thread time and total wall (median and range over the rounds), and the mean
+# view PSNR against ground truth over a 3 x 3 sweep of eyes (`hogel preview --sweep --subsamples 8
+# --exact`: the eye resolves inside hogels) for both, with the difference.
 #
 #   bench/adaptive_vs_uniform.sh [--hogels N] [--rounds R] [--level L] [--tolerances "T1 T2"]
-#                                [--scenes "duck heavy"]
+#                                [--scenes "duck heavy demo deep"]
 #
 # Makes the heavy mesh (out/heavy/wuson-heavy.ply) first when it is missing.
 set -euo pipefail
@@ -33,8 +34,13 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 # job SCENE NAME METHOD_KEYS: the scene's job with N x N hogels, the given [method] and a fresh folder.
 job() {
-  local base="$root/jobs/duck-dpp.toml"
-  [ "$1" = heavy ] && base="$root/jobs/heavy.toml"
+  local base
+  case "$1" in
+    duck) base="$root/jobs/duck-dpp.toml" ;;
+    heavy) base="$root/jobs/heavy.toml" ;;
+    demo|deep) base="$root/jobs/$1.toml" ;;
+    *) echo "unknown scene $1 (duck, heavy, demo, deep)" >&2; exit 2 ;;
+  esac
   python3 - "$base" "$work/$1-$2" "$n" "$3" "$mesh" > "$work/$1-$2.toml" <<'PY'
 import re, sys
 base, out, n, method, mesh = sys.argv[1:]
