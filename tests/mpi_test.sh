@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The MPI runner on one machine: `mpirun -np 2` and `-np 3` (one thread per rank, oversubscribed)
-# give the bytes of a single-process run; a rank killed mid-run (SIGKILL) fails the job with the
+# give the bytes of a single-process run (and 2 ranks those of adaptive DPP's); a rank killed mid-run (SIGKILL) fails the job with the
 # finished files kept and no manifest, and `mpirun ... --resume` then completes it identically.
 # Usage: mpi_test.sh HOGEL_BINARY. Exits 77 (skipped) without mpirun.
 set -euo pipefail
@@ -41,6 +41,19 @@ for ranks in 2 3; do
   diff <(files "$work/single") <(files "$work/ranks$ranks") > /dev/null || fail "$ranks ranks: other files"
   n=$(grep -c '"job_hash"' "$work/ranks$ranks/stats.json")
   [ "$n" -eq $((ranks + 1)) ] || fail "$ranks ranks: stats.json should hold the total and $ranks ranks ($n job hashes)"
+done
+
+# Adaptive DPP with kept mixed-level leaves: 2 ranks give the single run's bytes and its
+# per-hogel sample range.
+sed -e 's|name = "direct"|name = "dpp"\nadaptive = { max_level = 5, tolerance = 0.02 }\nkeep_lightfield = true|' \
+  -e '/supersample = 6/d' -e "s|$work/single|$work/adaptive1|" "$work/job.toml" > "$work/adaptive.toml"
+"$hogel" run --quiet "$work/adaptive.toml"
+mpi 2 "$hogel" run --quiet -j 1 "$work/adaptive.toml" --out "$work/adaptive2" || fail "adaptive: mpirun -np 2 failed"
+diff <(files "$work/adaptive1") <(files "$work/adaptive2") > /dev/null || fail "adaptive, 2 ranks: other files"
+[ -n "$(find "$work/adaptive2/lightfield" -name '*.hls' | head -1)" ] || fail "adaptive: no kept leaves"
+for key in adaptive_samples_min adaptive_samples_max adaptive_leaves; do
+  a=$(grep -m1 "\"$key\"" "$work/adaptive1/stats.json") b=$(grep -m1 "\"$key\"" "$work/adaptive2/stats.json")
+  [ "$a" = "$b" ] || fail "adaptive, 2 ranks: $key $b, a single run $a"
 done
 
 # Kill rank 1 once a few hogels are done. No deadline: the wait ends when rank 1 is found or the

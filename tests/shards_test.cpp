@@ -138,6 +138,32 @@ TEST(Shards, TwoShardsMergeToTheBytesOfOneRun) {
   EXPECT_EQ(OutputFiles(split), OutputFiles(whole));
 }
 
+// Adaptive DPP over shards: the same bytes (mixed-level light-field files too), and merged stats
+// that take the fewest and most samples per hogel across shards and add the rest.
+TEST(Shards, AdaptiveDppShardsMergeToTheBytesOfOneRun) {
+  test::TempDir dir;
+  auto text = [](const std::string& out) {
+    std::string t = JobText(out);
+    const std::string match = "match_2pp = [32, 24]";
+    return t.replace(t.find(match), match.size(), "adaptive = { max_level = 5, tolerance = 0.02 }");
+  };
+  const std::string whole = dir.File("whole"), split = dir.File("split");
+  const RunStats one = RunShard(text(whole), dir.Path(), std::nullopt, false, nullptr, 1);
+  const RunStats a = RunShard(text(split), dir.Path(), Shard(0, 3));
+  const RunStats b = RunShard(text(split), dir.Path(), Shard(1, 3));
+  const RunStats c = RunShard(text(split), dir.Path(), Shard(2, 3));
+  MergeShards(split, false);
+  EXPECT_EQ(OutputFiles(split), OutputFiles(whole));
+  const RunStats merged = ReadStats(split + "/stats.json");
+  EXPECT_EQ(merged.adaptive_samples_min, one.adaptive_samples_min);
+  EXPECT_EQ(merged.adaptive_samples_min, std::min({a.adaptive_samples_min, b.adaptive_samples_min, c.adaptive_samples_min}));
+  EXPECT_EQ(merged.adaptive_samples_max, one.adaptive_samples_max);
+  EXPECT_EQ(merged.adaptive_leaves, one.adaptive_leaves);
+  EXPECT_EQ(merged.adaptive_leaves, a.adaptive_leaves + b.adaptive_leaves + c.adaptive_leaves);
+  EXPECT_EQ(merged.adaptive_samples_by_level, one.adaptive_samples_by_level);
+  EXPECT_LT(one.adaptive_samples_min, one.adaptive_samples_max);
+}
+
 TEST(Shards, AShardTouchesNothingOutsideItsRectangle) {
   test::TempDir dir;
   const std::string out = dir.File("out");
