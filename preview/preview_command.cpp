@@ -171,15 +171,39 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
       std::vector<float> scratch;
       // The kept samples are in the job's selection order; map the constant kernel's onto them.
       std::vector<float> reordered;
+      std::vector<size_t> kept_index;  // per constant-kernel sample, its index in the kept table
       for (int64_t t : constant.triangles) {
         auto at = std::lower_bound(table.triangles.begin(), table.triangles.end(), t);
         size_t k = size_t(at - table.triangles.begin());
+        kept_index.push_back(k);
         reordered.insert(reordered.end(), values.begin() + k * 3, values.begin() + k * 3 + 3);
       }
       constant.Gather(reordered.data(), &scratch, lf.pixels.data(), size_t(w.width) * w.height);
       WriteViewPng(base + ".lightfield.png", lf, scale);
       std::printf("  the kept light field (%zu samples, constant kernel): %s.lightfield.png\n",
                   table.triangles.size(), base.c_str());
+      if (!samples.leaf_starts.empty()) {
+        // Adaptive DPP: each pixel coloured by the level of the leaf that holds its direction,
+        // from dark blue (the coarsest leaf of this hogel) to yellow (the finest).
+        std::vector<int> level(table.triangles.size());
+        for (size_t i = 0; i < samples.leaf_starts.size(); ++i) {
+          const size_t end = i + 1 < samples.leaf_starts.size() ? samples.leaf_starts[i + 1] : level.size();
+          for (size_t k = samples.leaf_starts[i]; k < end; ++k) level[k] = samples.leaf_levels[i];
+        }
+        const int coarsest = *std::min_element(samples.leaf_levels.begin(), samples.leaf_levels.end());
+        const int finest_level = *std::max_element(samples.leaf_levels.begin(), samples.leaf_levels.end());
+        const glm::vec3 coarse(0.02f, 0.04f, 0.35f), finest(1.0f, 0.85f, 0.05f);
+        ImageF levels(w.width, w.height, 3);
+        for (size_t i = 0; i < size_t(w.width) * w.height; ++i) {
+          const int l = level[kept_index[constant.Containing(i)]];
+          const float f = finest_level > coarsest ? float(l - coarsest) / float(finest_level - coarsest) : 1.0f;
+          const glm::vec3 c = coarse + (finest - coarse) * f;
+          std::copy_n(&c.x, 3, &levels.pixels[i * 3]);
+        }
+        WriteViewPng(base + ".levels.png", levels, scale);
+        std::printf("  adaptive DPP's leaf levels (%zu leaves; level %d dark blue .. %d yellow): %s.levels.png\n",
+                    samples.leaf_starts.size(), coarsest, finest_level, base.c_str());
+      }
     }
   }
   WriteViewPng(base + ".png", image, scale);

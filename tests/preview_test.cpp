@@ -572,6 +572,58 @@ TEST(Preview, OneDppHogelWithItsPencilsAndItsKeptLightField) {
   EXPECT_GT(10 * std::log10(double(kept.size()) / se), 20.0);
 }
 
+// Adaptive DPP's kept leaves: `--hogel` also draws each pixel's leaf level. The finest leaves lie
+// along the sphere's outline; the rest (plain disc, black background) stays at the coarse level.
+TEST(Preview, OneAdaptiveDppHogelWithItsLeafLevels) {
+  test::TempDir dir;
+  const std::string out = dir.File("adaptive");
+  RunText(SphereJob(out, "name = \"dpp\"\nadaptive = { max_level = 5, min_level = 3, tolerance = 0.05 }\n"
+                         "keep_lightfield = true\n"), dir.Path());
+  PreviewOptions o;
+  o.dir = out;
+  o.hogel = HogelIndex{16, 16};
+  o.scale = 4;
+  o.output = dir.File("h.png");
+  RunPreview(o);
+  ASSERT_TRUE(fs::exists(dir.File("h.levels.png")));
+  auto read = [](const std::string& path, int* w, int* h) {
+    auto in = OIIO::ImageInput::open(path);
+    *w = in->spec().width;
+    *h = in->spec().height;
+    std::vector<uint8_t> px(size_t(*w) * *h * 3);
+    in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data());
+    return px;
+  };
+  int w, h, lw, lh;
+  const std::vector<uint8_t> image = read(dir.File("h.png"), &w, &h);
+  const std::vector<uint8_t> levels = read(dir.File("h.levels.png"), &lw, &lh);
+  ASSERT_EQ(lw, w);
+  ASSERT_EQ(lh, h);
+  int64_t finest = 0, coarse = 0, far_from_outline = 0;
+  const int reach = 12 * o.scale;  // two level-3 spacings, in printer pixels, scaled
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const uint8_t* p = &levels[(size_t(y) * w + x) * 3];
+      if (p[2] > p[0]) {
+        ++coarse;
+        continue;
+      }
+      ++finest;
+      bool bright = false, dark = false;
+      for (int dy = -reach; dy <= reach; ++dy)
+        for (int dx = -reach; dx <= reach; ++dx) {
+          const int u = std::clamp(x + dx, 0, w - 1), v = std::clamp(y + dy, 0, h - 1);
+          const uint8_t g = image[(size_t(v) * w + u) * 3];
+          bright |= g > 128;
+          dark |= g < 128;
+        }
+      far_from_outline += !(bright && dark);
+    }
+  EXPECT_GT(finest, 0);
+  EXPECT_GT(coarse, finest) << "most of the hogel stays coarse";
+  EXPECT_EQ(far_from_outline, 0) << "finest leaves only near the outline";
+}
+
 TEST(Preview, PageWorksInHeadlessChromium) {
   test::TempDir dir;
   const std::string out = dir.File("out");
