@@ -37,6 +37,16 @@ std::string SphereJob(const std::string& out, const std::string& method) {
          "[output]\ndir = \"" + out + "\"\n";
 }
 
+// An image file's pixels as 8-bit RGB, with its size.
+std::vector<uint8_t> ReadRgb8(const std::string& path, int* w, int* h) {
+  auto in = OIIO::ImageInput::open(path);
+  *w = in->spec().width;
+  *h = in->spec().height;
+  std::vector<uint8_t> px(size_t(*w) * *h * 3);
+  in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data());
+  return px;
+}
+
 RunStats RunText(const std::string& text, const std::string& dir, int threads = 0, bool resume = false) {
   Job job = ParseJob(text, "job.toml", dir);
   RunOptions o;
@@ -545,18 +555,10 @@ TEST(Preview, OneDppHogelWithItsPencilsAndItsKeptLightField) {
   for (const char* f : {"h.png", "h.pencils.png", "h.lightfield.png"}) {
     ASSERT_TRUE(fs::exists(dir.File(f))) << f;
   }
-  auto read = [](const std::string& path, int* w, int* h) {
-    auto in = OIIO::ImageInput::open(path);
-    *w = in->spec().width;
-    *h = in->spec().height;
-    std::vector<uint8_t> px(size_t(*w) * *h * 3);
-    in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data());
-    return px;
-  };
   int w, h, pw, ph, lw, lh;
-  std::vector<uint8_t> image = read(dir.File("h.png"), &w, &h);
-  std::vector<uint8_t> pencils = read(dir.File("h.pencils.png"), &pw, &ph);
-  std::vector<uint8_t> kept = read(dir.File("h.lightfield.png"), &lw, &lh);
+  std::vector<uint8_t> image = ReadRgb8(dir.File("h.png"), &w, &h);
+  std::vector<uint8_t> pencils = ReadRgb8(dir.File("h.pencils.png"), &pw, &ph);
+  std::vector<uint8_t> kept = ReadRgb8(dir.File("h.lightfield.png"), &lw, &lh);
   EXPECT_EQ(pw, 64 * 8);  // boundaries are drawn at 8 pixels per hogel pixel at least
   EXPECT_EQ(ph, 48 * 8);
   // Boundaries are thin lines over the image, not a solid fill: a level-5 pencil is several
@@ -586,17 +588,9 @@ TEST(Preview, OneAdaptiveDppHogelWithItsLeafLevels) {
   o.output = dir.File("h.png");
   RunPreview(o);
   ASSERT_TRUE(fs::exists(dir.File("h.levels.png")));
-  auto read = [](const std::string& path, int* w, int* h) {
-    auto in = OIIO::ImageInput::open(path);
-    *w = in->spec().width;
-    *h = in->spec().height;
-    std::vector<uint8_t> px(size_t(*w) * *h * 3);
-    in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data());
-    return px;
-  };
   int w, h, lw, lh;
-  const std::vector<uint8_t> image = read(dir.File("h.png"), &w, &h);
-  const std::vector<uint8_t> levels = read(dir.File("h.levels.png"), &lw, &lh);
+  const std::vector<uint8_t> image = ReadRgb8(dir.File("h.png"), &w, &h);
+  const std::vector<uint8_t> levels = ReadRgb8(dir.File("h.levels.png"), &lw, &lh);
   ASSERT_EQ(lw, w);
   ASSERT_EQ(lh, h);
   int64_t finest = 0, coarse = 0, far_from_outline = 0;
