@@ -162,13 +162,15 @@ class DppMethod : public Method {
     // n^2 sub-directions of each sample's pencil one after another: a packet covers one sample's
     // pencil or a few neighbouring ones, as coherent as 2PP's sub-pixels. Each sample still adds
     // its sub-directions in their order, so the sums are the same as tracing them one pass each.
+    // Adaptive DPP packs its own lines level by level (pipeline/adaptive_dpp.h).
     const size_t n2 = size_t(supersample_) * supersample_;
-    lines_ = size_t(table_.Directions()) * n2;
+    lines_ = adaptive_ ? 0 : size_t(table_.Directions()) * n2;
     packets_.resize((lines_ + 15) / 16);
     size_t line = 0;
     for (int64_t t : table_.triangles) {
       const std::vector<glm::dvec3> pencil = PencilDirections(set, t, supersample_);
       first_directions_.push_back(pencil[0]);
+      if (adaptive_) continue;
       for (const glm::dvec3& d : pencil) {
         packets_[line / 16].Set(int(line % 16), d);
         ++line;
