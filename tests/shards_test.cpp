@@ -329,7 +329,7 @@ TEST(Shards, PlanEstimatesFromARenderedSample) {
   EXPECT_EQ(temp_folders(), before);
   EXPECT_FALSE(fs::exists(out)) << "an estimate writes nothing into the job's folder";
   EXPECT_EQ(e.sample_hogels, 9);
-  EXPECT_GT(e.per_hogel_s, 0);  // the sample rendered: no claim about how fast
+  EXPECT_GT(e.bytes_per_hogel, 0) << "the sample rendered and wrote its files";
   EXPECT_GT(e.free_bytes, 0);
   // The walls follow the stated rule (fixed + hogels x per hogel / nodes) for each node count,
   // whatever this machine's speed: so more nodes never take longer.
