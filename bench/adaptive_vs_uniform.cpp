@@ -36,9 +36,7 @@ struct Round {
 
 Round RenderOnce(const MethodOptions& m, const RayScene& scene, const Window& printer, const HogelGrid& grid) {
   std::unique_ptr<Method> method = Method::Create(m, scene, printer);
-  std::vector<HogelIndex> hogels;
-  for (int r = 0; r < grid.ny; ++r)
-    for (int c = 0; c < grid.nx; ++c) hogels.push_back({c, r});
+  const std::vector<HogelIndex> hogels = HogelRect{0, 0, grid.nx, grid.ny}.Hogels();
   NullSink sink;
   Progress progress;
   const RenderTotals t = RenderHogels(*method, grid, hogels, &sink, &progress);

@@ -51,6 +51,13 @@ struct HogelRect {
   bool Contains(HogelIndex h) const {
     return h.col >= col0 && h.col < col1 && h.row >= row0 && h.row < row1;
   }
+  // Every hogel of the rectangle, row by row.
+  std::vector<HogelIndex> Hogels() const {
+    std::vector<HogelIndex> out;
+    for (int r = row0; r < row1; ++r)
+      for (int c = col0; c < col1; ++c) out.push_back({c, r});
+    return out;
+  }
   bool operator==(const HogelRect&) const = default;
 };
 

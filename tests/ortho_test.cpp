@@ -97,9 +97,7 @@ std::map<std::pair<int, int>, std::vector<float>> RenderOrtho(const RayScene& sc
   std::unique_ptr<Method> method = Method::Create(m, scene, printer);
   const HogelGrid grid{9, 7, 1.5};
   const HogelRect rect{0, 0, 9, 7};
-  std::vector<HogelIndex> hogels;
-  for (int r = 0; r < 7; ++r)
-    for (int c = 0; c < 9; ++c) hogels.push_back({c, r});
+  const std::vector<HogelIndex> hogels = rect.Hogels();
   OrthoOptions o;
   o.memory_budget_bytes = budget;
   CollectSink sink;

@@ -65,9 +65,7 @@ struct Rendered {
 inline Rendered RenderGrid(const RayScene& scene, const MethodOptions& options, const Window& window,
                            const HogelGrid& grid, bool depth = false) {
   std::unique_ptr<Method> method = Method::Create(options, scene, window);
-  std::vector<HogelIndex> hogels;
-  for (int r = 0; r < grid.ny; ++r)
-    for (int c = 0; c < grid.nx; ++c) hogels.push_back({c, r});
+  const std::vector<HogelIndex> hogels = HogelRect{0, 0, grid.nx, grid.ny}.Hogels();
   CollectSink sink;
   Progress progress;
   Rendered out;
