@@ -533,13 +533,7 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   stats.pyramid_bytes = writer.PyramidBytesOnDisk();
   stats.pyramid_thread_s = writer.PyramidSeconds();
   stats.edge_pixels = t.edge_pixels;
-  if (job.method.adaptive.Enabled() && t.adaptive.hogels > 0) {
-    stats.adaptive_samples_min = t.adaptive.traced_min;
-    stats.adaptive_samples_max = t.adaptive.traced_max;
-    stats.adaptive_leaves = t.adaptive.leaves;
-    stats.adaptive_samples_by_level.assign(t.adaptive.traced_by_level.begin(),
-                                           t.adaptive.traced_by_level.begin() + job.method.adaptive.max_level + 1);
-  }
+  if (job.method.adaptive.Enabled()) SetAdaptiveStats(t.adaptive, size_t(job.method.adaptive.max_level) + 1, &stats);
   stats.peak_rss_bytes = PeakRssBytes();
   stats.total_wall_s = total.Seconds();
   if (follower) {  // rank 0 writes the manifest and the stats of all ranks

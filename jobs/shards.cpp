@@ -128,11 +128,38 @@ struct FoundShard {
 
 }  // namespace
 
+AdaptiveCounts AdaptiveCountsOf(const RunStats& s) {
+  AdaptiveCounts c;
+  if (s.adaptive_samples_by_level.empty()) return c;  // uniform, or nothing rendered
+  c.hogels = s.hogels;
+  c.traced_min = s.adaptive_samples_min;
+  c.traced_max = s.adaptive_samples_max;
+  c.leaves = s.adaptive_leaves;
+  for (size_t l = 0; l < std::min(c.traced_by_level.size(), s.adaptive_samples_by_level.size()); ++l) {
+    c.traced_by_level[l] = s.adaptive_samples_by_level[l];
+  }
+  return c;
+}
+
+void SetAdaptiveStats(const AdaptiveCounts& c, size_t levels, RunStats* s) {
+  s->adaptive_samples_by_level.clear();
+  if (c.hogels == 0) return;
+  s->adaptive_samples_min = c.traced_min;
+  s->adaptive_samples_max = c.traced_max;
+  s->adaptive_leaves = c.leaves;
+  s->adaptive_samples_by_level.assign(c.traced_by_level.begin(),
+                                      c.traced_by_level.begin() + std::min(levels, c.traced_by_level.size()));
+}
+
 RunStats SumRunStats(const std::vector<RunStats>& runs) {
   RunStats total = runs.front();
   total.threads = 0;
+  AdaptiveCounts adaptive;
+  size_t levels = 0;
   for (size_t i = 0; i < runs.size(); ++i) {
     const RunStats& s = runs[i];
+    adaptive.Add(AdaptiveCountsOf(s));
+    levels = std::max(levels, s.adaptive_samples_by_level.size());
     if (i > 0) {
 #define HOGEL_SUM(f) total.f += s.f;
       HOGEL_SUM(hogels) HOGEL_SUM(hogels_resumed) HOGEL_SUM(samples_traced) HOGEL_SUM(lines_culled)
@@ -147,14 +174,6 @@ RunStats SumRunStats(const std::vector<RunStats>& runs) {
       total.total_wall_s = std::max(total.total_wall_s, s.total_wall_s);
       total.peak_rss_bytes = std::max(total.peak_rss_bytes, s.peak_rss_bytes);
       total.ortho_tile_buffer_bytes = std::max(total.ortho_tile_buffer_bytes, s.ortho_tile_buffer_bytes);
-      if (s.hogels > 0) {  // runs that rendered nothing say nothing about samples per hogel
-        const bool first = total.adaptive_samples_by_level.empty();
-        total.adaptive_samples_min = first ? s.adaptive_samples_min : std::min(total.adaptive_samples_min, s.adaptive_samples_min);
-        total.adaptive_samples_max = std::max(total.adaptive_samples_max, s.adaptive_samples_max);
-        total.adaptive_leaves += s.adaptive_leaves;
-        total.adaptive_samples_by_level.resize(std::max(total.adaptive_samples_by_level.size(), s.adaptive_samples_by_level.size()));
-        for (size_t l = 0; l < s.adaptive_samples_by_level.size(); ++l) total.adaptive_samples_by_level[l] += s.adaptive_samples_by_level[l];
-      }
       if (s.table_source == "built") total.table_source = "built";
       for (const std::string& w : s.warnings) {
         if (std::find(total.warnings.begin(), total.warnings.end(), w) == total.warnings.end()) {
@@ -164,6 +183,7 @@ RunStats SumRunStats(const std::vector<RunStats>& runs) {
     }
     total.threads += s.threads;
   }
+  SetAdaptiveStats(adaptive, levels, &total);
   total.positional_saving = MeasuredPositionalSaving(total.ortho_lattice_samples, total.ortho_per_hogel_samples);
   return total;
 }

@@ -19,6 +19,7 @@
 #include "formats/output_dir.h"
 #include "formats/stats_file.h"
 #include "jobs/job.h"
+#include "pipeline/adaptive_dpp.h"
 
 namespace hogel {
 
@@ -50,6 +51,10 @@ bool ShardsOverlap(const HogelRect& a, const HogelRect& b, bool per_row);
 // The stats of runs of one job's parts (shards, MPI ranks): counts and thread times summed, wall
 // times and peak RSS the largest (they ran side by side), warnings once each.
 RunStats SumRunStats(const std::vector<RunStats>& runs);
+// Adaptive DPP's counts as a run's stats hold them, and back (`levels`: how many levels to
+// record, 0 .. max_level). Merging goes through AdaptiveCounts::Add, the one rule for it.
+AdaptiveCounts AdaptiveCountsOf(const RunStats& s);
+void SetAdaptiveStats(const AdaptiveCounts& counts, size_t levels, RunStats* s);
 
 // What `hogel merge` did.
 struct MergeResult {
