@@ -11,6 +11,7 @@
 #include "jobs/output_folder.h"
 #include "jobs/runner.h"
 #include "jobs/table_cache.h"
+#include "pipeline/adaptive_dpp.h"
 #include "pipeline/direction_set.h"
 #include "pipeline/dpp_table.h"
 #include "pipeline/method.h"
@@ -42,10 +43,9 @@ JobPlan::Dpp PlanDpp(const Job& job, std::vector<glm::dvec3>* directions) {
   d.directions = table.Directions();
   for (int64_t t : table.triangles) directions->push_back(set.Sample(t));
   if (m.adaptive.Enabled()) {
-    const int shift = 2 * (m.adaptive.max_level - m.adaptive.CoarseLevel());
-    for (size_t i = 0; i < table.triangles.size(); ++i) {
-      d.adaptive_coarse += i == 0 || (table.triangles[i] >> shift) != (table.triangles[i - 1] >> shift);
-    }
+    std::vector<int64_t> coarse;
+    SelectionAncestors(table.triangles, m.adaptive.max_level - m.adaptive.CoarseLevel(), &coarse);
+    d.adaptive_coarse = int64_t(coarse.size());
   }
   d.inside_window = table.inside_window;
   d.margin = table.margin;

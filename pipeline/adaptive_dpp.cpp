@@ -14,6 +14,23 @@
 
 namespace hogel {
 
+std::vector<uint32_t> SelectionAncestors(const std::vector<int64_t>& selected, int up,
+                                         std::vector<int64_t>* ancestors) {
+  // Ancestors of increasing triangles increase, so repeats are neighbours and each ancestor
+  // covers a contiguous run of the selection.
+  ancestors->clear();
+  std::vector<uint32_t> first;
+  for (uint32_t i = 0; i < uint32_t(selected.size()); ++i) {
+    const int64_t t = selected[i] >> (2 * up);
+    if (ancestors->empty() || ancestors->back() != t) {
+      ancestors->push_back(t);
+      first.push_back(i);
+    }
+  }
+  first.push_back(uint32_t(selected.size()));
+  return first;
+}
+
 void AdaptiveCounts::Add(const AdaptiveCounts& o) {
   if (o.hogels == 0) return;
   traced_min = hogels == 0 ? o.traced_min : std::min(traced_min, o.traced_min);
@@ -40,20 +57,9 @@ AdaptiveSampler::AdaptiveSampler(const DirectionSet& set, const std::vector<int6
   if (selected.empty() || selected.size() >= (size_t(1) << 31)) {
     throw std::invalid_argument("adaptive DPP: " + std::to_string(selected.size()) + " samples selected");
   }
-  // The selection's ancestors, finest first: ancestors of increasing triangles increase, so each
-  // level is the previous one's parents with repeats removed, and each triangle covers a
-  // contiguous run of the selection.
-  for (int j = steps_; j >= 0; --j) {
+  for (int j = 0; j <= steps_; ++j) {
     Level& L = levels_[size_t(j)];
-    const int shift = 2 * (steps_ - j);
-    for (uint32_t i = 0; i < uint32_t(selected.size()); ++i) {
-      const int64_t t = selected[i] >> shift;
-      if (L.triangles.empty() || L.triangles.back() != t) {
-        L.triangles.push_back(t);
-        L.first.push_back(i);
-      }
-    }
-    L.first.push_back(uint32_t(selected.size()));
+    L.first = SelectionAncestors(selected, steps_ - j, &L.triangles);
   }
   for (int j = 0; j < steps_; ++j) {
     Level& L = levels_[size_t(j)];
@@ -183,6 +189,7 @@ void AdaptiveSampler::Trace(const RayScene& scene, const glm::dvec3& p, Scratch*
   const bool with_depth = depth != nullptr;
   AdaptiveCounts mine;
   mine.hogels = 1;
+  int64_t traced = 0;
   for (int j = 0; j <= steps_; ++j) {
     const Level& L = levels_[size_t(j)];
     const size_t count = L.triangles.size();
@@ -210,7 +217,7 @@ void AdaptiveSampler::Trace(const RayScene& scene, const glm::dvec3& p, Scratch*
     }
     TraceActive(scene, p, j, s, with_depth, trace);
     mine.traced_by_level[size_t(LevelOf(j))] += int64_t(active.size());
-    mine.traced_min += int64_t(active.size());
+    traced += int64_t(active.size());
     if (j == steps_) break;
     std::vector<uint8_t>& split = s->split[size_t(j)];
     split.assign(count, 0);
@@ -222,16 +229,16 @@ void AdaptiveSampler::Trace(const RayScene& scene, const glm::dvec3& p, Scratch*
       split[i] = refine;
     }
   }
-  mine.traced_max = mine.traced_min;
-  const std::vector<float>& finest = s->rgb[size_t(steps_)];
-  samples->assign(finest.begin(), finest.end());
-  if (depth) depth->assign(s->depth[size_t(steps_)].begin(), s->depth[size_t(steps_)].end());
-  SampleLeaves* out = leaves ? leaves : &s->leaves;
-  out->starts.clear();
-  out->levels.clear();
-  out->rgb.clear();
-  for (uint32_t i = 0; i < uint32_t(levels_[0].triangles.size()); ++i) EmitLeaves(*s, 0, i, out);
-  mine.leaves = int64_t(out->starts.size());
+  mine.traced_min = mine.traced_max = traced;
+  leaves->starts.clear();
+  leaves->levels.clear();
+  leaves->rgb.clear();
+  for (uint32_t i = 0; i < uint32_t(levels_[0].triangles.size()); ++i) EmitLeaves(*s, 0, i, leaves);
+  mine.leaves = int64_t(leaves->starts.size());
+  // The finest level is the selection: handed over, not copied (the caller's buffers become this
+  // scratch's for the next hogel, which overwrites them).
+  samples->swap(s->rgb[size_t(steps_)]);
+  if (depth) depth->swap(s->depth[size_t(steps_)]);
   counts->Add(mine);
 }
 

@@ -67,6 +67,12 @@ struct SampleLeaves {
   std::vector<float> rgb;
 };
 
+// The distinct ancestors `up` levels above `selected` (increasing triangle indices) into
+// `ancestors`, increasing; returns, per ancestor, the index of the first selected triangle it
+// covers, and the selection's size at the end.
+std::vector<uint32_t> SelectionAncestors(const std::vector<int64_t>& selected, int up,
+                                         std::vector<int64_t>* ancestors);
+
 class AdaptiveSampler {
  public:
   // `selected`: the finest samples (triangle indices of `set`'s leaves, increasing), in the
@@ -79,10 +85,9 @@ class AdaptiveSampler {
     std::vector<std::vector<float>> rgb, depth;  // per level, per triangle
     std::vector<std::vector<uint8_t>> split;     // per level, per triangle
     std::vector<std::vector<uint32_t>> active;   // per level, the triangles traced
-    SampleLeaves leaves;                         // when the caller wants none
   };
   // Traces the hogel at `p`: `samples` gets 3 floats per selected sample and, with `depth`, each
-  // its depth; `leaves` (may be null) the hogel's leaves.
+  // its depth; `leaves` the hogel's leaves.
   void Trace(const RayScene& scene, const glm::dvec3& p, Scratch* s, std::vector<float>* samples,
              std::vector<float>* depth, SampleLeaves* leaves, TraceCounters* trace,
              AdaptiveCounts* counts) const;
