@@ -63,10 +63,15 @@ std::string EncodeHogelSamples(const HogelSamples& s) {
 std::vector<float> HogelSamples::PerDirection() const {
   if (leaf_starts.empty()) return rgb;
   std::vector<float> out(size_t(directions) * 3);
-  for (size_t i = 0; i < leaf_starts.size(); ++i) {
-    const size_t end = i + 1 < leaf_starts.size() ? leaf_starts[i + 1] : size_t(directions);
-    for (size_t d = leaf_starts[i]; d < end; ++d) std::copy_n(&rgb[i * 3], 3, &out[d * 3]);
-  }
+  ForEachLeaf([&](size_t i, size_t first, size_t end) {
+    for (size_t d = first; d < end; ++d) std::copy_n(&rgb[i * 3], 3, &out[d * 3]);
+  });
+  return out;
+}
+
+std::vector<uint8_t> HogelSamples::LevelPerDirection() const {
+  std::vector<uint8_t> out(leaf_starts.empty() ? 0 : size_t(directions));
+  ForEachLeaf([&](size_t i, size_t first, size_t end) { std::fill(out.begin() + long(first), out.begin() + long(end), leaf_levels[i]); });
   return out;
 }
 

@@ -57,6 +57,15 @@ struct HogelSamples {
   bool operator==(const HogelSamples&) const = default;
   // 3 floats per direction: rgb itself, or each leaf's value over the directions it covers.
   std::vector<float> PerDirection() const;
+  // With leaves, each direction's leaf level; else empty.
+  std::vector<uint8_t> LevelPerDirection() const;
+  // With leaves: calls f(leaf, first, end) for the directions [first, end) of each leaf.
+  template <typename F>
+  void ForEachLeaf(F&& f) const {
+    for (size_t i = 0; i < leaf_starts.size(); ++i) {
+      f(i, size_t(leaf_starts[i]), i + 1 < leaf_starts.size() ? size_t(leaf_starts[i + 1]) : size_t(directions));
+    }
+  }
 };
 
 // The bytes of the files; `checksum` receives the table's trailing checksum.

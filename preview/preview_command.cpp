@@ -185,11 +185,7 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
       if (!samples.leaf_starts.empty()) {
         // Adaptive DPP: each pixel coloured by the level of the leaf that holds its direction,
         // from dark blue (the coarsest leaf of this hogel) to yellow (the finest).
-        std::vector<int> level(table.triangles.size());
-        for (size_t i = 0; i < samples.leaf_starts.size(); ++i) {
-          const size_t end = i + 1 < samples.leaf_starts.size() ? samples.leaf_starts[i + 1] : level.size();
-          for (size_t k = samples.leaf_starts[i]; k < end; ++k) level[k] = samples.leaf_levels[i];
-        }
+        const std::vector<uint8_t> level = samples.LevelPerDirection();
         const int coarsest = *std::min_element(samples.leaf_levels.begin(), samples.leaf_levels.end());
         const int finest_level = *std::max_element(samples.leaf_levels.begin(), samples.leaf_levels.end());
         const glm::vec3 coarse(0.02f, 0.04f, 0.35f), finest(1.0f, 0.85f, 0.05f);

@@ -633,6 +633,7 @@ TEST(LightField, MixedLevelLeavesRoundTripAndAreChecked) {
                                        0.75f, 0.875f, 1, 0.75f, 0.875f, 1, 0.75f, 0.875f, 1, 0.75f, 0.875f, 1,
                                        1.125f, 1.25f, 1.375f, 1.125f, 1.25f, 1.375f};
   EXPECT_EQ(back.PerDirection(), expected);
+  EXPECT_EQ(back.LevelPerDirection(), std::vector<uint8_t>({5, 5, 5, 6, 6, 6, 6, 6, 5, 5}));
   // Uniform samples stay version 1, what earlier builds read.
   const std::string uniform = EncodeHogelSamples(HogelSamples{1, 2, 3, std::vector<float>(6, 0.5f)});
   std::memcpy(&version, uniform.data() + 8, 4);
