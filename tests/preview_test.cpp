@@ -542,16 +542,22 @@ TEST(Preview, BadHogelFilesAreNamedWithTheirHogel) {
   expect_error("no manifest", "");
 }
 
-TEST(Preview, OneDppHogelWithItsPencilsAndItsKeptLightField) {
-  test::TempDir dir;
-  const std::string out = dir.File("dpp");
-  RunText(SphereJob(out, "name = \"dpp\"\nlevel = 5\nkeep_lightfield = true\n"), dir.Path());
+// `hogel preview --hogel 16,16 --scale 4 -o PNG` on a finished run; returns the scale.
+int PreviewMiddleHogel(const std::string& out, const std::string& png) {
   PreviewOptions o;
   o.dir = out;
   o.hogel = HogelIndex{16, 16};
   o.scale = 4;
-  o.output = dir.File("h.png");
+  o.output = png;
   RunPreview(o);
+  return o.scale;
+}
+
+TEST(Preview, OneDppHogelWithItsPencilsAndItsKeptLightField) {
+  test::TempDir dir;
+  const std::string out = dir.File("dpp");
+  RunText(SphereJob(out, "name = \"dpp\"\nlevel = 5\nkeep_lightfield = true\n"), dir.Path());
+  PreviewMiddleHogel(out, dir.File("h.png"));
   for (const char* f : {"h.png", "h.pencils.png", "h.lightfield.png"}) {
     ASSERT_TRUE(fs::exists(dir.File(f))) << f;
   }
@@ -581,12 +587,7 @@ TEST(Preview, OneAdaptiveDppHogelWithItsLeafLevels) {
   const std::string out = dir.File("adaptive");
   RunText(SphereJob(out, "name = \"dpp\"\nadaptive = { max_level = 5, min_level = 3, tolerance = 0.05 }\n"
                          "keep_lightfield = true\n"), dir.Path());
-  PreviewOptions o;
-  o.dir = out;
-  o.hogel = HogelIndex{16, 16};
-  o.scale = 4;
-  o.output = dir.File("h.png");
-  RunPreview(o);
+  const int scale = PreviewMiddleHogel(out, dir.File("h.png"));
   ASSERT_TRUE(fs::exists(dir.File("h.levels.png")));
   int w, h, lw, lh;
   const std::vector<uint8_t> image = ReadRgb8(dir.File("h.png"), &w, &h);
@@ -594,7 +595,7 @@ TEST(Preview, OneAdaptiveDppHogelWithItsLeafLevels) {
   ASSERT_EQ(lw, w);
   ASSERT_EQ(lh, h);
   int64_t finest = 0, coarse = 0, far_from_outline = 0;
-  const int reach = 12 * o.scale;  // two level-3 spacings, in printer pixels, scaled
+  const int reach = 12 * scale;  // two level-3 spacings, in printer pixels, scaled
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const uint8_t* p = &levels[(size_t(y) * w + x) * 3];
