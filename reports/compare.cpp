@@ -323,14 +323,14 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
       lo = lo == 0 ? cost(r) : std::min(lo, cost(r));
       hi = std::max(hi, cost(r));
     }
+    // Each family's plain configurations, those on a simplified mesh and the adaptive ones.
+    enum class Variant { kPlain, kSimplified, kAdaptive };
+    auto variant_of = [](const CompareRow& r) {
+      return r.simplify_detail ? Variant::kSimplified
+             : r.method.adaptive.Enabled() ? Variant::kAdaptive : Variant::kPlain;
+    };
     for (MethodKind family : {MethodKind::kDirect, MethodKind::kTwoPlane, MethodKind::kDpp}) {
       for (Planes planes : {Planes::kPerHogel, Planes::kOrthogonal}) {
-        // Each family's plain configurations, those on a simplified mesh and the adaptive ones.
-        enum class Variant { kPlain, kSimplified, kAdaptive };
-        auto variant_of = [](const CompareRow& r) {
-          return r.simplify_detail ? Variant::kSimplified
-                 : r.method.adaptive.Enabled() ? Variant::kAdaptive : Variant::kPlain;
-        };
         for (Variant variant : {Variant::kPlain, Variant::kSimplified, Variant::kAdaptive}) {
           Series s{NameOf(family) + (planes == Planes::kOrthogonal ? " orthogonal planes" : "") +
                        (variant == Variant::kSimplified ? ", mesh simplified"
