@@ -92,13 +92,10 @@ class AdaptiveSampler {
              std::vector<float>* depth, SampleLeaves* leaves, TraceCounters* trace,
              AdaptiveCounts* counts) const;
 
-  int Steps() const { return steps_; }
+ private:
   // Hierarchy level of step j (0 = coarse).
   int LevelOf(int step) const { return first_level_ + step; }
-  // Triangles at each step (the selection's ancestors), for tests and stats.
-  const std::vector<int64_t>& Triangles(int step) const { return levels_[size_t(step)].triangles; }
 
- private:
   struct Level {
     std::vector<int64_t> triangles;           // increasing
     std::vector<uint32_t> first;              // first selected sample covered; + end sentinel
