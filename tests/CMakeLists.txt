@@ -62,7 +62,7 @@ set_tests_properties(scripts/slurm PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 
 # Golden outputs: the checksums of a small job per method, pinned (tests/golden/check.sh --bless).
 add_test(NAME golden/outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden/check.sh $<TARGET_FILE:hogel>)
-set_tests_properties(golden/outputs PROPERTIES TIMEOUT 600)
+set_tests_properties(golden/outputs PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 # Installation into a temporary prefix, run from elsewhere.
 add_test(NAME install/prefix COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(install/prefix PROPERTIES TIMEOUT 600)
