@@ -6,8 +6,13 @@
 // A 2PP job (the duck, the seed printer, LZW TIFF) is rendered once; its files are decoded with
 // libtiff into 8-bit RGB and into the canonical linear float images they encode. Then, for each
 // format and compression (TIFF LZW, none, deflate; PNG; EXR ZIP, none), per round:
-//   A. hogel's output stage: HogelFileWriter::Consume on the float images (orientation, sRGB or
-//      half encode, file, atomic rename, checksum, journal), 2 threads;
+//   A. hogel's output stage as the render loop drives it: each float image handed to
+//      HogelFileWriter in bands of kBandRows rows (BeginRows, RowSink, EndRows), each band copied
+//      first into a buffer its thread reuses, as the resampler leaves it in cache (orientation,
+//      sRGB or half encode, file, atomic rename, checksum, journal), 2 threads; the copy is
+//      counted against hogel;
+//   A'. (TIFF LZW) the same through HogelFileWriter::Consume on the whole float images, which
+//      reads each image from memory (the path of sinks that need whole images);
 //   B. the floor: a plain libtiff / libpng / OpenEXR loop writing the decoded images (8-bit, or
 //      the same values as half floats for EXR) with the same settings (TIFF: horizontal predictor
 //      when compressed, ~64 kB strips) to NAME.partial, renaming it, and hashing the file's bytes
@@ -43,6 +48,7 @@
 #include <vector>
 
 #include "bench/bench_util.h"
+#include "common/parallel.h"
 #include "common/progress.h"
 #include "formats/encode.h"
 #include "formats/hogel_writer.h"
@@ -183,6 +189,10 @@ int Main(int argc, char** argv) {
       return 2;
     }
   }
+  if (MaxWorkerSlots() < 2) {  // the writer keeps a row stream per worker slot; the bench has 2 threads
+    std::fprintf(stderr, "hogel_bench_output: needs 2 worker slots (2 cores)\n");
+    return 2;
+  }
   const fs::path tmp = fs::temp_directory_path() / "hogel-bench-output";
   fs::remove_all(tmp);
   Job job = LoadJob(std::string(HOGEL_SOURCE_DIR) + "/jobs/duck.toml");
@@ -250,7 +260,7 @@ int Main(int argc, char** argv) {
   const Case cases[] = {{FileFormat::kTiff, Compression::kLzw},     {FileFormat::kTiff, Compression::kNone},
                         {FileFormat::kTiff, Compression::kDeflate}, {FileFormat::kPng, Compression::kDeflate},
                         {FileFormat::kExr, Compression::kZip},      {FileFormat::kExr, Compression::kNone}};
-  std::vector<double> encode, memory;
+  std::vector<double> encode, memory, whole;
   for (const Case& c : cases) {
     if (only_format && *only_format != c.format) continue;
     OutputSpec spec = base_spec;
@@ -266,9 +276,30 @@ int Main(int argc, char** argv) {
         const OutputDir dir = OutputDir::Open(a.string(), true);
         Journal journal(dir, kJournalName, stats.job_hash);
         HogelFileWriter writer(spec, dir, &journal);
+        std::atomic<int> slots{0};
         const long f0 = MinorFaults();
-        ours.push_back(Timed(n, [&](size_t i) { writer.Consume(index[i], canonical[i], nullptr); }));
+        ours.push_back(Timed(n, [&](size_t i) {
+          thread_local const int slot = slots++;
+          thread_local ImageF band;
+          const ImageF& img = canonical[i];
+          RowSink* rows = writer.BeginRows(index[i], slot);
+          rows->Begin(img.width, img.height, 3);
+          for (int y0 = 0; y0 < img.height; y0 += kBandRows) {
+            band.Reshape(img.width, std::min(kBandRows, img.height - y0), 3);
+            std::copy(img.Pixel(0, y0), img.Pixel(0, y0) + band.pixels.size(), band.pixels.begin());
+            rows->Rows(y0, band);
+          }
+          writer.EndRows(index[i], slot, nullptr);
+        }));
         ours_faults += double(MinorFaults() - f0) / double(n);
+      }
+      if (c.format == FileFormat::kTiff && c.compression == Compression::kLzw) {
+        const fs::path w = tmp / ("whole-" + std::to_string(round));
+        const OutputDir dir = OutputDir::Open(w.string(), true);
+        Journal journal(dir, kJournalName, stats.job_hash);
+        HogelFileWriter writer(spec, dir, &journal);
+        whole.push_back(Timed(n, [&](size_t i) { writer.Consume(index[i], canonical[i], nullptr); }));
+        fs::remove_all(w);
       }
       if (c.format == FileFormat::kTiff && c.compression == Compression::kLzw) {
         // hogel's orientation + sRGB encode alone, into an image each thread reuses.
@@ -317,6 +348,10 @@ int Main(int argc, char** argv) {
                 NameOf(c.compression).c_str(), ours_text, floor_text, rate(ours) / rate(floor),
                 ours_faults / rounds, floor_faults / rounds);
     std::fflush(stdout);
+  }
+  if (!whole.empty()) {
+    std::printf("whole images    %.1f images/s %s: TIFF LZW through Consume, the images read from "
+                "memory (rows as they come: the first line)\n", rate(whole), range(whole).c_str());
   }
   if (!encode.empty()) {
     std::printf("8-bit encode    %.1f images/s %s: hogel's orientation + sRGB encode alone, %.1f ms per "

@@ -61,6 +61,20 @@ struct HogelRect {
   bool operator==(const HogelRect&) const = default;
 };
 
+// A hogel image handed over in bands of whole rows, top to bottom, while each band is still in
+// cache: methods that produce their rows in order (2pp's resampler, dpp's gather) give them to a
+// sink that encodes rows as they come, so that the W x H float image never goes to memory whole.
+// Begin comes first, with the whole image's size; every band but the last has a multiple of
+// kBandRows rows (a whole image is one band).
+inline constexpr int kBandRows = 16;
+class RowSink {
+ public:
+  virtual ~RowSink() = default;
+  virtual void Begin(int width, int height, int channels) = 0;
+  // Rows [y0, y0 + band.height) of the image; band.width and band.channels are the image's.
+  virtual void Rows(int y0, const ImageF& band) = 0;
+};
+
 // Where finished hogel images go (the file writer, a test's in-memory collector, ...). The pipeline
 // calls Consume() from worker threads, concurrently, each hogel exactly once: implementations must be
 // thread-safe. `image` is the canonical hogel image (printers/geometry.h) in linear light; `depth`,
@@ -70,6 +84,13 @@ class HogelSink {
  public:
   virtual ~HogelSink() = default;
   virtual void Consume(HogelIndex hogel, const ImageF& image, const ImageF* depth) = 0;
+  // The same hogel in bands, for sinks that take rows as they come: BeginRows gives the RowSink
+  // that the caller feeds (Begin, then every row once), and EndRows, with the depth image, has
+  // the same effect as Consume would have had with the whole image. `slot` is the caller's worker
+  // slot (< MaxWorkerSlots(), common/parallel.h): one hogel per slot at a time. Sinks that need
+  // whole images return null (the default), and the caller uses Consume.
+  virtual RowSink* BeginRows(HogelIndex /*hogel*/, int /*slot*/) { return nullptr; }
+  virtual void EndRows(HogelIndex /*hogel*/, int /*slot*/, const ImageF* /*depth*/) {}
 };
 
 }  // namespace hogel

@@ -204,16 +204,34 @@ EncodedImage Encode(const ImageF& img, const EncodeSpec& spec) {
   return out;
 }
 
-void EncodeInto(const ImageF& img, const EncodeSpec& spec, EncodedImage* out_image) {
+void EncodeInto(const ImageF& img, const EncodeSpec& spec, EncodedImage* out) {
+  BeginEncode(img.width, img.height, spec, out);
+  EncodeRows(img, 0, img.width, img.height, spec, out);
+}
+
+void BeginEncode(int canonical_w, int canonical_h, const EncodeSpec& spec, EncodedImage* out) {
   const Orientation& o = spec.orientation;
   const bool swap = o.rotate_deg == 90 || o.rotate_deg == 270;
+  out->width = swap ? canonical_h : canonical_w;
+  out->height = swap ? canonical_w : canonical_h;
+  out->channels = spec.gray ? 1 : 3;
+  out->bit_depth = spec.half_float ? 16 : spec.bit_depth;
+  out->half_float = spec.half_float;
+  out->bytes.resize(size_t(out->width) * out->height * out->channels * (out->bit_depth / 8));
+}
+
+void EncodeRows(const ImageF& band, int band_y0, int canonical_w, int canonical_h,
+                const EncodeSpec& spec, EncodedImage* out_image) {
+  const Orientation& o = spec.orientation;
   EncodedImage& out = *out_image;
-  out.width = swap ? img.height : img.width;
-  out.height = swap ? img.width : img.height;
-  out.channels = spec.gray ? 1 : 3;
-  out.bit_depth = spec.half_float ? 16 : spec.bit_depth;
-  out.half_float = spec.half_float;
-  out.bytes.resize(size_t(out.width) * out.height * out.channels * (out.bit_depth / 8));
+  if (band.height == 0) return;
+  // The file rectangle the band's canonical rows land on: the images of two opposite corners.
+  int xa, ya, xb, yb;
+  CanonicalToFile(o, canonical_w, canonical_h, 0, band_y0, &xa, &ya);
+  CanonicalToFile(o, canonical_w, canonical_h, canonical_w - 1, band_y0 + band.height - 1, &xb, &yb);
+  const int x0 = std::min(xa, xb), x1 = std::max(xa, xb) + 1;
+  const int y0 = std::min(ya, yb), y1 = std::max(ya, yb) + 1;
+  const int span = x1 - x0;
   const SrgbQuantizer& quantize = Quantizer(spec.bit_depth);
   // Locals, not spec fields: byte stores may alias anything, so the compiler would reload fields.
   const bool gray = spec.gray, half = spec.half_float, wide = spec.bit_depth == 16;
@@ -221,21 +239,21 @@ void EncodeInto(const ImageF& img, const EncodeSpec& spec, EncodedImage* out_ima
   uint8_t* const u8 = out.bytes.data();
   uint16_t* const u16 = reinterpret_cast<uint16_t*>(out.bytes.data());
   thread_local std::vector<float> row;
-  row.resize(size_t(out.width) * 3);
-  for (int y = 0; y < out.height; ++y) {
+  row.resize(size_t(span) * 3);
+  for (int y = y0; y < y1; ++y) {
     // Along a file row the canonical pixel moves by a constant step.
     int c0, r0, c1 = 0, r1 = 0;
-    FileToCanonical(o, img.width, img.height, 0, y, &c0, &r0);
-    if (out.width > 1) FileToCanonical(o, img.width, img.height, 1, y, &c1, &r1);
+    FileToCanonical(o, canonical_w, canonical_h, x0, y, &c0, &r0);
+    if (span > 1) FileToCanonical(o, canonical_w, canonical_h, x0 + 1, y, &c1, &r1);
     const ptrdiff_t step =
-        out.width > 1 ? (ptrdiff_t(r1 - r0) * img.width + (c1 - c0)) * img.channels : 0;
-    const float* p = img.Pixel(c0, r0);
-    const size_t row_start = size_t(y) * out.width * channels;
+        span > 1 ? (ptrdiff_t(r1 - r0) * canonical_w + (c1 - c0)) * band.channels : 0;
+    const float* p = band.Pixel(c0, r0 - band_y0);
+    const size_t row_start = (size_t(y) * out.width + x0) * channels;
     if (!gray && (half || !wide)) {  // 8-bit RGB (the common case) or half RGB, a row at a time
       const float* values = p;
       if (step != 3) {  // rotated or mirrored: the row's pixels gathered in file order first
         float* dst = row.data();
-        for (int x = 0; x < out.width; ++x, p += step, dst += 3) {
+        for (int x = 0; x < span; ++x, p += step, dst += 3) {
           dst[0] = p[0];
           dst[1] = p[1];
           dst[2] = p[2];
@@ -243,14 +261,14 @@ void EncodeInto(const ImageF& img, const EncodeSpec& spec, EncodedImage* out_ima
         values = row.data();
       }
       if (half) {
-        HalfBits(values, u16 + row_start, size_t(out.width) * 3, true);
+        HalfBits(values, u16 + row_start, size_t(span) * 3, true);
       } else {
-        QuantizeSrgb8(values, u8 + row_start, size_t(out.width) * 3, true);
+        QuantizeSrgb8(values, u8 + row_start, size_t(span) * 3, true);
       }
       continue;
     }
     size_t o_index = row_start;
-    for (int x = 0; x < out.width; ++x, p += step) {
+    for (int x = 0; x < span; ++x, p += step) {
       float v[3] = {p[0], p[1], p[2]};
       if (gray) v[0] = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
       for (int k = 0; k < channels; ++k, ++o_index) {

@@ -42,6 +42,13 @@ void CanonicalToFile(const Orientation& o, int canonical_w, int canonical_h, int
 EncodedImage Encode(const ImageF& canonical, const EncodeSpec& spec);
 // The same into `out`, reusing its storage (no fresh, zero-filled buffer per image).
 void EncodeInto(const ImageF& canonical, const EncodeSpec& spec, EncodedImage* out);
+// EncodeInto band by band, for images handed over in rows (common/image.h, RowSink): BeginEncode
+// sizes `out` for a canonical_w x canonical_h image (its pixels unset), and EncodeRows encodes the
+// canonical rows [band_y0, band_y0 + band.height) that `band` holds (canonical_w wide) into the
+// file pixels they land on. Once every row is given, `out` equals EncodeInto's, byte for byte.
+void BeginEncode(int canonical_w, int canonical_h, const EncodeSpec& spec, EncodedImage* out);
+void EncodeRows(const ImageF& band, int band_y0, int canonical_w, int canonical_h,
+                const EncodeSpec& spec, EncodedImage* out);
 
 // Depth files (output.depth): the canonical depth image (mm along each pixel's line from the
 // plate, positive behind it, +infinity where the line meets nothing), oriented like the colour

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "common/hash.h"
+#include "common/parallel.h"
 #include "common/stats.h"
 #include "formats/pyramid.h"
 #include "printers/file_pattern.h"
@@ -41,8 +42,55 @@ FileTags HogelTags(const OutputSpec& spec, HogelIndex h, bool depth) {
   return tags;
 }
 
+class HogelFileWriter::Stream : public RowSink {
+ public:
+  explicit Stream(HogelFileWriter& writer) : writer_(writer) {}
+  const HogelFileWriter& Writer() const { return writer_; }
+  void Start(HogelIndex h) {
+    hogel = h;
+    width = height = 0;
+  }
+  void Begin(int w, int h, int channels) override {
+    if (channels != 3) throw std::logic_error("HogelFileWriter: hogel images are RGB");
+    width = w;
+    height = h;
+    const OutputSpec& spec = writer_.spec_;
+    // Per-row pages are owned: they wait for the rest of their row. Per-hogel files are encoded
+    // into an image the stream keeps, so that no hogel allocates (and page-faults) fresh
+    // multi-megabyte buffers.
+    if (spec.layout == Layout::kPerRow) colour = EncodedImage{};
+    BeginEncode(w, h, spec.encode, &colour);
+    if (!spec.pyramid_factors.empty()) {
+      const int f = spec.pyramid_factors[0];
+      pyramid.Reshape(w / f, h / f, 3);
+    }
+  }
+  void Rows(int y0, const ImageF& band) override {
+    const OutputSpec& spec = writer_.spec_;
+    EncodeRows(band, y0, width, height, spec.encode, &colour);
+    if (!spec.pyramid_factors.empty()) {
+      Stopwatch watch;
+      ReduceRows(band, y0, spec.pyramid_factors[0], &pyramid);
+      pyramid_ns += int64_t(watch.Seconds() * 1e9);
+    }
+  }
+
+  HogelIndex hogel;
+  int width = 0, height = 0;
+  EncodedImage colour, depth;
+  ImageF pyramid;          // the first pyramid level
+  int64_t pyramid_ns = 0;  // reducing into it, since the last Finish
+
+ private:
+  HogelFileWriter& writer_;
+};
+
 HogelFileWriter::HogelFileWriter(OutputSpec spec, const OutputDir& dir, EntryLog* journal)
-    : spec_(std::move(spec)), dir_(dir), journal_(journal) {}
+    : spec_(std::move(spec)), dir_(dir), journal_(journal) {
+  for (int i = 0; i < MaxWorkerSlots(); ++i) streams_.push_back(std::make_unique<Stream>(*this));
+}
+
+HogelFileWriter::~HogelFileWriter() = default;
 
 ManifestEntry HogelFileWriter::Commit(PendingFile& file, const std::string& rel, int row, int col0,
                                      int col1, FileKind kind) {
@@ -82,20 +130,20 @@ void HogelFileWriter::WriteOne(const std::string& rel, int row, int col0, int co
   for (const EncodedImage& p : pages) bytes_uncompressed_ += int64_t(p.bytes.size());
 }
 
-void HogelFileWriter::WritePyramid(HogelIndex h, const ImageF& image) {
+void HogelFileWriter::WritePyramid(HogelIndex h, const ImageF& first_level) {
   Stopwatch watch;
   thread_local ImageF levels[2];
   thread_local EncodedImage encoded;
   EncodeSpec spec;  // canonical orientation, 8-bit sRGB RGB, whatever the printer's files are
-  const ImageF* finer = &image;
-  int finer_factor = 1;
+  const ImageF* level = &first_level;
   for (size_t i = 0; i < spec_.pyramid_factors.size(); ++i) {
     const int f = spec_.pyramid_factors[i];
-    ImageF& reduced = levels[i % 2];
-    ReduceImage(*finer, f / finer_factor, &reduced);  // from the level before: f / finer's factor
-    finer = &reduced;
-    finer_factor = f;
-    EncodeInto(reduced, spec, &encoded);
+    if (i > 0) {  // from the level before: f / its factor
+      ImageF& reduced = levels[i % 2];
+      ReduceImage(*level, f / spec_.pyramid_factors[i - 1], &reduced);
+      level = &reduced;
+    }
+    EncodeInto(*level, spec, &encoded);
     const std::string rel = PyramidPath(f, h);
     PendingFile file = dir_.Create(rel);
     WriteImage(file, encoded, FileFormat::kTiff, Compression::kLzw, HogelTags(spec_, h));
@@ -116,26 +164,49 @@ void HogelFileWriter::WriteAndRecord(int row, int col0, int col1,
 }
 
 void HogelFileWriter::Consume(HogelIndex h, const ImageF& image, const ImageF* depth) {
+  // Per thread, since callers of Consume need not have slots; made again when another writer
+  // used this thread last.
+  thread_local std::unique_ptr<Stream> stream;
+  if (!stream || &stream->Writer() != this) stream = std::make_unique<Stream>(*this);
+  stream->Start(h);
+  stream->Begin(image.width, image.height, image.channels);
+  stream->Rows(0, image);
+  Finish(*stream, depth);
+}
+
+RowSink* HogelFileWriter::BeginRows(HogelIndex h, int slot) {
+  Stream& stream = *streams_.at(size_t(slot));
+  stream.Start(h);
+  return &stream;
+}
+
+void HogelFileWriter::EndRows(HogelIndex h, int slot, const ImageF* depth) {
+  Stream& stream = *streams_.at(size_t(slot));
+  if (!(stream.hogel == h) || stream.height == 0) {
+    throw std::logic_error("HogelFileWriter: EndRows without that hogel's rows");
+  }
+  Finish(stream, depth);
+}
+
+void HogelFileWriter::Finish(Stream& stream, const ImageF* depth) {
+  const HogelIndex h = stream.hogel;
   if (spec_.depth.enabled && !depth) {
     throw std::logic_error("HogelFileWriter: the job records depth but none was given");
   }
-  // Per-hogel files: each thread encodes into images it keeps, so that no hogel allocates (and
-  // page-faults) fresh multi-megabyte buffers.
-  thread_local EncodedImage colour_scratch, depth_scratch;
-  const bool per_row = spec_.layout == Layout::kPerRow;
-  EncodedImage row_colour, row_depth;  // per-row pages: owned, they wait for the rest of the row
-  EncodedImage& encoded = per_row ? row_colour : colour_scratch;
-  EncodedImage& encoded_depth = per_row ? row_depth : depth_scratch;
   // The pyramid before the printer file: a hogel counts as finished (for --resume) only with all
   // its files, and its printer file is what a reader looks for first.
-  if (!spec_.pyramid_factors.empty()) WritePyramid(h, image);
-  EncodeInto(image, spec_.encode, &encoded);
+  if (!spec_.pyramid_factors.empty()) {
+    pyramid_ns_ += stream.pyramid_ns;
+    stream.pyramid_ns = 0;
+    WritePyramid(h, stream.pyramid);
+  }
   if (spec_.depth.enabled) {
     EncodeDepthInto(*depth, spec_.encode.orientation, spec_.depth.format == FileFormat::kExr,
-                    spec_.depth.scale_mm, &encoded_depth);
+                    spec_.depth.scale_mm, &stream.depth);
   }
-  if (!per_row) {
-    WriteAndRecord(h.row, h.col, h.col + 1, {&encoded, 1}, {&encoded_depth, 1});
+  stream.height = 0;
+  if (spec_.layout != Layout::kPerRow) {
+    WriteAndRecord(h.row, h.col, h.col + 1, {&stream.colour, 1}, {&stream.depth, 1});
     return;
   }
   const int width = spec_.rect.col1 - spec_.rect.col0;
@@ -144,10 +215,10 @@ void HogelFileWriter::Consume(HogelIndex h, const ImageF& image, const ImageF* d
     std::lock_guard<std::mutex> lock(rows_mutex_);
     Pages& row = pending_rows_[h.row];
     row.colour.resize(width);
-    row.colour[h.col - spec_.rect.col0] = std::move(encoded);
+    row.colour[h.col - spec_.rect.col0] = std::move(stream.colour);
     if (spec_.depth.enabled) {
       row.depth.resize(width);
-      row.depth[h.col - spec_.rect.col0] = std::move(encoded_depth);
+      row.depth[h.col - spec_.rect.col0] = std::move(stream.depth);
     }
     if (++pending_count_[h.row] < width) return;
     pages = std::move(row);

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <span>
 #include <string>
@@ -56,8 +57,13 @@ class HogelFileWriter : public HogelSink {
  public:
   // `dir` and `journal` must outlive the writer.
   HogelFileWriter(OutputSpec spec, const OutputDir& dir, EntryLog* journal);
+  ~HogelFileWriter() override;
   // `depth` is required when spec.depth.enabled and ignored otherwise.
   void Consume(HogelIndex hogel, const ImageF& image, const ImageF* depth) override;
+  // Rows as they come: each band is encoded (and reduced for the pyramid) into buffers the slot
+  // keeps, and EndRows writes the files. The bytes are Consume's.
+  RowSink* BeginRows(HogelIndex hogel, int slot) override;
+  void EndRows(HogelIndex hogel, int slot, const ImageF* depth) override;
 
   // Colour (printer) files.
   int64_t FilesWritten() const { return files_; }
@@ -75,11 +81,16 @@ class HogelFileWriter : public HogelSink {
   struct Pages {
     std::vector<EncodedImage> colour, depth;
   };
+  // One hogel on its way to its files: its encoded image and its pyramid's first level, filled
+  // band by band.
+  class Stream;
+  void Finish(Stream& stream, const ImageF* depth);
   void WriteAndRecord(int row, int col0, int col1, std::span<const EncodedImage> colour,
                       std::span<const EncodedImage> depth);
   void WriteOne(const std::string& rel, int row, int col0, int col1,
                 std::span<const EncodedImage> pages, bool depth);
-  void WritePyramid(HogelIndex h, const ImageF& image);
+  // The pyramid's files from its first level (the rest reduced from it).
+  void WritePyramid(HogelIndex h, const ImageF& first_level);
   // Commits a written file and records it in the journal: its entry.
   ManifestEntry Commit(PendingFile& file, const std::string& rel, int row, int col0, int col1,
                        FileKind kind);
@@ -93,6 +104,7 @@ class HogelFileWriter : public HogelSink {
   std::mutex rows_mutex_;
   std::map<int, Pages> pending_rows_;  // per_row: pages by column
   std::map<int, int> pending_count_;
+  std::vector<std::unique_ptr<Stream>> streams_;  // BeginRows: one per worker slot
 };
 
 }  // namespace hogel

@@ -22,16 +22,17 @@ std::string PyramidPath(int factor, HogelIndex h) {
 
 namespace {
 
-// Box means of n x n blocks of an RGB image (of the printable range: each value clamped to [0, 1]
-// first, as the 8-bit files clip it), the block's pixels summed a row at a time. F > 0 fixes n at
-// compile time, so that the inner sums unroll and vectorise; F = 0 takes n from `runtime_n`.
+// Box means of n x n blocks of an RGB band (of the printable range: each value clamped to [0, 1]
+// first, as the 8-bit files clip it) into `out`'s rows from `out_y0`, the block's pixels summed a
+// row at a time. F > 0 fixes n at compile time, so that the inner sums unroll and vectorise;
+// F = 0 takes n from `runtime_n`.
 template <int F>
-void ReduceRgb(const ImageF& in, ImageF* out, int runtime_n) {
+void ReduceRgb(const ImageF& in, int out_y0, ImageF* out, int runtime_n) {
   const int n = F > 0 ? F : runtime_n;
   const int w = in.width / n, h = in.height / n;
   const float scale = 1.0f / float(n * n);
   for (int y = 0; y < h; ++y) {
-    float* o = out->Pixel(0, y);
+    float* o = out->Pixel(0, out_y0 + y);
     std::fill(o, o + size_t(w) * 3, 0.0f);
     for (int dy = 0; dy < n; ++dy) {
       const float* p = in.Pixel(0, y * n + dy);
@@ -58,10 +59,19 @@ void ReduceImage(const ImageF& in, int f, ImageF* out) {
     throw std::logic_error("ReduceImage: an RGB image and a factor that divides it are needed");
   }
   out->Reshape(in.width / f, in.height / f, 3);
+  ReduceRows(in, 0, f, out);
+}
+
+void ReduceRows(const ImageF& band, int band_y0, int f, ImageF* out) {
+  if (f < 1 || band.channels != 3 || band.width % f != 0 || band.height % f != 0 ||
+      band_y0 % f != 0 || out->width != band.width / f || out->channels != 3 ||
+      (band_y0 + band.height) / f > out->height) {
+    throw std::logic_error("ReduceRows: an RGB band of whole f x f blocks inside `out` is needed");
+  }
   switch (f) {
-    case 2: return ReduceRgb<2>(in, out, f);
-    case 4: return ReduceRgb<4>(in, out, f);
-    default: return ReduceRgb<0>(in, out, f);
+    case 2: return ReduceRgb<2>(band, band_y0 / f, out, f);
+    case 4: return ReduceRgb<4>(band, band_y0 / f, out, f);
+    default: return ReduceRgb<0>(band, band_y0 / f, out, f);
   }
 }
 

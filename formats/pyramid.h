@@ -29,5 +29,9 @@ std::string PyramidPath(int factor, HogelIndex h);
 // [0, 1], what an 8-bit file holds) into `out`, whose storage is reused. `factor` must divide
 // both sides.
 void ReduceImage(const ImageF& canonical, int factor, ImageF* out);
+// The same for a band of rows [band_y0, band_y0 + band.height) of an image, into the rows of
+// `out` (already sized to the reduced image) that it covers. `factor` must divide band_y0 and
+// the band's sides.
+void ReduceRows(const ImageF& band, int band_y0, int factor, ImageF* out);
 
 }  // namespace hogel

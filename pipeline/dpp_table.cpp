@@ -176,6 +176,11 @@ void DppTable::SamplesOf(size_t pixel, std::vector<uint32_t>* out) const {
 
 void DppTable::Gather(const float* samples, std::vector<float>* vertices, float* out,
                       size_t pixels) const {
+  PrepareGather(samples, vertices);
+  GatherPixels(*vertices, 0, pixels, out);
+}
+
+void DppTable::PrepareGather(const float* samples, std::vector<float>* vertices) const {
   const size_t d = triangles.size();
   // Samples first, then the vertex values, in one array the taps index.
   vertices->resize((d + size_t(Vertices())) * 3);
@@ -196,10 +201,15 @@ void DppTable::Gather(const float* samples, std::vector<float>* vertices, float*
     o[1] = g * inv;
     o[2] = b * inv;
   }
+}
+
+void DppTable::GatherPixels(const std::vector<float>& vertices, size_t first, size_t count,
+                            float* out) const {
+  const float* ext = vertices.data();
   const int n = taps_per_pixel;
-  const uint32_t* idx = taps.data();
-  const float* w = weights.data();
-  for (size_t i = 0; i < pixels; ++i, out += 3, idx += n, w += n) {
+  const uint32_t* idx = taps.data() + first * n;
+  const float* w = weights.data() + first * n;
+  for (size_t i = 0; i < count; ++i, out += 3, idx += n, w += n) {
     float r = 0, g = 0, b = 0;
     for (int k = 0; k < n; ++k) {
       const float* s = ext + size_t(idx[k]) * 3;

@@ -83,6 +83,10 @@ struct DppTable {
   // Applies the table: `samples` holds 3 floats per direction; `vertices` is scratch; `out` gets
   // 3 floats per printer pixel. Thread-safe.
   void Gather(const float* samples, std::vector<float>* vertices, float* out, size_t pixels) const;
+  // Gather in two steps, for callers that take the pixels a band at a time: PrepareGather fills
+  // `vertices` from the samples, then GatherPixels writes pixels [first, first + count) to `out`.
+  void PrepareGather(const float* samples, std::vector<float>* vertices) const;
+  void GatherPixels(const std::vector<float>& vertices, size_t first, size_t count, float* out) const;
 };
 
 // Builds the table for the printer window. `cone_half_angle_deg` is used for cone selections;

@@ -136,6 +136,13 @@ class Method {
   // Thread-safe when every concurrent caller passes its own `slot` (< MaxWorkerSlots()).
   virtual void RenderHogel(HogelIndex hogel, const glm::dvec3& p, ImageF* out, int slot,
                            HogelCounters* counters, ImageF* depth = nullptr) = 0;
+  // RenderHogel with the printer image handed to `rows` (common/image.h: Begin, then bands of
+  // kBandRows rows, each while it is in cache) instead of kept whole: the same values. 2pp hands
+  // over its resampler's rows and dpp its gather's as they are computed; the depth filter and
+  // kernel (which trace pixels anywhere in the image after the resample) and direct (whose image
+  // is its trace) render the whole image and hand it over as one band, which this default does.
+  virtual void RenderRows(HogelIndex hogel, const glm::dvec3& p, RowSink* rows, int slot,
+                          HogelCounters* counters, ImageF* depth = nullptr);
   virtual MethodReport Report() const = 0;
 
   // For direction-orthogonal planes (pipeline/ortho.h), which trace direction by direction: the

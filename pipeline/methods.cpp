@@ -12,6 +12,21 @@
 namespace hogel {
 namespace {
 
+// Hands a w x h RGB image to `rows` band by band: `fill(y0, y1, out)` computes rows [y0, y1)
+// into `out`, timed as resampling; the sink's time is its own.
+template <typename Fill>
+void BandByBand(RowSink* rows, int w, int h, ImageF* band, HogelCounters* c, const Fill& fill) {
+  rows->Begin(w, h, 3);
+  for (int y0 = 0; y0 < h; y0 += kBandRows) {
+    const int y1 = std::min(h, y0 + kBandRows);
+    band->Reshape(w, y1 - y0, 3);
+    Stopwatch watch;
+    fill(y0, y1, band->pixels.data());
+    c->resample_seconds += watch.Seconds();
+    rows->Rows(y0, *band);
+  }
+}
+
 // direct: the window tracer at the printer's resolution.
 class DirectMethod : public Method {
  public:
@@ -96,6 +111,20 @@ class TwoPlaneMethod : public Method {
     c->resample_seconds += resample.Seconds();
     TraceEdges(printer_tracer_, p, s.edges, out, depth, c);
   }
+  void RenderRows(HogelIndex h, const glm::dvec3& p, RowSink* rows, int slot, HogelCounters* c,
+                  ImageF* depth) override {
+    if (corrected_) return Method::RenderRows(h, p, rows, slot, c, depth);
+    Scratch& s = scratch_[slot];
+    Stopwatch trace;
+    tracer_.Render(p, &s.window, &c->trace, depth ? &s.window_depth : nullptr);
+    c->trace_seconds += trace.Seconds();
+    Stopwatch resample;
+    resampler_.Horizontal(s.window, &s.rows);
+    if (depth) resampler_.ApplyNearest(s.window_depth, depth);
+    c->resample_seconds += resample.Seconds();
+    BandByBand(rows, resampler_.DestinationWidth(), resampler_.DestinationHeight(), &s.band, c,
+               [&](int y0, int y1, float* out) { resampler_.Vertical(s.rows, 3, y0, y1, out); });
+  }
   MethodReport Report() const override {
     MethodReport r;
     r.lines_per_hogel = tracer_.LinesPerHogel();
@@ -123,7 +152,7 @@ class TwoPlaneMethod : public Method {
 
  private:
   struct Scratch {
-    ImageF window, window_depth;
+    ImageF window, window_depth, band;
     std::vector<float> rows;
     std::vector<uint32_t> edges;  // depth filter: printer pixels traced themselves
   };
@@ -188,23 +217,13 @@ class DppMethod : public Method {
   void RenderHogel(HogelIndex h, const glm::dvec3& p, ImageF* out, int slot, HogelCounters* c,
                    ImageF* depth) override {
     Scratch& s = scratch_[slot];
-    Stopwatch trace;
     const bool need_depth = corrected_ || depth;
-    if (adaptive_) {
-      adaptive_->Trace(scene_, p, &s.adaptive, &s.samples, need_depth ? &s.depth : nullptr,
-                       &s.leaves, &c->trace, &c->adaptive);
-    } else {
-      TraceSamples(p, &s.samples, need_depth ? &s.depth : nullptr, &c->trace);
-    }
-    c->trace_seconds += trace.Seconds();
+    Trace(p, s, c, need_depth);
     Finish(h, s.samples, out, slot, c, adaptive_ ? &s.leaves : nullptr);
     if (!need_depth) return;
     Stopwatch gather;
     const size_t pixels = size_t(printer_.width) * printer_.height;
-    if (depth) {
-      depth->Reshape(printer_.width, printer_.height, 1);
-      for (size_t i = 0; i < pixels; ++i) depth->pixels[i] = s.depth[table_.Containing(i)];
-    }
+    if (depth) GatherDepth(s, depth);
     s.edges.clear();
     if (corrected_) {
       for (size_t i = 0; i < pixels; ++i) {
@@ -217,6 +236,22 @@ class DppMethod : public Method {
     }
     c->resample_seconds += gather.Seconds();
     TraceEdges(printer_tracer_, p, s.edges, out, depth, c);
+  }
+
+  void RenderRows(HogelIndex h, const glm::dvec3& p, RowSink* rows, int slot, HogelCounters* c,
+                  ImageF* depth) override {
+    if (corrected_) return Method::RenderRows(h, p, rows, slot, c, depth);
+    Scratch& s = scratch_[slot];
+    Trace(p, s, c, depth != nullptr);
+    if (keep_) keep_->ConsumeSamples(h, s.samples, adaptive_ ? &s.leaves : nullptr);
+    Stopwatch gather;
+    table_.PrepareGather(s.samples.data(), &s.vertices);
+    if (depth) GatherDepth(s, depth);
+    c->resample_seconds += gather.Seconds();
+    const int w = printer_.width;
+    BandByBand(rows, w, printer_.height, &s.band, c, [&](int y0, int y1, float* out) {
+      table_.GatherPixels(s.vertices, size_t(y0) * w, size_t(y1 - y0) * w, out);
+    });
   }
 
   // With supersampling, each pencil's first sub-direction, not its sample.
@@ -246,6 +281,14 @@ class DppMethod : public Method {
   }
 
  private:
+  struct Scratch {
+    std::vector<float> samples, vertices, depth, tap_depths;
+    std::vector<uint32_t> taps, edges;
+    AdaptiveSampler::Scratch adaptive;
+    SampleLeaves leaves;
+    ImageF band;
+  };
+
   // Traces every selected direction (and sub-direction) in packets of 16 consecutive samples:
   // the hierarchical order keeps them neighbours on the sphere.
   // With `depth`, each sample's depth: the nearest of its pencil's sub-directions'.
@@ -271,6 +314,25 @@ class DppMethod : public Method {
       }
       TracePacket(scene_, p, packets_[base / 16], lanes, weight, outs, counters, depth ? depth_outs : nullptr);
     }
+  }
+
+  // The hogel's samples into s.samples (adaptive: and its leaves), with their depths when asked.
+  void Trace(const glm::dvec3& p, Scratch& s, HogelCounters* c, bool depth) const {
+    Stopwatch trace;
+    if (adaptive_) {
+      adaptive_->Trace(scene_, p, &s.adaptive, &s.samples, depth ? &s.depth : nullptr, &s.leaves,
+                       &c->trace, &c->adaptive);
+    } else {
+      TraceSamples(p, &s.samples, depth ? &s.depth : nullptr, &c->trace);
+    }
+    c->trace_seconds += trace.Seconds();
+  }
+
+  // The depth image: per printer pixel, the depth of the sample whose pencil holds it.
+  void GatherDepth(const Scratch& s, ImageF* depth) const {
+    depth->Reshape(printer_.width, printer_.height, 1);
+    const size_t pixels = size_t(printer_.width) * printer_.height;
+    for (size_t i = 0; i < pixels; ++i) depth->pixels[i] = s.depth[table_.Containing(i)];
   }
 
   void Finish(HogelIndex h, const std::vector<float>& samples, ImageF* out, int slot,
@@ -306,16 +368,18 @@ class DppMethod : public Method {
   size_t lines_ = 0;                        // D x supersample^2
   std::vector<LaneDirs> packets_;           // lines_ directions, 16 per packet (see above)
   std::vector<glm::dvec3> first_directions_;  // per sample, its pencil's first direction
-  struct Scratch {
-    std::vector<float> samples, vertices, depth, tap_depths;
-    std::vector<uint32_t> taps, edges;
-    AdaptiveSampler::Scratch adaptive;
-    SampleLeaves leaves;
-  };
   std::vector<Scratch> scratch_;
 };
 
 }  // namespace
+
+void Method::RenderRows(HogelIndex h, const glm::dvec3& p, RowSink* rows, int slot,
+                        HogelCounters* c, ImageF* depth) {
+  thread_local ImageF whole;
+  RenderHogel(h, p, &whole, slot, c, depth);
+  rows->Begin(whole.width, whole.height, whole.channels);
+  rows->Rows(0, whole);
+}
 
 int TwoPlaneMargin(const MethodOptions& o) {
   return o.name == MethodKind::kTwoPlane && o.filter == Filter::kDepth ? 1 : 0;

@@ -7,6 +7,33 @@
 
 namespace hogel {
 
+namespace {
+
+// The sink's RowSink, timed (the sink's share of the thread time) and counting the pixels given.
+class TimedRows : public RowSink {
+ public:
+  TimedRows(RowSink* inner, double* seconds, int64_t* pixels)
+      : inner_(inner), seconds_(seconds), pixels_(pixels) {}
+  void Begin(int width, int height, int channels) override {
+    Stopwatch watch;
+    inner_->Begin(width, height, channels);
+    *seconds_ += watch.Seconds();
+  }
+  void Rows(int y0, const ImageF& band) override {
+    Stopwatch watch;
+    inner_->Rows(y0, band);
+    *seconds_ += watch.Seconds();
+    *pixels_ += int64_t(band.width) * band.height;
+  }
+
+ private:
+  RowSink* inner_;
+  double* seconds_;
+  int64_t* pixels_;
+};
+
+}  // namespace
+
 RenderTotals RenderHogels(Method& method, const HogelGrid& grid,
                           const std::vector<HogelIndex>& hogels, HogelSink* sink,
                           Progress* progress, bool depth) {
@@ -24,13 +51,23 @@ RenderTotals RenderHogels(Method& method, const HogelGrid& grid,
     for (size_t i = begin; i < end; ++i) {
       if (progress->Cancelled()) return;
       const HogelIndex h = hogels[i];
-      method.RenderHogel(h, grid.Center(h.col, h.row), &slot.image, slot_index, &slot.counters,
-                         depth ? &slot.depth : nullptr);
-      Stopwatch write;
-      sink->Consume(h, slot.image, depth ? &slot.depth : nullptr);
-      slot.sink_seconds += write.Seconds();
+      const glm::dvec3 centre = grid.Center(h.col, h.row);
+      ImageF* const depth_image = depth ? &slot.depth : nullptr;
+      if (RowSink* rows = sink->BeginRows(h, slot_index)) {
+        // Rows as they are computed, so that the float image never goes to memory whole.
+        TimedRows timed(rows, &slot.sink_seconds, &slot.pixels);
+        method.RenderRows(h, centre, &timed, slot_index, &slot.counters, depth_image);
+        Stopwatch write;
+        sink->EndRows(h, slot_index, depth_image);
+        slot.sink_seconds += write.Seconds();
+      } else {
+        method.RenderHogel(h, centre, &slot.image, slot_index, &slot.counters, depth_image);
+        Stopwatch write;
+        sink->Consume(h, slot.image, depth_image);
+        slot.sink_seconds += write.Seconds();
+        slot.pixels += int64_t(slot.image.width) * slot.image.height;
+      }
       ++slot.hogels;
-      slot.pixels += int64_t(slot.image.width) * slot.image.height;
       progress->Advance();
     }
   });

@@ -103,8 +103,14 @@ size_t Resampler::TableBytes() const {
 }
 
 void Resampler::Apply(const ImageF& src, ImageF* dst, std::vector<float>* scratch) const {
+  Horizontal(src, scratch);
+  dst->Reshape(dst_w_, dst_h_, src.channels);
+  Vertical(*scratch, src.channels, 0, dst_h_, dst->pixels.data());
+}
+
+void Resampler::Horizontal(const ImageF& src, std::vector<float>* scratch) const {
   const int c = src.channels;
-  // Horizontal pass: src_w x src_h -> dst_w x src_h. Every output value is written once.
+  // src_w x src_h -> dst_w x src_h. Every output value is written once.
   scratch->resize(size_t(dst_w_) * src_h_ * c);
   const int xt = x_.taps;
   for (int y = 0; y < src_h_; ++y) {
@@ -133,17 +139,19 @@ void Resampler::Apply(const ImageF& src, ImageF* dst, std::vector<float>* scratc
       }
     }
   }
-  // Vertical pass: dst_w x src_h -> dst_w x dst_h, whole rows at a time (vectorises).
-  dst->Reshape(dst_w_, dst_h_, c);
-  const size_t row_floats = size_t(dst_w_) * c;
-  for (int y = 0; y < dst_h_; ++y) {
-    float* out = dst->Pixel(0, y);
+}
+
+void Resampler::Vertical(const std::vector<float>& scratch, int channels, int y0, int y1,
+                         float* out) const {
+  // dst_w x src_h -> rows [y0, y1) of dst_w x dst_h, whole rows at a time (vectorises).
+  const size_t row_floats = size_t(dst_w_) * channels;
+  for (int y = y0; y < y1; ++y, out += row_floats) {
     const int* idx = &y_.index[size_t(y) * y_.taps];
     const float* w = &y_.weight[size_t(y) * y_.taps];
-    const float* first = scratch->data() + size_t(idx[0]) * row_floats;
+    const float* first = scratch.data() + size_t(idx[0]) * row_floats;
     for (size_t i = 0; i < row_floats; ++i) out[i] = w[0] * first[i];
     for (int t = 1; t < y_.taps; ++t) {
-      const float* in = scratch->data() + size_t(idx[t]) * row_floats;
+      const float* in = scratch.data() + size_t(idx[t]) * row_floats;
       const float wt = w[t];
       for (size_t i = 0; i < row_floats; ++i) out[i] += wt * in[i];
     }

@@ -53,6 +53,13 @@ class Resampler {
   // dst is resized to dst_w x dst_h with src's channel count. `scratch` is caller-owned so that
   // worker threads reuse it. Thread-safe.
   void Apply(const ImageF& src, ImageF* dst, std::vector<float>* scratch) const;
+  // Apply in two steps, for callers that take the destination a band of rows at a time:
+  // Horizontal fills `scratch` from src, then Vertical writes destination rows [y0, y1) (row-major,
+  // `channels` per pixel) to `out`. Any split into bands gives Apply's values.
+  void Horizontal(const ImageF& src, std::vector<float>* scratch) const;
+  void Vertical(const std::vector<float>& scratch, int channels, int y0, int y1, float* out) const;
+  int DestinationWidth() const { return dst_w_; }
+  int DestinationHeight() const { return dst_h_; }
   // For values that must not be blended (depth): each destination pixel takes the source pixel of
   // its largest weight on each axis (the nearest one). dst is resized to dst_w x dst_h x 1; src
   // has one channel.

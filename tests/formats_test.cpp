@@ -200,6 +200,48 @@ TEST(Encode, FlipsAndRotationsMoveThePixelsTheProfileSays) {
   }
 }
 
+// The rows of an image, [y0, y0 + n), as a band of their own.
+ImageF Band(const ImageF& img, int y0, int n) {
+  ImageF band(img.width, n, img.channels);
+  std::copy(img.Pixel(0, y0), img.Pixel(0, y0) + band.pixels.size(), band.pixels.begin());
+  return band;
+}
+
+// Encoding an image band by band (as the file writer does with rows handed over by the resampler)
+// gives EncodeInto's bytes for every orientation, channel layout and bit depth, whatever the
+// bands' heights.
+TEST(Encode, BandsGiveTheWholeImagesBytes) {
+  ImageF img(37, 23, 3);
+  for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = float((i * 53) % 211) / 190.0f - 0.05f;
+  for (int rotate : {0, 90, 180, 270})
+    for (bool fx : {false, true})
+      for (bool fy : {false, true})
+        for (int kind = 0; kind < 4; ++kind) {  // 8-bit RGB, 16-bit RGB, 8-bit grey, half RGB
+          EncodeSpec spec;
+          spec.orientation = {fx, fy, rotate};
+          spec.bit_depth = kind == 1 || kind == 3 ? 16 : 8;
+          spec.gray = kind == 2;
+          spec.half_float = kind == 3;
+          const EncodedImage whole = Encode(img, spec);
+          for (int rows : {1, 5, 16, 23}) {
+            SCOPED_TRACE(testing::Message() << "rotate " << rotate << " flips " << fx << fy
+                                            << " kind " << kind << " bands of " << rows);
+            EncodedImage banded;
+            BeginEncode(img.width, img.height, spec, &banded);
+            std::fill(banded.bytes.begin(), banded.bytes.end(), uint8_t(0xA5));  // no byte left unset
+            for (int y0 = 0; y0 < img.height; y0 += rows) {
+              EncodeRows(Band(img, y0, std::min(rows, img.height - y0)), y0, img.width, img.height,
+                         spec, &banded);
+            }
+            ASSERT_EQ(banded.width, whole.width);
+            ASSERT_EQ(banded.height, whole.height);
+            ASSERT_EQ(banded.channels, whole.channels);
+            ASSERT_EQ(banded.bit_depth, whole.bit_depth);
+            ASSERT_TRUE(banded.bytes == whole.bytes);
+          }
+        }
+}
+
 TEST(Files, EveryFormatReadsBackExactly) {
   test::TempDir dir;
   ImageF img = Labelled(40, 30);
@@ -236,6 +278,27 @@ TEST(Files, EveryFormatReadsBackExactly) {
   }
 }
 
+// A writer's spec for the hogels of `rect`, with depth files (16-bit deflate TIFF).
+OutputSpec WriterSpec(const std::string& format, const std::string& compression, int bits,
+                      Layout layout, HogelRect rect) {
+  OutputSpec spec;
+  spec.layout = layout;
+  spec.pattern = layout == Layout::kPerRow ? "row_{row:03}.{ext}" : "h_{col:02}_{row:02}.{ext}";
+  spec.format = *FromName<FileFormat>(format);
+  spec.compression = *FromName<Compression>(compression);
+  spec.encode.bit_depth = bits;
+  spec.encode.half_float = format == "exr";
+  spec.grid_nx = rect.col1;
+  spec.rect = rect;
+  spec.software = "hogel test";
+  spec.job_hash = "0123456789abcdef";
+  spec.depth.enabled = true;
+  spec.depth.format = FileFormat::kTiff;
+  spec.depth.compression = Compression::kDeflate;
+  spec.depth.scale_mm = DepthScaleMm(100);
+  return spec;
+}
+
 // Files are built in memory and checksummed on their way out (no read-back pass): the sizes and
 // checksums the writer records must be those of the files on disk, for every format and
 // compression, for per-row files (written through libtiff's descriptor) and depth files, and for a
@@ -253,21 +316,9 @@ TEST(Files, RecordedChecksumsAreThoseOfTheFilesOnDisk) {
     SCOPED_TRACE(c.format + " " + c.compression + " " + std::to_string(c.bits));
     test::TempDir dir;
     OutputDir out = OutputDir::Open(dir.Path(), false);
-    OutputSpec spec;
-    spec.layout = c.layout;
-    spec.pattern = c.layout == Layout::kPerRow ? "row_{row:03}.{ext}" : "h_{col:02}_{row:02}.{ext}";
-    spec.format = *FromName<FileFormat>(c.format);
-    spec.compression = *FromName<Compression>(c.compression);
-    spec.encode.bit_depth = c.bits;
-    spec.encode.half_float = c.format == "exr";
-    spec.grid_nx = 3;
-    spec.rect = {0, 0, 3, 2};
-    spec.software = "hogel test";
-    spec.job_hash = "0123456789abcdef";
-    spec.depth.enabled = true;
+    OutputSpec spec = WriterSpec(c.format, c.compression, c.bits, c.layout, {0, 0, 3, 2});
     spec.depth.format = c.format == "exr" ? FileFormat::kExr : FileFormat::kTiff;
     spec.depth.compression = c.format == "exr" ? Compression::kZip : Compression::kDeflate;
-    spec.depth.scale_mm = DepthScaleMm(100);
     {
       Journal journal(out, kJournalName, spec.job_hash);
       HogelFileWriter writer(spec, out, &journal);
@@ -291,6 +342,72 @@ TEST(Files, RecordedChecksumsAreThoseOfTheFilesOnDisk) {
       EXPECT_EQ(e.bytes, int64_t(fs::file_size(dir.File(e.path)))) << e.path;
       EXPECT_EQ(e.xxh3, HashHex(HashFile(dir.File(e.path)))) << e.path;
     }
+  }
+}
+
+// A hogel handed to the writer in bands of rows (BeginRows, the RowSink, EndRows: what the render
+// loop does for 2pp and dpp) gives the files, pyramid and depth files, sizes and checksums that
+// Consume gives for the whole image, for per-hogel and per-row layouts.
+TEST(Files, RowsAsTheyComeWriteTheFilesOfWholeImages) {
+  struct Case {
+    std::string format, compression;
+    int bits;
+    bool gray;
+    Layout layout;
+  };
+  for (Case c : {Case{"tiff", "lzw", 8, false, Layout::kPerHogel},
+                 Case{"png", "deflate", 16, true, Layout::kPerHogel},
+                 Case{"exr", "zip", 16, false, Layout::kPerHogel},
+                 Case{"tiff", "deflate", 8, false, Layout::kPerRow}}) {
+    SCOPED_TRACE(c.format + " " + c.compression);
+    std::vector<std::vector<ManifestEntry>> runs;
+    for (bool rows : {false, true}) {
+      test::TempDir dir;
+      OutputDir out = OutputDir::Open(dir.Path(), false);
+      OutputSpec spec = WriterSpec(c.format, c.compression, c.bits, c.layout, {0, 0, 2, 2});
+      spec.encode.gray = c.gray;
+      spec.encode.orientation = {true, false, 90};
+      spec.pyramid_factors = PyramidFactors(64, 40);  // 4 only: 40 / 16 is not whole
+      {
+        Journal journal(out, kJournalName, spec.job_hash);
+        HogelFileWriter writer(spec, out, &journal);
+        for (HogelIndex h : spec.rect.Hogels()) {
+          ImageF img(64, 40, 3), depth(64, 40, 1);
+          for (size_t i = 0; i < img.pixels.size(); ++i) {
+            img.pixels[i] = float((i * 31 + h.col * 7 + h.row * 3) % 199) / 180.0f;
+          }
+          for (size_t i = 0; i < depth.pixels.size(); ++i) depth.pixels[i] = float(i % 89) - 30.0f;
+          if (!rows) {
+            writer.Consume(h, img, &depth);
+            continue;
+          }
+          RowSink* sink = writer.BeginRows(h, 0);
+          ASSERT_NE(sink, nullptr);
+          sink->Begin(img.width, img.height, 3);
+          for (int y0 = 0; y0 < img.height; y0 += kBandRows) {
+            sink->Rows(y0, Band(img, y0, std::min(kBandRows, img.height - y0)));
+          }
+          writer.EndRows(h, 0, &depth);
+        }
+        if (rows) {
+          EXPECT_THROW(writer.EndRows({1, 1}, 0, nullptr), std::logic_error);  // no rows given
+        }
+      }
+      runs.push_back(ParseJournal(test::ReadText(dir.File(kJournalName)), "journal",
+                                  spec.job_hash, GridBounds{2, 2}));
+      for (const ManifestEntry& e : runs.back()) {
+        EXPECT_EQ(e.xxh3, HashHex(HashFile(dir.File(e.path)))) << e.path;
+      }
+    }
+    ASSERT_EQ(runs[0].size(), c.layout == Layout::kPerRow ? 2u * 2 + 4 : 4u * 3);
+    ASSERT_EQ(runs[0].size(), runs[1].size());
+    auto key = [](std::vector<ManifestEntry> v) {
+      std::vector<std::string> out;
+      for (const ManifestEntry& e : v) out.push_back(e.path + " " + std::to_string(e.bytes) + " " + e.xxh3);
+      std::sort(out.begin(), out.end());
+      return out;
+    };
+    EXPECT_EQ(key(runs[0]), key(runs[1]));
   }
 }
 
@@ -574,8 +691,18 @@ TEST(Pyramid, ReducedImagesAreBlockMeansOfTheClippedValues) {
           ASSERT_NEAR(out.Pixel(x, y)[c], mean, 1e-6) << f << " " << x << " " << y;
         }
   }
+  // Band by band (rows as the writer receives them): the same values, bit for bit.
+  for (int f : {2, 3, 4}) {
+    ImageF whole, banded;
+    ReduceImage(in, f, &whole);
+    banded.Reshape(in.width / f, in.height / f, 3);
+    for (int y0 = 0; y0 < in.height; y0 += f) ReduceRows(Band(in, y0, f), y0, f, &banded);
+    EXPECT_TRUE(banded.pixels == whole.pixels) << f;
+  }
   ImageF out;
   EXPECT_THROW(ReduceImage(in, 5, &out), std::logic_error);
+  out.Reshape(6, 3, 3);
+  EXPECT_THROW(ReduceRows(Band(in, 2, 4), 2, 4, &out), std::logic_error);  // a band off the blocks
   EXPECT_EQ(PyramidFactors(1280, 1024), (std::vector<int>{4, 16}));
   EXPECT_EQ(PyramidFactors(1920, 1080), (std::vector<int>{4}));  // 1080 / 16 is not whole
   EXPECT_EQ(PyramidPath(16, {3, 2}), "pyramid/16/0002/0003.tif");

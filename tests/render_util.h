@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <glm/geometric.hpp>
+#include <gtest/gtest.h>
 
 #include "common/progress.h"
 #include "pipeline/method.h"
@@ -31,6 +32,54 @@ class CollectSink : public HogelSink {
 
  private:
   std::mutex mutex_;
+};
+
+// CollectSink taking rows as they come (HogelSink::BeginRows): it puts each hogel's bands together
+// and checks that they keep RowSink's contract (Begin first, bands in order of kBandRows rows but
+// the last, every row once) before keeping the image as Consume would.
+class CollectRowsSink : public CollectSink {
+ public:
+  RowSink* BeginRows(HogelIndex h, int slot) override {
+    std::lock_guard<std::mutex> lock(streams_mutex_);
+    Stream& s = streams_[slot];
+    s = Stream{};
+    s.hogel = h;
+    return &s;
+  }
+  void EndRows(HogelIndex h, int slot, const ImageF* depth) override {
+    Stream* s;
+    {
+      std::lock_guard<std::mutex> lock(streams_mutex_);
+      s = &streams_.at(slot);
+    }
+    if (!(s->hogel == h) || s->next_row != s->image.height || s->image.height == 0 || !s->ok) {
+      broken = true;
+    }
+    Consume(h, s->image, depth);
+  }
+  bool broken = false;  // a hogel's bands broke the contract
+
+ private:
+  struct Stream : RowSink {
+    void Begin(int w, int h, int c) override {
+      ok = ok && image.height == 0;
+      image.Resize(w, h, c);
+    }
+    void Rows(int y0, const ImageF& band) override {
+      const bool last = y0 + band.height == image.height;
+      ok = ok && y0 == next_row && band.width == image.width && band.channels == image.channels &&
+           band.height > 0 && (last || band.height % kBandRows == 0);
+      if (!ok || y0 + band.height > image.height) return void(ok = false);
+      std::copy(band.pixels.begin(), band.pixels.end(), image.Pixel(0, y0));
+      next_row = y0 + band.height;
+    }
+    HogelIndex hogel;
+    ImageF image;
+    int next_row = 0;
+    bool ok = true;
+  };
+  std::mutex streams_mutex_;
+  std::map<int, Stream> streams_;
 };
 
 // The tiny printer: 64 x 48 pixels over 90 x 73.74 degrees (square pixels), 1 mm hogels.
@@ -62,14 +111,19 @@ struct Rendered {
 };
 
 // Every hogel of `grid` through the method, kept in memory with the render loop's counters.
+// With `rows`, the images are taken as rows as they come (CollectRowsSink, which must find the
+// bands well formed).
 inline Rendered RenderGrid(const RayScene& scene, const MethodOptions& options, const Window& window,
-                           const HogelGrid& grid, bool depth = false) {
+                           const HogelGrid& grid, bool depth = false, bool rows = false) {
   std::unique_ptr<Method> method = Method::Create(options, scene, window);
   const std::vector<HogelIndex> hogels = HogelRect{0, 0, grid.nx, grid.ny}.Hogels();
-  CollectSink sink;
+  CollectSink whole;
+  CollectRowsSink banded;
+  CollectSink& sink = rows ? banded : whole;
   Progress progress;
   Rendered out;
   out.totals = RenderHogels(*method, grid, hogels, &sink, &progress, depth);
+  EXPECT_FALSE(banded.broken) << "bands out of order, of the wrong size, or missing";
   out.images = std::move(sink.images);
   out.depths = std::move(sink.depths);
   return out;

@@ -1,13 +1,16 @@
 // 2PP window resampling: partition of unity, exact nearest, linear ramps, and agreement with
-// OpenImageIO's own resize filters away from the borders.
+// OpenImageIO's own resize filters away from the borders; every method's rows handed over as they
+// come equal its whole images.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 
 #include "pipeline/resample.h"
+#include "tests/render_util.h"
 
 namespace hogel {
 namespace {
@@ -98,6 +101,62 @@ TEST(Resample, AgreesWithOpenImageIO) {
                                                           theirs[(size_t(y) * dw + x) * 3 + k])));
         }
     EXPECT_LT(max_error, 2e-3) << c.ours;
+  }
+}
+
+// Handed over in bands as they are computed (2pp's vertical pass, dpp's gather; the depth filter and
+// kernel and direct as one band), every method gives the whole image's values bit for bit, and
+// the same depth images, on the demo scene.
+TEST(Render, RowsAsTheyComeAreTheWholeImages) {
+  RayScene scene(test::Demo());
+  const HogelGrid grid{3, 2, 3.0};
+  auto dpp = [](DppKernel kernel, int supersample) {
+    MethodOptions o;
+    o.name = MethodKind::kDpp;
+    o.frequency = 16;
+    o.kernel = kernel;
+    o.supersample = supersample;
+    return o;
+  };
+  std::vector<std::pair<std::string, MethodOptions>> cases;
+  MethodOptions o;
+  o.name = MethodKind::kDirect;
+  cases.push_back({"direct", o});
+  o.name = MethodKind::kTwoPlane;
+  o.window_x = 24;
+  o.window_y = 18;
+  cases.push_back({"2pp lanczos3", o});
+  o.filter = Filter::kDepth;
+  cases.push_back({"2pp depth filter", o});
+  cases.push_back({"dpp linear", dpp(DppKernel::kLinear, 1)});
+  cases.push_back({"dpp constant, supersample 2", dpp(DppKernel::kConstant, 2)});
+  cases.push_back({"dpp depth kernel", dpp(DppKernel::kDepth, 1)});
+  o = dpp(DppKernel::kLinear, 1);
+  o.frequency = -1;
+  o.adaptive = {5, 3, 0.02};
+  cases.push_back({"adaptive dpp", o});
+  for (const auto& [name, options] : cases) {
+    for (bool depth : {false, true}) {
+      SCOPED_TRACE(name + (depth ? ", with depth" : ""));
+      const test::Rendered whole = test::RenderGrid(scene, options, test::TinyWindow(), grid, depth);
+      const test::Rendered rows = test::RenderGrid(scene, options, test::TinyWindow(), grid, depth, true);
+      ASSERT_EQ(whole.images.size(), 6u);
+      ASSERT_EQ(rows.images.size(), 6u);
+      EXPECT_EQ(rows.totals.printer_pixels, whole.totals.printer_pixels);
+      for (const auto& [hogel, image] : whole.images) {
+        const ImageF& banded = rows.images.at(hogel);
+        ASSERT_EQ(banded.width, image.width);
+        ASSERT_EQ(banded.height, image.height);
+        EXPECT_EQ(std::memcmp(banded.pixels.data(), image.pixels.data(), image.pixels.size() * 4), 0)
+            << hogel.first << "," << hogel.second;
+        if (depth) {
+          const ImageF& a = rows.depths.at(hogel);
+          const ImageF& b = whole.depths.at(hogel);
+          ASSERT_EQ(a.pixels.size(), b.pixels.size());
+          EXPECT_EQ(std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * 4), 0);
+        }
+      }
+    }
   }
 }
 
