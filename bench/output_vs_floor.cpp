@@ -18,7 +18,8 @@
 //      when compressed, ~64 kB strips) to NAME.partial, renaming it, and hashing the file's bytes
 //      with XXH3, 2 threads;
 //   C. (TIFF LZW) hogel's orientation + sRGB encode alone, and a plain float -> byte loop over the
-//      same images: memory speed for reading the float images, which the floors never read.
+//      same images, for scale: the floors never read float images.
+// hogel writes no preview pyramid here: the floors write the printer files only.
 // Reports images/s of both (median and range), their ratio (goal >= 0.9), minor page faults per
 // image (getrusage) of both, and per further hogel of whole runs (a forked run of 2N hogels less
 // one of N); checks that hogel's re-encode wrote the pixels it decoded.
@@ -267,6 +268,9 @@ int Main(int argc, char** argv) {
     spec.format = c.format;
     spec.compression = c.compression;
     spec.encode.half_float = c.format == FileFormat::kExr;
+    // The printer files only, as the floors write: the preview pyramid's cost is the run's
+    // pyramid_thread_s (README, "What a run writes").
+    spec.pyramid_factors.clear();
     std::vector<double> ours, floor;
     double ours_faults = 0, floor_faults = 0;
     for (int round = 0; round < rounds; ++round) {
@@ -356,8 +360,8 @@ int Main(int argc, char** argv) {
   if (!encode.empty()) {
     std::printf("8-bit encode    %.1f images/s %s: hogel's orientation + sRGB encode alone, %.1f ms per "
                 "image and thread\n", rate(encode), range(encode).c_str(), 2e3 / rate(encode));
-    std::printf("memory speed    %.1f images/s %s: a plain float -> byte loop over the same images, "
-                "%.1f ms (the floors start from decoded bytes and never read the floats)\n",
+    std::printf("plain loop      %.1f images/s %s: a plain float -> byte loop over the same images, "
+                "%.1f ms, for scale (the floors start from decoded bytes and never read the floats)\n",
                 rate(memory), range(memory).c_str(), 2e3 / rate(memory));
   }
   std::printf("page faults     whole runs (scene, trace, resample, output): %.1f per further hogel\n",

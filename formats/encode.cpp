@@ -130,23 +130,44 @@ __attribute__((target("avx2"))) void SrgbQuantizer::Quantize8Avx2(const float* v
   const __m256i first = _mm256_set1_epi32(int(kSimdFirstBin));
   const float* thresholds = &simd_bins_[0].threshold;
   const int* bin_codes = &simd_bins_[0].code;
+  // Blocks of 24 values (8 RGB pixels, so that a run of one colour repeats block after block):
+  // a block whose floats are bit for bit the block before's gets that block's codes, which are
+  // the codes it would compute. Hogel images are mostly such runs (the background).
+  __m256i previous[3] = {};
+  bool have_previous = false;
   size_t i = 0;
-  for (; i + 32 <= n; i += 32) {
+  for (; i + 24 <= n; i += 24) {
+    __m256i bits[3];
+    for (int k = 0; k < 3; ++k) bits[k] = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(values + i + 8 * k));
+    if (have_previous) {
+      const __m256i same = _mm256_and_si256(
+          _mm256_and_si256(_mm256_cmpeq_epi32(bits[0], previous[0]), _mm256_cmpeq_epi32(bits[1], previous[1])),
+          _mm256_cmpeq_epi32(bits[2], previous[2]));
+      if (_mm256_movemask_epi8(same) == -1) {
+        std::memcpy(codes + i, codes + i - 24, 24);
+        continue;
+      }
+    }
     __m256i code[4];
-    for (int k = 0; k < 4; ++k) {
+    for (int k = 0; k < 3; ++k) {
       // Clamped to [2^-13, 1]; max_ps returns its second operand for NaN, so NaN gives code 0.
-      __m256 v = _mm256_min_ps(_mm256_max_ps(_mm256_loadu_ps(values + i + 8 * k), low), one);
+      __m256 v = _mm256_min_ps(_mm256_max_ps(_mm256_castsi256_ps(bits[k]), low), one);
       const __m256i bin = _mm256_sub_epi32(_mm256_srli_epi32(_mm256_castps_si256(v), 15), first);
       const __m256 threshold = _mm256_i32gather_ps(thresholds, bin, sizeof(SimdBin));
       const __m256i start = _mm256_i32gather_epi32(bin_codes, bin, sizeof(SimdBin));
       const __m256i above = _mm256_castps_si256(_mm256_cmp_ps(v, threshold, _CMP_GE_OQ));
       code[k] = _mm256_sub_epi32(start, above);  // above is -1 where v >= threshold
+      previous[k] = bits[k];
     }
-    // 32 codes to bytes: the packs work within 128-bit lanes, the permutation restores the order.
-    const __m256i bytes = _mm256_packus_epi16(_mm256_packus_epi32(code[0], code[1]),
-                                              _mm256_packus_epi32(code[2], code[3]));
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(codes + i),
-                        _mm256_permutevar8x32_epi32(bytes, _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7)));
+    code[3] = _mm256_setzero_si256();
+    have_previous = true;
+    // 24 codes to bytes: the packs work within 128-bit lanes, the permutation restores the order.
+    const __m256i bytes = _mm256_permutevar8x32_epi32(
+        _mm256_packus_epi16(_mm256_packus_epi32(code[0], code[1]), _mm256_packus_epi32(code[2], code[3])),
+        _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7));
+    alignas(32) uint8_t block[32];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(block), bytes);
+    std::memcpy(codes + i, block, 24);
   }
   for (; i < n; ++i) codes[i] = uint8_t((*this)(values[i]));
 }

@@ -66,7 +66,8 @@ void EncodeDepthInto(const ImageF& canonical_depth, const Orientation& orientati
 float DepthFromCode(uint16_t code, double scale_mm);
 
 // 8-bit sRGB codes of linear values (clamped to [0, 1], NaN as 0), exactly the codes Encode
-// writes. `simd`: through AVX2 where the CPU has it (two table gathers per 8 values) — the same
+// writes. `simd`: through AVX2 where the CPU has it (two table gathers per 8 values; a block of 8
+// pixels equal bit for bit to the block before reuses its codes) — the same
 // codes either way (tested), so files do not depend on the machine.
 void QuantizeSrgb8(const float* values, uint8_t* codes, size_t n, bool simd);
 bool SrgbSimdAvailable();

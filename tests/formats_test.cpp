@@ -93,8 +93,9 @@ TEST(Encode, QuantisationMatchesTheSrgbCurve) {
 }
 
 // The AVX2 quantiser gives the scalar one's codes for every float in [0, 1] (a stride through all
-// of them, plus every float near each of the 255 thresholds), and for negatives, values above 1,
-// infinities and NaN: files must not depend on the machine that wrote them.
+// of them, plus every float near each of the 255 thresholds), for negatives, values above 1,
+// infinities and NaN, and for runs of one pixel: files must not depend on the machine that wrote
+// them.
 TEST(Encode, SimdQuantisationEqualsScalar) {
   if (!SrgbSimdAvailable()) GTEST_SKIP() << "this CPU has no AVX2; only the scalar path runs";
   std::vector<float> v;
@@ -113,10 +114,21 @@ TEST(Encode, SimdQuantisationEqualsScalar) {
                   std::numeric_limits<float>::denorm_min()}) {
     v.push_back(f);
   }
+  // Runs of one pixel (the AVX2 path reuses a repeated block's codes), broken now and then by a
+  // single value, by a value that differs only in its last bit, or by -0 against +0.
+  for (int run = 0; run < 400; ++run) {
+    const float pixel[3] = {0.02f + 0.001f * float(run % 7), 0.5f, float(run % 11) / 10.0f};
+    for (int k = 0; k < 3 * (5 + run % 37); ++k) v.push_back(pixel[k % 3]);
+    float odd = pixel[run % 3];
+    if (run % 4 == 1) odd = std::nextafter(odd, 2.0f);
+    if (run % 4 == 2) odd = 0.73f;
+    if (run % 4 == 3) odd = run % 8 == 3 ? -0.0f : std::numeric_limits<float>::quiet_NaN();
+    v.push_back(odd);
+  }
   std::vector<uint8_t> simd(v.size()), scalar(v.size());
   QuantizeSrgb8(v.data(), simd.data(), v.size(), true);
   QuantizeSrgb8(v.data(), scalar.data(), v.size(), false);
-  for (size_t i = 0; i < v.size(); ++i) ASSERT_EQ(simd[i], scalar[i]) << "value " << v[i];
+  for (size_t i = 0; i < v.size(); ++i) ASSERT_EQ(simd[i], scalar[i]) << "value " << v[i] << " at " << i;
   // And the scalar codes are sRGB's: round(255 * srgb(v)) within one code (float pow rounding).
   for (size_t i = 0; i < v.size(); i += 97) {
     if (!(v[i] == v[i])) continue;
