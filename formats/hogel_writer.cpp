@@ -48,7 +48,7 @@ class HogelFileWriter::Stream : public RowSink {
   const HogelFileWriter& Writer() const { return writer_; }
   void Start(HogelIndex h) {
     hogel = h;
-    width = height = 0;
+    width = height = rows_given = 0;
   }
   void Begin(int w, int h, int channels) override {
     if (channels != 3) throw std::logic_error("HogelFileWriter: hogel images are RGB");
@@ -67,6 +67,10 @@ class HogelFileWriter::Stream : public RowSink {
   }
   void Rows(int y0, const ImageF& band) override {
     const OutputSpec& spec = writer_.spec_;
+    if (band.width != width || band.channels != 3 || y0 != rows_given || y0 + band.height > height) {
+      throw std::logic_error("HogelFileWriter: rows out of order or outside the image");
+    }
+    rows_given += band.height;
     EncodeRows(band, y0, width, height, spec.encode, &colour);
     if (!spec.pyramid_factors.empty()) {
       Stopwatch watch;
@@ -76,7 +80,7 @@ class HogelFileWriter::Stream : public RowSink {
   }
 
   HogelIndex hogel;
-  int width = 0, height = 0;
+  int width = 0, height = 0, rows_given = 0;
   EncodedImage colour, depth;
   ImageF pyramid;          // the first pyramid level
   int64_t pyramid_ns = 0;  // reducing into it, since the last Finish
@@ -182,8 +186,8 @@ RowSink* HogelFileWriter::BeginRows(HogelIndex h, int slot) {
 
 void HogelFileWriter::EndRows(HogelIndex h, int slot, const ImageF* depth) {
   Stream& stream = *streams_.at(size_t(slot));
-  if (!(stream.hogel == h) || stream.height == 0) {
-    throw std::logic_error("HogelFileWriter: EndRows without that hogel's rows");
+  if (!(stream.hogel == h) || stream.height == 0 || stream.rows_given != stream.height) {
+    throw std::logic_error("HogelFileWriter: EndRows without every row of that hogel");
   }
   Finish(stream, depth);
 }

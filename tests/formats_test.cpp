@@ -401,8 +401,14 @@ TEST(Files, RowsAsTheyComeWriteTheFilesOfWholeImages) {
           }
           writer.EndRows(h, 0, &depth);
         }
-        if (rows) {
-          EXPECT_THROW(writer.EndRows({1, 1}, 0, nullptr), std::logic_error);  // no rows given
+        if (rows) {  // no rows, missing rows, rows out of order: refused, nothing written
+          EXPECT_THROW(writer.EndRows({1, 1}, 0, nullptr), std::logic_error);
+          ImageF band(64, kBandRows, 3);
+          RowSink* sink = writer.BeginRows({1, 1}, 0);
+          sink->Begin(64, 40, 3);
+          sink->Rows(0, band);
+          EXPECT_THROW(writer.EndRows({1, 1}, 0, nullptr), std::logic_error);
+          EXPECT_THROW(sink->Rows(2 * kBandRows, band), std::logic_error);
         }
       }
       runs.push_back(ParseJournal(test::ReadText(dir.File(kJournalName)), "journal",
