@@ -136,7 +136,13 @@ class IndependentLoop {
           const glm::vec3 d(-tan_x + (float(c) + 0.5f) * step_x, tan_y - (float(r) + 0.5f) * step_y, 1.0f);
           const float a = glm::dot(d, d), b = glm::dot(d, pc), disc = b * b - a * cc;
           valid[k] = c < w && r < h && disc > 0 ? -1 : 0;
-          if (!valid[k]) continue;
+          if (!valid[k]) {
+            // Inactive lanes still need a well-formed interval: Embree's AVX2 hybrid path (16 rays
+            // as two packets of 8) asserts tnear >= 0 on lanes its own test finds live.
+            rh.ray.tnear[k] = 0;
+            rh.ray.tfar[k] = -1;
+            continue;
+          }
           ++any;
           const float root = std::sqrt(disc), enter = (-b + root) / a;
           rh.ray.org_x[k] = p.x + enter * d.x;
