@@ -48,9 +48,11 @@ for r in $(seq 1 "$rounds"); do
   done
   echo "$line"
 done
-printf 'triangles %s -> %s; simplification %.2f s, error reached %.3f mm (bound %.3f mm)\n' \
+simplify=$(stat "$work/auto" simplify_s) load=$(stat "$work/auto" scene_load_s)
+printf 'triangles %s -> %s; simplification %.2f s, %.0f%% of the scene load (%.2f s, which holds it), error reached %.3f mm (bound %.3f mm)\n' \
   "$(stat "$work/auto" triangles_before_simplify)" "$(stat "$work/auto" triangles)" \
-  "$(stat "$work/auto" simplify_s)" "$(stat "$work/auto" simplify_error_mm)" "$(stat "$work/auto" simplify_bound_max_mm)"
+  "$simplify" "$(echo "100 * $simplify / $load" | bc -l)" "$load" \
+  "$(stat "$work/auto" simplify_error_mm)" "$(stat "$work/auto" simplify_bound_max_mm)"
 for key in bvh_build_s trace_thread_s total_wall_s; do
   sorted=$(printf '%s\n' ${ratios[$key]} | sort -g)
   printf 'auto/none %-15s median %.3f [%.3f, %.3f] over %d rounds\n' "$key" \

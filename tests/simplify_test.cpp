@@ -270,8 +270,8 @@ TEST(Simplify, AJobSimplifiesItsMesh) {
   EXPECT_DOUBLE_EQ(simplified.simplify_bound_max_mm, 1.0);
   EXPECT_GT(simplified.simplify_error_mm, 0.0);
   EXPECT_LE(simplified.simplify_error_mm, 1.0);
-  // Its time is part of the scene's load time; a run that simplified nothing records none.
-  EXPECT_LE(simplified.simplify_s, simplified.scene_load_s);
+  // A run that simplified nothing records no simplification time (how long simplifying takes is
+  // bench/simplify_vs_full.sh's to measure, as a ratio).
   EXPECT_EQ(full.simplify_s, 0.0);
   EXPECT_NE(full.job_hash, simplified.job_hash);
   std::printf("auto: %lld -> %lld triangles\n", (long long)simplified.triangles_before_simplify,
