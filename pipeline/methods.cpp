@@ -99,10 +99,7 @@ class TwoPlaneMethod : public Method {
   void RenderHogel(HogelIndex, const glm::dvec3& p, ImageF* out, int slot, HogelCounters* c,
                    ImageF* depth) override {
     Scratch& s = scratch_[slot];
-    Stopwatch trace;
-    const bool need_depth = corrected_ || depth;
-    tracer_.Render(p, &s.window, &c->trace, need_depth ? &s.window_depth : nullptr);
-    c->trace_seconds += trace.Seconds();
+    TraceWindow(p, s, c, corrected_ || depth);
     Stopwatch resample;
     resampler_.Apply(s.window, out, &s.rows);
     if (depth) resampler_.ApplyNearest(s.window_depth, depth);
@@ -115,9 +112,7 @@ class TwoPlaneMethod : public Method {
                   ImageF* depth) override {
     if (corrected_) return Method::RenderRows(h, p, rows, slot, c, depth);
     Scratch& s = scratch_[slot];
-    Stopwatch trace;
-    tracer_.Render(p, &s.window, &c->trace, depth ? &s.window_depth : nullptr);
-    c->trace_seconds += trace.Seconds();
+    TraceWindow(p, s, c, depth != nullptr);
     Stopwatch resample;
     resampler_.Horizontal(s.window, &s.rows);
     if (depth) resampler_.ApplyNearest(s.window_depth, depth);
@@ -156,6 +151,12 @@ class TwoPlaneMethod : public Method {
     std::vector<float> rows;
     std::vector<uint32_t> edges;  // depth filter: printer pixels traced themselves
   };
+  // The traced window into s.window (and its depths into s.window_depth when asked).
+  void TraceWindow(const glm::dvec3& p, Scratch& s, HogelCounters* c, bool depth) const {
+    Stopwatch trace;
+    tracer_.Render(p, &s.window, &c->trace, depth ? &s.window_depth : nullptr);
+    c->trace_seconds += trace.Seconds();
+  }
   WindowTracer tracer_;
   WindowTracer printer_tracer_;  // depth filter: the printer pixels at edges
   Stopwatch table_watch_;        // started just before resampler_ is built (member order)
