@@ -5,11 +5,11 @@
 # printing what changed (commit them with the reason).
 #
 # The checksums are pinned per CPU family, expected-VENDOR-ISA.txt (expected-intel-avx512.txt,
-# expected-amd-avx2.txt, ...): Embree's ray-triangle tests use the CPU's approximate reciprocal
-# instructions (rcpps and its AVX-512 form), whose last bits differ between vendors and ISAs, so a
-# line that grazes an edge can hit on one CPU and miss on another, and a few 8-bit codes of the
-# same job differ between families (within one machine, output never depends on threads,
-# processes or shards). A family with no file yet is reported and skipped (exit 77); --bless
+# expected-amd-avx2.txt, ...): the same job gives a few other 8-bit codes on an AMD AVX2 machine
+# than on an Intel AVX-512 one, most likely because Embree's ray-triangle tests use the CPU's
+# approximate reciprocal instructions (rcpps and its AVX-512 form), whose last bits may differ
+# between vendors, so a line that grazes an edge can hit on one CPU and miss on another (within
+# one machine, output never depends on threads, processes or shards). A family with no file yet is reported and skipped (exit 77); --bless
 # creates its file.
 #
 # usage: tests/golden/check.sh HOGEL_BINARY [--bless]
