@@ -34,7 +34,8 @@ struct Round {
   int64_t set_up = 0, traced = 0;
 };
 
-Round RenderOnce(const MethodOptions& m, const RayScene& scene, const Window& printer, const HogelGrid& grid) {
+Round RenderOnce(const MethodOptions& m, const RayScene& scene, const Window& printer,
+                 const HogelGrid& grid) {
   std::unique_ptr<Method> method = Method::Create(m, scene, printer);
   const std::vector<HogelIndex> hogels = HogelRect{0, 0, grid.nx, grid.ny}.Hogels();
   NullSink sink;
@@ -45,8 +46,8 @@ Round RenderOnce(const MethodOptions& m, const RayScene& scene, const Window& pr
 
 std::string Range(const std::vector<double>& v) {
   char buf[96];
-  std::snprintf(buf, sizeof buf, "%.3f [%.3f, %.3f]", Median(v), *std::min_element(v.begin(), v.end()),
-                *std::max_element(v.begin(), v.end()));
+  std::snprintf(buf, sizeof buf, "%.3f [%.3f, %.3f]", Median(v),
+                *std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end()));
   return buf;
 }
 
@@ -60,19 +61,32 @@ int Run(int argc, char** argv) {
       if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
       return std::string(argv[++i]);
     };
-    if (a == "--hogels") n = std::stoi(next());
-    else if (a == "--level") level = std::stoi(next());
-    else if (a == "--rounds") rounds = std::stoi(next());
-    else if (a == "--supersample") supersample = std::stoi(next());
-    else if (a == "--tolerance") tolerances.push_back(std::stod(next()));
-    else if (!a.empty() && a[0] != '-') mesh = a;
-    else throw std::invalid_argument("usage: hogel_bench_adaptive [MESH] [--hogels N] [--level L] [--tolerance T]... [--rounds R] [--supersample S]");
+    if (a == "--hogels")
+      n = std::stoi(next());
+    else if (a == "--level")
+      level = std::stoi(next());
+    else if (a == "--rounds")
+      rounds = std::stoi(next());
+    else if (a == "--supersample")
+      supersample = std::stoi(next());
+    else if (a == "--tolerance")
+      tolerances.push_back(std::stod(next()));
+    else if (!a.empty() && a[0] != '-')
+      mesh = a;
+    else
+      throw std::invalid_argument(
+          "usage: hogel_bench_adaptive [MESH] [--hogels N] [--level L] [--tolerance T]... "
+          "[--rounds R] [--supersample S]");
   }
   if (tolerances.empty()) tolerances = {0.01, 0.04};
-  const std::string text = "[scene]\nmesh = \"" + mesh + "\"\nfit = { center_mm = [0.0, 0.0, -14.0], radius_mm = 12.0 }\n"
-                           "[hologram]\nhogels = [" + std::to_string(n) + ", " + std::to_string(n) +
-                           "]\nprinter = \"seed-2mm\"\n[method]\nname = \"dpp\"\nlevel = " + std::to_string(level) +
-                           "\nsupersample = " + std::to_string(supersample) + "\n[output]\ndir = \"/tmp/hogel-bench-adaptive\"\n";
+  const std::string text =
+      "[scene]\nmesh = \"" + mesh +
+      "\"\nfit = { center_mm = [0.0, 0.0, -14.0], radius_mm = 12.0 }\n"
+      "[hologram]\nhogels = [" +
+      std::to_string(n) + ", " + std::to_string(n) +
+      "]\nprinter = \"seed-2mm\"\n[method]\nname = \"dpp\"\nlevel = " + std::to_string(level) +
+      "\nsupersample = " + std::to_string(supersample) +
+      "\n[output]\ndir = \"/tmp/hogel-bench-adaptive\"\n";
   const Job job = ParseJob(text, "bench.toml", ".");
   const RayScene scene(BuildScene(job));
   const PrinterProfile& p = job.printer;
@@ -86,15 +100,20 @@ int Run(int argc, char** argv) {
     m.adaptive.tolerance = t;
     configs.push_back(m);
   }
-  std::printf("%s, %dx%d hogels on the seed printer, DPP level %d (linear, supersampling %d), render stage only\n",
-              mesh.c_str(), n, n, level, supersample);
+  std::printf(
+      "%s, %dx%d hogels on the seed printer, DPP level %d (linear, supersampling %d), render stage "
+      "only\n",
+      mesh.c_str(), n, n, level, supersample);
   std::vector<std::vector<Round>> results(configs.size());
   for (int r = 0; r < rounds; ++r)
-    for (size_t c = 0; c < configs.size(); ++c) results[c].push_back(RenderOnce(configs[c], scene, printer, grid));
+    for (size_t c = 0; c < configs.size(); ++c)
+      results[c].push_back(RenderOnce(configs[c], scene, printer, grid));
   const double hogels = double(n) * n;
   const Round& u = results[0].back();
-  std::printf("uniform         %.0f samples per hogel, %.0f traced after culling; trace %.3f s, wall %.3f s\n",
-              double(u.set_up) / hogels, double(u.traced) / hogels, u.trace_s, u.wall_s);
+  std::printf(
+      "uniform         %.0f samples per hogel, %.0f traced after culling; trace %.3f s, wall %.3f "
+      "s\n",
+      double(u.set_up) / hogels, double(u.traced) / hogels, u.trace_s, u.wall_s);
   for (size_t c = 1; c < configs.size(); ++c) {
     std::vector<double> samples, traced, trace, wall;
     for (int r = 0; r < rounds; ++r) {
@@ -105,10 +124,12 @@ int Run(int argc, char** argv) {
       wall.push_back(a.wall_s / b.wall_s);
     }
     const Round& a = results[c].back();
-    std::printf("tolerance %-5g %.0f samples per hogel (%.0f traced); adaptive/uniform: samples %s, traced %s, "
-                "trace time %s, render wall %s\n",
-                configs[c].adaptive.tolerance, double(a.set_up) / hogels, double(a.traced) / hogels,
-                Range(samples).c_str(), Range(traced).c_str(), Range(trace).c_str(), Range(wall).c_str());
+    std::printf(
+        "tolerance %-5g %.0f samples per hogel (%.0f traced); adaptive/uniform: samples %s, traced "
+        "%s, "
+        "trace time %s, render wall %s\n",
+        configs[c].adaptive.tolerance, double(a.set_up) / hogels, double(a.traced) / hogels,
+        Range(samples).c_str(), Range(traced).c_str(), Range(trace).c_str(), Range(wall).c_str());
   }
   return 0;
 }
@@ -116,4 +137,6 @@ int Run(int argc, char** argv) {
 }  // namespace
 }  // namespace hogel
 
-int main(int argc, char** argv) { return hogel::bench::Main("hogel_bench_adaptive", hogel::Run, argc, argv); }
+int main(int argc, char** argv) {
+  return hogel::bench::Main("hogel_bench_adaptive", hogel::Run, argc, argv);
+}

@@ -7,10 +7,10 @@
 // Per scene and configuration: samples per hogel (lines set up, edge lines included), render wall
 // time (median and range over the rounds) and both as ratios to the fixed window, and the view
 // error in the sub-hogel viewer model from the comparison's 9 eyes: PSNR against ground truth and
-// the cost over the printer floor (reports/compare.h), mean and range over the eyes. Configurations:
-// direct, 2pp 320 x 256 Lanczos-3, 2pp auto (default detail, Lanczos-3), 2pp auto at half the
-// default detail with the depth filter. Defaults: 8 x 8 hogels (the centre of each job's grid is
-// not needed: the scenes are fitted to the plate), 3 rounds, K = 8.
+// the cost over the printer floor (reports/compare.h), mean and range over the eyes.
+// Configurations: direct, 2pp 320 x 256 Lanczos-3, 2pp auto (default detail, Lanczos-3), 2pp auto
+// at half the default detail with the depth filter. Defaults: 8 x 8 hogels (the centre of each
+// job's grid is not needed: the scenes are fitted to the plate), 3 rounds, K = 8.
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -71,9 +71,12 @@ struct Runs {
 
 using bench::Median;
 
-Spread Over(const std::vector<double>& v) { return Spread::Of(v); }
+Spread Over(const std::vector<double>& v) {
+  return Spread::Of(v);
+}
 
-void Scene(const std::string& name, int hogels, int rounds, int subsamples, const std::string& tmp) {
+void Scene(const std::string& name, int hogels, int rounds, int subsamples,
+           const std::string& tmp) {
   Job job = LoadJob(std::string(HOGEL_SOURCE_DIR) + "/jobs/" + name + ".toml");
   job.hogels_x = std::min(job.hogels_x, hogels);
   job.hogels_y = std::min(job.hogels_y, hogels);
@@ -99,12 +102,15 @@ void Scene(const std::string& name, int hogels, int rounds, int subsamples, cons
   const RayScene scene(BuildScene(job));
   const std::vector<ImageF> truths =
       GroundTruthViews(scene, reference.Grid(), reference.CanonicalWindow(), eyes, vo);
-  const PrinterFloor floor = ComputePrinterFloor(scene, reference.Grid(), reference.CanonicalWindow(),
-                                                 eyes, vo, truths, reference.QuantizationLevels());
+  const PrinterFloor floor =
+      ComputePrinterFloor(scene, reference.Grid(), reference.CanonicalWindow(), eyes, vo, truths,
+                          reference.QuantizationLevels());
   std::vector<double> floor_psnr;
-  for (size_t e = 0; e < eyes.size(); ++e) floor_psnr.push_back(SrgbPsnr(floor.views[e], truths[e]));
-  std::printf("\n%s: %d x %d hogels of 1280 x 1024, %d rounds, %zu eyes, %d x %d view pixels per hogel\n",
-              name.c_str(), job.hogels_x, job.hogels_y, rounds, eyes.size(), subsamples, subsamples);
+  for (size_t e = 0; e < eyes.size(); ++e)
+    floor_psnr.push_back(SrgbPsnr(floor.views[e], truths[e]));
+  std::printf(
+      "\n%s: %d x %d hogels of 1280 x 1024, %d rounds, %zu eyes, %d x %d view pixels per hogel\n",
+      name.c_str(), job.hogels_x, job.hogels_y, rounds, eyes.size(), subsamples, subsamples);
   std::printf("  printer floor (supersample %d): %.2f dB against ground truth\n", floor.supersample,
               Over(floor_psnr).mean);
   std::printf("  %-22s %12s %7s %18s %7s %20s %22s\n", "configuration", "samples/hogel", "x fixed",
@@ -125,10 +131,11 @@ void Scene(const std::string& name, int hogels, int rounds, int subsamples, cons
     const auto [lo, hi] = std::minmax_element(runs[i].render_s.begin(), runs[i].render_s.end());
     char window[64] = "";
     if (s.window_h > 1) std::snprintf(window, sizeof window, " (%dx%d)", s.window_w, s.window_h);
-    std::printf("  %-22s %12.4g %7.3f %7.2f [%.2f, %.2f] %7.3f %6.2f [%.2f, %.2f] %7.3f [%.3f, %.3f]%s\n",
-                configs[i].name.c_str(), samples / double(s.hogels), samples / fixed_samples,
-                Median(runs[i].render_s), *lo, *hi, Median(runs[i].render_s) / fixed_time, p.mean,
-                p.min, p.max, f.mean, f.min, f.max, window);
+    std::printf(
+        "  %-22s %12.4g %7.3f %7.2f [%.2f, %.2f] %7.3f %6.2f [%.2f, %.2f] %7.3f [%.3f, %.3f]%s\n",
+        configs[i].name.c_str(), samples / double(s.hogels), samples / fixed_samples,
+        Median(runs[i].render_s), *lo, *hi, Median(runs[i].render_s) / fixed_time, p.mean, p.min,
+        p.max, f.mean, f.min, f.max, window);
   }
 }
 
@@ -136,17 +143,21 @@ int Main(int argc, char** argv) {
   int hogels = 8, rounds = 3, subsamples = kDefaultSubsamples;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--hogels") hogels = std::max(1, std::atoi(argv[i + 1]));
-    else if (a == "--rounds") rounds = std::max(1, std::atoi(argv[i + 1]));
-    else if (a == "--subsamples") subsamples = std::clamp(std::atoi(argv[i + 1]), 1, kMaxSubsamples);
+    if (a == "--hogels")
+      hogels = std::max(1, std::atoi(argv[i + 1]));
+    else if (a == "--rounds")
+      rounds = std::max(1, std::atoi(argv[i + 1]));
+    else if (a == "--subsamples")
+      subsamples = std::clamp(std::atoi(argv[i + 1]), 1, kMaxSubsamples);
     else {
       std::fprintf(stderr, "usage: hogel_bench_auto [--hogels N] [--rounds R] [--subsamples K]\n");
       return 2;
     }
   }
   const std::string tmp = (fs::temp_directory_path() / "hogel-bench-auto").string();
-  std::printf("hogel_bench_auto: %d threads; ratios are to the fixed 320 x 256 window in the same run\n",
-              ThreadsInUse());
+  std::printf(
+      "hogel_bench_auto: %d threads; ratios are to the fixed 320 x 256 window in the same run\n",
+      ThreadsInUse());
   for (const char* scene : {"duck", "demo", "deep"}) Scene(scene, hogels, rounds, subsamples, tmp);
   fs::remove_all(tmp);
   return 0;
@@ -155,4 +166,6 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace hogel
 
-int main(int argc, char** argv) { return hogel::bench::Main("hogel_bench_auto", hogel::Main, argc, argv); }
+int main(int argc, char** argv) {
+  return hogel::bench::Main("hogel_bench_auto", hogel::Main, argc, argv);
+}

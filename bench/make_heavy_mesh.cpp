@@ -32,8 +32,10 @@ int Main(int argc, char** argv) {
   double roughness = 0.0005;
   for (int i = 3; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--min-triangles") min_triangles = std::atoll(argv[i + 1]);
-    else if (a == "--roughness") roughness = std::atof(argv[i + 1]);
+    if (a == "--min-triangles")
+      min_triangles = std::atoll(argv[i + 1]);
+    else if (a == "--roughness")
+      roughness = std::atof(argv[i + 1]);
     else {
       std::fprintf(stderr, "%s: unknown option %s\n", argv[0], a.c_str());
       return 2;
@@ -61,9 +63,11 @@ int Main(int argc, char** argv) {
     mesh.positions[v] += amplitude * u * mesh.normals[v];
   }
   WritePly(mesh, out);
-  std::printf("%s: %zu triangles, %zu vertices (from %zu triangles of %s), roughness %.3g of the diagonal\n",
-              out.c_str(), mesh.indices.size() / 3, mesh.positions.size(), size_t(TriangleCount(scene)),
-              in.c_str(), roughness);
+  std::printf(
+      "%s: %zu triangles, %zu vertices (from %zu triangles of %s), roughness %.3g of the "
+      "diagonal\n",
+      out.c_str(), mesh.indices.size() / 3, mesh.positions.size(), size_t(TriangleCount(scene)),
+      in.c_str(), roughness);
   return 0;
 }
 

@@ -83,8 +83,10 @@ int Main(int argc, char** argv) {
   int n = 24;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--hogels" && i + 1 < argc) n = std::stoi(argv[++i]);
-    else mesh = a;
+    if (a == "--hogels" && i + 1 < argc)
+      n = std::stoi(argv[++i]);
+    else
+      mesh = a;
   }
   SceneDesc desc = ImportMesh(mesh, DecodeTexture);
   TransformScene(FitTransform(SceneBounds(desc), {0, 0, -14}, 12.0), &desc);
@@ -105,10 +107,12 @@ int Main(int argc, char** argv) {
   Progress progress;
   RenderHogels(*reference_method, grid, probes, &reference, &progress);
 
-  std::printf("%s, %dx%d hogels (2 mm), seed printer 1280x1024 over 110x98 deg, %d threads;\n"
-              "PSNR (sRGB) against direct 2x2 on %zu hogels\n\n", mesh.c_str(), n, n,
-              ThreadsInUse(), probes.size());
-  std::printf("%-22s %14s %10s %10s %9s\n", "configuration", "samples", "trace s", "render s", "PSNR dB");
+  std::printf(
+      "%s, %dx%d hogels (2 mm), seed printer 1280x1024 over 110x98 deg, %d threads;\n"
+      "PSNR (sRGB) against direct 2x2 on %zu hogels\n\n",
+      mesh.c_str(), n, n, ThreadsInUse(), probes.size());
+  std::printf("%-22s %14s %10s %10s %9s\n", "configuration", "samples", "trace s", "render s",
+              "PSNR dB");
   MethodOptions two;
   two.name = MethodKind::kTwoPlane;
   MethodOptions dpp;
@@ -119,12 +123,14 @@ int Main(int argc, char** argv) {
       m.planes = planes;
       Result r = Run(scene, m, grid, probes, reference.images);
       (planes == Planes::kOrthogonal ? ortho : per_hogel) = r;
-      std::printf("%-22s %14lld %10.2f %10.2f %9.2f\n", (NameOf(m.name) + " " + NameOf(planes)).c_str(),
-                  (long long)r.samples, r.trace_s, r.wall_s, r.psnr);
+      std::printf("%-22s %14lld %10.2f %10.2f %9.2f\n",
+                  (NameOf(m.name) + " " + NameOf(planes)).c_str(), (long long)r.samples, r.trace_s,
+                  r.wall_s, r.psnr);
     }
     std::printf("  %s orthogonal / per_hogel: samples %.3f (saving %.1f%%), trace time %.2f\n",
                 Name(m.name).data(), double(ortho.samples) / per_hogel.samples,
-                100 * (1 - double(ortho.samples) / per_hogel.samples), ortho.trace_s / per_hogel.trace_s);
+                100 * (1 - double(ortho.samples) / per_hogel.samples),
+                ortho.trace_s / per_hogel.trace_s);
   }
   return 0;
 }
@@ -132,4 +138,6 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace hogel
 
-int main(int argc, char** argv) { return hogel::Main(argc, argv); }
+int main(int argc, char** argv) {
+  return hogel::Main(argc, argv);
+}

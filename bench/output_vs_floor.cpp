@@ -23,11 +23,11 @@
 // Reports images/s of both (median and range), their ratio (goal >= 0.9), minor page faults per
 // image (getrusage) of both, and per further hogel of whole runs (a forked run of 2N hogels less
 // one of N); checks that hogel's re-encode wrote the pixels it decoded.
+#include <png.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
-#include <unistd.h>
-#include <png.h>
 #include <tiffio.h>
+#include <unistd.h>
 #include <xxhash.h>
 
 #include <Imath/half.h>
@@ -80,7 +80,8 @@ Decoded ReadTiff(const std::string& path) {
   d.height = int(h);
   d.rgb.resize(size_t(w) * h * 3);
   for (uint32_t r = 0; r < h; ++r) {
-    if (TIFFReadScanline(tif, d.rgb.data() + size_t(r) * w * 3, r) < 0) throw std::runtime_error(path + ": read");
+    if (TIFFReadScanline(tif, d.rgb.data() + size_t(r) * w * 3, r) < 0)
+      throw std::runtime_error(path + ": read");
   }
   TIFFClose(tif);
   return d;
@@ -182,15 +183,20 @@ int Main(int argc, char** argv) {
   std::optional<FileFormat> only_format;  // --format: that format's cases only
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--hogels") hogels = std::max(1, std::atoi(argv[i + 1]));
-    else if (a == "--rounds") rounds = std::max(1, std::atoi(argv[i + 1]));
-    else if (a == "--format" && (only_format = FromName<FileFormat>(argv[i + 1]))) continue;
+    if (a == "--hogels")
+      hogels = std::max(1, std::atoi(argv[i + 1]));
+    else if (a == "--rounds")
+      rounds = std::max(1, std::atoi(argv[i + 1]));
+    else if (a == "--format" && (only_format = FromName<FileFormat>(argv[i + 1])))
+      continue;
     else {
-      std::fprintf(stderr, "usage: hogel_bench_output [--hogels N] [--rounds R] [--format tiff|png|exr]\n");
+      std::fprintf(stderr,
+                   "usage: hogel_bench_output [--hogels N] [--rounds R] [--format tiff|png|exr]\n");
       return 2;
     }
   }
-  if (MaxWorkerSlots() < 2) {  // the writer keeps a row stream per worker slot; the bench has 2 threads
+  if (MaxWorkerSlots() <
+      2) {  // the writer keeps a row stream per worker slot; the bench has 2 threads
     std::fprintf(stderr, "hogel_bench_output: needs 2 worker slots (2 cores)\n");
     return 2;
   }
@@ -219,11 +225,13 @@ int Main(int argc, char** argv) {
     rusage u{};
     wait4(child, &status, 0, &u);
     fs::remove_all(j.output.dir);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) throw std::runtime_error("fault-count run failed");
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+      throw std::runtime_error("fault-count run failed");
     return double(u.ru_minflt);
   };
   // Forked before this process starts any threads.
-  const double render_faults = (run_faults(2 * hogels) - run_faults(hogels)) / double(hogels * hogels);
+  const double render_faults =
+      (run_faults(2 * hogels) - run_faults(hogels)) / double(hogels * hogels);
   const RunStats stats = RunJob(job, o, &progress);
   // The rendered files, decoded: 8-bit for the floor, canonical linear floats for hogel.
   const OutputSpec base_spec = MakeOutputSpec(job, {0, 0, hogels, hogels}, stats.job_hash);
@@ -235,7 +243,8 @@ int Main(int argc, char** argv) {
       files.push_back(ReadTiff(job.output.dir + "/" + HogelFilePath(base_spec, {c, r})));
       const Decoded& d = files.back();
       ImageF img(d.width, d.height, 3);  // the seed profile writes unrotated, unflipped files
-      for (size_t k = 0; k < d.rgb.size(); ++k) img.pixels[k] = SrgbToLinear(float(d.rgb[k]) / 255.0f);
+      for (size_t k = 0; k < d.rgb.size(); ++k)
+        img.pixels[k] = SrgbToLinear(float(d.rgb[k]) / 255.0f);
       canonical.push_back(std::move(img));
       index.push_back({c, r});
     }
@@ -246,21 +255,25 @@ int Main(int argc, char** argv) {
   auto rate = [&](const std::vector<double>& s) { return double(n) / Median(s); };
   auto range = [&](const std::vector<double>& s) {
     char buf[64];
-    std::snprintf(buf, sizeof buf, "[%.1f, %.1f]", double(n) / *std::max_element(s.begin(), s.end()),
+    std::snprintf(buf, sizeof buf, "[%.1f, %.1f]",
+                  double(n) / *std::max_element(s.begin(), s.end()),
                   double(n) / *std::min_element(s.begin(), s.end()));
     return std::string(buf);
   };
-  std::printf("hogel_bench_output: %zu images of %dx%d (%.0f MB of 8-bit RGB), %d rounds, 2 threads, "
-              "images/s median [range]\n", n, files[0].width, files[0].height, mb, rounds);
-  std::printf("%-6s %-8s %-24s %-24s %-6s %s\n", "format", "compr.", "output stage", "floor", "ratio",
-              "faults/image (ours, floor)");
+  std::printf(
+      "hogel_bench_output: %zu images of %dx%d (%.0f MB of 8-bit RGB), %d rounds, 2 threads, "
+      "images/s median [range]\n",
+      n, files[0].width, files[0].height, mb, rounds);
+  std::printf("%-6s %-8s %-24s %-24s %-6s %s\n", "format", "compr.", "output stage", "floor",
+              "ratio", "faults/image (ours, floor)");
   struct Case {
     FileFormat format;
     Compression compression;
   };
-  const Case cases[] = {{FileFormat::kTiff, Compression::kLzw},     {FileFormat::kTiff, Compression::kNone},
-                        {FileFormat::kTiff, Compression::kDeflate}, {FileFormat::kPng, Compression::kDeflate},
-                        {FileFormat::kExr, Compression::kZip},      {FileFormat::kExr, Compression::kNone}};
+  const Case cases[] = {
+      {FileFormat::kTiff, Compression::kLzw},     {FileFormat::kTiff, Compression::kNone},
+      {FileFormat::kTiff, Compression::kDeflate}, {FileFormat::kPng, Compression::kDeflate},
+      {FileFormat::kExr, Compression::kZip},      {FileFormat::kExr, Compression::kNone}};
   std::vector<double> encode, memory, whole;
   for (const Case& c : cases) {
     if (only_format && *only_format != c.format) continue;
@@ -274,7 +287,8 @@ int Main(int argc, char** argv) {
     std::vector<double> ours, floor;
     double ours_faults = 0, floor_faults = 0;
     for (int round = 0; round < rounds; ++round) {
-      const fs::path a = tmp / ("hogel-" + std::to_string(round)), b = tmp / ("floor-" + std::to_string(round));
+      const fs::path a = tmp / ("hogel-" + std::to_string(round)),
+                     b = tmp / ("floor-" + std::to_string(round));
       fs::create_directories(b);
       {
         const OutputDir dir = OutputDir::Open(a.string(), true);
@@ -302,7 +316,8 @@ int Main(int argc, char** argv) {
         const OutputDir dir = OutputDir::Open(w.string(), true);
         Journal journal(dir, kJournalName, stats.job_hash);
         HogelFileWriter writer(spec, dir, &journal);
-        whole.push_back(Timed(n, [&](size_t i) { writer.Consume(index[i], canonical[i], nullptr); }));
+        whole.push_back(
+            Timed(n, [&](size_t i) { writer.Consume(index[i], canonical[i], nullptr); }));
         fs::remove_all(w);
       }
       if (c.format == FileFormat::kTiff && c.compression == Compression::kLzw) {
@@ -317,20 +332,24 @@ int Main(int argc, char** argv) {
           thread_local std::vector<uint8_t> bytes;
           const std::vector<float>& px = canonical[i].pixels;
           bytes.resize(px.size());
-          for (size_t k = 0; k < px.size(); ++k) bytes[k] = uint8_t(std::min(px[k], 1.0f) * 255.0f + 0.5f);
+          for (size_t k = 0; k < px.size(); ++k)
+            bytes[k] = uint8_t(std::min(px[k], 1.0f) * 255.0f + 0.5f);
         }));
       }
       const long f1 = MinorFaults();
       floor.push_back(Timed(n, [&](size_t i) {
-        const std::string path = (b / ("hogel_" + std::to_string(i) + "." + FormatExtension(c.format))).string();
+        const std::string path =
+            (b / ("hogel_" + std::to_string(i) + "." + FormatExtension(c.format))).string();
         if (c.format == FileFormat::kTiff) {
-          FloorTiff(path, files[i], c.compression == Compression::kLzw ? COMPRESSION_LZW
-                                    : c.compression == Compression::kNone ? COMPRESSION_NONE
-                                                                          : COMPRESSION_ADOBE_DEFLATE);
+          FloorTiff(path, files[i],
+                    c.compression == Compression::kLzw    ? COMPRESSION_LZW
+                    : c.compression == Compression::kNone ? COMPRESSION_NONE
+                                                          : COMPRESSION_ADOBE_DEFLATE);
         } else if (c.format == FileFormat::kPng) {
           FloorPng(path, files[i]);
         } else {
-          FloorExr(path, halves[i], files[i].width, files[i].height, c.compression == Compression::kZip);
+          FloorExr(path, halves[i], files[i].width, files[i].height,
+                   c.compression == Compression::kZip);
         }
       }));
       floor_faults += double(MinorFaults() - f1) / double(n);
@@ -338,7 +357,8 @@ int Main(int argc, char** argv) {
         // The same pixels: hogel's re-encode of the decoded images is the image decoded.
         const Decoded back = ReadTiff((a / HogelFilePath(spec, index[n / 2])).string());
         if (back.rgb != files[n / 2].rgb) {
-          std::fprintf(stderr, "hogel_bench_output: hogel's re-encode differs from the decoded file\n");
+          std::fprintf(stderr,
+                       "hogel_bench_output: hogel's re-encode differs from the decoded file\n");
           return 1;
         }
       }
@@ -354,18 +374,24 @@ int Main(int argc, char** argv) {
     std::fflush(stdout);
   }
   if (!whole.empty()) {
-    std::printf("whole images    %.1f images/s %s: TIFF LZW through Consume, the images read from "
-                "memory (rows as they come: the first line)\n", rate(whole), range(whole).c_str());
+    std::printf(
+        "whole images    %.1f images/s %s: TIFF LZW through Consume, the images read from "
+        "memory (rows as they come: the first line)\n",
+        rate(whole), range(whole).c_str());
   }
   if (!encode.empty()) {
-    std::printf("8-bit encode    %.1f images/s %s: hogel's orientation + sRGB encode alone, %.1f ms per "
-                "image and thread\n", rate(encode), range(encode).c_str(), 2e3 / rate(encode));
-    std::printf("plain loop      %.1f images/s %s: a plain float -> byte loop over the same images, "
-                "%.1f ms, for scale (the floors start from decoded bytes and never read the floats)\n",
-                rate(memory), range(memory).c_str(), 2e3 / rate(memory));
+    std::printf(
+        "8-bit encode    %.1f images/s %s: hogel's orientation + sRGB encode alone, %.1f ms per "
+        "image and thread\n",
+        rate(encode), range(encode).c_str(), 2e3 / rate(encode));
+    std::printf(
+        "plain loop      %.1f images/s %s: a plain float -> byte loop over the same images, "
+        "%.1f ms, for scale (the floors start from decoded bytes and never read the floats)\n",
+        rate(memory), range(memory).c_str(), 2e3 / rate(memory));
   }
-  std::printf("page faults     whole runs (scene, trace, resample, output): %.1f per further hogel\n",
-              render_faults);
+  std::printf(
+      "page faults     whole runs (scene, trace, resample, output): %.1f per further hogel\n",
+      render_faults);
   fs::remove_all(tmp);
   return 0;
 }
@@ -373,4 +399,6 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace hogel
 
-int main(int argc, char** argv) { return hogel::bench::Main("hogel_bench_output", hogel::Main, argc, argv); }
+int main(int argc, char** argv) {
+  return hogel::bench::Main("hogel_bench_output", hogel::Main, argc, argv);
+}

@@ -13,10 +13,10 @@
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
-#include <thread>
-#include <vector>
 #include <filesystem>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "common/parallel.h"
 #include "common/progress.h"
@@ -34,18 +34,24 @@ int Main(int argc, char** argv) {
   std::string cache = (std::filesystem::temp_directory_path() / "hogel-bench-preview").string();
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--hogels" && i + 1 < argc) n = std::stoi(argv[++i]);
-    else if (a == "--cache" && i + 1 < argc) cache = argv[++i];
+    if (a == "--hogels" && i + 1 < argc)
+      n = std::stoi(argv[++i]);
+    else if (a == "--cache" && i + 1 < argc)
+      cache = argv[++i];
   }
   cache += "-" + std::to_string(n) + "-pyramid";  // (earlier caches have no preview pyramid)
   if (!std::filesystem::exists(cache + "/manifest.json")) {
     std::printf("rendering the %dx%d hologram into %s (once)...\n", n, n, cache.c_str());
     std::string text =
         "[scene]\nmesh = \"/usr/share/assimp/models/Collada/duck.dae\"\n"
-        "fit = { center_mm = [0.0, 0.0, -20.0], radius_mm = " + std::to_string(0.4 * n) + " }\n"
-        "[hologram]\nhogels = [" + std::to_string(n) + ", " + std::to_string(n) +
+        "fit = { center_mm = [0.0, 0.0, -20.0], radius_mm = " +
+        std::to_string(0.4 * n) +
+        " }\n"
+        "[hologram]\nhogels = [" +
+        std::to_string(n) + ", " + std::to_string(n) +
         "]\nprinter = \"seed-2mm\"\n[method]\nname = \"2pp\"\nwindow = [320, 256]\n"
-        "[output]\ndir = \"" + cache + "\"\n";
+        "[output]\ndir = \"" +
+        cache + "\"\n";
     Job job = ParseJob(text, "bench.toml", ".");
     RunOptions o;
     o.log = false;
@@ -54,8 +60,9 @@ int Main(int argc, char** argv) {
     std::printf("rendered in %.0f s, %.2f GB on disk\n", s.total_wall_s, s.bytes_on_disk / 1e9);
   }
   PrintedHologram h = PrintedHologram::Open(cache);
-  std::printf("%dx%d hogels of 1280x1024, %d threads; every view reads every hogel once per batch\n",
-              n, n, ThreadsInUse());
+  std::printf(
+      "%dx%d hogels of 1280x1024, %d threads; every view reads every hogel once per batch\n", n, n,
+      ThreadsInUse());
   // The decode floor, interleaved with one pinhole view: every hogel file read, hashed (XXH3, as
   // the preview verifies each file) and decoded by a plain libtiff loop into a buffer each thread
   // keeps, on as many threads; nothing of hogel's but the list of files.
@@ -101,9 +108,10 @@ int Main(int argc, char** argv) {
     }
     std::sort(floor_s.begin(), floor_s.end());
     std::sort(view_s.begin(), view_s.end());
-    std::printf("  decode floor (libtiff, read + XXH3 + decode every file) %.1f s, 1 pinhole view %.1f s: "
-                "ratio %.2f (medians of 3, interleaved; goal >= 0.9)\n",
-                floor_s[1], view_s[1], floor_s[1] / view_s[1]);
+    std::printf(
+        "  decode floor (libtiff, read + XXH3 + decode every file) %.1f s, 1 pinhole view %.1f s: "
+        "ratio %.2f (medians of 3, interleaved; goal >= 0.9)\n",
+        floor_s[1], view_s[1], floor_s[1] / view_s[1]);
   }
   // The preview pyramid's levels against the files: the same pinhole view, interleaved.
   for (int f : h.PyramidLevels()) {
@@ -120,14 +128,17 @@ int Main(int argc, char** argv) {
       std::vector<std::string> fallbacks;
       b = SynthesizeViews(h, {{0, 0, 1500}}, level, nullptr, &fallbacks);
       level_s.push_back(l.Seconds());
-      if (!fallbacks.empty()) std::printf("  (%zu hogels read from their files: %s)\n", fallbacks.size(), fallbacks[0].c_str());
+      if (!fallbacks.empty())
+        std::printf("  (%zu hogels read from their files: %s)\n", fallbacks.size(),
+                    fallbacks[0].c_str());
     }
     std::sort(exact_s.begin(), exact_s.end());
     std::sort(level_s.begin(), level_s.end());
-    std::printf("  pyramid 1/%-2d 1 pinhole view %.2f s against the files' %.2f s (%.1fx faster), view "
-                "PSNR against the files' %.2f dB; 300x300 hogels at this rate: %.1f s\n",
-                f, level_s[1], exact_s[1], exact_s[1] / level_s[1], SrgbPsnr(b[0], a[0]),
-                level_s[1] * 90000.0 / (double(n) * n));
+    std::printf(
+        "  pyramid 1/%-2d 1 pinhole view %.2f s against the files' %.2f s (%.1fx faster), view "
+        "PSNR against the files' %.2f dB; 300x300 hogels at this rate: %.1f s\n",
+        f, level_s[1], exact_s[1], exact_s[1] / level_s[1], SrgbPsnr(b[0], a[0]),
+        level_s[1] * 90000.0 / (double(n) * n));
   }
   std::vector<glm::dvec3> sweep;
   for (int r = 0; r < 5; ++r)
@@ -152,4 +163,6 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace hogel
 
-int main(int argc, char** argv) { return hogel::Main(argc, argv); }
+int main(int argc, char** argv) {
+  return hogel::Main(argc, argv);
+}

@@ -48,8 +48,10 @@ class RawEmbree {
     rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
     for (const Mesh& m : scene.meshes) {
       RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, m.positions.size()));
-      auto* i = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, m.indices.size() / 3));
+      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+          g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, m.positions.size()));
+      auto* i = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+          g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, m.indices.size() / 3));
       std::memcpy(v, m.positions.data(), m.positions.size() * 12);
       std::memcpy(i, m.indices.data(), m.indices.size() * 4);
       rtcCommitGeometry(g);
@@ -74,7 +76,8 @@ class RawEmbree {
     for (int by = 0; by < w.height; by += 4)
       for (int bx = 0; bx < w.width; bx += 4) {
         LaneDirs dirs;
-        for (int k = 0; k < 16; ++k) dirs.Set(k, PencilDirection(w, bx + (k & 3), by + (k >> 2), 0, 0, 1));
+        for (int k = 0; k < 16; ++k)
+          dirs.Set(k, PencilDirection(w, bx + (k & 3), by + (k >> 2), 0, 0, 1));
         bounds.SetLines(p, dirs, 16, &packet);
         for (int k = 0; k < 16; ++k) {
           rh.ray.org_x[k] = packet.ox[k];
@@ -133,7 +136,8 @@ class IndependentLoop {
         int any = 0;
         for (int k = 0; k < 16; ++k) {
           const int c = bx + (k & 3), r = by + (k >> 2);
-          const glm::vec3 d(-tan_x + (float(c) + 0.5f) * step_x, tan_y - (float(r) + 0.5f) * step_y, 1.0f);
+          const glm::vec3 d(-tan_x + (float(c) + 0.5f) * step_x, tan_y - (float(r) + 0.5f) * step_y,
+                            1.0f);
           const float a = glm::dot(d, d), b = glm::dot(d, pc), disc = b * b - a * cc;
           valid[k] = c < w && r < h && disc > 0 ? -1 : 0;
           if (!valid[k]) {
@@ -160,7 +164,8 @@ class IndependentLoop {
         }
         if (!any) continue;
         rtcIntersect16(valid, embree_.Scene(), &ctx, &rh);
-        for (int k = 0; k < 16; ++k) hits += valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+        for (int k = 0; k < 16; ++k)
+          hits += valid[k] && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
       }
     return hits;
   }
@@ -174,13 +179,17 @@ class IndependentLoop {
 using bench::Median;
 
 int Main(int argc, char** argv) {
-  std::string mesh = "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
+  std::string mesh =
+      "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
   int hogels = 16, rounds = 3;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--hogels" && i + 1 < argc) hogels = std::stoi(argv[++i]);
-    else if (a == "--rounds" && i + 1 < argc) rounds = std::stoi(argv[++i]);
-    else mesh = a;
+    if (a == "--hogels" && i + 1 < argc)
+      hogels = std::stoi(argv[++i]);
+    else if (a == "--rounds" && i + 1 < argc)
+      rounds = std::stoi(argv[++i]);
+    else
+      mesh = a;
   }
   SceneDesc desc = ImportMesh(mesh, DecodeTexture);
   TransformScene(FitTransform(SceneBounds(desc), {0, 0, -14}, 12.0), &desc);
@@ -200,8 +209,9 @@ int Main(int argc, char** argv) {
     std::atomic<int64_t> independent_hits{0};
     ParallelFor(size_t(hogels) * hogels, 1, [&](size_t b0, size_t e, int) {
       for (size_t i = b0; i < e; ++i) {
-        independent_hits += independent.TraceHogel(float(window.tan_half_x), float(window.tan_half_y), window.width,
-                                                   window.height, glm::vec3(grid.Center(int(i % hogels), int(i / hogels))));
+        independent_hits += independent.TraceHogel(
+            float(window.tan_half_x), float(window.tan_half_y), window.width, window.height,
+            glm::vec3(grid.Center(int(i % hogels), int(i / hogels))));
       }
     });
     independent_rate.push_back(rays / i0.Seconds());
@@ -217,7 +227,8 @@ int Main(int argc, char** argv) {
     Stopwatch b;
     std::atomic<int64_t> hits{0};
     ParallelFor(size_t(hogels) * hogels, 1, [&](size_t b0, size_t e, int) {
-      for (size_t i = b0; i < e; ++i) hits += raw.TraceHogel(ours, window, grid.Center(int(i % hogels), int(i / hogels)));
+      for (size_t i = b0; i < e; ++i)
+        hits += raw.TraceHogel(ours, window, grid.Center(int(i % hogels), int(i / hogels)));
     });
     raw_rate.push_back(rays / b.Seconds());
     last_self_hits = hits;
@@ -226,12 +237,14 @@ int Main(int argc, char** argv) {
     ParallelFor(size_t(hogels) * hogels, 1, [&](size_t b0, size_t e, int slot) {
       for (size_t i = b0; i < e; ++i) {
         TraceCounters counters;
-        tracer.Render(grid.Center(int(i % hogels), int(i / hogels)), &images[slot], &counters, &depths[slot]);
+        tracer.Render(grid.Center(int(i % hogels), int(i / hogels)), &images[slot], &counters,
+                      &depths[slot]);
       }
     });
     depth_rate.push_back(rays / c.Seconds());
   }
-  std::printf("mesh            %s (%lld triangles)\n", mesh.c_str(), (long long)TriangleCount(desc));
+  std::printf("mesh            %s (%lld triangles)\n", mesh.c_str(),
+              (long long)TriangleCount(desc));
   std::printf("rays            %lld per round (%dx%d hogels x 320x256), %d rounds, %d threads\n",
               (long long)rays, hogels, hogels, rounds, ThreadsInUse());
   auto range = [](const std::vector<double>& v) {
@@ -242,25 +255,31 @@ int Main(int argc, char** argv) {
   };
   std::printf("trace stage     %.1f Mrays/s %s (hogel: lines, packets, shading, accumulation)\n",
               Median(ours_rate) / 1e6, range(ours_rate).c_str());
-  std::printf("raw Embree      %.1f Mrays/s %s (independent: own float rays, same culling, no shading)\n",
-              Median(independent_rate) / 1e6, range(independent_rate).c_str());
+  std::printf(
+      "raw Embree      %.1f Mrays/s %s (independent: own float rays, same culling, no shading)\n",
+      Median(independent_rate) / 1e6, range(independent_rate).c_str());
   std::printf("ratio           %.2f: trace stage / independent raw loop (goal >= 0.9)\n",
               Median(ours_rate) / Median(independent_rate));
   std::printf("same lines      %lld hits (independent) against %lld (hogel's line set-up)\n",
               (long long)last_independent_hits, (long long)last_self_hits);
-  std::printf("self-comparison %.1f Mrays/s %s: a loop on hogel's own line set-up, culled packets "
-              "traced too (not a floor): ratio %.2f\n",
-              Median(raw_rate) / 1e6, range(raw_rate).c_str(), Median(ours_rate) / Median(raw_rate));
+  std::printf(
+      "self-comparison %.1f Mrays/s %s: a loop on hogel's own line set-up, culled packets "
+      "traced too (not a floor): ratio %.2f\n",
+      Median(raw_rate) / 1e6, range(raw_rate).c_str(), Median(ours_rate) / Median(raw_rate));
   std::printf("with depth      %.1f Mrays/s: recording depth costs a ratio of %.3f (1 = nothing)\n",
               Median(depth_rate) / 1e6, Median(depth_rate) / Median(ours_rate));
 
   // End to end: the whole job (load, BVH, trace, resample, encode, LZW TIFF write, manifest).
   namespace fs = std::filesystem;
   fs::path out = fs::temp_directory_path() / "hogel-bench-out";
-  std::string job_text = "[scene]\nmesh = \"" + mesh + "\"\nfit = { center_mm = [0.0, 0.0, -14.0], radius_mm = 12.0 }\n"
-                         "[hologram]\nhogels = [" + std::to_string(hogels) + ", " + std::to_string(hogels) +
-                         "]\nprinter = \"seed-2mm\"\n[method]\nname = \"2pp\"\nwindow = [320, 256]\n"
-                         "filter = \"lanczos3\"\n[output]\ndir = \"" + out.string() + "\"\n";
+  std::string job_text =
+      "[scene]\nmesh = \"" + mesh +
+      "\"\nfit = { center_mm = [0.0, 0.0, -14.0], radius_mm = 12.0 }\n"
+      "[hologram]\nhogels = [" +
+      std::to_string(hogels) + ", " + std::to_string(hogels) +
+      "]\nprinter = \"seed-2mm\"\n[method]\nname = \"2pp\"\nwindow = [320, 256]\n"
+      "filter = \"lanczos3\"\n[output]\ndir = \"" +
+      out.string() + "\"\n";
   Job job = ParseJob(job_text, "bench.toml", ".");
   RunOptions o;
   o.show_progress = o.log = false;
@@ -279,4 +298,6 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace hogel
 
-int main(int argc, char** argv) { return hogel::Main(argc, argv); }
+int main(int argc, char** argv) {
+  return hogel::Main(argc, argv);
+}

@@ -26,9 +26,9 @@
 #include "jobs/mpi_cluster.h"
 #endif
 #include "pipeline/direction_set.h"
-#include "pipeline/ray_scene.h"
 #include "pipeline/mesh_import.h"
 #include "pipeline/mesh_simplify.h"
+#include "pipeline/ray_scene.h"
 #include "preview/preview_command.h"
 #include "preview/views.h"
 #include "printers/profile.h"
@@ -86,7 +86,8 @@ std::vector<int64_t> ParseInts(const std::string& option, const std::string& tex
 
 std::optional<HogelRect> ParseRect(const std::string& text) {
   if (text.empty()) return std::nullopt;
-  auto v = ParseInts("--hogels", text, 4, 0, 100000, "COL0,ROW0,COL1,ROW1 (half-open, e.g. 0,0,8,8)");
+  auto v =
+      ParseInts("--hogels", text, 4, 0, 100000, "COL0,ROW0,COL1,ROW1 (half-open, e.g. 0,0,8,8)");
   return HogelRect{int(v[0]), int(v[1]), int(v[2]), int(v[3])};
 }
 
@@ -97,7 +98,8 @@ std::vector<double> ParseNumbers(const std::string& option, const std::string& t
   bool bad = false;
   while (start <= text.size()) {
     size_t comma = text.find(',', start);
-    std::string part = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    std::string part =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     char* end = nullptr;
     double x = std::strtod(part.c_str(), &end);
     if (part.empty() || *end != 0 || !std::isfinite(x)) {
@@ -123,7 +125,8 @@ struct Common {
 };
 
 void AddThreads(CLI::App* app, Common* c) {
-  app->add_option("-j,--threads", c->threads, "worker threads (default: all cores)")->check(CLI::Range(0, 1024));
+  app->add_option("-j,--threads", c->threads, "worker threads (default: all cores)")
+      ->check(CLI::Range(0, 1024));
 }
 void AddQuiet(CLI::App* app, Common* c, const char* what = "no progress display and no stage log") {
   app->add_flag("-q,--quiet", c->quiet, what);
@@ -134,20 +137,22 @@ std::string Footer(const std::string& examples) {
 }
 
 nlohmann::json PlanJson(const Job& job, const JobPlan& plan, const std::string& refused) {
-  nlohmann::json j = {{"printer", job.printer.name},
-                      {"hogel_grid", {job.hogels_x, job.hogels_y}},
-                      {"method", NameOf(job.method.name)},
-                      {"planes", NameOf(job.method.planes)},
-                      {"hogels", plan.hogels},
-                      {"samples_per_hogel", plan.samples_per_hogel},
-                      {"samples_total", plan.samples_total},
-                      {"printer_pixels", plan.printer_pixels},
-                      {"files", plan.files},
-                      {"bytes_uncompressed", plan.bytes_uncompressed},
-                      {"working_memory_bytes", plan.working_memory_bytes},
-                      {"output_dir", job.output.dir},
-                      {"refused", refused.empty() ? nlohmann::json(nullptr) : nlohmann::json(refused)}};
-  if (job.method.name == MethodKind::kTwoPlane) j["window"] = {job.method.window_x, job.method.window_y};
+  nlohmann::json j = {
+      {"printer", job.printer.name},
+      {"hogel_grid", {job.hogels_x, job.hogels_y}},
+      {"method", NameOf(job.method.name)},
+      {"planes", NameOf(job.method.planes)},
+      {"hogels", plan.hogels},
+      {"samples_per_hogel", plan.samples_per_hogel},
+      {"samples_total", plan.samples_total},
+      {"printer_pixels", plan.printer_pixels},
+      {"files", plan.files},
+      {"bytes_uncompressed", plan.bytes_uncompressed},
+      {"working_memory_bytes", plan.working_memory_bytes},
+      {"output_dir", job.output.dir},
+      {"refused", refused.empty() ? nlohmann::json(nullptr) : nlohmann::json(refused)}};
+  if (job.method.name == MethodKind::kTwoPlane)
+    j["window"] = {job.method.window_x, job.method.window_y};
   if (job.output.depth) {
     j["depth"] = {{"format", NameOf(job.output.depth_format)},
                   {"bytes_uncompressed", plan.depth_bytes_uncompressed}};
@@ -158,19 +163,20 @@ nlohmann::json PlanJson(const Job& job, const JobPlan& plan, const std::string& 
   }
   if (plan.dpp) {
     const JobPlan::Dpp& d = *plan.dpp;
-    j["dpp"] = {{"frequency", d.frequency},
-                {"level", DirectionSet::LevelOf(d.frequency)},
-                {"directions", d.directions},
-                {"inside_window", d.inside_window},
-                {"margin", d.margin},
-                {"max_sample_sr", d.max_sample_sr},
-                {"n2", d.n2},
-                {"ratio", d.ratio},
-                {"predicted_seed", d.predicted_seed},
-                {"predicted_exact", d.predicted_exact},
-                {"table_seconds", d.table_seconds},
-                {"table_source", NameOf(d.table_cached ? TableSource::kCache : TableSource::kBuilt)},
-                {"table_file", d.table_file}};
+    j["dpp"] = {
+        {"frequency", d.frequency},
+        {"level", DirectionSet::LevelOf(d.frequency)},
+        {"directions", d.directions},
+        {"inside_window", d.inside_window},
+        {"margin", d.margin},
+        {"max_sample_sr", d.max_sample_sr},
+        {"n2", d.n2},
+        {"ratio", d.ratio},
+        {"predicted_seed", d.predicted_seed},
+        {"predicted_exact", d.predicted_exact},
+        {"table_seconds", d.table_seconds},
+        {"table_source", NameOf(d.table_cached ? TableSource::kCache : TableSource::kBuilt)},
+        {"table_file", d.table_file}};
     if (job.method.adaptive.Enabled()) {
       j["adaptive"] = {{"min_level", job.method.adaptive.CoarseLevel()},
                        {"max_level", job.method.adaptive.max_level},
@@ -194,7 +200,8 @@ nlohmann::json ErrorsJson(const std::exception& e) {
   nlohmann::json errors = nlohmann::json::array();
   if (const auto* input = dynamic_cast<const InputError*>(&e)) {
     for (const Diagnostic& d : input->Items()) {
-      errors.push_back({{"file", d.file}, {"line", d.line}, {"column", d.column}, {"message", d.message}});
+      errors.push_back(
+          {{"file", d.file}, {"line", d.line}, {"column", d.column}, {"message", d.message}});
     }
   } else {
     errors.push_back({{"file", ""}, {"line", 0}, {"column", 0}, {"message", e.what()}});
@@ -204,7 +211,9 @@ nlohmann::json ErrorsJson(const std::exception& e) {
 
 }  // namespace
 
-Progress* RunningProgress() { return g_progress; }
+Progress* RunningProgress() {
+  return g_progress;
+}
 
 std::vector<Command> AddJobCommands(CLI::App& app) {
   struct Args {
@@ -216,49 +225,60 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
   auto a = std::make_shared<Args>();
   CLI::App* run = app.add_subcommand("run", "Render a job: hogel files, manifest.json, stats.json");
   run->add_option("JOB", a->job, "job file (TOML)")->required();
-  run->add_flag("--resume", a->resume, "keep the files that are complete and are this job's; render the rest");
-  CLI::Option* hogels =
-      run->add_option("--hogels", a->hogels, "render only COL0,ROW0,COL1,ROW1 (half-open), as a shard");
-  run->add_option("--shard", a->shard,
-                  "render shard I of N (I/N: a block of whole rows), or `slurm` (the Slurm array task's), "
-                  "into a folder other shards share; then `hogel merge`")
+  run->add_flag("--resume", a->resume,
+                "keep the files that are complete and are this job's; render the rest");
+  CLI::Option* hogels = run->add_option("--hogels", a->hogels,
+                                        "render only COL0,ROW0,COL1,ROW1 (half-open), as a shard");
+  run->add_option(
+         "--shard", a->shard,
+         "render shard I of N (I/N: a block of whole rows), or `slurm` (the Slurm array task's), "
+         "into a folder other shards share; then `hogel merge`")
       ->excludes(hogels);
   run->add_option("--out", a->out, "output folder (instead of the job's [output] dir)");
   AddThreads(run, &a->common);
   AddQuiet(run, &a->common);
-  run->footer(Footer(
-      "  hogel run jobs/demo.toml                  render the demo job (built-in scene, seed printer)\n"
-      "  hogel run job.toml --hogels 0,0,8,8       render only hogels col 0-7, row 0-7\n"
-      "  hogel run job.toml --resume               continue an interrupted run\n"
-      "  hogel run job.toml --shard 0/4            the first of four blocks of rows (then: hogel merge)\n"
-      "  hogel run job.toml --out /data/print1 -j 8 -q\n"));
-  CLI::App* merge = app.add_subcommand("merge", "Write the manifest and stats of an output folder rendered in shards");
+  run->footer(
+      Footer("  hogel run jobs/demo.toml                  render the demo job (built-in scene, "
+             "seed printer)\n"
+             "  hogel run job.toml --hogels 0,0,8,8       render only hogels col 0-7, row 0-7\n"
+             "  hogel run job.toml --resume               continue an interrupted run\n"
+             "  hogel run job.toml --shard 0/4            the first of four blocks of rows (then: "
+             "hogel merge)\n"
+             "  hogel run job.toml --out /data/print1 -j 8 -q\n"));
+  CLI::App* merge = app.add_subcommand(
+      "merge", "Write the manifest and stats of an output folder rendered in shards");
   merge->add_option("OUTDIR", a->dir, "the shared output folder")->required();
   merge->add_flag("--allow-missing", a->allow_missing,
                   "merge what the shards finished even if hogels are missing (they are listed)");
   AddQuiet(merge, &a->common);
   merge->footer(Footer(
-      "  hogel merge out/duck                      after every `hogel run --shard I/N` has finished\n"
+      "  hogel merge out/duck                      after every `hogel run --shard I/N` has "
+      "finished\n"
       "  hogel merge out/duck --allow-missing      a partial merge, to preview what is there\n"));
-  CLI::App* verify = app.add_subcommand("verify", "Check every file of an output folder against its manifest");
+  CLI::App* verify =
+      app.add_subcommand("verify", "Check every file of an output folder against its manifest");
   verify->add_option("OUTDIR", a->dir, "an output folder with manifest.json")->required();
   AddThreads(verify, &a->common);
   AddQuiet(verify, &a->common, "print only the problems");
-  verify->footer(Footer(
-      "  hogel verify out/duck                     sizes and XXH3 checksums of every listed file\n"));
+  verify->footer(
+      Footer("  hogel verify out/duck                     sizes and XXH3 checksums of every listed "
+             "file\n"));
   CLI::App* plan = app.add_subcommand("plan", "Show what a job would produce, without rendering");
   plan->add_option("JOB", a->job, "job file (TOML)")->required();
   plan->add_option("--hogels", a->hogels, "plan only COL0,ROW0,COL1,ROW1 (half-open)");
   plan->add_flag("--json", a->json, "print the plan as JSON (stable keys)");
-  plan->add_flag("--estimate", a->estimate,
-                 "render a sample of hogels (in a temporary folder) to estimate wall time and output bytes");
-  plan->add_option("--nodes", a->nodes, "with --estimate: node counts to estimate for, e.g. 1,4,16 (the default)");
+  plan->add_flag(
+      "--estimate", a->estimate,
+      "render a sample of hogels (in a temporary folder) to estimate wall time and output bytes");
+  plan->add_option("--nodes", a->nodes,
+                   "with --estimate: node counts to estimate for, e.g. 1,4,16 (the default)");
   AddThreads(plan, &a->common);
   plan->footer(Footer(
       "  hogel plan jobs/duck.toml                 hogels, samples, bytes, memory\n"
       "  hogel plan jobs/duck-dpp.toml             DPP level, D, N^2, D/N^2 and Table 6.1\n"
       "  hogel plan jobs/duck-ortho.toml --json    orthogonal-plane savings, machine-readable\n"));
-  CLI::App* check = app.add_subcommand("check", "Validate a job, its printer profile, its mesh and textures");
+  CLI::App* check =
+      app.add_subcommand("check", "Validate a job, its printer profile, its mesh and textures");
   check->add_option("JOB", a->job, "job file (TOML)")->required();
   check->add_flag("--json", a->json, "print the result as JSON (stable keys)");
   AddQuiet(check, &a->common, "print nothing when the job is fine");
@@ -271,7 +291,8 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
          std::signal(SIGINT, OnInterrupt);
          std::signal(SIGTERM, OnInterrupt);
          Job job = LoadJob(a->job);
-         if (!a->out.empty()) job.output.dir = std::filesystem::absolute(a->out).lexically_normal().string();
+         if (!a->out.empty())
+           job.output.dir = std::filesystem::absolute(a->out).lexically_normal().string();
          RunOptions options;
          options.resume = a->resume;
          options.hogels = ParseRect(a->hogels);
@@ -288,7 +309,8 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
            std::unique_ptr<Cluster> cluster = StartMpi();
            options.cluster = cluster.get();
            if (cluster->Rank() > 0) options.show_progress = options.log = false;
-           const std::string rank = cluster->Rank() > 0 ? "MPI rank " + std::to_string(cluster->Rank()) + ": " : "";
+           const std::string rank =
+               cluster->Rank() > 0 ? "MPI rank " + std::to_string(cluster->Rank()) + ": " : "";
            try {
              RunJob(job, options, &progress);
            } catch (const InputError& e) {
@@ -307,7 +329,8 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
       {merge,
        [a] {
          const MergeResult r = MergeShards(a->dir, a->allow_missing);
-         for (const std::string& w : r.warnings) std::fprintf(stderr, "hogel: warning: %s\n", w.c_str());
+         for (const std::string& w : r.warnings)
+           std::fprintf(stderr, "hogel: warning: %s\n", w.c_str());
          if (!r.missing.empty()) {
            std::string list;
            for (size_t i = 0; i < r.missing.size() && i < 10; ++i) {
@@ -318,8 +341,8 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
                         list.c_str(), r.missing.size() > 10 ? ", ..." : "");
          }
          if (!a->common.quiet) {
-           std::fprintf(stderr, "hogel: merged %d shards: %lld hogels -> %s/manifest.json\n", r.shards,
-                        (long long)r.hogels, a->dir.c_str());
+           std::fprintf(stderr, "hogel: merged %d shards: %lld hogels -> %s/manifest.json\n",
+                        r.shards, (long long)r.hogels, a->dir.c_str());
          }
          return 0;
        }},
@@ -333,9 +356,11 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
          for (const std::string& p : r.problems) std::printf("%s\n", p.c_str());
          if (!a->common.quiet || !r.problems.empty()) {
            std::fprintf(stderr, "hogel: %lld files, %s checked: %lld missing, %lld corrupt%s\n",
-                        (long long)r.files, FormatBytes(double(r.bytes)).c_str(), (long long)r.missing,
-                        (long long)r.corrupt,
-                        r.uncovered > 0 ? (", " + std::to_string(r.uncovered) + " hogels in no file").c_str() : "");
+                        (long long)r.files, FormatBytes(double(r.bytes)).c_str(),
+                        (long long)r.missing, (long long)r.corrupt,
+                        r.uncovered > 0
+                            ? (", " + std::to_string(r.uncovered) + " hogels in no file").c_str()
+                            : "");
          }
          return r.problems.empty() ? 0 : 1;
        }},
@@ -362,8 +387,10 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
                                     std::to_string(kMinTrianglesToSimplify) + " triangles";
              simplify_json = {{"meshes_simplified", s.meshes_simplified},
                               {"triangles_before", s.triangles_before},
-                              {"triangles_after", after}, {"bound_min_mm", s.bound_min_mm},
-                              {"bound_max_mm", s.bound_max_mm}, {"error_mm", s.error_max_mm},
+                              {"triangles_after", after},
+                              {"bound_min_mm", s.bound_min_mm},
+                              {"bound_max_mm", s.bound_max_mm},
+                              {"error_mm", s.error_max_mm},
                               {"seconds", s.seconds}};
            }
            if (job.method.auto_resolution) {
@@ -381,19 +408,26 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
          std::optional<JobEstimate> estimate;
          if (a->estimate && refused.empty()) {
            std::vector<int> nodes;
-           for (int64_t k : ParseInts("--nodes", a->nodes, 0, 1, 100000, "node counts, e.g. 1,4,16")) nodes.push_back(int(k));
+           for (int64_t k :
+                ParseInts("--nodes", a->nodes, 0, 1, 100000, "node counts, e.g. 1,4,16"))
+             nodes.push_back(int(k));
            estimate = EstimateJob(job, nodes, a->common.threads);
          }
          if (a->json) {
            nlohmann::json j = PlanJson(job, job_plan, refused);
-           if (!resolution.empty()) j["auto"] = {{"depth_mm", auto_depth_mm}, {"reasoning", resolution}};
+           if (!resolution.empty())
+             j["auto"] = {{"depth_mm", auto_depth_mm}, {"reasoning", resolution}};
            if (!simplify_json.is_null()) j["simplify"] = simplify_json;
            if (estimate) {
              nlohmann::json walls = nlohmann::json::array();
-             for (const JobEstimate::Nodes& n : estimate->walls) walls.push_back({{"nodes", n.nodes}, {"wall_s", n.wall_s}});
-             j["estimate"] = {{"sample_hogels", estimate->sample_hogels}, {"per_hogel_s", estimate->per_hogel_s},
-                              {"fixed_s", estimate->fixed_s}, {"bytes_per_hogel", estimate->bytes_per_hogel},
-                              {"output_bytes", estimate->output_bytes}, {"free_bytes", estimate->free_bytes},
+             for (const JobEstimate::Nodes& n : estimate->walls)
+               walls.push_back({{"nodes", n.nodes}, {"wall_s", n.wall_s}});
+             j["estimate"] = {{"sample_hogels", estimate->sample_hogels},
+                              {"per_hogel_s", estimate->per_hogel_s},
+                              {"fixed_s", estimate->fixed_s},
+                              {"bytes_per_hogel", estimate->bytes_per_hogel},
+                              {"output_bytes", estimate->output_bytes},
+                              {"free_bytes", estimate->free_bytes},
                               {"walls", walls}};
            }
            std::printf("%s\n", j.dump(1).c_str());
@@ -411,18 +445,26 @@ std::vector<Command> AddJobCommands(CLI::App& app) {
          try {
            Job job = LoadJob(a->job);
            const JobCheck c = CheckJob(job);
-           j.update({{"ok", true}, {"errors", nlohmann::json::array()}, {"printer", job.printer.name},
-                     {"hogel_grid", {job.hogels_x, job.hogels_y}}, {"method", NameOf(job.method.name)},
-                     {"triangles", c.triangles}, {"spheres", c.spheres}, {"textures", c.textures},
-                     {"warnings", c.warnings}, {"job_hash", c.job_hash}, {"output_dir", job.output.dir}});
+           j.update({{"ok", true},
+                     {"errors", nlohmann::json::array()},
+                     {"printer", job.printer.name},
+                     {"hogel_grid", {job.hogels_x, job.hogels_y}},
+                     {"method", NameOf(job.method.name)},
+                     {"triangles", c.triangles},
+                     {"spheres", c.spheres},
+                     {"textures", c.textures},
+                     {"warnings", c.warnings},
+                     {"job_hash", c.job_hash},
+                     {"output_dir", job.output.dir}});
            if (a->json) {
              std::printf("%s\n", j.dump(1).c_str());
            } else if (!a->common.quiet) {
-             std::printf("%s: ok (printer %s, %dx%d hogels, method %s; %lld triangles, %lld spheres, "
-                         "%zu texture files)\n",
-                         a->job.c_str(), job.printer.name.c_str(), job.hogels_x, job.hogels_y,
-                         Name(job.method.name).data(), (long long)c.triangles, (long long)c.spheres,
-                         c.textures.size());
+             std::printf(
+                 "%s: ok (printer %s, %dx%d hogels, method %s; %lld triangles, %lld spheres, "
+                 "%zu texture files)\n",
+                 a->job.c_str(), job.printer.name.c_str(), job.hogels_x, job.hogels_y,
+                 Name(job.method.name).data(), (long long)c.triangles, (long long)c.spheres,
+                 c.textures.size());
              for (const std::string& w : c.warnings) std::printf("  warning: %s\n", w.c_str());
            }
          } catch (const std::exception& e) {
@@ -443,24 +485,33 @@ Command AddPreviewCommand(CLI::App& app) {
     Common common;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* p = app.add_subcommand("preview", "What a viewer sees, and how far it is from ground truth");
+  CLI::App* p =
+      app.add_subcommand("preview", "What a viewer sees, and how far it is from ground truth");
   p->add_option("OUTDIR", a->o.dir, "output folder of a finished run")->required();
   p->add_option("--eye", a->eye, "eye position X,Y,Z in mm (default on axis, 4 plate widths away)");
-  p->add_option("--pupil", a->o.pupil_mm, "pupil diameter, mm (default 0: a pinhole)")->check(CLI::Range(0.0, 100.0));
-  p->add_option("--pupil-samples", a->o.pupil_samples, "points over the pupil")->check(CLI::Range(1, 1024));
-  p->add_option("--subsamples", a->o.subsamples,
-                 "view pixels per hogel along each axis: the eye resolves inside hogels (1 = one per hogel)")
+  p->add_option("--pupil", a->o.pupil_mm, "pupil diameter, mm (default 0: a pinhole)")
+      ->check(CLI::Range(0.0, 100.0));
+  p->add_option("--pupil-samples", a->o.pupil_samples, "points over the pupil")
+      ->check(CLI::Range(1, 1024));
+  p->add_option(
+       "--subsamples", a->o.subsamples,
+       "view pixels per hogel along each axis: the eye resolves inside hogels (1 = one per hogel)")
       ->check(CLI::Range(1, kMaxSubsamples));
-  p->add_option("--scale", a->o.scale, "image pixels per view pixel (default: ~512 px wide)")->check(CLI::Range(0, 64));
+  p->add_option("--scale", a->o.scale, "image pixels per view pixel (default: ~512 px wide)")
+      ->check(CLI::Range(0, 64));
   p->add_option("-o,--output", a->o.output, "view image (default OUTDIR/preview.png)");
   p->add_flag("--no-truth", a->no_truth, "skip ground truth and metrics");
-  p->add_flag("--no-floor", a->no_floor, "skip the printer floor (the same view of an ideal print)");
-  p->add_flag("--no-verify", a->no_verify, "do not check the hogel files' checksums against the manifest");
-  p->add_flag("--allow-missing", a->o.allow_missing,
-              "preview a partial output (hogel merge --allow-missing): hogels without files are dark");
-  CLI::Option* exact = p->add_flag("--exact", a->o.exact,
-              "read the full hogel files, not the run's preview pyramid (by default a reduced "
-              "level is read where its blur stays within a view pixel)");
+  p->add_flag("--no-floor", a->no_floor,
+              "skip the printer floor (the same view of an ideal print)");
+  p->add_flag("--no-verify", a->no_verify,
+              "do not check the hogel files' checksums against the manifest");
+  p->add_flag(
+      "--allow-missing", a->o.allow_missing,
+      "preview a partial output (hogel merge --allow-missing): hogels without files are dark");
+  CLI::Option* exact =
+      p->add_flag("--exact", a->o.exact,
+                  "read the full hogel files, not the run's preview pyramid (by default a reduced "
+                  "level is read where its blur stays within a view pixel)");
   p->add_option("--pyramid", a->o.pyramid,
                 "read the run's 1/F preview-pyramid level whatever the rule says (a quick coarse "
                 "look; 1 = the full files)")
@@ -473,11 +524,14 @@ Command AddPreviewCommand(CLI::App& app) {
   p->add_option("--hogel", a->hogel, "show hogel COL,ROW instead of a view");
   AddThreads(p, &a->common);
   AddQuiet(p, &a->common, "no progress display");
-  p->footer(Footer(
-      "  hogel preview out/demo                    the view from on axis, with ground truth and error\n"
-      "  hogel preview out/demo --eye 40,0,300 --pupil 4 -o left.png\n"
-      "  hogel preview out/demo --sweep            views across the viewing zone: sheet, GIF, page, table\n"
-      "  hogel preview out/demo --hogel 8,8 --scale 1   one hogel image (DPP: with pencil boundaries)\n"));
+  p->footer(
+      Footer("  hogel preview out/demo                    the view from on axis, with ground truth "
+             "and error\n"
+             "  hogel preview out/demo --eye 40,0,300 --pupil 4 -o left.png\n"
+             "  hogel preview out/demo --sweep            views across the viewing zone: sheet, "
+             "GIF, page, table\n"
+             "  hogel preview out/demo --hogel 8,8 --scale 1   one hogel image (DPP: with pencil "
+             "boundaries)\n"));
   return {p, [a] {
             ThreadLimit limit(a->common.threads);
             PreviewOptions o = a->o;
@@ -491,10 +545,12 @@ Command AddPreviewCommand(CLI::App& app) {
             }
             const size_t x = a->grid.find('x');
             if (x == std::string::npos) {
-              throw InputError("--grid", "is \"" + ShortValue(a->grid) + "\"; expected COLSxROWS, e.g. 7x5");
+              throw InputError("--grid",
+                               "is \"" + ShortValue(a->grid) + "\"; expected COLSxROWS, e.g. 7x5");
             }
             auto cols = ParseInts("--grid", a->grid.substr(0, x), 1, 1, 400, "COLSxROWS, e.g. 7x5");
-            auto rows = ParseInts("--grid", a->grid.substr(x + 1), 1, 1, 400, "COLSxROWS, e.g. 7x5");
+            auto rows =
+                ParseInts("--grid", a->grid.substr(x + 1), 1, 1, 400, "COLSxROWS, e.g. 7x5");
             if (cols[0] * rows[0] > 400) {
               throw InputError("--grid", "is \"" + a->grid + "\"; at most 400 eye positions");
             }
@@ -515,19 +571,24 @@ std::vector<Command> AddReportCommands(CLI::App& app) {
     Common common;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* report = app.add_subcommand("report", "Tables and charts comparing the sampling methods");
+  CLI::App* report =
+      app.add_subcommand("report", "Tables and charts comparing the sampling methods");
   report->require_subcommand(1);
   report->footer(Footer(
       "  hogel report sample-counts --printer seed-2mm  Tables 6.1 and 6.2, analytic and measured\n"
-      "  hogel report compare jobs/duck.toml       2PP vs DPP configurations: accuracy against cost\n"
-      "  hogel report stability                    where the methods break down, and the refusals\n"));
-  CLI::App* counts = report->add_subcommand("sample-counts", "Seed Tables 6.1 and 6.2, analytic and measured");
+      "  hogel report compare jobs/duck.toml       2PP vs DPP configurations: accuracy against "
+      "cost\n"
+      "  hogel report stability                    where the methods break down, and the "
+      "refusals\n"));
+  CLI::App* counts =
+      report->add_subcommand("sample-counts", "Seed Tables 6.1 and 6.2, analytic and measured");
   counts->add_option("--printer", a->printer, "also a printer profile's own window");
   counts->add_option("--out", a->dir, "report folder (default out/report-sample-counts)");
   AddThreads(counts, &a->common);
   AddQuiet(counts, &a->common, "print nothing but errors");
   counts->footer(Footer("  hogel report sample-counts --printer seed-2mm --out /tmp/counts\n"));
-  CLI::App* compare = report->add_subcommand("compare", "Run a job under many configurations: accuracy against cost");
+  CLI::App* compare = report->add_subcommand(
+      "compare", "Run a job under many configurations: accuracy against cost");
   compare->add_option("JOB", a->job, "job file (TOML)")->required();
   compare->add_option("--out", a->dir, "report folder (default OUTPUT_DIR-compare)");
   compare->add_option("--details", a->details,
@@ -535,85 +596,97 @@ std::vector<Command> AddReportCommands(CLI::App& app) {
                       "(default: the default detail, half and twice it)");
   AddThreads(compare, &a->common);
   AddQuiet(compare, &a->common, "no progress display");
-  compare->footer(Footer(
-      "  hogel report compare jobs/duck.toml       fixed and auto configurations and the direct reference\n"
-      "  hogel report compare jobs/deep.toml --details 1,2,4,8,16   calibrating `detail` on a scene\n"));
-  CLI::App* stability = report->add_subcommand("stability", "Sweep the parameters where methods break down");
+  compare->footer(
+      Footer("  hogel report compare jobs/duck.toml       fixed and auto configurations and the "
+             "direct reference\n"
+             "  hogel report compare jobs/deep.toml --details 1,2,4,8,16   calibrating `detail` on "
+             "a scene\n"));
+  CLI::App* stability =
+      report->add_subcommand("stability", "Sweep the parameters where methods break down");
   stability->add_option("--out", a->dir, "report folder (default out/report-stability)");
   AddThreads(stability, &a->common);
   AddQuiet(stability, &a->common, "print nothing but errors");
   stability->footer(Footer("  hogel report stability --out /tmp/stability\n"));
-  return {
-      {counts,
-       [a] {
-         ThreadLimit limit(a->common.threads);
-         std::optional<PrinterProfile> printer;
-         if (!a->printer.empty()) {
-           std::string path = FindPrinterFile(a->printer, ".");
-           if (path.empty()) throw InputError("--printer", "names \"" + a->printer + "\", which is no profile");
-           printer = LoadPrinter(path);
-         }
-         std::string dir = a->dir.empty() ? "out/report-sample-counts" : a->dir;
-         WriteSampleCountsReport(dir, printer);
-         if (!a->common.quiet) {
-           std::printf("sample counts report: %s/index.html (table61.csv, table62.csv, sample_counts.json)\n", dir.c_str());
-         }
-         return 0;
-       }},
-      {compare,
-       [a] {
-         ThreadLimit limit(a->common.threads);
-         Job job = LoadJob(a->job);
-         std::string dir = a->dir.empty() ? job.output.dir + "-compare" : a->dir;
-         std::vector<double> details;
-         if (!a->details.empty()) details = ParseNumbers("--details", a->details, 0);
-         for (double d : details) {
-           if (!(d > 0 && d < 64)) {
-             throw InputError("--details", "has " + Fmt(d, 3) + "; expected detail factors in (0, 64)");
-           }
-         }
-         const CompareReport result = RunCompareReport(job, dir, !a->common.quiet, details);
-         std::printf("views: %dx%d pixels per hogel from %zu eyes, against ground truth; printer floor "
-                     "%.2f dB [%.2f, %.2f]\n",
-                     result.subsamples, result.subsamples, result.eyes.size(), result.floor_psnr.mean,
-                     result.floor_psnr.min, result.floor_psnr.max);
-         std::printf("%-34s %12s %8s %12s %21s %9s %9s %s\n", "configuration", "samples", "wall s", "bytes",
-                     "view dB [min, max]", "> floor", "hogel dB", "Pareto");
-         for (const auto& r : result.rows) {
-           std::printf("%-34s %12lld %8.2f %12lld %7.2f [%5.2f, %5.2f] %9.2f %9.2f %s\n", r.name.c_str(),
-                       (long long)r.samples, r.stats.total_wall_s, (long long)r.stats.bytes_on_disk,
-                       r.psnr.mean, r.psnr.min, r.psnr.max, r.floor_gap_db, r.hogel_psnr_db,
-                       r.pareto ? "*" : "");
-         }
-         for (const auto& [name, why] : result.refused) std::printf("not run: %s: %s\n", name.c_str(), why.c_str());
-         for (const auto& [db, index] : {std::pair{kNearFloorDb, result.cheapest_near_floor},
-                                         std::pair{kCloseToFloorDb, result.cheapest_close_to_floor}}) {
-           if (index >= 0) {
-             std::printf("cheapest within %.1f dB of the floor: %s\n", db, result.rows[size_t(index)].name.c_str());
-           } else {
-             std::printf("no configuration within %.1f dB of the floor\n", db);
-           }
-         }
-         std::printf("compare report: %s/index.html\n", dir.c_str());
-         return 0;
-       }},
-      {stability, [a] {
-         ThreadLimit limit(a->common.threads);
-         std::string dir = a->dir.empty() ? "out/report-stability" : a->dir;
-         auto rows = RunStabilityReport(dir);
-         int refused = 0;
-         for (const auto& r : rows) refused += r.refused;
-         if (!a->common.quiet) {
-           std::printf("stability report: %zu configurations, %d refused: %s/index.html\n", rows.size(),
-                       refused, dir.c_str());
-         }
-         return 0;
-       }}};
+  return {{counts,
+           [a] {
+             ThreadLimit limit(a->common.threads);
+             std::optional<PrinterProfile> printer;
+             if (!a->printer.empty()) {
+               std::string path = FindPrinterFile(a->printer, ".");
+               if (path.empty())
+                 throw InputError("--printer", "names \"" + a->printer + "\", which is no profile");
+               printer = LoadPrinter(path);
+             }
+             std::string dir = a->dir.empty() ? "out/report-sample-counts" : a->dir;
+             WriteSampleCountsReport(dir, printer);
+             if (!a->common.quiet) {
+               std::printf(
+                   "sample counts report: %s/index.html (table61.csv, table62.csv, "
+                   "sample_counts.json)\n",
+                   dir.c_str());
+             }
+             return 0;
+           }},
+          {compare,
+           [a] {
+             ThreadLimit limit(a->common.threads);
+             Job job = LoadJob(a->job);
+             std::string dir = a->dir.empty() ? job.output.dir + "-compare" : a->dir;
+             std::vector<double> details;
+             if (!a->details.empty()) details = ParseNumbers("--details", a->details, 0);
+             for (double d : details) {
+               if (!(d > 0 && d < 64)) {
+                 throw InputError("--details",
+                                  "has " + Fmt(d, 3) + "; expected detail factors in (0, 64)");
+               }
+             }
+             const CompareReport result = RunCompareReport(job, dir, !a->common.quiet, details);
+             std::printf(
+                 "views: %dx%d pixels per hogel from %zu eyes, against ground truth; printer floor "
+                 "%.2f dB [%.2f, %.2f]\n",
+                 result.subsamples, result.subsamples, result.eyes.size(), result.floor_psnr.mean,
+                 result.floor_psnr.min, result.floor_psnr.max);
+             std::printf("%-34s %12s %8s %12s %21s %9s %9s %s\n", "configuration", "samples",
+                         "wall s", "bytes", "view dB [min, max]", "> floor", "hogel dB", "Pareto");
+             for (const auto& r : result.rows) {
+               std::printf("%-34s %12lld %8.2f %12lld %7.2f [%5.2f, %5.2f] %9.2f %9.2f %s\n",
+                           r.name.c_str(), (long long)r.samples, r.stats.total_wall_s,
+                           (long long)r.stats.bytes_on_disk, r.psnr.mean, r.psnr.min, r.psnr.max,
+                           r.floor_gap_db, r.hogel_psnr_db, r.pareto ? "*" : "");
+             }
+             for (const auto& [name, why] : result.refused)
+               std::printf("not run: %s: %s\n", name.c_str(), why.c_str());
+             for (const auto& [db, index] :
+                  {std::pair{kNearFloorDb, result.cheapest_near_floor},
+                   std::pair{kCloseToFloorDb, result.cheapest_close_to_floor}}) {
+               if (index >= 0) {
+                 std::printf("cheapest within %.1f dB of the floor: %s\n", db,
+                             result.rows[size_t(index)].name.c_str());
+               } else {
+                 std::printf("no configuration within %.1f dB of the floor\n", db);
+               }
+             }
+             std::printf("compare report: %s/index.html\n", dir.c_str());
+             return 0;
+           }},
+          {stability, [a] {
+             ThreadLimit limit(a->common.threads);
+             std::string dir = a->dir.empty() ? "out/report-stability" : a->dir;
+             auto rows = RunStabilityReport(dir);
+             int refused = 0;
+             for (const auto& r : rows) refused += r.refused;
+             if (!a->common.quiet) {
+               std::printf("stability report: %zu configurations, %d refused: %s/index.html\n",
+                           rows.size(), refused, dir.c_str());
+             }
+             return 0;
+           }}};
 }
 
 Command AddFormatsCommand(CLI::App& app) {
   auto mesh_only = std::make_shared<bool>(false);
-  CLI::App* f = app.add_subcommand("formats", "The mesh, texture and hogel file formats hogel reads and writes");
+  CLI::App* f = app.add_subcommand(
+      "formats", "The mesh, texture and hogel file formats hogel reads and writes");
   f->add_flag("--mesh-extensions", *mesh_only, "only the mesh file extensions, one per line");
   f->footer(Footer("  hogel formats\n  hogel formats --mesh-extensions | grep -x obj\n"));
   return {f, [mesh_only] {
@@ -626,8 +699,9 @@ Command AddFormatsCommand(CLI::App& app) {
             for (const std::string& e : meshes) list += (list.empty() ? "" : " ") + e;
             std::printf("meshes (Assimp %s):\n  %s\n", AssimpVersion().c_str(), list.c_str());
             std::printf("textures (OpenImageIO):\n  %s\n", TextureFormats().c_str());
-            std::printf("hogel files: tiff (none, lzw, deflate; 8/16-bit; per hogel or one multi-page "
-                        "file per row), png (deflate; 8/16-bit), exr (none, zip; half float)\n");
+            std::printf(
+                "hogel files: tiff (none, lzw, deflate; 8/16-bit; per hogel or one multi-page "
+                "file per row), png (deflate; 8/16-bit), exr (none, zip; half float)\n");
             return 0;
           }};
 }

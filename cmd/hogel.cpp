@@ -24,13 +24,14 @@ int Parse(CLI::App& app, const std::vector<hogel::cmd::Command>& commands, int a
     bool known = false;
     std::string names;
     for (const hogel::cmd::Command& c : commands) {
-      const std::string top = c.app->get_parent() == &app ? c.app->get_name()
-                                                          : c.app->get_parent()->get_name();
+      const std::string top =
+          c.app->get_parent() == &app ? c.app->get_name() : c.app->get_parent()->get_name();
       if (names.find(top) == std::string::npos) names += (names.empty() ? "" : ", ") + top;
       known = known || top == argv[1];
     }
     if (!known) {
-      std::fprintf(stderr, "hogel: error: unknown command '%s'; the commands are %s (hogel --help)\n",
+      std::fprintf(stderr,
+                   "hogel: error: unknown command '%s'; the commands are %s (hogel --help)\n",
                    argv[1], names.c_str());
       return 2;
     }
@@ -39,7 +40,8 @@ int Parse(CLI::App& app, const std::vector<hogel::cmd::Command>& commands, int a
   if (argc > 2 && argv[2][0] != '-') {
     const CLI::App* parent = nullptr;
     for (const hogel::cmd::Command& c : commands) {
-      if (c.app->get_parent() != &app && c.app->get_parent()->get_name() == argv[1]) parent = c.app->get_parent();
+      if (c.app->get_parent() != &app && c.app->get_parent()->get_name() == argv[1])
+        parent = c.app->get_parent();
     }
     if (parent && !parent->get_subcommands({}).empty()) {
       std::string names;
@@ -49,8 +51,8 @@ int Parse(CLI::App& app, const std::vector<hogel::cmd::Command>& commands, int a
         known = known || sub->get_name() == argv[2];
       }
       if (!known) {
-        std::fprintf(stderr, "hogel: error: unknown %s '%s'; the %ss are %s (hogel %s --help)\n", argv[1],
-                     argv[2], argv[1], names.c_str(), argv[1]);
+        std::fprintf(stderr, "hogel: error: unknown %s '%s'; the %ss are %s (hogel %s --help)\n",
+                     argv[1], argv[2], argv[1], names.c_str(), argv[1]);
         return 2;
       }
     }
@@ -79,7 +81,8 @@ int Parse(CLI::App& app, const std::vector<hogel::cmd::Command>& commands, int a
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"hogel " HOGEL_VERSION ": hogel images for one-step full-parallax holographic printers"};
+  CLI::App app{"hogel " HOGEL_VERSION
+               ": hogel images for one-step full-parallax holographic printers"};
   app.set_version_flag("--version", "hogel " HOGEL_VERSION);
   app.require_subcommand(1);
   std::vector<hogel::cmd::Command> commands = hogel::cmd::AddJobCommands(app);

@@ -85,8 +85,8 @@ class BinaryReader {
     pos_ += 8;
     const uint32_t version = Get<uint32_t>("the version");
     if (version < 1 || version > newest) {
-      Fail("version " + std::to_string(version) + " is not supported (this build reads versions 1.." +
-           std::to_string(newest) + ")");
+      Fail("version " + std::to_string(version) +
+           " is not supported (this build reads versions 1.." + std::to_string(newest) + ")");
     }
     return version;
   }

@@ -59,13 +59,20 @@ std::string DescribeInFull(const toml::node& node) {
 
 const char* TypeName(const toml::node& node) {
   switch (node.type()) {
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::table: return "a table";
-    default: return "a date/time";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::table:
+      return "a table";
+    default:
+      return "a date/time";
   }
 }
 
@@ -111,12 +118,15 @@ std::string CheckStructure(const std::string& text) {
         if (c == '"' && text[j] == '\\' && j + 1 < text.size()) {  // escapes only in basic strings
           ++j;
           if (triple && static_cast<unsigned char>(text[j]) >= 0x80) {
-            return "line " + std::to_string(line) + " has a non-ASCII character right after a backslash";
+            return "line " + std::to_string(line) +
+                   " has a non-ASCII character right after a backslash";
           }
           if (triple && (text[j] == ' ' || text[j] == '\t' || text[j] == '\r' || text[j] == '\n')) {
             // A line-ending backslash: the whitespace after it is skipped, then text resumes.
             size_t k = j;
-            while (k < text.size() && (text[k] == ' ' || text[k] == '\t' || text[k] == '\r' || text[k] == '\n')) ++k;
+            while (k < text.size() &&
+                   (text[k] == ' ' || text[k] == '\t' || text[k] == '\r' || text[k] == '\n'))
+              ++k;
             if (k < text.size() && static_cast<unsigned char>(text[k]) >= 0x80) {
               return "line " + std::to_string(line) +
                      " has a non-ASCII character right after a line-ending backslash";
@@ -212,7 +222,11 @@ void AppendUtf8(uint32_t cp, std::string* out) {
 // Decodes the UTF-8 sequence at text[i] (well-formed or not: `length` 1 for a stray byte).
 uint32_t DecodeUtf8(std::string_view text, size_t i, size_t* length) {
   const unsigned char c = static_cast<unsigned char>(text[i]);
-  const size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+  const size_t n = c < 0x80           ? 1
+                   : (c >> 5) == 0x6  ? 2
+                   : (c >> 4) == 0xE  ? 3
+                   : (c >> 3) == 0x1E ? 4
+                                      : 0;
   if (n == 0 || i + n > text.size()) {
     *length = 1;
     return 0xFFFFFFFF;
@@ -301,8 +315,9 @@ std::optional<ConfigTable> ConfigTable::ParseText(const std::string& text, const
   }
   std::string shielded;
   if (!MapCodePoints(text, true, &shielded)) {
-    diags->Add(file, 0, 0, "uses characters of Unicode plane 15 (private use U+F0000..U+FFFFF), "
-                           "which hogel reserves");
+    diags->Add(file, 0, 0,
+               "uses characters of Unicode plane 15 (private use U+F0000..U+FFFFF), "
+               "which hogel reserves");
     return std::nullopt;
   }
   auto shared = std::make_shared<Shared>();
@@ -331,7 +346,9 @@ std::optional<ConfigTable> ConfigTable::ParseFile(const std::string& path, Diagn
   return ParseText(text, path, diags);
 }
 
-const std::string& ConfigTable::File() const { return shared_->file; }
+const std::string& ConfigTable::File() const {
+  return shared_->file;
+}
 
 std::string ConfigTable::KeyName(std::string_view key) const {
   const std::string& prefix = shared_->entries[entry_].prefix;

@@ -2,9 +2,9 @@
 //
 // A ConfigTable wraps one TOML table. Every getter checks the type and range of its value and
 // records a Diagnostic (file:line:column, key, value, what was expected) instead of throwing, so
-// that all problems of a file are reported at once. Every key that is read is marked as used; at the
-// end ReportUnused() flags every key that was given but never read, in every table created from the
-// same root (pbrt-v4's ReportUnused idea). Not thread-safe; input is read on one thread.
+// that all problems of a file are reported at once. Every key that is read is marked as used; at
+// the end ReportUnused() flags every key that was given but never read, in every table created from
+// the same root (pbrt-v4's ReportUnused idea). Not thread-safe; input is read on one thread.
 #pragma once
 
 #include <cstdint>

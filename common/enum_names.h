@@ -19,7 +19,8 @@
 namespace hogel {
 
 template <typename E>
-struct EnumNames;  // specialised per enum: static constexpr std::array<std::pair<E, std::string_view>, N> kNames
+struct EnumNames;  // specialised per enum: static constexpr std::array<std::pair<E,
+                   // std::string_view>, N> kNames
 
 // The name of a value, as files spell it.
 template <typename E>

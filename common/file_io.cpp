@@ -43,8 +43,8 @@ int OpenInput(const std::string& path, int64_t max_bytes, const std::string& wha
   }
   if (st.st_size > max_bytes) {
     ::close(fd);
-    throw InputError(path, "is " + Bytes(st.st_size) + "; a " + what + " may be at most " +
-                               Bytes(max_bytes));
+    throw InputError(
+        path, "is " + Bytes(st.st_size) + "; a " + what + " may be at most " + Bytes(max_bytes));
   }
   *size = int64_t(st.st_size);
   return fd;
@@ -55,7 +55,8 @@ int OpenInput(const std::string& path, int64_t max_bytes, const std::string& wha
 std::string IoHint(int error) {
   if (error == ENOSPC) return " (no space left on device)";
   if (error == EDQUOT) return " (disk quota exceeded)";
-  if (error == EACCES || error == EROFS || error == EIO) return std::string(" (") + std::strerror(error) + ")";
+  if (error == EACCES || error == EROFS || error == EIO)
+    return std::string(" (") + std::strerror(error) + ")";
   return "";
 }
 

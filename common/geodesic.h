@@ -18,6 +18,8 @@ constexpr int DppLevelOf(int frequency) {
   return level;
 }
 
-constexpr int64_t DppTriangleCount(int frequency) { return int64_t(20) * frequency * frequency; }
+constexpr int64_t DppTriangleCount(int frequency) {
+  return int64_t(20) * frequency * frequency;
+}
 
 }  // namespace hogel

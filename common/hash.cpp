@@ -15,7 +15,9 @@
 
 namespace hogel {
 
-uint64_t Hash64(const void* data, size_t size) { return XXH3_64bits(data, size); }
+uint64_t Hash64(const void* data, size_t size) {
+  return XXH3_64bits(data, size);
+}
 
 std::string HashHex(uint64_t hash) {
   char buf[17];
@@ -27,7 +29,9 @@ struct StreamHash::State {
   XXH3_state_t xxh;
 };
 
-StreamHash::StreamHash() : state_(std::make_unique<State>()) { XXH3_64bits_reset(&state_->xxh); }
+StreamHash::StreamHash() : state_(std::make_unique<State>()) {
+  XXH3_64bits_reset(&state_->xxh);
+}
 StreamHash::~StreamHash() = default;
 StreamHash::StreamHash(StreamHash&&) noexcept = default;
 StreamHash& StreamHash::operator=(StreamHash&&) noexcept = default;
@@ -36,7 +40,9 @@ void StreamHash::Update(const void* data, size_t size) {
   XXH3_64bits_update(&state_->xxh, data, size);
 }
 
-uint64_t StreamHash::Digest() const { return XXH3_64bits_digest(&state_->xxh); }
+uint64_t StreamHash::Digest() const {
+  return XXH3_64bits_digest(&state_->xxh);
+}
 
 uint64_t HashFile(const std::string& path) {
   std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);

@@ -10,7 +10,9 @@
 namespace hogel {
 
 uint64_t Hash64(const void* data, size_t size);
-inline uint64_t Hash64(std::string_view s) { return Hash64(s.data(), s.size()); }
+inline uint64_t Hash64(std::string_view s) {
+  return Hash64(s.data(), s.size());
+}
 // 16 lowercase hex digits.
 std::string HashHex(uint64_t hash);
 // The checksum of a whole file; throws RuntimeError when it cannot be read.

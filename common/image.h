@@ -76,10 +76,10 @@ class RowSink {
 };
 
 // Where finished hogel images go (the file writer, a test's in-memory collector, ...). The pipeline
-// calls Consume() from worker threads, concurrently, each hogel exactly once: implementations must be
-// thread-safe. `image` is the canonical hogel image (printers/geometry.h) in linear light; `depth`,
-// when the job records depth, is the canonical W x H x 1 depth image (mm along each pixel's line,
-// pipeline/ray_scene.h), else null.
+// calls Consume() from worker threads, concurrently, each hogel exactly once: implementations must
+// be thread-safe. `image` is the canonical hogel image (printers/geometry.h) in linear light;
+// `depth`, when the job records depth, is the canonical W x H x 1 depth image (mm along each
+// pixel's line, pipeline/ray_scene.h), else null.
 class HogelSink {
  public:
   virtual ~HogelSink() = default;

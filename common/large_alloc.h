@@ -46,7 +46,9 @@ struct LargeAllocator {
   T* allocate(size_t n) { return static_cast<T*>(AllocateLarge(n * sizeof(T))); }
   void deallocate(T* p, size_t n) { FreeLarge(p, n * sizeof(T)); }
   template <typename U>
-  bool operator==(const LargeAllocator<U>&) const { return true; }
+  bool operator==(const LargeAllocator<U>&) const {
+    return true;
+  }
 };
 
 template <typename T>
@@ -55,7 +57,8 @@ using LargeVector = std::vector<T, LargeAllocator<T>>;
 // An array of `n` trivial values, not initialised (nothing is written before it is filled).
 template <typename T>
 class LargeArray {
-  static_assert(std::is_trivially_default_constructible_v<T> && std::is_trivially_destructible_v<T>);
+  static_assert(std::is_trivially_default_constructible_v<T> &&
+                std::is_trivially_destructible_v<T>);
 
  public:
   explicit LargeArray(size_t n) : n_(n), p_(static_cast<T*>(AllocateLarge(n * sizeof(T)))) {}

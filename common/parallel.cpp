@@ -32,7 +32,9 @@ int ThreadsInUse() {
   return std::min(static_cast<int>(limit), tbb::this_task_arena::max_concurrency());
 }
 
-int MaxWorkerSlots() { return tbb::this_task_arena::max_concurrency(); }
+int MaxWorkerSlots() {
+  return tbb::this_task_arena::max_concurrency();
+}
 
 void SetFastFloatMode() {
 #if defined(__x86_64__) || defined(__i386__)
@@ -43,16 +45,16 @@ void SetFastFloatMode() {
 #endif
 }
 
-void ParallelFor(size_t count, size_t grain,
-                 const std::function<void(size_t, size_t, int)>& body) {
+void ParallelFor(size_t count, size_t grain, const std::function<void(size_t, size_t, int)>& body) {
   if (count == 0) return;
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, count, grain == 0 ? 1 : grain),
-                    [&](const tbb::blocked_range<size_t>& r) {
-                      SetFastFloatMode();
-                      int slot = tbb::this_task_arena::current_thread_index();
-                      body(r.begin(), r.end(), slot);
-                    },
-                    tbb::simple_partitioner());
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, count, grain == 0 ? 1 : grain),
+      [&](const tbb::blocked_range<size_t>& r) {
+        SetFastFloatMode();
+        int slot = tbb::this_task_arena::current_thread_index();
+        body(r.begin(), r.end(), slot);
+      },
+      tbb::simple_partitioner());
 }
 
 }  // namespace hogel

@@ -1,6 +1,6 @@
 // The one place that talks to TBB. Parallel loops hand each call a worker slot in
-// [0, MaxWorkerSlots()) so callers keep per-thread scratch in a plain vector; exceptions thrown in a
-// worker are carried out to the caller of ParallelFor.
+// [0, MaxWorkerSlots()) so callers keep per-thread scratch in a plain vector; exceptions thrown in
+// a worker are carried out to the caller of ParallelFor.
 #pragma once
 
 #include <cstddef>

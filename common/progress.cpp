@@ -32,7 +32,9 @@ std::string FormatBytes(double bytes) {
   return buf;
 }
 
-bool ProgressDisplay::StderrIsTerminal() { return isatty(STDERR_FILENO) == 1; }
+bool ProgressDisplay::StderrIsTerminal() {
+  return isatty(STDERR_FILENO) == 1;
+}
 
 ProgressDisplay::ProgressDisplay(const Progress& progress, std::string label, bool interactive)
     : progress_(progress),
@@ -41,7 +43,9 @@ ProgressDisplay::ProgressDisplay(const Progress& progress, std::string label, bo
       start_(std::chrono::steady_clock::now()),
       thread_([this] { Loop(); }) {}
 
-ProgressDisplay::~ProgressDisplay() { Finish(); }
+ProgressDisplay::~ProgressDisplay() {
+  Finish();
+}
 
 void ProgressDisplay::Finish() {
   if (stop_.exchange(true)) return;
@@ -67,10 +71,10 @@ void ProgressDisplay::Draw(bool final_line) {
   double fraction_units = total_units > 0 ? double(done_units) / double(total_units) : 1.0;
   int64_t done = done_units / units;
   int64_t total = total_units / units;
-  double elapsed =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   double fraction = fraction_units;
-  double eta = done_units > 0 ? elapsed * (double(total_units - done_units) / double(done_units)) : NAN;
+  double eta =
+      done_units > 0 ? elapsed * (double(total_units - done_units) / double(done_units)) : NAN;
   if (interactive_) {
     const int width = 30;
     int filled = static_cast<int>(fraction * width);
@@ -82,9 +86,9 @@ void ProgressDisplay::Draw(bool final_line) {
                  final_line ? "0.0s" : FormatDuration(eta).c_str());
     if (final_line) std::fputc('\n', stderr);
   } else if (!final_line || done_units != total_units) {
-    std::fprintf(stderr, "progress: %lld/%lld %s (%.1f%%), elapsed %s, ETA %s\n",
-                 (long long)done, (long long)total, label_.c_str(), 100 * fraction,
-                 FormatDuration(elapsed).c_str(), FormatDuration(eta).c_str());
+    std::fprintf(stderr, "progress: %lld/%lld %s (%.1f%%), elapsed %s, ETA %s\n", (long long)done,
+                 (long long)total, label_.c_str(), 100 * fraction, FormatDuration(elapsed).c_str(),
+                 FormatDuration(eta).c_str());
   }
   std::fflush(stderr);
 }

@@ -2,8 +2,8 @@
 
 #include <sstream>
 
-#include <nlohmann/json.hpp>
 #include <toml++/toml.h>
+#include <nlohmann/json.hpp>
 
 namespace hogel {
 namespace {
@@ -36,6 +36,8 @@ std::string FormatToml(const toml::table& table) {
   return out.str() + "\n";
 }
 
-std::string CanonicalJson(const toml::table& table) { return ToJson(table).dump(); }
+std::string CanonicalJson(const toml::table& table) {
+  return ToJson(table).dump();
+}
 
 }  // namespace hogel

@@ -25,10 +25,22 @@ void FileToCanonical(const Orientation& o, int cw, int ch, int x, int y, int* c,
   // Undo the clockwise rotation: the flipped image F (cw x ch) was rotated into the file.
   int fx, fy;
   switch (o.rotate_deg) {
-    case 90: fx = y; fy = ch - 1 - x; break;         // file is ch x cw
-    case 180: fx = cw - 1 - x; fy = ch - 1 - y; break;
-    case 270: fx = cw - 1 - y; fy = x; break;        // file is ch x cw
-    default: fx = x; fy = y; break;
+    case 90:
+      fx = y;
+      fy = ch - 1 - x;
+      break;  // file is ch x cw
+    case 180:
+      fx = cw - 1 - x;
+      fy = ch - 1 - y;
+      break;
+    case 270:
+      fx = cw - 1 - y;
+      fy = x;
+      break;  // file is ch x cw
+    default:
+      fx = x;
+      fy = y;
+      break;
   }
   *c = o.flip_x ? cw - 1 - fx : fx;
   *r = o.flip_y ? ch - 1 - fy : fy;
@@ -39,10 +51,22 @@ void CanonicalToFile(const Orientation& o, int cw, int ch, int c, int r, int* x,
   const int fx = o.flip_x ? cw - 1 - c : c;
   const int fy = o.flip_y ? ch - 1 - r : r;
   switch (o.rotate_deg) {
-    case 90: *x = ch - 1 - fy; *y = fx; break;
-    case 180: *x = cw - 1 - fx; *y = ch - 1 - fy; break;
-    case 270: *x = fy; *y = cw - 1 - fx; break;
-    default: *x = fx; *y = fy; break;
+    case 90:
+      *x = ch - 1 - fy;
+      *y = fx;
+      break;
+    case 180:
+      *x = cw - 1 - fx;
+      *y = ch - 1 - fy;
+      break;
+    case 270:
+      *x = fy;
+      *y = cw - 1 - fx;
+      break;
+    default:
+      *x = fx;
+      *y = fy;
+      break;
   }
 }
 
@@ -62,16 +86,18 @@ class SrgbQuantizer {
     thresholds_.push_back(2.0f);  // sentinel above any clamped value
     for (int b = 0; b < bins_; ++b) {
       float start = float(b) / float(bins_);
-      bin_code_.push_back(uint16_t(
-          std::upper_bound(thresholds_.begin(), thresholds_.end() - 1, start) - thresholds_.begin()));
+      bin_code_.push_back(
+          uint16_t(std::upper_bound(thresholds_.begin(), thresholds_.end() - 1, start) -
+                   thresholds_.begin()));
     }
     if (bits == 8) {
       for (uint32_t b = 0; b <= (0x3F800000u >> 15); ++b) {
         uint32_t start_bits = b << 15;
         float start;
         std::memcpy(&start, &start_bits, 4);
-        byte_code_.push_back(uint8_t(std::upper_bound(thresholds_.begin(), thresholds_.end() - 1,
-                                                      start) - thresholds_.begin()));
+        byte_code_.push_back(
+            uint8_t(std::upper_bound(thresholds_.begin(), thresholds_.end() - 1, start) -
+                    thresholds_.begin()));
       }
     }
     byte_code_data_ = byte_code_.data();
@@ -138,11 +164,13 @@ __attribute__((target("avx2"))) void SrgbQuantizer::Quantize8Avx2(const float* v
   size_t i = 0;
   for (; i + 24 <= n; i += 24) {
     __m256i bits[3];
-    for (int k = 0; k < 3; ++k) bits[k] = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(values + i + 8 * k));
+    for (int k = 0; k < 3; ++k)
+      bits[k] = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(values + i + 8 * k));
     if (have_previous) {
-      const __m256i same = _mm256_and_si256(
-          _mm256_and_si256(_mm256_cmpeq_epi32(bits[0], previous[0]), _mm256_cmpeq_epi32(bits[1], previous[1])),
-          _mm256_cmpeq_epi32(bits[2], previous[2]));
+      const __m256i same =
+          _mm256_and_si256(_mm256_and_si256(_mm256_cmpeq_epi32(bits[0], previous[0]),
+                                            _mm256_cmpeq_epi32(bits[1], previous[1])),
+                           _mm256_cmpeq_epi32(bits[2], previous[2]));
       if (_mm256_movemask_epi8(same) == -1) {
         std::memcpy(codes + i, codes + i - 24, 24);
         continue;
@@ -162,9 +190,10 @@ __attribute__((target("avx2"))) void SrgbQuantizer::Quantize8Avx2(const float* v
     code[3] = _mm256_setzero_si256();
     have_previous = true;
     // 24 codes to bytes: the packs work within 128-bit lanes, the permutation restores the order.
-    const __m256i bytes = _mm256_permutevar8x32_epi32(
-        _mm256_packus_epi16(_mm256_packus_epi32(code[0], code[1]), _mm256_packus_epi32(code[2], code[3])),
-        _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7));
+    const __m256i bytes =
+        _mm256_permutevar8x32_epi32(_mm256_packus_epi16(_mm256_packus_epi32(code[0], code[1]),
+                                                        _mm256_packus_epi32(code[2], code[3])),
+                                    _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7));
     alignas(32) uint8_t block[32];
     _mm256_store_si256(reinterpret_cast<__m256i*>(block), bytes);
     std::memcpy(codes + i, block, 24);
@@ -184,7 +213,9 @@ bool HasAvx2() {
 
 }  // namespace
 
-bool SrgbSimdAvailable() { return HasAvx2(); }
+bool SrgbSimdAvailable() {
+  return HasAvx2();
+}
 
 namespace {
 
@@ -249,7 +280,8 @@ void EncodeRows(const ImageF& band, int band_y0, int canonical_w, int canonical_
   // The file rectangle the band's canonical rows land on: the images of two opposite corners.
   int xa, ya, xb, yb;
   CanonicalToFile(o, canonical_w, canonical_h, 0, band_y0, &xa, &ya);
-  CanonicalToFile(o, canonical_w, canonical_h, canonical_w - 1, band_y0 + band.height - 1, &xb, &yb);
+  CanonicalToFile(o, canonical_w, canonical_h, canonical_w - 1, band_y0 + band.height - 1, &xb,
+                  &yb);
   const int x0 = std::min(xa, xb), x1 = std::max(xa, xb) + 1;
   const int y0 = std::min(ya, yb), y1 = std::max(ya, yb) + 1;
   const int span = x1 - x0;

@@ -16,9 +16,9 @@ namespace hogel {
 // What a hogel file holds, decided once per job.
 struct EncodeSpec {
   Orientation orientation;
-  bool gray = false;          // one channel (Rec. 709 luminance) instead of RGB
-  int bit_depth = 8;          // 8 or 16
-  bool half_float = false;    // EXR: linear half floats instead of sRGB integers
+  bool gray = false;        // one channel (Rec. 709 luminance) instead of RGB
+  int bit_depth = 8;        // 8 or 16
+  bool half_float = false;  // EXR: linear half floats instead of sRGB integers
   bool operator==(const EncodeSpec&) const = default;
 };
 
@@ -26,16 +26,17 @@ struct EncodedImage {
   int width = 0;
   int height = 0;
   int channels = 3;
-  int bit_depth = 8;               // 8 or 16 (16 covers uint16 and half), 32: float (depth)
+  int bit_depth = 8;  // 8 or 16 (16 covers uint16 and half), 32: float (depth)
   bool half_float = false;
-  std::vector<uint8_t> bytes;      // row-major, interleaved, native-endian for 16-bit
+  std::vector<uint8_t> bytes;  // row-major, interleaved, native-endian for 16-bit
   size_t RowBytes() const { return size_t(width) * channels * (bit_depth / 8); }
 };
 
 // The canonical pixel (c, r) that ends up at file pixel (x, y) of an oriented image of size w x h.
 void FileToCanonical(const Orientation& o, int canonical_w, int canonical_h, int x, int y, int* c,
                      int* r);
-// Its inverse: the file pixel (x, y) that canonical pixel (c, r) of a w x h canonical image lands on.
+// Its inverse: the file pixel (x, y) that canonical pixel (c, r) of a w x h canonical image lands
+// on.
 void CanonicalToFile(const Orientation& o, int canonical_w, int canonical_h, int c, int r, int* x,
                      int* y);
 // Orients and encodes.

@@ -67,7 +67,8 @@ class HogelFileWriter::Stream : public RowSink {
   }
   void Rows(int y0, const ImageF& band) override {
     const OutputSpec& spec = writer_.spec_;
-    if (band.width != width || band.channels != 3 || y0 != rows_given || y0 + band.height > height) {
+    if (band.width != width || band.channels != 3 || y0 != rows_given ||
+        y0 + band.height > height) {
       throw std::logic_error("HogelFileWriter: rows out of order or outside the image");
     }
     rows_given += band.height;
@@ -97,7 +98,7 @@ HogelFileWriter::HogelFileWriter(OutputSpec spec, const OutputDir& dir, EntryLog
 HogelFileWriter::~HogelFileWriter() = default;
 
 ManifestEntry HogelFileWriter::Commit(PendingFile& file, const std::string& rel, int row, int col0,
-                                     int col1, FileKind kind) {
+                                      int col1, FileKind kind) {
   ManifestEntry e;
   e.path = rel;
   e.row = row;
@@ -123,7 +124,8 @@ void HogelFileWriter::WriteOne(const std::string& rel, int row, int col0, int co
     for (int c = col0; c < col1; ++c) tags.push_back(HogelTags(spec_, {c, row}, depth));
     WriteMultiPageTiff(file, pages, compression, tags);
   }
-  const ManifestEntry e = Commit(file, rel, row, col0, col1, depth ? FileKind::kDepth : FileKind::kHogelImage);
+  const ManifestEntry e =
+      Commit(file, rel, row, col0, col1, depth ? FileKind::kDepth : FileKind::kHogelImage);
   if (depth) {
     ++depth_files_;
     depth_bytes_ += e.bytes;
@@ -163,7 +165,8 @@ void HogelFileWriter::WritePyramid(HogelIndex h, const ImageF& first_level) {
 void HogelFileWriter::WriteAndRecord(int row, int col0, int col1,
                                      std::span<const EncodedImage> colour,
                                      std::span<const EncodedImage> depth) {
-  if (spec_.depth.enabled) WriteOne(DepthFilePath(spec_, {col0, row}), row, col0, col1, depth, true);
+  if (spec_.depth.enabled)
+    WriteOne(DepthFilePath(spec_, {col0, row}), row, col0, col1, depth, true);
   WriteOne(HogelFilePath(spec_, {col0, row}), row, col0, col1, colour, false);
 }
 

@@ -26,23 +26,24 @@ namespace hogel {
 inline constexpr const char* kDepthDir = "depth";
 struct DepthOutput {
   bool enabled = false;
-  FileFormat format = FileFormat::kExr;     // exr: float Z; tiff, png: 16-bit codes
+  FileFormat format = FileFormat::kExr;  // exr: float Z; tiff, png: 16-bit codes
   Compression compression = Compression::kZip;
-  double scale_mm = 0;                      // 16-bit codes: mm per code (DepthScaleMm)
+  double scale_mm = 0;  // 16-bit codes: mm per code (DepthScaleMm)
 };
 
 struct OutputSpec {
   Layout layout = Layout::kPerHogel;
-  std::string pattern;               // printer profile's file pattern
+  std::string pattern;  // printer profile's file pattern
   FileFormat format = FileFormat::kTiff;
   Compression compression = Compression::kLzw;
   EncodeSpec encode;
-  int grid_nx = 1;                   // whole hologram, for {index}
-  HogelRect rect;                    // the hogels this run writes (per-row files span its columns)
-  std::string software;              // written into every file ("hogel 0.2.0")
-  std::string job_hash;              // written into every file
+  int grid_nx = 1;       // whole hologram, for {index}
+  HogelRect rect;        // the hogels this run writes (per-row files span its columns)
+  std::string software;  // written into every file ("hogel 0.2.0")
+  std::string job_hash;  // written into every file
   DepthOutput depth;
-  std::vector<int> pyramid_factors;  // output.preview_pyramid: the levels written (formats/pyramid.h)
+  std::vector<int>
+      pyramid_factors;  // output.preview_pyramid: the levels written (formats/pyramid.h)
 };
 
 // Relative path of a hogel's file (per_hogel) or of its row's file (per_row).

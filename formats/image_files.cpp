@@ -18,9 +18,9 @@
 #include <cstring>
 #include <mutex>
 
+#include "common/byte_buffer.h"
 #include "common/error.h"
 #include "common/file_io.h"
-#include "common/byte_buffer.h"
 #include "formats/output_dir.h"
 
 namespace hogel {
@@ -45,10 +45,13 @@ void InstallTiffHandlers() {
 
 uint16_t TiffCompression(Compression c) {
   switch (c) {
-    case Compression::kLzw: return COMPRESSION_LZW;
+    case Compression::kLzw:
+      return COMPRESSION_LZW;
     case Compression::kDeflate:
-    case Compression::kZip: return COMPRESSION_ADOBE_DEFLATE;
-    case Compression::kNone: return COMPRESSION_NONE;
+    case Compression::kZip:
+      return COMPRESSION_ADOBE_DEFLATE;
+    case Compression::kNone:
+      return COMPRESSION_NONE;
   }
   return COMPRESSION_NONE;
 }
@@ -66,7 +69,8 @@ bool WriteTiffPage(TIFF* tif, const EncodedImage& img, uint16_t compression, int
   TIFFSetField(tif, TIFFTAG_IMAGELENGTH, uint32_t(img.height));
   TIFFSetField(tif, TIFFTAG_SAMPLESPERPIXEL, uint16_t(img.channels));
   TIFFSetField(tif, TIFFTAG_BITSPERSAMPLE, uint16_t(img.bit_depth));
-  TIFFSetField(tif, TIFFTAG_PHOTOMETRIC, img.channels == 1 ? PHOTOMETRIC_MINISBLACK : PHOTOMETRIC_RGB);
+  TIFFSetField(tif, TIFFTAG_PHOTOMETRIC,
+               img.channels == 1 ? PHOTOMETRIC_MINISBLACK : PHOTOMETRIC_RGB);
   TIFFSetField(tif, TIFFTAG_PLANARCONFIG, PLANARCONFIG_CONTIG);
   TIFFSetField(tif, TIFFTAG_COMPRESSION, compression);
   if (compression != COMPRESSION_NONE) TIFFSetField(tif, TIFFTAG_PREDICTOR, PREDICTOR_HORIZONTAL);
@@ -124,9 +128,15 @@ toff_t TiffMemSeek(thandle_t h, toff_t off, int whence) {
   return SeekInMemory(&t->pos, t->buffer->Size(), off, whence);
 }
 
-int TiffMemClose(thandle_t) { return 0; }
-toff_t TiffMemSize(thandle_t h) { return toff_t(static_cast<TiffTarget*>(h)->buffer->Size()); }
-int TiffMemMap(thandle_t, void**, toff_t*) { return 0; }
+int TiffMemClose(thandle_t) {
+  return 0;
+}
+toff_t TiffMemSize(thandle_t h) {
+  return toff_t(static_cast<TiffTarget*>(h)->buffer->Size());
+}
+int TiffMemMap(thandle_t, void**, toff_t*) {
+  return 0;
+}
 void TiffMemUnmap(thandle_t, void*, toff_t) {}
 
 // Reading from memory: the file's bytes, mapped for libtiff.
@@ -137,20 +147,25 @@ struct TiffSource {
 
 tmsize_t TiffSourceRead(thandle_t h, void* data, tmsize_t n) {
   auto* s = static_cast<TiffSource*>(h);
-  const size_t got = s->pos >= s->bytes->size() ? 0 : std::min(size_t(n), s->bytes->size() - s->pos);
+  const size_t got =
+      s->pos >= s->bytes->size() ? 0 : std::min(size_t(n), s->bytes->size() - s->pos);
   std::memcpy(data, s->bytes->data() + s->pos, got);
   s->pos += got;
   return tmsize_t(got);
 }
 
-tmsize_t TiffSourceWrite(thandle_t, void*, tmsize_t) { return -1; }
+tmsize_t TiffSourceWrite(thandle_t, void*, tmsize_t) {
+  return -1;
+}
 
 toff_t TiffSourceSeek(thandle_t h, toff_t off, int whence) {
   auto* s = static_cast<TiffSource*>(h);
   return SeekInMemory(&s->pos, s->bytes->size(), off, whence);
 }
 
-toff_t TiffSourceSize(thandle_t h) { return toff_t(static_cast<TiffSource*>(h)->bytes->size()); }
+toff_t TiffSourceSize(thandle_t h) {
+  return toff_t(static_cast<TiffSource*>(h)->bytes->size());
+}
 
 int TiffSourceMap(thandle_t h, void** base, toff_t* size) {
   auto* s = static_cast<TiffSource*>(h);
@@ -257,8 +272,8 @@ void EncodePngInto(const EncodedImage& img, const FileTags& tags, ByteBuffer* ou
     chunks[i].text = text[i].second.data();
     chunks[i].text_length = text[i].second.size();
   }
-  const bool ok = png && info &&
-                  WritePngStream(png, info, img, chunks.data(), int(chunks.size()), out, &state);
+  const bool ok =
+      png && info && WritePngStream(png, info, img, chunks.data(), int(chunks.size()), out, &state);
   png_destroy_write_struct(&png, &info);
   if (!ok) throw RuntimeError(std::string("PNG encoding failed: ") + state.message);
 }
@@ -296,7 +311,8 @@ void WriteExr(PendingFile& file, ByteBuffer* memory, const EncodedImage& img,
               Compression compression, const FileTags& tags) {
   try {
     Imf::Header header(img.width, img.height);
-    header.compression() = compression == Compression::kZip ? Imf::ZIP_COMPRESSION : Imf::NO_COMPRESSION;
+    header.compression() =
+        compression == Compression::kZip ? Imf::ZIP_COMPRESSION : Imf::NO_COMPRESSION;
     if (!tags.software.empty()) header.insert("software", Imf::StringAttribute(tags.software));
     for (const auto& [k, v] : tags.fields) header.insert("hogel:" + k, Imf::StringAttribute(v));
     const char* rgb[] = {"R", "G", "B"};
@@ -310,7 +326,8 @@ void WriteExr(PendingFile& file, ByteBuffer* memory, const EncodedImage& img,
     const size_t px = value_bytes * img.channels;
     for (int c = 0; c < img.channels; ++c) {
       header.channels().insert(names[c], Imf::Channel(type));
-      char* base = reinterpret_cast<char*>(const_cast<uint8_t*>(img.bytes.data())) + c * value_bytes;
+      char* base =
+          reinterpret_cast<char*>(const_cast<uint8_t*>(img.bytes.data())) + c * value_bytes;
       fb.insert(names[c], Imf::Slice(type, base, px, px * img.width));
     }
     MemoryStream stream(memory, file.Path());
@@ -346,12 +363,30 @@ std::string ImageBytesProblem(const std::string& b) {
     // Walked as OpenEXR 3.1 reads them: a typed attribute of a fixed-size type is read at its
     // type's size whatever size it declares, a channel list up to its empty name, a preview
     // image by its width and height, anything else by its declared size.
-    static const std::pair<const char*, size_t> kFixed[] = {
-        {"box2i", 16}, {"box2f", 16}, {"compression", 1}, {"lineOrder", 1}, {"envmap", 1},
-        {"deepImageState", 1}, {"float", 4}, {"int", 4}, {"double", 8}, {"v2i", 8}, {"v2f", 8},
-        {"v2d", 16}, {"v3i", 12}, {"v3f", 12}, {"v3d", 24}, {"m33f", 36}, {"m33d", 72},
-        {"m44f", 64}, {"m44d", 128}, {"rational", 8}, {"timecode", 8}, {"keycode", 28},
-        {"chromaticities", 32}, {"tiledesc", 9}};
+    static const std::pair<const char*, size_t> kFixed[] = {{"box2i", 16},
+                                                            {"box2f", 16},
+                                                            {"compression", 1},
+                                                            {"lineOrder", 1},
+                                                            {"envmap", 1},
+                                                            {"deepImageState", 1},
+                                                            {"float", 4},
+                                                            {"int", 4},
+                                                            {"double", 8},
+                                                            {"v2i", 8},
+                                                            {"v2f", 8},
+                                                            {"v2d", 16},
+                                                            {"v3i", 12},
+                                                            {"v3f", 12},
+                                                            {"v3d", 24},
+                                                            {"m33f", 36},
+                                                            {"m33d", 72},
+                                                            {"m44f", 64},
+                                                            {"m44d", 128},
+                                                            {"rational", 8},
+                                                            {"timecode", 8},
+                                                            {"keycode", 28},
+                                                            {"chromaticities", 32},
+                                                            {"tiledesc", 9}};
     size_t at = 8;
     for (int attributes = 0;; ++attributes) {
       if (at >= b.size()) return "EXR header ends without its terminating byte";
@@ -359,7 +394,8 @@ std::string ImageBytesProblem(const std::string& b) {
       std::string type;
       for (int text = 0; text < 2; ++text) {  // name, then type, each NUL-terminated
         const size_t end = b.find('\0', at);
-        if (end == std::string::npos || end - at > 255) return "EXR attribute name or type is corrupt";
+        if (end == std::string::npos || end - at > 255)
+          return "EXR attribute name or type is corrupt";
         if (text == 1) type = b.substr(at, end - at);
         at = end + 1;
       }
@@ -391,8 +427,9 @@ std::string ImageBytesProblem(const std::string& b) {
         }
       }
       if (used > left) {
-        return "EXR attribute " + std::to_string(attributes) + " (" + type.substr(0, 40) + ") needs " +
-               std::to_string(used) + " bytes; the file has " + std::to_string(left) + " left";
+        return "EXR attribute " + std::to_string(attributes) + " (" + type.substr(0, 40) +
+               ") needs " + std::to_string(used) + " bytes; the file has " + std::to_string(left) +
+               " left";
       }
       at += used;
     }
@@ -419,8 +456,9 @@ bool ReadTiffFromMemory(const std::string& bytes, int width, int height, TiffIma
   InstallTiffHandlers();
   tiff_error.clear();
   TiffSource source{&bytes, 0};
-  TIFF* tif = TIFFClientOpen("hogel file", "r", &source, TiffSourceRead, TiffSourceWrite,
-                             TiffSourceSeek, TiffMemClose, TiffSourceSize, TiffSourceMap, TiffMemUnmap);
+  TIFF* tif =
+      TIFFClientOpen("hogel file", "r", &source, TiffSourceRead, TiffSourceWrite, TiffSourceSeek,
+                     TiffMemClose, TiffSourceSize, TiffSourceMap, TiffMemUnmap);
   if (!tif) throw RuntimeError("TIFF: cannot open: " + tiff_error);
   struct Closer {
     TIFF* t;
@@ -436,8 +474,8 @@ bool ReadTiffFromMemory(const std::string& bytes, int width, int height, TiffIma
   const bool photometric_known = TIFFGetField(tif, TIFFTAG_PHOTOMETRIC, &photometric) == 1;
   const uint16_t expected = spp == 1 ? PHOTOMETRIC_MINISBLACK : PHOTOMETRIC_RGB;
   if (TIFFIsTiled(tif) || planar != PLANARCONFIG_CONTIG || (spp != 1 && spp != 3) ||
-      !photometric_known || photometric != expected ||
-      (bits != 8 && bits != 16) || int64_t(w) != width || int64_t(h) != height) {
+      !photometric_known || photometric != expected || (bits != 8 && bits != 16) ||
+      int64_t(w) != width || int64_t(h) != height) {
     return false;
   }
   const size_t row_bytes = size_t(w) * spp * (bits / 8), total = row_bytes * h;
@@ -467,12 +505,16 @@ void WriteImage(PendingFile& file, const EncodedImage& image, FileFormat format,
                 Compression compression, const FileTags& tags) {
   ByteBuffer& memory = ThreadBuffer();
   switch (format) {
-    case FileFormat::kTiff: WriteTiff(file, &memory, {&image}, compression, {tags}); return;
+    case FileFormat::kTiff:
+      WriteTiff(file, &memory, {&image}, compression, {tags});
+      return;
     case FileFormat::kPng:
       EncodePngInto(image, tags, &memory);
       file.Write(memory.Data(), memory.Size());
       return;
-    case FileFormat::kExr: WriteExr(file, &memory, image, compression, tags); return;
+    case FileFormat::kExr:
+      WriteExr(file, &memory, image, compression, tags);
+      return;
   }
 }
 

@@ -1,8 +1,8 @@
-// Hogel image files: TIFF (libtiff: 8/16-bit, none/LZW/deflate, single- or multi-page), PNG (libpng,
-// 8/16-bit) and OpenEXR (half, none/ZIP). Written with the libraries directly rather than through
-// OIIO: lean, fast, and byte-deterministic (no timestamps). Every write goes into a PendingFile (a
-// temporary file, renamed into place by the caller); failures (a full disk, an unwritable folder)
-// throw RuntimeError naming the file. Thread-safe.
+// Hogel image files: TIFF (libtiff: 8/16-bit, none/LZW/deflate, single- or multi-page), PNG
+// (libpng, 8/16-bit) and OpenEXR (half, none/ZIP). Written with the libraries directly rather than
+// through OIIO: lean, fast, and byte-deterministic (no timestamps). Every write goes into a
+// PendingFile (a temporary file, renamed into place by the caller); failures (a full disk, an
+// unwritable folder) throw RuntimeError naming the file. Thread-safe.
 #pragma once
 
 #include <span>
@@ -19,8 +19,8 @@ namespace hogel {
 // What a file says about itself (no timestamps: bytes stay deterministic). TIFF: Software and
 // ImageDescription ("key=value; ..."); PNG: tEXt chunks; EXR: string attributes "hogel:key".
 struct FileTags {
-  std::string software;                                      // e.g. "hogel 0.2.0"
-  std::vector<std::pair<std::string, std::string>> fields;   // e.g. {"job_hash", "..."}
+  std::string software;                                     // e.g. "hogel 0.2.0"
+  std::vector<std::pair<std::string, std::string>> fields;  // e.g. {"job_hash", "..."}
   bool operator==(const FileTags&) const = default;
 };
 

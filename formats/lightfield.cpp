@@ -52,7 +52,8 @@ std::string EncodeHogelSamples(const HogelSamples& s) {
   PutBinary(&out, s.table_checksum);
   if (leaves) {
     PutBinary(&out, uint64_t(s.leaf_starts.size()));
-    out.append(reinterpret_cast<const char*>(s.leaf_starts.data()), s.leaf_starts.size() * sizeof(uint32_t));
+    out.append(reinterpret_cast<const char*>(s.leaf_starts.data()),
+               s.leaf_starts.size() * sizeof(uint32_t));
     out.append(reinterpret_cast<const char*>(s.leaf_levels.data()), s.leaf_levels.size());
   }
   out.append(reinterpret_cast<const char*>(s.rgb.data()), s.rgb.size() * sizeof(float));
@@ -71,15 +72,19 @@ std::vector<float> HogelSamples::PerDirection() const {
 
 std::vector<uint8_t> HogelSamples::LevelPerDirection() const {
   std::vector<uint8_t> out(leaf_starts.empty() ? 0 : size_t(directions));
-  ForEachLeaf([&](size_t i, size_t first, size_t end) { std::fill(out.begin() + long(first), out.begin() + long(end), leaf_levels[i]); });
+  ForEachLeaf([&](size_t i, size_t first, size_t end) {
+    std::fill(out.begin() + long(first), out.begin() + long(end), leaf_levels[i]);
+  });
   return out;
 }
 
-DirectionTable DecodeDirectionTable(std::string bytes, const std::string& path, uint64_t* checksum) {
+DirectionTable DecodeDirectionTable(std::string bytes, const std::string& path,
+                                    uint64_t* checksum) {
   BinaryReader r(path, bytes);
   const uint32_t version = r.CheckMagic(kDirsMagic, "direction-table", kFrequencyTableVersion);
   DirectionTable t;
-  const uint32_t resolution = r.Get<uint32_t>(version == kLevelTableVersion ? "the level" : "the frequency");
+  const uint32_t resolution =
+      r.Get<uint32_t>(version == kLevelTableVersion ? "the level" : "the frequency");
   uint64_t count = r.Get<uint64_t>("the count");
   if (version == kLevelTableVersion) {
     if (resolution > uint32_t(kMaxDppLevel)) {
@@ -94,7 +99,8 @@ DirectionTable DecodeDirectionTable(std::string bytes, const std::string& path, 
     }
     t.frequency = int(resolution);
     if (DppLevelOf(t.frequency) >= 0) {
-      r.Fail("frequency " + std::to_string(resolution) + " is a power of two, which version 1 says as level " +
+      r.Fail("frequency " + std::to_string(resolution) +
+             " is a power of two, which version 1 says as level " +
              std::to_string(DppLevelOf(t.frequency)) + " (version 2 is only for the others)");
     }
   }
@@ -135,12 +141,14 @@ HogelSamples DecodeHogelSamples(std::string bytes, const std::string& path) {
     r.GetArray(values, "the leaf levels", &s.leaf_levels);
     for (size_t i = 0; i < s.leaf_starts.size(); ++i) {
       if (i == 0 ? s.leaf_starts[0] != 0 : s.leaf_starts[i] <= s.leaf_starts[i - 1]) {
-        r.Fail("leaf " + std::to_string(i) + " starts at direction " + std::to_string(s.leaf_starts[i]) +
+        r.Fail("leaf " + std::to_string(i) + " starts at direction " +
+               std::to_string(s.leaf_starts[i]) +
                "; expected 0 for the first and increasing starts");
       }
       if (s.leaf_starts[i] >= count) {
-        r.Fail("leaf " + std::to_string(i) + " starts at direction " + std::to_string(s.leaf_starts[i]) +
-               ", past the " + std::to_string(count) + " directions");
+        r.Fail("leaf " + std::to_string(i) + " starts at direction " +
+               std::to_string(s.leaf_starts[i]) + ", past the " + std::to_string(count) +
+               " directions");
       }
       if (s.leaf_levels[i] > kMaxDppLevel) {
         r.Fail("leaf " + std::to_string(i) + " has level " + std::to_string(s.leaf_levels[i]) +
@@ -165,7 +173,8 @@ void WriteHogelSamples(const std::string& path, const HogelSamples& samples) {
 }
 
 DirectionTable ReadDirectionTable(const std::string& path, uint64_t* checksum) {
-  return DecodeDirectionTable(ReadInputFile(path, kMaxFileBytes, "direction table"), path, checksum);
+  return DecodeDirectionTable(ReadInputFile(path, kMaxFileBytes, "direction table"), path,
+                              checksum);
 }
 
 HogelSamples ReadHogelSamples(const std::string& path) {

@@ -16,7 +16,8 @@
 // A version-2 file holds a hogel's mixed-level leaves (pipeline/adaptive_dpp.h): leaf i is the
 // triangle at hierarchy level levels[i] that covers the table's directions [starts[i],
 // starts[i+1]) (the last to D); each of them has the leaf's value. starts[0] = 0 and they
-// increase. Writers use version 1 for uniform samples, so those files are what earlier builds wrote.
+// increase. Writers use version 1 for uniform samples, so those files are what earlier builds
+// wrote.
 //
 // The direction table's version says what `resolution` is: version 1, the seed's level L
 // (frequency 2^L, 0..9); version 2, the geodesic frequency n (1..512). Writers use version 1 when
@@ -33,8 +34,8 @@
 
 namespace hogel {
 
-inline constexpr uint32_t kSampleFileVersion = 1;        // one value per direction
-inline constexpr uint32_t kLeafSampleFileVersion = 2;    // mixed-level leaves
+inline constexpr uint32_t kSampleFileVersion = 1;      // one value per direction
+inline constexpr uint32_t kLeafSampleFileVersion = 2;  // mixed-level leaves
 inline constexpr uint32_t kLevelTableVersion = 1;      // resolution = level
 inline constexpr uint32_t kFrequencyTableVersion = 2;  // resolution = frequency
 
@@ -63,7 +64,8 @@ struct HogelSamples {
   template <typename F>
   void ForEachLeaf(F&& f) const {
     for (size_t i = 0; i < leaf_starts.size(); ++i) {
-      f(i, size_t(leaf_starts[i]), i + 1 < leaf_starts.size() ? size_t(leaf_starts[i + 1]) : size_t(directions));
+      f(i, size_t(leaf_starts[i]),
+        i + 1 < leaf_starts.size() ? size_t(leaf_starts[i + 1]) : size_t(directions));
     }
   }
 };

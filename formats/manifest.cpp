@@ -20,7 +20,8 @@ int64_t IntField(const nlohmann::json& j, const char* key, int64_t lo, int64_t h
                  const std::string& where) {
   const nlohmann::json& v = j.at(key);
   if (!v.is_number_integer()) {
-    throw RuntimeError(where + ": '" + key + "' is " + v.dump().substr(0, 40) + "; expected an integer");
+    throw RuntimeError(where + ": '" + key + "' is " + v.dump().substr(0, 40) +
+                       "; expected an integer");
   }
   const int64_t x = v.get<int64_t>();
   if (x < lo || x > hi) {
@@ -73,7 +74,8 @@ ManifestEntry EntryFromJson(const nlohmann::json& j, const std::string& where,
     const std::string kind = j.value("kind", NameOf(FileKind::kHogelImage));
     const std::optional<FileKind> parsed = FromName<FileKind>(kind);
     if (!parsed) {
-      throw RuntimeError(where + ": kind \"" + kind.substr(0, 40) + "\" is not hogel, samples, directions, depth or pyramid");
+      throw RuntimeError(where + ": kind \"" + kind.substr(0, 40) +
+                         "\" is not hogel, samples, directions, depth or pyramid");
     }
     e.kind = *parsed;
     if (e.kind != FileKind::kDirectionTable) {
@@ -121,7 +123,8 @@ void Journal::Append(const ManifestEntry& entry) {
 }
 
 std::string ParsedJobHash(const nlohmann::json& header) {
-  if (!header.is_object() || !header.contains("job_hash") || !header["job_hash"].is_string()) return "";
+  if (!header.is_object() || !header.contains("job_hash") || !header["job_hash"].is_string())
+    return "";
   return header["job_hash"].get<std::string>();
 }
 
@@ -183,11 +186,13 @@ std::vector<ManifestEntry> ParseManifest(const std::string& text, const std::str
   auto read_list = [&](const nlohmann::json& list, const std::string& at) {
     if (!list.is_array()) throw RuntimeError(where + ": '" + at + "' must be a list");
     for (size_t i = 0; i < list.size(); ++i) {
-      entries.push_back(EntryFromJson(list[i], where + ": " + at + "[" + std::to_string(i) + "]", bounds));
+      entries.push_back(
+          EntryFromJson(list[i], where + ": " + at + "[" + std::to_string(i) + "]", bounds));
     }
   };
   if (j.contains("files")) read_list(j["files"], "files");
-  if (j.contains("lightfield") && j["lightfield"].is_object() && j["lightfield"].contains("files")) {
+  if (j.contains("lightfield") && j["lightfield"].is_object() &&
+      j["lightfield"].contains("files")) {
     read_list(j["lightfield"]["files"], "lightfield.files");
   }
   for (const char* section : {"depth", "pyramid"}) {

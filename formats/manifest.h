@@ -11,8 +11,8 @@
 
 #include <cstdint>
 #include <mutex>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -38,8 +38,10 @@ enum class FileKind {
 template <>
 struct EnumNames<FileKind> {
   static constexpr std::array<std::pair<FileKind, std::string_view>, 5> kNames{
-      {{FileKind::kHogelImage, "hogel"}, {FileKind::kLightFieldSamples, "samples"},
-       {FileKind::kDirectionTable, "directions"}, {FileKind::kDepth, "depth"},
+      {{FileKind::kHogelImage, "hogel"},
+       {FileKind::kLightFieldSamples, "samples"},
+       {FileKind::kDirectionTable, "directions"},
+       {FileKind::kDepth, "depth"},
        {FileKind::kPyramid, "pyramid"}}};
 };
 

@@ -21,7 +21,9 @@
 namespace hogel {
 namespace {
 
-std::string Errno(int e) { return std::strerror(e); }
+std::string Errno(int e) {
+  return std::strerror(e);
+}
 
 // "a/b/c" -> {"a", "b", "c"}; throws on absolute paths and on "", "." or ".." components.
 std::vector<std::string> Components(const std::string& rel, const std::string& root) {
@@ -35,8 +37,9 @@ std::vector<std::string> Components(const std::string& rel, const std::string& r
     if (slash == std::string::npos) slash = rel.size();
     std::string part = rel.substr(start, slash - start);
     if (part.empty() || part == "." || part == "..") {
-      throw RuntimeError(root + ": \"" + rel + "\" is not a plain relative path (empty, . or .. "
-                                               "components)");
+      throw RuntimeError(root + ": \"" + rel +
+                         "\" is not a plain relative path (empty, . or .. "
+                         "components)");
     }
     parts.push_back(std::move(part));
     start = slash + 1;
@@ -55,8 +58,9 @@ EntryKind KindAt(int folder, const std::string& leaf) {
 
 [[noreturn]] void ThrowNotAFolder(int folder, const std::string& leaf, const std::string& shown) {
   if (KindAt(folder, leaf) == EntryKind::kSymlink) {
-    throw RuntimeError(shown + " is a symbolic link; hogel never follows links inside its output "
-                               "folder (remove it, or write to another folder)");
+    throw RuntimeError(shown +
+                       " is a symbolic link; hogel never follows links inside its output "
+                       "folder (remove it, or write to another folder)");
   }
   throw RuntimeError(shown + " exists and is not a folder");
 }
@@ -99,8 +103,9 @@ PendingFile::PendingFile(Fd folder, std::string leaf, std::string display_path)
     if (attempt > 0 || KindAt(folder_.Get(), temp_leaf_) != EntryKind::kRegular) break;
     ::unlinkat(folder_.Get(), temp_leaf_.c_str(), 0);
   }
-  throw RuntimeError(path_ + kTempSuffix + " exists and is not a file hogel left behind (a link "
-                                           "or a folder at the name of a temporary file); remove it");
+  throw RuntimeError(path_ + kTempSuffix +
+                     " exists and is not a file hogel left behind (a link "
+                     "or a folder at the name of a temporary file); remove it");
 }
 
 PendingFile::~PendingFile() {
@@ -125,7 +130,9 @@ int64_t PendingFile::Size() const {
   return int64_t(st.st_size);
 }
 
-uint64_t PendingFile::Hash() const { return raw_ ? HashFd(file_.Get(), path_) : hash_.Digest(); }
+uint64_t PendingFile::Hash() const {
+  return raw_ ? HashFd(file_.Get(), path_) : hash_.Digest();
+}
 
 void PendingFile::Commit(bool durable) {
   if (durable && ::fsync(file_.Get()) != 0) {
@@ -311,14 +318,16 @@ FolderLock::FolderLock(const OutputDir& dir, const std::string& name, LockMode m
   const bool shared = mode == LockMode::kShared;
   for (int attempt = 0; attempt < 8; ++attempt) {
     Fd fd(::openat(folder, name.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644));
-    if (!fd) throw RuntimeError(dir.Display(name) + ": cannot create the lock file: " + Errno(errno));
+    if (!fd)
+      throw RuntimeError(dir.Display(name) + ": cannot create the lock file: " + Errno(errno));
     if (::flock(fd.Get(), (shared ? LOCK_SH : LOCK_EX) | LOCK_NB) != 0) {
       if (errno != EWOULDBLOCK) {
         throw RuntimeError(dir.Display(name) + ": cannot lock: " + Errno(errno));
       }
       char pid[32] = {};
       ssize_t n = ::pread(fd.Get(), pid, sizeof pid - 1, 0);
-      std::string who = n > 0 ? " (pid " + std::string(pid, size_t(n) - (pid[n - 1] == '\n')) + ")" : "";
+      std::string who =
+          n > 0 ? " (pid " + std::string(pid, size_t(n) - (pid[n - 1] == '\n')) + ")" : "";
       throw RuntimeError(dir.Path() + ": another hogel run" + who +
                          (shared ? " holds this folder for itself (a run of the whole grid, or a "
                                    "merge); wait for it to finish, or write to another folder"
@@ -327,7 +336,8 @@ FolderLock::FolderLock(const OutputDir& dir, const std::string& name, LockMode m
     }
     // The previous holder removes the file before unlocking: make sure we hold the file that is
     // there now, not an unlinked one.
-    struct stat held {}, now {};
+    struct stat held {
+    }, now{};
     if (::fstat(fd.Get(), &held) == 0 &&
         ::fstatat(folder, name.c_str(), &now, AT_SYMLINK_NOFOLLOW) == 0 &&
         held.st_ino == now.st_ino && held.st_dev == now.st_dev) {
@@ -363,7 +373,8 @@ BriefWriteLock::BriefWriteLock(const OutputDir& dir)
     : fd_(::openat(dir.FolderFd(), ".", O_RDONLY | O_DIRECTORY | O_CLOEXEC)) {
   if (!fd_) throw RuntimeError(dir.Path() + ": cannot open the folder: " + Errno(errno));
   while (::flock(fd_.Get(), LOCK_EX) != 0) {
-    if (errno != EINTR) throw RuntimeError(dir.Path() + ": cannot lock the folder: " + Errno(errno));
+    if (errno != EINTR)
+      throw RuntimeError(dir.Path() + ": cannot lock the folder: " + Errno(errno));
   }
 }
 
@@ -382,7 +393,8 @@ std::vector<std::string> OutputDir::RegularFiles() const {
   std::vector<std::string> names;
   while (dirent* e = ::readdir(d)) {
     const std::string name = e->d_name;
-    if (name != "." && name != ".." && KindAt(fd_.Get(), name) == EntryKind::kRegular) names.push_back(name);
+    if (name != "." && name != ".." && KindAt(fd_.Get(), name) == EntryKind::kRegular)
+      names.push_back(name);
   }
   ::closedir(d);
   std::sort(names.begin(), names.end());

@@ -72,9 +72,9 @@ class PendingFile {
   Fd file_;
   std::string leaf_, temp_leaf_, path_;
   bool committed_ = false;
-  bool raw_ = false;      // RawFd() was taken: the stream below does not hold every byte
-  int64_t written_ = 0;   // bytes passed to Write()
-  StreamHash hash_;       // of the bytes passed to Write()
+  bool raw_ = false;     // RawFd() was taken: the stream below does not hold every byte
+  int64_t written_ = 0;  // bytes passed to Write()
+  StreamHash hash_;      // of the bytes passed to Write()
 };
 
 // What is at a name, without following a link there.

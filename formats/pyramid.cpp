@@ -69,9 +69,12 @@ void ReduceRows(const ImageF& band, int band_y0, int f, ImageF* out) {
     throw std::logic_error("ReduceRows: an RGB band of whole f x f blocks inside `out` is needed");
   }
   switch (f) {
-    case 2: return ReduceRgb<2>(band, band_y0 / f, out, f);
-    case 4: return ReduceRgb<4>(band, band_y0 / f, out, f);
-    default: return ReduceRgb<0>(band, band_y0 / f, out, f);
+    case 2:
+      return ReduceRgb<2>(band, band_y0 / f, out, f);
+    case 4:
+      return ReduceRgb<4>(band, band_y0 / f, out, f);
+    default:
+      return ReduceRgb<0>(band, band_y0 / f, out, f);
   }
 }
 

@@ -3,9 +3,9 @@
 // per hogel instead of its full file (preview/views.h says when a level is fine enough).
 //
 // Level f holds the canonical image (unoriented, W x H over the printer's window) reduced by f
-// per axis: each pixel is the mean, in linear light, of an f x f block clipped to [0, 1] (each level is reduced
-// from the one before it, the first from the hogel image), stored as 8-bit sRGB RGB
-// in an LZW TIFF at pyramid/F/ROW/COL.tif (4-digit row and column). A level exists only when f
+// per axis: each pixel is the mean, in linear light, of an f x f block clipped to [0, 1] (each
+// level is reduced from the one before it, the first from the hogel image), stored as 8-bit sRGB
+// RGB in an LZW TIFF at pyramid/F/ROW/COL.tif (4-digit row and column). A level exists only when f
 // divides both W and H, so its pixels cover the window exactly. Each file is listed in the
 // manifest (kind "pyramid", under "pyramid.files") with its size and checksum like any output.
 #pragma once

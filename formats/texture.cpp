@@ -38,16 +38,16 @@ ImageF DecodeTexture(const std::string& path, const void* bytes, size_t size) {
   }
   if (int64_t(spec.width) * spec.height * spec.nchannels > kMaxTextureSamples) {
     throw InputError(path, "texture is " + std::to_string(spec.width) + "x" +
-                               std::to_string(spec.height) + " with " + std::to_string(spec.nchannels) +
-                               " channels; at most " + std::to_string(kMaxTextureSamples >> 20) +
-                               " Mi samples are read");
+                               std::to_string(spec.height) + " with " +
+                               std::to_string(spec.nchannels) + " channels; at most " +
+                               std::to_string(kMaxTextureSamples >> 20) + " Mi samples are read");
   }
   std::vector<float> raw(size_t(spec.width) * spec.height * spec.nchannels);
   if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, raw.data())) {
     throw InputError(path, "cannot decode texture: " + in->geterror());
   }
-  const bool encoded = spec.format.basetype != OIIO::TypeDesc::FLOAT &&
-                       spec.format.basetype != OIIO::TypeDesc::HALF;
+  const bool encoded =
+      spec.format.basetype != OIIO::TypeDesc::FLOAT && spec.format.basetype != OIIO::TypeDesc::HALF;
   ImageF out(spec.width, spec.height, 3);
   for (size_t i = 0; i < size_t(spec.width) * spec.height; ++i) {
     for (int c = 0; c < 3; ++c) {

@@ -29,7 +29,8 @@ class Cluster {
 
   // Rank 0, once the folder is ready: the hogels to render, row by row, are handed out from now on;
   // the other ranks' finished files go to `journal` and their hogels advance `progress`.
-  virtual void Start(std::vector<std::vector<HogelIndex>> rows, EntryLog* journal, Progress* progress) = 0;
+  virtual void Start(std::vector<std::vector<HogelIndex>> rows, EntryLog* journal,
+                     Progress* progress) = 0;
   // The other ranks: waits until rank 0 has called Start.
   virtual void WaitForStart() = 0;
   // The next row's hogels to render, or nullopt when none are left. `finished` holds the files of

@@ -16,10 +16,10 @@
 #include "common/hash.h"
 #include "common/text.h"
 #include "formats/image_files.h"
-#include "printers/file_pattern.h"
 #include "pipeline/direction_set.h"
 #include "pipeline/dpp_table.h"
 #include "pipeline/resample.h"
+#include "printers/file_pattern.h"
 
 namespace hogel {
 namespace {
@@ -37,8 +37,7 @@ std::string Absolute(const std::string& p, const std::string& base_dir) {
   return (ec ? path : absolute).lexically_normal().string();
 }
 
-glm::dvec3 Vec3(ConfigTable& t, std::string_view key, glm::dvec3 fallback, double min,
-                double max) {
+glm::dvec3 Vec3(ConfigTable& t, std::string_view key, glm::dvec3 fallback, double min, double max) {
   auto v = t.Numbers(key, {fallback.x, fallback.y, fallback.z}, 3, min, max);
   return {v[0], v[1], v[2]};
 }
@@ -69,8 +68,9 @@ void ReadScene(ConfigTable& t, const std::string& base_dir, SceneSpec* s) {
   for (ConfigTable& o : t.Tables("objects")) s->objects.push_back(ReadObject(o));
   int sources = !s->mesh.empty() + s->builtin.has_value() + !s->objects.empty();
   if (sources == 0) {
-    t.Error("mesh", "is missing; give one scene source: mesh = \"file\", builtin = \"demo\" or "
-                    "[[scene.objects]]");
+    t.Error("mesh",
+            "is missing; give one scene source: mesh = \"file\", builtin = \"demo\" or "
+            "[[scene.objects]]");
   } else if (sources > 1) {
     const char* key = t.Has("builtin") ? "builtin" : "mesh";
     t.Error(key, "is one of " + std::to_string(sources) +
@@ -88,7 +88,8 @@ void ReadScene(ConfigTable& t, const std::string& base_dir, SceneSpec* s) {
     if (!fit->Has("radius_mm")) fit->Error("radius_mm", "is missing; expected a radius in mm");
   }
   if (t.Has("transform")) {
-    if (s->placement == Placement::kFit) t.Error("transform", "cannot be combined with [scene.fit]");
+    if (s->placement == Placement::kFit)
+      t.Error("transform", "cannot be combined with [scene.fit]");
     s->placement = Placement::kTransform;
     auto m = t.Numbers("transform", {}, 16, -kHuge, kHuge);
     if (m.size() == 16) std::copy(m.begin(), m.end(), s->transform.begin());
@@ -156,11 +157,17 @@ void ReadMethod(ConfigTable& t, const PrinterProfile& printer, MethodOptions* m)
     // adaptive's max_level.
     if (auto adaptive = t.Table("adaptive")) {
       for (std::string_view k : {"level", "frequency", "match_2pp", "detail", "min_window"}) {
-        if (t.Has(k)) t.Error(k, "cannot be combined with adaptive, whose max_level sets the frequency");
+        if (t.Has(k))
+          t.Error(k, "cannot be combined with adaptive, whose max_level sets the frequency");
       }
       AdaptiveOptions& a = m->adaptive;
-      if (!adaptive->Has("max_level")) adaptive->Error("max_level", "is missing; expected the finest level, 1.." + std::to_string(DirectionSet::kMaxLevel));
-      if (!adaptive->Has("tolerance")) adaptive->Error("tolerance", "is missing; expected the largest difference left unrefined (linear RGB; depth relative to the scene's size), >= 0");
+      if (!adaptive->Has("max_level"))
+        adaptive->Error("max_level", "is missing; expected the finest level, 1.." +
+                                         std::to_string(DirectionSet::kMaxLevel));
+      if (!adaptive->Has("tolerance"))
+        adaptive->Error("tolerance",
+                        "is missing; expected the largest difference left unrefined (linear RGB; "
+                        "depth relative to the scene's size), >= 0");
       a.max_level = int(adaptive->Integer("max_level", 1, 1, DirectionSet::kMaxLevel));
       a.tolerance = adaptive->Number("tolerance", 0.0, 0.0, 1e3);
       a.min_level = int(adaptive->Integer("min_level", a.CoarseLevel(), 0, a.max_level));
@@ -185,7 +192,8 @@ void ReadMethod(ConfigTable& t, const PrinterProfile& printer, MethodOptions* m)
     m->match_2pp_y = int(match[1]);
     if (!m->auto_resolution && !m->adaptive.Enabled() && t.Has("match_2pp")) {
       for (std::string_view k : {"level", "frequency"}) {
-        if (t.Has(k)) t.Error("match_2pp", "cannot be combined with " + std::string(k) + "; give one of them");
+        if (t.Has(k))
+          t.Error("match_2pp", "cannot be combined with " + std::string(k) + "; give one of them");
       }
     }
     m->selection = t.Enum("selection", m->selection);
@@ -215,18 +223,19 @@ void ReadPrinterOf(ConfigTable& root, std::optional<ConfigTable>& hologram, cons
   }
   std::string name = hologram ? hologram->String("printer", "") : "";
   if (name.empty()) {
-    root.Error("hologram.printer", "is missing; name a profile (" +
-                                       [] {
-                                         std::string s;
-                                         for (auto& n : ShippedPrinters()) s += (s.empty() ? "" : ", ") + n;
-                                         return s;
-                                       }() + ") or a profile file");
+    root.Error(
+        "hologram.printer", "is missing; name a profile (" + [] {
+          std::string s;
+          for (auto& n : ShippedPrinters()) s += (s.empty() ? "" : ", ") + n;
+          return s;
+        }() + ") or a profile file");
     return;
   }
   std::string path = FindPrinterFile(name, base);
   if (path.empty()) {
-    hologram->Error("printer", "names \"" + ShortValue(name) + "\", which is neither a profile file nor a "
-                               "shipped profile");
+    hologram->Error("printer", "names \"" + ShortValue(name) +
+                                   "\", which is neither a profile file nor a "
+                                   "shipped profile");
     return;
   }
   try {
@@ -241,30 +250,31 @@ void ReadPrinterOf(ConfigTable& root, std::optional<ConfigTable>& hologram, cons
 void Job::CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* issues) const {
   const PrinterProfile& p = printer;
   if (hogels_x > p.max_hogels_x || hogels_y > p.max_hogels_y) {
-    issues->emplace_back("hologram.hogels",
-                         "is [" + std::to_string(hogels_x) + ", " + std::to_string(hogels_y) +
-                             "]; printer '" + p.name + "' prints at most [" +
-                             std::to_string(p.max_hogels_x) + ", " +
-                             std::to_string(p.max_hogels_y) + "]");
+    issues->emplace_back("hologram.hogels", "is [" + std::to_string(hogels_x) + ", " +
+                                                std::to_string(hogels_y) + "]; printer '" + p.name +
+                                                "' prints at most [" +
+                                                std::to_string(p.max_hogels_x) + ", " +
+                                                std::to_string(p.max_hogels_y) + "]");
   }
   if (method.name == MethodKind::kTwoPlane &&
       (method.window_x > p.slm_width_px || method.window_y > p.slm_height_px)) {
-    issues->emplace_back("method.window",
-                         "is [" + std::to_string(method.window_x) + ", " +
-                             std::to_string(method.window_y) +
-                             "]; the 2PP window may not exceed the printer's [" +
-                             std::to_string(p.slm_width_px) + ", " +
-                             std::to_string(p.slm_height_px) + "]");
+    issues->emplace_back("method.window", "is [" + std::to_string(method.window_x) + ", " +
+                                              std::to_string(method.window_y) +
+                                              "]; the 2PP window may not exceed the printer's [" +
+                                              std::to_string(p.slm_width_px) + ", " +
+                                              std::to_string(p.slm_height_px) + "]");
   }
   if (method.auto_resolution &&
       (method.min_window_x > p.slm_width_px || method.min_window_y > p.slm_height_px)) {
-    issues->emplace_back("method.min_window",
-                         "is [" + std::to_string(method.min_window_x) + ", " +
-                             std::to_string(method.min_window_y) + "]; it may not exceed the printer's [" +
-                             std::to_string(p.slm_width_px) + ", " + std::to_string(p.slm_height_px) + "]");
+    issues->emplace_back("method.min_window", "is [" + std::to_string(method.min_window_x) + ", " +
+                                                  std::to_string(method.min_window_y) +
+                                                  "]; it may not exceed the printer's [" +
+                                                  std::to_string(p.slm_width_px) + ", " +
+                                                  std::to_string(p.slm_height_px) + "]");
   }
   if (method.name == MethodKind::kDpp && method.frequency < 0 && !method.auto_resolution) {
-    Window printer_window = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
+    Window printer_window =
+        Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
     if (ResolveDppFrequency(method, printer_window) < 0) {
       issues->emplace_back("method.match_2pp",
                            "asks for samples finer than frequency " +
@@ -277,9 +287,10 @@ void Job::CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* 
                                               "' writes one multi-page TIFF per hogel row");
   }
   if (p.layout == Layout::kPerRow && output.depth && output.depth_format != FileFormat::kTiff) {
-    issues->emplace_back("output.depth_format",
-                         "must be \"tiff\": printer '" + p.name +
-                             "' writes one multi-page TIFF per hogel row, and its depth files follow");
+    issues->emplace_back(
+        "output.depth_format",
+        "must be \"tiff\": printer '" + p.name +
+            "' writes one multi-page TIFF per hogel row, and its depth files follow");
   }
   // The file pattern over this job's grid and output folder: the profile alone knows neither.
   size_t max_name = 255;
@@ -291,11 +302,12 @@ void Job::CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* 
   }
   if (long n = pathconf(existing.c_str(), _PC_NAME_MAX); n > 0) max_name = size_t(n);
   const size_t dir_chars = output.dir.size() + 1;
-  const std::string problem =
-      CheckPatternOnGrid(p.file_pattern, FormatExtension(output.format), hogels_x, hogels_y,
-                         p.layout == Layout::kPerRow, max_name, max_path > dir_chars ? max_path - dir_chars : 0);
+  const std::string problem = CheckPatternOnGrid(
+      p.file_pattern, FormatExtension(output.format), hogels_x, hogels_y,
+      p.layout == Layout::kPerRow, max_name, max_path > dir_chars ? max_path - dir_chars : 0);
   if (!problem.empty()) {
-    issues->emplace_back("hologram.hogels", "with printer '" + ShortValue(p.name) + "', whose file pattern \"" +
+    issues->emplace_back("hologram.hogels", "with printer '" + ShortValue(p.name) +
+                                                "', whose file pattern \"" +
                                                 ShortValue(p.file_pattern) + "\" " + problem);
   }
 }
@@ -312,17 +324,20 @@ std::vector<std::pair<std::string, std::string>> Job::Check(bool printer_known) 
   if (output.format == FileFormat::kExr && output.bit_depth != 16) {
     issues.emplace_back("output.bit_depth", "must be 16 for exr (half float)");
   }
-  if (method.name == MethodKind::kDpp && method.kernel == DppKernel::kDepth && method.keep_lightfield) {
-    issues.emplace_back("method.keep_lightfield",
-                        "cannot be combined with kernel = \"depth\": its printed images also hold lines "
-                        "traced at depth edges, which the kept samples do not");
+  if (method.name == MethodKind::kDpp && method.kernel == DppKernel::kDepth &&
+      method.keep_lightfield) {
+    issues.emplace_back(
+        "method.keep_lightfield",
+        "cannot be combined with kernel = \"depth\": its printed images also hold lines "
+        "traced at depth edges, which the kept samples do not");
   }
   // Orthogonal planes trace direction by direction, without depth and without the hogel's own
   // lines that the depth filter and kernel trace at edges.
   if (method.planes == Planes::kOrthogonal) {
     if (output.depth) {
-      issues.emplace_back("output.depth", "is not available with planes = \"orthogonal\"; use "
-                                          "planes = \"per_hogel\" to record depth");
+      issues.emplace_back("output.depth",
+                          "is not available with planes = \"orthogonal\"; use "
+                          "planes = \"per_hogel\" to record depth");
     }
     if (method.name == MethodKind::kTwoPlane && method.filter == Filter::kDepth) {
       issues.emplace_back("method.filter", "\"depth\" needs planes = \"per_hogel\"");
@@ -331,8 +346,9 @@ std::vector<std::pair<std::string, std::string>> Job::Check(bool printer_known) 
       issues.emplace_back("method.kernel", "\"depth\" needs planes = \"per_hogel\"");
     }
     if (method.adaptive.Enabled()) {
-      issues.emplace_back("method.adaptive", "needs planes = \"per_hogel\": it refines each hogel's own "
-                                             "samples");
+      issues.emplace_back("method.adaptive",
+                          "needs planes = \"per_hogel\": it refines each hogel's own "
+                          "samples");
     }
   }
   if (scene.placement == Placement::kTransform) {
@@ -367,7 +383,8 @@ Job ParseJob(const std::string& text, const std::string& file, const std::string
     LightSpec light;
     glm::dvec3 d = Vec3(l, "direction", light.direction, -1e6, 1e6);
     if (!(glm::length(d) > 0)) l.Error("direction", "must not be the zero vector");
-    if (glm::length(d) > 0) light.direction = d;  // normalised in BuildScene: keeps round trips exact
+    if (glm::length(d) > 0)
+      light.direction = d;  // normalised in BuildScene: keeps round trips exact
     light.color = Vec3(l, "color", light.color, 0.0, 1e3);
     light.intensity = l.Number("intensity", light.intensity, 0.0, 1e6);
     job.lights.push_back(light);
@@ -408,7 +425,8 @@ Job ParseJob(const std::string& text, const std::string& file, const std::string
     job.output.compression = out->Enum("compression", job.output.compression);
     job.output.depth = out->Bool("depth", job.output.depth);
     job.output.depth_format = out->Enum("depth_format", job.output.depth_format);
-    if (out->Has("depth_format") && !job.output.depth) out->Error("depth_format", "needs depth = true");
+    if (out->Has("depth_format") && !job.output.depth)
+      out->Error("depth_format", "needs depth = true");
     job.output.preview_pyramid = out->Bool("preview_pyramid", job.output.preview_pyramid);
   }
   root->ReportUnused();

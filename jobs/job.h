@@ -40,15 +40,15 @@ struct EnumNames<SimplifyMode> {
 
 struct SceneSpec {
   // Exactly one source: a mesh file, a built-in scene, or a list of objects.
-  std::string mesh;                      // absolute path of an Assimp-readable file
+  std::string mesh;  // absolute path of an Assimp-readable file
   std::optional<BuiltinScene> builtin;
-  std::vector<ObjectSpec> objects;       // procedural objects, already in hologram mm
+  std::vector<ObjectSpec> objects;  // procedural objects, already in hologram mm
   Placement placement = Placement::kNone;
   glm::dvec3 fit_center_mm{0.0};
   double fit_radius_mm = 10.0;
   std::array<double, 16> transform{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-  double specular = 0.25;   // highlight weight given to mesh materials
-  double shininess = 32.0;  // Blinn-Phong exponent for mesh materials
+  double specular = 0.25;      // highlight weight given to mesh materials
+  double shininess = 32.0;     // Blinn-Phong exponent for mesh materials
   glm::dvec3 background{0.0};  // linear RGB of lines that meet nothing
   double ambient = 0.15;
   // A texture that is missing or cannot be decoded: false renders the material's base colour with

@@ -11,7 +11,9 @@
 namespace hogel {
 namespace {
 
-toml::array Vec(glm::dvec3 v) { return toml::array{v.x, v.y, v.z}; }
+toml::array Vec(glm::dvec3 v) {
+  return toml::array{v.x, v.y, v.z};
+}
 
 template <typename E>
 std::string N(E value) {
@@ -21,9 +23,15 @@ std::string N(E value) {
 toml::table ObjectTable(const ObjectSpec& o) {
   toml::table t{{"type", N(o.type)}, {"center_mm", Vec(o.center_mm)}};
   switch (o.type) {
-    case ObjectType::kSphere: t.insert("radius_mm", o.radius_mm); break;
-    case ObjectType::kBox: t.insert("size_mm", Vec(o.size_mm)); break;
-    case ObjectType::kRect: t.insert("size_mm", toml::array{o.size_mm.x, o.size_mm.y}); break;
+    case ObjectType::kSphere:
+      t.insert("radius_mm", o.radius_mm);
+      break;
+    case ObjectType::kBox:
+      t.insert("size_mm", Vec(o.size_mm));
+      break;
+    case ObjectType::kRect:
+      t.insert("size_mm", toml::array{o.size_mm.x, o.size_mm.y});
+      break;
   }
   t.insert("color", Vec(o.color));
   t.insert("specular", o.specular);
@@ -43,7 +51,8 @@ toml::table SceneTable(const SceneSpec& s) {
     t.insert("transform", std::move(m));
   }
   if (s.placement == Placement::kFit) {
-    t.insert("fit", toml::table{{"center_mm", Vec(s.fit_center_mm)}, {"radius_mm", s.fit_radius_mm}});
+    t.insert("fit",
+             toml::table{{"center_mm", Vec(s.fit_center_mm)}, {"radius_mm", s.fit_radius_mm}});
   }
   t.insert("specular", s.specular);
   t.insert("shininess", s.shininess);
@@ -97,8 +106,10 @@ toml::table MethodTable(const MethodOptions& m, JobTableUse use) {
     } else if (m.frequency > 0) {
       // The seed's level where the frequency is one (so such jobs keep the hash they had).
       const int level = DirectionSet::LevelOf(m.frequency);
-      if (level >= 0) t.insert("level", int64_t(level));
-      else t.insert("frequency", int64_t(m.frequency));
+      if (level >= 0)
+        t.insert("level", int64_t(level));
+      else
+        t.insert("frequency", int64_t(m.frequency));
     } else {
       t.insert("match_2pp", toml::array{int64_t(m.match_2pp_x), int64_t(m.match_2pp_y)});
     }
@@ -127,7 +138,8 @@ toml::table JobTable(const Job& job, JobTableUse use) {
         {"direction", Vec(l.direction)}, {"color", Vec(l.color)}, {"intensity", l.intensity}});
   }
   t.insert("lights", std::move(lights));
-  t.insert("hologram", toml::table{{"hogels", toml::array{int64_t(job.hogels_x), int64_t(job.hogels_y)}}});
+  t.insert("hologram",
+           toml::table{{"hogels", toml::array{int64_t(job.hogels_x), int64_t(job.hogels_y)}}});
   t.insert("method", MethodTable(job.method, use));
   toml::table output{{"format", N(job.output.format)},
                      {"bit_depth", int64_t(job.output.bit_depth)},
@@ -151,18 +163,21 @@ toml::table JobTable(const Job& job, JobTableUse use) {
 
 std::string JobToToml(const Job& job) {
   return std::string("# Resolved job written by hogel ") + HOGEL_VERSION +
-         ": every default spelled out, paths absolute.\n\n" + FormatToml(JobTable(job, JobTableUse::kResolved));
+         ": every default spelled out, paths absolute.\n\n" +
+         FormatToml(JobTable(job, JobTableUse::kResolved));
 }
 
 std::string JobHash(const Job& job, const std::vector<TextureSource>& textures) {
   // The rule (README, "Job hash"): version tag, the canonical JSON of the resolved job without its
-  // output folder and memory budget, then the XXH3 of the mesh file and of every external texture file it uses, in
-  // the order given. Reformatting the job file, or a change in how TOML is written, cannot change
-  // it; a different value, mesh or texture always does.
-  std::string text = "hogel job hash 1\n" + CanonicalJson(JobTable(job, JobTableUse::kIdentity)) + "\n";
+  // output folder and memory budget, then the XXH3 of the mesh file and of every external texture
+  // file it uses, in the order given. Reformatting the job file, or a change in how TOML is
+  // written, cannot change it; a different value, mesh or texture always does.
+  std::string text =
+      "hogel job hash 1\n" + CanonicalJson(JobTable(job, JobTableUse::kIdentity)) + "\n";
   if (!job.scene.mesh.empty()) text += "mesh " + HashHex(HashFile(job.scene.mesh)) + "\n";
   for (const TextureSource& t : textures) {
-    text += t.found ? "texture " + HashHex(HashFile(t.path)) + "\n" : "texture missing " + t.reference + "\n";
+    text += t.found ? "texture " + HashHex(HashFile(t.path)) + "\n"
+                    : "texture missing " + t.reference + "\n";
   }
   return HashHex(Hash64(text));
 }

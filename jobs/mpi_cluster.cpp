@@ -44,7 +44,9 @@ class MpiCluster : public Cluster {
     MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SERIALIZED, &provided);
     if (provided < MPI_THREAD_SERIALIZED) {
       MPI_Finalize();
-      throw RuntimeError("MPI: this MPI library cannot call MPI from a second thread (MPI_THREAD_SERIALIZED), which rank 0's work queue needs");
+      throw RuntimeError(
+          "MPI: this MPI library cannot call MPI from a second thread (MPI_THREAD_SERIALIZED), "
+          "which rank 0's work queue needs");
     }
     MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
     MPI_Comm_size(MPI_COMM_WORLD, &size_);
@@ -57,7 +59,8 @@ class MpiCluster : public Cluster {
   int Rank() const override { return rank_; }
   int Size() const override { return size_; }
 
-  void Start(std::vector<std::vector<HogelIndex>> rows, EntryLog* journal, Progress* progress) override {
+  void Start(std::vector<std::vector<HogelIndex>> rows, EntryLog* journal,
+             Progress* progress) override {
     rows_.assign(std::make_move_iterator(rows.begin()), std::make_move_iterator(rows.end()));
     journal_ = journal;
     progress_ = progress;
@@ -96,7 +99,8 @@ class MpiCluster : public Cluster {
     // one dies): the rows it had handed out may not be finished, so no manifest may be written.
     if (int(reports_.size()) != size_ - 1) {
       throw RuntimeError("MPI: " + std::to_string(size_ - 1 - int(reports_.size())) + " of the " +
-                         std::to_string(size_ - 1) + " other ranks did not finish (one stopped or was "
+                         std::to_string(size_ - 1) +
+                         " other ranks did not finish (one stopped or was "
                          "killed); the files they reported are kept: run again with --resume");
     }
     return std::move(reports_);
@@ -148,7 +152,8 @@ class MpiCluster : public Cluster {
       const nlohmann::json request = nlohmann::json::parse(text);
       const auto& entries = request.at("entries");
       for (size_t i = 0; i < entries.size(); ++i) {
-        journal_->Append(EntryFromJson(entries[i], where + ": entries[" + std::to_string(i) + "]", any));
+        journal_->Append(
+            EntryFromJson(entries[i], where + ": entries[" + std::to_string(i) + "]", any));
       }
       progress_->Advance(request.at("hogels").get<int64_t>());
       nlohmann::json row = nlohmann::json::array();
@@ -176,7 +181,9 @@ bool StartedByMpirun() {
   return size && std::atoi(size) > 1;
 }
 
-std::unique_ptr<Cluster> StartMpi() { return std::make_unique<MpiCluster>(); }
+std::unique_ptr<Cluster> StartMpi() {
+  return std::make_unique<MpiCluster>();
+}
 
 void AbortMpi(int code) {
   int initialised = 0, finalised = 0;

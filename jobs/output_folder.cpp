@@ -60,9 +60,7 @@ std::vector<ManifestEntry> ListedEntries(const OutputDir& dir, const std::string
   return all;
 }
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 std::vector<int> PyramidFactorsOf(const Job& job) {
   if (!job.output.preview_pyramid) return {};
@@ -94,16 +92,21 @@ void CheckReservedNames(const OutputDir& dir) {
   for (const char* name : {kManifestName, kStatsName, kJournalName, kResolvedJobName}) {
     EntryKind k = dir.Kind(name);
     if (k != EntryKind::kMissing && k != EntryKind::kRegular) {
-      throw RuntimeError(dir.Display(name) + (k == EntryKind::kSymlink ? " is a symbolic link" : " is not a regular file") +
-                         "; hogel writes this name itself and never follows links in its output "
-                         "folder: remove it, or write to another folder");
+      throw RuntimeError(
+          dir.Display(name) +
+          (k == EntryKind::kSymlink ? " is a symbolic link" : " is not a regular file") +
+          "; hogel writes this name itself and never follows links in its output "
+          "folder: remove it, or write to another folder");
     }
   }
   for (const char* folder : {kLightFieldDir, kDepthDir, kCacheDir, kShardsDir}) {
     EntryKind k = dir.Kind(folder);
     if (k != EntryKind::kMissing && k != EntryKind::kDirectory) {
       throw RuntimeError(dir.Display(folder) + " is not a folder (a link?); hogel keeps " +
-                         (folder == kDepthDir ? "depth images" : folder == kCacheDir ? "tables" : folder == kShardsDir ? "the shards' journals" : "light fields") +
+                         (folder == kDepthDir    ? "depth images"
+                          : folder == kCacheDir  ? "tables"
+                          : folder == kShardsDir ? "the shards' journals"
+                                                 : "light fields") +
                          " there and never follows links: remove it, or write to another folder");
     }
   }
@@ -137,21 +140,23 @@ void RemoveShardLists(const OutputDir& dir) {
   }
 }
 
-void CheckNoOverlappingShardRuns(const OutputDir& shards, const std::string& name, const HogelRect& rect,
-                                 const Job& job, bool per_row) {
+void CheckNoOverlappingShardRuns(const OutputDir& shards, const std::string& name,
+                                 const HogelRect& rect, const Job& job, bool per_row) {
   for (const std::string& other : ShardsWith(shards, kShardLock)) {
     if (other == name) continue;
     const std::string f = ShardLock(other);
     const std::optional<HogelRect> r = ShardName::Parse(other, job.hogels_x, job.hogels_y);
     if (r && ShardsOverlap(rect, *r, per_row) && FolderLock::Held(shards, f)) {
-      throw RuntimeError(shards.Display(f) + ": shard " + other + " is running and overlaps this one (" +
-                         name + (per_row ? "; a per-row printer's shards may not share a row" : "") +
+      throw RuntimeError(shards.Display(f) + ": shard " + other +
+                         " is running and overlaps this one (" + name +
+                         (per_row ? "; a per-row printer's shards may not share a row" : "") +
                          "): wait for it, or render another rectangle");
     }
   }
 }
 
-void RemoveListsOfAnotherJob(const OutputDir& dir, const std::string& hash, const GridBounds& bounds) {
+void RemoveListsOfAnotherJob(const OutputDir& dir, const std::string& hash,
+                             const GridBounds& bounds) {
   std::optional<std::string> text;
   try {
     text = dir.Read(kManifestName, MaxManifestBytes(bounds));
@@ -180,8 +185,8 @@ int64_t RemoveShardRect(const OutputDir& dir, const HogelRect& rect, const std::
   // A file that holds hogels both inside and outside the rectangle (a per-row file of more
   // columns) would be rewritten with only this shard's: refused before anything is removed.
   for (const ManifestEntry& e : old) {
-    const bool touches = e.kind != FileKind::kDirectionTable && e.row >= rect.row0 && e.row < rect.row1 &&
-                         e.col0 < rect.col1 && rect.col0 < e.col1;
+    const bool touches = e.kind != FileKind::kDirectionTable && e.row >= rect.row0 &&
+                         e.row < rect.row1 && e.col0 < rect.col1 && rect.col0 < e.col1;
     if (touches && !inside(e) && Intact(dir, e)) {
       throw RuntimeError(dir.Display(e.path) + " holds columns " + std::to_string(e.col0) + "-" +
                          std::to_string(e.col1 - 1) + " of row " + std::to_string(e.row) +
@@ -193,7 +198,8 @@ int64_t RemoveShardRect(const OutputDir& dir, const HogelRect& rect, const std::
   }
   int64_t removed = 0;
   for (const ManifestEntry& e : old) {
-    if (inside(e) && HasOutputExtension(e.path) && Intact(dir, e) && dir.RemoveFile(e.path)) ++removed;
+    if (inside(e) && HasOutputExtension(e.path) && Intact(dir, e) && dir.RemoveFile(e.path))
+      ++removed;
   }
   for (const std::string& f : {ShardJournal(shard), ShardStats(shard)}) {
     dir.RemoveFile(std::string(kShardsDir) + "/" + f);
@@ -233,16 +239,16 @@ std::vector<ManifestEntry> ResumableEntries(const OutputDir& dir, const Job& job
   // A per-row file this run rewrites must hold exactly this run's columns.
   const HogelRect& rect = spec.rect;
   for (const auto& [path, e] : by_path) {
-    if (per_row && e.kind != FileKind::kLightFieldSamples && e.kind != FileKind::kPyramid && e.row >= rect.row0 && e.row < rect.row1 &&
-        (e.col0 != rect.col0 || e.col1 != rect.col1)) {
+    if (per_row && e.kind != FileKind::kLightFieldSamples && e.kind != FileKind::kPyramid &&
+        e.row >= rect.row0 && e.row < rect.row1 && (e.col0 != rect.col0 || e.col1 != rect.col1)) {
       throw RuntimeError(dir.Display(path) + " holds columns " + std::to_string(e.col0) + "-" +
                          std::to_string(e.col1 - 1) + " of row " + std::to_string(e.row) +
                          "; this run would rewrite it with columns " + std::to_string(rect.col0) +
                          "-" + std::to_string(rect.col1 - 1) +
                          ": printer files hold whole rows of a run, so resume with the same "
-                         "columns (--hogels " + std::to_string(e.col0) + "," +
-                         std::to_string(rect.row0) + "," + std::to_string(e.col1) + "," +
-                         std::to_string(rect.row1) + ")");
+                         "columns (--hogels " +
+                         std::to_string(e.col0) + "," + std::to_string(rect.row0) + "," +
+                         std::to_string(e.col1) + "," + std::to_string(rect.row1) + ")");
     }
   }
   // A hogel is kept only with all its files; the files of the others are written again.
@@ -254,7 +260,9 @@ std::vector<ManifestEntry> ResumableEntries(const OutputDir& dir, const Job& job
       continue;
     }
     for (int c = e.col0; c < e.col1; ++c) {
-      (e.kind == FileKind::kHogelImage ? images : e.kind == FileKind::kDepth ? depths : sampled)
+      (e.kind == FileKind::kHogelImage ? images
+       : e.kind == FileKind::kDepth    ? depths
+                                       : sampled)
           .insert({c, e.row});
     }
   }

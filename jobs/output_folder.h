@@ -43,13 +43,14 @@ int64_t RemoveShardRect(const OutputDir& dir, const HogelRect& rect, const std::
                         const GridBounds& bounds);
 // A fresh shard in a folder whose manifest.json is another job's (or unreadable): that manifest
 // and stats.json no longer describe the folder, and go.
-void RemoveListsOfAnotherJob(const OutputDir& dir, const std::string& hash, const GridBounds& bounds);
+void RemoveListsOfAnotherJob(const OutputDir& dir, const std::string& hash,
+                             const GridBounds& bounds);
 // The shards' journals, stats and job files (a whole-grid run, which holds the folder).
 void RemoveShardLists(const OutputDir& dir);
 // Throws RuntimeError when another shard whose rectangle overlaps `rect` (a row of it, `per_row`)
 // is running: its lock in `shards` is held.
-void CheckNoOverlappingShardRuns(const OutputDir& shards, const std::string& name, const HogelRect& rect,
-                                 const Job& job, bool per_row);
+void CheckNoOverlappingShardRuns(const OutputDir& shards, const std::string& name,
+                                 const HogelRect& rect, const Job& job, bool per_row);
 
 // A resumed run: the journal and manifest entries (of this job hash) that are still intact and are
 // exactly the files this job would write for their hogels (path, row, columns). Throws

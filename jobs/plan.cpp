@@ -1,7 +1,7 @@
 // `hogel plan`: what a job would produce — hogels, samples, bytes, memory, and for DPP and
 // orthogonal planes the counts against the seed's tables — without rendering.
-#include <cmath>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -57,8 +57,10 @@ JobPlan::Dpp PlanDpp(const Job& job, std::vector<glm::dvec3>* directions) {
     d.n2 = int64_t(std::llround(4 * printer.tan_half_x * printer.tan_half_y / d.max_sample_sr));
   }
   d.ratio = double(d.directions) / double(d.n2);
-  d.predicted_seed = PredictedDppRatio(SeedWindowSolidAngle(p.fov_x_deg, p.fov_y_deg), p.fov_x_deg, p.fov_y_deg);
-  d.predicted_exact = PredictedDppRatio(ExactWindowSolidAngle(p.fov_x_deg, p.fov_y_deg), p.fov_x_deg, p.fov_y_deg);
+  d.predicted_seed =
+      PredictedDppRatio(SeedWindowSolidAngle(p.fov_x_deg, p.fov_y_deg), p.fov_x_deg, p.fov_y_deg);
+  d.predicted_exact =
+      PredictedDppRatio(ExactWindowSolidAngle(p.fov_x_deg, p.fov_y_deg), p.fov_x_deg, p.fov_y_deg);
   return d;
 }
 
@@ -72,8 +74,9 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
   plan.hogels = rect.Count();
   const int64_t printer_px_all = int64_t(p.slm_width_px) * p.slm_height_px;
   const int margin = 2 * TwoPlaneMargin(m);  // both sides
-  int64_t window_px = m.name == MethodKind::kTwoPlane ? int64_t(m.window_x + margin) * (m.window_y + margin)
-                                                       : printer_px_all;
+  int64_t window_px = m.name == MethodKind::kTwoPlane
+                          ? int64_t(m.window_x + margin) * (m.window_y + margin)
+                          : printer_px_all;
   std::vector<glm::dvec3> dpp_directions;
   if (m.name == MethodKind::kDpp) {
     if (detailed) {
@@ -81,17 +84,20 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
       window_px = plan.dpp->directions;
     } else {
       // Without the table: the window's solid angle over the mean sample size, plus a margin.
-      int n = ResolveDppFrequency(m, Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px));
+      int n = ResolveDppFrequency(
+          m, Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px));
       double mean = 4 * M_PI / double(DirectionSet::TriangleCount(std::max(1, n)));
       window_px = int64_t(1.3 * ExactWindowSolidAngle(p.fov_x_deg, p.fov_y_deg) / mean) + 1;
     }
   }
   plan.samples_per_hogel = window_px * m.supersample * m.supersample;
   if (detailed && m.planes == Planes::kOrthogonal) {
-    const Window printer = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
+    const Window printer =
+        Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
     std::vector<glm::dvec3> dirs;
     if (m.name == MethodKind::kTwoPlane) {
-      dirs = WindowDirections(Window{printer.tan_half_x, printer.tan_half_y, m.window_x, m.window_y});
+      dirs =
+          WindowDirections(Window{printer.tan_half_x, printer.tan_half_y, m.window_x, m.window_y});
     } else if (m.name == MethodKind::kDirect) {
       dirs = WindowDirections(printer);
     } else {
@@ -101,7 +107,8 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
     o.spacing_factor = m.ortho_spacing;
     o.nearest = m.ortho_reconstruction == OrthoReconstruction::kNearest;
     JobPlan::Ortho ortho;
-    ortho.lattice_samples = CountOrthoSamples(dirs, HogelGrid{job.hogels_x, job.hogels_y, p.hogel_pitch_mm}, rect, o);
+    ortho.lattice_samples =
+        CountOrthoSamples(dirs, HogelGrid{job.hogels_x, job.hogels_y, p.hogel_pitch_mm}, rect, o);
     ortho.per_hogel_samples = int64_t(dirs.size()) * rect.Count();
     ortho.saving = MeasuredPositionalSaving(ortho.lattice_samples, ortho.per_hogel_samples);
     ortho.predicted = PredictedPositionalSaving(WindowDirections(printer));
@@ -119,14 +126,17 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
         printer_px * (job.output.depth_format == FileFormat::kExr ? 4 : 2) * plan.hogels;
   }
   plan.pyramid_factors = PyramidFactorsOf(job);
-  for (int f : plan.pyramid_factors) plan.pyramid_bytes_uncompressed += printer_px / (f * f) * 3 * plan.hogels;
+  for (int f : plan.pyramid_factors)
+    plan.pyramid_bytes_uncompressed += printer_px / (f * f) * 3 * plan.hogels;
   plan.files = p.layout == Layout::kPerRow ? (rect.row1 - rect.row0) : plan.hogels;
   // Per thread: the float hogel image, its oriented copy, the encoded bytes, the traced window
   // and the resampler's intermediate rows. Per-row layouts also hold a row of encoded pages.
-  int64_t per_thread = printer_px * 3 * 4 * 2 + encoded + window_px * 3 * 4 +
-                       int64_t(p.slm_width_px) * (m.name == MethodKind::kTwoPlane ? m.window_y : 0) * 3 * 4;
+  int64_t per_thread =
+      printer_px * 3 * 4 * 2 + encoded + window_px * 3 * 4 +
+      int64_t(p.slm_width_px) * (m.name == MethodKind::kTwoPlane ? m.window_y : 0) * 3 * 4;
   // Depth: the printer-size depth image and its encoded copy.
-  const bool corrected = margin > 0 || (m.name == MethodKind::kDpp && m.kernel == DppKernel::kDepth);
+  const bool corrected =
+      margin > 0 || (m.name == MethodKind::kDpp && m.kernel == DppKernel::kDepth);
   if (job.output.depth || corrected) per_thread += printer_px * 4 * 2;
   plan.working_memory_bytes = per_thread * ThreadsInUse();
   // Per hogel of the run: its place in the render list, the resume set and its manifest entry.
@@ -139,11 +149,13 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
   if (m.name == MethodKind::kDpp) {
     // The direction set of the level (a sample and a solid angle per triangle, 32 bytes), the
     // gather table (up to 6 taps of 8 bytes per pixel) and the selected directions.
-    const int n = ResolveDppFrequency(m, Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px));
+    const int n = ResolveDppFrequency(
+        m, Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px));
     plan.working_memory_bytes += DirectionSet::TriangleCount(std::max(1, n)) * 32 +
                                  printer_px_all * 6 * 8 + plan.samples_per_hogel * 24;
   }
-  if (p.layout == Layout::kPerRow) plan.working_memory_bytes += encoded * (rect.col1 - rect.col0) * 2;
+  if (p.layout == Layout::kPerRow)
+    plan.working_memory_bytes += encoded * (rect.col1 - rect.col0) * 2;
   return plan;
 }
 
@@ -166,13 +178,17 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
                 double(plan.printer_pixels), FormatBytes(double(plan.bytes_uncompressed)).c_str(),
                 FormatBytes(double(plan.working_memory_bytes)).c_str());
   std::string out = buf;
-  const int quarter_x = std::max(1, p.slm_width_px / 4), quarter_y = std::max(1, p.slm_height_px / 4);
-  const bool quarter = job.method.name == MethodKind::kTwoPlane ? job.method.window_x == quarter_x && job.method.window_y == quarter_y
-                       : job.method.name == MethodKind::kDpp && job.method.frequency < 0
-                           ? job.method.match_2pp_x == quarter_x && job.method.match_2pp_y == quarter_y
-                           : false;
+  const int quarter_x = std::max(1, p.slm_width_px / 4),
+            quarter_y = std::max(1, p.slm_height_px / 4);
+  const bool quarter =
+      job.method.name == MethodKind::kTwoPlane
+          ? job.method.window_x == quarter_x && job.method.window_y == quarter_y
+      : job.method.name == MethodKind::kDpp && job.method.frequency < 0
+          ? job.method.match_2pp_x == quarter_x && job.method.match_2pp_y == quarter_y
+          : false;
   if (job.method.name == MethodKind::kTwoPlane) {
-    out += "\nwindow       " + std::to_string(job.method.window_x) + "x" + std::to_string(job.method.window_y) +
+    out += "\nwindow       " + std::to_string(job.method.window_x) + "x" +
+           std::to_string(job.method.window_y) +
            (quarter ? " (a quarter of the printer's " + std::to_string(p.slm_width_px) + "x" +
                           std::to_string(p.slm_height_px) + " per axis, the default)"
                     : "");
@@ -187,55 +203,63 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
     const AdaptiveOptions& a = job.method.adaptive;
     char tolerance[32];
     std::snprintf(tolerance, sizeof tolerance, "%g", a.tolerance);
-    out += "\nadaptive     levels " + std::to_string(a.CoarseLevel()) + ".." + std::to_string(a.max_level) +
-           ", tolerance " + tolerance + ": each hogel traces level " + std::to_string(a.CoarseLevel()) +
-           (plan.dpp ? " (" + std::to_string(plan.dpp->adaptive_coarse) + " samples)" : std::string()) +
+    out += "\nadaptive     levels " + std::to_string(a.CoarseLevel()) + ".." +
+           std::to_string(a.max_level) + ", tolerance " + tolerance + ": each hogel traces level " +
+           std::to_string(a.CoarseLevel()) +
+           (plan.dpp ? " (" + std::to_string(plan.dpp->adaptive_coarse) + " samples)"
+                     : std::string()) +
            " and refines where neighbours differ; the samples above are the most (uniform level " +
            std::to_string(a.max_level) + "), the run counts them (stats adaptive_samples_*)";
   }
   if ((job.method.name == MethodKind::kTwoPlane && job.method.filter == Filter::kDepth) ||
       (job.method.name == MethodKind::kDpp && job.method.kernel == DppKernel::kDepth)) {
-    out += std::string("\nedges        depth-corrected: plus the printer pixels whose samples' depths "
-                       "show an edge, traced on their own lines (counted by the run: stats "
-                       "edge_pixels)") +
-           (job.method.name == MethodKind::kTwoPlane ? "; the window is traced with a one-sample margin" : "");
+    out += std::string(
+               "\nedges        depth-corrected: plus the printer pixels whose samples' depths "
+               "show an edge, traced on their own lines (counted by the run: stats "
+               "edge_pixels)") +
+           (job.method.name == MethodKind::kTwoPlane
+                ? "; the window is traced with a one-sample margin"
+                : "");
   }
   if (job.output.depth) {
     out += "\ndepth        " + std::to_string(plan.files) + " files (" +
-           (job.output.depth_format == FileFormat::kExr ? std::string("exr, float Z")
-                                                        : std::string(Name(job.output.depth_format)) + ", 16-bit") +
-           ") in " + job.output.dir + "/depth, " + FormatBytes(double(plan.depth_bytes_uncompressed)) +
-           " uncompressed";
+           (job.output.depth_format == FileFormat::kExr
+                ? std::string("exr, float Z")
+                : std::string(Name(job.output.depth_format)) + ", 16-bit") +
+           ") in " + job.output.dir + "/depth, " +
+           FormatBytes(double(plan.depth_bytes_uncompressed)) + " uncompressed";
   }
   if (!plan.pyramid_factors.empty()) {
     std::string levels;
-    for (int f : plan.pyramid_factors) levels += (levels.empty() ? "1/" : ", 1/") + std::to_string(f);
+    for (int f : plan.pyramid_factors)
+      levels += (levels.empty() ? "1/" : ", 1/") + std::to_string(f);
     out += "\npyramid      " + std::to_string(plan.pyramid_factors.size() * size_t(plan.hogels)) +
-           " preview files (" + levels + " per axis, 8-bit RGB) in " + job.output.dir + "/pyramid, " +
-           FormatBytes(double(plan.pyramid_bytes_uncompressed)) + " uncompressed";
+           " preview files (" + levels + " per axis, 8-bit RGB) in " + job.output.dir +
+           "/pyramid, " + FormatBytes(double(plan.pyramid_bytes_uncompressed)) + " uncompressed";
   }
   if (plan.dpp) {
     const JobPlan::Dpp& d = *plan.dpp;
-    std::snprintf(buf, sizeof buf,
-                  "\ndpp          frequency %d%s (%lld triangles, largest sample %.4g sr), %s, %s kernel\n"
-                  "             D = %lld directions: %lld inside the window, %lld margin\n"
-                  "             N^2 = %lld (2PP %s), D/N^2 = %.3f\n"
-                  "             seed Table 6.1 prediction D/N^2 = %.3f (2 fov sin(fov/2)), "
-                  "%.3f (exact window solid angle)\n"
-                  "             resampling table %s in %.2f s",
-                  d.frequency,
-                  DirectionSet::LevelOf(d.frequency) >= 0
-                      ? (" = level " + std::to_string(DirectionSet::LevelOf(d.frequency))).c_str()
-                      : "",
-                  (long long)DirectionSet::TriangleCount(d.frequency), d.max_sample_sr,
-                  Name(job.method.selection).data(), Name(job.method.kernel).data(), (long long)d.directions,
-                  (long long)d.inside_window, (long long)d.margin, (long long)d.n2,
-                  job.method.frequency < 0 ? (std::to_string(job.method.match_2pp_x) + "x" +
-                                          std::to_string(job.method.match_2pp_y) + ", matched").c_str()
-                                       : "window with pixels as large as the set's samples",
-                  d.ratio, d.predicted_seed, d.predicted_exact,
-                  d.table_cached ? "read from the output folder's cache" : "built",
-                  d.table_seconds);
+    std::snprintf(
+        buf, sizeof buf,
+        "\ndpp          frequency %d%s (%lld triangles, largest sample %.4g sr), %s, %s kernel\n"
+        "             D = %lld directions: %lld inside the window, %lld margin\n"
+        "             N^2 = %lld (2PP %s), D/N^2 = %.3f\n"
+        "             seed Table 6.1 prediction D/N^2 = %.3f (2 fov sin(fov/2)), "
+        "%.3f (exact window solid angle)\n"
+        "             resampling table %s in %.2f s",
+        d.frequency,
+        DirectionSet::LevelOf(d.frequency) >= 0
+            ? (" = level " + std::to_string(DirectionSet::LevelOf(d.frequency))).c_str()
+            : "",
+        (long long)DirectionSet::TriangleCount(d.frequency), d.max_sample_sr,
+        Name(job.method.selection).data(), Name(job.method.kernel).data(), (long long)d.directions,
+        (long long)d.inside_window, (long long)d.margin, (long long)d.n2,
+        job.method.frequency < 0 ? (std::to_string(job.method.match_2pp_x) + "x" +
+                                    std::to_string(job.method.match_2pp_y) + ", matched")
+                                       .c_str()
+                                 : "window with pixels as large as the set's samples",
+        d.ratio, d.predicted_seed, d.predicted_exact,
+        d.table_cached ? "read from the output folder's cache" : "built", d.table_seconds);
     out += buf;
     out += std::string("\n             ") + (d.table_cached ? "" : "a run keeps it as ") +
            job.output.dir + "/" + d.table_file;
@@ -243,12 +267,13 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
   }
   if (plan.ortho) {
     const JobPlan::Ortho& o = *plan.ortho;
-    std::snprintf(buf, sizeof buf,
-                  "\northogonal   %.4g lattice samples against %.4g per hogel: saving %.1f%% on this "
-                  "grid, without tile margins (Table 6.2 for the printer window: %.1f%%)\n"
-                  "             %lld hogels per tile under memory_budget_mb = %lld",
-                  double(o.lattice_samples), double(o.per_hogel_samples), 100 * o.saving,
-                  100 * o.predicted, (long long)o.tile_hogels, (long long)job.method.memory_budget_mb);
+    std::snprintf(
+        buf, sizeof buf,
+        "\northogonal   %.4g lattice samples against %.4g per hogel: saving %.1f%% on this "
+        "grid, without tile margins (Table 6.2 for the printer window: %.1f%%)\n"
+        "             %lld hogels per tile under memory_budget_mb = %lld",
+        double(o.lattice_samples), double(o.per_hogel_samples), 100 * o.saving, 100 * o.predicted,
+        (long long)o.tile_hogels, (long long)job.method.memory_budget_mb);
     out += buf;
   }
   return out;
@@ -258,7 +283,8 @@ JobEstimate EstimateJob(const Job& job, const std::vector<int>& nodes, int threa
   const int w = std::min(3, job.hogels_x), h = std::min(3, job.hogels_y);
   const int c0 = (job.hogels_x - w) / 2, r0 = (job.hogels_y - h) / 2;
   char pattern[] = "/tmp/hogel-estimate-XXXXXX";
-  if (!::mkdtemp(pattern)) throw RuntimeError(std::string("cannot create a temporary folder: ") + std::strerror(errno));
+  if (!::mkdtemp(pattern))
+    throw RuntimeError(std::string("cannot create a temporary folder: ") + std::strerror(errno));
   const std::string temp = pattern;
   Job sample = job;
   sample.output.dir = temp;
@@ -281,23 +307,27 @@ JobEstimate EstimateJob(const Job& job, const std::vector<int>& nodes, int threa
   e.sample_hogels = s.hogels;
   e.fixed_s = std::max(0.0, s.total_wall_s - s.render_wall_s);
   e.per_hogel_s = s.hogels > 0 ? s.render_wall_s / double(s.hogels) : 0;
-  e.bytes_per_hogel = s.hogels > 0
-      ? (s.bytes_on_disk + s.depth_bytes + s.pyramid_bytes + s.lightfield_bytes) / s.hogels : 0;
+  e.bytes_per_hogel =
+      s.hogels > 0
+          ? (s.bytes_on_disk + s.depth_bytes + s.pyramid_bytes + s.lightfield_bytes) / s.hogels
+          : 0;
   const int64_t hogels = int64_t(job.hogels_x) * job.hogels_y;
   e.output_bytes = e.bytes_per_hogel * hogels;
   e.free_bytes = FreeBytesAt(job.output.dir);
-  for (int k : nodes) e.walls.push_back({k, e.fixed_s + double(hogels) * e.per_hogel_s / double(k)});
+  for (int k : nodes)
+    e.walls.push_back({k, e.fixed_s + double(hogels) * e.per_hogel_s / double(k)});
   return e;
 }
 
 std::string FormatEstimate(const Job& job, const JobEstimate& e) {
   char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "estimate     from %lld sample hogels rendered here: %.3f s per hogel (all threads), "
-                "%.2f s per process for scene, BVH and tables\n"
-                "             output about %s (%s per hogel, sampled compression)",
-                (long long)e.sample_hogels, e.per_hogel_s, e.fixed_s,
-                FormatBytes(double(e.output_bytes)).c_str(), FormatBytes(double(e.bytes_per_hogel)).c_str());
+  std::snprintf(
+      buf, sizeof buf,
+      "estimate     from %lld sample hogels rendered here: %.3f s per hogel (all threads), "
+      "%.2f s per process for scene, BVH and tables\n"
+      "             output about %s (%s per hogel, sampled compression)",
+      (long long)e.sample_hogels, e.per_hogel_s, e.fixed_s,
+      FormatBytes(double(e.output_bytes)).c_str(), FormatBytes(double(e.bytes_per_hogel)).c_str());
   std::string out = buf;
   for (const JobEstimate::Nodes& n : e.walls) {
     std::snprintf(buf, sizeof buf, "\n             %3d node%s like this one: about %s", n.nodes,
@@ -305,8 +335,8 @@ std::string FormatEstimate(const Job& job, const JobEstimate& e) {
     out += buf;
   }
   if (e.free_bytes >= 0 && e.output_bytes > e.free_bytes) {
-    out += "\n             warning: " + job.output.dir + " has " + FormatBytes(double(e.free_bytes)) +
-           " free, less than the estimated output";
+    out += "\n             warning: " + job.output.dir + " has " +
+           FormatBytes(double(e.free_bytes)) + " free, less than the estimated output";
   }
   return out;
 }

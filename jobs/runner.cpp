@@ -12,18 +12,18 @@
 #include "common/hash.h"
 #include "common/parallel.h"
 #include "common/stats.h"
-#include "formats/output_dir.h"
-#include "jobs/cluster.h"
-#include "jobs/output_folder.h"
-#include "jobs/shards.h"
-#include "jobs/table_cache.h"
-#include "formats/hogel_writer.h"
 #include "formats/encode.h"
+#include "formats/hogel_writer.h"
 #include "formats/image_files.h"
 #include "formats/manifest.h"
+#include "formats/output_dir.h"
 #include "formats/pyramid.h"
+#include "jobs/cluster.h"
 #include "jobs/lightfield_keeper.h"
+#include "jobs/output_folder.h"
 #include "jobs/scene_setup.h"
+#include "jobs/shards.h"
+#include "jobs/table_cache.h"
 #include "pipeline/direction_set.h"
 #include "pipeline/dpp_table.h"
 #include "pipeline/ortho.h"
@@ -49,7 +49,8 @@ int64_t PhysicalMemoryBytes() {
 }
 
 void CheckResources(const Job& job, const JobPlan& plan) {
-  if (std::string problem = ResourceProblem(job, plan); !problem.empty()) throw RuntimeError(problem);
+  if (std::string problem = ResourceProblem(job, plan); !problem.empty())
+    throw RuntimeError(problem);
 }
 
 // The largest distance from the plate of anything in the box (0 for an empty scene).
@@ -99,18 +100,20 @@ nlohmann::json ManifestInfo(const Job& job, const std::string& hash,
     nlohmann::json depth = {
         {"files", std::string(kDepthDir) + "/ + the printer's file pattern"},
         {"format", NameOf(job.output.depth_format)},
-        {"meaning", "per canonical pixel, oriented like the colour files: the distance in mm "
-                    "along the pixel's line from its hogel's centre on the plate to the surface "
-                    "it meets, positive behind the plate (z = -depth * direction.z); direct: the "
-                    "nearest of the pixel's sub-samples; 2pp and dpp: the traced sample nearest "
-                    "to the pixel's direction, or the pixel's own line where the depth filter "
-                    "traced it"}};
+        {"meaning",
+         "per canonical pixel, oriented like the colour files: the distance in mm "
+         "along the pixel's line from its hogel's centre on the plate to the surface "
+         "it meets, positive behind the plate (z = -depth * direction.z); direct: the "
+         "nearest of the pixel's sub-samples; 2pp and dpp: the traced sample nearest "
+         "to the pixel's direction, or the pixel's own line where the depth filter "
+         "traced it"}};
     if (exr) {
       depth["channel"] = "Z";
       depth["encoding"] = "32-bit float, mm; +inf where the line meets nothing";
     } else {
-      depth["encoding"] = "16-bit unsigned: mm = (value - zero_code) * scale_mm; 0 where the line "
-                          "meets nothing";
+      depth["encoding"] =
+          "16-bit unsigned: mm = (value - zero_code) * scale_mm; 0 where the line "
+          "meets nothing";
       depth["zero_code"] = kDepthZeroCode;
       depth["scale_mm"] = depth_scale_mm;
     }
@@ -119,17 +122,19 @@ nlohmann::json ManifestInfo(const Job& job, const std::string& hash,
   if (const std::vector<int> factors = PyramidFactorsOf(job); !factors.empty()) {
     j["pyramid"] = {{"factors", factors},
                     {"files", std::string(kPyramidDir) + "/{factor}/{row:04}/{col:04}.tif"},
-                    {"meaning", "the canonical image (unoriented) reduced by the factor per axis, "
-                                "each pixel the mean of a factor x factor block in linear light; "
-                                "8-bit sRGB RGB, LZW TIFF; derived data for previews"},
+                    {"meaning",
+                     "the canonical image (unoriented) reduced by the factor per axis, "
+                     "each pixel the mean of a factor x factor block in linear light; "
+                     "8-bit sRGB RGB, LZW TIFF; derived data for previews"},
                     {"scene_depth_mm", scene_depth_mm}};
   }
-  j["pixels"] = {{"format", NameOf(job.output.format)},
-                 {"channels", NameOf(p.pixel_format)},
-                 {"bit_depth", job.output.bit_depth},
-                 {"encoding", job.output.format == FileFormat::kExr ? "linear, half float" : "sRGB"},
-                 {"compression", NameOf(job.output.compression)},
-                 {"layout", NameOf(p.layout)}};
+  j["pixels"] = {
+      {"format", NameOf(job.output.format)},
+      {"channels", NameOf(p.pixel_format)},
+      {"bit_depth", job.output.bit_depth},
+      {"encoding", job.output.format == FileFormat::kExr ? "linear, half float" : "sRGB"},
+      {"compression", NameOf(job.output.compression)},
+      {"layout", NameOf(p.layout)}};
   return j;
 }
 
@@ -162,16 +167,20 @@ std::string Summary(const RunStats& s, const std::string& dir) {
     for (int64_t n : s.adaptive_samples_by_level) traced += n;
     out += "\n  adaptive: " + std::to_string(s.adaptive_samples_min) + ".." +
            std::to_string(s.adaptive_samples_max) + " samples per hogel, mean " +
-           Fixed(double(traced) / double(std::max<int64_t>(1, s.hogels)), 0) + " (uniform: " +
-           std::to_string(s.directions) + "); by level";
+           Fixed(double(traced) / double(std::max<int64_t>(1, s.hogels)), 0) +
+           " (uniform: " + std::to_string(s.directions) + "); by level";
     for (size_t l = 0; l < s.adaptive_samples_by_level.size(); ++l) {
       if (s.adaptive_samples_by_level[l] == 0) continue;
       out += " " + std::to_string(l) + ": " +
-             Fixed(100.0 * double(s.adaptive_samples_by_level[l]) / double(std::max<int64_t>(1, traced)), 0) + "%";
+             Fixed(100.0 * double(s.adaptive_samples_by_level[l]) /
+                       double(std::max<int64_t>(1, traced)),
+                   0) +
+             "%";
     }
   }
   if (s.edge_pixels > 0) {
-    out += "\n  depth edges: " + std::to_string(s.edge_pixels) + " printer pixels traced on their own lines (" +
+    out += "\n  depth edges: " + std::to_string(s.edge_pixels) +
+           " printer pixels traced on their own lines (" +
            Fixed(double(s.edge_pixels) / double(std::max<int64_t>(1, s.hogels)), 0) + " per hogel)";
   }
   return out;
@@ -214,7 +223,8 @@ JobCheck CheckJob(const Job& job) {
   JobCheck c;
   c.triangles = TriangleCount(scene);
   c.spheres = int64_t(scene.spheres.size());
-  for (const TextureSource& t : scene.texture_sources) c.textures.push_back(t.found ? t.path : t.reference);
+  for (const TextureSource& t : scene.texture_sources)
+    c.textures.push_back(t.found ? t.path : t.reference);
   c.warnings = scene.warnings;
   c.job_hash = JobHash(job, scene.texture_sources);
   return c;
@@ -229,8 +239,8 @@ HogelRect ResolveRect(const Job& job, const std::optional<HogelRect>& hogels) {
     throw InputError("--hogels", "is " + std::to_string(r.col0) + "," + std::to_string(r.row0) +
                                      "," + std::to_string(r.col1) + "," + std::to_string(r.row1) +
                                      "; expected COL0,ROW0,COL1,ROW1 with 0 <= COL0 < COL1 <= " +
-                                     std::to_string(job.hogels_x) + " and 0 <= ROW0 < ROW1 <= " +
-                                     std::to_string(job.hogels_y));
+                                     std::to_string(job.hogels_x) +
+                                     " and 0 <= ROW0 < ROW1 <= " + std::to_string(job.hogels_y));
   }
   return r;
 }
@@ -297,8 +307,8 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
     stats.simplify_bound_max_mm = s.bound_max_mm;
     stats.simplify_error_mm = s.error_max_mm;
     stats.simplify_s = s.seconds;
-    Log(o, "simplified " + std::to_string(s.meshes_simplified) + " meshes: " +
-               FormatSimplify(s, stats.triangles));
+    Log(o, "simplified " + std::to_string(s.meshes_simplified) +
+               " meshes: " + FormatSimplify(s, stats.triangles));
   }
   RayScene scene(std::move(desc));
   stats.bvh_build_s = scene.BuildSeconds();
@@ -374,7 +384,9 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   // An MPI run: rank 0 prepares the folder as a single run would; the others wait for it, then
   // write only the hogel files of the rows they are given (jobs/cluster.h).
   const bool follower = o.cluster && !o.cluster->Coordinator();
-  if (o.cluster && shard) throw InputError("--shard", "an MPI run renders the whole job; shard a job or run it with mpirun, not both");
+  if (o.cluster && shard)
+    throw InputError(
+        "--shard", "an MPI run renders the whole job; shard a job or run it with mpirun, not both");
   if (follower) o.cluster->WaitForStart();
   const std::string shard_name = ShardName::Of(rect, job.hogels_x);
   const bool per_row = job.printer.layout == Layout::kPerRow;
@@ -398,8 +410,9 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   }
   for (const std::string& w : cache.Warnings()) Log(o, "warning: " + w);
   OutputSpec spec = MakeOutputSpec(job, rect, hash);
-  if (spec.depth.enabled) spec.depth.scale_mm = DepthScaleMm(MaxLineDepth(
-      scene.Box(), HogelGrid{job.hogels_x, job.hogels_y, job.printer.hogel_pitch_mm}));
+  if (spec.depth.enabled)
+    spec.depth.scale_mm = DepthScaleMm(MaxLineDepth(
+        scene.Box(), HogelGrid{job.hogels_x, job.hogels_y, job.printer.hogel_pitch_mm}));
   std::vector<ManifestEntry> kept;
   if (follower) {
     // rank 0 has removed or kept the previous run's files
@@ -417,7 +430,8 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   }
   const std::string shard_files = std::string(kShardsDir) + "/";
   if (!follower) {
-    dir.WriteAtomically(shard ? shard_files + ShardJob(shard_name) : std::string(kResolvedJobName), JobToToml(job));
+    dir.WriteAtomically(shard ? shard_files + ShardJob(shard_name) : std::string(kResolvedJobName),
+                        JobToToml(job));
   }
   std::set<std::pair<int, int>> done;
   for (const ManifestEntry& e : kept) {
@@ -431,12 +445,14 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
     }
   }
   stats.hogels_resumed = rect.Count() - int64_t(todo.size());
-  if (o.resume && !follower) Log(o, "resume: " + std::to_string(stats.hogels_resumed) + " hogels already complete");
+  if (o.resume && !follower)
+    Log(o, "resume: " + std::to_string(stats.hogels_resumed) + " hogels already complete");
 
   // What the manifest will say beside the files; a shard's journal carries it for `hogel merge`.
   const nlohmann::json info =
       ManifestInfo(job, hash, stats.warnings, spec.depth.scale_mm, SceneDepthMm(scene.Box()));
-  const std::string journal_name = shard ? shard_files + ShardJournal(shard_name) : std::string(kJournalName);
+  const std::string journal_name =
+      shard ? shard_files + ShardJournal(shard_name) : std::string(kJournalName);
   std::unique_ptr<Journal> journal;
   EntryList reported;  // an MPI rank's finished files, until its next request carries them
   if (!follower) {
@@ -446,10 +462,11 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   EntryLog* log = follower ? static_cast<EntryLog*>(&reported) : journal.get();
   if (keeper) keeper->Start(dir, log, /*write_table=*/!follower);
   HogelFileWriter writer(spec, dir, log);
-  Log(o, "rendering " + std::to_string(todo.size()) + " hogels with " + NameOf(job.method.name) + ", " +
-             std::to_string(stats.samples_per_hogel) + " lines each, " +
+  Log(o, "rendering " + std::to_string(todo.size()) + " hogels with " + NameOf(job.method.name) +
+             ", " + std::to_string(stats.samples_per_hogel) + " lines each, " +
              std::to_string(stats.threads) + " threads" +
-             (o.cluster ? " on each of " + std::to_string(o.cluster->Size()) + " MPI ranks" : std::string()));
+             (o.cluster ? " on each of " + std::to_string(o.cluster->Size()) + " MPI ranks"
+                        : std::string()));
   progress->SetTotal(int64_t(todo.size()));
   RenderTotals t;
   const HogelGrid grid{job.hogels_x, job.hogels_y, p.hogel_pitch_mm};
@@ -458,7 +475,8 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   auto render = [&](const std::vector<HogelIndex>& hogels, const HogelRect& area) {
     RenderTotals b;
     if (job.method.planes == Planes::kOrthogonal) {
-      OrthoTotals ot = RenderHogelsOrthogonal(*method, scene, grid, area, hogels, ortho, &writer, progress);
+      OrthoTotals ot =
+          RenderHogelsOrthogonal(*method, scene, grid, area, hogels, ortho, &writer, progress);
       b = ot.render;
       stats.ortho_lattice_samples += ot.lattice_samples;
       stats.ortho_per_hogel_samples += ot.per_hogel_samples;
@@ -488,14 +506,16 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
         o.cluster->Start(std::move(rows), journal.get(), progress);
       }
       int64_t finished = 0;
-      while (std::optional<std::vector<HogelIndex>> row = o.cluster->Next(reported.Take(), finished)) {
+      while (std::optional<std::vector<HogelIndex>> row =
+                 o.cluster->Next(reported.Take(), finished)) {
         if (progress->Cancelled() || row->empty()) break;
         finished = render(*row, HogelRect{0, row->front().row, job.hogels_x, row->front().row + 1});
       }
     }
   }
   if (job.method.planes == Planes::kOrthogonal) {
-    stats.positional_saving = MeasuredPositionalSaving(stats.ortho_lattice_samples, stats.ortho_per_hogel_samples);
+    stats.positional_saving =
+        MeasuredPositionalSaving(stats.ortho_lattice_samples, stats.ortho_per_hogel_samples);
     stats.positional_saving_predicted = PredictedPositionalSaving(WindowDirections(printer));
     char buf[256];
     std::snprintf(buf, sizeof buf,
@@ -533,7 +553,8 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   stats.pyramid_bytes = writer.PyramidBytesOnDisk();
   stats.pyramid_thread_s = writer.PyramidSeconds();
   stats.edge_pixels = t.edge_pixels;
-  if (job.method.adaptive.Enabled()) SetAdaptiveStats(t.adaptive, size_t(job.method.adaptive.max_level) + 1, &stats);
+  if (job.method.adaptive.Enabled())
+    SetAdaptiveStats(t.adaptive, size_t(job.method.adaptive.max_level) + 1, &stats);
   stats.peak_rss_bytes = PeakRssBytes();
   stats.total_wall_s = total.Seconds();
   if (follower) {  // rank 0 writes the manifest and the stats of all ranks
@@ -551,8 +572,9 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   if (!shard) {
     std::optional<std::string> journal_text = dir.Read(kJournalName, MaxManifestBytes(bounds));
     if (!journal_text) throw RuntimeError(dir.Display(kJournalName) + ": the journal disappeared");
-    dir.WriteAtomically(kManifestName,
-                        ManifestText(info, ParseJournal(*journal_text, dir.Display(kJournalName), hash, bounds)));
+    dir.WriteAtomically(
+        kManifestName,
+        ManifestText(info, ParseJournal(*journal_text, dir.Display(kJournalName), hash, bounds)));
     dir.RemoveFile(kJournalName);
     RemoveShardLists(dir);  // a resumed whole run took in what they listed
   }
@@ -569,8 +591,8 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
                       stats_json.dump(1) + "\n");
   Log(o, Summary(stats, job.output.dir));
   if (shard) {
-    Log(o, "shard " + shard_name + " is complete; once every shard is, `hogel merge " + job.output.dir +
-               "` writes the manifest");
+    Log(o, "shard " + shard_name + " is complete; once every shard is, `hogel merge " +
+               job.output.dir + "` writes the manifest");
   }
   return stats;
 }

@@ -45,17 +45,17 @@ struct JobPlan {
   struct Dpp {
     int frequency = -1;
     int64_t directions = 0, inside_window = 0, margin = 0;
-    double max_sample_sr = 0;        // the set's largest sample solid angle
-    int64_t n2 = 0;                  // the 2PP window it is compared with (M x N)
-    double ratio = 0;                // directions / n2
-    double predicted_seed = 0;       // Table 6.1 with the seed's 2 fov sin(fov/2)
-    double predicted_exact = 0;      // Table 6.1 with the exact planar-window solid angle
-    double table_seconds = 0;        // to build the resampling table, or to read it
-    bool table_cached = false;       // read from the output folder's cache (jobs/table_cache.h)
-    std::string table_file;          // where a run keeps it, relative to the output folder
+    double max_sample_sr = 0;    // the set's largest sample solid angle
+    int64_t n2 = 0;              // the 2PP window it is compared with (M x N)
+    double ratio = 0;            // directions / n2
+    double predicted_seed = 0;   // Table 6.1 with the seed's 2 fov sin(fov/2)
+    double predicted_exact = 0;  // Table 6.1 with the exact planar-window solid angle
+    double table_seconds = 0;    // to build the resampling table, or to read it
+    bool table_cached = false;   // read from the output folder's cache (jobs/table_cache.h)
+    std::string table_file;      // where a run keeps it, relative to the output folder
     std::vector<std::string> table_warnings;  // cache files found unusable
-    int64_t adaptive_coarse = 0;     // adaptive: the coarse level's triangles, the fewest samples
-                                     // a hogel traces (directions: the most, at the finest level)
+    int64_t adaptive_coarse = 0;  // adaptive: the coarse level's triangles, the fewest samples
+                                  // a hogel traces (directions: the most, at the finest level)
   };
   std::optional<Dpp> dpp;
   // orthogonal planes, when planned in detail: lattice samples against per-hogel samples.
@@ -71,10 +71,10 @@ struct JobPlan {
   int64_t printer_pixels = 0;
   int64_t bytes_uncompressed = 0;
   int64_t files = 0;
-  int64_t depth_bytes_uncompressed = 0;  // output.depth: the depth files' pixels
-  std::vector<int> pyramid_factors;      // output.preview_pyramid: the levels (formats/pyramid.h)
+  int64_t depth_bytes_uncompressed = 0;    // output.depth: the depth files' pixels
+  std::vector<int> pyramid_factors;        // output.preview_pyramid: the levels (formats/pyramid.h)
   int64_t pyramid_bytes_uncompressed = 0;  // their 8-bit RGB pixels
-  int64_t working_memory_bytes = 0;  // estimate of the render's peak working set
+  int64_t working_memory_bytes = 0;        // estimate of the render's peak working set
 };
 
 // `detailed` also builds DPP tables to count the selected directions exactly (a second or two).
@@ -90,14 +90,14 @@ std::string ResourceProblem(const Job& job, const JobPlan& plan);
 // into a temporary folder that is removed afterwards, then scaled to the grid.
 struct JobEstimate {
   int64_t sample_hogels = 0;
-  double fixed_s = 0;          // per process: scene load, BVH, tables (paid once per node)
-  double per_hogel_s = 0;      // render wall per hogel on this machine, all threads
+  double fixed_s = 0;           // per process: scene load, BVH, tables (paid once per node)
+  double per_hogel_s = 0;       // render wall per hogel on this machine, all threads
   int64_t bytes_per_hogel = 0;  // on disk: printer, depth, light-field and pyramid files
   int64_t output_bytes = 0;     // for the job's hogels
   int64_t free_bytes = -1;      // where the output folder is (-1 when unknown)
   struct Nodes {
     int nodes = 1;
-    double wall_s = 0;          // fixed + hogels x per hogel / nodes
+    double wall_s = 0;  // fixed + hogels x per hogel / nodes
   };
   std::vector<Nodes> walls;
 };

@@ -17,16 +17,20 @@ namespace hogel {
 
 double SimplifyBoundMm(const PrinterProfile& printer, const Bounds& box, double detail) {
   const double deg = M_PI / 180.0;
-  const double spacing = std::min(2 * std::tan(0.5 * printer.fov_x_deg * deg) / printer.slm_width_px,
-                                  2 * std::tan(0.5 * printer.fov_y_deg * deg) / printer.slm_height_px);
-  const double depth = box.lo.z <= 0 && box.hi.z >= 0 ? 0.0 : std::min(std::abs(box.lo.z), std::abs(box.hi.z));
+  const double spacing =
+      std::min(2 * std::tan(0.5 * printer.fov_x_deg * deg) / printer.slm_width_px,
+               2 * std::tan(0.5 * printer.fov_y_deg * deg) / printer.slm_height_px);
+  const double depth =
+      box.lo.z <= 0 && box.hi.z >= 0 ? 0.0 : std::min(std::abs(box.lo.z), std::abs(box.hi.z));
   return detail * std::max(0.5 * printer.hogel_pitch_mm, spacing * depth);
 }
 
 std::string FormatSimplify(const SimplifySummary& s, int64_t triangles_after) {
   char bound[64];
-  if (s.bound_min_mm == s.bound_max_mm) std::snprintf(bound, sizeof bound, "%.3g", s.bound_min_mm);
-  else std::snprintf(bound, sizeof bound, "%.3g-%.3g", s.bound_min_mm, s.bound_max_mm);
+  if (s.bound_min_mm == s.bound_max_mm)
+    std::snprintf(bound, sizeof bound, "%.3g", s.bound_min_mm);
+  else
+    std::snprintf(bound, sizeof bound, "%.3g-%.3g", s.bound_min_mm, s.bound_max_mm);
   char line[200];
   std::snprintf(line, sizeof line, "%lld -> %lld triangles (bound %s mm, reached %.3g mm, %.2f s)",
                 (long long)s.triangles_before, (long long)triangles_after, bound, s.error_max_mm,
@@ -90,7 +94,8 @@ SceneDesc BuildScene(const Job& job, bool simplify) {
     TransformScene(m, &scene);
   }
   for (const LightSpec& l : job.lights) {
-    scene.lights.push_back({glm::vec3(glm::normalize(l.direction)), glm::vec3(l.color), float(l.intensity)});
+    scene.lights.push_back(
+        {glm::vec3(glm::normalize(l.direction)), glm::vec3(l.color), float(l.intensity)});
   }
   scene.background = glm::vec3(spec.background);
   scene.ambient = float(spec.ambient);

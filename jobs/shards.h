@@ -32,10 +32,18 @@ struct ShardName {
 };
 inline constexpr std::string_view kShardJournal = ".journal", kShardStats = ".stats.json",
                                   kShardLock = ".lock", kShardJob = ".job.toml";
-inline std::string ShardJournal(const std::string& name) { return name + std::string(kShardJournal); }
-inline std::string ShardStats(const std::string& name) { return name + std::string(kShardStats); }
-inline std::string ShardLock(const std::string& name) { return name + std::string(kShardLock); }
-inline std::string ShardJob(const std::string& name) { return name + std::string(kShardJob); }
+inline std::string ShardJournal(const std::string& name) {
+  return name + std::string(kShardJournal);
+}
+inline std::string ShardStats(const std::string& name) {
+  return name + std::string(kShardStats);
+}
+inline std::string ShardLock(const std::string& name) {
+  return name + std::string(kShardLock);
+}
+inline std::string ShardJob(const std::string& name) {
+  return name + std::string(kShardJob);
+}
 // The names NAME of the regular files NAME + `suffix` in `shards` (the shards/ folder), sorted.
 std::vector<std::string> ShardsWith(const OutputDir& shards, std::string_view suffix);
 

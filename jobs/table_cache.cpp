@@ -35,7 +35,8 @@ std::string_view FolderTableCache::Payload(std::string_view file, const std::str
   r.CheckMagic(kCacheMagic, "table cache", kCacheFileVersion);
   const uint32_t key_bytes = r.Get<uint32_t>("the key size");
   const uint64_t payload = r.Get<uint64_t>("the table size");
-  if (key_bytes > kMaxKeyBytes) r.Fail("a key of " + std::to_string(key_bytes) + " bytes is impossible");
+  if (key_bytes > kMaxKeyBytes)
+    r.Fail("a key of " + std::to_string(key_bytes) + " bytes is impossible");
   r.CheckPayloadAndChecksum(uint64_t(key_bytes) + payload);
   const std::string_view kept_for = r.GetView(key_bytes, "the key");
   if (kept_for != key) {
@@ -68,13 +69,16 @@ std::optional<CachedBytes> FolderTableCache::Find(const std::string& kind, const
   return cached;
 }
 
-void FolderTableCache::Reject(const std::string& kind, const std::string& key, const std::string& why) {
+void FolderTableCache::Reject(const std::string& kind, const std::string& key,
+                              const std::string& why) {
   const std::string rel = RelativePath(kind, key);
   std::erase(read_, rel);
-  warnings_.push_back(rel + ": not a usable table: " + why + "; the " + kind + " table is built instead");
+  warnings_.push_back(rel + ": not a usable table: " + why + "; the " + kind +
+                      " table is built instead");
 }
 
-void FolderTableCache::Keep(const std::string& kind, const std::string& key, LargeVector<char> bytes) {
+void FolderTableCache::Keep(const std::string& kind, const std::string& key,
+                            LargeVector<char> bytes) {
   if (int64_t(bytes.size()) > kMaxCacheBytes - 8192) return;  // too large to keep: built every run
   pending_.push_back({RelativePath(kind, key), key, std::move(bytes)});
 }

@@ -48,7 +48,8 @@ class FolderTableCache : public TableCache {
   // Payload returns the payload of a file read back when it is intact and was kept under exactly
   // `key`; else throws InputError(path, why).
   static std::string FileHeader(const std::string& key, uint64_t payload_bytes);
-  static std::string_view Payload(std::string_view file, const std::string& path, const std::string& key);
+  static std::string_view Payload(std::string_view file, const std::string& path,
+                                  const std::string& key);
 
  private:
   struct Pending {

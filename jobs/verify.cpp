@@ -13,8 +13,10 @@ namespace {
 
 std::string Hogels(const ManifestEntry& e) {
   if (e.kind == FileKind::kDirectionTable) return "the direction table";
-  if (e.col1 == e.col0 + 1) return "hogel (" + std::to_string(e.col0) + ", " + std::to_string(e.row) + ")";
-  return "hogels " + std::to_string(e.col0) + "-" + std::to_string(e.col1 - 1) + " of row " + std::to_string(e.row);
+  if (e.col1 == e.col0 + 1)
+    return "hogel (" + std::to_string(e.col0) + ", " + std::to_string(e.row) + ")";
+  return "hogels " + std::to_string(e.col0) + "-" + std::to_string(e.col1 - 1) + " of row " +
+         std::to_string(e.row);
 }
 
 }  // namespace
@@ -23,7 +25,10 @@ VerifyResult VerifyOutput(const std::string& path, bool show_progress, Progress*
   const OutputDir dir = OutputDir::Open(path, /*create=*/false);
   const std::string where = dir.Display(kManifestName);
   const std::optional<std::string> text = dir.Read(kManifestName, MaxManifestBytes(kAnyGrid));
-  if (!text) throw InputError(where, "missing: nothing to verify (a folder rendered in shards needs `hogel merge` first)");
+  if (!text)
+    throw InputError(
+        where,
+        "missing: nothing to verify (a folder rendered in shards needs `hogel merge` first)");
   GridBounds bounds;
   try {
     const nlohmann::json j = nlohmann::json::parse(*text);
@@ -57,16 +62,19 @@ VerifyResult VerifyOutput(const std::string& path, bool show_progress, Progress*
           read[i] = info->bytes;
           if (info->bytes != e.bytes || HashHex(info->xxh3) != e.xxh3) {
             kind[i] = 2;
-            problem[i] = "corrupt  " + dir.Display(e.path) + " (" + Hogels(e) + "): " +
-                         std::to_string(info->bytes) + " bytes, XXH3 " + HashHex(info->xxh3) +
-                         "; the manifest says " + std::to_string(e.bytes) + " bytes, XXH3 " + e.xxh3;
+            problem[i] = "corrupt  " + dir.Display(e.path) + " (" + Hogels(e) +
+                         "): " + std::to_string(info->bytes) + " bytes, XXH3 " +
+                         HashHex(info->xxh3) + "; the manifest says " + std::to_string(e.bytes) +
+                         " bytes, XXH3 " + e.xxh3;
           }
         }
         progress->Advance();
       }
     });
   }
-  if (progress->Cancelled()) throw RuntimeError("interrupted: " + std::to_string(progress->Done()) + " of " + std::to_string(r.files) + " files checked");
+  if (progress->Cancelled())
+    throw RuntimeError("interrupted: " + std::to_string(progress->Done()) + " of " +
+                       std::to_string(r.files) + " files checked");
   for (size_t i = 0; i < entries.size(); ++i) {
     r.bytes += read[i];
     r.missing += kind[i] == 1;
@@ -85,7 +93,8 @@ VerifyResult VerifyOutput(const std::string& path, bool show_progress, Progress*
   }
   if (r.uncovered > 0) {
     r.problems.push_back("no file  " + std::to_string(r.uncovered) + " hogels, the first (" +
-                         std::to_string(first % bounds.nx) + ", " + std::to_string(first / bounds.nx) +
+                         std::to_string(first % bounds.nx) + ", " +
+                         std::to_string(first / bounds.nx) +
                          "): no printer file holds them (a partial merge)");
   }
   return r;

@@ -12,9 +12,9 @@
 namespace hogel {
 
 struct VerifyResult {
-  int64_t files = 0, bytes = 0;   // listed, and the bytes read
+  int64_t files = 0, bytes = 0;  // listed, and the bytes read
   int64_t missing = 0, corrupt = 0;
-  int64_t uncovered = 0;          // hogels of the grid no printer file holds (a partial merge)
+  int64_t uncovered = 0;              // hogels of the grid no printer file holds (a partial merge)
   std::vector<std::string> problems;  // one line each, in the manifest's order
 };
 // Throws InputError / RuntimeError when there is no readable manifest.

@@ -55,7 +55,8 @@ AdaptiveSampler::AdaptiveSampler(const DirectionSet& set, const std::vector<int6
                                 std::to_string(set.Levels()) + " below its grid");
   }
   if (selected.empty() || selected.size() >= (size_t(1) << 31)) {
-    throw std::invalid_argument("adaptive DPP: " + std::to_string(selected.size()) + " samples selected");
+    throw std::invalid_argument("adaptive DPP: " + std::to_string(selected.size()) +
+                                " samples selected");
   }
   for (int j = 0; j <= steps_; ++j) {
     Level& L = levels_[size_t(j)];
@@ -81,8 +82,10 @@ AdaptiveSampler::AdaptiveSampler(const DirectionSet& set, const std::vector<int6
     L.directions.resize(L.triangles.size() * size_t(n2_));
     ParallelFor(L.triangles.size(), 256, [&](size_t begin, size_t end, int) {
       for (size_t i = begin; i < end; ++i) {
-        const std::vector<glm::dvec3> pencil = PencilDirections(set, L.triangles[i], supersample, level);
-        for (size_t k = 0; k < pencil.size(); ++k) L.directions[i * size_t(n2_) + k] = glm::vec3(pencil[k]);
+        const std::vector<glm::dvec3> pencil =
+            PencilDirections(set, L.triangles[i], supersample, level);
+        for (size_t k = 0; k < pencil.size(); ++k)
+          L.directions[i * size_t(n2_) + k] = glm::vec3(pencil[k]);
       }
     });
   }
@@ -92,7 +95,8 @@ AdaptiveSampler::AdaptiveSampler(const DirectionSet& set, const std::vector<int6
   // by their bits.
   struct Bits {
     size_t operator()(const std::array<uint64_t, 3>& k) const {
-      return size_t((k[0] * 0x9E3779B97F4A7C15ull) ^ (k[1] * 0xC2B2AE3D27D4EB4Full) ^ (k[2] * 0x165667B19E3779F9ull));
+      return size_t((k[0] * 0x9E3779B97F4A7C15ull) ^ (k[1] * 0xC2B2AE3D27D4EB4Full) ^
+                    (k[2] * 0x165667B19E3779F9ull));
     }
   };
   for (int j = 0; j < steps_; ++j) {
@@ -115,7 +119,8 @@ AdaptiveSampler::AdaptiveSampler(const DirectionSet& set, const std::vector<int6
     for (uint32_t i = 0; i < uint32_t(count); ++i) {
       ring.clear();
       for (const auto& key : corners[i])
-        for (uint32_t k : around[key]) if (k != i) ring.push_back(k);
+        for (uint32_t k : around[key])
+          if (k != i) ring.push_back(k);
       std::sort(ring.begin(), ring.end());
       ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
       L.ring.insert(L.ring.end(), ring.begin(), ring.end());
@@ -155,7 +160,8 @@ void AdaptiveSampler::TraceActive(const RayScene& scene, const glm::dvec3& p, in
   }
 }
 
-bool AdaptiveSampler::Differs(const Scratch& s, int step, uint32_t a, uint32_t b, bool depth) const {
+bool AdaptiveSampler::Differs(const Scratch& s, int step, uint32_t a, uint32_t b,
+                              bool depth) const {
   const float* rgb = s.rgb[size_t(step)].data();
   for (int c = 0; c < 3; ++c) {
     if (!(std::abs(double(rgb[a * 3 + c]) - double(rgb[b * 3 + c])) < tolerance_)) return true;
@@ -166,10 +172,12 @@ bool AdaptiveSampler::Differs(const Scratch& s, int step, uint32_t a, uint32_t b
   return !(std::abs(double(da) - double(db)) < tolerance_ * depth_scale_);
 }
 
-void AdaptiveSampler::EmitLeaves(const Scratch& s, int step, uint32_t i, SampleLeaves* leaves) const {
+void AdaptiveSampler::EmitLeaves(const Scratch& s, int step, uint32_t i,
+                                 SampleLeaves* leaves) const {
   const Level& L = levels_[size_t(step)];
   if (step < steps_ && s.split[size_t(step)][i]) {
-    for (uint32_t c = L.child_begin[i]; c < L.child_begin[i + 1]; ++c) EmitLeaves(s, step + 1, c, leaves);
+    for (uint32_t c = L.child_begin[i]; c < L.child_begin[i + 1]; ++c)
+      EmitLeaves(s, step + 1, c, leaves);
     return;
   }
   leaves->starts.push_back(L.first[i]);
@@ -180,7 +188,8 @@ void AdaptiveSampler::EmitLeaves(const Scratch& s, int step, uint32_t i, SampleL
 
 void AdaptiveSampler::Trace(const RayScene& scene, const glm::dvec3& p, Scratch* s,
                             std::vector<float>* samples, std::vector<float>* depth,
-                            SampleLeaves* leaves, TraceCounters* trace, AdaptiveCounts* counts) const {
+                            SampleLeaves* leaves, TraceCounters* trace,
+                            AdaptiveCounts* counts) const {
   const size_t steps = size_t(steps_) + 1;
   s->rgb.resize(steps);
   s->depth.resize(steps);

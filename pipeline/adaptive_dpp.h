@@ -46,7 +46,9 @@ struct AdaptiveOptions {
   int min_level = -1;  // -1: max(0, max_level - kDefaultSteps)
   double tolerance = 0;
   bool Enabled() const { return max_level >= 0; }
-  int CoarseLevel() const { return min_level >= 0 ? min_level : std::max(0, max_level - kDefaultSteps); }
+  int CoarseLevel() const {
+    return min_level >= 0 ? min_level : std::max(0, max_level - kDefaultSteps);
+  }
   bool operator==(const AdaptiveOptions&) const = default;
 };
 
@@ -97,13 +99,13 @@ class AdaptiveSampler {
   int LevelOf(int step) const { return first_level_ + step; }
 
   struct Level {
-    std::vector<int64_t> triangles;           // increasing
-    std::vector<uint32_t> first;              // first selected sample covered; + end sentinel
-    std::vector<uint32_t> child_begin;        // into the next level; + end sentinel
-    std::vector<uint32_t> parent;             // into the previous level
-    std::vector<uint32_t> ring_offsets;       // above the leaves: triangle i's neighbours are
-    std::vector<uint32_t> ring;               // ring[ring_offsets[i] .. ring_offsets[i+1])
-    std::vector<glm::vec3> directions;        // n^2 per triangle
+    std::vector<int64_t> triangles;      // increasing
+    std::vector<uint32_t> first;         // first selected sample covered; + end sentinel
+    std::vector<uint32_t> child_begin;   // into the next level; + end sentinel
+    std::vector<uint32_t> parent;        // into the previous level
+    std::vector<uint32_t> ring_offsets;  // above the leaves: triangle i's neighbours are
+    std::vector<uint32_t> ring;          // ring[ring_offsets[i] .. ring_offsets[i+1])
+    std::vector<glm::vec3> directions;   // n^2 per triangle
   };
   void TraceActive(const RayScene& scene, const glm::dvec3& p, int step, Scratch* s, bool depth,
                    TraceCounters* trace) const;

@@ -57,7 +57,8 @@ AutoResolution ChooseResolution(const RayScene& scene, const AutoResolutionInput
   r.prepass_window_x = coarse.width;
   r.prepass_window_y = coarse.height;
   const WindowTracer tracer(scene, coarse, 1);
-  const int cols = std::min(kPrepassHogelsPerAxis, in.grid.nx), rows = std::min(kPrepassHogelsPerAxis, in.grid.ny);
+  const int cols = std::min(kPrepassHogelsPerAxis, in.grid.nx),
+            rows = std::min(kPrepassHogelsPerAxis, in.grid.ny);
   ImageF color, depth;
   TraceCounters counters;
   double lo = 0, hi = 0;
@@ -79,42 +80,47 @@ AutoResolution ChooseResolution(const RayScene& scene, const AutoResolutionInput
   r.prepass_lines = counters.traced + counters.culled;
   r.seen_z_min = lo;
   r.seen_z_max = hi;
-  const double depth_mm = r.prepass_hits > 0
-                              ? std::max(std::abs(lo), std::abs(hi))
-                              : box.Empty() ? 0.0 : std::max(std::abs(box.lo.z), std::abs(box.hi.z));
+  const double depth_mm = r.prepass_hits > 0 ? std::max(std::abs(lo), std::abs(hi))
+                          : box.Empty()      ? 0.0
+                                             : std::max(std::abs(box.lo.z), std::abs(box.hi.z));
   WindowForDepth(depth_mm, in, &r);
   return r;
 }
 
 std::vector<std::string> AutoResolution::Explain(const AutoResolutionInput& in) const {
   std::vector<std::string> lines;
-  lines.push_back(Printf("depth: the scene's box spans z = %.2f .. %.2f mm; ", box_z_min, box_z_max) +
-                  (prepass_hits > 0
-                       ? Printf("a pre-pass of %.0f hogels x %.0f lines met surfaces at z = %.2f .. %.2f mm",
-                                prepass_hogels, double(prepass_window_x) * prepass_window_y, seen_z_min,
-                                seen_z_max)
-                       : Printf("a pre-pass of %.0f hogels x %.0f lines met nothing: the box decides",
-                                prepass_hogels, double(prepass_window_x) * prepass_window_y)) +
-                  Printf("; |z|max = %.2f mm", depth_mm));
+  lines.push_back(
+      Printf("depth: the scene's box spans z = %.2f .. %.2f mm; ", box_z_min, box_z_max) +
+      (prepass_hits > 0
+           ? Printf("a pre-pass of %.0f hogels x %.0f lines met surfaces at z = %.2f .. %.2f mm",
+                    prepass_hogels, double(prepass_window_x) * prepass_window_y, seen_z_min,
+                    seen_z_max)
+           : Printf("a pre-pass of %.0f hogels x %.0f lines met nothing: the box decides",
+                    prepass_hogels, double(prepass_window_x) * prepass_window_y)) +
+      Printf("; |z|max = %.2f mm", depth_mm));
   if (std::isfinite(spacing_rad)) {
-    lines.push_back(Printf("spacing: pitch / (detail x |z|max) = %.3f / (%.2f x %.2f) = %.5f rad", in.grid.pitch_mm,
-                           in.detail, depth_mm, spacing_rad) +
-                    Printf(" (%.4f deg): it misplaces a point by at most |z|max x spacing / 2 = %.3f mm, "
-                           "1/detail of the %.3f mm the hogel grid already does",
-                           spacing_rad * 180 / M_PI, depth_mm * spacing_rad / 2, in.grid.pitch_mm / 2));
+    lines.push_back(
+        Printf("spacing: pitch / (detail x |z|max) = %.3f / (%.2f x %.2f) = %.5f rad",
+               in.grid.pitch_mm, in.detail, depth_mm, spacing_rad) +
+        Printf(" (%.4f deg): it misplaces a point by at most |z|max x spacing / 2 = %.3f mm, "
+               "1/detail of the %.3f mm the hogel grid already does",
+               spacing_rad * 180 / M_PI, depth_mm * spacing_rad / 2, in.grid.pitch_mm / 2));
   } else {
     lines.push_back("spacing: everything lies on the plate, so no angular spacing misplaces it");
   }
-  lines.push_back(Printf("window: %.0f x %.0f", window_x, window_y) +
-                  (clamped_to_printer ? " (the printer's own: it cannot show finer)"
-                   : clamped_to_min   ? " (the minimum window)"
-                                      : "") +
-                  Printf(", %.4f of the printer's %.0f x %.0f pixels", double(window_x) * window_y /
-                         (double(in.printer.width) * in.printer.height), in.printer.width, in.printer.height));
+  lines.push_back(
+      Printf("window: %.0f x %.0f", window_x, window_y) +
+      (clamped_to_printer ? " (the printer's own: it cannot show finer)"
+       : clamped_to_min   ? " (the minimum window)"
+                          : "") +
+      Printf(", %.4f of the printer's %.0f x %.0f pixels",
+             double(window_x) * window_y / (double(in.printer.width) * in.printer.height),
+             in.printer.width, in.printer.height));
   if (dpp_frequency > 0) {
     lines.push_back(Printf("dpp frequency: %.0f, the seed's match to that window", dpp_frequency));
   } else {
-    lines.push_back(Printf("dpp frequency: none up to %.0f is as fine as that window", DirectionSet::kMaxFrequency));
+    lines.push_back(Printf("dpp frequency: none up to %.0f is as fine as that window",
+                           DirectionSet::kMaxFrequency));
   }
   return lines;
 }

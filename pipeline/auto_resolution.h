@@ -41,7 +41,7 @@ struct AutoResolutionInput {
 };
 
 struct AutoResolution {
-  double box_z_min = 0, box_z_max = 0;    // the scene's bounding box, mm from the plate
+  double box_z_min = 0, box_z_max = 0;  // the scene's bounding box, mm from the plate
   int prepass_hogels = 0;
   int prepass_window_x = 0, prepass_window_y = 0;
   int64_t prepass_lines = 0, prepass_hits = 0;
@@ -50,8 +50,9 @@ struct AutoResolution {
   double spacing_rad = 0;                 // dt before clamping (infinite when depth_mm is 0)
   int window_x = 0, window_y = 0;         // the chosen 2PP window
   bool clamped_to_min = false, clamped_to_printer = false;
-  int dpp_frequency = -1;                 // MatchFrequency(window)
-  // One line each: the depth range, the spacing, the window, the DPP frequency, against the printer.
+  int dpp_frequency = -1;  // MatchFrequency(window)
+  // One line each: the depth range, the spacing, the window, the DPP frequency, against the
+  // printer.
   std::vector<std::string> Explain(const AutoResolutionInput& in) const;
 };
 

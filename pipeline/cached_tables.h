@@ -38,7 +38,9 @@ enum class TableSource { kNone, kBuilt, kCache };
 template <>
 struct EnumNames<TableSource> {
   static constexpr std::array<std::pair<TableSource, std::string_view>, 3> kNames{
-      {{TableSource::kNone, "none"}, {TableSource::kBuilt, "built"}, {TableSource::kCache, "cache"}}};
+      {{TableSource::kNone, "none"},
+       {TableSource::kBuilt, "built"},
+       {TableSource::kCache, "cache"}}};
 };
 
 }  // namespace hogel

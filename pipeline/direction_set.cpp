@@ -14,7 +14,9 @@
 namespace hogel {
 namespace {
 
-glm::dvec3 Mid(const glm::dvec3& p, const glm::dvec3& q) { return glm::normalize(p + q); }
+glm::dvec3 Mid(const glm::dvec3& p, const glm::dvec3& q) {
+  return glm::normalize(p + q);
+}
 
 struct Tri {
   glm::dvec3 a, b, c;
@@ -23,10 +25,14 @@ struct Tri {
 Tri Child(const Tri& t, int k) {
   const glm::dvec3 ab = Mid(t.a, t.b), bc = Mid(t.b, t.c), ca = Mid(t.c, t.a);
   switch (k) {
-    case 0: return {t.a, ab, ca};
-    case 1: return {ab, t.b, bc};
-    case 2: return {ca, bc, t.c};
-    default: return {bc, ca, ab};
+    case 0:
+      return {t.a, ab, ca};
+    case 1:
+      return {ab, t.b, bc};
+    case 2:
+      return {ca, bc, t.c};
+    default:
+      return {bc, ca, ab};
   }
 }
 
@@ -58,7 +64,8 @@ const std::array<BaseEdges, 20>& BaseFaceEdges() {
     for (int f = 0; f < 20; ++f) {
       const Tri t = BaseTri(f);
       const glm::dvec3 c[3] = {t.a, t.b, t.c};
-      for (int e = 0; e < 3; ++e) out[size_t(f)].normal[e] = glm::normalize(glm::cross(c[e], c[(e + 1) % 3]));
+      for (int e = 0; e < 3; ++e)
+        out[size_t(f)].normal[e] = glm::normalize(glm::cross(c[e], c[(e + 1) % 3]));
       out[size_t(f)].height = std::asin(glm::dot(t.c, out[size_t(f)].normal[0]));
     }
     return out;
@@ -86,8 +93,12 @@ glm::dvec3 Slerp(const glm::dvec3& p, const glm::dvec3& q, double t) {
 
 // Grid vertex (i, j) of a face has weights i, j and l = b - i - j on the face's corners 0, 1, 2;
 // the vertices are stored row by row of i.
-size_t VertexIndex(int b, int i, int j) { return size_t(i) * (b + 1) - size_t(i) * (i - 1) / 2 + j; }
-size_t VerticesPerFace(int b) { return size_t(b + 1) * (b + 2) / 2; }
+size_t VertexIndex(int b, int i, int j) {
+  return size_t(i) * (b + 1) - size_t(i) * (i - 1) / 2 + j;
+}
+size_t VerticesPerFace(int b) {
+  return size_t(b + 1) * (b + 2) / 2;
+}
 
 // The b x b grid vertices of base face f (see the header).
 std::vector<glm::dvec3> FaceGrid(int f, int b) {
@@ -112,13 +123,20 @@ std::vector<glm::dvec3> FaceGrid(int f, int b) {
     for (int j = 0; i + j <= b; ++j) {
       const int l = b - i - j;
       glm::dvec3& p = out[VertexIndex(b, i, j)];
-      if (i == b) p = corner[0];
-      else if (j == b) p = corner[1];
-      else if (l == b) p = corner[2];
-      else if (l == 0) p = edge(0, 1, i, j);
-      else if (i == 0) p = edge(1, 2, j, l);
-      else if (j == 0) p = edge(2, 0, l, i);
-      else p = glm::normalize(from(0, 1, 2, i, j) + from(1, 2, 0, j, l) + from(2, 0, 1, l, i));
+      if (i == b)
+        p = corner[0];
+      else if (j == b)
+        p = corner[1];
+      else if (l == b)
+        p = corner[2];
+      else if (l == 0)
+        p = edge(0, 1, i, j);
+      else if (i == 0)
+        p = edge(1, 2, j, l);
+      else if (j == 0)
+        p = edge(2, 0, l, i);
+      else
+        p = glm::normalize(from(0, 1, 2, i, j) + from(1, 2, 0, j, l) + from(2, 0, 1, l, i));
     }
   }
   return out;
@@ -246,7 +264,8 @@ DirectionSet::DirectionSet(int frequency) : frequency_(frequency) {
     for (size_t g = begin; g < end; ++g) {
       glm::dvec3* s = &samples_[g * leaves];
       double* a = &solid_angles_[g * leaves];
-      const auto c = GridCorners(int(g / (size_t(b) * b)), GridTriangle(int64_t(g % (size_t(b) * b))));
+      const auto c =
+          GridCorners(int(g / (size_t(b) * b)), GridTriangle(int64_t(g % (size_t(b) * b))));
       Leaves({c[0], c[1], c[2]}, levels_, &s, &a);
     }
   });
@@ -286,7 +305,9 @@ double DirectionSet::FrequencyMaxSolidAngle(int frequency) {
   return v;
 }
 
-DirectionSet::GridTri DirectionSet::GridTriangle(int64_t s) const { return grid_order_[size_t(s)]; }
+DirectionSet::GridTri DirectionSet::GridTriangle(int64_t s) const {
+  return grid_order_[size_t(s)];
+}
 
 int64_t DirectionSet::GridIndex(int i, int j, bool up) const {
   return grid_rank_[(size_t(i) * grid_ + j) * 2 + (up ? 0 : 1)];
@@ -318,8 +339,9 @@ int64_t DirectionSet::LocateInFace(int face, const glm::dvec3& d) const {
   const BaseEdges& edges = BaseFaceEdges()[size_t(face)];
   // Corner 0's weight is its distance from the opposite edge (1 -> 2), and so on.
   auto weight = [&](int opposite_edge) {
-    return std::max(0.0, std::asin(std::clamp(glm::dot(d, edges.normal[opposite_edge]), -1.0, 1.0)) /
-                             edges.height);
+    return std::max(
+        0.0,
+        std::asin(std::clamp(glm::dot(d, edges.normal[opposite_edge]), -1.0, 1.0)) / edges.height);
   };
   const double wa = weight(1), wb = weight(2), wc = weight(0), sum = std::max(wa + wb + wc, 1e-300);
   const double fi = b * wa / sum, fj = b * wb / sum;
@@ -341,11 +363,15 @@ int64_t DirectionSet::LocateInFace(int face, const glm::dvec3& d) const {
     }
     if (across < 0) return GridIndex(i, j, up);
     if (up) {
-      if (across == 1) --i;
-      else if (across == 2) --j;
+      if (across == 1)
+        --i;
+      else if (across == 2)
+        --j;
     } else {
-      if (across == 0) ++i;
-      else if (across == 1) ++j;
+      if (across == 0)
+        ++i;
+      else if (across == 1)
+        ++j;
     }
     up = !up;
   }
@@ -356,7 +382,8 @@ int64_t DirectionSet::LocateInFace(int face, const glm::dvec3& d) const {
     const auto c = GridCorners(face, GridTriangle(s));
     double score = std::numeric_limits<double>::max();
     for (int e = 0; e < 3; ++e) {
-      score = std::min(score, glm::dot(d, glm::normalize(glm::cross(c[size_t(e)], c[size_t((e + 1) % 3)]))));
+      score = std::min(
+          score, glm::dot(d, glm::normalize(glm::cross(c[size_t(e)], c[size_t((e + 1) % 3)]))));
     }
     if (score > best_score) {
       best_score = score;

@@ -13,8 +13,8 @@
 //    sphere, k times (seed section 4.3.1). n = 2^L (b = 1) is exactly the seed's level L.
 //
 // One sample per triangle, at its normalised centroid. Why centroids and not vertices: a centroid
-// sample owns exactly its triangle (its pencil), so the solid angle of a sample is the exact area of
-// that triangle, "the largest solid angle of any DPP sample" (the seed's rule) is exact, and the
+// sample owns exactly its triangle (its pencil), so the solid angle of a sample is the exact area
+// of that triangle, "the largest solid angle of any DPP sample" (the seed's rule) is exact, and the
 // constant kernel is simply "the triangle that contains the direction". Vertex samples would own
 // irregular pentagonal/hexagonal cells instead.
 //
@@ -95,8 +95,8 @@ class DirectionSet {
 
   int frequency_, grid_ = 1, levels_ = 0;
   std::vector<glm::dvec3> grid_vertices_;  // per face, (b+1)(b+2)/2, by (i, j)
-  std::vector<GridTri> grid_order_;         // a face's grid triangles in index order
-  std::vector<int64_t> grid_rank_;          // and back: (i * b + j) * 2 + (up ? 0 : 1) -> index
+  std::vector<GridTri> grid_order_;        // a face's grid triangles in index order
+  std::vector<int64_t> grid_rank_;         // and back: (i * b + j) * 2 + (up ? 0 : 1) -> index
   std::vector<glm::dvec3> samples_;
   std::vector<double> solid_angles_;
   double max_solid_angle_ = 0, min_solid_angle_ = 0;

@@ -81,9 +81,7 @@ class Adjacency {
  private:
   struct VecKey {
     double x, y, z;
-    bool operator<(const VecKey& o) const {
-      return std::tie(x, y, z) < std::tie(o.x, o.y, o.z);
-    }
+    bool operator<(const VecKey& o) const { return std::tie(x, y, z) < std::tie(o.x, o.y, o.z); }
   };
   static VecKey Key(const glm::dvec3& w) { return {w.x, w.y, w.z}; }
 
@@ -273,7 +271,8 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kerne
   }
   double needed_deg = 0;
   for (int64_t t : needed) {
-    needed_deg = std::max(needed_deg, std::acos(std::clamp(set.Sample(t).z, -1.0, 1.0)) * 180 / M_PI);
+    needed_deg =
+        std::max(needed_deg, std::acos(std::clamp(set.Sample(t).z, -1.0, 1.0)) * 180 / M_PI);
   }
   if (selection == DppSelection::kWindow) {
     table.triangles = needed;
@@ -295,10 +294,12 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kerne
   }
   // Each selected triangle's place in the selection (the taps index samples by it).
   std::vector<uint32_t> index_of(size_t(set.Size()), 0);
-  for (size_t i = 0; i < table.triangles.size(); ++i) index_of[size_t(table.triangles[i])] = uint32_t(i);
+  for (size_t i = 0; i < table.triangles.size(); ++i)
+    index_of[size_t(table.triangles[i])] = uint32_t(i);
   for (int64_t t : table.triangles) {
     const glm::dvec3& s = set.Sample(t);
-    bool inside = s.z > 0 && std::abs(s.x / s.z) <= w.tan_half_x && std::abs(s.y / s.z) <= w.tan_half_y;
+    bool inside =
+        s.z > 0 && std::abs(s.x / s.z) <= w.tan_half_x && std::abs(s.y / s.z) <= w.tan_half_y;
     (inside ? table.inside_window : table.margin) += 1;
   }
   const uint32_t d = uint32_t(table.triangles.size());
@@ -364,13 +365,14 @@ LargeVector<char> EncodeDppTable(const DppTable& t) {
   return out;
 }
 
-DppTable DecodeDppTable(std::string_view bytes, const std::string& path, int frequency, size_t pixels,
-                        DppKernel kernel) {
+DppTable DecodeDppTable(std::string_view bytes, const std::string& path, int frequency,
+                        size_t pixels, DppKernel kernel) {
   BinaryReader r(path, bytes);
   DppTable t;
   t.frequency = int(r.Get<uint32_t>("the frequency"));
   if (t.frequency != frequency) {
-    r.Fail("holds frequency " + std::to_string(t.frequency) + ", expected " + std::to_string(frequency));
+    r.Fail("holds frequency " + std::to_string(t.frequency) + ", expected " +
+           std::to_string(frequency));
   }
   t.taps_per_pixel = int(r.Get<uint32_t>("the taps per pixel"));
   const int expected_taps = kernel == DppKernel::kConstant ? 1 : 3;
@@ -397,7 +399,8 @@ DppTable DecodeDppTable(std::string_view bytes, const std::string& path, int fre
     r.Fail("inside and margin counts do not add up to the " + std::to_string(d) + " samples");
   }
   if (r.Left() != d * 8 + offsets * 4 + members * 4 + taps * 8) {
-    r.Fail("size mismatch: the header announces " + std::to_string(d * 8 + offsets * 4 + members * 4 + taps * 8) +
+    r.Fail("size mismatch: the header announces " +
+           std::to_string(d * 8 + offsets * 4 + members * 4 + taps * 8) +
            " bytes of arrays, there are " + std::to_string(r.Left()));
   }
   r.GetArray(d, "the samples", &t.triangles);
@@ -406,14 +409,17 @@ DppTable DecodeDppTable(std::string_view bytes, const std::string& path, int fre
   r.GetArray(taps, "the taps", &t.taps);
   r.GetArray(taps, "the weights", &t.weights);
   for (size_t i = 0; i < t.triangles.size(); ++i) {
-    if (t.triangles[i] < 0 || uint64_t(t.triangles[i]) >= all || (i > 0 && t.triangles[i] <= t.triangles[i - 1])) {
+    if (t.triangles[i] < 0 || uint64_t(t.triangles[i]) >= all ||
+        (i > 0 && t.triangles[i] <= t.triangles[i - 1])) {
       r.Fail("sample " + std::to_string(i) + " (triangle " + std::to_string(t.triangles[i]) +
              ") is out of range or out of order");
     }
   }
-  if (t.ring_offsets[0] != 0 || t.ring_offsets.back() != members) r.Fail("ring offsets do not span the ring members");
+  if (t.ring_offsets[0] != 0 || t.ring_offsets.back() != members)
+    r.Fail("ring offsets do not span the ring members");
   for (size_t v = 1; v < t.ring_offsets.size(); ++v) {
-    if (t.ring_offsets[v] <= t.ring_offsets[v - 1]) r.Fail("vertex " + std::to_string(v - 1) + " has an empty ring");
+    if (t.ring_offsets[v] <= t.ring_offsets[v - 1])
+      r.Fail("vertex " + std::to_string(v - 1) + " has an empty ring");
   }
   for (uint32_t m : t.ring_members) {
     if (m >= d) r.Fail("a ring member (" + std::to_string(m) + ") is not a sample");
@@ -429,7 +435,8 @@ DppTable DecodeDppTable(std::string_view bytes, const std::string& path, int fre
       }
       sum += wk;
     }
-    if (std::abs(sum - 1) > 1e-4) r.Fail("pixel " + std::to_string(i) + "'s weights sum to " + std::to_string(sum));
+    if (std::abs(sum - 1) > 1e-4)
+      r.Fail("pixel " + std::to_string(i) + "'s weights sum to " + std::to_string(sum));
   }
   return t;
 }
@@ -438,7 +445,8 @@ DppTable FindOrBuildDppTable(const DirectionSet& set, const Window& printer, Dpp
                              DppSelection selection, double cone_half_angle_deg, TableCache* cache,
                              TableSource* source) {
   const char* kind = "dpp";
-  const std::string key = DppTableKey(set.Frequency(), printer, kernel, selection, cone_half_angle_deg);
+  const std::string key =
+      DppTableKey(set.Frequency(), printer, kernel, selection, cone_half_angle_deg);
   if (cache) {
     if (std::optional<CachedBytes> cached = cache->Find(kind, key)) {
       try {
@@ -522,14 +530,17 @@ int MatchLevel(const Window& window) {
   return -1;
 }
 
-std::vector<glm::dvec3> PencilDirections(const DirectionSet& set, int64_t triangle, int n, int level) {
+std::vector<glm::dvec3> PencilDirections(const DirectionSet& set, int64_t triangle, int n,
+                                         int level) {
   if (level < 0 || level == set.Levels()) {
     if (n <= 1) return {set.Sample(triangle)};
     level = set.Levels();
   }
   const auto c = set.Corners(triangle, level);
   if (n <= 1) return {glm::normalize(c[0] + c[1] + c[2])};
-  auto point = [&](double i, double j) { return c[0] + (c[1] - c[0]) * (i / n) + (c[2] - c[0]) * (j / n); };
+  auto point = [&](double i, double j) {
+    return c[0] + (c[1] - c[0]) * (i / n) + (c[2] - c[0]) * (j / n);
+  };
   std::vector<glm::dvec3> out;
   for (int i = 0; i < n; ++i)
     for (int j = 0; i + j < n; ++j) {

@@ -9,10 +9,10 @@
 //    along c_T-to-corner arcs into three parts, one per edge; the part at edge (u, v), shared with
 //    neighbour N, is split by the arc c_T-c_N into the triangles (c_T, c_N, u) and (c_T, c_N, v).
 //    The value at a vertex w is the mean of the samples of the 5 or 6 triangles around it. d gets
-//    gnomonic barycentric weights (l_T, l_N, l_w) in its triangle; l_w is shared equally by the ring
-//    of w. Weights are non-negative and sum to 1; along every arc between two such triangles both
-//    sides use the same two values, so the interpolant is continuous; at a centroid it reproduces
-//    that sample exactly.
+//    gnomonic barycentric weights (l_T, l_N, l_w) in its triangle; l_w is shared equally by the
+//    ring of w. Weights are non-negative and sum to 1; along every arc between two such triangles
+//    both sides use the same two values, so the interpolant is continuous; at a centroid it
+//    reproduces that sample exactly.
 //
 // The selection is the set of samples that the table references ("window": exactly what the kernel
 // needs) or every sample within a cone around +z ("cone"), which must contain the former.
@@ -39,7 +39,8 @@ enum class DppSelection { kWindow, kCone };
 template <>
 struct EnumNames<DppKernel> {
   static constexpr std::array<std::pair<DppKernel, std::string_view>, 3> kNames{
-      {{DppKernel::kConstant, "constant"}, {DppKernel::kLinear, "linear"},
+      {{DppKernel::kConstant, "constant"},
+       {DppKernel::kLinear, "linear"},
        {DppKernel::kDepth, "depth"}}};
 };
 template <>
@@ -50,8 +51,8 @@ struct EnumNames<DppSelection> {
 
 struct DppTable {
   int frequency = 1;               // of the direction set (pipeline/direction_set.h)
-  std::vector<int64_t> triangles;   // the selected samples' triangle indices, increasing (the
-                                    // hierarchical, space-filling order used for tracing)
+  std::vector<int64_t> triangles;  // the selected samples' triangle indices, increasing (the
+                                   // hierarchical, space-filling order used for tracing)
   // Vertex values (linear kernel): vertex v is the mean of samples
   // ring_members[ring_offsets[v] .. ring_offsets[v+1]) (indices into `triangles`).
   std::vector<uint32_t> ring_offsets{0};
@@ -59,11 +60,11 @@ struct DppTable {
   // Per printer pixel, taps_per_pixel (index, weight) pairs; an index < D is a sample, D + v is
   // vertex v. Weights are >= 0 and sum to 1 per pixel.
   int taps_per_pixel = 1;
-  LargeVector<uint32_t> taps;       // (large: on huge pages, common/large_alloc.h)
+  LargeVector<uint32_t> taps;  // (large: on huge pages, common/large_alloc.h)
   LargeVector<float> weights;
-  int64_t inside_window = 0;        // selected samples whose direction lies inside the window
-  int64_t margin = 0;               // selected samples outside it (needed by the kernel or cone)
-  double cone_half_angle_deg = 0;   // cone selections: the half-angle used
+  int64_t inside_window = 0;       // selected samples whose direction lies inside the window
+  int64_t margin = 0;              // selected samples outside it (needed by the kernel or cone)
+  double cone_half_angle_deg = 0;  // cone selections: the half-angle used
   double build_seconds = 0;
 
   int64_t Directions() const { return int64_t(triangles.size()); }
@@ -86,7 +87,8 @@ struct DppTable {
   // Gather in two steps, for callers that take the pixels a band at a time: PrepareGather fills
   // `vertices` from the samples, then GatherPixels writes pixels [first, first + count) to `out`.
   void PrepareGather(const float* samples, std::vector<float>* vertices) const;
-  void GatherPixels(const std::vector<float>& vertices, size_t first, size_t count, float* out) const;
+  void GatherPixels(const std::vector<float>& vertices, size_t first, size_t count,
+                    float* out) const;
 };
 
 // Builds the table for the printer window. `cone_half_angle_deg` is used for cone selections;
@@ -100,16 +102,16 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& printer, DppKernel
 // Bump kDppTableVersion whenever BuildDppTable can give another table for the same inputs, so that
 // tables kept by earlier builds are rebuilt rather than used (tests pin a table's checksum).
 inline constexpr int kDppTableVersion = 1;
-std::string DppTableKey(int frequency, const Window& printer, DppKernel kernel, DppSelection selection,
-                        double cone_half_angle_deg);
+std::string DppTableKey(int frequency, const Window& printer, DppKernel kernel,
+                        DppSelection selection, double cone_half_angle_deg);
 // The table as bytes (everything but build_seconds), and back. DecodeDppTable checks that the
 // bytes describe a usable table for `frequency`, `pixels` printer pixels and `kernel` — sizes,
 // increasing samples, indices in range, weights >= 0 summing to 1 per pixel — and throws
 // InputError(`path`, what is wrong) otherwise, so a table read from disk can never index out of
 // range.
 LargeVector<char> EncodeDppTable(const DppTable& table);
-DppTable DecodeDppTable(std::string_view bytes, const std::string& path, int frequency, size_t pixels,
-                        DppKernel kernel);
+DppTable DecodeDppTable(std::string_view bytes, const std::string& path, int frequency,
+                        size_t pixels, DppKernel kernel);
 // BuildDppTable through `cache` (may be null): the table it holds for this configuration when that
 // decodes, else built and offered to it (Keep). `source` says which; the table is the same.
 DppTable FindOrBuildDppTable(const DirectionSet& set, const Window& printer, DppKernel kernel,

@@ -5,19 +5,19 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <mutex>
 #include <cctype>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <new>
 
-#include <assimp/Importer.hpp>
-#include <assimp/version.h>
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/version.h>
+#include <assimp/Importer.hpp>
 
 #include "common/error.h"
 #include "common/text.h"
@@ -199,7 +199,8 @@ Material ReadMaterial(const aiMaterial* mat, TextureContext* ctx) {
 }
 
 const aiScene* Read(Assimp::Importer& importer, const std::string& path) {
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
+                              aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   // ValidateDataStructure first: some readers produce scenes whose later processing would crash
   // (dangling node or mesh references); validated, they are refused with a message.
   const unsigned steps = aiProcess_ValidateDataStructure | aiProcess_PreTransformVertices |
@@ -227,7 +228,8 @@ const aiScene* Read(Assimp::Importer& importer, const std::string& path) {
     std::string why = importer.GetErrorString();
     if (why.empty()) why = "std::bad_alloc";
     if (!said.empty()) why += " (the reader said: " + said + ")";
-    if (why.find("No meshes remaining") != std::string::npos || why.find("no meshes") != std::string::npos) {
+    if (why.find("No meshes remaining") != std::string::npos ||
+        why.find("no meshes") != std::string::npos) {
       throw InputError(path, "the mesh file contains no triangles (only points or lines)");
     }
     if (why.find("bad_alloc") != std::string::npos || why.find("memory") != std::string::npos) {

@@ -22,8 +22,8 @@ std::string Lower(std::string s) {
 // Bytes of a binary PLY scalar type; 0 for an unknown one.
 int PlyTypeBytes(const std::string& type) {
   static const std::pair<const char*, int> kTypes[] = {
-      {"char", 1},  {"uchar", 1},  {"int8", 1},   {"uint8", 1},   {"short", 2},  {"ushort", 2},
-      {"int16", 2}, {"uint16", 2}, {"int", 4},    {"uint", 4},    {"int32", 4},  {"uint32", 4},
+      {"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},  {"short", 2}, {"ushort", 2},
+      {"int16", 2}, {"uint16", 2},  {"int", 4},    {"uint", 4},   {"int32", 4}, {"uint32", 4},
       {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
   for (const auto& [name, bytes] : kTypes)
     if (type == name) return bytes;
@@ -62,8 +62,8 @@ void CheckPly(const std::string& path, const std::string& head, int64_t file_byt
       if (count.empty() || count.find_first_not_of("0123456789") != std::string::npos ||
           count.size() > 19) {
         throw InputError(path + ":" + std::to_string(number),
-                         "PLY element '" + ShortValue(e.name) + "' has count \"" + ShortValue(count) +
-                             "\"; expected a whole number");
+                         "PLY element '" + ShortValue(e.name) + "' has count \"" +
+                             ShortValue(count) + "\"; expected a whole number");
       }
       e.count = std::stoull(count);
       elements.push_back(e);
@@ -82,7 +82,8 @@ void CheckPly(const std::string& path, const std::string& head, int64_t file_byt
   }
   if (header_end == std::string::npos) {
     throw InputError(path, "PLY header has no end_header line in its first " +
-                               std::to_string(kHeaderBytes >> 10) + " KiB (truncated or not a PLY file)");
+                               std::to_string(kHeaderBytes >> 10) +
+                               " KiB (truncated or not a PLY file)");
   }
   const bool ascii = format == "ascii";
   if (!ascii && format != "binary_little_endian" && format != "binary_big_endian") {
@@ -107,8 +108,9 @@ void CheckPly(const std::string& path, const std::string& head, int64_t file_byt
     }
   }
   if (!faces) {
-    throw InputError(path, "the PLY file has no faces (a point cloud?); hogel renders triangle "
-                           "meshes");
+    throw InputError(path,
+                     "the PLY file has no faces (a point cloud?); hogel renders triangle "
+                     "meshes");
   }
 }
 
@@ -126,7 +128,8 @@ void CheckOff(const std::string& path, const std::string& head, int64_t file_byt
       continue;
     }
     if (token.find_first_not_of("0123456789") != std::string::npos || token.size() > 19) {
-      throw InputError(path, "OFF header count \"" + ShortValue(token) + "\" is not a whole number");
+      throw InputError(path,
+                       "OFF header count \"" + ShortValue(token) + "\" is not a whole number");
     }
     counts.push_back(std::stoull(token));
   }
@@ -136,8 +139,9 @@ void CheckOff(const std::string& path, const std::string& head, int64_t file_byt
   if (needed > (long double)file_bytes) {
     throw InputError(path, "OFF header declares " + std::to_string(counts[0]) + " vertices and " +
                                std::to_string(counts[1]) + " faces, which need at least " +
-                               std::to_string((unsigned long long)needed) + " bytes; the file has " +
-                               std::to_string(file_bytes) + " (corrupt or truncated)");
+                               std::to_string((unsigned long long)needed) +
+                               " bytes; the file has " + std::to_string(file_bytes) +
+                               " (corrupt or truncated)");
   }
 }
 
@@ -149,8 +153,8 @@ void PrecheckMeshFile(const std::string& path) {
   std::string head(size_t(std::min<int64_t>(bytes, int64_t(kHeaderBytes))), '\0');
   in.read(head.data(), std::streamsize(head.size()));
   head.resize(size_t(in.gcount()));
-  const std::string ext = Lower(path.substr(path.find_last_of('.') == std::string::npos ? path.size()
-                                                                                      : path.find_last_of('.')));
+  const std::string ext = Lower(path.substr(
+      path.find_last_of('.') == std::string::npos ? path.size() : path.find_last_of('.')));
   if (head.rfind("ply\n", 0) == 0 || head.rfind("ply\r\n", 0) == 0) {
     CheckPly(path, head, bytes);
   } else if (ext == ".off") {

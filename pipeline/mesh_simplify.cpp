@@ -20,10 +20,9 @@ SimplifyResult SimplifyMesh(double bound_mm, Mesh* mesh) {
   // meshoptimizer's error is its quadric measure, which fell 1.6-2.6x below the measured
   // Hausdorff distance on a sphere (tests/simplify_test.cpp); it gets kQuadricShare of the bound.
   // Target 0 triangles: collapse as far as the error bound allows.
-  const size_t count = meshopt_simplify(kept.data(), mesh->indices.data(), mesh->indices.size(),
-                                        positions, vertex_count, sizeof(glm::vec3), 0,
-                                        float(kQuadricShare * bound_mm / scale), 0,
-                                        &relative_error);
+  const size_t count = meshopt_simplify(
+      kept.data(), mesh->indices.data(), mesh->indices.size(), positions, vertex_count,
+      sizeof(glm::vec3), 0, float(kQuadricShare * bound_mm / scale), 0, &relative_error);
   if (count == 0) return r;  // nothing would be left: keep the mesh as it is
   kept.resize(count);
   // Keep only the vertices the kept triangles use, numbered in first-use order.

@@ -18,8 +18,8 @@
 #include "pipeline/auto_resolution.h"
 #include "pipeline/cached_tables.h"
 #include "pipeline/dpp_table.h"
-#include "pipeline/resample.h"
 #include "pipeline/ray_scene.h"
+#include "pipeline/resample.h"
 #include "pipeline/window_tracer.h"
 #include "printers/geometry.h"
 
@@ -48,30 +48,30 @@ struct EnumNames<OrthoReconstruction> {
 
 struct MethodOptions {
   MethodKind name = MethodKind::kTwoPlane;
-  int supersample = 1;               // directions per pixel axis (dpp: n x n per pencil)
-  int window_x = 320;                // 2pp: traced window size, columns
-  int window_y = 256;                // 2pp: rows
+  int supersample = 1;  // directions per pixel axis (dpp: n x n per pencil)
+  int window_x = 320;   // 2pp: traced window size, columns
+  int window_y = 256;   // 2pp: rows
   // 2pp window = "auto" / dpp level = "auto": window_x/y (2pp) or match_2pp (dpp) are chosen from
   // the scene's depth before rendering (pipeline/auto_resolution.h); until then they hold the
   // printer-relative defaults.
   bool auto_resolution = false;
-  double detail = kDefaultDetail;    // auto: twice the value samples twice as finely
+  double detail = kDefaultDetail;          // auto: twice the value samples twice as finely
   int min_window_x = 0, min_window_y = 0;  // auto: never coarser than this (0 = no bound)
-  Filter filter = Filter::kLanczos3;  // 2pp: resampling filter (depth: pipeline/resample.h)
-  int frequency = -1;                // dpp: geodesic frequency 1..512 (level L = 2^L), or -1 to
-                                     //      use match_2pp
-  int match_2pp_x = 320;             // dpp: the 2PP window whose largest pixel solid angle the
-  int match_2pp_y = 256;             //      set's largest sample must not exceed (seed's rule)
+  Filter filter = Filter::kLanczos3;       // 2pp: resampling filter (depth: pipeline/resample.h)
+  int frequency = -1;     // dpp: geodesic frequency 1..512 (level L = 2^L), or -1 to
+                          //      use match_2pp
+  int match_2pp_x = 320;  // dpp: the 2PP window whose largest pixel solid angle the
+  int match_2pp_y = 256;  //      set's largest sample must not exceed (seed's rule)
   DppSelection selection = DppSelection::kWindow;
-  double cone_half_angle_deg = 0;    // dpp cone: half-angle around +z, 0 = as narrow as possible
+  double cone_half_angle_deg = 0;  // dpp cone: half-angle around +z, 0 = as narrow as possible
   DppKernel kernel = DppKernel::kLinear;
-  bool keep_lightfield = false;      // dpp: also write the samples (formats/lightfield.h)
-  AdaptiveOptions adaptive;          // dpp: refine per hogel (pipeline/adaptive_dpp.h); sets the
-                                     //      frequency to 2^max_level
+  bool keep_lightfield = false;  // dpp: also write the samples (formats/lightfield.h)
+  AdaptiveOptions adaptive;      // dpp: refine per hogel (pipeline/adaptive_dpp.h); sets the
+                                 //      frequency to 2^max_level
   Planes planes = Planes::kPerHogel;
-  double ortho_spacing = 1.0;                 // orthogonal: sample spacing in hogel pitches
+  double ortho_spacing = 1.0;  // orthogonal: sample spacing in hogel pitches
   OrthoReconstruction ortho_reconstruction = OrthoReconstruction::kBilinear;  // orthogonal
-  int64_t memory_budget_mb = 1024;            // orthogonal: bound on the light-field tile buffer
+  int64_t memory_budget_mb = 1024;  // orthogonal: bound on the light-field tile buffer
   bool operator==(const MethodOptions&) const = default;
 };
 
@@ -95,7 +95,6 @@ class SampleSink {
                               const SampleLeaves* leaves) = 0;
 };
 
-
 // The samples 2pp traces beyond its window on every side: 1 for the depth filter (without it, a
 // silhouette between the outermost sample centres and the window's border, half a sample wide,
 // would be seen by no tap), else 0. A traced 2pp window is (M + 2m) x (N + 2m).
@@ -107,13 +106,13 @@ std::vector<glm::dvec3> WindowDirections(const Window& window);
 // Per-hogel work counters, summed by the render loop.
 // What a method reports about itself for stats.json.
 struct MethodReport {
-  int64_t lines_per_hogel = 0;  // lines per hogel before culling (samples x supersampling)
+  int64_t lines_per_hogel = 0;     // lines per hogel before culling (samples x supersampling)
   int traced_w = 0, traced_h = 0;  // traced window (direct, 2pp); dpp: D x 1
-  size_t table_bytes = 0;       // precomputed resampling tables
-  double table_seconds = 0;     // time to build them, or to read them from the cache
+  size_t table_bytes = 0;          // precomputed resampling tables
+  double table_seconds = 0;        // time to build them, or to read them from the cache
   TableSource table_source = TableSource::kNone;
   int dpp_frequency = -1;
-  int64_t directions = 0;       // dpp: D, the selected samples
+  int64_t directions = 0;  // dpp: D, the selected samples
   int64_t directions_inside_window = 0, directions_margin = 0;
   double cone_half_angle_deg = 0;
 };

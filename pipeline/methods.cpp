@@ -61,8 +61,8 @@ class DirectMethod : public Method {
 };
 
 // The depth filter and kernel: the printer pixels at depth edges traced on their own lines.
-void TraceEdges(const WindowTracer& printer, const glm::dvec3& p, const std::vector<uint32_t>& edges,
-                ImageF* out, ImageF* depth, HogelCounters* c) {
+void TraceEdges(const WindowTracer& printer, const glm::dvec3& p,
+                const std::vector<uint32_t>& edges, ImageF* out, ImageF* depth, HogelCounters* c) {
   if (edges.empty()) return;
   Stopwatch watch;
   printer.RenderPixels(p, edges, out, &c->trace, depth);
@@ -86,14 +86,14 @@ class TwoPlaneMethod : public Method {
       : tracer_(scene, TracedWindow(printer, o), o.supersample),
         printer_tracer_(scene, printer, o.supersample, /*max_table_lines=*/0),  // RenderPixels only
         table_watch_(),
-        resampler_(o.window_x + 2 * TwoPlaneMargin(o), o.window_y + 2 * TwoPlaneMargin(o), printer.width,
-                   printer.height, o.filter, TwoPlaneMargin(o)),
+        resampler_(o.window_x + 2 * TwoPlaneMargin(o), o.window_y + 2 * TwoPlaneMargin(o),
+                   printer.width, printer.height, o.filter, TwoPlaneMargin(o)),
         table_seconds_(table_watch_.Seconds()),
         corrected_(o.filter == Filter::kDepth),
         // The largest angle between two bilinear taps: the diagonal of the window's central pixel
         // (the widest; toward the borders, where pixels subtend less, the rule is more lenient).
-        span_(std::sqrt(2.0) * 2 * std::max(printer.tan_half_x / o.window_x,
-                                            printer.tan_half_y / o.window_y)),
+        span_(std::sqrt(2.0) * 2 *
+              std::max(printer.tan_half_x / o.window_x, printer.tan_half_y / o.window_y)),
         scratch_(MaxWorkerSlots()) {}
 
   void RenderHogel(HogelIndex, const glm::dvec3& p, ImageF* out, int slot, HogelCounters* c,
@@ -170,9 +170,12 @@ class TwoPlaneMethod : public Method {
 // dpp: trace the selected isotropic samples, gather them into the printer window.
 class DppMethod : public Method {
  public:
-  DppMethod(const RayScene& scene, const Window& printer, const MethodOptions& o,
-            int frequency, SampleSink* keep, TableCache* cache)
-      : scene_(scene), printer_(printer), supersample_(std::max(1, o.supersample)), keep_(keep),
+  DppMethod(const RayScene& scene, const Window& printer, const MethodOptions& o, int frequency,
+            SampleSink* keep, TableCache* cache)
+      : scene_(scene),
+        printer_(printer),
+        supersample_(std::max(1, o.supersample)),
+        keep_(keep),
         corrected_(o.kernel == DppKernel::kDepth),
         printer_tracer_(scene, printer, o.supersample, /*max_table_lines=*/0),  // RenderPixels only
         scratch_(MaxWorkerSlots()) {
@@ -186,7 +189,8 @@ class DppMethod : public Method {
     if (o.adaptive.Enabled()) {
       const Bounds& box = scene.Box();
       adaptive_.emplace(set, table_.triangles, o.adaptive.max_level - o.adaptive.CoarseLevel(),
-                        o.adaptive.tolerance, supersample_, box.Empty() ? 1.0 : glm::length(box.hi - box.lo));
+                        o.adaptive.tolerance, supersample_,
+                        box.Empty() ? 1.0 : glm::length(box.hi - box.lo));
     }
     // The lines in packets of 16, sample by sample in table order and, with supersampling, the
     // n^2 sub-directions of each sample's pencil one after another: a packet covers one sample's
@@ -206,7 +210,8 @@ class DppMethod : public Method {
         ++line;
       }
     }
-    for (; line < packets_.size() * 16; ++line) packets_[line / 16].Set(int(line % 16), glm::dvec3(0, 0, 1));
+    for (; line < packets_.size() * 16; ++line)
+      packets_[line / 16].Set(int(line % 16), glm::dvec3(0, 0, 1));
     table_.build_seconds = watch.Seconds();
     if (keep_) {
       std::vector<double> solid_angles;
@@ -232,7 +237,8 @@ class DppMethod : public Method {
         table_.SamplesOf(i, &s.taps);
         s.tap_depths.clear();
         for (uint32_t t : s.taps) s.tap_depths.push_back(s.depth[t]);
-        if (!OneSurface(s.tap_depths.data(), int(s.tap_depths.size()), span_)) s.edges.push_back(uint32_t(i));
+        if (!OneSurface(s.tap_depths.data(), int(s.tap_depths.size()), span_))
+          s.edges.push_back(uint32_t(i));
       }
     }
     c->resample_seconds += gather.Seconds();
@@ -313,7 +319,8 @@ class DppMethod : public Method {
           ++sample;
         }
       }
-      TracePacket(scene_, p, packets_[base / 16], lanes, weight, outs, counters, depth ? depth_outs : nullptr);
+      TracePacket(scene_, p, packets_[base / 16], lanes, weight, outs, counters,
+                  depth ? depth_outs : nullptr);
     }
   }
 
@@ -366,8 +373,8 @@ class DppMethod : public Method {
   TableSource table_source_ = TableSource::kNone;
   DppTable table_;
   std::optional<AdaptiveSampler> adaptive_;
-  size_t lines_ = 0;                        // D x supersample^2
-  std::vector<LaneDirs> packets_;           // lines_ directions, 16 per packet (see above)
+  size_t lines_ = 0;                          // D x supersample^2
+  std::vector<LaneDirs> packets_;             // lines_ directions, 16 per packet (see above)
   std::vector<glm::dvec3> first_directions_;  // per sample, its pencil's first direction
   std::vector<Scratch> scratch_;
 };
@@ -397,23 +404,26 @@ std::vector<glm::dvec3> WindowDirections(const Window& w) {
 int ResolveDppFrequency(const MethodOptions& o, const Window& printer) {
   if (o.adaptive.Enabled()) return 1 << o.adaptive.max_level;
   if (o.frequency > 0) return o.frequency;
-  return MatchFrequency(Window{printer.tan_half_x, printer.tan_half_y, o.match_2pp_x, o.match_2pp_y});
+  return MatchFrequency(
+      Window{printer.tan_half_x, printer.tan_half_y, o.match_2pp_x, o.match_2pp_y});
 }
 
 std::unique_ptr<Method> Method::Create(const MethodOptions& o, const RayScene& scene,
-                                       const Window& printer, SampleSink* keep,
-                                       TableCache* cache) {
+                                       const Window& printer, SampleSink* keep, TableCache* cache) {
   switch (o.name) {
-    case MethodKind::kDirect: return std::make_unique<DirectMethod>(scene, printer, o.supersample);
-    case MethodKind::kTwoPlane: return std::make_unique<TwoPlaneMethod>(scene, printer, o);
-    case MethodKind::kDpp: break;
+    case MethodKind::kDirect:
+      return std::make_unique<DirectMethod>(scene, printer, o.supersample);
+    case MethodKind::kTwoPlane:
+      return std::make_unique<TwoPlaneMethod>(scene, printer, o);
+    case MethodKind::kDpp:
+      break;
   }
   const int frequency = ResolveDppFrequency(o, printer);
   if (frequency < 0) {
-    throw std::invalid_argument("no DPP frequency up to " + std::to_string(DirectionSet::kMaxFrequency) +
-                                " has samples as fine as a pixel of a " +
-                                std::to_string(o.match_2pp_x) + "x" +
-                                std::to_string(o.match_2pp_y) + " 2PP window; give a frequency");
+    throw std::invalid_argument(
+        "no DPP frequency up to " + std::to_string(DirectionSet::kMaxFrequency) +
+        " has samples as fine as a pixel of a " + std::to_string(o.match_2pp_x) + "x" +
+        std::to_string(o.match_2pp_y) + " 2PP window; give a frequency");
   }
   return std::make_unique<DppMethod>(scene, printer, o, frequency, keep, cache);
 }

@@ -163,7 +163,8 @@ int64_t TraceOrthoTile(const RayScene& scene, const HogelGrid& grid, const Hogel
       for (int row = tile.row0; row < tile.row1; ++row) {
         for (int col = tile.col0; col < tile.col1; ++col) {
           const glm::dvec2 ab = lattice.HogelCoords(col, row);
-          float* dst = &(*out)[((size_t(row - tile.row0) * tw + (col - tile.col0)) * d_count + k) * 3];
+          float* dst =
+              &(*out)[((size_t(row - tile.row0) * tw + (col - tile.col0)) * d_count + k) * 3];
           if (o.nearest) {
             const float* s = slot.image.At(std::llround(ab.x), std::llround(ab.y));
             std::copy_n(s, 3, dst);
@@ -197,9 +198,9 @@ int64_t OrthoTileHogels(size_t directions, const OrthoOptions& o) {
   const int64_t per_hogel_bytes = int64_t(directions) * 3 * int64_t(sizeof(float));
   const int64_t tile_hogels = o.memory_budget_bytes / per_hogel_bytes;
   if (tile_hogels < 1) {
-    throw std::invalid_argument(
-        "memory_budget_mb is too small: one hogel's light field (" + std::to_string(directions) +
-        " directions) needs " + std::to_string((per_hogel_bytes + (1 << 20) - 1) >> 20) + " MB");
+    throw std::invalid_argument("memory_budget_mb is too small: one hogel's light field (" +
+                                std::to_string(directions) + " directions) needs " +
+                                std::to_string((per_hogel_bytes + (1 << 20) - 1) >> 20) + " MB");
   }
   return tile_hogels;
 }
@@ -215,7 +216,8 @@ OrthoTotals RenderHogelsOrthogonal(Method& method, const RayScene& scene, const 
   // Square-ish tiles: the re-traced margin of a tile grows with its perimeter.
   const int64_t side = std::max<int64_t>(1, int64_t(std::sqrt(double(tile_hogels))));
   // Balanced: equal tiles rather than full ones plus a thin remainder.
-  const int64_t tiles_x = (width + std::min<int64_t>(width, side) - 1) / std::min<int64_t>(width, side);
+  const int64_t tiles_x =
+      (width + std::min<int64_t>(width, side) - 1) / std::min<int64_t>(width, side);
   totals.tile_w = int((width + tiles_x - 1) / tiles_x);
   const int64_t rows = std::max<int64_t>(1, std::min<int64_t>(height, tile_hogels / totals.tile_w));
   const int64_t tiles_y = (height + rows - 1) / rows;
@@ -250,9 +252,11 @@ OrthoTotals RenderHogelsOrthogonal(Method& method, const RayScene& scene, const 
       if (in_tile.empty()) continue;
       Stopwatch t;
       // Tiles with resumed hogels trace for all of them; count the work of this run's hogels.
-      totals.lattice_samples += TraceOrthoTile(scene, grid, tile, dirs, o, &buffer, &trace,
-                                               in_tile.size() == size_t(tile.Count()) ? progress : nullptr);
-      if (in_tile.size() != size_t(tile.Count())) progress->Advance(int64_t(in_tile.size()) * d_count);
+      totals.lattice_samples +=
+          TraceOrthoTile(scene, grid, tile, dirs, o, &buffer, &trace,
+                         in_tile.size() == size_t(tile.Count()) ? progress : nullptr);
+      if (in_tile.size() != size_t(tile.Count()))
+        progress->Advance(int64_t(in_tile.size()) * d_count);
       trace_seconds += t.Seconds() * ThreadsInUse();  // thread time, like the per-hogel path
       totals.tile_buffer_bytes = std::max(totals.tile_buffer_bytes, int64_t(buffer.size() * 4));
       ++totals.tiles;
@@ -261,11 +265,13 @@ OrthoTotals RenderHogelsOrthogonal(Method& method, const RayScene& scene, const 
         Slot& slot = slots[slot_index];
         for (size_t i = begin; i < end; ++i) {
           const HogelIndex h = in_tile[i];
-          const size_t offset = (size_t(h.row - tile.row0) * tw + (h.col - tile.col0)) * dirs.size() * 3;
+          const size_t offset =
+              (size_t(h.row - tile.row0) * tw + (h.col - tile.col0)) * dirs.size() * 3;
           slot.samples.assign(buffer.begin() + offset, buffer.begin() + offset + dirs.size() * 3);
           method.FinishHogel(h, slot.samples, &slot.image, slot_index, &slot.counters);
           Stopwatch write;
-          sink->Consume(h, slot.image, nullptr);  // depth is refused with orthogonal planes (jobs/job.cpp)
+          sink->Consume(h, slot.image,
+                        nullptr);  // depth is refused with orthogonal planes (jobs/job.cpp)
           slot.sink_seconds += write.Seconds();
           ++slot.hogels;
           slot.pixels += int64_t(slot.image.width) * slot.image.height;

@@ -33,8 +33,8 @@
 namespace hogel {
 
 struct OrthoOptions {
-  double spacing_factor = 1.0;               // lattice spacing in hogel pitches
-  bool nearest = false;                      // nearest lattice sample instead of bilinear
+  double spacing_factor = 1.0;                     // lattice spacing in hogel pitches
+  bool nearest = false;                            // nearest lattice sample instead of bilinear
   int64_t memory_budget_bytes = int64_t(1) << 30;  // bound on the tile's light-field buffer
 };
 
@@ -46,7 +46,9 @@ class OrthoLattice {
     return {col * a_col_ + row * a_row_, col * b_col_ + row * b_row_};
   }
   // A point on the line of lattice sample (m, n).
-  glm::dvec3 Point(int64_t m, int64_t n) const { return origin_ + double(m) * su_ + double(n) * sv_; }
+  glm::dvec3 Point(int64_t m, int64_t n) const {
+    return origin_ + double(m) * su_ + double(n) * sv_;
+  }
 
   // Lattice row n needs samples m0..m1 (inclusive; none when m0 > m1).
   // Samples m0..m1 (inclusive) of lattice row n; empty when m0 > m1 (an empty row may hold

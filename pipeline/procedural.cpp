@@ -108,11 +108,8 @@ std::vector<ObjectSpec> BuiltinSceneObjects(BuiltinScene scene) {
   box.size_mm = {8, 8, 8};
   box.color = {0.2, 0.35, 0.9};
   box.specular = 0.3;
-  return {wall,
-          sphere({-6, 3, 7}, 5, {0.9, 0.15, 0.1}),
-          sphere({7, -6, -10}, 5, {0.15, 0.8, 0.2}),
-          sphere({-7, -8, 14}, 2.5, {0.95, 0.8, 0.1}),
-          box};
+  return {wall, sphere({-6, 3, 7}, 5, {0.9, 0.15, 0.1}), sphere({7, -6, -10}, 5, {0.15, 0.8, 0.2}),
+          sphere({-7, -8, 14}, 2.5, {0.95, 0.8, 0.1}), box};
 }
 
 }  // namespace hogel

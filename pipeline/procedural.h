@@ -26,13 +26,13 @@ struct EnumNames<BuiltinScene> {
 // One object of a job's [[scene.objects]] list.
 struct ObjectSpec {
   ObjectType type = ObjectType::kSphere;
-  glm::dvec3 center_mm{0.0};       // centre of the sphere / box / rectangle
-  double radius_mm = 1.0;          // sphere only
-  glm::dvec3 size_mm{10.0};        // box: edge lengths; rect: [width, height] in the xy plane
-  glm::dvec3 color{0.8};           // linear albedo
-  double specular = 0.25;          // Blinn-Phong weight, 0 = diffuse
+  glm::dvec3 center_mm{0.0};  // centre of the sphere / box / rectangle
+  double radius_mm = 1.0;     // sphere only
+  glm::dvec3 size_mm{10.0};   // box: edge lengths; rect: [width, height] in the xy plane
+  glm::dvec3 color{0.8};      // linear albedo
+  double specular = 0.25;     // Blinn-Phong weight, 0 = diffuse
   double shininess = 32.0;
-  int checker = 0;                 // rect/box: checkerboard squares across (0 = plain colour)
+  int checker = 0;  // rect/box: checkerboard squares across (0 = plain colour)
   bool operator==(const ObjectSpec&) const = default;
 };
 

@@ -36,7 +36,8 @@ void ThrowIfEmbreeError(RTCDevice device, const char* what) {
 }
 
 glm::vec3 SampleTexture(const ImageF& tex, glm::vec2 uv) {
-  // Bilinear, repeating; v = 0 is the bottom row of the image (OpenGL/glTF-after-Assimp convention).
+  // Bilinear, repeating; v = 0 is the bottom row of the image (OpenGL/glTF-after-Assimp
+  // convention).
   float x = (uv.x - std::floor(uv.x)) * tex.width - 0.5f;
   float y = (1.0f - (uv.y - std::floor(uv.y))) * tex.height - 0.5f;
   int x0 = int(std::floor(x)), y0 = int(std::floor(y));
@@ -75,7 +76,8 @@ double MaxLineDepth(const Bounds& box, const HogelGrid& grid) {
   return best;
 }
 
-RayScene::RayScene(SceneDesc scene) : scene_(std::move(scene)), embree_(std::make_unique<Embree>()) {
+RayScene::RayScene(SceneDesc scene)
+    : scene_(std::move(scene)), embree_(std::make_unique<Embree>()) {
   Stopwatch watch;
   embree_->device = rtcNewDevice(nullptr);
   if (!embree_->device) throw RuntimeError("Embree: cannot create a device");
@@ -88,8 +90,9 @@ RayScene::RayScene(SceneDesc scene) : scene_(std::move(scene)), embree_(std::mak
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
         g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.positions.size()));
-    auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-        g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.indices.size() / 3));
+    auto* idx = static_cast<unsigned*>(
+        rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
+                                mesh.indices.size() / 3));
     ThrowIfEmbreeError(device, "allocate a triangle buffer");
     std::copy_n(&mesh.positions[0].x, 3 * mesh.positions.size(), v);
     std::copy(mesh.indices.begin(), mesh.indices.end(), idx);

@@ -24,7 +24,7 @@ struct RenderTotals {
   double resample_seconds = 0;  // thread time
   double sink_seconds = 0;      // thread time in the sink (encode + write)
   double wall_seconds = 0;
-  AdaptiveCounts adaptive;      // adaptive DPP
+  AdaptiveCounts adaptive;  // adaptive DPP
   // Adds another batch's (the rows an MPI rank renders one after another): wall times add too.
   RenderTotals& operator+=(const RenderTotals& o) {
     hogels += o.hogels;

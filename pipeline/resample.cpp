@@ -20,13 +20,16 @@ double Kernel(Filter f, double x) {
   x = std::abs(x);
   switch (f) {
     case Filter::kBilinear:
-    case Filter::kDepth: return x < 1 ? 1 - x : 0;  // depth: bilinear between its edges
+    case Filter::kDepth:
+      return x < 1 ? 1 - x : 0;  // depth: bilinear between its edges
     case Filter::kCatmullRom:
       if (x < 1) return 1.5 * x * x * x - 2.5 * x * x + 1;
       if (x < 2) return -0.5 * x * x * x + 2.5 * x * x - 4 * x + 2;
       return 0;
-    case Filter::kLanczos3: return x < 3 ? Sinc(x) * Sinc(x / 3) : 0;
-    case Filter::kNearest: return 0;  // nearest has its own one-tap table
+    case Filter::kLanczos3:
+      return x < 3 ? Sinc(x) * Sinc(x / 3) : 0;
+    case Filter::kNearest:
+      return 0;  // nearest has its own one-tap table
   }
   return 0;
 }
@@ -34,9 +37,12 @@ double Kernel(Filter f, double x) {
 double Support(Filter f) {
   switch (f) {
     case Filter::kBilinear:
-    case Filter::kDepth: return 1;
-    case Filter::kCatmullRom: return 2;
-    default: return 3;
+    case Filter::kDepth:
+      return 1;
+    case Filter::kCatmullRom:
+      return 2;
+    default:
+      return 3;
   }
 }
 

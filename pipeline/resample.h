@@ -29,8 +29,10 @@ enum class Filter { kNearest, kBilinear, kCatmullRom, kLanczos3, kDepth };
 template <>
 struct EnumNames<Filter> {
   static constexpr std::array<std::pair<Filter, std::string_view>, 5> kNames{
-      {{Filter::kNearest, "nearest"}, {Filter::kBilinear, "bilinear"},
-       {Filter::kCatmullRom, "catmull-rom"}, {Filter::kLanczos3, "lanczos3"},
+      {{Filter::kNearest, "nearest"},
+       {Filter::kBilinear, "bilinear"},
+       {Filter::kCatmullRom, "catmull-rom"},
+       {Filter::kLanczos3, "lanczos3"},
        {Filter::kDepth, "depth"}}};
 };
 
@@ -74,9 +76,9 @@ class Resampler {
 
  private:
   struct Axis {
-    int taps = 0;                // taps per destination pixel (padded with zero weights)
-    std::vector<int> index;      // dst * taps source indices
-    std::vector<float> weight;   // dst * taps weights, summing to 1 per destination pixel
+    int taps = 0;               // taps per destination pixel (padded with zero weights)
+    std::vector<int> index;     // dst * taps source indices
+    std::vector<float> weight;  // dst * taps weights, summing to 1 per destination pixel
   };
   static Axis BuildAxis(int src, int dst, Filter filter, int margin);
 

@@ -74,9 +74,10 @@ void ValidateScene(const SceneDesc& scene, const std::string& source, double max
                                      "coordinates");
       }
       if (max_abs > 0 && std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) > max_abs) {
-        throw InputError(source, "mesh '" + m.name + "' vertex " + std::to_string(i) + " lies at (" +
-                                     std::to_string(p.x) + ", " + std::to_string(p.y) + ", " +
-                                     std::to_string(p.z) + ") mm once placed, beyond the " +
+        throw InputError(source, "mesh '" + m.name + "' vertex " + std::to_string(i) +
+                                     " lies at (" + std::to_string(p.x) + ", " +
+                                     std::to_string(p.y) + ", " + std::to_string(p.z) +
+                                     ") mm once placed, beyond the " +
                                      std::to_string(int64_t(max_abs)) +
                                      " mm the tracer can hold; place the scene with [scene.fit] or "
                                      "a transform");

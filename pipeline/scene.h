@@ -55,10 +55,10 @@ struct TextureSource {
 
 // What mesh simplification did to a scene (jobs/scene_setup.cpp), for stats and plan.
 struct SimplifySummary {
-  int meshes_simplified = 0;      // meshes it ran on (SimplifyResult::simplified)
-  int64_t triangles_before = 0;   // of the whole scene, before
+  int meshes_simplified = 0;                  // meshes it ran on (SimplifyResult::simplified)
+  int64_t triangles_before = 0;               // of the whole scene, before
   double bound_min_mm = 0, bound_max_mm = 0;  // the bounds it was given
-  double error_max_mm = 0;        // the largest error it reached
+  double error_max_mm = 0;                    // the largest error it reached
   double seconds = 0;
 };
 
@@ -68,8 +68,8 @@ struct SceneDesc {
   std::vector<Material> materials;
   std::vector<ImageF> textures;  // linear RGB, row 0 = top of the image (v = 1)
   std::vector<Light> lights;
-  float ambient = 0.15f;               // ambient light, a fraction of the albedo
-  glm::vec3 background{0.0f};          // radiance of lines that meet nothing
+  float ambient = 0.15f;                       // ambient light, a fraction of the albedo
+  glm::vec3 background{0.0f};                  // radiance of lines that meet nothing
   std::vector<TextureSource> texture_sources;  // external texture files, in the order first used
   std::vector<std::string> warnings;           // what the import let pass (a missing texture, ...)
   SimplifySummary simplify;

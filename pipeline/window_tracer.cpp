@@ -98,14 +98,16 @@ LaneDirs ToLaneDirs(const glm::dvec3* dirs, int lanes) {
 }  // namespace
 
 void TracePacket(const RayScene& scene, const glm::dvec3& p, const LaneDirs& dirs, int lanes,
-                 float weight, float* const* outs, TraceCounters* counters, float* const* depth_outs) {
+                 float weight, float* const* outs, TraceCounters* counters,
+                 float* const* depth_outs) {
   LinePacket packet;
   const int any = scene.SetLines(p, dirs, lanes, &packet);
   TraceLanes(scene, packet, any, lanes, weight, outs, true, counters, depth_outs);
 }
 
 void TracePacket(const RayScene& scene, const glm::dvec3& p, const glm::dvec3* dirs, int lanes,
-                 float weight, float* const* outs, TraceCounters* counters, float* const* depth_outs) {
+                 float weight, float* const* outs, TraceCounters* counters,
+                 float* const* depth_outs) {
   TracePacket(scene, p, ToLaneDirs(dirs, lanes), lanes, weight, outs, counters, depth_outs);
 }
 
@@ -119,13 +121,15 @@ void TraceParallelLines(const RayScene& scene, const glm::dvec3* points, const g
 }
 
 void TraceLines(const RayScene& scene, const glm::dvec3* points, const glm::dvec3* dirs, int lanes,
-                float weight, float* const* outs, TraceCounters* counters, float* const* depth_outs) {
+                float weight, float* const* outs, TraceCounters* counters,
+                float* const* depth_outs) {
   LinePacket packet;
   const int any = scene.SetLines(points, ToLaneDirs(dirs, lanes), lanes, &packet);
   TraceLanes(scene, packet, any, lanes, weight, outs, true, counters, depth_outs);
 }
 
-void WindowTracer::Render(const glm::dvec3& p, ImageF* out, TraceCounters* counters, ImageF* depth) const {
+void WindowTracer::Render(const glm::dvec3& p, ImageF* out, TraceCounters* counters,
+                          ImageF* depth) const {
   const int w = window_.width, h = window_.height, n = supersample_;
   out->Reshape(w, h, 3);  // the first sub-sample writes every pixel
   if (depth) {
@@ -168,7 +172,8 @@ void WindowTracer::Render(const glm::dvec3& p, ImageF* out, TraceCounters* count
             float* o = out->Pixel(bx, by + r);
             for (int c = 0; c < 4; ++c) {
               const glm::vec3& v = radiance[4 * r + c];
-              for (int i = 0; i < 3; ++i) o[3 * c + i] = (first ? 0.0f : o[3 * c + i]) + weight * v[i];
+              for (int i = 0; i < 3; ++i)
+                o[3 * c + i] = (first ? 0.0f : o[3 * c + i]) + weight * v[i];
             }
             if (depth) {
               float* d = depth->Pixel(bx, by + r);
@@ -181,8 +186,8 @@ void WindowTracer::Render(const glm::dvec3& p, ImageF* out, TraceCounters* count
   }
 }
 
-void WindowTracer::RenderPixels(const glm::dvec3& p, const std::vector<uint32_t>& pixels, ImageF* out,
-                                TraceCounters* counters, ImageF* depth) const {
+void WindowTracer::RenderPixels(const glm::dvec3& p, const std::vector<uint32_t>& pixels,
+                                ImageF* out, TraceCounters* counters, ImageF* depth) const {
   const int w = window_.width, n = supersample_;
   const float weight = 1.0f / float(n * n);
   const PencilGrid pencils(window_, n);
@@ -200,7 +205,8 @@ void WindowTracer::RenderPixels(const glm::dvec3& p, const std::vector<uint32_t>
     for (int sy = 0; sy < n; ++sy) {
       for (int sx = 0; sx < n; ++sx) {
         for (int k = 0; k < lanes; ++k) {
-          const int x = int(pixels[base + k] % uint32_t(w)), y = int(pixels[base + k] / uint32_t(w));
+          const int x = int(pixels[base + k] % uint32_t(w)),
+                    y = int(pixels[base + k] / uint32_t(w));
           dirs.Set(k, pencils.Direction(x, y, sx, sy));
         }
         TracePacket(scene_, p, dirs, lanes, weight, outs, counters, depth ? depth_outs : nullptr);

@@ -1,8 +1,9 @@
 // Renders the planar window of one hogel: for every pixel of a W x H window (printers/geometry.h),
 // the radiance along the line through the hogel centre in that pixel's direction, optionally
-// averaged over n x n directions spread uniformly (in window coordinates) across the pixel's pencil.
-// Lines are traced in 4 x 4 pixel blocks, one Embree packet per block and sub-sample, so neighbouring
-// lanes are coherent. The block order is fixed, so results do not depend on the thread count.
+// averaged over n x n directions spread uniformly (in window coordinates) across the pixel's
+// pencil. Lines are traced in 4 x 4 pixel blocks, one Embree packet per block and sub-sample, so
+// neighbouring lanes are coherent. The block order is fixed, so results do not depend on the thread
+// count.
 #pragma once
 
 #include <algorithm>
@@ -96,7 +97,8 @@ class WindowTracer {
   // Renders the window seen from hogel centre `p` (mm) into `out` (resized to W x H x 3), and
   // with `depth` each pixel's depth (W x H x 1: the nearest of its sub-samples').
   // Thread-safe: no shared mutable state.
-  void Render(const glm::dvec3& p, ImageF* out, TraceCounters* counters, ImageF* depth = nullptr) const;
+  void Render(const glm::dvec3& p, ImageF* out, TraceCounters* counters,
+              ImageF* depth = nullptr) const;
 
   // Traces only the listed pixels (row-major indices into the window) and overwrites them in
   // `out` (W x H x 3) and, with `depth`, in `depth` (W x H x 1); other pixels are left alone. The

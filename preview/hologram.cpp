@@ -2,8 +2,8 @@
 
 #include <cmath>
 #include <filesystem>
-#include <type_traits>
 #include <fstream>
+#include <type_traits>
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
@@ -46,8 +46,9 @@ T Bounded(const nlohmann::json& v, T lo, T hi, const std::string& what, const st
 PrintedHologram PrintedHologram::Open(const std::string& dir, bool verify, bool allow_missing) {
   const std::string manifest_path = (fs::path(dir) / kManifestName).string();
   if (!fs::exists(manifest_path)) {
-    throw InputError(manifest_path, "no manifest: is this the output folder of a finished "
-                                    "`hogel run` (an interrupted run has only a journal)?");
+    throw InputError(manifest_path,
+                     "no manifest: is this the output folder of a finished "
+                     "`hogel run` (an interrupted run has only a journal)?");
   }
   PrintedHologram p = FromManifest(
       dir, ReadInputFile(manifest_path, kMaxManifestFileBytes, "manifest"), verify, allow_missing);
@@ -70,13 +71,15 @@ PrintedHologram PrintedHologram::FromManifest(const std::string& dir, const std:
     const int ny = Bounded<int>(g.at("hogel_grid").at(1), 1, kAnyGrid.ny, "hogel_grid[1]", where);
     p.grid_ = {nx, ny, Bounded<double>(g.at("hogel_pitch_mm"), 1e-6, 1e3, "hogel_pitch_mm", where)};
     const auto& w = g.at("window");
-    p.layout_.window = {Bounded<double>(w.at("tan_half_fov").at(0), 1e-9, 1e9, "tan_half_fov[0]", where),
-                 Bounded<double>(w.at("tan_half_fov").at(1), 1e-9, 1e9, "tan_half_fov[1]", where),
-                 Bounded<int>(w.at("canonical_size_px").at(0), 1, 16384, "canonical_size_px[0]", where),
-                 Bounded<int>(w.at("canonical_size_px").at(1), 1, 16384, "canonical_size_px[1]", where)};
+    p.layout_.window = {
+        Bounded<double>(w.at("tan_half_fov").at(0), 1e-9, 1e9, "tan_half_fov[0]", where),
+        Bounded<double>(w.at("tan_half_fov").at(1), 1e-9, 1e9, "tan_half_fov[1]", where),
+        Bounded<int>(w.at("canonical_size_px").at(0), 1, 16384, "canonical_size_px[0]", where),
+        Bounded<int>(w.at("canonical_size_px").at(1), 1, 16384, "canonical_size_px[1]", where)};
     const auto& o = g.at("orientation");
-    p.layout_.orientation = {o.at("flip_x").get<bool>(), o.at("flip_y").get<bool>(),
-                      Bounded<int>(o.at("rotate_deg_clockwise"), 0, 270, "rotate_deg_clockwise", where)};
+    p.layout_.orientation = {
+        o.at("flip_x").get<bool>(), o.at("flip_y").get<bool>(),
+        Bounded<int>(o.at("rotate_deg_clockwise"), 0, 270, "rotate_deg_clockwise", where)};
     if (p.layout_.orientation.rotate_deg % 90 != 0) {
       throw InputError(where, "bad manifest: rotate_deg_clockwise must be 0, 90, 180 or 270");
     }
@@ -84,12 +87,14 @@ PrintedHologram PrintedHologram::FromManifest(const std::string& dir, const std:
     p.layout_.file_h = Bounded<int>(g.at("file_size_px").at(1), 1, 16384, "file_size_px[1]", where);
     // The file size follows from the canonical size and the rotation; anything else would make
     // every pixel land somewhere else (or outside the image).
-    const bool swap = p.layout_.orientation.rotate_deg == 90 || p.layout_.orientation.rotate_deg == 270;
+    const bool swap =
+        p.layout_.orientation.rotate_deg == 90 || p.layout_.orientation.rotate_deg == 270;
     const int expect_w = swap ? p.layout_.window.height : p.layout_.window.width;
     const int expect_h = swap ? p.layout_.window.width : p.layout_.window.height;
     if (p.layout_.file_w != expect_w || p.layout_.file_h != expect_h) {
-      throw InputError(where, "bad manifest: file_size_px [" + std::to_string(p.layout_.file_w) + ", " +
-                                  std::to_string(p.layout_.file_h) + "] disagrees with canonical_size_px [" +
+      throw InputError(where, "bad manifest: file_size_px [" + std::to_string(p.layout_.file_w) +
+                                  ", " + std::to_string(p.layout_.file_h) +
+                                  "] disagrees with canonical_size_px [" +
                                   std::to_string(p.layout_.window.width) + ", " +
                                   std::to_string(p.layout_.window.height) + "] rotated by " +
                                   std::to_string(p.layout_.orientation.rotate_deg) + " degrees");
@@ -97,8 +102,8 @@ PrintedHologram PrintedHologram::FromManifest(const std::string& dir, const std:
     p.layout_.linear = m.at("pixels").at("encoding").get<std::string>().rfind("linear", 0) == 0;
     p.layout_.bit_depth = m.at("pixels").value("bit_depth", 8);
     if (p.layout_.bit_depth != 8 && p.layout_.bit_depth != 16) {
-      throw InputError(where, "bad manifest: pixels.bit_depth is " + std::to_string(p.layout_.bit_depth) +
-                                  "; expected 8 or 16");
+      throw InputError(where, "bad manifest: pixels.bit_depth is " +
+                                  std::to_string(p.layout_.bit_depth) + "; expected 8 or 16");
     }
     const std::optional<MethodKind> method = FromName<MethodKind>(m.value("method", std::string()));
     if (!method) throw InputError(where, "bad manifest: 'method' is not direct, 2pp or dpp");
@@ -107,9 +112,11 @@ PrintedHologram PrintedHologram::FromManifest(const std::string& dir, const std:
     const auto& files = m.at("files");
     if (!files.is_array()) throw InputError(where, "bad manifest: 'files' is not a list");
     for (size_t i = 0; i < files.size(); ++i) {
-      ManifestEntry e = EntryFromJson(files[i], where + ": files[" + std::to_string(i) + "]", bounds);
+      ManifestEntry e =
+          EntryFromJson(files[i], where + ": files[" + std::to_string(i) + "]", bounds);
       if (e.kind != FileKind::kHogelImage) continue;
-      for (int c = e.col0; c < e.col1; ++c) p.files_[{c, e.row}] = {e.path, c - e.col0, e.bytes, e.xxh3};
+      for (int c = e.col0; c < e.col1; ++c)
+        p.files_[{c, e.row}] = {e.path, c - e.col0, e.bytes, e.xxh3};
     }
     if (m.contains("pyramid")) {
       const auto& py = m.at("pyramid");
@@ -121,9 +128,11 @@ PrintedHologram PrintedHologram::FromManifest(const std::string& dir, const std:
         }
         p.pyramid_factors_.push_back(factor);
       }
-      p.scene_depth_mm_ = Bounded<double>(py.at("scene_depth_mm"), 0, 1e9, "pyramid.scene_depth_mm", where);
+      p.scene_depth_mm_ =
+          Bounded<double>(py.at("scene_depth_mm"), 0, 1e9, "pyramid.scene_depth_mm", where);
       const auto& levels = py.value("files", nlohmann::json::array());
-      if (!levels.is_array()) throw InputError(where, "bad manifest: 'pyramid.files' is not a list");
+      if (!levels.is_array())
+        throw InputError(where, "bad manifest: 'pyramid.files' is not a list");
       for (size_t i = 0; i < levels.size(); ++i) {
         const std::string at = where + ": pyramid.files[" + std::to_string(i) + "]";
         ManifestEntry e = EntryFromJson(levels[i], at, bounds);
@@ -131,7 +140,8 @@ PrintedHologram PrintedHologram::FromManifest(const std::string& dir, const std:
         for (int f : p.pyramid_factors_) {
           if (e.kind == FileKind::kPyramid && e.path == PyramidPath(f, {e.col0, e.row})) factor = f;
         }
-        if (factor == 0) throw InputError(at, "bad manifest: not a pyramid file of this hologram's levels");
+        if (factor == 0)
+          throw InputError(at, "bad manifest: not a pyramid file of this hologram's levels");
         p.pyramid_[{e.col0, e.row, factor}] = {e.path, 0, e.bytes, e.xxh3};
       }
     }
@@ -147,11 +157,11 @@ PrintedHologram PrintedHologram::FromManifest(const std::string& dir, const std:
           p.missing_.push_back({c, r});
           continue;
         }
-        throw InputError(manifest_path, "lists no file for " + HogelName({c, r}) + " of the " +
-                                            std::to_string(p.grid_.nx) + "x" +
-                                            std::to_string(p.grid_.ny) +
-                                            " grid (a partial merge?); preview with --allow-missing "
-                                            "to show the missing hogels dark");
+        throw InputError(manifest_path,
+                         "lists no file for " + HogelName({c, r}) + " of the " +
+                             std::to_string(p.grid_.nx) + "x" + std::to_string(p.grid_.ny) +
+                             " grid (a partial merge?); preview with --allow-missing "
+                             "to show the missing hogels dark");
       }
   return p;
 }
@@ -168,7 +178,8 @@ void PrintedHologram::CheckFiles() const {
       throw InputError(file.string(), HogelName(h) + ": the file is missing");
     }
     if (int64_t(fs::file_size(file, ec)) != f.bytes) {
-      throw InputError(file.string(), HogelName(h) + ": " + std::to_string(fs::file_size(file, ec)) +
+      throw InputError(file.string(), HogelName(h) + ": " +
+                                          std::to_string(fs::file_size(file, ec)) +
                                           " bytes, the manifest says " + std::to_string(f.bytes) +
                                           " (truncated or replaced)");
     }
@@ -232,11 +243,13 @@ struct HologramDecoder {
     if (spec.width != layout.file_w || spec.height != layout.file_h) {
       throw InputError(path, HogelName(h) + ": is " + std::to_string(spec.width) + "x" +
                                  std::to_string(spec.height) + ", the manifest says " +
-                                 std::to_string(layout.file_w) + "x" + std::to_string(layout.file_h));
+                                 std::to_string(layout.file_w) + "x" +
+                                 std::to_string(layout.file_h));
     }
     const int ch = spec.nchannels;
     // Integer files are sRGB-encoded: decoded through a table, not a pow per sample.
-    const bool integer = !layout.linear && (spec.format == OIIO::TypeDesc::UINT8 || spec.format == OIIO::TypeDesc::UINT16);
+    const bool integer = !layout.linear && (spec.format == OIIO::TypeDesc::UINT8 ||
+                                            spec.format == OIIO::TypeDesc::UINT16);
     const bool wide = spec.format == OIIO::TypeDesc::UINT16;
     const size_t samples = size_t(spec.width) * spec.height * ch;
     Prepare(layout, ch, out);
@@ -257,8 +270,8 @@ struct HologramDecoder {
       ok = in->read_image(page, 0, 0, ch, OIIO::TypeDesc::FLOAT, out->raw_.data());
     }
     if (!ok) {
-      throw InputError(path, HogelName(h) + ": cannot decode (truncated or corrupt?): " +
-                                 in->geterror());
+      throw InputError(path,
+                       HogelName(h) + ": cannot decode (truncated or corrupt?): " + in->geterror());
     }
   }
 };
@@ -327,8 +340,8 @@ bool PrintedHologram::DecodePyramidInto(HogelIndex h, int factor, DecodedHogel* 
   const File& f = it->second;
   const std::string path = (fs::path(dir_) / f.path).string();
   Layout level;  // canonical orientation, 8-bit sRGB
-  level.window = {layout_.window.tan_half_x, layout_.window.tan_half_y, layout_.window.width / factor,
-                  layout_.window.height / factor};
+  level.window = {layout_.window.tan_half_x, layout_.window.tan_half_y,
+                  layout_.window.width / factor, layout_.window.height / factor};
   level.file_w = level.window.width;
   level.file_h = level.window.height;
   try {
@@ -394,6 +407,5 @@ void PrintedHologram::DecodeBytesInto(const std::string& bytes, const std::strin
   if (!in) throw InputError(path, HogelName(h) + ": cannot decode: " + OIIO::geterror());
   HologramDecoder::Decode(layout_, in.get(), path, page, h, out);
 }
-
 
 }  // namespace hogel

@@ -17,8 +17,8 @@
 
 #include "common/image.h"
 #include "formats/encode.h"
-#include "printers/geometry.h"
 #include "pipeline/method.h"
+#include "printers/geometry.h"
 #include "printers/profile.h"
 
 namespace hogel {
@@ -44,10 +44,14 @@ class DecodedHogel {
   friend struct HologramDecoder;
   float Value(size_t i) const {
     switch (kind_) {
-      case Kind::kCodes8: return (*lut8_)[codes8_[i]];
-      case Kind::kCodes16: return (*lut16_)[codes16_[i]];
-      case Kind::kLinear: return raw_[i];
-      case Kind::kSrgbFloat: return SrgbToLinear(raw_[i]);
+      case Kind::kCodes8:
+        return (*lut8_)[codes8_[i]];
+      case Kind::kCodes16:
+        return (*lut16_)[codes16_[i]];
+      case Kind::kLinear:
+        return raw_[i];
+      case Kind::kSrgbFloat:
+        return SrgbToLinear(raw_[i]);
     }
     return 0.0f;
   }
@@ -58,7 +62,7 @@ class DecodedHogel {
   std::vector<uint8_t> codes8_;
   std::vector<uint16_t> codes16_;
   std::vector<float> raw_;
-  const std::vector<float>* lut8_ = nullptr;   // sRGB code -> linear
+  const std::vector<float>* lut8_ = nullptr;  // sRGB code -> linear
   const std::vector<float>* lut16_ = nullptr;
 };
 
@@ -68,13 +72,15 @@ class PrintedHologram {
   // `verify`: check every file's XXH3 checksum against the manifest when it is decoded.
   // `allow_missing`: hogels the manifest lists no file for (a partial `hogel merge`) are allowed;
   // Missing() lists them and the views show them dark.
-  static PrintedHologram Open(const std::string& dir, bool verify = true, bool allow_missing = false);
+  static PrintedHologram Open(const std::string& dir, bool verify = true,
+                              bool allow_missing = false);
   // From manifest text alone, checking its geometry and entries but not the files (for tools
   // and fuzzing). Throws InputError naming DIR/manifest.json.
   static PrintedHologram FromManifest(const std::string& dir, const std::string& text, bool verify,
                                       bool allow_missing = false);
   // Decodes a hogel file's bytes (page `page`) as DecodeHogel does, without the checksum.
-  ImageF DecodeBytes(const std::string& bytes, const std::string& path, int page, HogelIndex h) const;
+  ImageF DecodeBytes(const std::string& bytes, const std::string& path, int page,
+                     HogelIndex h) const;
   void DecodeBytesInto(const std::string& bytes, const std::string& path, int page, HogelIndex h,
                        DecodedHogel* out) const;
 
@@ -112,7 +118,8 @@ class PrintedHologram {
   struct File;
   // The whole of file `f` (of hogel h, a `kind` for messages), of the size the manifest records;
   // throws InputError naming it.
-  std::string ReadListed(const std::string& path, const File& f, HogelIndex h, const char* kind) const;
+  std::string ReadListed(const std::string& path, const File& f, HogelIndex h,
+                         const char* kind) const;
   // Throws InputError when `sum` is not the manifest's checksum of `f`; `hint` ends the message.
   static void CheckSum(const std::string& path, const File& f, HogelIndex h, const std::string& sum,
                        const char* hint);

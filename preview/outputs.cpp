@@ -12,9 +12,9 @@
 
 #include "common/error.h"
 #include "common/text.h"
-#include "formats/output_dir.h"
 #include "formats/encode.h"
 #include "formats/image_files.h"
+#include "formats/output_dir.h"
 
 namespace hogel {
 namespace {
@@ -125,8 +125,8 @@ void WriteSweepTables(const std::string& dir, const std::vector<SweepEntry>& ent
   nlohmann::json j = {{"method", method}, {"views", nlohmann::json::array()}};
   for (const SweepEntry& e : entries) {
     char line[512];
-    std::snprintf(line, sizeof line, "%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%s,%s,%s,%s,%s\n", e.eye.x, e.eye.y,
-                  e.eye.z, e.angle_x_deg, e.angle_y_deg, e.angle_deg,
+    std::snprintf(line, sizeof line, "%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%s,%s,%s,%s,%s\n", e.eye.x,
+                  e.eye.y, e.eye.z, e.angle_x_deg, e.angle_y_deg, e.angle_deg,
                   e.has_truth ? std::to_string(e.metrics.psnr_db).c_str() : "",
                   e.has_truth ? std::to_string(e.metrics.ssim).c_str() : "",
                   e.has_truth ? std::to_string(e.metrics.max_abs).c_str() : "",
@@ -160,8 +160,9 @@ void WriteSweepPage(const std::string& path, const std::vector<ImageF>& views,
     const SweepEntry& e = entries[i];
     char label[160];
     if (e.has_truth) {
-      std::snprintf(label, sizeof label, "eye %.0f, %.0f, %.0f mm; %.1f deg off axis; %.1f dB, SSIM %.3f",
-                    e.eye.x, e.eye.y, e.eye.z, e.angle_deg, e.metrics.psnr_db, e.metrics.ssim);
+      std::snprintf(label, sizeof label,
+                    "eye %.0f, %.0f, %.0f mm; %.1f deg off axis; %.1f dB, SSIM %.3f", e.eye.x,
+                    e.eye.y, e.eye.z, e.angle_deg, e.metrics.psnr_db, e.metrics.ssim);
     } else {
       std::snprintf(label, sizeof label, "eye %.0f, %.0f, %.0f mm; %.1f deg off axis", e.eye.x,
                     e.eye.y, e.eye.z, e.angle_deg);
@@ -170,20 +171,24 @@ void WriteSweepPage(const std::string& path, const std::vector<ImageF>& views,
   }
   std::ostringstream html;
   html << R"(<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>)" << HtmlEscape(title) << R"(</title>
+<html lang="en"><head><meta charset="utf-8"><title>)"
+       << HtmlEscape(title) << R"(</title>
 <style>
  body { background: #111; color: #ddd; font: 14px sans-serif; margin: 0; height: 100vh;
         display: flex; flex-direction: column; align-items: center; justify-content: center; }
  img { image-rendering: pixelated; border: 1px solid #444; }
  #label { margin-top: 8px; } .hint { color: #888; margin-top: 4px; }
 </style></head><body>
-<h3>)" << HtmlEscape(title) << R"(</h3>
+<h3>)" << HtmlEscape(title)
+       << R"(</h3>
 <img id="view" alt="view of the hologram">
 <div id="label"></div>
 <div class="hint">Move the pointer across the page to move the eye across the viewing zone.</div>
 <script>
-const views = )" << data.dump() << R"(;
-const columns = )" << columns << ", rows = " << rows << R"(;
+const views = )"
+       << data.dump() << R"(;
+const columns = )"
+       << columns << ", rows = " << rows << R"(;
 const img = document.getElementById('view'), label = document.getElementById('label');
 let current = -1;
 function show(i) {

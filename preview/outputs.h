@@ -24,7 +24,7 @@ struct SweepEntry {
   glm::dvec3 eye;
   double angle_x_deg = 0, angle_y_deg = 0, angle_deg = 0;  // from the plate normal
   bool has_truth = false;
-  ViewMetrics metrics;        // the view against ground truth
+  ViewMetrics metrics;  // the view against ground truth
   bool has_floor = false;
   ViewMetrics floor_metrics;  // the printer floor against ground truth
 };

@@ -7,13 +7,13 @@
 
 #include <glm/geometric.hpp>
 
-#include "common/error.h"
-#include "common/text.h"
-#include "common/progress.h"
 #include <nlohmann/json.hpp>
+#include "common/error.h"
+#include "common/progress.h"
+#include "common/text.h"
 
-#include "formats/output_dir.h"
 #include "formats/lightfield.h"
+#include "formats/output_dir.h"
 #include "formats/stats_file.h"
 #include "jobs/job.h"
 #include "jobs/lightfield_keeper.h"
@@ -30,8 +30,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-
-double PlateSize(const HogelGrid& g) { return std::max(g.nx, g.ny) * g.pitch_mm; }
+double PlateSize(const HogelGrid& g) {
+  return std::max(g.nx, g.ny) * g.pitch_mm;
+}
 
 // Image pixels per view pixel.
 int AutoScale(const HogelGrid& g, int subsamples, int requested) {
@@ -51,9 +52,10 @@ ViewOptions ViewOptionsOf(const PreviewOptions& o, const PrintedHologram& h) {
   if (o.pyramid > 1 && std::find(levels.begin(), levels.end(), o.pyramid) == levels.end()) {
     std::string have;
     for (int f : levels) have += " " + std::to_string(f);
-    throw InputError("--pyramid", "is " + std::to_string(o.pyramid) + "; this run's pyramid has " +
-                                      (levels.empty() ? std::string("no levels") : "the levels" + have) +
-                                      " (1 = the full files)");
+    throw InputError("--pyramid",
+                     "is " + std::to_string(o.pyramid) + "; this run's pyramid has " +
+                         (levels.empty() ? std::string("no levels") : "the levels" + have) +
+                         " (1 = the full files)");
   }
   if (o.pyramid > 0) {
     vo.pyramid_factor = o.pyramid;
@@ -78,22 +80,26 @@ std::vector<ImageF> Views(const PrintedHologram& h, const std::vector<glm::dvec3
   display.reset();
   if (!fallbacks.empty()) {
     std::sort(fallbacks.begin(), fallbacks.end());
-    std::fprintf(stderr, "hogel: warning: %zu hogel(s) read from their files instead of the pyramid; "
-                 "first: %s\n", fallbacks.size(), fallbacks[0].c_str());
+    std::fprintf(stderr,
+                 "hogel: warning: %zu hogel(s) read from their files instead of the pyramid; "
+                 "first: %s\n",
+                 fallbacks.size(), fallbacks[0].c_str());
   }
   return views;
 }
 
 // The printer floor of the views against their ground truth, with a line saying how it was made.
-PrinterFloor Floor(const RayScene& truth, const PrintedHologram& h, const std::vector<glm::dvec3>& eyes,
-                   const ViewOptions& vo, const std::vector<ImageF>& truths) {
+PrinterFloor Floor(const RayScene& truth, const PrintedHologram& h,
+                   const std::vector<glm::dvec3>& eyes, const ViewOptions& vo,
+                   const std::vector<ImageF>& truths) {
   PrinterFloor f = ComputePrinterFloor(truth, h.Grid(), h.CanonicalWindow(), eyes, vo, truths,
                                        h.QuantizationLevels());
   std::printf("printer floor: an ideal print (every pixel its pencil's mean, %dx%d lines) %s\n",
               f.supersample, f.supersample,
               f.converged ? ("(doubling changed it by " + Fmt(f.change_db, 2) + " dB)").c_str()
                           : ("not converged at the cap: the last doubling changed it by " +
-                             Fmt(f.change_db, 2) + " dB").c_str());
+                             Fmt(f.change_db, 2) + " dB")
+                                .c_str());
   return f;
 }
 
@@ -130,9 +136,11 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
   }
   ImageF image = h.DecodeHogel(hi);
   const int scale = o.scale > 0 ? o.scale : 1;
-  const std::string base = o.output.empty()
-      ? (fs::path(o.dir) / ("hogel_" + std::to_string(hi.col) + "_" + std::to_string(hi.row))).string()
-      : fs::path(o.output).replace_extension("").string();
+  const std::string base =
+      o.output.empty()
+          ? (fs::path(o.dir) / ("hogel_" + std::to_string(hi.col) + "_" + std::to_string(hi.row)))
+                .string()
+          : fs::path(o.output).replace_extension("").string();
   std::printf("hogel %d,%d: %s\n", hi.col, hi.row, h.FileOf(hi).first.c_str());
   const std::string stats_path = (fs::path(o.dir) / kStatsName).string();
   if (h.Method() == MethodKind::kDpp && fs::exists(stats_path)) {
@@ -160,13 +168,15 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
         for (int c = 0; c < 3; ++c) p[c] = edge ? (c == 0 ? 1.0f : 0.1f) : src[c];
       }
     WriteViewPng(base + ".pencils.png", outlined, 1);
-    std::printf("  with the frequency-%d pencil boundaries: %s.pencils.png\n", s.dpp_frequency, base.c_str());
+    std::printf("  with the frequency-%d pencil boundaries: %s.pencils.png\n", s.dpp_frequency,
+                base.c_str());
     const std::string kept = (fs::path(o.dir) / HogelSamplesPath(hi)).string();
     if (fs::exists(kept)) {
       DirectionTable table = ReadDirectionTable((fs::path(o.dir) / kDirectionTableName).string());
       HogelSamples samples = ReadHogelSamples(kept);
       const std::vector<float> values = samples.PerDirection();
-      DppTable constant = BuildDppTable(DirectionSet::AtFrequency(table.frequency), w, DppKernel::kConstant, DppSelection::kWindow, 0);
+      DppTable constant = BuildDppTable(DirectionSet::AtFrequency(table.frequency), w,
+                                        DppKernel::kConstant, DppSelection::kWindow, 0);
       ImageF lf(w.width, w.height, 3);
       std::vector<float> scratch;
       // The kept samples are in the job's selection order; map the constant kernel's onto them.
@@ -186,19 +196,24 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
         // Adaptive DPP: each pixel coloured by the level of the leaf that holds its direction,
         // from dark blue (the coarsest leaf of this hogel) to yellow (the finest).
         const std::vector<uint8_t> level = samples.LevelPerDirection();
-        const int coarsest = *std::min_element(samples.leaf_levels.begin(), samples.leaf_levels.end());
-        const int finest_level = *std::max_element(samples.leaf_levels.begin(), samples.leaf_levels.end());
+        const int coarsest =
+            *std::min_element(samples.leaf_levels.begin(), samples.leaf_levels.end());
+        const int finest_level =
+            *std::max_element(samples.leaf_levels.begin(), samples.leaf_levels.end());
         const glm::vec3 coarse(0.02f, 0.04f, 0.35f), finest(1.0f, 0.85f, 0.05f);
         ImageF levels(w.width, w.height, 3);
         for (size_t i = 0; i < size_t(w.width) * w.height; ++i) {
           const int l = level[kept_index[constant.Containing(i)]];
-          const float f = finest_level > coarsest ? float(l - coarsest) / float(finest_level - coarsest) : 1.0f;
+          const float f =
+              finest_level > coarsest ? float(l - coarsest) / float(finest_level - coarsest) : 1.0f;
           const glm::vec3 c = coarse + (finest - coarse) * f;
           std::copy_n(&c.x, 3, &levels.pixels[i * 3]);
         }
         WriteViewPng(base + ".levels.png", levels, scale);
-        std::printf("  adaptive DPP's leaf levels (%zu leaves; level %d dark blue .. %d yellow): %s.levels.png\n",
-                    samples.leaf_starts.size(), coarsest, finest_level, base.c_str());
+        std::printf(
+            "  adaptive DPP's leaf levels (%zu leaves; level %d dark blue .. %d yellow): "
+            "%s.levels.png\n",
+            samples.leaf_starts.size(), coarsest, finest_level, base.c_str());
       }
     }
   }
@@ -206,7 +221,8 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
   std::printf("  image: %s.png\n", base.c_str());
 }
 
-void Sweep(const PrintedHologram& h, const PreviewOptions& o, double distance, const RayScene* truth) {
+void Sweep(const PrintedHologram& h, const PreviewOptions& o, double distance,
+           const RayScene* truth) {
   const Window& w = h.CanonicalWindow();
   std::vector<glm::dvec3> eyes;
   for (int r = 0; r < o.sweep_rows; ++r)
@@ -235,7 +251,8 @@ void Sweep(const PrintedHologram& h, const PreviewOptions& o, double distance, c
     }
     entries.push_back(e);
   }
-  const std::string dir = o.sweep_dir.empty() ? (fs::path(o.dir) / "preview").string() : o.sweep_dir;
+  const std::string dir =
+      o.sweep_dir.empty() ? (fs::path(o.dir) / "preview").string() : o.sweep_dir;
   fs::create_directories(dir);
   const int scale = AutoScale(h.Grid(), vo.subsamples, o.scale);
   const int small = std::max(1, scale / 2);
@@ -251,11 +268,13 @@ void Sweep(const PrintedHologram& h, const PreviewOptions& o, double distance, c
   WriteSweepTables(dir, entries, NameOf(h.Method()));
   WriteSweepPage((fs::path(dir) / "index.html").string(), views, entries, o.sweep_columns,
                  o.sweep_rows, scale, "hogel preview: " + fs::path(o.dir).filename().string());
-  if (truth) WriteContactSheet((fs::path(dir) / "truth.png").string(), truths, o.sweep_columns, small);
+  if (truth)
+    WriteContactSheet((fs::path(dir) / "truth.png").string(), truths, o.sweep_columns, small);
   std::printf("sweep: %zu eye positions at %.0f mm over the viewing zone -> %s/\n", eyes.size(),
               distance, dir.c_str());
-  std::printf("  contact.png%s, sweep.gif, metrics.csv, metrics.json, index.html (open it in a browser)\n",
-              truth ? ", truth.png" : "");
+  std::printf(
+      "  contact.png%s, sweep.gif, metrics.csv, metrics.json, index.html (open it in a browser)\n",
+      truth ? ", truth.png" : "");
   if (truth) {
     std::printf("  %8s %8s %8s %9s %7s %8s %9s\n", "x deg", "y deg", "off deg", "PSNR dB", "SSIM",
                 "max err", floor ? "floor dB" : "");
@@ -271,14 +290,16 @@ void Sweep(const PrintedHologram& h, const PreviewOptions& o, double distance, c
 // would not fit before anything is decoded.
 void CheckViewMemory(const HogelGrid& g, const PreviewOptions& o) {
   const int eyes = o.sweep ? o.sweep_columns * o.sweep_rows : 1;
-  const double bytes = double(g.nx) * o.subsamples * double(g.ny) * o.subsamples * 3 * sizeof(float) *
-                       eyes * (o.truth ? (o.floor ? 4 : 2) : 1);
+  const double bytes = double(g.nx) * o.subsamples * double(g.ny) * o.subsamples * 3 *
+                       sizeof(float) * eyes * (o.truth ? (o.floor ? 4 : 2) : 1);
   constexpr double kLimit = 4.0 * (1 << 30);
   if (bytes > kLimit) {
-    throw InputError("--subsamples", "is " + std::to_string(o.subsamples) + ": " + std::to_string(eyes) +
-                                         " views of " + std::to_string(g.nx * o.subsamples) + " x " +
-                                         std::to_string(g.ny * o.subsamples) + " pixels would take " +
-                                         Fmt(bytes / (1 << 30), 1) + " GiB (at most 4); use fewer "
+    throw InputError("--subsamples", "is " + std::to_string(o.subsamples) + ": " +
+                                         std::to_string(eyes) + " views of " +
+                                         std::to_string(g.nx * o.subsamples) + " x " +
+                                         std::to_string(g.ny * o.subsamples) +
+                                         " pixels would take " + Fmt(bytes / (1 << 30), 1) +
+                                         " GiB (at most 4); use fewer "
                                          "subsamples or eye positions");
   }
 }
@@ -293,7 +314,8 @@ void RunPreview(const PreviewOptions& o) {
       list += (i ? ", " : "") + std::string("(") + std::to_string(h.Missing()[i].col) + ", " +
               std::to_string(h.Missing()[i].row) + ")";
     }
-    std::fprintf(stderr, "hogel: %zu of %lld hogels have no file and are shown dark (column, row): %s%s\n",
+    std::fprintf(stderr,
+                 "hogel: %zu of %lld hogels have no file and are shown dark (column, row): %s%s\n",
                  h.Missing().size(), (long long)h.Grid().nx * h.Grid().ny, list.c_str(),
                  h.Missing().size() > 10 ? ", ..." : "");
   }
@@ -303,8 +325,8 @@ void RunPreview(const PreviewOptions& o) {
   }
   CheckViewMemory(h.Grid(), o);
   const double distance = o.distance_mm > 0 ? o.distance_mm
-                          : o.eye ? glm::length(*o.eye)
-                                  : std::max(300.0, 4 * PlateSize(h.Grid()));
+                          : o.eye           ? glm::length(*o.eye)
+                                            : std::max(300.0, 4 * PlateSize(h.Grid()));
   std::unique_ptr<RayScene> truth = o.truth ? LoadTruthScene(o.dir) : nullptr;
   if (o.sweep) {
     Sweep(h, o, distance, truth.get());
@@ -322,36 +344,36 @@ void RunPreview(const PreviewOptions& o) {
               o.pupil_mm > 0 ? (", pupil " + std::to_string(o.pupil_mm) + " mm").c_str() : "",
               out.c_str());
   if (truth) {
-    const std::vector<ImageF> truths = GroundTruthViews(*truth, h.Grid(), h.CanonicalWindow(), {eye}, vo);
+    const std::vector<ImageF> truths =
+        GroundTruthViews(*truth, h.Grid(), h.CanonicalWindow(), {eye}, vo);
     const ImageF& t = truths[0];
     ViewMetrics m = CompareViews(views[0], t);
     WriteViewPng(stem + ".truth.png", t, scale);
     WriteViewPng(stem + ".error.png", ErrorMap(views[0], t, 4.0f), scale);
     std::printf("ground truth: %s.truth.png, error x4: %s.error.png\n", stem.c_str(), stem.c_str());
-    std::printf("PSNR %.2f dB, SSIM %.4f, max error %.4f (sRGB, 0..1; %dx%d view pixels per hogel)\n",
-                m.psnr_db, m.ssim, m.max_abs, vo.subsamples, vo.subsamples);
+    std::printf(
+        "PSNR %.2f dB, SSIM %.4f, max error %.4f (sRGB, 0..1; %dx%d view pixels per hogel)\n",
+        m.psnr_db, m.ssim, m.max_abs, vo.subsamples, vo.subsamples);
     SweepEntry e = Describe(eye);
-    nlohmann::json j = {{"method", NameOf(h.Method())},
-                        {"eye_mm", {eye.x, eye.y, eye.z}},
-                        {"angle_deg", e.angle_deg},
-                        {"pupil_mm", o.pupil_mm},
-                        {"subsamples", vo.subsamples},
-                        {"pyramid_factor", vo.pyramid_factor},
-                        {"psnr_db", m.psnr_db},
-                        {"ssim", m.ssim},
+    nlohmann::json j = {{"method", NameOf(h.Method())}, {"eye_mm", {eye.x, eye.y, eye.z}},
+                        {"angle_deg", e.angle_deg},     {"pupil_mm", o.pupil_mm},
+                        {"subsamples", vo.subsamples},  {"pyramid_factor", vo.pyramid_factor},
+                        {"psnr_db", m.psnr_db},         {"ssim", m.ssim},
                         {"max_abs", m.max_abs}};
     if (o.floor) {
       PrinterFloor f = Floor(*truth, h, {eye}, vo, truths);
       ViewMetrics fm = CompareViews(f.views[0], t);
       WriteViewPng(stem + ".floor.png", f.views[0], scale);
       const double gap = fm.psnr_db - m.psnr_db;
-      std::printf("  the floor: PSNR %.2f dB, SSIM %.4f against ground truth (%s.floor.png); this print "
-                  "is %.2f dB %s it (PSNR %.2f dB against the floor's view)\n",
-                  fm.psnr_db, fm.ssim, stem.c_str(), std::abs(gap), gap >= 0 ? "below" : "above",
-                  SrgbPsnr(views[0], f.views[0]));
-      j["floor"] = {{"psnr_db", fm.psnr_db}, {"ssim", fm.ssim}, {"max_abs", fm.max_abs},
-                    {"supersample", f.supersample}, {"converged", f.converged},
-                    {"psnr_vs_floor_db", SrgbPsnr(views[0], f.views[0])}};
+      std::printf(
+          "  the floor: PSNR %.2f dB, SSIM %.4f against ground truth (%s.floor.png); this print "
+          "is %.2f dB %s it (PSNR %.2f dB against the floor's view)\n",
+          fm.psnr_db, fm.ssim, stem.c_str(), std::abs(gap), gap >= 0 ? "below" : "above",
+          SrgbPsnr(views[0], f.views[0]));
+      j["floor"] = {
+          {"psnr_db", fm.psnr_db},    {"ssim", fm.ssim},
+          {"max_abs", fm.max_abs},    {"supersample", f.supersample},
+          {"converged", f.converged}, {"psnr_vs_floor_db", SrgbPsnr(views[0], f.views[0])}};
     }
     WriteFileAtomically(stem + ".json", j.dump(1) + "\n");
   }

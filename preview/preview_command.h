@@ -13,8 +13,8 @@
 namespace hogel {
 
 struct PreviewOptions {
-  std::string dir;                      // the output folder of a finished `hogel run`
-  std::optional<glm::dvec3> eye;        // hologram frame, mm (default: on axis, 4 plate widths away)
+  std::string dir;                // the output folder of a finished `hogel run`
+  std::optional<glm::dvec3> eye;  // hologram frame, mm (default: on axis, 4 plate widths away)
   double pupil_mm = 0;
   int pupil_samples = 16;
   int subsamples = kDefaultSubsamples;  // view pixels per hogel along each axis
@@ -28,10 +28,10 @@ struct PreviewOptions {
   int pyramid = 0;                      // read this pyramid level (1/f; 1 = the files), not the
                                         // one the rule picks (0)
   bool sweep = false;
-  double distance_mm = 0;               // sweep distance (default as the eye)
+  double distance_mm = 0;  // sweep distance (default as the eye)
   int sweep_columns = 7, sweep_rows = 5;
-  std::string sweep_dir;                // default OUTDIR/preview
-  std::optional<HogelIndex> hogel;      // show one hogel image instead
+  std::string sweep_dir;            // default OUTDIR/preview
+  std::optional<HogelIndex> hogel;  // show one hogel image instead
   bool show_progress = true;
 };
 

@@ -1,9 +1,9 @@
 #include "preview/views.h"
 
 #include <algorithm>
-#include <mutex>
 #include <atomic>
 #include <cmath>
+#include <mutex>
 
 #include <glm/geometric.hpp>
 
@@ -48,7 +48,8 @@ void AddBilinear(const BilinearTaps& t, Pixel pixel, float* sum) {
   pixel(t.x0, t.y1, c);
   pixel(t.x1, t.y1, d);
   for (int k = 0; k < 3; ++k) {
-    sum[k] += (1 - t.fy) * ((1 - t.fx) * a[k] + t.fx * b[k]) + t.fy * ((1 - t.fx) * c[k] + t.fx * d[k]);
+    sum[k] +=
+        (1 - t.fy) * ((1 - t.fx) * a[k] + t.fx * b[k]) + t.fy * ((1 - t.fx) * c[k] + t.fx * d[k]);
   }
 }
 
@@ -82,14 +83,16 @@ void MeanOverPupil(const std::vector<std::vector<glm::dvec3>>& pupils, int col, 
   }
 }
 
-std::vector<std::vector<glm::dvec3>> Pupils(const std::vector<glm::dvec3>& eyes, const ViewOptions& o) {
+std::vector<std::vector<glm::dvec3>> Pupils(const std::vector<glm::dvec3>& eyes,
+                                            const ViewOptions& o) {
   std::vector<std::vector<glm::dvec3>> pupils;
   for (const glm::dvec3& e : eyes) pupils.push_back(PupilPoints(e, o));
   return pupils;
 }
 
 // Fills hogel (col, row)'s pixels of every view from its printed image, pixel(x, y, out) writing
-// the 3 floats of pixel (x, y) of the W x H window: the mean over the pupil of the bilinear reads of every line.
+// the 3 floats of pixel (x, y) of the W x H window: the mean over the pupil of the bilinear reads
+// of every line.
 template <typename Pixel>
 void ViewHogel(const HogelGrid& g, const Window& w, int col, int row, int k,
                const std::vector<std::vector<glm::dvec3>>& pupils, Pixel pixel,
@@ -103,7 +106,9 @@ void ViewHogel(const HogelGrid& g, const Window& w, int col, int row, int k,
   MeanOverPupil(pupils, col, row, k, views);
 }
 
-int Subsamples(const ViewOptions& o) { return std::clamp(o.subsamples, 1, kMaxSubsamples); }
+int Subsamples(const ViewOptions& o) {
+  return std::clamp(o.subsamples, 1, kMaxSubsamples);
+}
 
 float Luma(const float* p) {
   return 0.299f * LinearToSrgb(p[0]) + 0.587f * LinearToSrgb(p[1]) + 0.114f * LinearToSrgb(p[2]);
@@ -124,7 +129,8 @@ std::vector<glm::dvec3> PupilPoints(const glm::dvec3& eye, const ViewOptions& o)
 }
 
 glm::dvec3 ViewPoint(const HogelGrid& g, int u, int v, int k) {
-  return {((u + 0.5) / k - g.nx / 2.0) * g.pitch_mm, (g.ny / 2.0 - (v + 0.5) / k) * g.pitch_mm, 0.0};
+  return {((u + 0.5) / k - g.nx / 2.0) * g.pitch_mm, (g.ny / 2.0 - (v + 0.5) / k) * g.pitch_mm,
+          0.0};
 }
 
 int PyramidFactorFor(const PrintedHologram& h, int subsamples, std::string* reason) {
@@ -263,12 +269,14 @@ std::vector<ImageF> PrinterFloorViews(const RayScene& scene, const HogelGrid& g,
       }
       if (levels > 0) {  // as the files store them: sRGB codes, decoded back to linear
         for (float& v : printed) {
-          v = SrgbToLinear(std::round(LinearToSrgb(std::clamp(v, 0.0f, 1.0f)) * float(levels)) / float(levels));
+          v = SrgbToLinear(std::round(LinearToSrgb(std::clamp(v, 0.0f, 1.0f)) * float(levels)) /
+                           float(levels));
         }
       }
       auto pixel = [&](int x, int y, float* out) {
         const int64_t at = int64_t(y) * w.width + x;
-        const size_t slot = size_t(std::lower_bound(needed.begin(), needed.end(), at) - needed.begin());
+        const size_t slot =
+            size_t(std::lower_bound(needed.begin(), needed.end(), at) - needed.begin());
         std::copy_n(&printed[slot * 3], 3, out);
       };
       ViewHogel(g, w, col, row, k, pupils, pixel, &views);
@@ -317,7 +325,8 @@ double SrgbPsnr(const ImageF& a, const ImageF& b) {
 ViewMetrics CompareViews(const ImageF& a, const ImageF& b) {
   ViewMetrics m;
   for (size_t i = 0; i < a.pixels.size(); ++i) {
-    m.max_abs = std::max(m.max_abs, std::abs(double(LinearToSrgb(a.pixels[i])) - LinearToSrgb(b.pixels[i])));
+    m.max_abs = std::max(m.max_abs,
+                         std::abs(double(LinearToSrgb(a.pixels[i])) - LinearToSrgb(b.pixels[i])));
   }
   m.psnr_db = SrgbPsnr(a, b);
   // SSIM of the luma over 7 x 7 windows (the whole image when it is smaller).

@@ -14,9 +14,9 @@
 // pixel the average radiance over its pencil from the hogel centre (the `direct` method,
 // supersampled until doubling the supersampling changes the view's PSNR against ground truth by
 // less than 0.1 dB), quantised like the printed files (`levels`: 255 or 65535 sRGB codes, 0 for
-// linear half floats, left as they are). A configuration's distance from the floor is what its sampling,
-// resampling and encoding lose; the floor's distance from ground truth is what the printer's
-// hogel pitch and window cannot show.
+// linear half floats, left as they are). A configuration's distance from the floor is what its
+// sampling, resampling and encoding lose; the floor's distance from ground truth is what the
+// printer's hogel pitch and window cannot show.
 #pragma once
 
 #include <vector>
@@ -66,8 +66,8 @@ int PyramidFactorFor(const PrintedHologram& hologram, int subsamples, std::strin
 // read instead of its file; where that level is missing, altered or undecodable the file is read
 // and `fallbacks` (if given) gets what was wrong, one line per such hogel.
 std::vector<ImageF> SynthesizeViews(const PrintedHologram& hologram,
-                                    const std::vector<glm::dvec3>& eyes,
-                                    const ViewOptions& options, Progress* progress,
+                                    const std::vector<glm::dvec3>& eyes, const ViewOptions& options,
+                                    Progress* progress,
                                     std::vector<std::string>* fallbacks = nullptr);
 
 // The same views traced from the scene.
@@ -85,9 +85,9 @@ std::vector<ImageF> PrinterFloorViews(const RayScene& scene, const HogelGrid& gr
 
 struct PrinterFloor {
   std::vector<ImageF> views;
-  int supersample = 1;       // the converged supersampling
-  double change_db = 0;      // |mean PSNR(2s) - mean PSNR(s)| at the last doubling
-  bool converged = false;    // change_db < 0.1 dB before kMaxFloorSupersample
+  int supersample = 1;     // the converged supersampling
+  double change_db = 0;    // |mean PSNR(2s) - mean PSNR(s)| at the last doubling
+  bool converged = false;  // change_db < 0.1 dB before kMaxFloorSupersample
 };
 inline constexpr int kMaxFloorSupersample = 16;
 // Doubles the supersampling from 1 until the mean view PSNR against `truths` changes by less than
@@ -96,9 +96,9 @@ PrinterFloor ComputePrinterFloor(const RayScene& scene, const HogelGrid& grid, c
                                  const std::vector<glm::dvec3>& eyes, const ViewOptions& options,
                                  const std::vector<ImageF>& truths, int levels);
 struct ViewMetrics {
-  double psnr_db = 0;   // on sRGB-encoded values, peak 1 (infinite when identical: reported 99)
-  double ssim = 0;      // mean SSIM of the sRGB luma, 7 x 7 windows
-  double max_abs = 0;   // largest sRGB difference of any channel, 0..1
+  double psnr_db = 0;  // on sRGB-encoded values, peak 1 (infinite when identical: reported 99)
+  double ssim = 0;     // mean SSIM of the sRGB luma, 7 x 7 windows
+  double max_abs = 0;  // largest sRGB difference of any channel, 0..1
 };
 ViewMetrics CompareViews(const ImageF& view, const ImageF& truth);
 // PSNR of two linear images of the same size, compared as sRGB-encoded values with peak 1 (99 dB

@@ -3,8 +3,8 @@
 #include <cstdio>
 #include <cstring>
 #include <functional>
-#include <unordered_map>
 #include <optional>
+#include <unordered_map>
 #include <vector>
 
 #include "common/enum_names.h"
@@ -51,7 +51,8 @@ std::string Walk(const std::string& p, const std::function<void(const std::strin
     }
     const std::optional<Field> f = FromName<Field>(name);
     if (!f) {
-      return "unknown field '{" + name.substr(0, 40) + "}'; the fields are {col}, {row}, {index}, {ext}";
+      return "unknown field '{" + name.substr(0, 40) +
+             "}'; the fields are {col}, {row}, {index}, {ext}";
     }
     field(*f, width);
     i = close + 1;
@@ -113,8 +114,13 @@ struct Token {
 std::vector<Token> Tokens(const std::string& pattern) {
   std::vector<Token> tokens;
   Walk(
-      pattern, [&](const std::string& s) { tokens.push_back({s, Field::kExt, 0}); },
-      [&](Field f, int width) { tokens.push_back({"", f, width}); });
+      pattern,
+      [&](const std::string& s) {
+        tokens.push_back({s, Field::kExt, 0});
+      },
+      [&](Field f, int width) {
+        tokens.push_back({"", f, width});
+      });
   return tokens;
 }
 
@@ -127,11 +133,13 @@ bool DecodesUniquely(const std::vector<Token>& tokens, long long max_col, long l
   for (size_t i = 0; i < tokens.size(); ++i) {
     const Token& t = tokens[i];
     if (!t.literal.empty() || t.field == Field::kExt) continue;
-    const long long max = t.field == Field::kCol ? max_col : t.field == Field::kRow ? max_row : max_index;
+    const long long max = t.field == Field::kCol   ? max_col
+                          : t.field == Field::kRow ? max_row
+                                                   : max_index;
     if (t.width >= Digits(max)) continue;  // fixed width
     if (i + 1 == tokens.size()) continue;  // at the end
     const Token& next = tokens[i + 1];
-    const char c = !next.literal.empty()                     ? next.literal[0]
+    const char c = !next.literal.empty()                       ? next.literal[0]
                    : next.field == Field::kExt && !ext.empty() ? ext[0]
                                                                : '0';
     if (c < '0' || c > '9') continue;
@@ -156,21 +164,24 @@ std::string CheckPatternOnGrid(const std::string& pattern, const std::string& ex
     const size_t length = slash - start + (slash == longest.size() ? std::strlen(".partial") : 0);
     if (length > max_name) {
       return "gives names of " + std::to_string(length) + " characters (\"" +
-             longest.substr(start, 40) + "...\" with its temporary suffix); this file system allows " +
+             longest.substr(start, 40) +
+             "...\" with its temporary suffix); this file system allows " +
              std::to_string(max_name);
     }
     start = slash + 1;
   }
   if (longest.size() + std::strlen(".partial") > max_path) {
     return "gives paths of " + std::to_string(longest.size()) +
-           " characters below the output folder; this file system allows " + std::to_string(max_path);
+           " characters below the output folder; this file system allows " +
+           std::to_string(max_path);
   }
   if (longest == "lightfield" || longest.rfind("lightfield/", 0) == 0) {
     return "names files in lightfield/, which hogel keeps for light fields";
   }
   const bool identifies = per_row ? fields.has_row || fields.has_index
                                   : (fields.has_col && fields.has_row) || fields.has_index;
-  if (identifies && DecodesUniquely(Tokens(pattern), per_row ? 0 : nx - 1, ny - 1, max_index, ext)) {
+  if (identifies &&
+      DecodesUniquely(Tokens(pattern), per_row ? 0 : nx - 1, ny - 1, max_index, ext)) {
     return "";
   }
   const long long count = per_row ? ny : (long long)nx * ny;
@@ -189,8 +200,8 @@ std::string CheckPatternOnGrid(const std::string& pattern, const std::string& ex
                              " the same file \"" + it->first + "\""
                        : "gives hogels (col " + std::to_string(c0) + ", row " + std::to_string(r0) +
                              ") and (col " + std::to_string(c) + ", row " + std::to_string(r) +
-                             ") the same file \"" + it->first + "\"; pad the fields (e.g. {col:03}) " +
-                             "or separate them";
+                             ") the same file \"" + it->first +
+                             "\"; pad the fields (e.g. {col:03}) " + "or separate them";
       }
     }
   }

@@ -10,8 +10,8 @@
 //    the top (largest ty).
 #pragma once
 
-#include <glm/vec2.hpp>
 #include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 namespace hogel {

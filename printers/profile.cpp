@@ -31,13 +31,17 @@ std::string Num(double v) {
 }  // namespace
 
 const std::vector<Compression>& CompressionsFor(FileFormat format) {
-  static const std::vector<Compression> tiff{Compression::kNone, Compression::kLzw, Compression::kDeflate};
+  static const std::vector<Compression> tiff{Compression::kNone, Compression::kLzw,
+                                             Compression::kDeflate};
   static const std::vector<Compression> png{Compression::kDeflate};
   static const std::vector<Compression> exr{Compression::kNone, Compression::kZip};
   switch (format) {
-    case FileFormat::kTiff: return tiff;
-    case FileFormat::kPng: return png;
-    case FileFormat::kExr: return exr;
+    case FileFormat::kTiff:
+      return tiff;
+    case FileFormat::kPng:
+      return png;
+    case FileFormat::kExr:
+      return exr;
   }
   return tiff;
 }
@@ -91,9 +95,11 @@ std::vector<std::pair<std::string, std::string>> PrinterProfile::Check() const {
     bad("files.pattern", "\"" + ShortValue(file_pattern) + "\" " + pattern_error);
   } else if (layout == Layout::kPerRow && !fields.has_row) {
     bad("files.pattern", "must name {row} for the per_row layout (one file per hogel row)");
-  } else if (layout == Layout::kPerHogel && !(fields.has_col && fields.has_row) && !fields.has_index) {
-    bad("files.pattern", "must name {col} and {row}, or {index}, so that every hogel gets its "
-                         "own file");
+  } else if (layout == Layout::kPerHogel && !(fields.has_col && fields.has_row) &&
+             !fields.has_index) {
+    bad("files.pattern",
+        "must name {col} and {row}, or {index}, so that every hogel gets its "
+        "own file");
   }
   return issues;
 }
@@ -102,7 +108,8 @@ PrinterProfile ReadPrinter(ConfigTable& t) {
   PrinterProfile p;
   p.name = t.String("name", "");
   p.description = t.String("description", "");
-  p.hogel_pitch_mm = t.Number("hogel_pitch_mm", p.hogel_pitch_mm, -1e300, 1e300);  // Check() ranges it
+  p.hogel_pitch_mm =
+      t.Number("hogel_pitch_mm", p.hogel_pitch_mm, -1e300, 1e300);  // Check() ranges it
   if (!t.Has("hogel_pitch_mm")) t.Error("hogel_pitch_mm", "is missing; expected the pitch in mm");
   auto max = t.Integers("max_hogels", {1, 1}, 2, 1, kMaxHogelsPerAxis);
   p.max_hogels_x = int(max[0]);
@@ -185,7 +192,8 @@ std::vector<std::string> PrinterSearchPath() {
   // 2. Next to the installed binary: PREFIX/bin/hogel -> PREFIX/share/hogel/printers.
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) dirs.push_back((exe.parent_path().parent_path() / "share" / "hogel" / "printers").string());
+  if (!ec)
+    dirs.push_back((exe.parent_path().parent_path() / "share" / "hogel" / "printers").string());
   // 3. The source tree, for programs run from the build tree (tests, a developer's build/bin):
   //    an installed binary never looks there.
   const std::string build_dir = HOGEL_BUILD_DIR;
@@ -197,8 +205,8 @@ std::vector<std::string> PrinterSearchPath() {
 
 std::string FindPrinterFile(const std::string& name_or_path, const std::string& base_dir) {
   namespace fs = std::filesystem;
-  bool looks_like_path = name_or_path.find('/') != std::string::npos ||
-                         fs::path(name_or_path).extension() == ".toml";
+  bool looks_like_path =
+      name_or_path.find('/') != std::string::npos || fs::path(name_or_path).extension() == ".toml";
   std::error_code ec;
   if (looks_like_path) {
     fs::path p(name_or_path);

@@ -20,8 +20,8 @@ struct Orientation {
   bool operator==(const Orientation&) const = default;
 };
 
-enum class PixelFormat { kRgb, kGray };           // kGray: Rec. 709 luminance, one channel
-enum class Layout { kPerHogel, kPerRow };          // kPerRow: one multi-page TIFF per hogel row
+enum class PixelFormat { kRgb, kGray };    // kGray: Rec. 709 luminance, one channel
+enum class Layout { kPerHogel, kPerRow };  // kPerRow: one multi-page TIFF per hogel row
 enum class FileFormat { kTiff, kPng, kExr };
 enum class Compression { kNone, kLzw, kDeflate, kZip };
 
@@ -43,7 +43,9 @@ struct EnumNames<FileFormat> {
 template <>
 struct EnumNames<Compression> {
   static constexpr std::array<std::pair<Compression, std::string_view>, 4> kNames{
-      {{Compression::kNone, "none"}, {Compression::kLzw, "lzw"}, {Compression::kDeflate, "deflate"},
+      {{Compression::kNone, "none"},
+       {Compression::kLzw, "lzw"},
+       {Compression::kDeflate, "deflate"},
        {Compression::kZip, "zip"}}};
 };
 
@@ -63,20 +65,20 @@ struct PrinterProfile {
   double fov_x_deg = 90.0;  // full horizontal field of view of the hogel window, degrees
   double fov_y_deg = 90.0;
   PixelFormat pixel_format = PixelFormat::kRgb;
-  int bit_depth = 8;                 // 8 or 16 (16 = half float for EXR)
+  int bit_depth = 8;  // 8 or 16 (16 = half float for EXR)
   Orientation orientation;
   Layout layout = Layout::kPerHogel;
   // Relative path of each file; fields {col}, {row}, {index}, {ext}, with optional zero padding as
   // in {row:04}. Per-hogel layouts must name {col} and {row} (or {index}); per-row ones {row}.
   std::string file_pattern = "row_{row:04}/hogel_{row:04}_{col:04}.{ext}";
   FileFormat file_format = FileFormat::kTiff;
-  Compression compression = Compression::kLzw;  // tiff: none|lzw|deflate; png: deflate; exr: none|zip
+  Compression compression =
+      Compression::kLzw;  // tiff: none|lzw|deflate; png: deflate; exr: none|zip
 
   // Every problem as (key, message); empty when the profile is usable.
   std::vector<std::pair<std::string, std::string>> Check() const;
   bool operator==(const PrinterProfile&) const = default;
 };
-
 
 // Reads a profile from a TOML table (a file's root or a job's inline [printer]); problems go to the
 // table's diagnostics. Does not call ReportUnused().

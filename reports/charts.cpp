@@ -47,7 +47,9 @@ std::string HtmlTable(const std::vector<std::vector<std::string>>& rows) {
 
 std::string RenderChart(const std::string& dir, const Chart& c) {
   namespace fs = std::filesystem;
-  auto has_bars = [](const Series& s) { return !s.low.empty() && s.low.size() == s.x.size() && s.high.size() == s.x.size(); };
+  auto has_bars = [](const Series& s) {
+    return !s.low.empty() && s.low.size() == s.x.size() && s.high.size() == s.x.size();
+  };
   std::vector<std::vector<std::string>> rows{{"series", c.x_label, c.y_label, "low", "high"}};
   for (const Series& s : c.series)
     for (size_t i = 0; i < s.x.size(); ++i) {
@@ -66,8 +68,9 @@ std::string RenderChart(const std::string& dir, const Chart& c) {
   script << "plot ";
   for (size_t i = 0; i < c.series.size(); ++i) {
     const Series& s = c.series[i];
-    script << (i ? ", " : "") << "'-' using " << (has_bars(s) ? "1:2:3:4 with yerrorbars " : "1:2 with ")
-           << s.style << " title " << Quoted(s.title);
+    script << (i ? ", " : "") << "'-' using "
+           << (has_bars(s) ? "1:2:3:4 with yerrorbars " : "1:2 with ") << s.style << " title "
+           << Quoted(s.title);
   }
   script << "\n";
   for (const Series& s : c.series) {
@@ -83,11 +86,12 @@ std::string RenderChart(const std::string& dir, const Chart& c) {
   // No shell between us and gnuplot: the script's path is one argument, whatever it contains.
   const ProgramResult run = RunProgram({"gnuplot", script_path});
   if (!run.started) {
-    throw RuntimeError("cannot run gnuplot: it is not installed (scripts/deps.sh installs gnuplot-nox)");
+    throw RuntimeError(
+        "cannot run gnuplot: it is not installed (scripts/deps.sh installs gnuplot-nox)");
   }
   if (run.exit_code != 0 || !fs::exists(svg + ".partial")) {
-    throw RuntimeError("gnuplot failed on " + script_path + " (exit " + std::to_string(run.exit_code) +
-                       "): " + run.output);
+    throw RuntimeError("gnuplot failed on " + script_path + " (exit " +
+                       std::to_string(run.exit_code) + "): " + run.output);
   }
   fs::rename(svg + ".partial", svg);
   std::ifstream in(svg);
@@ -99,11 +103,13 @@ std::string RenderChart(const std::string& dir, const Chart& c) {
 void WriteReportPage(const std::string& path, const std::string& title,
                      const std::vector<std::pair<std::string, std::string>>& sections) {
   std::ostringstream html;
-  html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << HtmlEscape(title)
+  html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>"
+       << HtmlEscape(title)
        << "</title>\n<style>body{font:14px sans-serif;margin:24px;max-width:1100px}"
           "table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #ccc;padding:3px 8px;"
           "text-align:right}th{background:#eee}h2{margin-top:28px}svg{max-width:100%;height:auto}"
-          "</style></head><body>\n<h1 id=\"report-title\">" << HtmlEscape(title) << "</h1>\n";
+          "</style></head><body>\n<h1 id=\"report-title\">"
+       << HtmlEscape(title) << "</h1>\n";
   for (const auto& [heading, body] : sections) {
     html << "<h2>" << HtmlEscape(heading) << "</h2>\n" << body << "\n";
   }

@@ -19,15 +19,16 @@ struct Series {
 };
 
 struct Chart {
-  std::string name;    // file stem: NAME.csv, NAME.svg
+  std::string name;  // file stem: NAME.csv, NAME.svg
   std::string title;
   std::string x_label, y_label;
   bool log_x = false, log_y = false;
   std::vector<Series> series;
 };
 
-// Writes NAME.csv (one row per point: series,x,y,low,high; low/high empty without error bars) and renders NAME.svg with gnuplot; returns the
-// SVG text. Throws RuntimeError if gnuplot is missing or fails.
+// Writes NAME.csv (one row per point: series,x,y,low,high; low/high empty without error bars) and
+// renders NAME.svg with gnuplot; returns the SVG text. Throws RuntimeError if gnuplot is missing or
+// fails.
 std::string RenderChart(const std::string& dir, const Chart& chart);
 
 // A table as HTML rows (first row = header) and as CSV (NAME.csv).
@@ -37,6 +38,5 @@ void WriteCsv(const std::string& path, const std::vector<std::vector<std::string
 // The page: a title, then sections of (heading, html) in order.
 void WriteReportPage(const std::string& path, const std::string& title,
                      const std::vector<std::pair<std::string, std::string>>& sections);
-
 
 }  // namespace hogel

@@ -12,11 +12,11 @@
 #include "formats/output_dir.h"
 #include "jobs/runner.h"
 #include "jobs/scene_setup.h"
+#include "pipeline/auto_resolution.h"
+#include "pipeline/ray_scene.h"
 #include "preview/hologram.h"
 #include "preview/views.h"
-#include "pipeline/ray_scene.h"
 #include "reports/charts.h"
-#include "pipeline/auto_resolution.h"
 
 namespace hogel {
 namespace {
@@ -48,7 +48,6 @@ std::vector<HogelIndex> ProbeHogels(int nx, int ny) {
   return probes;
 }
 
-
 // 2 -> "2", 0.5 -> "0.5", 1.25 -> "1.25": for configuration names.
 std::string ShortNumber(double v) {
   char buf[32];
@@ -73,7 +72,8 @@ std::vector<glm::dvec3> ProbeEyes(const PrintedHologram& h) {
   return eyes;
 }
 
-std::vector<CompareConfig> CompareConfigurations(const Job& job, const std::vector<double>& details) {
+std::vector<CompareConfig> CompareConfigurations(const Job& job,
+                                                 const std::vector<double>& details) {
   const int w = job.printer.slm_width_px, h = job.printer.slm_height_px;
   std::vector<CompareConfig> out;
   auto two = [&](int div, Filter filter, Planes planes) {
@@ -94,8 +94,9 @@ std::vector<CompareConfig> CompareConfigurations(const Job& job, const std::vect
     m.match_2pp_y = std::max(1, h / div);
     m.kernel = kernel;
     m.planes = planes;
-    out.push_back({"dpp-match" + std::to_string(m.match_2pp_x) + "x" + std::to_string(m.match_2pp_y) +
-                       "-" + NameOf(kernel) + (planes == Planes::kOrthogonal ? "-ortho" : ""),
+    out.push_back({"dpp-match" + std::to_string(m.match_2pp_x) + "x" +
+                       std::to_string(m.match_2pp_y) + "-" + NameOf(kernel) +
+                       (planes == Planes::kOrthogonal ? "-ortho" : ""),
                    m, std::nullopt});
   };
   for (int div : {8, 4, 2}) two(div, Filter::kLanczos3, Planes::kPerHogel);
@@ -122,8 +123,11 @@ std::vector<CompareConfig> CompareConfigurations(const Job& job, const std::vect
                    m, std::nullopt});
   };
   const std::vector<double> auto_details =
-      details.empty() ? std::vector<double>{kDefaultDetail, 0.5 * kDefaultDetail, 2 * kDefaultDetail} : details;
-  for (double detail : auto_details) automatic(MethodKind::kTwoPlane, detail, Filter::kLanczos3, DppKernel::kLinear);
+      details.empty()
+          ? std::vector<double>{kDefaultDetail, 0.5 * kDefaultDetail, 2 * kDefaultDetail}
+          : details;
+  for (double detail : auto_details)
+    automatic(MethodKind::kTwoPlane, detail, Filter::kLanczos3, DppKernel::kLinear);
   automatic(MethodKind::kTwoPlane, 0.5 * kDefaultDetail, Filter::kDepth, DppKernel::kLinear);
   automatic(MethodKind::kDpp, kDefaultDetail, Filter::kLanczos3, DppKernel::kLinear);
   // Adaptive DPP (pipeline/adaptive_dpp.h) at two tolerances, beside uniform DPP at the same
@@ -153,7 +157,8 @@ std::vector<CompareConfig> CompareConfigurations(const Job& job, const std::vect
     });
     const CompareConfig quarter = *base;
     for (double detail : {1.0, 0.25}) {
-      out.push_back({quarter.name + "-simplify-detail" + ShortNumber(detail), quarter.method, detail});
+      out.push_back(
+          {quarter.name + "-simplify-detail" + ShortNumber(detail), quarter.method, detail});
     }
   }
   return out;
@@ -181,7 +186,8 @@ PairedDifference ComparePaired(const std::vector<double>& a, const std::vector<d
 int CheapestWithin(const std::vector<CompareRow>& rows, double db) {
   int best = -1;
   for (size_t i = 0; i < rows.size(); ++i) {
-    if (rows[i].floor_gap_db <= db && (best < 0 || rows[i].samples < rows[size_t(best)].samples)) best = int(i);
+    if (rows[i].floor_gap_db <= db && (best < 0 || rows[i].samples < rows[size_t(best)].samples))
+      best = int(i);
   }
   return best;
 }
@@ -213,8 +219,8 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
   const std::vector<ImageF> truths =
       GroundTruthViews(scene, reference.Grid(), reference.CanonicalWindow(), report.eyes, vo);
   const PrinterFloor floor =
-      ComputePrinterFloor(scene, reference.Grid(), reference.CanonicalWindow(), report.eyes, vo, truths,
-                          reference.QuantizationLevels());
+      ComputePrinterFloor(scene, reference.Grid(), reference.CanonicalWindow(), report.eyes, vo,
+                          truths, reference.QuantizationLevels());
   {
     for (size_t e = 0; e < report.eyes.size(); ++e) {
       const ViewMetrics m = CompareViews(floor.views[e], truths[e]);
@@ -229,8 +235,9 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
   std::vector<ImageF> ref_hogels;  // decoded once, compared with every configuration
   for (HogelIndex p : probes) ref_hogels.push_back(reference.DecodeHogel(p));
   auto measure_row = [&](CompareRow& row, const std::string& out) {
-    row.samples = row.method.planes == Planes::kOrthogonal ? row.stats.ortho_lattice_samples
-                                                           : row.stats.samples_traced + row.stats.lines_culled;
+    row.samples = row.method.planes == Planes::kOrthogonal
+                      ? row.stats.ortho_lattice_samples
+                      : row.stats.samples_traced + row.stats.lines_culled;
     PrintedHologram h = PrintedHologram::Open(out);
     const std::vector<ImageF> views = SynthesizeViews(h, report.eyes, vo, nullptr);
     for (size_t e = 0; e < report.eyes.size(); ++e) {
@@ -312,8 +319,9 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
     Chart c{name, title, x_label, y_label};
     c.log_x = log_x;
     auto value = [&](const CompareRow& r) {
-      return what == Measure::kHogelPsnr ? r.hogel_psnr_db
-             : what == Measure::kOverFloor ? r.over_floor_db.mean : r.psnr.mean;
+      return what == Measure::kHogelPsnr   ? r.hogel_psnr_db
+             : what == Measure::kOverFloor ? r.over_floor_db.mean
+                                           : r.psnr.mean;
     };
     // Higher is better, except for the cost over the floor.
     auto better = [&](double a, double b) { return what == Measure::kOverFloor ? a < b : a > b; };
@@ -326,16 +334,20 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
     // Each family's plain configurations, those on a simplified mesh and the adaptive ones.
     enum class Variant { kPlain, kSimplified, kAdaptive };
     auto variant_of = [](const CompareRow& r) {
-      return r.simplify_detail ? Variant::kSimplified
-             : r.method.adaptive.Enabled() ? Variant::kAdaptive : Variant::kPlain;
+      return r.simplify_detail             ? Variant::kSimplified
+             : r.method.adaptive.Enabled() ? Variant::kAdaptive
+                                           : Variant::kPlain;
     };
     for (MethodKind family : {MethodKind::kDirect, MethodKind::kTwoPlane, MethodKind::kDpp}) {
       for (Planes planes : {Planes::kPerHogel, Planes::kOrthogonal}) {
         for (Variant variant : {Variant::kPlain, Variant::kSimplified, Variant::kAdaptive}) {
           Series s{NameOf(family) + (planes == Planes::kOrthogonal ? " orthogonal planes" : "") +
                        (variant == Variant::kSimplified ? ", mesh simplified"
-                        : variant == Variant::kAdaptive ? " adaptive" : ""),
-                   {}, {}, bars ? "pt 7 ps 1.3" : "points pt 7 ps 1.3"};
+                        : variant == Variant::kAdaptive ? " adaptive"
+                                                        : ""),
+                   {},
+                   {},
+                   bars ? "pt 7 ps 1.3" : "points pt 7 ps 1.3"};
           for (const CompareRow& r : rows) {
             if (r.method.name != family || r.method.planes != planes || variant_of(r) != variant) {
               continue;
@@ -363,7 +375,8 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
       }
       if (!dominated) front_rows.push_back(&r);
     }
-    std::sort(front_rows.begin(), front_rows.end(), [&](auto* x, auto* y) { return cost(*x) < cost(*y); });
+    std::sort(front_rows.begin(), front_rows.end(),
+              [&](auto* x, auto* y) { return cost(*x) < cost(*y); });
     Series front{"Pareto front", {}, {}, "lines lw 2 dt 2"};
     for (const CompareRow* r : front_rows) {
       front.x.push_back(cost(*r));
@@ -372,36 +385,54 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
     c.series.push_back(front);
     const double floor_y = what == Measure::kOverFloor ? 0.0 : report.floor_psnr.mean;
     const double near_y = what == Measure::kOverFloor ? kNearFloorDb : floor_y - kNearFloorDb;
-    c.series.push_back({"printer floor", {lo, hi}, {floor_y, floor_y}, "lines lw 2 lc rgb '#444444'"});
-    c.series.push_back({"within " + Fmt(kNearFloorDb, 1) + " dB of the floor", {lo, hi}, {near_y, near_y},
+    c.series.push_back(
+        {"printer floor", {lo, hi}, {floor_y, floor_y}, "lines lw 2 lc rgb '#444444'"});
+    c.series.push_back({"within " + Fmt(kNearFloorDb, 1) + " dB of the floor",
+                        {lo, hi},
+                        {near_y, near_y},
                         "lines lw 1 dt 3 lc rgb '#444444'"});
     return RenderChart(dir, c);
   };
   std::vector<std::vector<std::string>> table{
       {"configuration", "samples", "wall s", "bytes on disk", "bytes uncompressed",
        "view PSNR dB mean [min, max]", "view SSIM mean [min, max]", "PSNR against floor dB",
-       "over floor dB",
-       "hogel PSNR dB", "Pareto"}};
+       "over floor dB", "hogel PSNR dB", "Pareto"}};
   nlohmann::json configurations = nlohmann::json::array();
   for (const CompareRow& r : rows) {
     table.push_back({r.name, std::to_string(r.samples), Fmt(r.stats.total_wall_s, 2),
-                     std::to_string(r.stats.bytes_on_disk), std::to_string(r.stats.bytes_uncompressed),
-                     Interval(r.psnr, 2), Interval(r.ssim, 4), Interval(r.psnr_vs_floor, 2),
-                     Interval(r.over_floor_db, 2),
-                     Fmt(r.hogel_psnr_db, 2), r.pareto ? "yes" : ""});
+                     std::to_string(r.stats.bytes_on_disk),
+                     std::to_string(r.stats.bytes_uncompressed), Interval(r.psnr, 2),
+                     Interval(r.ssim, 4), Interval(r.psnr_vs_floor, 2),
+                     Interval(r.over_floor_db, 2), Fmt(r.hogel_psnr_db, 2), r.pareto ? "yes" : ""});
     configurations.push_back(
-        {{"name", r.name}, {"method", NameOf(r.method.name)}, {"planes", NameOf(r.method.planes)},
-         {"simplify_detail", r.simplify_detail ? nlohmann::json(*r.simplify_detail) : nlohmann::json()},
-         {"adaptive_tolerance", r.method.adaptive.Enabled() ? nlohmann::json(r.method.adaptive.tolerance) : nlohmann::json()},
+        {{"name", r.name},
+         {"method", NameOf(r.method.name)},
+         {"planes", NameOf(r.method.planes)},
+         {"simplify_detail",
+          r.simplify_detail ? nlohmann::json(*r.simplify_detail) : nlohmann::json()},
+         {"adaptive_tolerance", r.method.adaptive.Enabled()
+                                    ? nlohmann::json(r.method.adaptive.tolerance)
+                                    : nlohmann::json()},
          {"triangles", r.stats.triangles},
-         {"samples", r.samples}, {"samples_traced", r.stats.samples_traced},
-         {"total_wall_s", r.stats.total_wall_s}, {"bytes_on_disk", r.stats.bytes_on_disk},
-         {"bytes_uncompressed", r.stats.bytes_uncompressed}, {"job_hash", r.stats.job_hash},
-         {"view_psnr_db", r.psnr.mean}, {"view_psnr_min_db", r.psnr.min}, {"view_psnr_max_db", r.psnr.max},
-         {"view_ssim", r.ssim.mean}, {"view_ssim_min", r.ssim.min}, {"view_ssim_max", r.ssim.max},
-         {"eye_psnr_db", r.eye_psnr_db}, {"eye_ssim", r.eye_ssim}, {"over_floor_db", r.floor_gap_db},
-         {"over_floor_max_db", r.over_floor_db.max}, {"psnr_vs_floor_db", r.psnr_vs_floor.mean},
-         {"hogel_psnr_db", r.hogel_psnr_db}, {"pareto", r.pareto},
+         {"samples", r.samples},
+         {"samples_traced", r.stats.samples_traced},
+         {"total_wall_s", r.stats.total_wall_s},
+         {"bytes_on_disk", r.stats.bytes_on_disk},
+         {"bytes_uncompressed", r.stats.bytes_uncompressed},
+         {"job_hash", r.stats.job_hash},
+         {"view_psnr_db", r.psnr.mean},
+         {"view_psnr_min_db", r.psnr.min},
+         {"view_psnr_max_db", r.psnr.max},
+         {"view_ssim", r.ssim.mean},
+         {"view_ssim_min", r.ssim.min},
+         {"view_ssim_max", r.ssim.max},
+         {"eye_psnr_db", r.eye_psnr_db},
+         {"eye_ssim", r.eye_ssim},
+         {"over_floor_db", r.floor_gap_db},
+         {"over_floor_max_db", r.over_floor_db.max},
+         {"psnr_vs_floor_db", r.psnr_vs_floor.mean},
+         {"hogel_psnr_db", r.hogel_psnr_db},
+         {"pareto", r.pareto},
          {"stats", (fs::path("runs") / r.name / kStatsName).string()}});
   }
   nlohmann::json eye_list = nlohmann::json::array();
@@ -409,14 +440,18 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
   const nlohmann::json j = {
       {"subsamples", report.subsamples},
       {"eyes_mm", eye_list},
-      {"floor", {{"eye_psnr_db", report.floor_psnr_db}, {"eye_ssim", report.floor_ssim},
-                 {"psnr_db", report.floor_psnr.mean}, {"supersample", report.floor_supersample},
-                 {"converged", report.floor_converged}}},
+      {"floor",
+       {{"eye_psnr_db", report.floor_psnr_db},
+        {"eye_ssim", report.floor_ssim},
+        {"psnr_db", report.floor_psnr.mean},
+        {"supersample", report.floor_supersample},
+        {"converged", report.floor_converged}}},
       {"near_floor_db", kNearFloorDb},
       {"close_to_floor_db", kCloseToFloorDb},
-      {"cheapest_close_to_floor", report.cheapest_close_to_floor >= 0
-                                      ? nlohmann::json(rows[size_t(report.cheapest_close_to_floor)].name)
-                                      : nlohmann::json(nullptr)},
+      {"cheapest_close_to_floor",
+       report.cheapest_close_to_floor >= 0
+           ? nlohmann::json(rows[size_t(report.cheapest_close_to_floor)].name)
+           : nlohmann::json(nullptr)},
       {"cheapest_near_floor", report.cheapest_near_floor >= 0
                                   ? nlohmann::json(rows[size_t(report.cheapest_near_floor)].name)
                                   : nlohmann::json(nullptr)},
@@ -433,7 +468,8 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
       {"closer to the floor", "farther", "cost over floor difference dB mean [min, max] over eyes",
        "view PSNR difference dB mean [min, max]", "larger than the spread"}};
   for (size_t i = 0; i + 1 < by_gap.size(); ++i) {
-    const PairedDifference d = ComparePaired(by_gap[i + 1]->eye_over_floor_db, by_gap[i]->eye_over_floor_db);
+    const PairedDifference d =
+        ComparePaired(by_gap[i + 1]->eye_over_floor_db, by_gap[i]->eye_over_floor_db);
     const PairedDifference v = ComparePaired(by_gap[i]->eye_psnr_db, by_gap[i + 1]->eye_psnr_db);
     pairs.push_back({by_gap[i]->name, by_gap[i + 1]->name, Interval(d.db, 2), Interval(v.db, 2),
                      d.beyond_spread ? "yes" : "no"});
@@ -444,32 +480,38 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
     refused_text += "<p>Not run: <b>" + HtmlEscape(name) + "</b>: " + HtmlEscape(why) + "</p>";
   }
   std::string floor_text =
-      "<p>The printer floor — the same views of an ideal print of this printer (every printed pixel "
-      "the mean radiance over its pencil, " + std::to_string(report.floor_supersample) + " x " +
-      std::to_string(report.floor_supersample) + " lines, " +
-      (report.floor_converged ? "where doubling the lines changed the views by less than 0.1 dB"
-                              : "not converged at the cap of " + std::to_string(kMaxFloorSupersample) + " x " +
-                                    std::to_string(kMaxFloorSupersample)) +
-      ") — scores " + Interval(report.floor_psnr, 2) + " dB against ground truth: what the printer's "
+      "<p>The printer floor — the same views of an ideal print of this printer (every printed "
+      "pixel "
+      "the mean radiance over its pencil, " +
+      std::to_string(report.floor_supersample) + " x " + std::to_string(report.floor_supersample) +
+      " lines, " +
+      (report.floor_converged
+           ? "where doubling the lines changed the views by less than 0.1 dB"
+           : "not converged at the cap of " + std::to_string(kMaxFloorSupersample) + " x " +
+                 std::to_string(kMaxFloorSupersample)) +
+      ") — scores " + Interval(report.floor_psnr, 2) +
+      " dB against ground truth: what the printer's "
       "hogel pitch and window cannot show. \"PSNR against floor\" compares a configuration's views "
-      "with the floor's: its fidelity to the ideal print. \"Over floor\" is 10 log10(1 + MSE(views, "
+      "with the floor's: its fidelity to the ideal print. \"Over floor\" is 10 log10(1 + "
+      "MSE(views, "
       "floor) / MSE(floor, truth)) per eye: the PSNR a configuration would lose against ground "
       "truth if its departures from the ideal print added to the floor's own error. (Subtracting "
       "PSNRs instead would reward blur, which can soften the steps between hogels that dominate "
       "the floor's error and so score above the floor.) ";
   if (report.cheapest_near_floor >= 0) {
     const CompareRow& c = rows[size_t(report.cheapest_near_floor)];
-    floor_text += "The cheapest configuration within " + Fmt(kNearFloorDb, 1) + " dB of the floor is <b>" +
-                  HtmlEscape(c.name) + "</b> (" + std::to_string(c.samples) + " samples, " +
-                  Fmt(c.floor_gap_db, 2) + " dB over the floor).</p>";
+    floor_text += "The cheapest configuration within " + Fmt(kNearFloorDb, 1) +
+                  " dB of the floor is <b>" + HtmlEscape(c.name) + "</b> (" +
+                  std::to_string(c.samples) + " samples, " + Fmt(c.floor_gap_db, 2) +
+                  " dB over the floor).</p>";
   } else {
     floor_text += "No configuration comes within " + Fmt(kNearFloorDb, 1) + " dB of the floor.</p>";
   }
   if (report.cheapest_close_to_floor >= 0) {
     const CompareRow& c = rows[size_t(report.cheapest_close_to_floor)];
-    floor_text += "<p>Within " + Fmt(kCloseToFloorDb, 1) + " dB, the cheapest is <b>" + HtmlEscape(c.name) +
-                  "</b> (" + std::to_string(c.samples) + " samples, " + Fmt(c.floor_gap_db, 2) +
-                  " dB over the floor).</p>";
+    floor_text += "<p>Within " + Fmt(kCloseToFloorDb, 1) + " dB, the cheapest is <b>" +
+                  HtmlEscape(c.name) + "</b> (" + std::to_string(c.samples) + " samples, " +
+                  Fmt(c.floor_gap_db, 2) + " dB over the floor).</p>";
   }
   // The seed's chapter-6 comparison: 2PP at W/4 against DPP at the level matched to it.
   const CompareRow *a = nullptr, *b = nullptr;
@@ -481,8 +523,9 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
         m.filter == Filter::kLanczos3 && m.window_x == quarter) {
       a = &r;
     }
-    if (m.name == MethodKind::kDpp && m.planes == Planes::kPerHogel && m.kernel == DppKernel::kLinear &&
-        m.frequency < 0 && !m.auto_resolution && !m.adaptive.Enabled() && m.match_2pp_x == quarter) {
+    if (m.name == MethodKind::kDpp && m.planes == Planes::kPerHogel &&
+        m.kernel == DppKernel::kLinear && m.frequency < 0 && !m.auto_resolution &&
+        !m.adaptive.Enabled() && m.match_2pp_x == quarter) {
       b = &r;
     }
   }
@@ -490,56 +533,80 @@ CompareReport RunCompareReport(const Job& job, const std::string& dir, bool show
   if (a && b) {
     std::vector<std::vector<std::string>> t{{"", "2PP", "DPP", "DPP / 2PP"}};
     auto ratio = [](double x, double y) { return y > 0 ? Fmt(x / y, 3) : "-"; };
-    t.push_back({"samples per hogel", std::to_string(a->stats.samples_per_hogel), std::to_string(b->stats.samples_per_hogel),
+    t.push_back({"samples per hogel", std::to_string(a->stats.samples_per_hogel),
+                 std::to_string(b->stats.samples_per_hogel),
                  ratio(double(b->stats.samples_per_hogel), double(a->stats.samples_per_hogel))});
     t.push_back({"storage uncompressed (bytes)", std::to_string(a->stats.bytes_uncompressed),
                  std::to_string(b->stats.bytes_uncompressed),
                  ratio(double(b->stats.bytes_uncompressed), double(a->stats.bytes_uncompressed))});
-    t.push_back({"storage on disk (bytes)", std::to_string(a->stats.bytes_on_disk), std::to_string(b->stats.bytes_on_disk),
+    t.push_back({"storage on disk (bytes)", std::to_string(a->stats.bytes_on_disk),
+                 std::to_string(b->stats.bytes_on_disk),
                  ratio(double(b->stats.bytes_on_disk), double(a->stats.bytes_on_disk))});
-    t.push_back({"generation time (s)", Fmt(a->stats.total_wall_s, 2), Fmt(b->stats.total_wall_s, 2),
+    t.push_back({"generation time (s)", Fmt(a->stats.total_wall_s, 2),
+                 Fmt(b->stats.total_wall_s, 2),
                  ratio(b->stats.total_wall_s, a->stats.total_wall_s)});
-    t.push_back({"trace time (thread s)", Fmt(a->stats.trace_thread_s, 2), Fmt(b->stats.trace_thread_s, 2),
+    t.push_back({"trace time (thread s)", Fmt(a->stats.trace_thread_s, 2),
+                 Fmt(b->stats.trace_thread_s, 2),
                  ratio(b->stats.trace_thread_s, a->stats.trace_thread_s)});
     t.push_back({"view PSNR (dB)", Fmt(a->view_psnr_db, 2), Fmt(b->view_psnr_db, 2), ""});
-    ch6 = "<p>" + a->name + " against " + b->name + ". The printed hogel images have the printer's "
+    ch6 = "<p>" + a->name + " against " + b->name +
+          ". The printed hogel images have the printer's "
           "size whatever the method, so storage of the printed files differs only by compression; "
-          "the samples per hogel are what a kept light field would store.</p>" + HtmlTable(t);
+          "the samples per hogel are what a kept light field would store.</p>" +
+          HtmlTable(t);
   }
   WriteReportPage(
       (fs::path(dir) / "index.html").string(), "hogel report: compare",
       {{"Accuracy against cost",
         "<p>Each configuration of the job and the direct reference (every printer pixel traced), "
-        "seen as a viewer sees it: views with " + std::to_string(report.subsamples) + " x " +
-        std::to_string(report.subsamples) + " pixels per hogel (the eye resolves inside each hogel's "
-        "aperture) from " + std::to_string(eyes.size()) + " eye positions — on axis, the four edges "
-        "and the four corners of the viewing zone — against ground truth traced from the scene "
-        "along the same lines. Points are the mean over the eyes, bars the smallest and largest. "
-        "Hogel PSNR is the mean over " + std::to_string(probes.size()) + " hogel images against the "
-        "direct run's (sRGB). Cost from each run's stats.json. The Pareto front of each chart joins "
-        "the configurations that no other beats in both its cost and its measure; the table's "
-        "Pareto column is the front of samples against the cost over the floor.</p>" + floor_text +
-            refused_text +
-            chart("over_floor_vs_samples", "Cost over the printer floor against samples traced",
-                  "samples (lines or lattice samples)", [](const CompareRow& r) { return double(r.samples); },
-                  true, Measure::kOverFloor) +
-            chart("over_floor_vs_time", "Cost over the printer floor against generation time", "wall time (s)",
-                  [](const CompareRow& r) { return r.stats.total_wall_s; }, false, Measure::kOverFloor) +
-            chart("psnr_vs_samples", "View accuracy against samples traced", "samples (lines or lattice samples)",
-                  [](const CompareRow& r) { return double(r.samples); }, true, Measure::kViewPsnr) +
-            chart("psnr_vs_time", "View accuracy against generation time", "wall time (s)",
-                  [](const CompareRow& r) { return r.stats.total_wall_s; }, false, Measure::kViewPsnr) +
-            chart("psnr_vs_bytes", "View accuracy against bytes on disk", "bytes on disk",
-                  [](const CompareRow& r) { return double(r.stats.bytes_on_disk); }, true, Measure::kViewPsnr) +
-            chart("hogel_psnr_vs_samples", "Hogel-image accuracy against samples traced",
-                  "samples (lines or lattice samples)",
-                  [](const CompareRow& r) { return double(r.samples); }, true, Measure::kHogelPsnr) +
+        "seen as a viewer sees it: views with " +
+            std::to_string(report.subsamples) + " x " + std::to_string(report.subsamples) +
+            " pixels per hogel (the eye resolves inside each hogel's "
+            "aperture) from " +
+            std::to_string(eyes.size()) +
+            " eye positions — on axis, the four edges "
+            "and the four corners of the viewing zone — against ground truth traced from the scene "
+            "along the same lines. Points are the mean over the eyes, bars the smallest and "
+            "largest. "
+            "Hogel PSNR is the mean over " +
+            std::to_string(probes.size()) +
+            " hogel images against the "
+            "direct run's (sRGB). Cost from each run's stats.json. The Pareto front of each chart "
+            "joins "
+            "the configurations that no other beats in both its cost and its measure; the table's "
+            "Pareto column is the front of samples against the cost over the floor.</p>" +
+            floor_text + refused_text +
+            chart(
+                "over_floor_vs_samples", "Cost over the printer floor against samples traced",
+                "samples (lines or lattice samples)",
+                [](const CompareRow& r) { return double(r.samples); }, true, Measure::kOverFloor) +
+            chart(
+                "over_floor_vs_time", "Cost over the printer floor against generation time",
+                "wall time (s)", [](const CompareRow& r) { return r.stats.total_wall_s; }, false,
+                Measure::kOverFloor) +
+            chart(
+                "psnr_vs_samples", "View accuracy against samples traced",
+                "samples (lines or lattice samples)",
+                [](const CompareRow& r) { return double(r.samples); }, true, Measure::kViewPsnr) +
+            chart(
+                "psnr_vs_time", "View accuracy against generation time", "wall time (s)",
+                [](const CompareRow& r) { return r.stats.total_wall_s; }, false,
+                Measure::kViewPsnr) +
+            chart(
+                "psnr_vs_bytes", "View accuracy against bytes on disk", "bytes on disk",
+                [](const CompareRow& r) { return double(r.stats.bytes_on_disk); }, true,
+                Measure::kViewPsnr) +
+            chart(
+                "hogel_psnr_vs_samples", "Hogel-image accuracy against samples traced",
+                "samples (lines or lattice samples)",
+                [](const CompareRow& r) { return double(r.samples); }, true, Measure::kHogelPsnr) +
             HtmlTable(table)},
        {"Which differences are larger than the spread",
         "<p>Configurations in order of their cost over the floor, each against the next: the "
         "difference eye by eye, and whether every eye agrees on its sign (then it is larger than "
         "the spread over the viewing zone; otherwise the eyes do not tell the two apart). The view "
-        "PSNR difference against ground truth is shown beside it.</p>" + HtmlTable(pairs)},
+        "PSNR difference against ground truth is shown beside it.</p>" +
+            HtmlTable(pairs)},
        {"Seed chapter 6: 2PP against DPP", ch6}});
   return report;
 }

@@ -12,8 +12,8 @@
 // the floor against ground truth where the steps between hogels dominate the error): its cost over
 // the floor is 10 log10(1 + MSE(views, floor) / MSE(floor, truth)) dB per eye, the PSNR it would
 // lose against ground truth if its departures from the ideal print added to the floor's own error.
-// "Within 0.5 dB of the floor" means a mean cost of at most 0.5 dB. Hogel-image PSNR against the direct run's images
-// (9 probe hogels) is the second measure.
+// "Within 0.5 dB of the floor" means a mean cost of at most 0.5 dB. Hogel-image PSNR against the
+// direct run's images (9 probe hogels) is the second measure.
 #pragma once
 
 #include <optional>
@@ -23,8 +23,8 @@
 #include <glm/vec3.hpp>
 
 #include "formats/stats_file.h"
-#include "preview/hologram.h"
 #include "jobs/job.h"
+#include "preview/hologram.h"
 
 namespace hogel {
 
@@ -40,8 +40,8 @@ struct CompareRow {
   RunStats stats;
   std::vector<double> eye_psnr_db, eye_ssim;  // per eye: sub-hogel view against ground truth
   Spread psnr, ssim;
-  double view_psnr_db = 0;   // = psnr.mean
-  Spread psnr_vs_floor;      // the views against the floor's views: fidelity to an ideal print
+  double view_psnr_db = 0;  // = psnr.mean
+  Spread psnr_vs_floor;     // the views against the floor's views: fidelity to an ideal print
   std::vector<double> eye_over_floor_db;  // per eye: the cost over the floor (above)
   Spread over_floor_db;
   double floor_gap_db = 0;   // = over_floor_db.mean
@@ -59,7 +59,8 @@ struct CompareReport {
   Spread floor_psnr, floor_ssim_spread;
   int floor_supersample = 0;
   bool floor_converged = false;
-  // The cheapest configuration (in samples) whose mean cost over the floor is at most 0.5 dB, or -1.
+  // The cheapest configuration (in samples) whose mean cost over the floor is at most 0.5 dB, or
+  // -1.
   int cheapest_near_floor = -1;
   // The same within kCloseToFloorDb, where reconstruction quality decides.
   int cheapest_close_to_floor = -1;
@@ -86,7 +87,8 @@ struct CompareConfig {
   MethodOptions method;
   std::optional<double> simplify_detail;  // set: the mesh simplified (jobs/scene_setup.h)
 };
-std::vector<CompareConfig> CompareConfigurations(const Job& job, const std::vector<double>& details = {});
+std::vector<CompareConfig> CompareConfigurations(const Job& job,
+                                                 const std::vector<double>& details = {});
 
 // Runs (or reuses, when a finished run of the same job hash is there) every configuration and
 // the reference into dir/runs/NAME, measures, and writes dir/index.html with CSV/JSON/SVG.

@@ -32,14 +32,16 @@ std::vector<Table61Row> Table61(int grid) {
     r.n2 = int64_t(grid) * grid;
     if (r.frequency > 0) {
       const DirectionSet set = DirectionSet::AtFrequency(r.frequency);
-      r.d_window = BuildDppTable(set, w, DppKernel::kConstant, DppSelection::kWindow, 0).Directions();
+      r.d_window =
+          BuildDppTable(set, w, DppKernel::kConstant, DppSelection::kWindow, 0).Directions();
       r.d_cone = BuildDppTable(set, w, DppKernel::kConstant, DppSelection::kCone, 0).Directions();
       r.ratio_window = double(r.d_window) / double(r.n2);
       r.ratio_cone = double(r.d_cone) / double(r.n2);
     }
     if (r.level >= 0) {
       r.d_window_level = BuildDppTable(DirectionSet::AtLevel(r.level), w, DppKernel::kConstant,
-                                       DppSelection::kWindow, 0).Directions();
+                                       DppSelection::kWindow, 0)
+                             .Directions();
       r.ratio_window_level = double(r.d_window_level) / double(r.n2);
     }
     rows.push_back(r);
@@ -77,13 +79,14 @@ void WriteSampleCountsReport(const std::string& dir, const std::optional<Printer
       {"fov deg", "N^2 w", "D w (seed)", "D w (exact)", "D/N^2 seed", "D/N^2 exact", "frequency",
        "N^2", "D window", "D cone", "D/N^2 window", "D/N^2 cone", "level", "D/N^2 window, level"}};
   nlohmann::json j61 = nlohmann::json::array();
-  Chart ratio{"table61_ratio", "DPP samples per 2PP sample (seed Table 6.1)", "field of view (deg)", "D / N^2"};
+  Chart ratio{"table61_ratio", "DPP samples per 2PP sample (seed Table 6.1)", "field of view (deg)",
+              "D / N^2"};
   Series seed{"seed: 2 fov sin(fov/2)"}, exact{"exact window solid angle"},
       window{"measured: window selection", {}, {}, "points pt 7"},
       cone{"measured: cone selection", {}, {}, "points pt 9"},
       by_level{"measured: window selection, levels only (seed)", {}, {}, "points pt 5"};
-  Chart counts{"table61_counts", "Samples times the largest sample solid angle", "field of view (deg)",
-               "samples x omega_max (sr)"};
+  Chart counts{"table61_counts", "Samples times the largest sample solid angle",
+               "field of view (deg)", "samples x omega_max (sr)"};
   counts.log_y = true;
   Series n2{"2PP: N^2 w = 4 tan^2(fov/2)"}, dseed{"DPP: D w, seed"}, dexact{"DPP: D w, exact"};
   for (const Table61Row& r : t61) {
@@ -92,12 +95,20 @@ void WriteSampleCountsReport(const std::string& dir, const std::optional<Printer
                       std::to_string(r.frequency), std::to_string(r.n2), std::to_string(r.d_window),
                       std::to_string(r.d_cone), Fmt(r.ratio_window, 3), Fmt(r.ratio_cone, 3),
                       std::to_string(r.level), Fmt(r.ratio_window_level, 3)});
-    j61.push_back({{"fov_deg", r.fov_deg}, {"n2_omega", r.n2_omega}, {"d_omega_seed", r.d_omega_seed},
-                   {"d_omega_exact", r.d_omega_exact}, {"ratio_seed", r.ratio_seed},
-                   {"ratio_exact", r.ratio_exact}, {"frequency", r.frequency}, {"n2", r.n2},
-                   {"d_window", r.d_window}, {"d_cone", r.d_cone},
-                   {"ratio_window", r.ratio_window}, {"ratio_cone", r.ratio_cone},
-                   {"level", r.level}, {"d_window_level", r.d_window_level},
+    j61.push_back({{"fov_deg", r.fov_deg},
+                   {"n2_omega", r.n2_omega},
+                   {"d_omega_seed", r.d_omega_seed},
+                   {"d_omega_exact", r.d_omega_exact},
+                   {"ratio_seed", r.ratio_seed},
+                   {"ratio_exact", r.ratio_exact},
+                   {"frequency", r.frequency},
+                   {"n2", r.n2},
+                   {"d_window", r.d_window},
+                   {"d_cone", r.d_cone},
+                   {"ratio_window", r.ratio_window},
+                   {"ratio_cone", r.ratio_cone},
+                   {"level", r.level},
+                   {"d_window_level", r.d_window_level},
                    {"ratio_window_level", r.ratio_window_level}});
     for (Series* s : {&seed, &exact}) s->x.push_back(r.fov_deg);
     seed.y.push_back(r.ratio_seed);
@@ -119,16 +130,20 @@ void WriteSampleCountsReport(const std::string& dir, const std::optional<Printer
   }
   ratio.series = {seed, exact, window, cone, by_level};
   counts.series = {n2, dseed, dexact};
-  std::vector<std::vector<std::string>> rows62{{"fov x deg", "fov y deg", "2PP saving %", "DPP saving %"}};
+  std::vector<std::vector<std::string>> rows62{
+      {"fov x deg", "fov y deg", "2PP saving %", "DPP saving %"}};
   nlohmann::json j62 = nlohmann::json::array();
-  Chart savings{"table62_savings", "Positional saving with direction-orthogonal planes (seed Table 6.2)",
+  Chart savings{"table62_savings",
+                "Positional saving with direction-orthogonal planes (seed Table 6.2)",
                 "horizontal field of view (deg)", "saving (%)"};
   Series s2{"2PP 1280x1024"}, sd{"DPP frequency 128 (level 7), inside the window"};
   for (const Table62Row& r : t62) {
     rows62.push_back({Fmt(r.fov_x_deg, 0), Fmt(r.fov_y_deg, 1), Fmt(100 * r.saving_2pp, 0),
                       Fmt(100 * r.saving_dpp, 0)});
-    j62.push_back({{"fov_x_deg", r.fov_x_deg}, {"fov_y_deg", r.fov_y_deg},
-                   {"saving_2pp", r.saving_2pp}, {"saving_dpp", r.saving_dpp}});
+    j62.push_back({{"fov_x_deg", r.fov_x_deg},
+                   {"fov_y_deg", r.fov_y_deg},
+                   {"saving_2pp", r.saving_2pp},
+                   {"saving_dpp", r.saving_dpp}});
     s2.x.push_back(r.fov_x_deg);
     s2.y.push_back(100 * r.saving_2pp);
     sd.x.push_back(r.fov_x_deg);
@@ -142,43 +157,57 @@ void WriteSampleCountsReport(const std::string& dir, const std::optional<Printer
       {"Table 6.1: directional samples against field of view",
        "<p>Square windows. N^2 is the 2PP sample count and D the DPP count for the same largest "
        "sample solid angle w. Analytic: the seed's 2 fov sin(fov/2) and the exact planar-window "
-       "solid angle 4 asin(sin^2(fov/2)). Measured: a " + std::to_string(grid) + " x " +
-       std::to_string(grid) + " 2PP grid and printer window, the geodesic frequency the seed's rule "
-       "picks (the smallest whose largest sample is no larger than the centre pixel), and the "
-       "samples its window (constant kernel) and cone selections keep. The last columns restrict "
-       "the rule to the seed's levels (frequency 2^L): their factor-4 steps make that ratio "
-       "jump.</p>" + HtmlTable(rows61) +
-           RenderChart(dir, ratio) + RenderChart(dir, counts)},
+       "solid angle 4 asin(sin^2(fov/2)). Measured: a " +
+           std::to_string(grid) + " x " + std::to_string(grid) +
+           " 2PP grid and printer window, the geodesic frequency the seed's rule "
+           "picks (the smallest whose largest sample is no larger than the centre pixel), and the "
+           "samples its window (constant kernel) and cone selections keep. The last columns "
+           "restrict "
+           "the rule to the seed's levels (frequency 2^L): their factor-4 steps make that ratio "
+           "jump.</p>" +
+           HtmlTable(rows61) + RenderChart(dir, ratio) + RenderChart(dir, counts)},
       {"Table 6.2: positional savings of direction-orthogonal planes",
-       "<p>1 - mean cos(theta) over the directions: a 1280 x 1024 2PP window (square pixels, so the "
-       "vertical fov follows the horizontal one), and the DPP frequency-128 (level-7) samples inside "
-       "the same window.</p>" + HtmlTable(rows62) + RenderChart(dir, savings)}};
+       "<p>1 - mean cos(theta) over the directions: a 1280 x 1024 2PP window (square pixels, so "
+       "the "
+       "vertical fov follows the horizontal one), and the DPP frequency-128 (level-7) samples "
+       "inside "
+       "the same window.</p>" +
+           HtmlTable(rows62) + RenderChart(dir, savings)}};
   if (printer) {
     const PrinterProfile& p = *printer;
     Window w = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
-    Window match{w.tan_half_x, w.tan_half_y, std::max(1, p.slm_width_px / 4), std::max(1, p.slm_height_px / 4)};
+    Window match{w.tan_half_x, w.tan_half_y, std::max(1, p.slm_width_px / 4),
+                 std::max(1, p.slm_height_px / 4)};
     const int frequency = MatchFrequency(match);
-    std::vector<std::vector<std::string>> rows{{"printer", "window", "2PP N^2", "frequency", "D window",
-                                                "D/N^2", "seed prediction", "exact prediction",
-                                                "2PP saving %"}};
+    std::vector<std::vector<std::string>> rows{{"printer", "window", "2PP N^2", "frequency",
+                                                "D window", "D/N^2", "seed prediction",
+                                                "exact prediction", "2PP saving %"}};
     std::string d = "-", ratio_text = "-";
     if (frequency > 0) {
       DppTable t = BuildDppTable(DirectionSet::AtFrequency(frequency), w, DppKernel::kLinear,
                                  DppSelection::kWindow, 0);
       d = std::to_string(t.Directions());
       ratio_text = Fmt(double(t.Directions()) / (double(match.width) * match.height), 3);
-      all["printer"] = {{"name", p.name}, {"frequency", frequency}, {"d_window", t.Directions()},
+      all["printer"] = {{"name", p.name},
+                        {"frequency", frequency},
+                        {"d_window", t.Directions()},
                         {"n2", int64_t(match.width) * match.height}};
     }
     rows.push_back({p.name, Fmt(p.fov_x_deg, 1) + " x " + Fmt(p.fov_y_deg, 1) + " deg",
                     std::to_string(match.width) + " x " + std::to_string(match.height),
                     std::to_string(frequency), d, ratio_text,
-                    Fmt(PredictedDppRatio(SeedWindowSolidAngle(p.fov_x_deg, p.fov_y_deg), p.fov_x_deg, p.fov_y_deg), 3),
-                    Fmt(PredictedDppRatio(ExactWindowSolidAngle(p.fov_x_deg, p.fov_y_deg), p.fov_x_deg, p.fov_y_deg), 3),
+                    Fmt(PredictedDppRatio(SeedWindowSolidAngle(p.fov_x_deg, p.fov_y_deg),
+                                          p.fov_x_deg, p.fov_y_deg),
+                        3),
+                    Fmt(PredictedDppRatio(ExactWindowSolidAngle(p.fov_x_deg, p.fov_y_deg),
+                                          p.fov_x_deg, p.fov_y_deg),
+                        3),
                     Fmt(100 * PredictedPositionalSaving(WindowDirections(w)), 1)});
-    sections.push_back({"Printer " + p.name,
-                        "<p>DPP at the frequency the seed's rule picks against 2PP at a quarter of the "
-                        "printer's resolution, linear kernel, window selection.</p>" + HtmlTable(rows)});
+    sections.push_back(
+        {"Printer " + p.name,
+         "<p>DPP at the frequency the seed's rule picks against 2PP at a quarter of the "
+         "printer's resolution, linear kernel, window selection.</p>" +
+             HtmlTable(rows)});
   }
   WriteFileAtomically((fs::path(dir) / "sample_counts.json").string(), all.dump(1) + "\n");
   WriteReportPage((fs::path(dir) / "index.html").string(), "hogel report: sample counts", sections);

@@ -13,9 +13,9 @@ namespace hogel {
 
 struct Table61Row {
   double fov_deg = 0;
-  double n2_omega = 0;        // N^2 * omega_max = 4 tan^2(fov/2)
-  double d_omega_seed = 0;    // D * omega_max = 2 fov sin(fov/2)
-  double d_omega_exact = 0;   // D * omega_max = 4 asin(sin^2(fov/2))
+  double n2_omega = 0;       // N^2 * omega_max = 4 tan^2(fov/2)
+  double d_omega_seed = 0;   // D * omega_max = 2 fov sin(fov/2)
+  double d_omega_exact = 0;  // D * omega_max = 4 asin(sin^2(fov/2))
   double ratio_seed = 0, ratio_exact = 0;
   // Measured: a square printer window of `grid` x `grid` pixels, the 2PP grid the same, the DPP
   // frequency the seed's rule picks (any n), its window and cone selections; and the window

@@ -23,18 +23,25 @@ namespace fs = std::filesystem;
 
 std::string Printer(double fov_x, double fov_y, int w, int h) {
   return "[printer]\nname = \"probe\"\nhogel_pitch_mm = 1.0\nmax_hogels = [64, 64]\n"
-         "slm_resolution_px = [" + std::to_string(w) + ", " + std::to_string(h) + "]\n"
-         "fov_deg = [" + Fmt(fov_x, 4) + ", " + Fmt(fov_y, 4) + "]\n"
-         "files = { pattern = \"{row:02}/{col:02}.{ext}\", format = \"png\", compression = \"deflate\" }\n";
+         "slm_resolution_px = [" +
+         std::to_string(w) + ", " + std::to_string(h) +
+         "]\n"
+         "fov_deg = [" +
+         Fmt(fov_x, 4) + ", " + Fmt(fov_y, 4) +
+         "]\n"
+         "files = { pattern = \"{row:02}/{col:02}.{ext}\", format = \"png\", compression = "
+         "\"deflate\" }\n";
 }
 
 std::string JobText(const std::string& scene, const std::string& method, const std::string& printer,
                     const std::string& out, int hogels = 4) {
   return "[scene]\n" + scene + "\n[hologram]\nhogels = [" + std::to_string(hogels) + ", " +
-         std::to_string(hogels) + "]\n[method]\n" + method + "\n[output]\ndir = \"" + out + "\"\n" + printer;
+         std::to_string(hogels) + "]\n[method]\n" + method + "\n[output]\ndir = \"" + out + "\"\n" +
+         printer;
 }
 
-const char* kSphere = "[[scene.objects]]\ntype = \"sphere\"\ncenter_mm = [0.0, 0.0, -5.0]\nradius_mm = 3.0\n";
+const char* kSphere =
+    "[[scene.objects]]\ntype = \"sphere\"\ncenter_mm = [0.0, 0.0, -5.0]\nradius_mm = 3.0\n";
 
 // Reads, plans and (when `run`) renders a job; the outcome or the refusal.
 StabilityRow Try(const std::string& group, const std::string& config, const std::string& text,
@@ -48,8 +55,8 @@ StabilityRow Try(const std::string& group, const std::string& config, const std:
     std::snprintf(buf, sizeof buf, "%lld samples per hogel", (long long)plan.samples_per_hogel);
     row.outcome = buf;
     if (plan.dpp) {
-      std::snprintf(buf, sizeof buf, "; DPP frequency %d, D = %lld, D/N^2 = %.3f", plan.dpp->frequency,
-                    (long long)plan.dpp->directions, plan.dpp->ratio);
+      std::snprintf(buf, sizeof buf, "; DPP frequency %d, D = %lld, D/N^2 = %.3f",
+                    plan.dpp->frequency, (long long)plan.dpp->directions, plan.dpp->ratio);
       row.outcome += buf;
     }
     if (run) {
@@ -60,7 +67,8 @@ StabilityRow Try(const std::string& group, const std::string& config, const std:
       if (stats_out) *stats_out = s;
       std::snprintf(buf, sizeof buf, "; ran: %lld traced, %lld culled (%.1f%% culled)",
                     (long long)s.samples_traced, (long long)s.lines_culled,
-                    100.0 * double(s.lines_culled) / double(std::max<int64_t>(1, s.samples_traced + s.lines_culled)));
+                    100.0 * double(s.lines_culled) /
+                        double(std::max<int64_t>(1, s.samples_traced + s.lines_culled)));
       row.outcome += buf;
       fs::remove_all(job.output.dir);
     }
@@ -90,7 +98,8 @@ std::vector<StabilityRow> RunStabilityReport(const std::string& dir) {
       r.x = fov;
       r.y2pp = 4 * t * t / omega;  // 2PP samples for the same largest sample as at 90 degrees
       r.ydpp = ExactWindowSolidAngle(fov, fov) / omega;
-      r.outcome += "; at equal largest sample: 2PP N^2 = " + Fmt(r.y2pp, 0) + ", DPP D = " + Fmt(r.ydpp, 0);
+      r.outcome +=
+          "; at equal largest sample: 2PP N^2 = " + Fmt(r.y2pp, 0) + ", DPP D = " + Fmt(r.ydpp, 0);
     }
     rows.push_back(r);
   }
@@ -98,26 +107,34 @@ std::vector<StabilityRow> RunStabilityReport(const std::string& dir) {
   for (int level : {0, 1, 3, 6, 9, 10}) {
     rows.push_back(Try("level", "DPP level " + std::to_string(level),
                        JobText(kSphere, "name = \"dpp\"\nlevel = " + std::to_string(level) + "\n",
-                               Printer(90, 90, 64, 64), scratch), level <= 6));
+                               Printer(90, 90, 64, 64), scratch),
+                       level <= 6));
   }
   // DPP frequencies that are not levels: the smallest odd ones, the seed printer's match, the
   // largest, and beyond (planned only above 91).
   for (int n : {3, 5, 91, 511, 513}) {
     rows.push_back(Try("level", "DPP frequency " + std::to_string(n),
                        JobText(kSphere, "name = \"dpp\"\nfrequency = " + std::to_string(n) + "\n",
-                               Printer(90, 90, 64, 64), scratch), n <= 91));
+                               Printer(90, 90, 64, 64), scratch),
+                       n <= 91));
   }
   // 2PP resolutions from tiny to the printer's, and beyond.
   for (int n : {1, 2, 8, 64, 65}) {
-    rows.push_back(Try("resolution", "2PP window " + std::to_string(n) + "x" + std::to_string(n),
-                       JobText(kSphere, "name = \"2pp\"\nwindow = [" + std::to_string(n) + ", " + std::to_string(n) + "]\n",
-                               Printer(90, 90, 64, 64), scratch), n <= 64));
+    rows.push_back(Try(
+        "resolution", "2PP window " + std::to_string(n) + "x" + std::to_string(n),
+        JobText(kSphere,
+                "name = \"2pp\"\nwindow = [" + std::to_string(n) + ", " + std::to_string(n) + "]\n",
+                Printer(90, 90, 64, 64), scratch),
+        n <= 64));
   }
   // Scenes far from the plate and beside it: culling keeps the cost where the scene is.
   for (const auto& [name, center] : std::vector<std::pair<std::string, std::string>>{
-           {"sphere 5 mm behind", "[0.0, 0.0, -5.0]"}, {"sphere 1 m behind", "[0.0, 0.0, -1000.0]"},
-           {"sphere 1 m in front", "[0.0, 0.0, 1000.0]"}, {"sphere beside the plate (grazing)", "[200.0, 0.0, 1.0]"}}) {
-    std::string scene = "[[scene.objects]]\ntype = \"sphere\"\ncenter_mm = " + center + "\nradius_mm = 3.0\n";
+           {"sphere 5 mm behind", "[0.0, 0.0, -5.0]"},
+           {"sphere 1 m behind", "[0.0, 0.0, -1000.0]"},
+           {"sphere 1 m in front", "[0.0, 0.0, 1000.0]"},
+           {"sphere beside the plate (grazing)", "[200.0, 0.0, 1.0]"}}) {
+    std::string scene =
+        "[[scene.objects]]\ntype = \"sphere\"\ncenter_mm = " + center + "\nradius_mm = 3.0\n";
     rows.push_back(Try("scene", name, JobText(scene, two, Printer(90, 90, 64, 64), scratch), true));
   }
   // Directions exactly on vertices and edges of the tessellation, and a hair from the poles: the
@@ -131,13 +148,16 @@ std::vector<StabilityRow> RunStabilityReport(const std::string& dir) {
     probes[0].second.assign(v.begin(), v.end());
     probes[1].first = "directions on the midpoints of the 30 base edges (each from both faces)";
     for (const auto& f : DirectionSet::BaseFaces())
-      for (int e = 0; e < 3; ++e) probes[1].second.push_back(glm::normalize(v[f[e]] + v[f[(e + 1) % 3]]));
+      for (int e = 0; e < 3; ++e)
+        probes[1].second.push_back(glm::normalize(v[f[e]] + v[f[(e + 1) % 3]]));
     probes[2].first = "directions 1e-12 rad from the poles";
     for (int k = 0; k < 8; ++k)
       for (double y : {1.0, -1.0})
-        probes[2].second.push_back(glm::normalize(glm::dvec3(1e-12 * std::cos(k), y, 1e-12 * std::sin(k))));
+        probes[2].second.push_back(
+            glm::normalize(glm::dvec3(1e-12 * std::cos(k), y, 1e-12 * std::sin(k))));
     for (const auto& [name, dirs] : probes) {
-      StabilityRow r{"edges and poles", name + " (frequency " + std::to_string(frequency) + ", linear kernel)"};
+      StabilityRow r{"edges and poles",
+                     name + " (frequency " + std::to_string(frequency) + ", linear kernel)"};
       double worst = 0;
       bool finite = true;
       for (const glm::dvec3& d : dirs) {
@@ -159,19 +179,33 @@ std::vector<StabilityRow> RunStabilityReport(const std::string& dir) {
   }
   // Configurations that cannot work: refused up front.
   rows.push_back(Try("refusal", "DPP matched to a 16384x16384 window",
-                     JobText(kSphere, "name = \"dpp\"\nmatch_2pp = [16384, 16384]\n", Printer(90, 90, 16384, 16384), scratch), false));
-  rows.push_back(Try("refusal", "cone narrower than the window",
-                     JobText(kSphere, "name = \"dpp\"\nlevel = 4\nselection = \"cone\"\ncone_half_angle_deg = 20.0\n",
-                             Printer(90, 90, 64, 64), scratch), true));
+                     JobText(kSphere, "name = \"dpp\"\nmatch_2pp = [16384, 16384]\n",
+                             Printer(90, 90, 16384, 16384), scratch),
+                     false));
+  rows.push_back(
+      Try("refusal", "cone narrower than the window",
+          JobText(kSphere,
+                  "name = \"dpp\"\nlevel = 4\nselection = \"cone\"\ncone_half_angle_deg = 20.0\n",
+                  Printer(90, 90, 64, 64), scratch),
+          true));
   rows.push_back(Try("refusal", "orthogonal planes, budget below one hogel",
-                     JobText(kSphere, "name = \"dpp\"\nlevel = 9\nselection = \"cone\"\nplanes = \"orthogonal\"\nmemory_budget_mb = 1\n",
-                             Printer(90, 90, 64, 64), scratch), true));
+                     JobText(kSphere,
+                             "name = \"dpp\"\nlevel = 9\nselection = \"cone\"\nplanes = "
+                             "\"orthogonal\"\nmemory_budget_mb = 1\n",
+                             Printer(90, 90, 64, 64), scratch),
+                     true));
   rows.push_back(Try("refusal", "field of view 200 deg",
                      JobText(kSphere, two, Printer(200, 90, 64, 64), scratch), false));
   rows.push_back(Try("refusal", "pitch 0",
-                     JobText(kSphere, two, std::string(Printer(90, 90, 64, 64)).replace(Printer(90, 90, 64, 64).find("hogel_pitch_mm = 1.0"), 20, "hogel_pitch_mm = 0.0"), scratch), false));
+                     JobText(kSphere, two,
+                             std::string(Printer(90, 90, 64, 64))
+                                 .replace(Printer(90, 90, 64, 64).find("hogel_pitch_mm = 1.0"), 20,
+                                          "hogel_pitch_mm = 0.0"),
+                             scratch),
+                     false));
   // Charts and page.
-  Chart chart{"fov_counts", "Samples for the same largest sample solid angle", "field of view (deg)", "samples per hogel"};
+  Chart chart{"fov_counts", "Samples for the same largest sample solid angle",
+              "field of view (deg)", "samples per hogel"};
   chart.log_y = true;
   Series s2{"2PP N^2"}, sd{"DPP D (exact window solid angle)"};
   for (const StabilityRow& r : rows)
@@ -186,7 +220,8 @@ std::vector<StabilityRow> RunStabilityReport(const std::string& dir) {
   nlohmann::json j = nlohmann::json::array();
   for (const StabilityRow& r : rows) {
     table.push_back({r.group, r.config, r.refused ? "refused" : "ok", r.outcome});
-    j.push_back({{"group", r.group}, {"config", r.config}, {"refused", r.refused}, {"outcome", r.outcome}});
+    j.push_back(
+        {{"group", r.group}, {"config", r.config}, {"refused", r.refused}, {"outcome", r.outcome}});
   }
   WriteCsv((fs::path(dir) / "stability.csv").string(), table);
   WriteFileAtomically((fs::path(dir) / "stability.json").string(), j.dump(1) + "\n");
@@ -194,7 +229,8 @@ std::vector<StabilityRow> RunStabilityReport(const std::string& dir) {
                   {{"Towards 180 degrees",
                     "<p>At a fixed largest sample solid angle (a 64 x 64 2PP window's centre pixel "
                     "at 90 degrees) the 2PP grid grows like tan^2(fov/2) and diverges at 180; the "
-                    "isotropic DPP count stays below the hemisphere's 2 pi / omega.</p>" + RenderChart(dir, chart)},
+                    "isotropic DPP count stays below the hemisphere's 2 pi / omega.</p>" +
+                        RenderChart(dir, chart)},
                    {"Every configuration", HtmlTable(table)}});
   fs::remove_all(scratch);
   return rows;

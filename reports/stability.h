@@ -10,10 +10,10 @@
 namespace hogel {
 
 struct StabilityRow {
-  std::string group;    // "fov", "level", "resolution", "scene", "refusal"
-  std::string config;   // what was asked
+  std::string group;   // "fov", "level", "resolution", "scene", "refusal"
+  std::string config;  // what was asked
   bool refused = false;
-  std::string outcome;  // the counts, or the refusal message
+  std::string outcome;               // the counts, or the refusal message
   double x = 0, y2pp = 0, ydpp = 0;  // chart data where it applies
 };
 

@@ -1,6 +1,6 @@
 // Adaptive DPP (pipeline/adaptive_dpp.h) through the real Embree renderer: tolerance 0 is uniform
-// DPP to the byte, flat light fields stay coarse, refinement follows an analytic silhouette, and the
-// result does not depend on the thread count.
+// DPP to the byte, flat light fields stay coarse, refinement follows an analytic silhouette, and
+// the result does not depend on the thread count.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -34,7 +34,8 @@ MethodOptions Uniform(int level, DppKernel kernel, int supersample) {
   return o;
 }
 
-MethodOptions Adaptive(int max_level, int min_level, double tolerance, DppKernel kernel, int supersample) {
+MethodOptions Adaptive(int max_level, int min_level, double tolerance, DppKernel kernel,
+                       int supersample) {
   MethodOptions o = Uniform(max_level, kernel, supersample);
   o.adaptive.max_level = max_level;
   o.adaptive.min_level = min_level;
@@ -59,13 +60,16 @@ TEST(AdaptiveDpp, ToleranceZeroIsUniformDppToTheByte) {
     DppKernel kernel;
     int supersample;
   };
-  for (const Case& c : {Case{DppKernel::kLinear, 1}, Case{DppKernel::kConstant, 2}, Case{DppKernel::kDepth, 1}}) {
+  for (const Case& c :
+       {Case{DppKernel::kLinear, 1}, Case{DppKernel::kConstant, 2}, Case{DppKernel::kDepth, 1}}) {
     SCOPED_TRACE(std::string(Name(c.kernel)) + ", supersample " + std::to_string(c.supersample));
     const auto uniform = RenderGrid(scene, Uniform(5, c.kernel, c.supersample), window, grid, true);
-    const auto adaptive = RenderGrid(scene, Adaptive(5, 2, 0.0, c.kernel, c.supersample), window, grid, true);
+    const auto adaptive =
+        RenderGrid(scene, Adaptive(5, 2, 0.0, c.kernel, c.supersample), window, grid, true);
     ASSERT_EQ(uniform.images.size(), 12u);
     for (const auto& [hogel, image] : uniform.images) {
-      EXPECT_TRUE(SameBytes(image, adaptive.images.at(hogel))) << hogel.first << "," << hogel.second;
+      EXPECT_TRUE(SameBytes(image, adaptive.images.at(hogel)))
+          << hogel.first << "," << hogel.second;
       EXPECT_TRUE(SameBytes(uniform.depths.at(hogel), adaptive.depths.at(hogel)));
     }
     // Every level was traced in full: the finest as uniform DPP traces it, plus the levels above.
@@ -74,11 +78,13 @@ TEST(AdaptiveDpp, ToleranceZeroIsUniformDppToTheByte) {
     EXPECT_EQ(a.hogels, 12);
     EXPECT_EQ(adaptive.totals.edge_pixels, uniform.totals.edge_pixels);
     const int64_t edge_lines = uniform.totals.edge_pixels * n2;  // the depth kernel's own lines
-    EXPECT_EQ(a.traced_by_level[5] * n2 + edge_lines, uniform.totals.lines_traced + uniform.totals.lines_culled);
+    EXPECT_EQ(a.traced_by_level[5] * n2 + edge_lines,
+              uniform.totals.lines_traced + uniform.totals.lines_culled);
     EXPECT_GT(a.traced_by_level[2], 0);
     EXPECT_EQ(a.traced_by_level[1], 0);
     EXPECT_EQ(a.leaves, a.traced_by_level[5]);
-    EXPECT_EQ(Sum(a.traced_by_level) * n2 + edge_lines, adaptive.totals.lines_traced + adaptive.totals.lines_culled);
+    EXPECT_EQ(Sum(a.traced_by_level) * n2 + edge_lines,
+              adaptive.totals.lines_traced + adaptive.totals.lines_culled);
   }
 }
 
@@ -99,7 +105,8 @@ TEST(AdaptiveDpp, AFlatLightFieldStaysAtTheCoarseLevel) {
   const Window window = TinyWindow();
   for (bool depth : {false, true}) {
     SCOPED_TRACE(depth ? "with depth" : "without depth");
-    const auto adaptive = RenderGrid(scene, Adaptive(6, 3, 0.01, DppKernel::kLinear, 1), window, grid, depth);
+    const auto adaptive =
+        RenderGrid(scene, Adaptive(6, 3, 0.01, DppKernel::kLinear, 1), window, grid, depth);
     const AdaptiveCounts& a = adaptive.totals.adaptive;
     const int64_t coarse = a.traced_by_level[3];
     EXPECT_GT(coarse, 0);
@@ -109,7 +116,8 @@ TEST(AdaptiveDpp, AFlatLightFieldStaysAtTheCoarseLevel) {
     EXPECT_EQ(a.traced_min * 9, coarse);
     // The printer image is the uniform level-6 one: one colour everywhere.
     const auto uniform = RenderGrid(scene, Uniform(6, DppKernel::kLinear, 1), window, grid);
-    EXPECT_GT(uniform.totals.lines_traced + uniform.totals.lines_culled, 20 * coarse) << "three levels down";
+    EXPECT_GT(uniform.totals.lines_traced + uniform.totals.lines_culled, 20 * coarse)
+        << "three levels down";
     for (const auto& [hogel, image] : uniform.images) {
       EXPECT_TRUE(SameBytes(image, adaptive.images.at(hogel)));
     }
@@ -124,7 +132,8 @@ TEST(AdaptiveDpp, RefinesAlongTheSilhouetteOfASphere) {
   RayScene scene(FlatSphere(glm::vec3(centre), float(radius)));
   const int max_level = 7, coarse_level = 4;
   const DirectionSet set = DirectionSet::AtLevel(max_level);
-  const DppTable table = BuildDppTable(set, TinyWindow(), DppKernel::kLinear, DppSelection::kWindow, 0);
+  const DppTable table =
+      BuildDppTable(set, TinyWindow(), DppKernel::kLinear, DppSelection::kWindow, 0);
   const AdaptiveSampler sampler(set, table.triangles, max_level - coarse_level, 0.1, 1, 1.0);
   AdaptiveSampler::Scratch scratch;
   std::vector<float> samples;
@@ -135,7 +144,9 @@ TEST(AdaptiveDpp, RefinesAlongTheSilhouetteOfASphere) {
 
   const glm::dvec3 axis = glm::normalize(centre);
   const double alpha = std::asin(radius / glm::length(centre));
-  auto off_silhouette = [&](const glm::dvec3& d) { return std::abs(std::acos(glm::dot(d, axis)) - alpha); };
+  auto off_silhouette = [&](const glm::dvec3& d) {
+    return std::abs(std::acos(glm::dot(d, axis)) - alpha);
+  };
   // A split triangle differs from a neighbour sharing a corner, so one of the two centroids is
   // inside the cone and the other outside: its children lie within about two coarse spacings of it.
   const double coarse_spacing = std::sqrt(DirectionSet::AtLevel(coarse_level).MaxSolidAngle());
@@ -151,7 +162,8 @@ TEST(AdaptiveDpp, RefinesAlongTheSilhouetteOfASphere) {
   }
   EXPECT_GT(refined, 100);
   // Measured: 1853 samples traced of the 18272 uniform level 7 traces.
-  EXPECT_LT(Sum(counts.traced_by_level), int64_t(table.triangles.size()) / 5) << "fewer samples than uniform";
+  EXPECT_LT(Sum(counts.traced_by_level), int64_t(table.triangles.size()) / 5)
+      << "fewer samples than uniform";
   // Along the silhouette the finest level is reached: of the finest triangles the silhouette
   // crosses (corners on both sides), nearly all are finest leaves.
   std::vector<int> level_of(table.triangles.size());
@@ -172,13 +184,16 @@ TEST(AdaptiveDpp, RefinesAlongTheSilhouetteOfASphere) {
   EXPECT_GE(finest, 0.85 * crossed) << finest << " of " << crossed;  // measured: 91 of 100
   // Uniform level 7 of the same hogel, for the samples: they differ only where the adaptive
   // leaves are coarse and the silhouette clips a corner no coarse centroid sees.
-  const auto uniform = RenderGrid(scene, Uniform(max_level, DppKernel::kLinear, 1), TinyWindow(), HogelGrid{1, 1, 1.0});
-  const auto adaptive = RenderGrid(scene, Adaptive(max_level, coarse_level, 0.1, DppKernel::kLinear, 1),
-                                   TinyWindow(), HogelGrid{1, 1, 1.0});
+  const auto uniform = RenderGrid(scene, Uniform(max_level, DppKernel::kLinear, 1), TinyWindow(),
+                                  HogelGrid{1, 1, 1.0});
+  const auto adaptive =
+      RenderGrid(scene, Adaptive(max_level, coarse_level, 0.1, DppKernel::kLinear, 1), TinyWindow(),
+                 HogelGrid{1, 1, 1.0});
   const ImageF& u = uniform.images.begin()->second;
   const ImageF& a = adaptive.images.begin()->second;
   int differing = 0;
-  for (size_t i = 0; i < u.pixels.size(); i += 3) differing += std::abs(u.pixels[i] - a.pixels[i]) > 0.02f;
+  for (size_t i = 0; i < u.pixels.size(); i += 3)
+    differing += std::abs(u.pixels[i] - a.pixels[i]) > 0.02f;
   EXPECT_LT(differing, int(u.pixels.size() / 3) / 100) << differing << " pixels";  // measured: 3
 }
 

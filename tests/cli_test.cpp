@@ -27,11 +27,13 @@ namespace fs = std::filesystem;
 
 const std::string kDuck = std::string(HOGEL_TEST_MODELS) + "/Collada/duck.dae";
 
-std::string JobText(const std::string& out, const std::string& method = "name = \"2pp\"\nwindow = [16, 12]\n",
+std::string JobText(const std::string& out,
+                    const std::string& method = "name = \"2pp\"\nwindow = [16, 12]\n",
                     const std::string& mesh = kDuck) {
-  return "[scene]\nmesh = \"" + mesh + "\"\nfit = { center_mm = [0.0, 0.0, -1.0], radius_mm = 3.0 }\n"
-         "\n[hologram]\nhogels = [4, 3]\nprinter = \"tiny\"\n\n[method]\n" + method +
-         "\n[output]\ndir = \"" + out + "\"\n";
+  return "[scene]\nmesh = \"" + mesh +
+         "\"\nfit = { center_mm = [0.0, 0.0, -1.0], radius_mm = 3.0 }\n"
+         "\n[hologram]\nhogels = [4, 3]\nprinter = \"tiny\"\n\n[method]\n" +
+         method + "\n[output]\ndir = \"" + out + "\"\n";
 }
 
 std::string Write(const test::TempDir& dir, const std::string& name, const std::string& text) {
@@ -51,13 +53,15 @@ TEST(Cli, VersionAndExamplesInEveryHelp) {
   test::CommandResult v = test::RunHogel("--version");
   EXPECT_EQ(v.exit_code, 0);
   EXPECT_EQ(v.output, std::string("hogel ") + HOGEL_VERSION + "\n");
-  for (const std::string command : {"", "run", "plan", "check", "preview", "report", "report compare",
-                                    "report stability", "report sample-counts", "formats"}) {
+  for (const std::string command :
+       {"", "run", "plan", "check", "preview", "report", "report compare", "report stability",
+        "report sample-counts", "formats"}) {
     test::CommandResult h = test::RunHogel(command + " --help");
     EXPECT_EQ(h.exit_code, 0) << command;
     EXPECT_NE(h.output.find(std::string("hogel ") + HOGEL_VERSION), std::string::npos) << command;
     if (command.empty()) continue;
-    EXPECT_NE(h.output.find("Examples:\n  hogel " + command), std::string::npos) << command << "\n" << h.output;
+    EXPECT_NE(h.output.find("Examples:\n  hogel " + command), std::string::npos) << command << "\n"
+                                                                                 << h.output;
     // Each command shows its own examples, not every command's.
     if (command != "preview") {
       EXPECT_EQ(h.output.find("hogel preview out/demo --sweep"), std::string::npos) << command;
@@ -74,7 +78,8 @@ TEST(Cli, EveryCommandLineMistakeIsExitTwoWithOneMessage) {
   ExpectUsageError("run " + job + " -j many", "many");
   ExpectUsageError("run " + job + " -j 5000", "5000");
   ExpectUsageError("report", "subcommand");
-  ExpectUsageError("report frob", "unknown report 'frob'; the reports are sample-counts, compare, stability");
+  ExpectUsageError("report frob",
+                   "unknown report 'frob'; the reports are sample-counts, compare, stability");
   // Numbers are parsed without overflow: the text is echoed, never a wrapped value.
   ExpectUsageError("run " + job + " --hogels 0,0,99999999999,2", "\"0,0,99999999999,2\"");
   ExpectUsageError("run " + job + " --hogels 0,0,4", "COL0,ROW0,COL1,ROW1");
@@ -103,7 +108,8 @@ TEST(Cli, ThreadsQuietAndOutEverywhereWorkIsDone) {
   EXPECT_TRUE(fs::exists(dir.File("elsewhere/preview.png")));
   // The preview pyramid: a level asked for is read; one the run did not write is refused with the
   // ones it did; --exact and --pyramid together are a command-line mistake.
-  r = test::RunHogel("preview " + dir.File("elsewhere") + " -q --no-truth --pyramid 16 -o " + dir.File("p16.png"));
+  r = test::RunHogel("preview " + dir.File("elsewhere") + " -q --no-truth --pyramid 16 -o " +
+                     dir.File("p16.png"));
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("reading pyramid level 1/16 (--pyramid)"), std::string::npos) << r.output;
   r = test::RunHogel("preview " + dir.File("elsewhere") + " -q --no-truth --pyramid 8");
@@ -121,10 +127,12 @@ TEST(Cli, ThreadsQuietAndOutEverywhereWorkIsDone) {
 // `plan` explains an "auto" window in one line per step and chooses what `run` then uses.
 TEST(Cli, PlanExplainsAutoAndRunAgrees) {
   test::TempDir dir;
-  const std::string job = Write(dir, "job.toml", JobText(dir.File("out"), "name = \"2pp\"\nwindow = \"auto\"\n"));
+  const std::string job =
+      Write(dir, "job.toml", JobText(dir.File("out"), "name = \"2pp\"\nwindow = \"auto\"\n"));
   test::CommandResult r = test::RunHogel("plan " + job);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  for (const char* line : {"auto depth: ", "auto spacing: ", "auto window: ", "auto dpp frequency: "}) {
+  for (const char* line :
+       {"auto depth: ", "auto spacing: ", "auto window: ", "auto dpp frequency: "}) {
     EXPECT_NE(r.output.find(line), std::string::npos) << line << "\n" << r.output;
   }
   r = test::RunHogel("plan --json " + job);
@@ -134,7 +142,8 @@ TEST(Cli, PlanExplainsAutoAndRunAgrees) {
   r = test::RunHogel("run -q " + job);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const RunStats stats = ReadStats(dir.File("out/stats.json"));
-  const std::string window = "window: " + std::to_string(stats.window_w) + " x " + std::to_string(stats.window_h);
+  const std::string window =
+      "window: " + std::to_string(stats.window_w) + " x " + std::to_string(stats.window_h);
   EXPECT_NE(plan["auto"]["reasoning"][2].get<std::string>().find(window), std::string::npos)
       << window << " vs " << plan["auto"]["reasoning"][2];
   EXPECT_EQ(stats.resolution, plan["auto"]["reasoning"].get<std::vector<std::string>>());
@@ -142,7 +151,8 @@ TEST(Cli, PlanExplainsAutoAndRunAgrees) {
 
 TEST(Cli, PlanAndCheckSpeakJson) {
   test::TempDir dir;
-  const std::string job = Write(dir, "job.toml", JobText(dir.File("out"), "name = \"dpp\"\nlevel = 3\n"));
+  const std::string job =
+      Write(dir, "job.toml", JobText(dir.File("out"), "name = \"dpp\"\nlevel = 3\n"));
   test::CommandResult r = test::RunHogel("plan --json " + job);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   nlohmann::json plan = nlohmann::json::parse(r.output);
@@ -151,8 +161,9 @@ TEST(Cli, PlanAndCheckSpeakJson) {
   EXPECT_EQ(plan["dpp"]["level"], 3);
   EXPECT_GT(plan["dpp"]["directions"].get<int>(), 0);
   EXPECT_TRUE(plan["refused"].is_null());
-  for (const char* key : {"samples_per_hogel", "samples_total", "printer_pixels", "files",
-                          "bytes_uncompressed", "working_memory_bytes", "output_dir", "hogel_grid"}) {
+  for (const char* key :
+       {"samples_per_hogel", "samples_total", "printer_pixels", "files", "bytes_uncompressed",
+        "working_memory_bytes", "output_dir", "hogel_grid"}) {
     EXPECT_TRUE(plan.contains(key)) << key;
   }
   r = test::RunHogel("check --json " + job);
@@ -163,7 +174,9 @@ TEST(Cli, PlanAndCheckSpeakJson) {
   EXPECT_EQ(check["textures"].size(), 1u);  // the duck's texture file
   EXPECT_EQ(check["job_hash"].get<std::string>().size(), 16u);
   // A bad job: the errors as data, with their lines, and exit 2.
-  const std::string bad = Write(dir, "bad.toml", JobText(dir.File("out"), "name = \"2pp\"\nwindow = [0, 12]\nfliter = \"nearest\"\n"));
+  const std::string bad =
+      Write(dir, "bad.toml",
+            JobText(dir.File("out"), "name = \"2pp\"\nwindow = [0, 12]\nfliter = \"nearest\"\n"));
   r = test::RunHogel("check --json " + bad);
   EXPECT_EQ(r.exit_code, 2) << r.output;
   nlohmann::json failed = nlohmann::json::parse(r.output);
@@ -176,18 +189,22 @@ TEST(Cli, PlanAndCheckSpeakJson) {
 TEST(Cli, MisspeltKeysAndCrossFieldProblemsAreReportedTogether) {
   test::TempDir dir;
   // A misspelt key, and a grid beyond the printer (a cross-field check): both, in one pass.
-  std::string text = JobText(dir.File("out"), "name = \"2pp\"\nwindow = [16, 12]\nfliter = \"nearest\"\n");
+  std::string text =
+      JobText(dir.File("out"), "name = \"2pp\"\nwindow = [16, 12]\nfliter = \"nearest\"\n");
   text.replace(text.find("hogels = [4, 3]"), 15, "hogels = [65, 3]");
   test::CommandResult r = test::RunHogel("check " + Write(dir, "job.toml", text));
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("unknown key 'method.fliter'; did you mean 'filter'?"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("unknown key 'method.fliter'; did you mean 'filter'?"), std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("at most [64, 64]"), std::string::npos) << r.output;
 }
 
 TEST(Cli, CheckLoadsTheMeshAndItsTextures) {
   test::TempDir dir;
   test::WriteText(dir.File("corrupt.obj"), "v 1 2\nf 1 2 x\n\x01\x02 garbage\n");
-  test::CommandResult r = test::RunHogel("check " + Write(dir, "job.toml", JobText(dir.File("out"), "name = \"2pp\"\n", dir.File("corrupt.obj"))));
+  test::CommandResult r = test::RunHogel(
+      "check " + Write(dir, "job.toml",
+                       JobText(dir.File("out"), "name = \"2pp\"\n", dir.File("corrupt.obj"))));
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("corrupt.obj"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir.File("out")));
@@ -196,16 +213,20 @@ TEST(Cli, CheckLoadsTheMeshAndItsTextures) {
 TEST(Cli, DefaultsFollowThePrinter) {
   test::TempDir dir;
   // tiny is 64 x 48: a bare 2pp job traces 16 x 12, a bare dpp job matches 16 x 12.
-  test::CommandResult r = test::RunHogel("plan --json " + Write(dir, "a.toml", JobText(dir.File("out"), "name = \"2pp\"\n")));
+  test::CommandResult r = test::RunHogel(
+      "plan --json " + Write(dir, "a.toml", JobText(dir.File("out"), "name = \"2pp\"\n")));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(nlohmann::json::parse(r.output)["window"], nlohmann::json({16, 12}));
   r = test::RunHogel("plan " + dir.File("a.toml"));
-  EXPECT_NE(r.output.find("a quarter of the printer's 64x48 per axis"), std::string::npos) << r.output;
-  r = test::RunHogel("plan --json " + Write(dir, "b.toml", JobText(dir.File("out"), "name = \"dpp\"\n")));
+  EXPECT_NE(r.output.find("a quarter of the printer's 64x48 per axis"), std::string::npos)
+      << r.output;
+  r = test::RunHogel("plan --json " +
+                     Write(dir, "b.toml", JobText(dir.File("out"), "name = \"dpp\"\n")));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   nlohmann::json dpp = nlohmann::json::parse(r.output);
   EXPECT_EQ(dpp["dpp"]["n2"], 16 * 12);
-  EXPECT_LT(dpp["dpp"]["directions"].get<int>(), 64 * 48) << "no more samples than the printer has pixels";
+  EXPECT_LT(dpp["dpp"]["directions"].get<int>(), 64 * 48)
+      << "no more samples than the printer has pixels";
 }
 
 TEST(Cli, CtrlCWhileLoadingStopsAtOnce) {
@@ -214,14 +235,17 @@ TEST(Cli, CtrlCWhileLoadingStopsAtOnce) {
   {
     std::string obj;
     for (int i = 0; i < 1500000; ++i) {
-      obj += "v " + std::to_string(i % 1000) + " " + std::to_string(i / 1000) + " " + std::to_string(i % 7) + "\n";
+      obj += "v " + std::to_string(i % 1000) + " " + std::to_string(i / 1000) + " " +
+             std::to_string(i % 7) + "\n";
     }
     for (int i = 1; i + 1001 < 1500000; i += 3) {
-      obj += "f " + std::to_string(i) + " " + std::to_string(i + 1) + " " + std::to_string(i + 1000) + "\n";
+      obj += "f " + std::to_string(i) + " " + std::to_string(i + 1) + " " +
+             std::to_string(i + 1000) + "\n";
     }
     test::WriteText(dir.File("big.obj"), obj);
   }
-  const std::string job = Write(dir, "job.toml", JobText(dir.File("out"), "name = \"2pp\"\n", dir.File("big.obj")));
+  const std::string job =
+      Write(dir, "job.toml", JobText(dir.File("out"), "name = \"2pp\"\n", dir.File("big.obj")));
   // The run's log, in which `scene: N triangles, loaded in ...` marks the end of the import.
   const std::string log = dir.File("run.log");
   pid_t pid = fork();
@@ -254,7 +278,8 @@ TEST(Cli, CtrlCWhileLoadingStopsAtOnce) {
     ended = waitpid(pid, &early, WNOHANG) == pid;
     if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  ASSERT_FALSE(ended) << "the run ended before its import grew past 300 MB:\n" << test::ReadText(log);
+  ASSERT_FALSE(ended) << "the run ended before its import grew past 300 MB:\n"
+                      << test::ReadText(log);
   ASSERT_GE(rss_mb(), 300) << "the import never started";
   // Still importing when the signal goes out: the end-of-import line is not in the log yet.
   ASSERT_EQ(test::ReadText(log).find("scene: "), std::string::npos) << "the import ended too soon";
@@ -265,7 +290,8 @@ TEST(Cli, CtrlCWhileLoadingStopsAtOnce) {
   EXPECT_EQ(WEXITSTATUS(status), 130);
   // Without a clock: the run stopped inside the import, so the import never logged its end.
   const std::string text = test::ReadText(log);
-  EXPECT_EQ(text.find("scene: "), std::string::npos) << "stopped at once, not after loading:\n" << text;
+  EXPECT_EQ(text.find("scene: "), std::string::npos) << "stopped at once, not after loading:\n"
+                                                     << text;
   EXPECT_FALSE(fs::exists(dir.File("out")));
 }
 

@@ -78,14 +78,15 @@ TEST(Config, MissingFile) {
 TEST(Config, NonAsciiOnlyWhereTomlAllowsIt) {
   // In strings, quoted keys and comments: fine.
   Diagnostics ok;
-  std::optional<ConfigTable> t =
-      ConfigTable::ParseText("# caf\xc3\xa9\n\"cl\xc3\xa9\" = \"\xc3\xa9t\xc3\xa9\"\nx = \"\"\"a\\\n  b\"\"\"\n", "ok.toml", &ok);
+  std::optional<ConfigTable> t = ConfigTable::ParseText(
+      "# caf\xc3\xa9\n\"cl\xc3\xa9\" = \"\xc3\xa9t\xc3\xa9\"\nx = \"\"\"a\\\n  b\"\"\"\n",
+      "ok.toml", &ok);
   ASSERT_TRUE(t) << (ok.Empty() ? "" : ok.Items()[0].message);
   EXPECT_EQ(t->String("x", ""), "ab");
   // Code points toml++ 3.3 cannot test for whitespace reach it shielded and come back unchanged.
   Diagnostics kept;
-  std::optional<ConfigTable> u =
-      ConfigTable::ParseText("y = \"caf\xc3\xa9 \xe3\x80\x81 \xef\xac\x90 \xd1\x80\"\n", "u.toml", &kept);
+  std::optional<ConfigTable> u = ConfigTable::ParseText(
+      "y = \"caf\xc3\xa9 \xe3\x80\x81 \xef\xac\x90 \xd1\x80\"\n", "u.toml", &kept);
   ASSERT_TRUE(u);
   EXPECT_EQ(u->String("y", ""), "caf\xc3\xa9 \xe3\x80\x81 \xef\xac\x90 \xd1\x80");
   // In invalid text toml++ scans for a token's end anywhere: still a plain error.

@@ -30,10 +30,12 @@ constexpr double kRadius = 3.0;
 
 std::string SphereJob(const std::string& printer, const std::string& out, const std::string& method,
                       const std::string& output_extra) {
-  return "[scene]\nambient = 0.4\nbackground = [0.0, 0.0, 0.0]\n[[scene.objects]]\ntype = \"sphere\"\n"
+  return "[scene]\nambient = 0.4\nbackground = [0.0, 0.0, 0.0]\n[[scene.objects]]\ntype = "
+         "\"sphere\"\n"
          "center_mm = [0.5, -0.3, -6.0]\nradius_mm = 3.0\nspecular = 0.0\n"
-         "[hologram]\nhogels = [3, 2]\nprinter = \"" + printer + "\"\n[method]\n" + method +
-         "\n[output]\ndir = \"" + out + "\"\ndepth = true\n" + output_extra;
+         "[hologram]\nhogels = [3, 2]\nprinter = \"" +
+         printer + "\"\n[method]\n" + method + "\n[output]\ndir = \"" + out + "\"\ndepth = true\n" +
+         output_extra;
 }
 
 RunStats RunQuiet(const Job& job, int threads = 2, bool resume = false) {
@@ -91,7 +93,8 @@ double SphereDepth(const glm::dvec3& p, const glm::dvec3& d) {
 // Checks one hogel's depth values (read in file order, `decode` to mm) against the analytic
 // sphere, and against its colour file: lit exactly where the depth is finite.
 void ExpectHogelDepth(const Job& job, HogelIndex h, const std::vector<float>& depth_mm,
-                      const std::vector<uint8_t>& colour, int file_w, int file_h, double tolerance) {
+                      const std::vector<uint8_t>& colour, int file_w, int file_h,
+                      double tolerance) {
   const PrinterProfile& p = job.printer;
   const Window w = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
   const HogelGrid grid{job.hogels_x, job.hogels_y, p.hogel_pitch_mm};
@@ -140,8 +143,8 @@ TEST(DepthFiles, ExrDepthIsTheLineDistanceOrientedLikeTheColourFiles) {
   ASSERT_EQ(m["depth"]["files"].size(), 6u);
   EXPECT_EQ(m["files"].size(), 6u);
   for (const HogelIndex h : {HogelIndex{0, 0}, HogelIndex{2, 1}}) {
-    const std::string name = std::string(h.row < 10 ? "0" : "") + std::to_string(h.row) + "/0" +
-                             std::to_string(h.col);
+    const std::string name =
+        std::string(h.row < 10 ? "0" : "") + std::to_string(h.row) + "/0" + std::to_string(h.col);
     const Read depth = ReadFile(dir.File("out/depth/" + name + ".exr"), OIIO::TypeDesc::FLOAT);
     const Read colour = ReadFile(dir.File("out/" + name + ".png"), OIIO::TypeDesc::UINT8);
     ASSERT_EQ(depth.channels, 1);
@@ -158,8 +161,9 @@ TEST(DepthFiles, ExrDepthIsTheLineDistanceOrientedLikeTheColourFiles) {
 
 TEST(DepthFiles, SixteenBitDepthDecodesWithTheManifestScale) {
   test::TempDir dir;
-  const Job job = ParseJob(SphereJob("tiny", dir.File("out"), "name = \"direct\"", "depth_format = \"png\"\n"),
-                           "job.toml", dir.Path());
+  const Job job =
+      ParseJob(SphereJob("tiny", dir.File("out"), "name = \"direct\"", "depth_format = \"png\"\n"),
+               "job.toml", dir.Path());
   RunQuiet(job);
   const nlohmann::json m = Manifest(dir.File("out"));
   const double scale = m["depth"]["scale_mm"].get<double>();
@@ -181,7 +185,9 @@ TEST(DepthFiles, PerRowPrintersGetOneMultiPageDepthTiffPerRow) {
       "slm_resolution_px = [40, 30]\nfov_deg = [90.0, 73.7397952917]\n"
       "files = { layout = \"per_row\", pattern = \"row_{row:02}.{ext}\", format = \"tiff\", "
       "compression = \"deflate\" }\n";
-  std::string text = SphereJob("x", dir.File("out"), "name = \"2pp\"\nwindow = [20, 15]\nfilter = \"depth\"", "") + rows;
+  std::string text =
+      SphereJob("x", dir.File("out"), "name = \"2pp\"\nwindow = [20, 15]\nfilter = \"depth\"", "") +
+      rows;
   text.replace(text.find("printer = \"x\"\n"), 14, "");
   const Job job = ParseJob(text, "job.toml", dir.Path());
   EXPECT_EQ(job.output.depth_format, FileFormat::kTiff);
@@ -211,7 +217,8 @@ std::vector<std::string> Checksums(const std::string& dir) {
   const nlohmann::json m = Manifest(dir);
   std::vector<std::string> out;
   for (const char* list : {"files"}) {
-    for (const auto& f : m[list]) out.push_back(f["path"].get<std::string>() + " " + f["xxh3"].get<std::string>());
+    for (const auto& f : m[list])
+      out.push_back(f["path"].get<std::string>() + " " + f["xxh3"].get<std::string>());
   }
   for (const auto& f : m["depth"]["files"]) {
     out.push_back(f["path"].get<std::string>() + " " + f["xxh3"].get<std::string>());
@@ -240,7 +247,8 @@ TEST(DepthFiles, SameFilesOnAnyThreadCountAndAfterAResumeThatLostADepthFile) {
 
 TEST(DepthFiles, PlanShowsTheDepthFilesAndTheEdgeTracing) {
   test::TempDir dir;
-  const Job job = ParseJob(SphereJob("tiny", dir.File("out"), "name = \"2pp\"\nwindow = [16, 12]\nfilter = \"depth\"", ""),
+  const Job job = ParseJob(SphereJob("tiny", dir.File("out"),
+                                     "name = \"2pp\"\nwindow = [16, 12]\nfilter = \"depth\"", ""),
                            "job.toml", dir.Path());
   const JobPlan plan = PlanJob(job, std::nullopt);
   EXPECT_EQ(plan.samples_per_hogel, 18 * 14) << "the window and its one-sample margin";
@@ -267,15 +275,18 @@ TEST(DepthFiles, WhatCannotWorkIsRefused) {
   std::string filter = SphereJob("tiny", "out", ortho + "\nfilter = \"depth\"", "");
   filter.replace(filter.find("depth = true\n"), 13, "");
   refused(filter, "method.filter");
-  std::string kernel = SphereJob("tiny", "out", "name = \"dpp\"\nlevel = 3\nkernel = \"depth\"\nplanes = \"orthogonal\"", "");
+  std::string kernel = SphereJob(
+      "tiny", "out", "name = \"dpp\"\nlevel = 3\nkernel = \"depth\"\nplanes = \"orthogonal\"", "");
   kernel.replace(kernel.find("depth = true\n"), 13, "");
   refused(kernel, "method.kernel");
-  std::string kept = SphereJob("tiny", "out", "name = \"dpp\"\nlevel = 3\nkernel = \"depth\"\nkeep_lightfield = true", "");
+  std::string kept = SphereJob(
+      "tiny", "out", "name = \"dpp\"\nlevel = 3\nkernel = \"depth\"\nkeep_lightfield = true", "");
   refused(kept, "method.keep_lightfield");
   std::string lone = SphereJob("tiny", "out", "name = \"direct\"", "depth_format = \"exr\"\n");
   lone.replace(lone.find("depth = true\n"), 13, "");
   refused(lone, "depth_format");
-  refused(SphereJob("tiny", "out", "name = \"direct\"", "depth_format = \"jpeg\"\n"), "depth_format");
+  refused(SphereJob("tiny", "out", "name = \"direct\"", "depth_format = \"jpeg\"\n"),
+          "depth_format");
 }
 
 }  // namespace

@@ -22,7 +22,9 @@ namespace hogel {
 namespace {
 
 // 128 x 96 over 90 x 73.74 degrees (square pixels); traced at 32 x 24.
-Window Printer() { return Window::FromFov(90.0, 2 * std::atan(0.75) * 180 / M_PI, 128, 96); }
+Window Printer() {
+  return Window::FromFov(90.0, 2 * std::atan(0.75) * 180 / M_PI, 128, 96);
+}
 constexpr int kCoarseX = 32, kCoarseY = 24;
 const glm::dvec3 kCentre(0.7, -0.4, -9.0);
 constexpr double kRadius = 4.0;
@@ -147,7 +149,8 @@ TEST(DepthFilter, EdgesWithinHalfAPrinterPixelAtAFourTimesCoarserWindow) {
   // The measure can fail: interpolating filters put light outside the silhouette.
   EXPECT_GT(MisplacedEdgePixels(lanczos), 100);
   EXPECT_GT(MisplacedEdgePixels(bilinear), 100);
-  const double rms_depth = SilhouetteRms(depth2pp, truth), rms_lanczos = SilhouetteRms(lanczos, truth);
+  const double rms_depth = SilhouetteRms(depth2pp, truth),
+               rms_lanczos = SilhouetteRms(lanczos, truth);
   EXPECT_LT(rms_depth, 0.25 * rms_lanczos) << rms_depth << " vs lanczos3 " << rms_lanczos;
   // The extra lines are the silhouette band only: far fewer than tracing every printer pixel.
   EXPECT_GT(depth2pp.edge_pixels, 0);
@@ -160,9 +163,11 @@ TEST(DepthFilter, EdgesWithinHalfAPrinterPixelAtAFourTimesCoarserWindow) {
   const double rms_dpp = SilhouetteRms(depth_dpp, truth), rms_linear = SilhouetteRms(linear, truth);
   EXPECT_LT(rms_dpp, 0.25 * rms_linear) << rms_dpp << " vs linear " << rms_linear;
   if (std::getenv("HOGEL_TEST_VERBOSE")) {  // the measures, for the README
-    std::printf("2pp: rms depth %.4f lanczos3 %.4f bilinear %.4f, traced %lld (edges %lld) vs direct %lld, window %lld\n",
-                rms_depth, rms_lanczos, SilhouetteRms(bilinear, truth), (long long)depth2pp.traced,
-                (long long)depth2pp.edge_pixels, (long long)truth.traced, (long long)lanczos.traced);
+    std::printf(
+        "2pp: rms depth %.4f lanczos3 %.4f bilinear %.4f, traced %lld (edges %lld) vs direct %lld, "
+        "window %lld\n",
+        rms_depth, rms_lanczos, SilhouetteRms(bilinear, truth), (long long)depth2pp.traced,
+        (long long)depth2pp.edge_pixels, (long long)truth.traced, (long long)lanczos.traced);
     std::printf("dpp: rms depth %.4f linear %.4f, traced %lld (edges %lld), linear %lld\n", rms_dpp,
                 rms_linear, (long long)depth_dpp.traced, (long long)depth_dpp.edge_pixels,
                 (long long)linear.traced);
@@ -210,7 +215,8 @@ TEST(DepthFilter, OneSurfaceTracesNothingExtra) {
     for (int y = band; y < w.height - band; ++y)
       for (int x = band; x < w.width - band; ++x)
         for (int k = 0; k < 3; ++k) {
-          ASSERT_EQ(depth2pp.images[i].Pixel(x, y)[k], bilinear.images[i].Pixel(x, y)[k]) << x << "," << y;
+          ASSERT_EQ(depth2pp.images[i].Pixel(x, y)[k], bilinear.images[i].Pixel(x, y)[k])
+              << x << "," << y;
         }
   }
   const Rendered depth_dpp = Render(scene, Dpp(DppKernel::kDepth));

@@ -24,7 +24,9 @@
 namespace hogel {
 namespace {
 
-Window TinyWindow() { return Window::FromFov(90.0, 2 * std::atan(0.75) * 180 / M_PI, 64, 48); }
+Window TinyWindow() {
+  return Window::FromFov(90.0, 2 * std::atan(0.75) * 180 / M_PI, 64, 48);
+}
 
 // The first surface a line meets coming from the viewer: the smaller root t of
 // |p - t d - c|^2 = r^2 (depth t, positive behind the plate), or +infinity.
@@ -35,7 +37,8 @@ double SphereDepth(const glm::dvec3& p, const glm::dvec3& d, const glm::dvec3& c
 }
 
 TEST(Depth, EverySampleOfTheAnalyticSphereIsItsLineDistance) {
-  for (const glm::dvec3 c : {glm::dvec3(1, -2, -8), glm::dvec3(-0.5, 0.5, 6), glm::dvec3(0, 0, 0)}) {
+  for (const glm::dvec3 c :
+       {glm::dvec3(1, -2, -8), glm::dvec3(-0.5, 0.5, 6), glm::dvec3(0, 0, 0)}) {
     SceneDesc desc;
     ObjectSpec sphere;
     sphere.center_mm = c;
@@ -97,12 +100,15 @@ TEST(Depth, SingleRaysAndPacketsReportTheSameDepth) {
 
 // A flat rect filling the view at a known depth: the pre-pass sees exactly that depth.
 Job RectJob(const test::TempDir& dir, double z, const std::string& method_extra,
-            const std::string& method = "2pp", const std::string& key = "window", double detail = 1.0) {
+            const std::string& method = "2pp", const std::string& key = "window",
+            double detail = 1.0) {
   const std::string text =
       "[scene]\nambient = 1.0\n[[scene.objects]]\ntype = \"rect\"\ncenter_mm = [0.0, 0.0, " +
-      std::to_string(z) + "]\nsize_mm = [400.0, 400.0]\nchecker = 40\nspecular = 0.0\n"
-      "[hologram]\nhogels = [8, 8]\nprinter = \"tiny\"\n[method]\nname = \"" + method + "\"\n" + key +
-       " = \"auto\"\ndetail = " + std::to_string(detail) + "\n" + method_extra + "[output]\ndir = \"" + dir.File("out") + "\"\n";
+      std::to_string(z) +
+      "]\nsize_mm = [400.0, 400.0]\nchecker = 40\nspecular = 0.0\n"
+      "[hologram]\nhogels = [8, 8]\nprinter = \"tiny\"\n[method]\nname = \"" +
+      method + "\"\n" + key + " = \"auto\"\ndetail = " + std::to_string(detail) + "\n" +
+      method_extra + "[output]\ndir = \"" + dir.File("out") + "\"\n";
   return ParseJob(text, "job.toml", dir.Path());
 }
 
@@ -174,10 +180,12 @@ TEST(AutoResolution, PlanAndRunAgree) {
     }
     EXPECT_NEAR(stats.auto_depth_mm, 9.0, 1e-4);
     ASSERT_EQ(stats.resolution.size(), 4u);
-    EXPECT_NE(stats.resolution[2].find("window: 18 x 14"), std::string::npos) << stats.resolution[2];
+    EXPECT_NE(stats.resolution[2].find("window: 18 x 14"), std::string::npos)
+        << stats.resolution[2];
     // The written job keeps "auto": its hash is the job's, and rerunning resolves again.
     const std::string resolved = test::ReadText(dir.File("out/job.resolved.toml"));
-    EXPECT_NE(resolved.find(method == "2pp" ? "window = \"auto\"" : "level = \"auto\""), std::string::npos)
+    EXPECT_NE(resolved.find(method == "2pp" ? "window = \"auto\"" : "level = \"auto\""),
+              std::string::npos)
         << resolved;
     Job again = LoadJob(dir.File("out/job.resolved.toml"));
     EXPECT_TRUE(again.method.auto_resolution);
@@ -188,8 +196,10 @@ TEST(AutoResolution, PlanAndRunAgree) {
 TEST(AutoResolution, JobKeysAreCheckedWhereTheyAppear) {
   test::TempDir dir;
   auto expect_error = [&](const std::string& method, const std::string& fragment) {
-    const std::string text = "[scene]\nbuiltin = \"demo\"\n[hologram]\nhogels = [4, 4]\nprinter = \"tiny\"\n"
-                             "[method]\n" + method + "[output]\ndir = \"" + dir.File("o") + "\"\n";
+    const std::string text =
+        "[scene]\nbuiltin = \"demo\"\n[hologram]\nhogels = [4, 4]\nprinter = \"tiny\"\n"
+        "[method]\n" +
+        method + "[output]\ndir = \"" + dir.File("o") + "\"\n";
     try {
       ParseJob(text, "job.toml", dir.Path());
       ADD_FAILURE() << "accepted: " << method;
@@ -202,7 +212,8 @@ TEST(AutoResolution, JobKeysAreCheckedWhereTheyAppear) {
   expect_error("name = \"dpp\"\nlevel = 4\nmin_window = [4, 4]\n", "needs level = \"auto\"");
   expect_error("name = \"dpp\"\nlevel = \"auto\"\nmatch_2pp = [16, 12]\n", "cannot be combined");
   expect_error("name = \"2pp\"\nwindow = \"auto\"\ndetail = 0.0\n", "detail");
-  expect_error("name = \"2pp\"\nwindow = \"auto\"\nmin_window = [65, 4]\n", "may not exceed the printer");
+  expect_error("name = \"2pp\"\nwindow = \"auto\"\nmin_window = [65, 4]\n",
+               "may not exceed the printer");
 }
 
 }  // namespace

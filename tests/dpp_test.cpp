@@ -104,7 +104,8 @@ void ExpectVerticesEdgesAndPolesLocated(const DirectionSet& set) {
   }
   for (double y : {1.0, -1.0}) {
     for (int k = 0; k < 64; ++k) {
-      double a = 2 * M_PI * k / 64, eps = std::pow(10.0, -(2 + k % 12));  // 0.6 degrees down to 1e-13
+      double a = 2 * M_PI * k / 64,
+             eps = std::pow(10.0, -(2 + k % 12));  // 0.6 degrees down to 1e-13
       glm::dvec3 d = glm::normalize(glm::dvec3(eps * std::cos(a), y, eps * std::sin(a)));
       int64_t t = set.Locate(d);
       EXPECT_TRUE(Inside(set.Corners(t), d, 1e-12)) << y << " " << a << " " << eps;
@@ -146,7 +147,8 @@ TEST(DirectionSet, EveryFrequencyTilesTheSphere) {
     EXPECT_EQ(std::adjacent_find(s.begin(), s.end()), s.end());
     // The one-face largest solid angle (what the seed's rule compares) is the set's, but for the
     // rounding of the base vertices (about 1e-12 relative).
-    EXPECT_NEAR(DirectionSet::FrequencyMaxSolidAngle(n), set.MaxSolidAngle(), 1e-10 * set.MaxSolidAngle());
+    EXPECT_NEAR(DirectionSet::FrequencyMaxSolidAngle(n), set.MaxSolidAngle(),
+                1e-10 * set.MaxSolidAngle());
     // Near-equal triangles: the equal-arc grid is more even than midpoint subdivision (1.21).
     const double largest_over_mean = set.MaxSolidAngle() * double(set.Size()) / (4 * M_PI);
     if (set.Levels() == 0 && n >= 5) {
@@ -218,28 +220,28 @@ TEST(DppTable, WeightsArePartitionsOfUnityOnTheSeedPrinter) {
   const Window seed = Window::FromFov(110, 98, 1280, 1024);
   // Level 7, and the frequency the seed's rule now picks (odd: the equal-arc grid).
   for (int n : {128, MatchFrequency(Window{seed.tan_half_x, seed.tan_half_y, 320, 256})}) {
-  SCOPED_TRACE("frequency " + std::to_string(n));
-  const DirectionSet set = DirectionSet::AtFrequency(n);
-  for (DppKernel kernel : {DppKernel::kConstant, DppKernel::kLinear}) {
-    DppTable table = BuildDppTable(set, seed, kernel, DppSelection::kWindow, 0);
-    ASSERT_EQ(table.Directions(), table.inside_window + table.margin);
-    for (size_t i = 0; i < size_t(seed.width) * seed.height; ++i) {
-      auto w = table.SampleWeights(i);
-      ASSERT_FALSE(w.empty()) << i;
-      double sum = 0;
-      for (auto [index, weight] : w) {
-        ASSERT_TRUE(std::isfinite(weight));
-        ASSERT_GE(weight, 0.0) << Name(kernel) << " pixel " << i;
-        ASSERT_LT(index, uint32_t(table.Directions()));
-        sum += weight;
+    SCOPED_TRACE("frequency " + std::to_string(n));
+    const DirectionSet set = DirectionSet::AtFrequency(n);
+    for (DppKernel kernel : {DppKernel::kConstant, DppKernel::kLinear}) {
+      DppTable table = BuildDppTable(set, seed, kernel, DppSelection::kWindow, 0);
+      ASSERT_EQ(table.Directions(), table.inside_window + table.margin);
+      for (size_t i = 0; i < size_t(seed.width) * seed.height; ++i) {
+        auto w = table.SampleWeights(i);
+        ASSERT_FALSE(w.empty()) << i;
+        double sum = 0;
+        for (auto [index, weight] : w) {
+          ASSERT_TRUE(std::isfinite(weight));
+          ASSERT_GE(weight, 0.0) << Name(kernel) << " pixel " << i;
+          ASSERT_LT(index, uint32_t(table.Directions()));
+          sum += weight;
+        }
+        ASSERT_NEAR(sum, 1.0, 1e-5) << Name(kernel) << " pixel " << i;
       }
-      ASSERT_NEAR(sum, 1.0, 1e-5) << Name(kernel) << " pixel " << i;
+      if (kernel == DppKernel::kConstant) {
+        // Exactly the samples whose pencils hold a pixel centre: all inside or at the window's rim.
+        EXPECT_LT(table.margin, table.Directions() / 50);
+      }
     }
-    if (kernel == DppKernel::kConstant) {
-      // Exactly the samples whose pencils hold a pixel centre: all inside or at the window's rim.
-      EXPECT_LT(table.margin, table.Directions() / 50);
-    }
-  }
   }
 }
 
@@ -252,7 +254,8 @@ TEST(DppTable, ConeSelectionHoldsTheWindowAndRefusesTooNarrowCones) {
   EXPECT_GT(cone.cone_half_angle_deg, 45);
   DppTable wide = BuildDppTable(set, w, DppKernel::kLinear, DppSelection::kCone, 89);
   EXPECT_GT(wide.Directions(), cone.Directions());
-  EXPECT_THROW(BuildDppTable(set, w, DppKernel::kLinear, DppSelection::kCone, 30), std::invalid_argument);
+  EXPECT_THROW(BuildDppTable(set, w, DppKernel::kLinear, DppSelection::kCone, 30),
+               std::invalid_argument);
 }
 
 // ---- tables kept on disk (jobs/table_cache.h stores these bytes) -----------------------------
@@ -270,7 +273,9 @@ void ExpectSameTable(const DppTable& a, const DppTable& b) {
   EXPECT_EQ(a.cone_half_angle_deg, b.cone_half_angle_deg);
 }
 
-std::string View(const LargeVector<char>& bytes) { return std::string(bytes.data(), bytes.size()); }
+std::string View(const LargeVector<char>& bytes) {
+  return std::string(bytes.data(), bytes.size());
+}
 
 TEST(DppTable, BytesRoundTripExactly) {
   const Window w = Window::FromFov(90, 73.74, 64, 48);
@@ -292,8 +297,8 @@ TEST(DppTable, BytesRoundTripExactly) {
 TEST(DppTable, BuildIsPinnedToTheCacheVersion) {
   const Window w = Window::FromFov(90, 73.74, 64, 48);
   EXPECT_EQ(kDppTableVersion, 1);
-  const LargeVector<char> linear = EncodeDppTable(
-      BuildDppTable(DirectionSet::AtFrequency(12), w, DppKernel::kLinear, DppSelection::kWindow, 0));
+  const LargeVector<char> linear = EncodeDppTable(BuildDppTable(
+      DirectionSet::AtFrequency(12), w, DppKernel::kLinear, DppSelection::kWindow, 0));
   const LargeVector<char> cone = EncodeDppTable(
       BuildDppTable(DirectionSet::AtFrequency(9), w, DppKernel::kConstant, DppSelection::kCone, 0));
   EXPECT_EQ(HashHex(Hash64(linear.data(), linear.size())), "bcfe89307b46b865");
@@ -325,7 +330,8 @@ TEST(DppTable, KeyNamesEverythingThatDeterminesTheTable) {
 // a cache edited by hand) are refused with the reason, never indexed.
 TEST(DppTable, UnusableBytesAreRefused) {
   const Window w = Window::FromFov(90, 73.74, 64, 48);
-  const DppTable good = BuildDppTable(DirectionSet::AtFrequency(8), w, DppKernel::kLinear, DppSelection::kWindow, 0);
+  const DppTable good =
+      BuildDppTable(DirectionSet::AtFrequency(8), w, DppKernel::kLinear, DppSelection::kWindow, 0);
   auto refused = [&](const std::string& bytes, int n, DppKernel k, const std::string& why) {
     try {
       DecodeDppTable(bytes, "t", n, 64 * 48, k);
@@ -376,7 +382,8 @@ double WorstSlope(DppKernel kernel, int frequency) {
   table.Gather(samples.data(), &scratch, out.data(), size_t(w.width));
   double worst = 0;
   for (int c = 1; c < w.width; ++c) {
-    glm::dvec3 a = Window::Direction(w.PixelToTan(c - 1, 0)), b = Window::Direction(w.PixelToTan(c, 0));
+    glm::dvec3 a = Window::Direction(w.PixelToTan(c - 1, 0)),
+               b = Window::Direction(w.PixelToTan(c, 0));
     double step = std::acos(std::min(1.0, glm::dot(a, b)));
     worst = std::max(worst, std::abs(double(out[c * 3]) - out[(c - 1) * 3]) / step);
   }
@@ -387,7 +394,8 @@ TEST(DppTable, LinearKernelIsContinuous) {
   // |grad f| <= 3. The linear interpolant's slope stays within a small multiple of it; the
   // constant kernel jumps at every pencil boundary (slope ~ jump / step, in the hundreds).
   for (int n : {16, 15}) {  // level 4, and the odd frequency just below it
-    double linear = WorstSlope(DppKernel::kLinear, n), constant = WorstSlope(DppKernel::kConstant, n);
+    double linear = WorstSlope(DppKernel::kLinear, n),
+           constant = WorstSlope(DppKernel::kConstant, n);
     EXPECT_LT(linear, 10.0) << n;
     EXPECT_GT(constant, 100.0) << n;
   }

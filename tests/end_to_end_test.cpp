@@ -33,10 +33,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string MeshJob(const std::string& mesh, const std::string& out, const std::string& extra = "") {
-  return "[scene]\nmesh = \"" + mesh + "\"\nfit = { center_mm = [0.0, 0.0, -1.0], radius_mm = 4.0 }\n"
+std::string MeshJob(const std::string& mesh, const std::string& out,
+                    const std::string& extra = "") {
+  return "[scene]\nmesh = \"" + mesh +
+         "\"\nfit = { center_mm = [0.0, 0.0, -1.0], radius_mm = 4.0 }\n"
          "background = [0.05, 0.05, 0.1]\n\n[hologram]\nhogels = [6, 5]\nprinter = \"tiny\"\n\n"
-         "[method]\nname = \"2pp\"\nwindow = [32, 24]\nfilter = \"lanczos3\"\n\n[output]\ndir = \"" +
+         "[method]\nname = \"2pp\"\nwindow = [32, 24]\nfilter = \"lanczos3\"\n\n[output]\ndir = "
+         "\"" +
          out + "\"\n" + extra;
 }
 
@@ -97,7 +100,8 @@ void ExpectOutputMatchesManifest(const std::string& dir, int expected_files) {
 std::vector<std::string> Checksums(const std::string& dir) {
   std::vector<std::string> out;
   const nlohmann::json manifest = Manifest(dir);  // kept alive: the loop runs over a part of it
-  for (const auto& f : manifest["files"]) out.push_back(f["path"].get<std::string>() + " " + f["xxh3"].get<std::string>());
+  for (const auto& f : manifest["files"])
+    out.push_back(f["path"].get<std::string>() + " " + f["xxh3"].get<std::string>());
   return out;
 }
 
@@ -131,8 +135,10 @@ TEST(EndToEnd, TexturedMeshJobWritesWhatTheManifestSays) {
 TEST(EndToEnd, SameBytesForOneAndTwoThreads) {
   test::TempDir dir;
   for (const std::string& mesh : {kDuck, std::string(HOGEL_TEST_MODELS) + "/PLY/Wuson.ply"}) {
-    Job one = ParseJob(MeshJob(mesh, dir.File("one"), "format = \"tiff\"\ncompression = \"lzw\"\n"), "job.toml", dir.Path());
-    Job two = ParseJob(MeshJob(mesh, dir.File("two"), "format = \"tiff\"\ncompression = \"lzw\"\n"), "job.toml", dir.Path());
+    Job one = ParseJob(MeshJob(mesh, dir.File("one"), "format = \"tiff\"\ncompression = \"lzw\"\n"),
+                       "job.toml", dir.Path());
+    Job two = ParseJob(MeshJob(mesh, dir.File("two"), "format = \"tiff\"\ncompression = \"lzw\"\n"),
+                       "job.toml", dir.Path());
     RunQuiet(one, 1);
     RunQuiet(two, 2);
     EXPECT_EQ(Checksums(dir.File("one")), Checksums(dir.File("two"))) << mesh;
@@ -267,7 +273,8 @@ void ExpectKeptSamplesGiveThePrintedHogel(const std::string& out, const Job& job
   EXPECT_EQ(samples.table_checksum, checksum);
   EXPECT_EQ(samples.col, 3);
   const Window tiny = Window::FromFov(90.0, job.printer.fov_y_deg, 64, 48);
-  DppTable table = BuildDppTable(DirectionSet::AtFrequency(directions.frequency), tiny, DppKernel::kLinear, DppSelection::kWindow, 0);
+  DppTable table = BuildDppTable(DirectionSet::AtFrequency(directions.frequency), tiny,
+                                 DppKernel::kLinear, DppSelection::kWindow, 0);
   ASSERT_EQ(table.triangles, directions.triangles);
   std::vector<float> pixels(64 * 48 * 3), scratch;
   const std::vector<float> values = samples.PerDirection();
@@ -286,8 +293,9 @@ void ExpectKeptSamplesGiveThePrintedHogel(const std::string& out, const Job& job
 TEST(EndToEnd, DppKeepsALightFieldThatResamplesWithoutRendering) {
   test::TempDir dir;
   std::string out = dir.File("out");
-  Job job = ParseJob(DppJob(out, "match_2pp = [32, 24]\nkernel = \"linear\"\nkeep_lightfield = true\n"),
-                     "job.toml", dir.Path());
+  Job job =
+      ParseJob(DppJob(out, "match_2pp = [32, 24]\nkernel = \"linear\"\nkeep_lightfield = true\n"),
+               "job.toml", dir.Path());
   RunStats s = RunQuiet(job, 2);
   EXPECT_EQ(s.method, "dpp");
   EXPECT_GE(s.dpp_frequency, 8);
@@ -300,13 +308,14 @@ TEST(EndToEnd, DppKeepsALightFieldThatResamplesWithoutRendering) {
   ExpectKeptSamplesGiveThePrintedHogel(out, job, s, kSampleFileVersion);
 }
 
-// Adaptive DPP keeps each hogel's mixed-level leaves (sample files version 2); they give the printed
-// hogel exactly, and the stats describe the refinement.
+// Adaptive DPP keeps each hogel's mixed-level leaves (sample files version 2); they give the
+// printed hogel exactly, and the stats describe the refinement.
 TEST(EndToEnd, AdaptiveDppKeepsMixedLevelLeaves) {
   test::TempDir dir;
   std::string out = dir.File("out");
-  Job job = ParseJob(DppJob(out, "adaptive = { max_level = 5, min_level = 3, tolerance = 0.03 }\n"
-                                 "kernel = \"linear\"\nkeep_lightfield = true\n"),
+  Job job = ParseJob(DppJob(out,
+                            "adaptive = { max_level = 5, min_level = 3, tolerance = 0.03 }\n"
+                            "kernel = \"linear\"\nkeep_lightfield = true\n"),
                      "job.toml", dir.Path());
   RunStats s = RunQuiet(job, 2);
   EXPECT_EQ(s.dpp_frequency, 32);
@@ -314,8 +323,10 @@ TEST(EndToEnd, AdaptiveDppKeepsMixedLevelLeaves) {
   ASSERT_EQ(s.adaptive_samples_by_level.size(), 6u);
   EXPECT_EQ(s.adaptive_samples_by_level[2], 0);
   EXPECT_GT(s.adaptive_samples_by_level[3], 0);
-  EXPECT_GT(s.adaptive_samples_by_level[5], 0) << "the duck's silhouette refines to the finest level";
-  const int64_t traced = std::accumulate(s.adaptive_samples_by_level.begin(), s.adaptive_samples_by_level.end(), int64_t(0));
+  EXPECT_GT(s.adaptive_samples_by_level[5], 0)
+      << "the duck's silhouette refines to the finest level";
+  const int64_t traced = std::accumulate(s.adaptive_samples_by_level.begin(),
+                                         s.adaptive_samples_by_level.end(), int64_t(0));
   EXPECT_EQ(traced, s.samples_traced + s.lines_culled);
   EXPECT_LT(traced, 30 * s.directions) << "fewer samples than uniform level 5";
   EXPECT_LE(s.adaptive_samples_min, s.adaptive_samples_max);
@@ -329,7 +340,8 @@ TEST(EndToEnd, AdaptiveDppKeepsMixedLevelLeaves) {
 
 TEST(EndToEnd, DppIsDeterministicAndResumes) {
   test::TempDir dir;
-  const std::string keys = "level = 4\nselection = \"cone\"\nkernel = \"constant\"\nsupersample = 2\n";
+  const std::string keys =
+      "level = 4\nselection = \"cone\"\nkernel = \"constant\"\nsupersample = 2\n";
   Job one = ParseJob(DppJob(dir.File("one"), keys), "job.toml", dir.Path());
   Job two = ParseJob(DppJob(dir.File("two"), keys), "job.toml", dir.Path());
   RunStats s = RunQuiet(one, 1);
@@ -353,12 +365,14 @@ TEST(EndToEnd, DppTableCacheIsUsedOnlyWhenItIsThisConfigurations) {
   auto cache_files = [&](const std::string& folder) {
     std::vector<std::string> files;
     if (!fs::exists(folder + "/cache")) return files;
-    for (const auto& e : fs::directory_iterator(folder + "/cache")) files.push_back(e.path().string());
+    for (const auto& e : fs::directory_iterator(folder + "/cache"))
+      files.push_back(e.path().string());
     return files;
   };
   auto has_warning = [](const RunStats& s, const std::string& fragment) {
     for (const std::string& w : s.warnings) {
-      if (w.find(fragment) != std::string::npos && w.find("cache/dpp-") != std::string::npos) return true;
+      if (w.find(fragment) != std::string::npos && w.find("cache/dpp-") != std::string::npos)
+        return true;
     }
     return false;
   };
@@ -390,10 +404,13 @@ TEST(EndToEnd, DppTableCacheIsUsedOnlyWhenItIsThisConfigurations) {
   test::WriteText(cached, bytes);
   const RunStats corrupt = RunQuiet(job, 2);
   EXPECT_EQ(corrupt.table_source, "built");
-  EXPECT_TRUE(has_warning(corrupt, "checksum mismatch")) << ::testing::PrintToString(corrupt.warnings);
+  EXPECT_TRUE(has_warning(corrupt, "checksum mismatch"))
+      << ::testing::PrintToString(corrupt.warnings);
   EXPECT_EQ(Checksums(out), expected);
-  EXPECT_EQ(test::ReadText(out + "/" + kManifestName), manifest) << "the warning is not in the manifest";
-  EXPECT_EQ(RunQuiet(job, 2).table_source, "cache") << "the rebuilt table replaced the corrupt file";
+  EXPECT_EQ(test::ReadText(out + "/" + kManifestName), manifest)
+      << "the warning is not in the manifest";
+  EXPECT_EQ(RunQuiet(job, 2).table_source, "cache")
+      << "the rebuilt table replaced the corrupt file";
 
   // Truncated (a torn write).
   fs::resize_file(cached, fs::file_size(cached) - 1000);
@@ -404,13 +421,16 @@ TEST(EndToEnd, DppTableCacheIsUsedOnlyWhenItIsThisConfigurations) {
 
   // Stale: another configuration's table (the constant kernel's) at this configuration's name.
   const std::string other = dir.File("other");
-  RunQuiet(ParseJob(DppJob(other, "match_2pp = [32, 24]\nkernel = \"constant\"\n"), "job.toml", dir.Path()), 2);
+  RunQuiet(ParseJob(DppJob(other, "match_2pp = [32, 24]\nkernel = \"constant\"\n"), "job.toml",
+                    dir.Path()),
+           2);
   ASSERT_EQ(cache_files(other).size(), 1u);
   EXPECT_NE(fs::path(cache_files(other)[0]).filename(), fs::path(cached).filename());
   fs::copy_file(cache_files(other)[0], cached, fs::copy_options::overwrite_existing);
   const RunStats stale = RunQuiet(job, 2);
   EXPECT_EQ(stale.table_source, "built");
-  EXPECT_TRUE(has_warning(stale, "kept for another configuration")) << ::testing::PrintToString(stale.warnings);
+  EXPECT_TRUE(has_warning(stale, "kept for another configuration"))
+      << ::testing::PrintToString(stale.warnings);
   EXPECT_EQ(Checksums(out), expected);
   EXPECT_EQ(cache_files(out).size(), 1u);
 
@@ -444,8 +464,8 @@ TEST(Cli, BadInputGivesOneClearMessage) {
   std::string out = dir.File("out");
   // A corrupt mesh: an OBJ that is not one.
   test::WriteText(dir.File("corrupt.obj"), "v 1 2\nf 1 2 x\n\x01\x02 garbage\n");
-  ExpectCliError("run --quiet " + job_file("corrupt.toml", MeshJob(dir.File("corrupt.obj"), out)), 2,
-                 "corrupt.obj", out);
+  ExpectCliError("run --quiet " + job_file("corrupt.toml", MeshJob(dir.File("corrupt.obj"), out)),
+                 2, "corrupt.obj", out);
   // An empty scene: a mesh file with points only.
   test::WriteText(dir.File("points.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\np 1\np 2\n");
   ExpectCliError("run --quiet " + job_file("points.toml", MeshJob(dir.File("points.obj"), out)), 2,
@@ -474,8 +494,10 @@ TEST(Cli, BadInputGivesOneClearMessage) {
     size_t at = tiny.find(needle);
     return std::to_string(1 + std::count(tiny.begin(), tiny.begin() + at, '\n'));
   };
-  EXPECT_NE(r.output.find("badprinter.toml:" + line_of("hogel_pitch_mm") + ":"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("badprinter.toml:" + line_of("fov_deg") + ":"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("badprinter.toml:" + line_of("hogel_pitch_mm") + ":"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("badprinter.toml:" + line_of("fov_deg") + ":"), std::string::npos)
+      << r.output;
   // An unwritable output folder (a path below a regular file).
   test::WriteText(dir.File("file"), "x");
   ExpectCliError("run --quiet " + job_file("unwritable.toml", MeshJob(kDuck, dir.File("file/out"))),
@@ -489,11 +511,12 @@ TEST(Cli, BadInputGivesOneClearMessage) {
 TEST(Cli, JobTooBigForMemoryIsRefusedUpFront) {
   test::TempDir dir;
   // Per-row files of 2000 hogels of 16384 x 16384 RGB: a row alone is 1.6 TB.
-  std::string job = MeshJob(kDuck, dir.File("out")) +
-                    "\n[printer]\nname = \"huge\"\nhogel_pitch_mm = 0.1\nmax_hogels = [2000, 10]\n"
-                    "slm_resolution_px = [16384, 16384]\nfov_deg = [90.0, 90.0]\n"
-                    "files = { layout = \"per_row\", pattern = \"r{row}.{ext}\", format = \"tiff\", "
-                    "compression = \"lzw\" }\n";
+  std::string job =
+      MeshJob(kDuck, dir.File("out")) +
+      "\n[printer]\nname = \"huge\"\nhogel_pitch_mm = 0.1\nmax_hogels = [2000, 10]\n"
+      "slm_resolution_px = [16384, 16384]\nfov_deg = [90.0, 90.0]\n"
+      "files = { layout = \"per_row\", pattern = \"r{row}.{ext}\", format = \"tiff\", "
+      "compression = \"lzw\" }\n";
   job.replace(job.find("printer = \"tiny\"\n"), 17, "");
   job.replace(job.find("hogels = [6, 5]"), 15, "hogels = [2000, 1]");
   job.replace(job.find("[output]\n"), 9, "[output]\nformat = \"tiff\"\n");
@@ -536,7 +559,8 @@ TEST(Cli, OrthogonalPlanesStayWithinTheMemoryBudget) {
     std::string text = MeshJob(kDuck, dir.File(out));
     text.replace(text.find("hogels = [6, 5]"), 15, "hogels = [40, 40]");
     text.replace(text.find("window = [32, 24]"), 17,
-                 "window = [64, 48]\nplanes = \"orthogonal\"\nmemory_budget_mb = " + std::to_string(budget_mb));
+                 "window = [64, 48]\nplanes = \"orthogonal\"\nmemory_budget_mb = " +
+                     std::to_string(budget_mb));
     test::WriteText(dir.File(out + ".toml"), text);
     return dir.File(out + ".toml");
   };
@@ -558,7 +582,9 @@ TEST(Cli, OrthogonalPlanesStayWithinTheMemoryBudget) {
   EXPECT_LT(b.ortho_lattice_samples, b.ortho_per_hogel_samples);
   EXPECT_LT(s.positional_saving, b.positional_saving);
   // A budget below one hogel's light field (a DPP level-9 cone: ~0.7 M directions) is refused.
-  std::string fine = DppJob(dir.File("fine"), "level = 9\nselection = \"cone\"\nplanes = \"orthogonal\"\nmemory_budget_mb = 1\n");
+  std::string fine =
+      DppJob(dir.File("fine"),
+             "level = 9\nselection = \"cone\"\nplanes = \"orthogonal\"\nmemory_budget_mb = 1\n");
   test::WriteText(dir.File("fine.toml"), fine);
   ExpectCliError("run --quiet " + dir.File("fine.toml"), 2, "memory_budget_mb is too small",
                  dir.File("fine"));
@@ -582,7 +608,8 @@ TEST(Cli, CommandsAndHelp) {
   EXPECT_NE(run.output.find("hogel merge"), std::string::npos) << run.output;
   test::CommandResult merge = test::RunHogel("merge " + dir.File("out"));
   EXPECT_EQ(merge.exit_code, 1) << merge.output;
-  EXPECT_NE(merge.output.find("26 of the 30 hogels are in no shard"), std::string::npos) << merge.output;
+  EXPECT_NE(merge.output.find("26 of the 30 hogels are in no shard"), std::string::npos)
+      << merge.output;
   merge = test::RunHogel("merge --allow-missing " + dir.File("out"));
   EXPECT_EQ(merge.exit_code, 0) << merge.output;
   ExpectOutputMatchesManifest(dir.File("out"), 4);

@@ -7,21 +7,21 @@
 
 #include <cmath>
 #include <cstring>
-#include <limits>
-#include <functional>
 #include <filesystem>
+#include <functional>
+#include <limits>
 #include <thread>
 
 #include <OpenImageIO/imageio.h>
 
 #include "common/error.h"
 #include "common/hash.h"
-#include "formats/output_dir.h"
 #include "formats/encode.h"
 #include "formats/hogel_writer.h"
 #include "formats/image_files.h"
 #include "formats/lightfield.h"
 #include "formats/manifest.h"
+#include "formats/output_dir.h"
 #include "formats/pyramid.h"
 #include "formats/stats_file.h"
 #include "tests/test_util.h"
@@ -38,7 +38,9 @@ void Write(const std::string& path, const EncodedImage& e, const std::string& fo
            const std::string& compression, const FileTags& tags = {}) {
   WriteImageFile(path, e, *FromName<FileFormat>(format), *FromName<Compression>(compression), tags);
 }
-std::string Ext(const std::string& format) { return FormatExtension(*FromName<FileFormat>(format)); }
+std::string Ext(const std::string& format) {
+  return FormatExtension(*FromName<FileFormat>(format));
+}
 
 // A canonical image whose every pixel is distinguishable: red = column, green = row.
 ImageF Labelled(int w, int h) {
@@ -128,7 +130,8 @@ TEST(Encode, SimdQuantisationEqualsScalar) {
   std::vector<uint8_t> simd(v.size()), scalar(v.size());
   QuantizeSrgb8(v.data(), simd.data(), v.size(), true);
   QuantizeSrgb8(v.data(), scalar.data(), v.size(), false);
-  for (size_t i = 0; i < v.size(); ++i) ASSERT_EQ(simd[i], scalar[i]) << "value " << v[i] << " at " << i;
+  for (size_t i = 0; i < v.size(); ++i)
+    ASSERT_EQ(simd[i], scalar[i]) << "value " << v[i] << " at " << i;
   // And the scalar codes are sRGB's: round(255 * srgb(v)) within one code (float pow rounding).
   for (size_t i = 0; i < v.size(); i += 97) {
     if (!(v[i] == v[i])) continue;
@@ -187,14 +190,49 @@ TEST(Encode, FlipsAndRotationsMoveThePixelsTheProfileSays) {
     std::function<std::pair<int, int>(int, int)> canonical_of;  // file (x, y) -> canonical (c, r)
   };
   std::vector<Case> cases = {
-      {{false, false, 0}, w, h, [](int x, int y) { return std::pair{x, y}; }},
-      {{true, false, 0}, w, h, [&](int x, int y) { return std::pair{w - 1 - x, y}; }},
-      {{false, true, 0}, w, h, [&](int x, int y) { return std::pair{x, h - 1 - y}; }},
-      {{false, false, 180}, w, h, [&](int x, int y) { return std::pair{w - 1 - x, h - 1 - y}; }},
+      {{false, false, 0},
+       w,
+       h,
+       [](int x, int y) {
+         return std::pair{x, y};
+       }},
+      {{true, false, 0},
+       w,
+       h,
+       [&](int x, int y) {
+         return std::pair{w - 1 - x, y};
+       }},
+      {{false, true, 0},
+       w,
+       h,
+       [&](int x, int y) {
+         return std::pair{x, h - 1 - y};
+       }},
+      {{false, false, 180},
+       w,
+       h,
+       [&](int x, int y) {
+         return std::pair{w - 1 - x, h - 1 - y};
+       }},
       // Clockwise 90: the file's top row is the canonical left column read bottom to top.
-      {{false, false, 90}, h, w, [&](int x, int y) { return std::pair{y, h - 1 - x}; }},
-      {{false, false, 270}, h, w, [&](int x, int y) { return std::pair{w - 1 - y, x}; }},
-      {{true, false, 90}, h, w, [&](int x, int y) { return std::pair{w - 1 - y, h - 1 - x}; }},
+      {{false, false, 90},
+       h,
+       w,
+       [&](int x, int y) {
+         return std::pair{y, h - 1 - x};
+       }},
+      {{false, false, 270},
+       h,
+       w,
+       [&](int x, int y) {
+         return std::pair{w - 1 - y, x};
+       }},
+      {{true, false, 90},
+       h,
+       w,
+       [&](int x, int y) {
+         return std::pair{w - 1 - y, h - 1 - x};
+       }},
   };
   for (const Case& c : cases) {
     EncodeSpec spec;
@@ -224,7 +262,8 @@ ImageF Band(const ImageF& img, int y0, int n) {
 // bands' heights.
 TEST(Encode, BandsGiveTheWholeImagesBytes) {
   ImageF img(37, 23, 3);
-  for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = float((i * 53) % 211) / 190.0f - 0.05f;
+  for (size_t i = 0; i < img.pixels.size(); ++i)
+    img.pixels[i] = float((i * 53) % 211) / 190.0f - 0.05f;
   for (int rotate : {0, 90, 180, 270})
     for (bool fx : {false, true})
       for (bool fy : {false, true})
@@ -240,7 +279,8 @@ TEST(Encode, BandsGiveTheWholeImagesBytes) {
                                             << " kind " << kind << " bands of " << rows);
             EncodedImage banded;
             BeginEncode(img.width, img.height, spec, &banded);
-            std::fill(banded.bytes.begin(), banded.bytes.end(), uint8_t(0xA5));  // no byte left unset
+            std::fill(banded.bytes.begin(), banded.bytes.end(),
+                      uint8_t(0xA5));  // no byte left unset
             for (int y0 = 0; y0 < img.height; y0 += rows) {
               EncodeRows(Band(img, y0, std::min(rows, img.height - y0)), y0, img.width, img.height,
                          spec, &banded);
@@ -268,7 +308,8 @@ TEST(Files, EveryFormatReadsBackExactly) {
     spec.bit_depth = c.bits;
     spec.half_float = c.format == "exr";
     EncodedImage e = Encode(img, spec);
-    std::string path = dir.File("img_" + c.compression + std::to_string(c.bits) + "." + Ext(c.format));
+    std::string path =
+        dir.File("img_" + c.compression + std::to_string(c.bits) + "." + Ext(c.format));
     Write(path, e, c.format, c.compression);
     Read r = ReadBack(path);
     ASSERT_EQ(r.width, 40);
@@ -321,10 +362,12 @@ TEST(Files, RecordedChecksumsAreThoseOfTheFilesOnDisk) {
     int bits;
     Layout layout;
   };
-  for (Case c : {Case{"tiff", "none", 8, Layout::kPerHogel}, Case{"tiff", "lzw", 8, Layout::kPerHogel},
-                 Case{"tiff", "deflate", 16, Layout::kPerHogel}, Case{"png", "deflate", 8, Layout::kPerHogel},
-                 Case{"png", "deflate", 16, Layout::kPerHogel}, Case{"exr", "zip", 16, Layout::kPerHogel},
-                 Case{"exr", "none", 16, Layout::kPerHogel}, Case{"tiff", "lzw", 8, Layout::kPerRow}}) {
+  for (Case c :
+       {Case{"tiff", "none", 8, Layout::kPerHogel}, Case{"tiff", "lzw", 8, Layout::kPerHogel},
+        Case{"tiff", "deflate", 16, Layout::kPerHogel},
+        Case{"png", "deflate", 8, Layout::kPerHogel}, Case{"png", "deflate", 16, Layout::kPerHogel},
+        Case{"exr", "zip", 16, Layout::kPerHogel}, Case{"exr", "none", 16, Layout::kPerHogel},
+        Case{"tiff", "lzw", 8, Layout::kPerRow}}) {
     SCOPED_TRACE(c.format + " " + c.compression + " " + std::to_string(c.bits));
     test::TempDir dir;
     OutputDir out = OutputDir::Open(dir.Path(), false);
@@ -411,8 +454,8 @@ TEST(Files, RowsAsTheyComeWriteTheFilesOfWholeImages) {
           EXPECT_THROW(sink->Rows(2 * kBandRows, band), std::logic_error);
         }
       }
-      runs.push_back(ParseJournal(test::ReadText(dir.File(kJournalName)), "journal",
-                                  spec.job_hash, GridBounds{2, 2}));
+      runs.push_back(ParseJournal(test::ReadText(dir.File(kJournalName)), "journal", spec.job_hash,
+                                  GridBounds{2, 2}));
       for (const ManifestEntry& e : runs.back()) {
         EXPECT_EQ(e.xxh3, HashHex(HashFile(dir.File(e.path)))) << e.path;
       }
@@ -421,7 +464,8 @@ TEST(Files, RowsAsTheyComeWriteTheFilesOfWholeImages) {
     ASSERT_EQ(runs[0].size(), runs[1].size());
     auto key = [](std::vector<ManifestEntry> v) {
       std::vector<std::string> out;
-      for (const ManifestEntry& e : v) out.push_back(e.path + " " + std::to_string(e.bytes) + " " + e.xxh3);
+      for (const ManifestEntry& e : v)
+        out.push_back(e.path + " " + std::to_string(e.bytes) + " " + e.xxh3);
       std::sort(out.begin(), out.end());
       return out;
     };
@@ -437,8 +481,11 @@ TEST(Files, AReusedBufferLeavesNoTraceOfTheFileBefore) {
     EncodeSpec spec;
     spec.half_float = std::string(format) == "exr";
     const EncodedImage small = Encode(Labelled(20, 10), spec), big = Encode(Labelled(90, 70), spec);
-    const std::string compression = std::string(format) == "exr" ? "zip" : std::string(format) == "png" ? "deflate" : "lzw";
-    std::thread fresh([&] { Write(dir.File(std::string("first.") + Ext(format)), small, format, compression); });
+    const std::string compression = std::string(format) == "exr"   ? "zip"
+                                    : std::string(format) == "png" ? "deflate"
+                                                                   : "lzw";
+    std::thread fresh(
+        [&] { Write(dir.File(std::string("first.") + Ext(format)), small, format, compression); });
     fresh.join();
     std::thread reused([&] {
       Write(dir.File(std::string("big.") + Ext(format)), big, format, compression);
@@ -453,7 +500,8 @@ TEST(Files, AReusedBufferLeavesNoTraceOfTheFileBefore) {
 
 TEST(Files, FilesSayWhatTheyAre) {
   test::TempDir dir;
-  FileTags tags{"hogel 9.9", {{"job_hash", "00112233aabbccdd"}, {"hogel_col", "3"}, {"hogel_row", "4"}}};
+  FileTags tags{"hogel 9.9",
+                {{"job_hash", "00112233aabbccdd"}, {"hogel_col", "3"}, {"hogel_row", "4"}}};
   for (const std::string format : {"tiff", "png", "exr"}) {
     EncodeSpec spec;
     spec.half_float = format == "exr";
@@ -543,7 +591,8 @@ TEST(Manifest, JournalRoundTripsAndSurvivesATornLine) {
   const GridBounds grid{12, 4};
   ManifestEntry a{"r0/h0.tif", 0, 0, 1, 1234, "0123456789abcdef"};
   ManifestEntry b{"row1.tif", 1, 2, 9, 99, "fedcba9876543210"};
-  ManifestEntry c{"lightfield/0001/0003.hls", 1, 3, 4, 48, "00000000000000ff", FileKind::kLightFieldSamples};
+  ManifestEntry c{"lightfield/0001/0003.hls",  1, 3, 4, 48, "00000000000000ff",
+                  FileKind::kLightFieldSamples};
   {
     Journal j(out, kJournalName, "hash1");
     j.Append(a);
@@ -570,7 +619,8 @@ TEST(Manifest, CoverageDescribesExactlyTheListedHogels) {
   std::vector<ManifestEntry> files;
   // Rows 0-5 of columns 0-11, then rows 6-11 of columns 0-5: an L shape, as two rectangles.
   for (int r = 0; r < 12; ++r)
-    for (int c = 0; c < (r < 6 ? 12 : 6); ++c) files.push_back({"f", r, c, c + 1, 1, "0000000000000000"});
+    for (int c = 0; c < (r < 6 ? 12 : 6); ++c)
+      files.push_back({"f", r, c, c + 1, 1, "0000000000000000"});
   nlohmann::json cov = Coverage(files);
   EXPECT_EQ(cov["hogels"], 108);
   ASSERT_EQ(cov["rectangles"].size(), 2u);
@@ -599,12 +649,14 @@ TEST(Manifest, CountsAndPathsAreBoundedByTheGrid) {
   rejects("{\"path\": \"a.tif\", \"row\": -1, \"col\": 0" + tail, "0..11");
   rejects("{\"path\": \"../x.tif\", \"row\": 0, \"col\": 0" + tail, "plain relative path");
   rejects("{\"path\": \"/etc/passwd\", \"row\": 0, \"col\": 0" + tail, "plain relative path");
-  rejects("{\"path\": \"a.tif\", \"row\": 0, \"col\": 0, \"bytes\": 1, \"xxh3\": \"zz\"}", "16 hex");
+  rejects("{\"path\": \"a.tif\", \"row\": 0, \"col\": 0, \"bytes\": 1, \"xxh3\": \"zz\"}",
+          "16 hex");
   rejects("[1, 2]", "JSON object");
   // A corrupt line in the middle is an error; only a torn last line is forgiven.
-  EXPECT_THROW(ParseJournal(header + "{oops\n{\"path\": \"a.tif\", \"row\": 0, \"col\": 0" + tail + "\n",
-                            "j", "h", grid),
-               RuntimeError);
+  EXPECT_THROW(
+      ParseJournal(header + "{oops\n{\"path\": \"a.tif\", \"row\": 0, \"col\": 0" + tail + "\n",
+                   "j", "h", grid),
+      RuntimeError);
 }
 
 TEST(OutputDir, NeverFollowsALinkBelowTheFolder) {
@@ -773,14 +825,15 @@ TEST(LightField, MixedLevelLeavesRoundTripAndAreChecked) {
   EXPECT_EQ(version, kLeafSampleFileVersion);
   const HogelSamples back = DecodeHogelSamples(bytes, "l.hls");
   EXPECT_EQ(back, s);
-  const std::vector<float> expected = {0, 0.125f, 0.25f, 0, 0.125f, 0.25f, 0, 0.125f, 0.25f,
-                                       0.375f, 0.5f, 0.625f,
-                                       0.75f, 0.875f, 1, 0.75f, 0.875f, 1, 0.75f, 0.875f, 1, 0.75f, 0.875f, 1,
-                                       1.125f, 1.25f, 1.375f, 1.125f, 1.25f, 1.375f};
+  const std::vector<float> expected = {
+      0,    0.125f, 0.25f,  0,      0.125f, 0.25f, 0,      0.125f, 0.25f, 0.375f,
+      0.5f, 0.625f, 0.75f,  0.875f, 1,      0.75f, 0.875f, 1,      0.75f, 0.875f,
+      1,    0.75f,  0.875f, 1,      1.125f, 1.25f, 1.375f, 1.125f, 1.25f, 1.375f};
   EXPECT_EQ(back.PerDirection(), expected);
   EXPECT_EQ(back.LevelPerDirection(), std::vector<uint8_t>({5, 5, 5, 6, 6, 6, 6, 6, 5, 5}));
   // Uniform samples stay version 1, what earlier builds read.
-  const std::string uniform = EncodeHogelSamples(HogelSamples{1, 2, 3, std::vector<float>(6, 0.5f)});
+  const std::string uniform =
+      EncodeHogelSamples(HogelSamples{1, 2, 3, std::vector<float>(6, 0.5f)});
   std::memcpy(&version, uniform.data() + 8, 4);
   EXPECT_EQ(version, kSampleFileVersion);
   test::TempDir dir;

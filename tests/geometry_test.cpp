@@ -3,8 +3,8 @@
 //
 // A small sphere at S is seen by hogel p in direction d with window coordinates
 // (tx, ty) = ((S.x - p.x) / S.z, (S.y - p.y) / S.z), whether S is in front of (S.z > 0) or behind
-// (S.z < 0) the plate: the hogel emits along the whole line through p. A plane lying on the plate is
-// met at p by every line through p, so each hogel image is one constant colour.
+// (S.z < 0) the plate: the hogel emits along the whole line through p. A plane lying on the plate
+// is met at p by every line through p, so each hogel image is one constant colour.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -155,8 +155,8 @@ void ExpectExactMask(glm::dvec3 s, double radius) {
         if (std::abs(distance - radius) < 1e-3 * radius) continue;
         bool expected = distance < radius;
         bool rendered = image.Pixel(c, r)[0] > 0.5f;
-        ASSERT_EQ(rendered, expected) << "hogel " << index.first << "," << index.second
-                                      << " pixel " << c << "," << r;
+        ASSERT_EQ(rendered, expected)
+            << "hogel " << index.first << "," << index.second << " pixel " << c << "," << r;
         hits += expected;
         ++judged;
       }
@@ -197,8 +197,8 @@ TEST(Geometry, PlaneOnThePlateGivesConstantHogels) {
   AddObject(plane, &desc);
   desc.lights.push_back({glm::normalize(glm::vec3(-0.3f, 0.5f, 1.0f)), glm::vec3(1.0f), 0.9f});
   const HogelGrid grid{8, 8, 1.0};
-  for (const MethodOptions& o : {Direct(1), TwoPlane(16, 12, "lanczos3", 1), Dpp(4, "linear", 1),
-                                 Dpp(3, "constant", 1)}) {
+  for (const MethodOptions& o :
+       {Direct(1), TwoPlane(16, 12, "lanczos3", 1), Dpp(4, "linear", 1), Dpp(3, "constant", 1)}) {
     auto images = RenderAll(desc, o, TinyWindow(), grid);
     std::set<float> distinct;
     for (const auto& [index, image] : images) {
@@ -298,7 +298,8 @@ TEST(Geometry, WindowDirectionTableGivesTheComputedDirections) {
       ASSERT_EQ(a.pixels.size(), size_t(window.width) * window.height * 3);
       EXPECT_EQ(0, std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(float)))
           << window.width << "x" << window.height << " n=" << n;
-      EXPECT_EQ(0, std::memcmp(da.pixels.data(), db.pixels.data(), da.pixels.size() * sizeof(float)));
+      EXPECT_EQ(0,
+                std::memcmp(da.pixels.data(), db.pixels.data(), da.pixels.size() * sizeof(float)));
       EXPECT_EQ(ca.traced, cb.traced);
       EXPECT_GT(ca.traced, 0);
       // A reused image (stale contents) is overwritten completely.
@@ -306,9 +307,12 @@ TEST(Geometry, WindowDirectionTableGivesTheComputedDirections) {
       computed.Render({-2.1, 0.4, 0.0}, &b, &cb, &db);
       ImageF fresh, fresh_depth;
       table.Render({-2.1, 0.4, 0.0}, &fresh, &ca, &fresh_depth);
-      EXPECT_EQ(0, std::memcmp(a.pixels.data(), fresh.pixels.data(), a.pixels.size() * sizeof(float)));
-      EXPECT_EQ(0, std::memcmp(b.pixels.data(), fresh.pixels.data(), b.pixels.size() * sizeof(float)));
-      EXPECT_EQ(0, std::memcmp(da.pixels.data(), fresh_depth.pixels.data(), da.pixels.size() * sizeof(float)));
+      EXPECT_EQ(0,
+                std::memcmp(a.pixels.data(), fresh.pixels.data(), a.pixels.size() * sizeof(float)));
+      EXPECT_EQ(0,
+                std::memcmp(b.pixels.data(), fresh.pixels.data(), b.pixels.size() * sizeof(float)));
+      EXPECT_EQ(0, std::memcmp(da.pixels.data(), fresh_depth.pixels.data(),
+                               da.pixels.size() * sizeof(float)));
     }
   }
 }
@@ -328,7 +332,8 @@ TEST(Geometry, PacketsAgreeWithSingleRays) {
       for (int x = 0; x < window.width; x += 4) {
         LinePacket packet;
         LaneDirs dirs;
-        for (int k = 0; k < 16; ++k) dirs.Set(k, PencilDirection(window, x + (k & 3), y + (k >> 2), 0, 0, 1));
+        for (int k = 0; k < 16; ++k)
+          dirs.Set(k, PencilDirection(window, x + (k & 3), y + (k >> 2), 0, 0, 1));
         scene.SetLines(p, dirs, 16, &packet);
         glm::vec3 a[16], b[16];
         scene.Trace16(packet, a);
@@ -339,7 +344,8 @@ TEST(Geometry, PacketsAgreeWithSingleRays) {
         }
       }
   }
-  // Coherent packets may differ from single rays on a handful of silhouette pixels (Embree's packet and single-ray kernels round differently).
+  // Coherent packets may differ from single rays on a handful of silhouette pixels (Embree's packet
+  // and single-ray kernels round differently).
   EXPECT_LE(differing, total / 1000) << differing << " of " << total;
 }
 

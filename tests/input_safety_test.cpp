@@ -27,10 +27,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string JobText(const std::string& mesh, const std::string& out, const std::string& scene_extra = "",
+std::string JobText(const std::string& mesh, const std::string& out,
+                    const std::string& scene_extra = "",
                     const std::string& hologram = "hogels = [2, 2]\nprinter = \"tiny\"\n") {
-  return "[scene]\nmesh = \"" + mesh + "\"\n" + scene_extra +
-         "\n[hologram]\n" + hologram + "\n[method]\nname = \"2pp\"\n\n[output]\ndir = \"" + out + "\"\n";
+  return "[scene]\nmesh = \"" + mesh + "\"\n" + scene_extra + "\n[hologram]\n" + hologram +
+         "\n[method]\nname = \"2pp\"\n\n[output]\ndir = \"" + out + "\"\n";
 }
 
 const std::string kFit = "fit = { center_mm = [0.0, 0.0, -1.0], radius_mm = 3.0 }\n";
@@ -43,9 +44,11 @@ RunStats RunQuiet(const Job& job) {
 }
 
 // A textured triangle: OBJ + MTL naming `texture` as written, and the texture file at `file`.
-void TexturedTriangle(const test::TempDir& dir, const std::string& texture, const std::string& file) {
-  test::WriteText(dir.File("tri.obj"), "mtllib tri.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
-                                       "usemtl m\nf 1/1 2/2 3/3\n");
+void TexturedTriangle(const test::TempDir& dir, const std::string& texture,
+                      const std::string& file) {
+  test::WriteText(dir.File("tri.obj"),
+                  "mtllib tri.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                  "usemtl m\nf 1/1 2/2 3/3\n");
   test::WriteText(dir.File("tri.mtl"), "newmtl m\nKd 0.5 0.5 0.5\nmap_Kd " + texture + "\n");
   if (file.empty()) return;
   EncodedImage img;
@@ -57,15 +60,17 @@ void TexturedTriangle(const test::TempDir& dir, const std::string& texture, cons
 
 TEST(Textures, WindowsSeparatorsAndOtherCaseAreFound) {
   // Debian's spider names its texture ".\wal67ar_small.jpg".
-  Job spider = ParseJob(JobText(std::string(HOGEL_TEST_MODELS) + "/OBJ/spider.obj", "/tmp/unused", kFit),
-                        "job.toml", "/tmp");
+  Job spider =
+      ParseJob(JobText(std::string(HOGEL_TEST_MODELS) + "/OBJ/spider.obj", "/tmp/unused", kFit),
+               "job.toml", "/tmp");
   SceneDesc s = BuildScene(spider);
   ASSERT_FALSE(s.texture_sources.empty());
   for (const TextureSource& t : s.texture_sources) EXPECT_TRUE(t.found) << t.reference;
   EXPECT_TRUE(s.warnings.empty());
   test::TempDir dir;
   TexturedTriangle(dir, "Maps\\TEX.PNG", "maps/tex.png");
-  SceneDesc tri = BuildScene(ParseJob(JobText(dir.File("tri.obj"), dir.File("out"), kFit), "j.toml", dir.Path()));
+  SceneDesc tri = BuildScene(
+      ParseJob(JobText(dir.File("tri.obj"), dir.File("out"), kFit), "j.toml", dir.Path()));
   ASSERT_EQ(tri.texture_sources.size(), 1u);
   EXPECT_TRUE(tri.texture_sources[0].found);
   EXPECT_EQ(tri.texture_sources[0].path, dir.File("maps/tex.png"));
@@ -88,8 +93,9 @@ TEST(Textures, AMissingTextureIsAWarningUnlessStrict) {
   TexturedTriangle(dir, "nope.png", "nope.png");
   EXPECT_NE(JobHashWithScene(job), without);
   fs::remove(dir.File("nope.png"));
-  Job strict = ParseJob(JobText(dir.File("tri.obj"), dir.File("strict"), kFit + "strict_textures = true\n"),
-                        "j.toml", dir.Path());
+  Job strict =
+      ParseJob(JobText(dir.File("tri.obj"), dir.File("strict"), kFit + "strict_textures = true\n"),
+               "j.toml", dir.Path());
   try {
     RunQuiet(strict);
     ADD_FAILURE() << "strict_textures accepted a missing texture";
@@ -101,8 +107,9 @@ TEST(Textures, AMissingTextureIsAWarningUnlessStrict) {
 
 TEST(Inputs, DevicesAndFifosAreRefusedNotReadForever) {
   test::TempDir dir;
-  const std::string job = JobText(std::string(HOGEL_TEST_MODELS) + "/Collada/duck.dae", dir.File("out"), kFit,
-                                  "hogels = [2, 2]\nprinter = \"/dev/zero\"\n");
+  const std::string job =
+      JobText(std::string(HOGEL_TEST_MODELS) + "/Collada/duck.dae", dir.File("out"), kFit,
+              "hogels = [2, 2]\nprinter = \"/dev/zero\"\n");
   test::WriteText(dir.File("zero.toml"), job);
   test::CommandResult r = test::RunHogel("check " + dir.File("zero.toml"));
   EXPECT_EQ(r.exit_code, 2) << r.output;
@@ -115,7 +122,8 @@ TEST(Inputs, DevicesAndFifosAreRefusedNotReadForever) {
   // A texture that is a FIFO: not used, with a warning.
   TexturedTriangle(dir, "pipe.png", "");
   ASSERT_EQ(mkfifo(dir.File("pipe.png").c_str(), 0644), 0);
-  SceneDesc s = BuildScene(ParseJob(JobText(dir.File("tri.obj"), dir.File("out"), kFit), "j.toml", dir.Path()));
+  SceneDesc s = BuildScene(
+      ParseJob(JobText(dir.File("tri.obj"), dir.File("out"), kFit), "j.toml", dir.Path()));
   ASSERT_EQ(s.warnings.size(), 1u);
   EXPECT_NE(s.warnings[0].find("not a regular file"), std::string::npos) << s.warnings[0];
 }
@@ -140,13 +148,17 @@ TEST(Inputs, TomlTooDeepToParseSafelyIsRefused) {
   refused(inline_tables + "1" + std::string(50000, '}') + "\n", "nests");
   // Ordinary floats and strings with dots are not keys.
   Diagnostics d;
-  EXPECT_TRUE(ConfigTable::ParseText("x = [1.5, 2.5, 3.5]\ny = \"a.b.c.d.e\"\n[t]\nz = {p.q = 1.25}\n", "ok.toml", &d));
+  EXPECT_TRUE(ConfigTable::ParseText(
+      "x = [1.5, 2.5, 3.5]\ny = \"a.b.c.d.e\"\n[t]\nz = {p.q = 1.25}\n", "ok.toml", &d));
   EXPECT_TRUE(d.Empty());
   // A huge value is echoed shortened, on one line; a file beyond 1 MiB is not read at all.
-  const std::string job = JobText(std::string(HOGEL_TEST_MODELS) + "/Collada/duck.dae", dir.File("out"), kFit);
+  const std::string job =
+      JobText(std::string(HOGEL_TEST_MODELS) + "/Collada/duck.dae", dir.File("out"), kFit);
   const size_t at = job.find("name = \"2pp\"");
-  refused(std::string(job).replace(at, 12, "name = \"" + std::string(900000, 'x') + "\""), "(900000 bytes)");
-  refused(std::string(job).replace(at, 12, "name = \"" + std::string(1400000, 'x') + "\""), "at most 1.0 MiB");
+  refused(std::string(job).replace(at, 12, "name = \"" + std::string(900000, 'x') + "\""),
+          "(900000 bytes)");
+  refused(std::string(job).replace(at, 12, "name = \"" + std::string(1400000, 'x') + "\""),
+          "at most 1.0 MiB");
 }
 
 TEST(Inputs, CoordinatesTheTracerCannotHoldAreRefused) {
@@ -165,11 +177,12 @@ TEST(Inputs, JobsTooBigAreRefusedFromWhatTheyWouldAllocate) {
   test::TempDir dir;
   const std::string duck = std::string(HOGEL_TEST_MODELS) + "/Collada/duck.dae";
   // 10^10 hogels: refused from the estimate, before any list of hogels exists.
-  const std::string vast = JobText(duck, dir.File("vast"), kFit,
-                                   "hogels = [100000, 100000]\n[printer]\nname = \"vast\"\nhogel_pitch_mm = 0.5\n"
-                                   "max_hogels = [100000, 100000]\nslm_resolution_px = [4, 4]\n"
-                                   "fov_deg = [60.0, 60.0]\nfiles = { pattern = \"{row:05}/{col:05}.{ext}\", "
-                                   "format = \"png\", compression = \"deflate\" }\n");
+  const std::string vast =
+      JobText(duck, dir.File("vast"), kFit,
+              "hogels = [100000, 100000]\n[printer]\nname = \"vast\"\nhogel_pitch_mm = 0.5\n"
+              "max_hogels = [100000, 100000]\nslm_resolution_px = [4, 4]\n"
+              "fov_deg = [60.0, 60.0]\nfiles = { pattern = \"{row:05}/{col:05}.{ext}\", "
+              "format = \"png\", compression = \"deflate\" }\n");
   try {
     RunQuiet(ParseJob(vast, "vast.toml", dir.Path()));
     ADD_FAILURE() << "10^10 hogels accepted";
@@ -181,10 +194,13 @@ TEST(Inputs, JobsTooBigAreRefusedFromWhatTheyWouldAllocate) {
   // table for a 16384 x 16384 printer (gigabytes of taps).
   test::WriteText(dir.File("dpp9.toml"),
                   "[scene]\nbuiltin = \"demo\"\n[hologram]\nhogels = [4, 4]\n"
-                  "[method]\nname = \"dpp\"\nlevel = 9\n[output]\ndir = \"" + dir.File("dpp9") + "\"\n"
-                  "[printer]\nname = \"wide\"\nhogel_pitch_mm = 1.0\nmax_hogels = [8, 8]\n"
-                  "slm_resolution_px = [16384, 16384]\nfov_deg = [90.0, 90.0]\n"
-                  "files = { pattern = \"{row}/{col}.{ext}\", format = \"png\", compression = \"deflate\" }\n");
+                  "[method]\nname = \"dpp\"\nlevel = 9\n[output]\ndir = \"" +
+                      dir.File("dpp9") +
+                      "\"\n"
+                      "[printer]\nname = \"wide\"\nhogel_pitch_mm = 1.0\nmax_hogels = [8, 8]\n"
+                      "slm_resolution_px = [16384, 16384]\nfov_deg = [90.0, 90.0]\n"
+                      "files = { pattern = \"{row}/{col}.{ext}\", format = \"png\", compression = "
+                      "\"deflate\" }\n");
   pid_t pid = fork();
   if (pid == 0) {
     const int null = open("/dev/null", O_WRONLY);

@@ -66,8 +66,7 @@ void ExpectRejected(const std::string& text, const std::string& at, const std::s
   bool found = false;
   for (const Diagnostic& d : items) {
     if (d.file == "job.toml" && d.line == LineOf(text, at) &&
-        d.message.find(key) != std::string::npos &&
-        d.message.find(fragment) != std::string::npos) {
+        d.message.find(key) != std::string::npos && d.message.find(fragment) != std::string::npos) {
       found = true;
     }
   }
@@ -91,14 +90,20 @@ TEST(Job, ParsesAndFillsDefaults) {
 }
 
 TEST(Job, DefaultLightsWhenNoneGiven) {
-  std::string text = Replace(kJob, "[[lights]]\ndirection = [0.0, 1.0, 1.0]\nintensity = 0.8\n", "");
+  std::string text =
+      Replace(kJob, "[[lights]]\ndirection = [0.0, 1.0, 1.0]\nintensity = 0.8\n", "");
   Job job = ParseJob(text, "job.toml", "/tmp");
   EXPECT_EQ(job.lights.size(), 2u);
 }
 
 TEST(Job, ResolvedJobReadsBackEqual) {
   for (const std::string method : {"2pp", "direct"}) {
-    std::string text = method == "direct" ? Replace(Replace(Replace(kJob, "name = \"2pp\"", "name = \"direct\"\nsupersample = 3"), "window = [32, 24]\n", ""), "filter = \"bilinear\"\n", "") : std::string(kJob);
+    std::string text =
+        method == "direct"
+            ? Replace(Replace(Replace(kJob, "name = \"2pp\"", "name = \"direct\"\nsupersample = 3"),
+                              "window = [32, 24]\n", ""),
+                      "filter = \"bilinear\"\n", "")
+            : std::string(kJob);
     Job job = ParseJob(text, "job.toml", "/tmp/j");
     std::string resolved = JobToToml(job);
     Job again = ParseJob(resolved, "resolved.toml", "/elsewhere");
@@ -109,8 +114,12 @@ TEST(Job, ResolvedJobReadsBackEqual) {
   // The demo job and a mesh job with placement too.
   Job demo = LoadJob(test::SourcePath("jobs/demo.toml"));
   EXPECT_EQ(ParseJob(JobToToml(demo), "r.toml", "/"), demo);
-  std::string mesh = Replace(kJob, "[[scene.objects]]\ntype = \"sphere\"\ncenter_mm = [0.0, 0.0, 5.0]\nradius_mm = 1.0\ncolor = [1.0, 0.5, 0.2]\n",
-                             "mesh = \"" HOGEL_TEST_MODELS "/PLY/Wuson.ply\"\nfit = { center_mm = [0.1, 0.2, -3.0], radius_mm = 7.5 }\n");
+  std::string mesh =
+      Replace(kJob,
+              "[[scene.objects]]\ntype = \"sphere\"\ncenter_mm = [0.0, 0.0, 5.0]\nradius_mm = "
+              "1.0\ncolor = [1.0, 0.5, 0.2]\n",
+              "mesh = \"" HOGEL_TEST_MODELS
+              "/PLY/Wuson.ply\"\nfit = { center_mm = [0.1, 0.2, -3.0], radius_mm = 7.5 }\n");
   Job mesh_job = ParseJob(mesh, "job.toml", "/tmp");
   EXPECT_EQ(mesh_job.scene.placement, Placement::kFit);
   EXPECT_EQ(ParseJob(JobToToml(mesh_job), "r.toml", "/"), mesh_job);
@@ -130,7 +139,8 @@ TEST(Job, HashDependsOnWhatIsRendered) {
   EXPECT_EQ(JobHash(tiles, {}), JobHash(fewer_tiles, {}));
   EXPECT_NE(JobHash(tiles, {}), JobHash(a, {}));
   // The preview pyramid is part of what a run writes; left on (the default) a job keeps its hash.
-  Job no_pyramid = ParseJob(Replace(kJob, "[output]\n", "[output]\npreview_pyramid = false\n"), "job.toml", "/tmp");
+  Job no_pyramid = ParseJob(Replace(kJob, "[output]\n", "[output]\npreview_pyramid = false\n"),
+                            "job.toml", "/tmp");
   EXPECT_FALSE(no_pyramid.output.preview_pyramid);
   EXPECT_TRUE(a.output.preview_pyramid);
   EXPECT_NE(JobHash(no_pyramid, {}), JobHash(a, {}));
@@ -183,10 +193,10 @@ TEST(Job, RejectsEachBadValue) {
                  "at most [64, 64]");
   ExpectRejected(Replace(kJob, "hogels = [8, 6]", "hogels = [0, 6]"), "hogels", "hologram.hogels");
   ExpectRejected(Replace(kJob, "hogels = [8, 6]", "hogels = \"8x6\""), "hogels", "hologram.hogels");
-  ExpectRejected(Replace(kJob, "window = [32, 24]", "window = [65, 24]"), "window",
-                 "method.window", "may not exceed");
-  ExpectRejected(Replace(kJob, "name = \"2pp\"", "name = \"ddp\""), "name = \"ddp\"",
-                 "method.name", "\"direct\", \"2pp\", \"dpp\"");
+  ExpectRejected(Replace(kJob, "window = [32, 24]", "window = [65, 24]"), "window", "method.window",
+                 "may not exceed");
+  ExpectRejected(Replace(kJob, "name = \"2pp\"", "name = \"ddp\""), "name = \"ddp\"", "method.name",
+                 "\"direct\", \"2pp\", \"dpp\"");
   ExpectRejected(Replace(kJob, "filter = \"bilinear\"", "filter = \"gauss\""), "filter",
                  "method.filter", "lanczos3");
   ExpectRejected(Replace(kJob, "radius_mm = 1.0", "radius_mm = -1.0"), "radius_mm",
@@ -203,13 +213,14 @@ TEST(Job, RejectsEachBadValue) {
                  "output.bit_depth");
   ExpectRejected(Replace(kJob, "[output]", "[output]\ncompression = \"lzw\""), "compression",
                  "output.compression", "png files do not support");
-  ExpectRejected(Replace(kJob, "[output]", "[output]\nformat = \"exr\"\nbit_depth = 8"), "bit_depth = 8",
-                 "output.bit_depth", "16 for exr");
-  ExpectRejected(Replace(kJob, "[scene]", "[scene]\nmesh = \"/no/such/mesh.obj\""), "mesh =",
-                 "scene.mesh", "does not exist");
+  ExpectRejected(Replace(kJob, "[output]", "[output]\nformat = \"exr\"\nbit_depth = 8"),
+                 "bit_depth = 8", "output.bit_depth", "16 for exr");
+  ExpectRejected(Replace(kJob, "[scene]", "[scene]\nmesh = \"/no/such/mesh.obj\""),
+                 "mesh =", "scene.mesh", "does not exist");
   ExpectRejected(Replace(kJob, "[scene]", "[scene]\nbuiltin = \"demo\""), "builtin",
                  "scene.builtin", "exactly one scene source");
-  ExpectRejected(Replace(kJob, "[scene]", "[scene]\ntransform = [1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]"),
+  ExpectRejected(Replace(kJob, "[scene]",
+                         "[scene]\ntransform = [1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]"),
                  "transform", "scene.transform", "invertible");
   ExpectRejected(Replace(kJob, "[scene]", "[scene]\nfit = { radius_mm = 0.0 }"), "fit",
                  "scene.fit.radius_mm");
@@ -234,9 +245,12 @@ TEST(Job, RejectsEachBadValue) {
                  "scene.transform", "16 numbers");
   ExpectRejected(Replace(kJob, "[scene]", "[scene]\nfit = { center_mm = [0, 0, 0] }"), "fit",
                  "scene.fit.radius_mm", "is missing");
-  ExpectRejected(Replace(kJob, "[scene]", "[scene]\nfit = { radius_mm = 2.0 }\ntransform = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]"),
+  ExpectRejected(Replace(kJob, "[scene]",
+                         "[scene]\nfit = { radius_mm = 2.0 }\ntransform = [1, 0, 0, 0, 0, 1, 0, 0, "
+                         "0, 0, 1, 0, 0, 0, 0, 1]"),
                  "transform", "scene.transform", "cannot be combined");
-  ExpectRejected(Replace(kJob, "hogels = [8, 6]\n", ""), "[hologram]", "hologram.hogels", "is missing");
+  ExpectRejected(Replace(kJob, "hogels = [8, 6]\n", ""), "[hologram]", "hologram.hogels",
+                 "is missing");
   ExpectRejected(Replace(kJob, "printer = \"tiny\"\n", ""), "[hologram]", "hologram.printer",
                  "is missing");
   // toml++ notices the unclosed array where the next line starts.
@@ -251,44 +265,57 @@ std::string DppJob(const std::string& method_keys) {
 }
 
 TEST(Job, SimplifyKeys) {
-  const std::string with = Replace(kJob, "background = [0.0, 0.0, 0.1]", "background = [0.0, 0.0, 0.1]\nsimplify = \"auto\"\nsimplify_detail = 2.0");
+  const std::string with =
+      Replace(kJob, "background = [0.0, 0.0, 0.1]",
+              "background = [0.0, 0.0, 0.1]\nsimplify = \"auto\"\nsimplify_detail = 2.0");
   const Job a = ParseJob(with, "job.toml", "/tmp");
   EXPECT_EQ(a.scene.simplify, SimplifyMode::kAuto);
   EXPECT_FALSE(a.scene.simplify_target_error_mm.has_value());
   EXPECT_EQ(a.scene.simplify_detail, 2.0);
   EXPECT_TRUE(a.scene.SimplifyRequested());
   EXPECT_EQ(ParseJob(JobToToml(a), "r.toml", "/"), a);
-  const Job b = ParseJob(Replace(kJob, "background = [0.0, 0.0, 0.1]", "background = [0.0, 0.0, 0.1]\nsimplify = { target_error_mm = 0.05 }"), "job.toml", "/tmp");
+  const Job b =
+      ParseJob(Replace(kJob, "background = [0.0, 0.0, 0.1]",
+                       "background = [0.0, 0.0, 0.1]\nsimplify = { target_error_mm = 0.05 }"),
+               "job.toml", "/tmp");
   EXPECT_EQ(*b.scene.simplify_target_error_mm, 0.05);
   EXPECT_EQ(ParseJob(JobToToml(b), "r.toml", "/"), b);
   // The default, written or not, keeps the hash of a job that never heard of it; the others
   // change it.
-  const Job none = ParseJob(Replace(kJob, "background = [0.0, 0.0, 0.1]", "background = [0.0, 0.0, 0.1]\nsimplify = \"none\""), "job.toml", "/tmp");
+  const Job none = ParseJob(Replace(kJob, "background = [0.0, 0.0, 0.1]",
+                                    "background = [0.0, 0.0, 0.1]\nsimplify = \"none\""),
+                            "job.toml", "/tmp");
   const Job plain = ParseJob(kJob, "job.toml", "/tmp");
   EXPECT_FALSE(plain.scene.SimplifyRequested());
   EXPECT_EQ(JobHash(none, {}), JobHash(plain, {}));
   EXPECT_NE(JobHash(a, {}), JobHash(plain, {}));
   EXPECT_NE(JobHash(b, {}), JobHash(plain, {}));
   EXPECT_NE(JobHash(a, {}), JobHash(b, {}));
-  ExpectRejected(Replace(kJob, "background = [0.0, 0.0, 0.1]", "background = [0.0, 0.0, 0.1]\nsimplify = \"sometimes\""),
+  ExpectRejected(Replace(kJob, "background = [0.0, 0.0, 0.1]",
+                         "background = [0.0, 0.0, 0.1]\nsimplify = \"sometimes\""),
                  "simplify", "scene.simplify", "\"auto\"");
-  ExpectRejected(Replace(kJob, "background = [0.0, 0.0, 0.1]", "background = [0.0, 0.0, 0.1]\nsimplify = { }"),
-                 "simplify", "target_error_mm", "is missing");
-  ExpectRejected(Replace(kJob, "background = [0.0, 0.0, 0.1]", "background = [0.0, 0.0, 0.1]\nsimplify = { target_error_mm = -1.0 }"),
+  ExpectRejected(
+      Replace(kJob, "background = [0.0, 0.0, 0.1]", "background = [0.0, 0.0, 0.1]\nsimplify = { }"),
+      "simplify", "target_error_mm", "is missing");
+  ExpectRejected(Replace(kJob, "background = [0.0, 0.0, 0.1]",
+                         "background = [0.0, 0.0, 0.1]\nsimplify = { target_error_mm = -1.0 }"),
                  "simplify", "target_error_mm");
-  ExpectRejected(Replace(kJob, "background = [0.0, 0.0, 0.1]", "background = [0.0, 0.0, 0.1]\nsimplify_detail = 0.0"),
+  ExpectRejected(Replace(kJob, "background = [0.0, 0.0, 0.1]",
+                         "background = [0.0, 0.0, 0.1]\nsimplify_detail = 0.0"),
                  "simplify_detail", "scene.simplify_detail");
 }
 
 TEST(Job, AdaptiveDppKeys) {
-  Job job = ParseJob(DppJob("adaptive = { max_level = 7, tolerance = 0.02 }\n"), "job.toml", "/tmp");
+  Job job =
+      ParseJob(DppJob("adaptive = { max_level = 7, tolerance = 0.02 }\n"), "job.toml", "/tmp");
   EXPECT_TRUE(job.method.adaptive.Enabled());
   EXPECT_EQ(job.method.adaptive.max_level, 7);
   EXPECT_EQ(job.method.adaptive.min_level, 5) << "two levels above the finest by default";
   EXPECT_EQ(job.method.adaptive.tolerance, 0.02);
   EXPECT_EQ(job.method.frequency, 128);
   EXPECT_EQ(ParseJob(JobToToml(job), "r.toml", "/"), job);
-  Job coarse = ParseJob(DppJob("adaptive = { max_level = 7, min_level = 3, tolerance = 0.0 }\n"), "job.toml", "/tmp");
+  Job coarse = ParseJob(DppJob("adaptive = { max_level = 7, min_level = 3, tolerance = 0.0 }\n"),
+                        "job.toml", "/tmp");
   EXPECT_EQ(coarse.method.adaptive.min_level, 3);
   EXPECT_EQ(ParseJob(JobToToml(coarse), "r.toml", "/"), coarse);
   EXPECT_NE(JobHash(job, {}), JobHash(coarse, {}));
@@ -296,11 +323,14 @@ TEST(Job, AdaptiveDppKeys) {
   EXPECT_NE(JobHash(job, {}), JobHash(ParseJob(DppJob("level = 7\n"), "job.toml", "/tmp"), {}));
   ExpectRejected(DppJob("adaptive = { tolerance = 0.1 }\n"), "adaptive", "max_level", "is missing");
   ExpectRejected(DppJob("adaptive = { max_level = 6 }\n"), "adaptive", "tolerance", "is missing");
-  ExpectRejected(DppJob("adaptive = { max_level = 10, tolerance = 0.1 }\n"), "adaptive", "max_level", "[1, 9]");
-  ExpectRejected(DppJob("adaptive = { max_level = 6, min_level = 7, tolerance = 0.1 }\n"), "adaptive",
-                 "min_level", "[0, 6]");
-  ExpectRejected(DppJob("adaptive = { max_level = 6, tolerance = -0.1 }\n"), "adaptive", "tolerance");
-  ExpectRejected(DppJob("adaptive = { max_level = 6, tolerance = 0.1, levels = 2 }\n"), "adaptive", "levels");
+  ExpectRejected(DppJob("adaptive = { max_level = 10, tolerance = 0.1 }\n"), "adaptive",
+                 "max_level", "[1, 9]");
+  ExpectRejected(DppJob("adaptive = { max_level = 6, min_level = 7, tolerance = 0.1 }\n"),
+                 "adaptive", "min_level", "[0, 6]");
+  ExpectRejected(DppJob("adaptive = { max_level = 6, tolerance = -0.1 }\n"), "adaptive",
+                 "tolerance");
+  ExpectRejected(DppJob("adaptive = { max_level = 6, tolerance = 0.1, levels = 2 }\n"), "adaptive",
+                 "levels");
   ExpectRejected(DppJob("level = 5\nadaptive = { max_level = 6, tolerance = 0.1 }\n"), "level = 5",
                  "method.level", "cannot be combined with adaptive");
   ExpectRejected(DppJob("adaptive = { max_level = 6, tolerance = 0.1 }\nplanes = \"orthogonal\"\n"),
@@ -340,7 +370,8 @@ TEST(Job, DppKeys) {
                  "method.cone_half_angle_deg", "needs selection");
   ExpectRejected(DppJob("selection = \"cone\"\ncone_half_angle_deg = 180.0\n"),
                  "cone_half_angle_deg", "method.cone_half_angle_deg", "(0, 180)");
-  ExpectRejected(DppJob("kernel = \"cubic\"\n"), "kernel", "method.kernel", "\"constant\", \"linear\"");
+  ExpectRejected(DppJob("kernel = \"cubic\"\n"), "kernel", "method.kernel",
+                 "\"constant\", \"linear\"");
   ExpectRejected(DppJob("selection = \"all\"\n"), "selection", "method.selection");
   ExpectRejected(DppJob("window = [32, 24]\n"), "window", "unknown key 'method.window'");
   ExpectRejected(DppJob("match_2pp = [16384, 16384]\n"), "match_2pp", "method.match_2pp",
@@ -362,13 +393,15 @@ TEST(Job, OrthogonalPlanesKeys) {
                  "method.ortho_spacing");
   ExpectRejected(Replace(text, "memory_budget_mb = 64", "memory_budget_mb = 0"), "memory_budget_mb",
                  "method.memory_budget_mb");
-  ExpectRejected(Replace(text, "ortho_reconstruction = \"nearest\"", "ortho_reconstruction = \"cubic\""),
-                 "ortho_reconstruction", "method.ortho_reconstruction");
+  ExpectRejected(
+      Replace(text, "ortho_reconstruction = \"nearest\"", "ortho_reconstruction = \"cubic\""),
+      "ortho_reconstruction", "method.ortho_reconstruction");
   ExpectRejected(Replace(text, "[method]", "[method]\nsupersample = 2"), "supersample",
                  "method.supersample", "not supported yet");
   // The ortho keys mean nothing with per-hogel planes.
-  ExpectRejected(Replace(kJob, "filter = \"bilinear\"\n", "filter = \"bilinear\"\nmemory_budget_mb = 64\n"),
-                 "memory_budget_mb", "unknown key 'method.memory_budget_mb'");
+  ExpectRejected(
+      Replace(kJob, "filter = \"bilinear\"\n", "filter = \"bilinear\"\nmemory_budget_mb = 64\n"),
+      "memory_budget_mb", "unknown key 'method.memory_budget_mb'");
 }
 
 TEST(Job, MissingTablesAreReported) {
@@ -381,9 +414,11 @@ TEST(Job, MissingTablesAreReported) {
 
 TEST(Job, PerRowPrinterNeedsTiff) {
   std::string text = Replace(kJob, "printer = \"tiny\"\n", "");
-  text += "format = \"png\"\n[printer]\nname = \"rows\"\nhogel_pitch_mm = 1.0\nmax_hogels = [16, 16]\n"
-          "slm_resolution_px = [64, 48]\nfov_deg = [90.0, 70.0]\n"
-          "files = { layout = \"per_row\", pattern = \"r{row}.{ext}\", format = \"tiff\", compression = \"lzw\" }\n";
+  text +=
+      "format = \"png\"\n[printer]\nname = \"rows\"\nhogel_pitch_mm = 1.0\nmax_hogels = [16, 16]\n"
+      "slm_resolution_px = [64, 48]\nfov_deg = [90.0, 70.0]\n"
+      "files = { layout = \"per_row\", pattern = \"r{row}.{ext}\", format = \"tiff\", compression "
+      "= \"lzw\" }\n";
   ExpectRejected(text, "format = \"png\"", "output.format", "multi-page TIFF");
 }
 
@@ -399,7 +434,8 @@ TEST(Job, PrinterProblemsNameThePrinterFile) {
   test::WriteText(dir.File("bad.toml"),
                   "name = \"bad\"\nhogel_pitch_mm = -1.0\nmax_hogels = [10, 10]\n"
                   "slm_resolution_px = [8, 8]\nfov_deg = [90.0, 190.0]\n");
-  std::string job = Replace(kJob, "printer = \"tiny\"", "printer = \"" + dir.File("bad.toml") + "\"");
+  std::string job =
+      Replace(kJob, "printer = \"tiny\"", "printer = \"" + dir.File("bad.toml") + "\"");
   std::vector<Diagnostic> items = Rejections(job);
   ASSERT_EQ(items.size(), 2u);
   EXPECT_EQ(items[0].file, dir.File("bad.toml"));

@@ -13,16 +13,18 @@
 #include "pipeline/dpp_table.h"
 #include "pipeline/method.h"
 #include "pipeline/ortho.h"
-#include "tests/render_util.h"
 #include "pipeline/procedural.h"
 #include "pipeline/window_tracer.h"
+#include "tests/render_util.h"
 
 namespace hogel {
 namespace {
 
 using test::Demo;
 
-bool NearInteger(double x) { return std::abs(x - std::round(x)) < 1e-9; }
+bool NearInteger(double x) {
+  return std::abs(x - std::round(x)) < 1e-9;
+}
 
 TEST(Ortho, CoincidentLinesEqualPerHogelRendering) {
   RayScene scene(Demo());
@@ -46,7 +48,8 @@ TEST(Ortho, CoincidentLinesEqualPerHogelRendering) {
         if (!NearInteger(ab.x) || !NearInteger(ab.y)) continue;
         const float* a = &ortho[((size_t(row) * grid.nx + col) * dirs.size() + k) * 3];
         const float* b = &image.pixels[k * 3];
-        for (int ch = 0; ch < 3; ++ch) ASSERT_NEAR(a[ch], b[ch], 1e-4) << col << "," << row << " k " << k;
+        for (int ch = 0; ch < 3; ++ch)
+          ASSERT_NEAR(a[ch], b[ch], 1e-4) << col << "," << row << " k " << k;
         ++coincident;
       }
     }

@@ -28,11 +28,12 @@ namespace fs = std::filesystem;
 const std::string kDuck = std::string(HOGEL_TEST_MODELS) + "/Collada/duck.dae";
 
 std::string JobText(const std::string& out, const std::string& extra_method = "",
-                const std::string& hologram = "hogels = [4, 3]\nprinter = \"tiny\"\n") {
-  return "[scene]\nmesh = \"" + kDuck + "\"\nfit = { center_mm = [0.0, 0.0, -1.0], radius_mm = 3.0 }\n"
-         "\n[hologram]\n" + hologram +
-         "\n[method]\nname = \"2pp\"\nwindow = [16, 12]\nfilter = \"bilinear\"\n" + extra_method +
-         "\n[output]\ndir = \"" + out + "\"\n";
+                    const std::string& hologram = "hogels = [4, 3]\nprinter = \"tiny\"\n") {
+  return "[scene]\nmesh = \"" + kDuck +
+         "\"\nfit = { center_mm = [0.0, 0.0, -1.0], radius_mm = 3.0 }\n"
+         "\n[hologram]\n" +
+         hologram + "\n[method]\nname = \"2pp\"\nwindow = [16, 12]\nfilter = \"bilinear\"\n" +
+         extra_method + "\n[output]\ndir = \"" + out + "\"\n";
 }
 
 std::string Replaced(std::string s, const std::string& from, const std::string& to) {
@@ -43,7 +44,7 @@ std::string Replaced(std::string s, const std::string& from, const std::string& 
 }
 
 RunStats RunText(const std::string& text, const std::string& base, bool resume = false,
-             std::optional<HogelRect> rect = std::nullopt) {
+                 std::optional<HogelRect> rect = std::nullopt) {
   hogel::Job job = ParseJob(text, "job.toml", base);
   RunOptions o;
   o.resume = resume;
@@ -56,7 +57,8 @@ RunStats RunText(const std::string& text, const std::string& base, bool resume =
 // Every entry below `dir` (not following links): path -> kind and contents (or link target).
 std::map<std::string, std::string> Snapshot(const std::string& dir) {
   std::map<std::string, std::string> out;
-  for (auto it = fs::recursive_directory_iterator(dir); it != fs::recursive_directory_iterator(); ++it) {
+  for (auto it = fs::recursive_directory_iterator(dir); it != fs::recursive_directory_iterator();
+       ++it) {
     const std::string rel = fs::relative(it->path(), dir).string();
     if (it->is_symlink()) {
       out[rel] = "link " + fs::read_symlink(it->path()).string();
@@ -90,24 +92,28 @@ TEST(OutputSafety, RefusedRunsLeaveTheFolderExactlyAsItWas) {
   EXPECT_EQ(Snapshot(out), before);
   // A job too big for any machine's memory (a per-row file of 2000 hogels of 16384 x 16384), and
   // an orthogonal-planes budget below one hogel's light field.
-  const std::string huge = JobText(out, "", "hogels = [2000, 1]\n[printer]\nname = \"huge\"\n"
-                                        "hogel_pitch_mm = 0.1\nmax_hogels = [2000, 10]\n"
-                                        "slm_resolution_px = [16384, 16384]\nfov_deg = [90.0, 90.0]\n"
-                                        "files = { layout = \"per_row\", pattern = \"r{row}.{ext}\", "
-                                        "format = \"tiff\", compression = \"lzw\" }\n");
+  const std::string huge = JobText(out, "",
+                                   "hogels = [2000, 1]\n[printer]\nname = \"huge\"\n"
+                                   "hogel_pitch_mm = 0.1\nmax_hogels = [2000, 10]\n"
+                                   "slm_resolution_px = [16384, 16384]\nfov_deg = [90.0, 90.0]\n"
+                                   "files = { layout = \"per_row\", pattern = \"r{row}.{ext}\", "
+                                   "format = \"tiff\", compression = \"lzw\" }\n");
   EXPECT_THROW(RunText(huge, dir.Path()), RuntimeError);
   EXPECT_EQ(Snapshot(out), before);
   const std::string big_window =
       "hogels = [4, 3]\n[printer]\nname = \"wide\"\nhogel_pitch_mm = 1.0\nmax_hogels = [8, 8]\n"
       "slm_resolution_px = [512, 512]\nfov_deg = [90.0, 90.0]\n"
-      "files = { pattern = \"{row:02}/{col:02}.{ext}\", format = \"png\", compression = \"deflate\" }\n";
-  EXPECT_THROW(RunText(Replaced(JobText(out, "planes = \"orthogonal\"\nmemory_budget_mb = 1\n", big_window),
-                                "window = [16, 12]", "window = [512, 512]"),
-                       dir.Path()),
-               InputError);
+      "files = { pattern = \"{row:02}/{col:02}.{ext}\", format = \"png\", compression = "
+      "\"deflate\" }\n";
+  EXPECT_THROW(
+      RunText(Replaced(JobText(out, "planes = \"orthogonal\"\nmemory_budget_mb = 1\n", big_window),
+                       "window = [16, 12]", "window = [512, 512]"),
+              dir.Path()),
+      InputError);
   EXPECT_EQ(Snapshot(out), before);
   // A resume into the folder of another job.
-  EXPECT_THROW(RunText(Replaced(JobText(out), "bilinear", "nearest"), dir.Path(), /*resume=*/true), RuntimeError);
+  EXPECT_THROW(RunText(Replaced(JobText(out), "bilinear", "nearest"), dir.Path(), /*resume=*/true),
+               RuntimeError);
   EXPECT_EQ(Snapshot(out), before);
 }
 
@@ -141,18 +147,21 @@ TEST(OutputSafety, TwoRectanglesKeepBothAndTheMergedManifestSaysSo) {
 TEST(OutputSafety, PerRowFilesAreNeverRewrittenWithOtherColumns) {
   test::TempDir dir;
   const std::string out = dir.File("out");
-  const std::string rows = JobText(out, "", "hogels = [4, 3]\n[printer]\nname = \"rows\"\nhogel_pitch_mm = 1.0\n"
-                                        "max_hogels = [8, 8]\nslm_resolution_px = [16, 12]\n"
-                                        "fov_deg = [90.0, 73.7397952917]\nfiles = { layout = \"per_row\", "
-                                        "pattern = \"row_{row:02}.{ext}\", format = \"tiff\", "
-                                        "compression = \"lzw\" }\n");
+  const std::string rows =
+      JobText(out, "",
+              "hogels = [4, 3]\n[printer]\nname = \"rows\"\nhogel_pitch_mm = 1.0\n"
+              "max_hogels = [8, 8]\nslm_resolution_px = [16, 12]\n"
+              "fov_deg = [90.0, 73.7397952917]\nfiles = { layout = \"per_row\", "
+              "pattern = \"row_{row:02}.{ext}\", format = \"tiff\", "
+              "compression = \"lzw\" }\n");
   RunText(rows, dir.Path(), false, HogelRect{0, 0, 4, 2});
   const auto before = Snapshot(out);
   try {
     RunText(rows, dir.Path(), true, HogelRect{0, 1, 2, 3});
     ADD_FAILURE() << "rewrote a row file with other columns";
   } catch (const RuntimeError& e) {
-    EXPECT_NE(std::string(e.what()).find("row_01.tif holds columns 0-3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("row_01.tif holds columns 0-3"), std::string::npos)
+        << e.what();
   }
   EXPECT_EQ(Snapshot(out), before);
 }
@@ -169,8 +178,12 @@ TEST(OutputSafety, NothingOutsideTheFolderIsRemovedOrWritten) {
   fs::create_directories(out);
   fs::create_directory_symlink(victim, out + "/elsewhere");
   nlohmann::json planted = {{"job_hash", "x"},
-                            {"files", {{{"path", "elsewhere/00.png"}, {"row", 0}, {"col", 0},
-                                        {"bytes", 8}, {"xxh3", HashHex(HashFile(victim + "/00.png"))}}}}};
+                            {"files",
+                             {{{"path", "elsewhere/00.png"},
+                               {"row", 0},
+                               {"col", 0},
+                               {"bytes", 8},
+                               {"xxh3", HashHex(HashFile(victim + "/00.png"))}}}}};
   test::WriteText(out + "/manifest.json", planted.dump());
   test::WriteText(out + "/manifest.journal",
                   "{\"job_hash\": \"x\"}\n" + planted["files"][0].dump() + "\n");
@@ -239,12 +252,16 @@ TEST(OutputSafety, ASecondRunIntoTheSameFolderIsRefused) {
 TEST(OutputSafety, PatternsThatShareFilesOrAreTooLongAreRefused) {
   test::TempDir dir;
   auto with_pattern = [&](const std::string& pattern, const std::string& grid) {
-    return JobText(dir.File("out"), "",
-               "hogels = " + grid + "\n[printer]\nname = \"p\"\nhogel_pitch_mm = 1.0\n"
-               "max_hogels = [64, 64]\nslm_resolution_px = [16, 12]\nfov_deg = [90.0, 73.7397952917]\n"
-               "files = { pattern = \"" + pattern + "\", format = \"png\", compression = \"deflate\" }\n");
+    return JobText(
+        dir.File("out"), "",
+        "hogels = " + grid +
+            "\n[printer]\nname = \"p\"\nhogel_pitch_mm = 1.0\n"
+            "max_hogels = [64, 64]\nslm_resolution_px = [16, 12]\nfov_deg = [90.0, 73.7397952917]\n"
+            "files = { pattern = \"" +
+            pattern + "\", format = \"png\", compression = \"deflate\" }\n");
   };
-  auto refused = [&](const std::string& pattern, const std::string& grid, const std::string& fragment) {
+  auto refused = [&](const std::string& pattern, const std::string& grid,
+                     const std::string& fragment) {
     try {
       ParseJob(with_pattern(pattern, grid), "job.toml", dir.Path());
       ADD_FAILURE() << "accepted " << pattern;
@@ -253,7 +270,8 @@ TEST(OutputSafety, PatternsThatShareFilesOrAreTooLongAreRefused) {
       EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
     }
   };
-  refused("{col}{row}.{ext}", "[12, 12]", "hogels (col 11, row 0) and (col 1, row 10) the same file \"110.png\"");
+  refused("{col}{row}.{ext}", "[12, 12]",
+          "hogels (col 11, row 0) and (col 1, row 10) the same file \"110.png\"");
   // Wide fields once expanded to 31 zeros each (a fixed buffer), so every hogel shared one file.
   const std::string wide = "{col:040}_{row:040}.{ext}";
   EXPECT_NO_THROW(ParseJob(with_pattern(wide, "[4, 4]"), "job.toml", dir.Path()));
@@ -262,9 +280,11 @@ TEST(OutputSafety, PatternsThatShareFilesOrAreTooLongAreRefused) {
   refused("{col:099}{col:099}{row:099}.{ext}", "[4, 4]", "this file system allows 255");
   refused("lightfield/{row}_{col}.{ext}", "[4, 4]", "lightfield/");
   // Fine: separated, padded, or identified by the index.
-  for (const char* ok : {"{col}_{row}.{ext}", "{row:02}{col:02}.{ext}", "{index}.{ext}", "{col}{row}.{ext}"}) {
-    EXPECT_NO_THROW(ParseJob(with_pattern(ok, std::string(ok) == "{col}{row}.{ext}" ? "[9, 9]" : "[12, 12]"),
-                             "job.toml", dir.Path()))
+  for (const char* ok :
+       {"{col}_{row}.{ext}", "{row:02}{col:02}.{ext}", "{index}.{ext}", "{col}{row}.{ext}"}) {
+    EXPECT_NO_THROW(
+        ParseJob(with_pattern(ok, std::string(ok) == "{col}{row}.{ext}" ? "[9, 9]" : "[12, 12]"),
+                 "job.toml", dir.Path()))
         << ok;
   }
 }
@@ -285,15 +305,16 @@ TEST(OutputSafety, ResumeTrustsOnlyTheFilesThisJobWouldWrite) {
   fs::remove(out + "/00/00.png");
   std::string pyramid;  // every hogel's pyramid files, intact: only the printer files decide
   for (const auto& f : m["pyramid"]["files"]) pyramid += f.dump() + "\n";
-  test::WriteText(out + "/manifest.journal", "{\"job_hash\": \"" + hash + "\"}\n" + lie.dump() + "\n" +
-                                                 m["files"][1].dump() + "\n" + pyramid);
+  test::WriteText(out + "/manifest.journal", "{\"job_hash\": \"" + hash + "\"}\n" + lie.dump() +
+                                                 "\n" + m["files"][1].dump() + "\n" + pyramid);
   RunStats s = RunText(JobText(out), dir.Path(), /*resume=*/true);
   EXPECT_EQ(s.hogels, 11);
   EXPECT_EQ(Manifest(out)["files"], expected);
   // A journal line with an impossible count stops the resume at once, naming the line.
   test::WriteText(out + "/manifest.journal",
-                  "{\"job_hash\": \"" + hash + "\"}\n{\"path\": \"00/00.png\", \"row\": 0, \"cols\": [0, 2e9], "
-                  "\"bytes\": 1, \"xxh3\": \"0123456789abcdef\"}\n");
+                  "{\"job_hash\": \"" + hash +
+                      "\"}\n{\"path\": \"00/00.png\", \"row\": 0, \"cols\": [0, 2e9], "
+                      "\"bytes\": 1, \"xxh3\": \"0123456789abcdef\"}\n");
   try {
     RunText(JobText(out), dir.Path(), true);
     ADD_FAILURE() << "accepted cols [0, 2e9]";

@@ -8,8 +8,8 @@
 #include <cmath>
 #include <filesystem>
 
-#include <glm/geometric.hpp>
 #include <OpenImageIO/imageio.h>
+#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
@@ -30,11 +30,12 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string SphereJob(const std::string& out, const std::string& method) {
-  return "[scene]\nambient = 1.0\nbackground = [0.0, 0.0, 0.0]\n[[scene.objects]]\ntype = \"sphere\"\n"
+  return "[scene]\nambient = 1.0\nbackground = [0.0, 0.0, 0.0]\n[[scene.objects]]\ntype = "
+         "\"sphere\"\n"
          "center_mm = [2.0, -1.5, 5.0]\nradius_mm = 2.5\ncolor = [1.0, 1.0, 1.0]\nspecular = 0.0\n"
          "[[lights]]\ndirection = [0.0, 0.0, 1.0]\nintensity = 0.0\n"
-         "[hologram]\nhogels = [32, 32]\nprinter = \"tiny\"\n[method]\n" + method +
-         "[output]\ndir = \"" + out + "\"\n";
+         "[hologram]\nhogels = [32, 32]\nprinter = \"tiny\"\n[method]\n" +
+         method + "[output]\ndir = \"" + out + "\"\n";
 }
 
 // An image file's pixels as 8-bit RGB, with its size.
@@ -47,7 +48,8 @@ std::vector<uint8_t> ReadRgb8(const std::string& path, int* w, int* h) {
   return px;
 }
 
-RunStats RunText(const std::string& text, const std::string& dir, int threads = 0, bool resume = false) {
+RunStats RunText(const std::string& text, const std::string& dir, int threads = 0,
+                 bool resume = false) {
   Job job = ParseJob(text, "job.toml", dir);
   RunOptions o;
   o.threads = threads;
@@ -69,13 +71,15 @@ glm::dvec3 Centroid(const ImageF& v) {
 
 TEST(Preview, SphereAppearsWhereGroundTruthPutsIt) {
   test::TempDir dir;
-  for (const std::string& method : {std::string("name = \"2pp\"\nwindow = [32, 24]\nfilter = \"bilinear\"\nsupersample = 2\n"),
-                                    std::string("name = \"dpp\"\nlevel = 6\nsupersample = 2\n")}) {
+  for (const std::string& method :
+       {std::string("name = \"2pp\"\nwindow = [32, 24]\nfilter = \"bilinear\"\nsupersample = 2\n"),
+        std::string("name = \"dpp\"\nlevel = 6\nsupersample = 2\n")}) {
     const std::string out = dir.File(method.substr(8, 3));
     RunText(SphereJob(out, method), dir.Path());
     PrintedHologram h = PrintedHologram::Open(out);
     // Five eyes: on axis and towards the four edges of the 90 x 73.7 degree viewing zone.
-    std::vector<glm::dvec3> eyes = {{0, 0, 200}, {150, 0, 200}, {-150, 0, 200}, {0, 110, 200}, {0, -110, 200}};
+    std::vector<glm::dvec3> eyes = {
+        {0, 0, 200}, {150, 0, 200}, {-150, 0, 200}, {0, 110, 200}, {0, -110, 200}};
     std::vector<ImageF> views = SynthesizeViews(h, eyes, {}, nullptr);
     Job job = LoadJob(out + "/job.resolved.toml");
     RayScene scene(BuildScene(job));
@@ -103,10 +107,15 @@ TEST(Preview, SphereAppearsWhereGroundTruthPutsIt) {
 TEST(Preview, TexturedPlaneOnThePlateIsSeenAlikeFromEverywhere) {
   test::TempDir dir;
   const std::string out = dir.File("plane");
-  RunText("[scene]\nbackground = [0.0, 0.0, 0.0]\n[[scene.objects]]\ntype = \"rect\"\ncenter_mm = [0.0, 0.0, 0.0]\n"
+  RunText(
+      "[scene]\nbackground = [0.0, 0.0, 0.0]\n[[scene.objects]]\ntype = \"rect\"\ncenter_mm = "
+      "[0.0, 0.0, 0.0]\n"
       "size_mm = [40.0, 40.0]\ncolor = [0.9, 0.7, 0.4]\nspecular = 0.0\nchecker = 7\n"
-      "[hologram]\nhogels = [24, 24]\nprinter = \"tiny\"\n[method]\nname = \"2pp\"\nwindow = [32, 24]\n"
-      "[output]\ndir = \"" + out + "\"\n", dir.Path());
+      "[hologram]\nhogels = [24, 24]\nprinter = \"tiny\"\n[method]\nname = \"2pp\"\nwindow = [32, "
+      "24]\n"
+      "[output]\ndir = \"" +
+          out + "\"\n",
+      dir.Path());
   PrintedHologram h = PrintedHologram::Open(out);
   std::vector<glm::dvec3> eyes;
   for (int r = 0; r < 3; ++r)
@@ -133,11 +142,15 @@ TEST(Preview, TexturedPlaneOnThePlateIsSeenAlikeFromEverywhere) {
 TEST(SubHogelViews, PlaneOnThePlateIsExactAtEveryK) {
   test::TempDir dir;
   const std::string out = dir.File("plane");
-  RunText("[scene]\nambient = 1.0\nbackground = [0.0, 0.0, 0.0]\n[[scene.objects]]\ntype = \"rect\"\n"
-          "center_mm = [0.0, 0.0, 0.0]\nsize_mm = [24.0, 24.0]\ncolor = [0.9, 0.7, 0.4]\nspecular = 0.0\n"
-          "checker = 24\n[[lights]]\ndirection = [0.0, 0.0, 1.0]\nintensity = 0.0\n"
-          "[hologram]\nhogels = [24, 24]\nprinter = \"tiny\"\n[method]\nname = \"direct\"\n"
-          "[output]\ndir = \"" + out + "\"\n", dir.Path());
+  RunText(
+      "[scene]\nambient = 1.0\nbackground = [0.0, 0.0, 0.0]\n[[scene.objects]]\ntype = \"rect\"\n"
+      "center_mm = [0.0, 0.0, 0.0]\nsize_mm = [24.0, 24.0]\ncolor = [0.9, 0.7, 0.4]\nspecular = "
+      "0.0\n"
+      "checker = 24\n[[lights]]\ndirection = [0.0, 0.0, 1.0]\nintensity = 0.0\n"
+      "[hologram]\nhogels = [24, 24]\nprinter = \"tiny\"\n[method]\nname = \"direct\"\n"
+      "[output]\ndir = \"" +
+          out + "\"\n",
+      dir.Path());
   PrintedHologram h = PrintedHologram::Open(out);
   Job job = LoadJob(out + "/job.resolved.toml");
   RayScene scene(BuildScene(job));
@@ -166,16 +179,20 @@ TEST(SubHogelViews, SphereBehindThePlateIsWhereTheModelPutsIt) {
   const glm::dvec3 s(2.0, -1.5, -6.0);
   const double radius = 3.0;
   const std::string out = dir.File("sphere");
-  RunText("[scene]\nambient = 1.0\nbackground = [0.0, 0.0, 0.0]\n[[scene.objects]]\ntype = \"sphere\"\n"
-          "center_mm = [2.0, -1.5, -6.0]\nradius_mm = 3.0\ncolor = [1.0, 1.0, 1.0]\nspecular = 0.0\n"
-          "[[lights]]\ndirection = [0.0, 0.0, 1.0]\nintensity = 0.0\n"
-          "[hologram]\nhogels = [24, 24]\nprinter = \"tiny\"\n[method]\nname = \"direct\"\n"
-          "[output]\ndir = \"" + out + "\"\n", dir.Path());
+  RunText(
+      "[scene]\nambient = 1.0\nbackground = [0.0, 0.0, 0.0]\n[[scene.objects]]\ntype = \"sphere\"\n"
+      "center_mm = [2.0, -1.5, -6.0]\nradius_mm = 3.0\ncolor = [1.0, 1.0, 1.0]\nspecular = 0.0\n"
+      "[[lights]]\ndirection = [0.0, 0.0, 1.0]\nintensity = 0.0\n"
+      "[hologram]\nhogels = [24, 24]\nprinter = \"tiny\"\n[method]\nname = \"direct\"\n"
+      "[output]\ndir = \"" +
+          out + "\"\n",
+      dir.Path());
   PrintedHologram h = PrintedHologram::Open(out);
   const int k = 8;
   ViewOptions vo;
   vo.subsamples = k;
-  const std::vector<glm::dvec3> eyes = {{0, 0, 200}, {120, 0, 200}, {-120, 0, 200}, {0, 90, 200}, {0, -90, 200}};
+  const std::vector<glm::dvec3> eyes = {
+      {0, 0, 200}, {120, 0, 200}, {-120, 0, 200}, {0, 90, 200}, {0, -90, 200}};
   std::vector<ImageF> views = SynthesizeViews(h, eyes, vo, nullptr);
   const HogelGrid& g = h.Grid();
   const int n = g.nx * k;
@@ -235,17 +252,21 @@ TEST(SubHogelViews, OnePerHogelIsTheHogelCentreModel) {
             const double px = (d.x / d.z + w.tan_half_x) / (2 * w.tan_half_x) * w.width - 0.5;
             const double py = (w.tan_half_y - d.y / d.z) / (2 * w.tan_half_y) * w.height - 0.5;
             if (px < -0.5 || py < -0.5 || px > w.width - 0.5 || py > w.height - 0.5) continue;
-            const double cx = std::clamp(px, 0.0, w.width - 1.0), cy = std::clamp(py, 0.0, w.height - 1.0);
+            const double cx = std::clamp(px, 0.0, w.width - 1.0),
+                         cy = std::clamp(py, 0.0, w.height - 1.0);
             const int x0 = std::min(int(cx), w.width - 2), y0 = std::min(int(cy), w.height - 2);
             const double fx = cx - x0, fy = cy - y0;
             for (int c = 0; c < 3; ++c) {
-              want[c] += ((1 - fy) * ((1 - fx) * image.Pixel(x0, y0)[c] + fx * image.Pixel(x0 + 1, y0)[c]) +
-                          fy * ((1 - fx) * image.Pixel(x0, y0 + 1)[c] + fx * image.Pixel(x0 + 1, y0 + 1)[c])) /
+              want[c] += ((1 - fy) * ((1 - fx) * image.Pixel(x0, y0)[c] +
+                                      fx * image.Pixel(x0 + 1, y0)[c]) +
+                          fy * ((1 - fx) * image.Pixel(x0, y0 + 1)[c] +
+                                fx * image.Pixel(x0 + 1, y0 + 1)[c])) /
                          double(pupil.size());
             }
           }
           for (int c = 0; c < 3; ++c) {
-            EXPECT_NEAR(views[e].Pixel(col, row)[c], want[c], 1e-5) << col << "," << row << " eye " << e;
+            EXPECT_NEAR(views[e].Pixel(col, row)[c], want[c], 1e-5)
+                << col << "," << row << " eye " << e;
           }
         }
       }
@@ -306,7 +327,8 @@ TEST(Preview, TiffFilesDecodeAsOpenImageIoReadsThem) {
               const int ch = spec.nchannels >= 3 ? k : 0;
               const uint16_t code = codes[(size_t(y) * spec.width + x) * spec.nchannels + ch];
               // OIIO reads 8-bit codes scaled to 16 bits (x 257).
-              const float want = SrgbToLinear(float(levels == 255 ? code / 257 : code) / float(levels));
+              const float want =
+                  SrgbToLinear(float(levels == 255 ? code / 257 : code) / float(levels));
               ASSERT_EQ(ours.Pixel(c, r)[k], want) << x << "," << y;
               lit += want > 0.1f;
             }
@@ -319,8 +341,8 @@ TEST(Preview, TiffFilesDecodeAsOpenImageIoReadsThem) {
 // The preview pyramid on a run of the tiny printer (64 x 48: levels 1/4 and 1/16).
 std::string DemoJob(const std::string& out, const std::string& output_keys = "") {
   return "[scene]\nbuiltin = \"demo\"\n[hologram]\nhogels = [6, 4]\nprinter = \"tiny\"\n"
-         "[method]\nname = \"2pp\"\nwindow = [32, 24]\n[output]\ndir = \"" + out + "\"\n" +
-         output_keys;
+         "[method]\nname = \"2pp\"\nwindow = [32, 24]\n[output]\ndir = \"" +
+         out + "\"\n" + output_keys;
 }
 
 TEST(Pyramid, LevelsAreBoxMeansOfTheHogelImagesListedInTheManifest) {
@@ -419,9 +441,12 @@ TEST(Pyramid, TheRuleReadsALevelOnlyWhereItsBlurStaysWithinAViewPixel) {
   EXPECT_NE(reason.find("no pyramid level is fine enough"), std::string::npos) << reason;
   // A sphere 0.8 mm from the plate at most: 4 x 31 mrad x 0.8 mm = 0.1 mm <= 1 mm / 8.
   const std::string flat = dir.File("flat");
-  RunText("[scene]\n[[scene.objects]]\ntype = \"sphere\"\ncenter_mm = [0.0, 0.0, -0.5]\n"
-          "radius_mm = 0.3\n[hologram]\nhogels = [4, 4]\nprinter = \"tiny\"\n[method]\n"
-          "name = \"direct\"\n[output]\ndir = \"" + flat + "\"\n", dir.Path());
+  RunText(
+      "[scene]\n[[scene.objects]]\ntype = \"sphere\"\ncenter_mm = [0.0, 0.0, -0.5]\n"
+      "radius_mm = 0.3\n[hologram]\nhogels = [4, 4]\nprinter = \"tiny\"\n[method]\n"
+      "name = \"direct\"\n[output]\ndir = \"" +
+          flat + "\"\n",
+      dir.Path());
   const PrintedHologram h = PrintedHologram::Open(flat);
   EXPECT_NEAR(h.SceneDepthMm(), 0.8, 1e-3);
   EXPECT_EQ(PyramidFactorFor(h, 8, &reason), 4) << reason;
@@ -465,7 +490,8 @@ TEST(PrinterFloor, IsThePrinterNotTheMethod) {
     Job job = LoadJob(out + "/job.resolved.toml");
     RayScene scene(BuildScene(job));
     std::vector<ImageF> truth = GroundTruthViews(scene, h.Grid(), h.CanonicalWindow(), eyes, vo);
-    last = ComputePrinterFloor(scene, h.Grid(), h.CanonicalWindow(), eyes, vo, truth, h.QuantizationLevels());
+    last = ComputePrinterFloor(scene, h.Grid(), h.CanonicalWindow(), eyes, vo, truth,
+                               h.QuantizationLevels());
     floors.push_back(last.views);
   }
   ASSERT_EQ(floors.size(), 2u);
@@ -473,8 +499,9 @@ TEST(PrinterFloor, IsThePrinterNotTheMethod) {
   EXPECT_TRUE(last.converged);
   EXPECT_LT(last.change_db, 0.1);
   const std::string out = dir.File("direct");
-  RunText(SphereJob(out, "name = \"direct\"\nsupersample = " + std::to_string(last.supersample) + "\n"),
-          dir.Path());
+  RunText(
+      SphereJob(out, "name = \"direct\"\nsupersample = " + std::to_string(last.supersample) + "\n"),
+      dir.Path());
   std::vector<ImageF> direct = SynthesizeViews(PrintedHologram::Open(out), eyes, vo, nullptr);
   for (size_t e = 0; e < eyes.size(); ++e) {
     // Quantised like the files, the floor is the direct run's view: the same lines, averaged in
@@ -487,7 +514,8 @@ TEST(Preview, BadHogelFilesAreNamedWithTheirHogel) {
   test::TempDir dir;
   const std::string out = dir.File("out");
   RunText(SphereJob(out, "name = \"2pp\"\nwindow = [32, 24]\n"), dir.Path());
-  auto expect_error = [&](const std::string& fragment, const std::string& index, bool verify = true) {
+  auto expect_error = [&](const std::string& fragment, const std::string& index,
+                          bool verify = true) {
     try {
       PrintedHologram h = PrintedHologram::Open(out, verify);
       SynthesizeViews(h, {{0, 0, 200}}, {}, nullptr);
@@ -532,11 +560,22 @@ TEST(Preview, BadHogelFilesAreNamedWithTheirHogel) {
     test::WriteText(out + "/manifest.json", m.dump());
     expect_error(fragment, "manifest.json");
   };
-  with([](nlohmann::json& m) { m["geometry"]["window"]["canonical_size_px"] = {640, 48}; }, "disagrees");
-  with([](nlohmann::json& m) { m["geometry"]["orientation"]["rotate_deg_clockwise"] = 90; }, "disagrees");
-  with([](nlohmann::json& m) { m["geometry"]["orientation"]["rotate_deg_clockwise"] = 45; }, "0, 90, 180 or 270");
+  with(
+      [](nlohmann::json& m) {
+        m["geometry"]["window"]["canonical_size_px"] = {640, 48};
+      },
+      "disagrees");
+  with([](nlohmann::json& m) { m["geometry"]["orientation"]["rotate_deg_clockwise"] = 90; },
+       "disagrees");
+  with([](nlohmann::json& m) { m["geometry"]["orientation"]["rotate_deg_clockwise"] = 45; },
+       "0, 90, 180 or 270");
   with([](nlohmann::json& m) { m["geometry"]["hogel_grid"] = {1e9, 8}; }, "hogel_grid[0]");
-  with([](nlohmann::json& m) { m["files"][0]["cols"] = {0, 2000000000}; m["files"][0].erase("col"); }, "cols");
+  with(
+      [](nlohmann::json& m) {
+        m["files"][0]["cols"] = {0, 2000000000};
+        m["files"][0].erase("col");
+      },
+      "cols");
   test::WriteText(out + "/manifest.json", good.dump());
   fs::remove(out + "/manifest.json");
   expect_error("no manifest", "");
@@ -570,7 +609,9 @@ TEST(Preview, OneDppHogelWithItsPencilsAndItsKeptLightField) {
   // Boundaries are thin lines over the image, not a solid fill: a level-5 pencil is several
   // output pixels across.
   int64_t red = 0;
-  for (size_t i = 0; i < pencils.size(); i += 3) red += pencils[i] == 255 && pencils[i + 1] > 80 && pencils[i + 1] < 100;  // linear (1, 0.1, 0.1)
+  for (size_t i = 0; i < pencils.size(); i += 3)
+    red +=
+        pencils[i] == 255 && pencils[i + 1] > 80 && pencils[i + 1] < 100;  // linear (1, 0.1, 0.1)
   EXPECT_GT(red, int64_t(pencils.size() / 3) / 20);
   EXPECT_LT(red, int64_t(pencils.size() / 3) / 2);
   // The kept samples through the constant kernel resemble the printed (linear) hogel.
@@ -585,8 +626,11 @@ TEST(Preview, OneDppHogelWithItsPencilsAndItsKeptLightField) {
 TEST(Preview, OneAdaptiveDppHogelWithItsLeafLevels) {
   test::TempDir dir;
   const std::string out = dir.File("adaptive");
-  RunText(SphereJob(out, "name = \"dpp\"\nadaptive = { max_level = 5, min_level = 3, tolerance = 0.05 }\n"
-                         "keep_lightfield = true\n"), dir.Path());
+  RunText(
+      SphereJob(out,
+                "name = \"dpp\"\nadaptive = { max_level = 5, min_level = 3, tolerance = 0.05 }\n"
+                "keep_lightfield = true\n"),
+      dir.Path());
   const int scale = PreviewMiddleHogel(out, dir.File("h.png"));
   ASSERT_TRUE(fs::exists(dir.File("h.levels.png")));
   int w, h, lw, lh;
@@ -624,7 +668,7 @@ TEST(Preview, PageWorksInHeadlessChromium) {
   const std::string out = dir.File("out");
   RunText(SphereJob(out, "name = \"2pp\"\nwindow = [32, 24]\n"), dir.Path());
   PrintedHologram h = PrintedHologram::Open(out);
-  std::vector<glm::dvec3> eyes = {{-100, 50, 200}, {0, 50, 200}, {100, 50, 200},
+  std::vector<glm::dvec3> eyes = {{-100, 50, 200},  {0, 50, 200},  {100, 50, 200},
                                   {-100, -50, 200}, {0, -50, 200}, {100, -50, 200}};
   std::vector<ImageF> views = SynthesizeViews(h, eyes, {}, nullptr);
   std::vector<SweepEntry> entries(eyes.size());
@@ -642,8 +686,11 @@ TEST(Preview, PageWorksInHeadlessChromium) {
   const std::string command =
       "timeout 120 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-quic "
       "--no-first-run --disable-background-networking --disable-component-update --disable-sync "
-      "--user-data-dir=" + dir.File("chrome") + " --window-size=800,600 --virtual-time-budget=3000 "
-      "--dump-dom 'file://" + out + "/index.html#selftest' 2>/dev/null";
+      "--user-data-dir=" +
+      dir.File("chrome") +
+      " --window-size=800,600 --virtual-time-budget=3000 "
+      "--dump-dom 'file://" +
+      out + "/index.html#selftest' 2>/dev/null";
   FILE* pipe = popen(command.c_str(), "r");
   ASSERT_TRUE(pipe);
   std::string dom;

@@ -91,8 +91,8 @@ TEST(Profile, RoundTripsThroughToml) {
 }
 
 TEST(Profile, RejectsEachBadField) {
-  ExpectRejected(With("hogel_pitch_mm", "hogel_pitch_mm = 0.0"), "hogel_pitch_mm",
-                 "hogel_pitch_mm", "expected a pitch in (0, 100] mm");
+  ExpectRejected(With("hogel_pitch_mm", "hogel_pitch_mm = 0.0"), "hogel_pitch_mm", "hogel_pitch_mm",
+                 "expected a pitch in (0, 100] mm");
   ExpectRejected(With("hogel_pitch_mm", "hogel_pitch_mm = -2.0"), "hogel_pitch_mm",
                  "hogel_pitch_mm", "expected");
   ExpectRejected(With("fov_deg", "fov_deg = [180.0, 98.0]"), "fov_deg", "fov_deg", "(0, 180)");
@@ -101,33 +101,37 @@ TEST(Profile, RejectsEachBadField) {
   ExpectRejected(With("max_hogels", "max_hogels = [0, 300]"), "max_hogels", "max_hogels", "[1,");
   ExpectRejected(With("slm_resolution_px", "slm_resolution_px = [1280, 99999]"),
                  "slm_resolution_px", "slm_resolution_px", "16384");
-  ExpectRejected(With("pixel_format", "pixel_format = \"cmyk\""), "pixel_format",
-                 "pixel_format", "\"rgb\", \"gray\"");
+  ExpectRejected(With("pixel_format", "pixel_format = \"cmyk\""), "pixel_format", "pixel_format",
+                 "\"rgb\", \"gray\"");
   ExpectRejected(With("bit_depth", "bit_depth = 12"), "bit_depth", "bit_depth", "8 or 16");
   ExpectRejected(With("rotate_deg", "rotate_deg = 45"), "orientation.rotate_deg", "rotate_deg",
                  "0, 90, 180 or 270");
   ExpectRejected(With("flip_x", "flip_x = 1"), "orientation.flip_x", "flip_x", "true or false");
   ExpectRejected(With("format", "format = \"jpeg\""), "files.format", "format =", "\"tiff\"");
-  ExpectRejected(With("compression", "compression = \"jpeg\""), "files.compression",
-                 "compression", "\"none\", \"lzw\", \"deflate\"");
+  ExpectRejected(With("compression", "compression = \"jpeg\""), "files.compression", "compression",
+                 "\"none\", \"lzw\", \"deflate\"");
   ExpectRejected(With("pattern", "pattern = \"all.{ext}\""), "files.pattern", "pattern",
                  "own file");
-  ExpectRejected(With("pattern", "pattern = \"{row}/{column}.{ext}\""), "files.pattern",
-                 "pattern", "unknown field");
-  ExpectRejected(With("pattern", "pattern = \"../{row}_{col}.{ext}\""), "files.pattern",
-                 "pattern", "'..'");
+  ExpectRejected(With("pattern", "pattern = \"{row}/{column}.{ext}\""), "files.pattern", "pattern",
+                 "unknown field");
+  ExpectRejected(With("pattern", "pattern = \"../{row}_{col}.{ext}\""), "files.pattern", "pattern",
+                 "'..'");
   ExpectRejected(With("layout", "layout = \"per_row\"\nformat2 = 1"), "format2", "format2",
                  "unknown key");
   ExpectRejected(With("name", "name = \"p\"\ncolour = 3"), "colour", "colour", "unknown key");
-  ExpectRejected(With("compression", "compression = \"zip\"", With("format", "format = \"exr\"")), "bit_depth", "bit_depth", "16 for exr");
+  ExpectRejected(With("compression", "compression = \"zip\"", With("format", "format = \"exr\"")),
+                 "bit_depth", "bit_depth", "16 for exr");
   ExpectRejected(With("hogel_pitch_mm", "hogel_pitch_mm = \"2mm\""), "hogel_pitch_mm",
                  "hogel_pitch_mm", "is a string");
   ExpectRejected(With("name", "name = \"\""), "name", "name", "needs a name");
   ExpectRejected(With("hogel_pitch_mm", "hogel_pitch_mm = 1e300"), "hogel_pitch_mm",
                  "hogel_pitch_mm", "(0, 100]");
-  ExpectRejected(With("layout", "layout = \"per_row\"", With("format", "format = \"png\"", With("compression", "compression = \"deflate\""))),
-                 "files.layout", "layout", "needs format = \"tiff\"");
-  ExpectRejected(With("layout", "layout = \"per_hex\""), "files.layout", "layout", "\"per_hogel\", \"per_row\"");
+  ExpectRejected(
+      With("layout", "layout = \"per_row\"",
+           With("format", "format = \"png\"", With("compression", "compression = \"deflate\""))),
+      "files.layout", "layout", "needs format = \"tiff\"");
+  ExpectRejected(With("layout", "layout = \"per_hex\""), "files.layout", "layout",
+                 "\"per_hogel\", \"per_row\"");
 }
 
 TEST(Profile, MissingRequiredFields) {

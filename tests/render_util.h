@@ -9,8 +9,8 @@
 #include <utility>
 #include <vector>
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
 #include "common/progress.h"
 #include "pipeline/method.h"
@@ -83,7 +83,9 @@ class CollectRowsSink : public CollectSink {
 };
 
 // The tiny printer: 64 x 48 pixels over 90 x 73.74 degrees (square pixels), 1 mm hogels.
-inline Window TinyWindow() { return Window::FromFov(90.0, 2 * std::atan(0.75) * 180 / M_PI, 64, 48); }
+inline Window TinyWindow() {
+  return Window::FromFov(90.0, 2 * std::atan(0.75) * 180 / M_PI, 64, 48);
+}
 
 inline SceneDesc FlatSphere(glm::vec3 center, float radius) {
   SceneDesc scene;
@@ -113,8 +115,9 @@ struct Rendered {
 // Every hogel of `grid` through the method, kept in memory with the render loop's counters.
 // With `rows`, the images are taken as rows as they come (CollectRowsSink, which must find the
 // bands well formed).
-inline Rendered RenderGrid(const RayScene& scene, const MethodOptions& options, const Window& window,
-                           const HogelGrid& grid, bool depth = false, bool rows = false) {
+inline Rendered RenderGrid(const RayScene& scene, const MethodOptions& options,
+                           const Window& window, const HogelGrid& grid, bool depth = false,
+                           bool rows = false) {
   std::unique_ptr<Method> method = Method::Create(options, scene, window);
   const std::vector<HogelIndex> hogels = HogelRect{0, 0, grid.nx, grid.ny}.Hogels();
   CollectSink whole;
@@ -129,8 +132,10 @@ inline Rendered RenderGrid(const RayScene& scene, const MethodOptions& options, 
   return out;
 }
 
-inline std::map<std::pair<int, int>, ImageF> RenderAll(const SceneDesc& desc, const MethodOptions& options,
-                                                       const Window& window, const HogelGrid& grid) {
+inline std::map<std::pair<int, int>, ImageF> RenderAll(const SceneDesc& desc,
+                                                       const MethodOptions& options,
+                                                       const Window& window,
+                                                       const HogelGrid& grid) {
   RayScene scene(desc);
   return RenderGrid(scene, options, window, grid).images;
 }

@@ -40,17 +40,18 @@ std::string FileUrl(const std::string& path) {
 }
 
 std::string DumpDom(const std::string& page, const std::string& profile) {
-  ProgramResult r = RunProgram({"timeout", "120", "/usr/bin/chromium", "--headless", "--no-sandbox",
-                                "--disable-gpu", "--disable-quic", "--no-first-run",
-                                "--disable-background-networking", "--disable-component-update",
-                                "--disable-sync", "--user-data-dir=" + profile, "--dump-dom",
-                                FileUrl(page)});
+  ProgramResult r =
+      RunProgram({"timeout", "120", "/usr/bin/chromium", "--headless", "--no-sandbox",
+                  "--disable-gpu", "--disable-quic", "--no-first-run",
+                  "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                  "--user-data-dir=" + profile, "--dump-dom", FileUrl(page)});
   return r.output;
 }
 
 // RFC 4180, strictly: quoted fields may hold commas, quotes (doubled) and line breaks; an unquoted
 // field may hold no quote. Returns the rows; fails the test on a malformed file.
-std::vector<std::vector<std::string>> ParseCsvStrictly(const std::string& text, const std::string& name) {
+std::vector<std::vector<std::string>> ParseCsvStrictly(const std::string& text,
+                                                       const std::string& name) {
   std::vector<std::vector<std::string>> rows(1);
   std::string field;
   bool quoted = false, was_quoted = false;
@@ -113,7 +114,8 @@ TEST(Report, CsvParserIsStrict) {
   EXPECT_NE(rows[1].size(), rows[0].size());
 }
 
-void ExpectPageRenders(const std::string& page, const std::string& title, const test::TempDir& dir) {
+void ExpectPageRenders(const std::string& page, const std::string& title,
+                       const test::TempDir& dir) {
   ASSERT_TRUE(fs::exists("/usr/bin/chromium")) << "scripts/deps.sh installs chromium";
   std::string dom = DumpDom(page, dir.File("chrome"));
   EXPECT_NE(dom.find("id=\"report-title\">" + title), std::string::npos) << dom.substr(0, 300);
@@ -163,9 +165,9 @@ TEST(Report, SampleCountsPage) {
   // A folder name a shell would expand: gnuplot must get it as it is.
   const std::string out = dir.File("counts $x 'q'");
   WriteSampleCountsReport(out, LoadPrinter(FindPrinterFile("seed-2mm", ".")));
-  for (const char* f : {"index.html", "table61.csv", "table62.csv", "sample_counts.json",
-                        "table61_ratio.svg", "table61_ratio.csv", "table62_savings.svg",
-                        "table61_counts.csv", "table62_savings.csv"}) {
+  for (const char* f :
+       {"index.html", "table61.csv", "table62.csv", "sample_counts.json", "table61_ratio.svg",
+        "table61_ratio.csv", "table62_savings.svg", "table61_counts.csv", "table62_savings.csv"}) {
     EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
   }
   EXPECT_GE(ExpectCsvsWellFormed(out), 5);
@@ -194,14 +196,16 @@ TEST(Report, CompareNumbersAreTheStatsFiles) {
     EXPECT_EQ(r["bytes_uncompressed"].get<int64_t>(), s.bytes_uncompressed);
     EXPECT_DOUBLE_EQ(r["total_wall_s"].get<double>(), s.total_wall_s);
     EXPECT_EQ(r["job_hash"], s.job_hash);
-    const int64_t expected = s.planes == "orthogonal" ? s.ortho_lattice_samples
-                                                      : s.samples_traced + s.lines_culled;
+    const int64_t expected =
+        s.planes == "orthogonal" ? s.ortho_lattice_samples : s.samples_traced + s.lines_culled;
     EXPECT_EQ(r["samples"].get<int64_t>(), expected);
     // The spread is the per-eye numbers' and the mean lies inside it.
     const std::vector<double> eyes = r["eye_psnr_db"].get<std::vector<double>>();
     ASSERT_EQ(eyes.size(), doc["eyes_mm"].size());
-    EXPECT_DOUBLE_EQ(r["view_psnr_min_db"].get<double>(), *std::min_element(eyes.begin(), eyes.end()));
-    EXPECT_DOUBLE_EQ(r["view_psnr_max_db"].get<double>(), *std::max_element(eyes.begin(), eyes.end()));
+    EXPECT_DOUBLE_EQ(r["view_psnr_min_db"].get<double>(),
+                     *std::min_element(eyes.begin(), eyes.end()));
+    EXPECT_DOUBLE_EQ(r["view_psnr_max_db"].get<double>(),
+                     *std::max_element(eyes.begin(), eyes.end()));
     EXPECT_LE(r["view_psnr_min_db"].get<double>(), r["view_psnr_db"].get<double>());
     EXPECT_GE(r["view_psnr_max_db"].get<double>(), r["view_psnr_db"].get<double>());
     EXPECT_GT(r["view_psnr_db"].get<double>(), 10.0);
@@ -239,7 +243,8 @@ TEST(Report, CompareNumbersAreTheStatsFiles) {
   const int64_t uniform_samples = (*uniform->second)["samples"].get<int64_t>();
   for (const nlohmann::json* r : {&fine, &loose}) {
     EXPECT_LE((*r)["samples"].get<int64_t>() * 3, uniform_samples * 4) << (*r)["name"];
-    EXPECT_NEAR((*r)["view_psnr_db"].get<double>(), (*uniform->second)["view_psnr_db"].get<double>(), 0.5);
+    EXPECT_NEAR((*r)["view_psnr_db"].get<double>(),
+                (*uniform->second)["view_psnr_db"].get<double>(), 0.5);
   }
   // The direct run is an ideal print up to its files' quantisation and one line per pixel: at
   // the floor within the stated margin; the coarsest 2PP window is farther from it.
@@ -291,11 +296,15 @@ TEST(Report, StabilityRefusesTheDocumentedConfigurations) {
     if (r.refused) refused.insert(r.config);
     EXPECT_EQ(r.outcome.find("nan"), std::string::npos) << r.config << ": " << r.outcome;
   }
-  const std::set<std::string> documented = {
-      "square window 180.0 deg, DPP matched to 64x64", "DPP level 10", "DPP frequency 513",
-      "2PP window 65x65",
-      "DPP matched to a 16384x16384 window", "cone narrower than the window",
-      "orthogonal planes, budget below one hogel", "field of view 200 deg", "pitch 0"};
+  const std::set<std::string> documented = {"square window 180.0 deg, DPP matched to 64x64",
+                                            "DPP level 10",
+                                            "DPP frequency 513",
+                                            "2PP window 65x65",
+                                            "DPP matched to a 16384x16384 window",
+                                            "cone narrower than the window",
+                                            "orthogonal planes, budget below one hogel",
+                                            "field of view 200 deg",
+                                            "pitch 0"};
   EXPECT_EQ(refused, documented);
   EXPECT_GE(ExpectCsvsWellFormed(dir.File("stab")), 1);
   ExpectPageRenders(dir.File("stab/index.html"), "hogel report: stability", dir);

@@ -97,15 +97,16 @@ TEST(Resample, AgreesWithOpenImageIO) {
     for (int y = 16; y < dh - 16; ++y)
       for (int x = 16; x < dw - 16; ++x)
         for (int k = 0; k < 3; ++k) {
-          max_error = std::max(max_error, double(std::abs(dst.Pixel(x, y)[k] -
-                                                          theirs[(size_t(y) * dw + x) * 3 + k])));
+          max_error =
+              std::max(max_error,
+                       double(std::abs(dst.Pixel(x, y)[k] - theirs[(size_t(y) * dw + x) * 3 + k])));
         }
     EXPECT_LT(max_error, 2e-3) << c.ours;
   }
 }
 
-// Handed over in bands as they are computed (2pp's vertical pass, dpp's gather; the depth filter and
-// kernel and direct as one band), every method gives the whole image's values bit for bit, and
+// Handed over in bands as they are computed (2pp's vertical pass, dpp's gather; the depth filter
+// and kernel and direct as one band), every method gives the whole image's values bit for bit, and
 // the same depth images, on the demo scene.
 TEST(Render, RowsAsTheyComeAreTheWholeImages) {
   RayScene scene(test::Demo());
@@ -138,8 +139,10 @@ TEST(Render, RowsAsTheyComeAreTheWholeImages) {
   for (const auto& [name, options] : cases) {
     for (bool depth : {false, true}) {
       SCOPED_TRACE(name + (depth ? ", with depth" : ""));
-      const test::Rendered whole = test::RenderGrid(scene, options, test::TinyWindow(), grid, depth);
-      const test::Rendered rows = test::RenderGrid(scene, options, test::TinyWindow(), grid, depth, true);
+      const test::Rendered whole =
+          test::RenderGrid(scene, options, test::TinyWindow(), grid, depth);
+      const test::Rendered rows =
+          test::RenderGrid(scene, options, test::TinyWindow(), grid, depth, true);
       ASSERT_EQ(whole.images.size(), 6u);
       ASSERT_EQ(rows.images.size(), 6u);
       EXPECT_EQ(rows.totals.printer_pixels, whole.totals.printer_pixels);
@@ -147,7 +150,8 @@ TEST(Render, RowsAsTheyComeAreTheWholeImages) {
         const ImageF& banded = rows.images.at(hogel);
         ASSERT_EQ(banded.width, image.width);
         ASSERT_EQ(banded.height, image.height);
-        EXPECT_EQ(std::memcmp(banded.pixels.data(), image.pixels.data(), image.pixels.size() * 4), 0)
+        EXPECT_EQ(std::memcmp(banded.pixels.data(), image.pixels.data(), image.pixels.size() * 4),
+                  0)
             << hogel.first << "," << hogel.second;
         if (depth) {
           const ImageF& a = rows.depths.at(hogel);

@@ -31,10 +31,14 @@ const std::string kDuck = std::string(HOGEL_TEST_MODELS) + "/Collada/duck.dae";
 
 // DPP with a kept light field (a direction table every shard writes) and depth files, 6 x 5 hogels.
 std::string JobText(const std::string& out, const std::string& background = "0.05, 0.05, 0.1") {
-  return "[scene]\nmesh = \"" + kDuck + "\"\nfit = { center_mm = [0.0, 0.0, -1.0], radius_mm = 4.0 }\n"
-         "background = [" + background + "]\n\n[hologram]\nhogels = [6, 5]\nprinter = \"tiny\"\n\n"
+  return "[scene]\nmesh = \"" + kDuck +
+         "\"\nfit = { center_mm = [0.0, 0.0, -1.0], radius_mm = 4.0 }\n"
+         "background = [" +
+         background +
+         "]\n\n[hologram]\nhogels = [6, 5]\nprinter = \"tiny\"\n\n"
          "[method]\nname = \"dpp\"\nmatch_2pp = [32, 24]\nkeep_lightfield = true\n\n"
-         "[output]\ndir = \"" + out + "\"\ndepth = true\n";
+         "[output]\ndir = \"" +
+         out + "\"\ndepth = true\n";
 }
 
 RunStats RunShard(const std::string& text, const std::string& base, std::optional<HogelRect> rect,
@@ -49,7 +53,9 @@ RunStats RunShard(const std::string& text, const std::string& base, std::optiona
   return RunJob(job, o, progress ? progress : &local);
 }
 
-HogelRect Shard(int i, int n) { return ShardRows(std::to_string(i) + "/" + std::to_string(n), 6, 5); }
+HogelRect Shard(int i, int n) {
+  return ShardRows(std::to_string(i) + "/" + std::to_string(n), 6, 5);
+}
 
 // path -> XXH3 of every file that is output (not the shards' records, the cache, the job file
 // that names its folder, or the stats).
@@ -84,7 +90,8 @@ TEST(Shards, RowsAndNames) {
     EXPECT_NE(ErrorOf([&] { ShardRows(bad, 6, 5); }).find("--shard"), std::string::npos) << bad;
   }
   ::unsetenv("SLURM_ARRAY_TASK_ID");
-  EXPECT_NE(ErrorOf([] { ShardRows("slurm", 6, 5); }).find("SLURM_ARRAY_TASK_ID"), std::string::npos);
+  EXPECT_NE(ErrorOf([] { ShardRows("slurm", 6, 5); }).find("SLURM_ARRAY_TASK_ID"),
+            std::string::npos);
   ::setenv("SLURM_ARRAY_TASK_ID", "4", 1);
   ::setenv("SLURM_ARRAY_TASK_MIN", "3", 1);
   ::setenv("SLURM_ARRAY_TASK_COUNT", "2", 1);
@@ -97,8 +104,9 @@ TEST(Shards, RowsAndNames) {
   EXPECT_EQ(ShardName::Of({1, 2, 4, 5}, 6), "0002-0005.0001-0004");
   EXPECT_EQ(ShardName::Parse("0002-0005.0001-0004", 6, 5), (HogelRect{1, 2, 4, 5}));
   EXPECT_EQ(ShardName::Parse("0002-0005", 6, 5), (HogelRect{0, 2, 6, 5}));
-  for (const char* bad : {"0005-0002", "0000-0006", "2-5", "0002-0005.0000-0006", "0002-0005.0000-0007",
-                          "x", "0002-0005.", "0002-0005.0001-0004.0001-0002"}) {
+  for (const char* bad :
+       {"0005-0002", "0000-0006", "2-5", "0002-0005.0000-0006", "0002-0005.0000-0007", "x",
+        "0002-0005.", "0002-0005.0001-0004.0001-0002"}) {
     EXPECT_FALSE(ShardName::Parse(bad, 6, 5)) << bad;
   }
   EXPECT_TRUE(ShardsOverlap({0, 0, 3, 2}, {2, 1, 6, 5}, false));
@@ -112,7 +120,8 @@ TEST(Shards, TwoShardsMergeToTheBytesOfOneRun) {
   const std::string whole = dir.File("whole"), split = dir.File("split");
   RunShard(JobText(whole), dir.Path(), std::nullopt);
   const RunStats second = RunShard(JobText(split), dir.Path(), Shard(1, 2), false, nullptr, 1);
-  EXPECT_FALSE(fs::exists(split + "/manifest.json")) << "a shard does not write the folder's manifest";
+  EXPECT_FALSE(fs::exists(split + "/manifest.json"))
+      << "a shard does not write the folder's manifest";
   const RunStats first = RunShard(JobText(split), dir.Path(), Shard(0, 2));
   EXPECT_EQ(second.table_source, "built");
   EXPECT_EQ(first.table_source, "cache") << "the second shard reads the first's table";
@@ -156,7 +165,8 @@ TEST(Shards, AdaptiveDppShardsMergeToTheBytesOfOneRun) {
   EXPECT_EQ(OutputFiles(split), OutputFiles(whole));
   const RunStats merged = ReadStats(split + "/stats.json");
   EXPECT_EQ(merged.adaptive_samples_min, one.adaptive_samples_min);
-  EXPECT_EQ(merged.adaptive_samples_min, std::min({a.adaptive_samples_min, b.adaptive_samples_min, c.adaptive_samples_min}));
+  EXPECT_EQ(merged.adaptive_samples_min,
+            std::min({a.adaptive_samples_min, b.adaptive_samples_min, c.adaptive_samples_min}));
   EXPECT_EQ(merged.adaptive_samples_max, one.adaptive_samples_max);
   EXPECT_EQ(merged.adaptive_leaves, one.adaptive_leaves);
   EXPECT_EQ(merged.adaptive_leaves, a.adaptive_leaves + b.adaptive_leaves + c.adaptive_leaves);
@@ -179,7 +189,9 @@ TEST(Shards, AShardTouchesNothingOutsideItsRectangle) {
       parts.push_back(rel.substr(at, slash - at));
       at = slash + 1;
     }
-    const size_t i = parts[0] == "depth" || parts[0] == "lightfield" ? 1 : parts[0] == "pyramid" ? 2 : 0;
+    const size_t i = parts[0] == "depth" || parts[0] == "lightfield" ? 1
+                     : parts[0] == "pyramid"                         ? 2
+                                                                     : 0;
     return parts.size() == i + 2 ? std::atoi(parts[i].c_str()) : -1;
   };
   auto snapshot = [&] {
@@ -208,7 +220,8 @@ TEST(Shards, AShardTouchesNothingOutsideItsRectangle) {
   // names the two jobs.
   RunShard(JobText(out, "0.5, 0.5, 0.5"), dir.Path(), Shard(0, 2));
   EXPECT_EQ(snapshot(), before);
-  EXPECT_NE(ErrorOf([&] { MergeShards(out, false); }).find("are different jobs"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { MergeShards(out, false); }).find("are different jobs"),
+            std::string::npos);
 }
 
 TEST(Shards, MergeRefusesOverlapsGapsAndUnfinishedShards) {
@@ -216,14 +229,18 @@ TEST(Shards, MergeRefusesOverlapsGapsAndUnfinishedShards) {
   const std::string out = dir.File("out");
   RunShard(JobText(out), dir.Path(), Shard(0, 2));
   const std::string gap = ErrorOf([&] { MergeShards(out, false); });
-  EXPECT_NE(gap.find("18 of the 30 hogels are in no shard (the first: column 0, row 2)"), std::string::npos) << gap;
+  EXPECT_NE(gap.find("18 of the 30 hogels are in no shard (the first: column 0, row 2)"),
+            std::string::npos)
+      << gap;
   EXPECT_FALSE(fs::exists(out + "/manifest.json")) << "a refused merge writes nothing";
   // An unfinished shard (interrupted): refused by name; --allow-missing merges what it finished.
   Progress progress;
   progress.StopAfter(4);
   EXPECT_THROW(RunShard(JobText(out), dir.Path(), Shard(1, 2), false, &progress), RuntimeError);
   const std::string unfinished = ErrorOf([&] { MergeShards(out, false); });
-  EXPECT_NE(unfinished.find("shard 0002-0005 (rows 2-4, columns 0-5) has not finished"), std::string::npos) << unfinished;
+  EXPECT_NE(unfinished.find("shard 0002-0005 (rows 2-4, columns 0-5) has not finished"),
+            std::string::npos)
+      << unfinished;
   const MergeResult partial = MergeShards(out, true);
   EXPECT_GE(partial.hogels, 12 + 4);
   EXPECT_EQ(partial.hogels + int64_t(partial.missing.size()), 30);
@@ -253,16 +270,22 @@ TEST(Shards, LocksKeepShardsApartAndWholeRunsOut) {
     EXPECT_TRUE(FolderLock::Held(*shards, "0001-0003.lock"));
     EXPECT_FALSE(FolderLock::Held(*shards, "0002-0003.lock"));
     std::string refused;
-    std::thread t([&] { refused = ErrorOf([&] { RunShard(JobText(out), dir.Path(), Shard(0, 2)); }); });
+    std::thread t(
+        [&] { refused = ErrorOf([&] { RunShard(JobText(out), dir.Path(), Shard(0, 2)); }); });
     t.join();
-    EXPECT_NE(refused.find("shard 0001-0003 is running and overlaps"), std::string::npos) << refused;
+    EXPECT_NE(refused.find("shard 0001-0003 is running and overlaps"), std::string::npos)
+        << refused;
     RunShard(JobText(out), dir.Path(), HogelRect{0, 3, 6, 5});
   }
   {
     // A shard holds the folder shared: a whole run and a merge wait for none of it.
     FolderLock shard(folder, ".hogel.lock", LockMode::kShared);
-    EXPECT_NE(ErrorOf([&] { RunShard(JobText(out), dir.Path(), std::nullopt); }).find("another hogel run"), std::string::npos);
-    EXPECT_NE(ErrorOf([&] { MergeShards(out, true); }).find("another hogel run"), std::string::npos);
+    EXPECT_NE(ErrorOf([&] {
+                RunShard(JobText(out), dir.Path(), std::nullopt);
+              }).find("another hogel run"),
+              std::string::npos);
+    EXPECT_NE(ErrorOf([&] { MergeShards(out, true); }).find("another hogel run"),
+              std::string::npos);
     RunShard(JobText(out), dir.Path(), HogelRect{0, 2, 6, 3});  // shards share it
   }
   EXPECT_EQ(MergeShards(out, false).hogels, 30);
@@ -276,7 +299,8 @@ TEST(Shards, AnInterruptedShardResumesWhileAnotherRuns) {
   progress.StopAfter(5);
   EXPECT_THROW(RunShard(JobText(out), dir.Path(), Shard(0, 2), false, &progress), RuntimeError);
   std::thread other([&] { RunShard(JobText(out), dir.Path(), Shard(1, 2), false, nullptr, 1); });
-  const RunStats resumed = RunShard(JobText(out), dir.Path(), Shard(0, 2), /*resume=*/true, nullptr, 1);
+  const RunStats resumed =
+      RunShard(JobText(out), dir.Path(), Shard(0, 2), /*resume=*/true, nullptr, 1);
   other.join();
   EXPECT_GE(resumed.hogels_resumed, 5);  // the hogels in flight when it stopped finish too
   EXPECT_LT(resumed.hogels_resumed, 12);
@@ -321,7 +345,8 @@ TEST(Shards, PlanEstimatesFromARenderedSample) {
   const Job job = ParseJob(JobText(out), "job.toml", dir.Path());
   auto temp_folders = [] {
     int n = 0;
-    for (const auto& e : fs::directory_iterator("/tmp")) n += e.path().filename().string().rfind("hogel-estimate-", 0) == 0;
+    for (const auto& e : fs::directory_iterator("/tmp"))
+      n += e.path().filename().string().rfind("hogel-estimate-", 0) == 0;
     return n;
   };
   const int before = temp_folders();
@@ -337,16 +362,19 @@ TEST(Shards, PlanEstimatesFromARenderedSample) {
   const int64_t hogels = int64_t(job.hogels_x) * job.hogels_y;
   for (size_t i = 0; i < e.walls.size(); ++i) {
     EXPECT_EQ(e.walls[i].nodes, std::vector<int>({1, 2, 8})[i]);
-    EXPECT_DOUBLE_EQ(e.walls[i].wall_s, e.fixed_s + double(hogels) * e.per_hogel_s / e.walls[i].nodes);
+    EXPECT_DOUBLE_EQ(e.walls[i].wall_s,
+                     e.fixed_s + double(hogels) * e.per_hogel_s / e.walls[i].nodes);
   }
   const RunStats real = RunShard(JobText(out), dir.Path(), std::nullopt);
-  const int64_t bytes = real.bytes_on_disk + real.depth_bytes + real.pyramid_bytes + real.lightfield_bytes;
+  const int64_t bytes =
+      real.bytes_on_disk + real.depth_bytes + real.pyramid_bytes + real.lightfield_bytes;
   EXPECT_GT(e.output_bytes, bytes / 2);
   EXPECT_LT(e.output_bytes, bytes * 2);
   const std::string text = FormatEstimate(job, e);
   EXPECT_NE(text.find("8 nodes like this one"), std::string::npos) << text;
   test::WriteText(dir.File("job.toml"), JobText(out));
-  const test::CommandResult cli = test::RunHogel("plan --estimate --nodes 3 --json " + dir.File("job.toml"));
+  const test::CommandResult cli =
+      test::RunHogel("plan --estimate --nodes 3 --json " + dir.File("job.toml"));
   EXPECT_EQ(cli.exit_code, 0) << cli.output;
   EXPECT_NE(cli.output.find("\"nodes\": 3"), std::string::npos) << cli.output;
 }

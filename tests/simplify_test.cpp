@@ -8,16 +8,16 @@
 
 #include <glm/geometric.hpp>
 
-#include "jobs/job.h"
-#include "printers/profile.h"
-#include "jobs/runner.h"
-#include "jobs/scene_setup.h"
 #include "common/progress.h"
 #include "formats/stats_file.h"
+#include "jobs/job.h"
+#include "jobs/runner.h"
+#include "jobs/scene_setup.h"
 #include "pipeline/mesh_simplify.h"
 #include "pipeline/mesh_tools.h"
 #include "pipeline/ray_scene.h"
 #include "pipeline/window_tracer.h"
+#include "printers/profile.h"
 #include "tests/test_util.h"
 
 namespace hogel {
@@ -28,11 +28,11 @@ namespace {
 Mesh Icosphere(glm::vec3 center, float radius, int levels) {
   const float t = (1.0f + std::sqrt(5.0f)) / 2;
   Mesh m;
-  m.positions = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  m.indices = {0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4, 11, 10, 2,
-               10, 7, 6, 7, 1, 8, 3, 9, 4, 3, 4, 2, 3, 2, 6, 3, 6, 8, 3, 8, 9, 4, 9, 5,
-               2, 4, 11, 6, 2, 10, 8, 6, 7, 9, 8, 1};
+  m.positions = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  m.indices = {0, 11, 5,  0, 5,  1, 0, 1, 7, 0, 7,  10, 0, 10, 11, 1, 5, 9, 5, 11,
+               4, 11, 10, 2, 10, 7, 6, 7, 1, 8, 3,  9,  4, 3,  4,  2, 3, 2, 6, 3,
+               6, 8,  3,  8, 9,  4, 9, 5, 2, 4, 11, 6,  2, 10, 8,  6, 7, 9, 8, 1};
   for (int i = 0; i < levels; ++i) m = Subdivided(m);
   m.normals.resize(m.positions.size());
   for (size_t v = 0; v < m.positions.size(); ++v) {
@@ -122,8 +122,8 @@ TEST(Simplify, SphereWithinItsBound) {
       for (double u : {1 / 3.0, 0.5, 0.0, 0.25}) {
         for (double v : {1 / 3.0, 0.5, 0.25}) {
           if (u + v > 1) continue;
-          const glm::dvec3 a(mesh.positions[mesh.indices[t]]), b(mesh.positions[mesh.indices[t + 1]]),
-              c(mesh.positions[mesh.indices[t + 2]]);
+          const glm::dvec3 a(mesh.positions[mesh.indices[t]]),
+              b(mesh.positions[mesh.indices[t + 1]]), c(mesh.positions[mesh.indices[t + 2]]);
           const glm::dvec3 p = a + u * (b - a) + v * (c - a);
           worst_in = std::max(worst_in, std::abs(glm::length(p - glm::dvec3(center)) - radius));
         }
@@ -135,8 +135,10 @@ TEST(Simplify, SphereWithinItsBound) {
       const double d = RayDistance(mesh, glm::dvec3(center), dir);
       worst_out = std::max(worst_out, std::abs(d - radius));
     }
-    std::printf("  Hausdorff estimate: kept surface %.4g mm from the sphere, full vertices %.4g mm from the kept surface\n",
-                worst_in, worst_out);
+    std::printf(
+        "  Hausdorff estimate: kept surface %.4g mm from the sphere, full vertices %.4g mm from "
+        "the kept surface\n",
+        worst_in, worst_out);
     EXPECT_LE(worst_in, tolerance * bound + full_sagitta) << bound;
     EXPECT_LE(worst_out, tolerance * bound + full_sagitta) << bound;
   }
@@ -152,8 +154,10 @@ TEST(Simplify, ImagesOfTheSimplifiedSphere) {
     SimplifyMesh(bound, &mesh);
     const std::vector<ImageF> images = Views(Lit(mesh));
     double worst = 1e9;
-    for (size_t i = 0; i < images.size(); ++i) worst = std::min(worst, Psnr(images[i], reference[i]));
-    std::printf("bound %.3g mm: %zu triangles, worst PSNR %.2f dB\n", bound, mesh.indices.size() / 3, worst);
+    for (size_t i = 0; i < images.size(); ++i)
+      worst = std::min(worst, Psnr(images[i], reference[i]));
+    std::printf("bound %.3g mm: %zu triangles, worst PSNR %.2f dB\n", bound,
+                mesh.indices.size() / 3, worst);
     EXPECT_GE(worst, min_psnr) << bound;
   }
 }
@@ -192,19 +196,22 @@ TEST(Simplify, TexturedPlaneKeepsItsUvs) {
   checker.Resize(16, 16, 3);
   for (int y = 0; y < 16; ++y)
     for (int x = 0; x < 16; ++x)
-      for (int c = 0; c < 3; ++c) checker.pixels[(y * 16 + x) * 3 + c] = ((x / 2 + y / 2) % 2) ? 0.9f : 0.1f;
+      for (int c = 0; c < 3; ++c)
+        checker.pixels[(y * 16 + x) * 3 + c] = ((x / 2 + y / 2) % 2) ? 0.9f : 0.1f;
   desc.textures.push_back(checker);
   desc.materials[0].texture = 0;
   const std::vector<ImageF> reference = Views(desc);
   const Mesh original = desc.meshes[0];
   const SimplifyResult r = SimplifyMesh(0.05, &desc.meshes[0]);
-  std::printf("plane: %lld -> %lld triangles\n", (long long)r.triangles_before, (long long)r.triangles_after);
+  std::printf("plane: %lld -> %lld triangles\n", (long long)r.triangles_before,
+              (long long)r.triangles_after);
   EXPECT_LT(r.triangles_after, r.triangles_before / 10);
   // Every kept vertex is an original one, with its own UV.
   const Mesh& kept = desc.meshes[0];
   for (size_t v = 0; v < kept.positions.size(); ++v) {
     const glm::vec3 p = kept.positions[v];
-    const int x = int(std::lround((p.x + 15.0f) / 30.0f * n)), y = int(std::lround((p.y + 12.0f) / 24.0f * n));
+    const int x = int(std::lround((p.x + 15.0f) / 30.0f * n)),
+              y = int(std::lround((p.y + 12.0f) / 24.0f * n));
     EXPECT_EQ(kept.uvs[v], original.uvs[size_t(y) * (n + 1) + x]) << v;
   }
   const std::vector<ImageF> images = Views(desc);
@@ -224,7 +231,8 @@ TEST(Simplify, TheAutomaticBound) {
   seed.slm_height_px = 1024;
   seed.fov_x_deg = 110;
   seed.fov_y_deg = 98;
-  const double spacing = std::min(2 * std::tan(55 * M_PI / 180) / 1280, 2 * std::tan(49 * M_PI / 180) / 1024);
+  const double spacing =
+      std::min(2 * std::tan(55 * M_PI / 180) / 1280, 2 * std::tan(49 * M_PI / 180) / 1024);
   Bounds near_plate;
   near_plate.Extend({-5, -5, -12});
   near_plate.Extend({5, 5, 3});  // straddles the plate: depth 0
@@ -245,7 +253,8 @@ TEST(Simplify, AJobSimplifiesItsMesh) {
   // printer (the bound is its half pitch, 1 mm, at this depth), the stats of a real run.
   test::TempDir dir;
   WritePly(Icosphere({0, 0, -20}, 8, 7), dir.File("sphere.ply"));
-  const std::string job = "[scene]\nmesh = \"" + dir.File("sphere.ply") + "\"\nSIMPLIFY\n"
+  const std::string job = "[scene]\nmesh = \"" + dir.File("sphere.ply") +
+                          "\"\nSIMPLIFY\n"
                           "[hologram]\nhogels = [2, 2]\nprinter = \"seed-2mm\"\n"
                           "[method]\nname = \"2pp\"\nwindow = [64, 48]\nfilter = \"bilinear\"\n"
                           "[output]\ndir = \"OUT\"\npreview_pyramid = false\n";

@@ -31,15 +31,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string g_current;   // the input being run, saved when the process dies
-std::string g_name;      // the harness's name, for the file it is saved to
+std::string g_current;  // the input being run, saved when the process dies
+std::string g_name;     // the harness's name, for the file it is saved to
 
 void SaveCurrent() {
   const std::string path = "fuzz-failure-" + g_name + ".bin";
   if (FILE* f = std::fopen(path.c_str(), "wb")) {
     std::fwrite(g_current.data(), 1, g_current.size(), f);
     std::fclose(f);
-    std::fprintf(stderr, "fuzz: the failing input (%zu bytes) is in %s\n", g_current.size(), path.c_str());
+    std::fprintf(stderr, "fuzz: the failing input (%zu bytes) is in %s\n", g_current.size(),
+                 path.c_str());
   }
 }
 
@@ -65,11 +66,38 @@ struct Rng {
   size_t Below(size_t n) { return n == 0 ? 0 : size_t(Next() % n); }
 };
 
-const char* const kTokens[] = {"[", "]", "[[", "]]", "{", "}", "\"", "'", "\"\"\"", "=", ".", ",",
-                               "\n", "#", "\\", "\\u0000", "99999999999999999999", "-1", "0", "1e309",
-                               "nan", "inf", "-0.0", "2e9", "\"row\": ", "\"cols\": [0, 2e9]",
-                               "\"path\": \"../x\"", "true", "\xff\xfe", "\x00\x00\x00\x80",
-                               "\xff\xff\xff\xff", "\x7f\xff\xff\xff"};
+const char* const kTokens[] = {"[",
+                               "]",
+                               "[[",
+                               "]]",
+                               "{",
+                               "}",
+                               "\"",
+                               "'",
+                               "\"\"\"",
+                               "=",
+                               ".",
+                               ",",
+                               "\n",
+                               "#",
+                               "\\",
+                               "\\u0000",
+                               "99999999999999999999",
+                               "-1",
+                               "0",
+                               "1e309",
+                               "nan",
+                               "inf",
+                               "-0.0",
+                               "2e9",
+                               "\"row\": ",
+                               "\"cols\": [0, 2e9]",
+                               "\"path\": \"../x\"",
+                               "true",
+                               "\xff\xfe",
+                               "\x00\x00\x00\x80",
+                               "\xff\xff\xff\xff",
+                               "\x7f\xff\xff\xff"};
 
 std::string Mutate(std::string s, const std::vector<std::string>& corpus, Rng& rng) {
   const int count = 1 + int(rng.Below(8));
@@ -95,7 +123,8 @@ std::string Mutate(std::string s, const std::vector<std::string>& corpus, Rng& r
       }
       case 5:
         if (!s.empty()) {
-          const size_t from = rng.Below(s.size()), n = 1 + rng.Below(std::min<size_t>(64, s.size() - from));
+          const size_t from = rng.Below(s.size()),
+                       n = 1 + rng.Below(std::min<size_t>(64, s.size() - from));
           s.insert(at, s.substr(from, n));
         }
         break;
@@ -113,7 +142,8 @@ std::string Mutate(std::string s, const std::vector<std::string>& corpus, Rng& r
       default:
         if (!s.empty()) {
           // Repeat a short chunk many times: deep nesting, long keys, long values.
-          const size_t from = rng.Below(s.size()), n = 1 + rng.Below(std::min<size_t>(4, s.size() - from));
+          const size_t from = rng.Below(s.size()),
+                       n = 1 + rng.Below(std::min<size_t>(4, s.size() - from));
           std::string chunk = s.substr(from, n), repeated;
           for (size_t k = 0, times = 1 + rng.Below(2000); k < times; ++k) repeated += chunk;
           s.insert(at, repeated);
@@ -159,7 +189,9 @@ int main(int argc, char** argv) {
     }
   }
   if (paths.empty()) {
-    std::fprintf(stderr, "usage: %s CORPUS_DIR [--runs N] [--seed S] [--timeout SECONDS] | FILE...\n", argv[0]);
+    std::fprintf(stderr,
+                 "usage: %s CORPUS_DIR [--runs N] [--seed S] [--timeout SECONDS] | FILE...\n",
+                 argv[0]);
     return 2;
   }
   std::signal(SIGALRM, OnFatal);
@@ -188,7 +220,9 @@ int main(int argc, char** argv) {
   }
   for (const std::string& c : corpus) Run(c, timeout);  // the seeds themselves first
   Rng rng{seed};
-  for (long i = 0; i < runs; ++i) Run(Mutate(corpus[size_t(i) % corpus.size()], corpus, rng), timeout);
-  std::printf("%s: %zu seeds and %ld mutated inputs, no failure\n", g_name.c_str(), corpus.size(), runs);
+  for (long i = 0; i < runs; ++i)
+    Run(Mutate(corpus[size_t(i) % corpus.size()], corpus, rng), timeout);
+  std::printf("%s: %zu seeds and %ld mutated inputs, no failure\n", g_name.c_str(), corpus.size(),
+              runs);
   return 0;
 }

@@ -31,7 +31,8 @@ inline void CheckClearError(const InputError& e) {
     Check(!d.file.empty(), "a diagnostic without a file: " + d.message);
     Check(!d.message.empty(), "an empty message for " + d.file);
     Check(d.message.find('\n') == std::string::npos, "a message of several lines: " + d.message);
-    Check(d.message.size() < 2000, "a message of " + std::to_string(d.message.size()) + " characters");
+    Check(d.message.size() < 2000,
+          "a message of " + std::to_string(d.message.size()) + " characters");
   }
 }
 

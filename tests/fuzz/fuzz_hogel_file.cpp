@@ -17,7 +17,7 @@ const hogel::PrintedHologram& Hologram() {
                  "file_size_px": [64, 48]},
     "pixels": {"encoding": "sRGB"},
     "files": [{"path": "h.png", "row": 0, "col": 0, "bytes": 1, "xxh3": "0000000000000000"}]})",
-                                                                                 false);
+                                                                               false);
   return h;
 }
 

@@ -18,7 +18,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     again = ParseJob(resolved, "resolved.toml", "/");
   } catch (const InputError& e) {
-    fuzz::FuzzFail(std::string("the resolved job does not read back: ") + e.what() + "\n" + resolved);
+    fuzz::FuzzFail(std::string("the resolved job does not read back: ") + e.what() + "\n" +
+                   resolved);
   }
   fuzz::Check(again == job, "the resolved job reads back different:\n" + resolved);
   fuzz::Check(JobToToml(again) == resolved, "the resolved job is not stable");

@@ -15,14 +15,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       entries = journal ? ParseJournal(text, "fuzz.journal", kAnyJob, grid)
                         : ParseManifest(text, "fuzz.json", kAnyJob, grid);
     } catch (const RuntimeError& e) {
-      fuzz::Check(std::string(e.what()).find("fuzz.") == 0, std::string("an error without the file: ") + e.what());
+      fuzz::Check(std::string(e.what()).find("fuzz.") == 0,
+                  std::string("an error without the file: ") + e.what());
       continue;
     }
     for (const ManifestEntry& e : entries) {
-      fuzz::Check(e.row >= 0 && e.row < grid.ny && e.col0 >= 0 && e.col0 < e.col1 && e.col1 <= grid.nx,
-                  "an entry outside the grid: " + e.path);
+      fuzz::Check(
+          e.row >= 0 && e.row < grid.ny && e.col0 >= 0 && e.col0 < e.col1 && e.col1 <= grid.nx,
+          "an entry outside the grid: " + e.path);
     }
-    std::vector<ManifestEntry> back = ParseManifest(ManifestText({{"job_hash", "x"}}, entries), "m", "x", grid);
+    std::vector<ManifestEntry> back =
+        ParseManifest(ManifestText({{"job_hash", "x"}}, entries), "m", "x", grid);
     fuzz::Check(back.size() == entries.size(), "entries lost writing the manifest back");
   }
   try {

@@ -6,7 +6,8 @@
 
 namespace {
 
-hogel::PrinterProfile Read(const std::string& text, const std::string& file, hogel::Diagnostics* diags) {
+hogel::PrinterProfile Read(const std::string& text, const std::string& file,
+                           hogel::Diagnostics* diags) {
   hogel::PrinterProfile p;
   if (std::optional<hogel::ConfigTable> t = hogel::ConfigTable::ParseText(text, file, diags)) {
     p = hogel::ReadPrinter(*t);

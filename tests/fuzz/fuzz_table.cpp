@@ -25,7 +25,8 @@ void DecodeTable(const std::string& bytes) {
   if (frequency < 1 || frequency > 512 || taps_per_pixel < 1 || taps % taps_per_pixel != 0) return;
   const DppKernel kernel = taps_per_pixel == 1 ? DppKernel::kConstant : DppKernel::kLinear;
   try {
-    const DppTable t = DecodeDppTable(bytes, "fuzz.table", int(frequency), size_t(taps / taps_per_pixel), kernel);
+    const DppTable t =
+        DecodeDppTable(bytes, "fuzz.table", int(frequency), size_t(taps / taps_per_pixel), kernel);
     const LargeVector<char> again = EncodeDppTable(t);
     fuzz::Check(std::string(again.data(), again.size()) == bytes, "a table does not encode back");
   } catch (const InputError& e) {
@@ -42,7 +43,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     // The key a file was kept under is in the file; a run asks for its own.
     const uint32_t key_bytes = At<uint32_t>(bytes, 12);
-    const std::string key = bytes.size() >= 24 + size_t(key_bytes) ? bytes.substr(24, key_bytes) : "";
+    const std::string key =
+        bytes.size() >= 24 + size_t(key_bytes) ? bytes.substr(24, key_bytes) : "";
     const std::string_view payload = FolderTableCache::Payload(bytes, "fuzz.cache", key);
     DecodeTable(std::string(payload));
   } catch (const InputError& e) {
