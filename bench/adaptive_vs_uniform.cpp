@@ -90,7 +90,7 @@ int Run(int argc, char** argv) {
   const Job job = ParseJob(text, "bench.toml", ".");
   const RayScene scene(BuildScene(job));
   const PrinterProfile& p = job.printer;
-  const Window printer = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
+  const Window printer = PrinterWindow(p);
   const HogelGrid grid{n, n, p.hogel_pitch_mm};
   std::vector<MethodOptions> configs{job.method};
   for (double t : tolerances) {

@@ -234,7 +234,8 @@ int Main(int argc, char** argv) {
       (run_faults(2 * hogels) - run_faults(hogels)) / double(hogels * hogels);
   const RunStats stats = RunJob(job, o, &progress);
   // The rendered files, decoded: 8-bit for the floor, canonical linear floats for hogel.
-  const OutputSpec base_spec = MakeOutputSpec(job, {0, 0, hogels, hogels}, stats.job_hash);
+  const OutputSpec base_spec =
+      OutputSpec::For(HeaderOf(job, stats.job_hash, {}, 0, 0), {0, 0, hogels, hogels});
   std::vector<Decoded> files;
   std::vector<ImageF> canonical;
   std::vector<HogelIndex> index;

@@ -18,6 +18,7 @@
 #include "common/text.h"
 #include "formats/texture.h"
 #include "jobs/job.h"
+#include "jobs/merge.h"
 #include "jobs/runner.h"
 #include "jobs/scene_setup.h"
 #include "jobs/shards.h"

@@ -30,6 +30,12 @@ class StageClock {
   std::atomic<int64_t> ns_{0};
 };
 
+// Orthogonal planes' positional saving, measured: 1 - lattice samples / per-hogel samples (0 when
+// there are none). Here, not in pipeline/ortho.h, because stats.json derives it too.
+inline double MeasuredPositionalSaving(int64_t lattice_samples, int64_t per_hogel_samples) {
+  return per_hogel_samples > 0 ? 1.0 - double(lattice_samples) / double(per_hogel_samples) : 0;
+}
+
 // Peak resident set size of this process so far, in bytes.
 int64_t PeakRssBytes();
 

@@ -4,8 +4,10 @@ add_library(hogel_formats STATIC
   hogel_writer.cpp
   image_files.cpp
   lightfield.cpp
+  manifest_header.cpp
   manifest.cpp
   output_dir.cpp
+  output_layout.cpp
   pyramid.cpp
   stats_file.cpp)
 target_link_libraries(hogel_formats

@@ -11,15 +11,53 @@
 
 namespace hogel {
 
+OutputSpec OutputSpec::For(const ManifestHeader& h, const HogelRect& rect) {
+  OutputSpec spec;
+  spec.layout = h.layout;
+  spec.pattern = h.pattern;
+  spec.format = h.format;
+  spec.compression = h.compression;
+  spec.encode.orientation = h.orientation;
+  spec.encode.gray = h.channels == PixelFormat::kGray;
+  spec.encode.bit_depth = h.bit_depth;
+  spec.encode.half_float = h.Linear();
+  spec.grid_nx = h.grid_nx;
+  spec.rect = rect;
+  spec.software = "hogel " + h.provenance.hogel_version;
+  spec.job_hash = h.provenance.job_hash;
+  if (h.depth) {
+    spec.depth.enabled = true;
+    spec.depth.format = h.depth->format;
+    spec.depth.compression = CompressionsFor(h.depth->format).back();  // lossless, smallest
+    spec.depth.scale_mm = h.depth->scale_mm;
+  }
+  if (h.pyramid) spec.pyramid_factors = h.pyramid->factors;
+  return spec;
+}
+
+FileNaming OutputSpec::Naming() const {
+  return FileNaming{layout, pattern, format, depth.format, grid_nx};
+}
+
+WriterTotals HogelFileWriter::Totals() const {
+  WriterTotals t;
+  t.files = files_;
+  t.bytes_on_disk = bytes_on_disk_;
+  t.bytes_uncompressed = bytes_uncompressed_;
+  t.depth_files = depth_files_;
+  t.depth_bytes = depth_bytes_;
+  t.pyramid_files = pyramid_files_;
+  t.pyramid_bytes = pyramid_bytes_;
+  t.pyramid_seconds = double(pyramid_ns_) * 1e-9;
+  return t;
+}
+
 std::string HogelFilePath(const OutputSpec& spec, HogelIndex h) {
-  long long index = (long long)h.row * spec.grid_nx + h.col;
-  return ExpandPattern(spec.pattern, h.col, h.row, index, FormatExtension(spec.format));
+  return spec.Naming().Colour(h);
 }
 
 std::string DepthFilePath(const OutputSpec& spec, HogelIndex h) {
-  long long index = (long long)h.row * spec.grid_nx + h.col;
-  return std::string(kDepthDir) + "/" +
-         ExpandPattern(spec.pattern, h.col, h.row, index, FormatExtension(spec.depth.format));
+  return spec.Naming().Depth(h);
 }
 
 FileTags HogelTags(const OutputSpec& spec, HogelIndex h, bool depth) {

@@ -23,7 +23,6 @@ namespace hogel {
 // output.depth: a depth image per hogel beside its colour file (formats/encode.h), under
 // depth/ with the printer's file pattern, in the same layout (per-row printers: one multi-page
 // TIFF per row).
-inline constexpr const char* kDepthDir = "depth";
 struct DepthOutput {
   bool enabled = false;
   FileFormat format = FileFormat::kExr;  // exr: float Z; tiff, png: 16-bit codes
@@ -42,17 +41,30 @@ struct OutputSpec {
   std::string software;  // written into every file ("hogel 0.2.0")
   std::string job_hash;  // written into every file
   DepthOutput depth;
-  std::vector<int>
-      pyramid_factors;  // output.preview_pyramid: the levels written (formats/pyramid.h)
+  // output.preview_pyramid: the levels written (formats/pyramid.h).
+  std::vector<int> pyramid_factors;
+
+  // What a run whose manifest says `header` writes for the hogels of `rect`.
+  static OutputSpec For(const ManifestHeader& header, const HogelRect& rect);
+  FileNaming Naming() const;
 };
 
-// Relative path of a hogel's file (per_hogel) or of its row's file (per_row).
+// Relative path of a hogel's file (per_hogel) or of its row's file (per_row), and of its depth
+// file (depth/ and the same pattern): spec.Naming()'s.
 std::string HogelFilePath(const OutputSpec& spec, HogelIndex h);
-// Relative path of a hogel's (or its row's) depth file: depth/ and the same pattern.
 std::string DepthFilePath(const OutputSpec& spec, HogelIndex h);
 // What a hogel's file (or page) says about itself: software, job hash and hogel index (depth
 // files: also what their values mean).
 FileTags HogelTags(const OutputSpec& spec, HogelIndex h, bool depth = false);
+
+// What a writer wrote: the printer (colour) files, the depth files, the preview pyramid's, and the
+// thread time spent reducing, encoding and writing the pyramid.
+struct WriterTotals {
+  int64_t files = 0, bytes_on_disk = 0, bytes_uncompressed = 0;
+  int64_t depth_files = 0, depth_bytes = 0;
+  int64_t pyramid_files = 0, pyramid_bytes = 0;
+  double pyramid_seconds = 0;
+};
 
 class HogelFileWriter : public HogelSink {
  public:
@@ -66,17 +78,8 @@ class HogelFileWriter : public HogelSink {
   RowSink* BeginRows(HogelIndex hogel, int slot) override;
   void EndRows(HogelIndex hogel, int slot, const ImageF* depth) override;
 
-  // Colour (printer) files.
-  int64_t FilesWritten() const { return files_; }
-  int64_t BytesOnDisk() const { return bytes_on_disk_; }
-  int64_t BytesUncompressed() const { return bytes_uncompressed_; }
-  // Depth files.
-  int64_t DepthFilesWritten() const { return depth_files_; }
-  int64_t DepthBytesOnDisk() const { return depth_bytes_; }
-  // Preview pyramid files, and the thread time spent reducing, encoding and writing them.
-  int64_t PyramidFilesWritten() const { return pyramid_files_; }
-  int64_t PyramidBytesOnDisk() const { return pyramid_bytes_; }
-  double PyramidSeconds() const { return double(pyramid_ns_) * 1e-9; }
+  // What it wrote so far.
+  WriterTotals Totals() const;
 
  private:
   struct Pages {

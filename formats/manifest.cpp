@@ -12,8 +12,6 @@
 namespace hogel {
 namespace {
 
-constexpr size_t kMaxPathChars = 4096;
-
 // An integer field in [lo, hi]; anything else (a float such as 2e9, a string, out of range)
 // throws naming the field.
 int64_t IntField(const nlohmann::json& j, const char* key, int64_t lo, int64_t hi,
@@ -29,18 +27,6 @@ int64_t IntField(const nlohmann::json& j, const char* key, int64_t lo, int64_t h
                        std::to_string(lo) + ".." + std::to_string(hi));
   }
   return x;
-}
-
-bool PlainRelativePath(const std::string& p) {
-  if (p.empty() || p.size() > kMaxPathChars || p.front() == '/') return false;
-  std::istringstream parts(p);
-  std::string part;
-  size_t count = 0;
-  while (std::getline(parts, part, '/')) {
-    if (part.empty() || part == "." || part == "..") return false;
-    ++count;
-  }
-  return count > 0 && p.back() != '/';
 }
 
 }  // namespace
@@ -67,7 +53,7 @@ ManifestEntry EntryFromJson(const nlohmann::json& j, const std::string& where,
     if (!j.is_object()) throw RuntimeError(where + ": a file entry must be a JSON object");
     ManifestEntry e;
     e.path = j.at("path").get<std::string>();
-    if (!PlainRelativePath(e.path)) {
+    if (!IsPlainRelativePath(e.path)) {
       throw RuntimeError(where + ": path \"" + e.path.substr(0, 80) +
                          "\" is not a plain relative path inside the output folder");
     }
@@ -108,12 +94,12 @@ ManifestEntry EntryFromJson(const nlohmann::json& j, const std::string& where,
 }
 
 Journal::Journal(const OutputDir& dir, const std::string& name, const std::string& job_hash,
-                 const nlohmann::json& info)
+                 const ManifestHeader* header)
     : path_(dir.Display(name)), fd_(dir.OpenForAppend(name, /*truncate=*/true)) {
   nlohmann::json first = {{"job_hash", job_hash}};
-  if (!info.is_null()) first["info"] = info;
-  const std::string header = first.dump() + "\n";
-  WriteAll(fd_.Get(), header.data(), header.size(), path_);
+  if (header) first["info"] = HeaderToJson(*header);
+  const std::string line = first.dump() + "\n";
+  WriteAll(fd_.Get(), line.data(), line.size(), path_);
 }
 
 void Journal::Append(const ManifestEntry& entry) {
@@ -122,13 +108,13 @@ void Journal::Append(const ManifestEntry& entry) {
   WriteAll(fd_.Get(), line.data(), line.size(), path_);
 }
 
-std::string ParsedJobHash(const nlohmann::json& header) {
-  if (!header.is_object() || !header.contains("job_hash") || !header["job_hash"].is_string())
-    return "";
-  return header["job_hash"].get<std::string>();
-}
-
 namespace {
+
+// The job hash of a manifest, or of a journal's first line ("" when it has none).
+std::string HashIn(const nlohmann::json& j) {
+  if (!j.is_object() || !j.contains("job_hash") || !j["job_hash"].is_string()) return "";
+  return j["job_hash"].get<std::string>();
+}
 
 void CheckHash(const std::string& found, const std::string& wanted, const std::string& where) {
   if (wanted != kAnyJob && found != wanted) {
@@ -165,42 +151,97 @@ ParsedJournal ParseJournalWithHeader(const std::string& text, const std::string&
       throw RuntimeError(where + ":" + std::to_string(number) + ": not a journal line (corrupt?)");
     }
     if (number == 1) {
-      const std::string hash = ParsedJobHash(j);
+      const std::string hash = HashIn(j);
       if (hash.empty()) throw RuntimeError(where + ": not a hogel journal (no job hash on line 1)");
       CheckHash(hash, job_hash, where);
       parsed.job_hash = hash;
-      if (j.contains("info")) parsed.info = j["info"];
+      if (j.contains("info")) parsed.header = HeaderFromJson(j["info"], where + ":1");
       continue;
     }
-    entries.push_back(EntryFromJson(j, where + ":" + std::to_string(number), bounds));
+    const std::string at = where + ":" + std::to_string(number);
+    ManifestEntry e = EntryFromJson(j, at, bounds);
+    if (parsed.header) {
+      if (const std::string problem = EntryProblem(*parsed.header, e); !problem.empty()) {
+        throw RuntimeError(at + ": " + problem);
+      }
+    }
+    entries.push_back(std::move(e));
   }
   return parsed;
 }
 
-std::vector<ManifestEntry> ParseManifest(const std::string& text, const std::string& where,
-                                         const std::string& job_hash, const GridBounds& bounds) {
+std::string JobHashOf(const std::string& text) {
+  return HashIn(nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false));
+}
+
+Manifest ReadManifest(const std::string& text, const std::string& where,
+                      const std::string& job_hash) {
   nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) throw RuntimeError(where + ": not valid JSON");
-  CheckHash(ParsedJobHash(j), job_hash, where);
-  std::vector<ManifestEntry> entries;
+  if (j.is_discarded() || !j.is_object()) throw InputError(where, "not valid JSON");
+  CheckHash(HashIn(j), job_hash, where);
+  Manifest m;
+  m.header = HeaderFromJson(j, where);
+  const GridBounds bounds{m.header.grid_nx, m.header.grid_ny};
   auto read_list = [&](const nlohmann::json& list, const std::string& at) {
     if (!list.is_array()) throw RuntimeError(where + ": '" + at + "' must be a list");
     for (size_t i = 0; i < list.size(); ++i) {
-      entries.push_back(
-          EntryFromJson(list[i], where + ": " + at + "[" + std::to_string(i) + "]", bounds));
+      const std::string item = where + ": " + at + "[" + std::to_string(i) + "]";
+      ManifestEntry e = EntryFromJson(list[i], item, bounds);
+      if (const std::string problem = EntryProblem(m.header, e); !problem.empty()) {
+        throw RuntimeError(item + ": " + problem);
+      }
+      m.entries.push_back(std::move(e));
     }
   };
   if (j.contains("files")) read_list(j["files"], "files");
-  if (j.contains("lightfield") && j["lightfield"].is_object() &&
-      j["lightfield"].contains("files")) {
-    read_list(j["lightfield"]["files"], "lightfield.files");
-  }
-  for (const char* section : {"depth", "pyramid"}) {
+  for (const char* section : {"lightfield", "depth", "pyramid"}) {
     if (j.contains(section) && j[section].is_object() && j[section].contains("files")) {
       read_list(j[section]["files"], std::string(section) + ".files");
     }
   }
-  return entries;
+  return m;
+}
+
+std::string EntryProblem(const ManifestHeader& h, const ManifestEntry& e) {
+  const bool one = e.col1 == e.col0 + 1;
+  const FileNaming naming = h.Naming();
+  const bool named = !h.pattern.empty();
+  auto hogels = [&] {
+    return "hogels " + std::to_string(e.col0) + "-" + std::to_string(e.col1 - 1) + " of row " +
+           std::to_string(e.row);
+  };
+  auto expect = [&](const std::string& path) -> std::string {
+    if (e.path == path) return "";
+    return "\"" + e.path.substr(0, 80) + "\" is not the file of " + hogels() + " (that is \"" +
+           path + "\")";
+  };
+  switch (e.kind) {
+    case FileKind::kHogelImage:
+    case FileKind::kDepth:
+      if (e.kind == FileKind::kDepth && !h.depth)
+        return "a depth file, but the output has no depth";
+      if (h.layout == Layout::kPerHogel && !one) return "a per-hogel file listed for " + hogels();
+      if (!named) return "";
+      return expect(e.kind == FileKind::kDepth ? naming.Depth({e.col0, e.row})
+                                               : naming.Colour({e.col0, e.row}));
+    case FileKind::kLightFieldSamples:
+      if (!h.lightfield) return "a light-field file, but the output keeps no light field";
+      return expect(HogelSamplesPath({e.col0, e.row}));
+    case FileKind::kDirectionTable:
+      if (!h.lightfield) return "a direction table, but the output keeps no light field";
+      return e.path == kDirectionTableName
+                 ? ""
+                 : "\"" + e.path.substr(0, 80) + "\" is not the direction table's path";
+    case FileKind::kPyramid:
+      if (!h.pyramid) return "a pyramid file, but the output has no preview pyramid";
+      if (!one) return "a pyramid file listed for " + hogels();
+      for (int f : h.pyramid->factors) {
+        if (e.path == PyramidPath(f, {e.col0, e.row})) return "";
+      }
+      return "\"" + e.path.substr(0, 80) + "\" is no pyramid level of hogel (" +
+             std::to_string(e.col0) + ", " + std::to_string(e.row) + ")";
+  }
+  return "an unknown kind of file";
 }
 
 nlohmann::json Coverage(const std::vector<ManifestEntry>& entries) {
@@ -255,7 +296,8 @@ nlohmann::json Coverage(const std::vector<ManifestEntry>& entries) {
   return {{"hogels", count}, {"rectangles", rects}};
 }
 
-std::string ManifestText(nlohmann::json info, std::vector<ManifestEntry> entries) {
+std::string ManifestText(const ManifestHeader& header, std::vector<ManifestEntry> entries) {
+  nlohmann::json info = HeaderToJson(header);
   std::sort(entries.begin(), entries.end(), [](const ManifestEntry& a, const ManifestEntry& b) {
     return std::tie(a.kind, a.row, a.col0, a.path) < std::tie(b.kind, b.row, b.col0, b.path);
   });

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,13 +19,11 @@
 #include <nlohmann/json.hpp>
 
 #include "common/enum_names.h"
+#include "formats/manifest_header.h"
 #include "formats/output_dir.h"
+#include "formats/output_layout.h"
 
 namespace hogel {
-
-inline constexpr int kManifestVersion = 2;
-inline constexpr const char* kManifestName = "manifest.json";
-inline constexpr const char* kJournalName = "manifest.journal";
 
 // What an output file is.
 enum class FileKind {
@@ -99,11 +98,12 @@ class EntryList : public EntryLog {
 // Append-only, thread-safe log of finished files, in an output folder.
 class Journal : public EntryLog {
  public:
-  // Creates (truncating) the journal `name` in `dir`; the first line records the job hash and,
-  // when given, `info` (what the manifest of these files will say beside them: a shard's journal
-  // carries it so that `hogel merge` can write the manifest without the job).
+  // Creates (emptying) the journal `name` in `dir` — a regular file with no other link, else
+  // RuntimeError — whose first line records the job hash and, when given, `header` (what the
+  // manifest of these files will say beside them: a shard's journal carries it so that `hogel
+  // merge` can write the manifest without the job).
   Journal(const OutputDir& dir, const std::string& name, const std::string& job_hash,
-          const nlohmann::json& info = nullptr);
+          const ManifestHeader* header = nullptr);
   Journal(const Journal&) = delete;
   Journal& operator=(const Journal&) = delete;
   void Append(const ManifestEntry& entry) override;
@@ -121,28 +121,42 @@ inline constexpr const char* kAnyJob = "*";
 // another job throws RuntimeError; a torn last line (a crash mid-write) is ignored.
 std::vector<ManifestEntry> ParseJournal(const std::string& text, const std::string& where,
                                         const std::string& job_hash, const GridBounds& bounds);
-// The same, with the first line's hash and info (null when it has none).
+// The same, with the first line's hash and header (a shard's; none for a whole run's journal).
+// The entries are checked against the header as ReadManifest checks them.
 struct ParsedJournal {
   std::string job_hash;
-  nlohmann::json info;
+  std::optional<ManifestHeader> header;
   std::vector<ManifestEntry> entries;
 };
 ParsedJournal ParseJournalWithHeader(const std::string& text, const std::string& where,
                                      const std::string& job_hash, const GridBounds& bounds);
-// The entries of manifest.json text (printer files and kept light-field files).
-std::vector<ManifestEntry> ParseManifest(const std::string& text, const std::string& where,
-                                         const std::string& job_hash, const GridBounds& bounds);
-// The job hash a manifest or journal was written for ("" when it has none).
-std::string ParsedJobHash(const nlohmann::json& header);
+
+// Why `e` cannot be one of the files `header` describes, or "": its kind must be a part the
+// header has (depth, pyramid, light field), a per-hogel file must hold one hogel, and its path
+// must be the one the header names for its hogels (printer and depth files from the pattern,
+// when the header records it; the light field's and pyramid's fixed paths).
+std::string EntryProblem(const ManifestHeader& header, const ManifestEntry& e);
+
+// manifest.json, read: the header, and every listed file checked against the header's grid and
+// by EntryProblem. Throws InputError for a header that is not one, RuntimeError for a manifest of
+// another job than `job_hash` (kAnyJob: any) or a bad entry, naming `where`.
+struct Manifest {
+  ManifestHeader header;
+  std::vector<ManifestEntry> entries;
+};
+Manifest ReadManifest(const std::string& text, const std::string& where,
+                      const std::string& job_hash = kAnyJob);
+// The job hash manifest or journal text was written for, or "" when it has none (a quick look
+// that reads nothing else).
+std::string JobHashOf(const std::string& manifest_text);
 
 // The hogels the printer files among `entries` cover: {"hogels": N, "rectangles": [{"cols": [c0,
 // c1], "rows": [r0, r1]}, ...]} (half-open, disjoint, sorted by row then column).
 nlohmann::json Coverage(const std::vector<ManifestEntry>& entries);
-// manifest.json text: `info` (geometry, job) plus the printer files sorted by (row, col0) under
-// "files", the kept light-field files under "lightfield.files", the depth files under
-// "depth.files", the preview pyramid under "pyramid.files", and "hogels_in_this_output" =
-// Coverage(entries).
-std::string ManifestText(nlohmann::json info, std::vector<ManifestEntry> entries);
+// manifest.json text: the header plus the printer files sorted by (row, col0) under "files", the
+// kept light-field files under "lightfield.files", the depth files under "depth.files", the
+// preview pyramid under "pyramid.files", and "hogels_in_this_output" = Coverage(entries).
+std::string ManifestText(const ManifestHeader& header, std::vector<ManifestEntry> entries);
 // The largest manifest or journal text a grid can justify, in bytes (for bounded reads).
 int64_t MaxManifestBytes(const GridBounds& bounds);
 

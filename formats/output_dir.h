@@ -21,11 +21,9 @@
 
 #include "common/hash.h"
 #include "common/large_alloc.h"
+#include "formats/output_layout.h"
 
 namespace hogel {
-
-// The suffix of temporary files.
-inline constexpr const char* kTempSuffix = ".partial";
 
 // An owned file descriptor.
 class Fd {
@@ -147,7 +145,7 @@ class OutputDir {
 enum class LockMode { kExclusive, kShared };
 class FolderLock {
  public:
-  FolderLock(const OutputDir& dir, const std::string& name = ".hogel.lock",
+  FolderLock(const OutputDir& dir, const std::string& name = kLockName,
              LockMode mode = LockMode::kExclusive);
   ~FolderLock();
   FolderLock(const FolderLock&) = delete;

@@ -14,12 +14,6 @@ std::vector<int> PyramidFactors(int width, int height) {
   return out;
 }
 
-std::string PyramidPath(int factor, HogelIndex h) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%s/%d/%04d/%04d.tif", kPyramidDir, factor, h.row, h.col);
-  return buf;
-}
-
 namespace {
 
 // Box means of n x n blocks of an RGB band (of the printable range: each value clamped to [0, 1]

@@ -14,17 +14,15 @@
 #include <vector>
 
 #include "common/image.h"
+#include "formats/output_layout.h"
 
 namespace hogel {
 
-inline constexpr const char* kPyramidDir = "pyramid";
 // The reductions written, finest first; each divides the next.
 inline constexpr int kPyramidFactors[] = {4, 16};
 
 // The factors of kPyramidFactors a W x H canonical image gets (those dividing both sides).
 std::vector<int> PyramidFactors(int width, int height);
-// Relative path of hogel h's level-`factor` file.
-std::string PyramidPath(int factor, HogelIndex h);
 // An RGB image reduced by `factor` per axis (box mean per channel of the values clamped to
 // [0, 1], what an 8-bit file holds) into `out`, whose storage is reused. `factor` must divide
 // both sides.

@@ -1,44 +1,94 @@
 #include "formats/stats_file.h"
 
+#include <algorithm>
 #include <fstream>
+#include <iterator>
+#include <type_traits>
 
 #include "common/error.h"
+#include "common/stats.h"
 #include "formats/output_dir.h"
 
 namespace hogel {
+namespace {
 
-// One list of (json key, member) pairs drives both directions, so they cannot drift apart.
-#define HOGEL_STATS_FIELDS(X)                                                                      \
-  X(job_hash)                                                                                      \
-  X(method) X(printer) X(grid_nx) X(grid_ny) X(hogels) X(hogels_resumed) X(window_w) X(window_h)   \
-      X(supersample) X(samples_per_hogel) X(samples_traced) X(lines_culled) X(printer_pixels) X(   \
-          files) X(bytes_uncompressed) X(bytes_on_disk) X(table_bytes) X(table_build_s)            \
-          X(table_source) X(dpp_frequency) X(dpp_level) X(directions) X(directions_inside_window)  \
-              X(directions_margin) X(cone_half_angle_deg) X(lightfield_bytes)                      \
-                  X(adaptive_samples_min) X(adaptive_samples_max) X(adaptive_leaves) X(            \
-                      adaptive_samples_by_level) X(depth_files) X(depth_bytes) X(pyramid_files)    \
-                      X(pyramid_bytes) X(pyramid_thread_s) X(edge_pixels) X(planes)                \
-                          X(ortho_lattice_samples) X(ortho_per_hogel_samples) X(positional_saving) \
-                              X(positional_saving_predicted) X(ortho_tiles) X(ortho_tile_w)        \
-                                  X(ortho_tile_h) X(ortho_tile_buffer_bytes) X(triangles)          \
-                                      X(spheres) X(triangles_before_simplify)                      \
-                                          X(simplify_bound_min_mm) X(simplify_bound_max_mm)        \
-                                              X(simplify_error_mm) X(simplify_s) X(scene_load_s)   \
-                                                  X(bvh_build_s) X(render_wall_s)                  \
-                                                      X(trace_thread_s) X(resample_thread_s)       \
-                                                          X(encode_write_thread_s) X(total_wall_s) \
-                                                              X(peak_rss_bytes) X(threads)         \
-                                                                  X(warnings) X(auto_depth_mm)     \
-                                                                      X(resolution)
+enum class Combine { kSum, kMax, kMinSet, kFirst, kUnion };
+
+template <typename T>
+nlohmann::json ToJson(const T& v) {
+  if constexpr (std::is_enum_v<T>) {
+    return NameOf(v);
+  } else {
+    return v;
+  }
+}
+
+template <typename T>
+void FromJson(const nlohmann::json& j, const char* key, T* out, const std::string& path) {
+  if constexpr (std::is_enum_v<T>) {
+    const std::string name = j.at(key).get<std::string>();
+    const std::optional<T> e = FromName<T>(name);
+    if (!e) throw RuntimeError(path + ": '" + key + "' is \"" + name.substr(0, 40) + "\"");
+    *out = *e;
+  } else {
+    j.at(key).get_to(*out);
+  }
+}
+
+template <typename T>
+void Sum(T* total, const T& v, const char* name) {
+  if constexpr (std::is_integral_v<T>) {
+    if (__builtin_add_overflow(*total, v, total)) {
+      throw RuntimeError(std::string("stats: the runs' ") + name + " do not fit in " +
+                         std::to_string(8 * sizeof(T)) +
+                         " bits when added up (a corrupt stats file?)");
+    }
+  } else if constexpr (std::is_floating_point_v<T>) {
+    *total += v;
+  } else {
+    static_assert(std::is_same_v<T, std::vector<int64_t>>, "kSum adds numbers or lists of them");
+    if (total->size() < v.size()) total->resize(v.size(), 0);
+    for (size_t i = 0; i < v.size(); ++i) Sum(&(*total)[i], v[i], name);
+  }
+}
+
+// Each rule at compile time, so that a rule given to a type it cannot combine does not build.
+template <Combine C, typename T>
+void CombineInto(T* total, const T& v, const char* name) {
+  if constexpr (C == Combine::kSum) {
+    Sum(total, v, name);
+  } else if constexpr (C == Combine::kMax) {
+    static_assert(std::is_arithmetic_v<T> || std::is_enum_v<T>, "kMax needs an ordered value");
+    *total = std::max(*total, v);
+  } else if constexpr (C == Combine::kMinSet) {
+    static_assert(std::is_arithmetic_v<T>, "kMinSet needs a number");
+    if (v != 0) *total = *total == 0 ? v : std::min(*total, v);
+  } else if constexpr (C == Combine::kUnion) {
+    static_assert(std::is_same_v<T, std::vector<std::string>>, "kUnion needs lines");
+    for (const std::string& line : v) {
+      if (std::find(total->begin(), total->end(), line) == total->end()) total->push_back(line);
+    }
+  }
+}
+
+}  // namespace
+
+double RunStats::PositionalSaving() const {
+  return MeasuredPositionalSaving(ortho_lattice_samples, ortho_per_hogel_samples);
+}
+
+double RunStats::CompressionRatio() const {
+  return bytes_on_disk > 0 ? double(bytes_uncompressed) / double(bytes_on_disk) : 0.0;
+}
 
 nlohmann::json StatsToJson(const RunStats& s) {
   nlohmann::json j;
   j["stats_version"] = kStatsVersion;
-#define HOGEL_TO_JSON(name) j[#name] = s.name;
-  HOGEL_STATS_FIELDS(HOGEL_TO_JSON)
+#define HOGEL_TO_JSON(type, name, init, combine) j[#name] = ToJson(s.name);
+  HOGEL_RUN_STATS(HOGEL_TO_JSON)
 #undef HOGEL_TO_JSON
-  j["compression_ratio"] =
-      s.bytes_on_disk > 0 ? double(s.bytes_uncompressed) / double(s.bytes_on_disk) : 0.0;
+  j["positional_saving"] = s.PositionalSaving();
+  j["compression_ratio"] = s.CompressionRatio();
   return j;
 }
 
@@ -50,8 +100,8 @@ RunStats StatsFromJson(const nlohmann::json& j, const std::string& path) {
       throw RuntimeError(path + ": stats_version " + std::to_string(version) + ", expected " +
                          std::to_string(kStatsVersion));
     }
-#define HOGEL_FROM_JSON(name) j.at(#name).get_to(s.name);
-    HOGEL_STATS_FIELDS(HOGEL_FROM_JSON)
+#define HOGEL_FROM_JSON(type, name, init, combine) FromJson(j, #name, &s.name, path);
+    HOGEL_RUN_STATS(HOGEL_FROM_JSON)
 #undef HOGEL_FROM_JSON
   } catch (const nlohmann::json::exception& e) {
     throw RuntimeError(path + ": bad stats file: " + e.what());
@@ -59,16 +109,32 @@ RunStats StatsFromJson(const nlohmann::json& j, const std::string& path) {
   return s;
 }
 
+RunStats MergeRunStats(const std::vector<RunStats>& runs) {
+  RunStats total = runs.front();
+  for (size_t i = 1; i < runs.size(); ++i) {
+#define HOGEL_COMBINE(type, name, init, combine) \
+  CombineInto<Combine::combine>(&total.name, runs[i].name, #name);
+    HOGEL_RUN_STATS(HOGEL_COMBINE)
+#undef HOGEL_COMBINE
+  }
+  return total;
+}
+
 void WriteStats(const std::string& path, const RunStats& s) {
   WriteFileAtomically(path, StatsToJson(s).dump(1) + "\n");
+}
+
+RunStats StatsFromText(const std::string& text, const std::string& where) {
+  nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded()) throw RuntimeError(where + ": not valid JSON");
+  return StatsFromJson(j, where);
 }
 
 RunStats ReadStats(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw RuntimeError(path + ": cannot open");
-  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded()) throw RuntimeError(path + ": not valid JSON");
-  return StatsFromJson(j, path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return StatsFromText(text, path);
 }
 
 }  // namespace hogel

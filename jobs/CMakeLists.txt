@@ -2,10 +2,13 @@ add_library(hogel_jobs STATIC
   job.cpp
   job_toml.cpp
   lightfield_keeper.cpp
+  merge.cpp
   output_folder.cpp
   plan.cpp
+  run_stats.cpp
   runner.cpp
   scene_setup.cpp
+  sessions.cpp
   shards.cpp
   table_cache.cpp
   verify.cpp)

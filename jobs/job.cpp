@@ -273,8 +273,7 @@ void Job::CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* 
                                                   std::to_string(p.slm_height_px) + "]");
   }
   if (method.name == MethodKind::kDpp && method.frequency < 0 && !method.auto_resolution) {
-    Window printer_window =
-        Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
+    Window printer_window = PrinterWindow(p);
     if (ResolveDppFrequency(method, printer_window) < 0) {
       issues->emplace_back("method.match_2pp",
                            "asks for samples finer than frequency " +

@@ -9,12 +9,6 @@
 
 namespace hogel {
 
-std::string HogelSamplesPath(HogelIndex h) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%s/%04d/%04d.hls", kLightFieldDir, h.row, h.col);
-  return buf;
-}
-
 void LightFieldKeeper::BeginDirections(int frequency, const std::vector<int64_t>& triangles,
                                        const std::vector<glm::dvec3>& directions,
                                        const std::vector<double>& solid_angles) {

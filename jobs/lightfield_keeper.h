@@ -9,14 +9,10 @@
 
 #include "formats/manifest.h"
 #include "formats/output_dir.h"
+#include "formats/output_layout.h"
 #include "pipeline/method.h"
 
 namespace hogel {
-
-inline constexpr const char* kLightFieldDir = "lightfield";
-inline constexpr const char* kDirectionTableName = "lightfield/directions.hdt";
-// Relative path of a hogel's sample file.
-std::string HogelSamplesPath(HogelIndex h);
 
 class LightFieldKeeper : public SampleSink {
  public:

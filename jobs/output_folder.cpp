@@ -6,10 +6,6 @@
 #include "common/error.h"
 #include "common/hash.h"
 #include "formats/pyramid.h"
-#include "formats/stats_file.h"
-#include "jobs/lightfield_keeper.h"
-#include "jobs/shards.h"
-#include "jobs/table_cache.h"
 
 namespace hogel {
 namespace {
@@ -23,69 +19,59 @@ bool HasOutputExtension(const std::string& path) {
   return false;
 }
 
-bool Intact(const OutputDir& dir, const ManifestEntry& e) {
-  std::optional<OutputDir::FileInfo> info = dir.Inspect(e.path);
-  return info && info->bytes == e.bytes && HashHex(info->xxh3) == e.xxh3;
-}
-
-// The shards' journals (shards/*.journal), by name.
-std::vector<std::string> ShardJournals(const OutputDir& dir) {
-  std::vector<std::string> out;
-  const std::optional<OutputDir> shards = dir.Subfolder(kShardsDir, /*create=*/false);
-  if (!shards) return out;
-  for (const std::string& name : ShardsWith(*shards, kShardJournal)) {
-    out.push_back(std::string(kShardsDir) + "/" + ShardJournal(name));
+// A per-row file this run rewrites must hold exactly this run's columns.
+void CheckRowFilesMatch(const OutputDir& dir, const std::map<std::string, ManifestEntry>& listed,
+                        const HogelRect& rect) {
+  for (const auto& [path, e] : listed) {
+    const bool row_file = e.kind == FileKind::kHogelImage || e.kind == FileKind::kDepth;
+    if (!row_file || e.row < rect.row0 || e.row >= rect.row1) continue;
+    if (e.col0 == rect.col0 && e.col1 == rect.col1) continue;
+    throw RuntimeError(dir.Display(path) + " holds columns " + std::to_string(e.col0) + "-" +
+                       std::to_string(e.col1 - 1) + " of row " + std::to_string(e.row) +
+                       "; this run would rewrite it with columns " + std::to_string(rect.col0) +
+                       "-" + std::to_string(rect.col1 - 1) +
+                       ": printer files hold whole rows of a run, so resume with the same "
+                       "columns (--hogels " +
+                       std::to_string(e.col0) + "," + std::to_string(rect.row0) + "," +
+                       std::to_string(e.col1) + "," + std::to_string(rect.row1) + ")");
   }
-  return out;
 }
 
 }  // namespace
-
-std::vector<ManifestEntry> ListedEntries(const OutputDir& dir, const std::string& hash,
-                                         const GridBounds& bounds) {
-  std::vector<ManifestEntry> all;
-  const int64_t max_bytes = MaxManifestBytes(bounds);
-  if (auto text = dir.Read(kManifestName, max_bytes)) {
-    all = ParseManifest(*text, dir.Display(kManifestName), hash, bounds);
-  }
-  std::vector<std::string> journals = ShardJournals(dir);
-  journals.insert(journals.begin(), kJournalName);
-  for (const std::string& journal : journals) {
-    if (auto text = dir.Read(journal, max_bytes)) {
-      for (ManifestEntry& e : ParseJournal(*text, dir.Display(journal), hash, bounds)) {
-        all.push_back(std::move(e));
-      }
-    }
-  }
-  return all;
-}
-
-namespace {}  // namespace
 
 std::vector<int> PyramidFactorsOf(const Job& job) {
   if (!job.output.preview_pyramid) return {};
   return PyramidFactors(job.printer.slm_width_px, job.printer.slm_height_px);
 }
 
-OutputSpec MakeOutputSpec(const Job& job, const HogelRect& rect, const std::string& job_hash) {
-  OutputSpec spec;
-  spec.layout = job.printer.layout;
-  spec.pattern = job.printer.file_pattern;
-  spec.format = job.output.format;
-  spec.compression = job.output.compression;
-  spec.encode.orientation = job.printer.orientation;
-  spec.encode.gray = job.printer.pixel_format == PixelFormat::kGray;
-  spec.encode.bit_depth = job.output.bit_depth;
-  spec.encode.half_float = job.output.format == FileFormat::kExr;
-  spec.grid_nx = job.hogels_x;
-  spec.rect = rect;
-  spec.software = std::string("hogel ") + HOGEL_VERSION;
-  spec.job_hash = job_hash;
-  spec.depth.enabled = job.output.depth;
-  spec.depth.format = job.output.depth_format;
-  spec.depth.compression = CompressionsFor(job.output.depth_format).back();  // lossless, smallest
-  spec.pyramid_factors = PyramidFactorsOf(job);
-  return spec;
+ManifestHeader HeaderOf(const Job& job, const std::string& job_hash,
+                        const std::vector<std::string>& warnings, double depth_scale_mm,
+                        double scene_depth_mm) {
+  const PrinterProfile& p = job.printer;
+  ManifestHeader h;
+  h.provenance = {job_hash, HOGEL_VERSION};
+  h.warnings = warnings;
+  h.printer = p.name;
+  h.method = job.method.name;
+  h.grid_nx = job.hogels_x;
+  h.grid_ny = job.hogels_y;
+  h.hogel_pitch_mm = p.hogel_pitch_mm;
+  h.fov_x_deg = p.fov_x_deg;
+  h.fov_y_deg = p.fov_y_deg;
+  h.window = PrinterWindow(p);
+  h.orientation = p.orientation;
+  h.format = job.output.format;
+  h.channels = p.pixel_format;
+  h.bit_depth = job.output.bit_depth;
+  h.compression = job.output.compression;
+  h.layout = p.layout;
+  h.pattern = p.file_pattern;
+  if (job.output.depth) h.depth = ManifestHeader::Depth{job.output.depth_format, depth_scale_mm};
+  if (std::vector<int> factors = PyramidFactorsOf(job); !factors.empty()) {
+    h.pyramid = ManifestHeader::Pyramid{std::move(factors), scene_depth_mm};
+  }
+  h.lightfield = job.method.name == MethodKind::kDpp && job.method.keep_lightfield;
+  return h;
 }
 
 void CheckReservedNames(const OutputDir& dir) {
@@ -99,183 +85,119 @@ void CheckReservedNames(const OutputDir& dir) {
           "folder: remove it, or write to another folder");
     }
   }
-  for (const char* folder : {kLightFieldDir, kDepthDir, kCacheDir, kShardsDir}) {
+  for (const char* folder : {kLightFieldDir, kDepthDir, kPyramidDir, kCacheDir, kShardsDir}) {
     EntryKind k = dir.Kind(folder);
     if (k != EntryKind::kMissing && k != EntryKind::kDirectory) {
-      throw RuntimeError(dir.Display(folder) + " is not a folder (a link?); hogel keeps " +
-                         (folder == kDepthDir    ? "depth images"
-                          : folder == kCacheDir  ? "tables"
-                          : folder == kShardsDir ? "the shards' journals"
-                                                 : "light fields") +
-                         " there and never follows links: remove it, or write to another folder");
+      throw RuntimeError(dir.Display(folder) +
+                         " is not a folder (a link?); hogel keeps its own files there and never "
+                         "follows links: remove it, or write to another folder");
     }
   }
+}
+
+void CheckCanWrite(const OutputDir& dir, const std::string& rel) {
+  std::string prefix;
+  for (size_t slash = rel.find('/'); slash != std::string::npos; slash = rel.find('/', slash + 1)) {
+    prefix = rel.substr(0, slash);
+    const EntryKind k = dir.Kind(prefix);
+    if (k == EntryKind::kMissing) return;
+    if (k != EntryKind::kDirectory) {
+      throw RuntimeError(dir.Display(prefix) + " is " +
+                         (k == EntryKind::kSymlink ? "a symbolic link" : "not a folder") +
+                         ", and this run writes " + dir.Display(rel) +
+                         " below it: remove it, or write to another folder (nothing was removed)");
+    }
+  }
+}
+
+bool Intact(const OutputDir& dir, const ManifestEntry& e) {
+  std::optional<OutputDir::FileInfo> info = dir.Inspect(e.path);
+  return info && info->bytes == e.bytes && HashHex(info->xxh3) == e.xxh3;
+}
+
+bool RemoveListed(const OutputDir& dir, const ManifestEntry& e) {
+  return HasOutputExtension(e.path) && Intact(dir, e) && dir.RemoveFile(e.path);
+}
+
+std::vector<std::string> ShardsWith(const OutputDir& dir, std::string_view suffix) {
+  std::vector<std::string> names;
+  const std::optional<OutputDir> shards = dir.Subfolder(kShardsDir, /*create=*/false);
+  if (!shards) return names;
+  for (const std::string& f : shards->RegularFiles()) {
+    if (f.size() > suffix.size() && f.ends_with(suffix)) {
+      names.push_back(f.substr(0, f.size() - suffix.size()));
+    }
+  }
+  return names;
+}
+
+std::vector<ManifestEntry> ListedEntries(const OutputDir& dir, const std::string& hash,
+                                         const GridBounds& bounds) {
+  std::vector<ManifestEntry> all;
+  const int64_t max_bytes = MaxManifestBytes(bounds);
+  if (auto text = dir.Read(kManifestName, max_bytes)) {
+    all = ReadManifest(*text, dir.Display(kManifestName), hash).entries;
+  }
+  std::vector<std::string> journals{kJournalName};
+  for (const std::string& name : ShardsWith(dir, kShardJournal)) {
+    journals.push_back(ShardPath(name, kShardJournal));
+  }
+  for (const std::string& journal : journals) {
+    if (auto text = dir.Read(journal, max_bytes)) {
+      for (ManifestEntry& e : ParseJournal(*text, dir.Display(journal), hash, bounds)) {
+        all.push_back(std::move(e));
+      }
+    }
+  }
+  return all;
 }
 
 int64_t RemovePreviousRun(const OutputDir& dir) {
   std::vector<ManifestEntry> old;
   try {
     old = ListedEntries(dir, kAnyJob, kAnyGrid);
-  } catch (const RuntimeError&) {
+  } catch (const std::runtime_error&) {
     old.clear();  // unreadable lists: remove nothing they name
   }
   int64_t removed = 0;
-  for (const ManifestEntry& e : old) {
-    if (HasOutputExtension(e.path) && Intact(dir, e) && dir.RemoveFile(e.path)) ++removed;
-  }
+  for (const ManifestEntry& e : old) removed += RemoveListed(dir, e);
   for (const char* name : {kManifestName, kStatsName, kJournalName}) dir.RemoveFile(name);
   RemoveShardLists(dir);
   return removed;
 }
 
 void RemoveShardLists(const OutputDir& dir) {
-  const std::optional<OutputDir> shards = dir.Subfolder(kShardsDir, /*create=*/false);
-  if (!shards) return;
   for (std::string_view suffix : {kShardJournal, kShardStats, kShardJob}) {
-    for (const std::string& name : ShardsWith(*shards, suffix)) {
-      if (ShardName::Parse(name, kAnyGrid.nx, kAnyGrid.ny)) {
-        dir.RemoveFile(std::string(kShardsDir) + "/" + name + std::string(suffix));
-      }
+    for (const std::string& name : ShardsWith(dir, suffix)) {
+      if (ShardName::Parse(name, kAnyGrid.nx, kAnyGrid.ny)) dir.RemoveFile(ShardPath(name, suffix));
     }
   }
 }
 
-void CheckNoOverlappingShardRuns(const OutputDir& shards, const std::string& name,
-                                 const HogelRect& rect, const Job& job, bool per_row) {
-  for (const std::string& other : ShardsWith(shards, kShardLock)) {
-    if (other == name) continue;
-    const std::string f = ShardLock(other);
-    const std::optional<HogelRect> r = ShardName::Parse(other, job.hogels_x, job.hogels_y);
-    if (r && ShardsOverlap(rect, *r, per_row) && FolderLock::Held(shards, f)) {
-      throw RuntimeError(shards.Display(f) + ": shard " + other +
-                         " is running and overlaps this one (" + name +
-                         (per_row ? "; a per-row printer's shards may not share a row" : "") +
-                         "): wait for it, or render another rectangle");
-    }
-  }
-}
-
-void RemoveListsOfAnotherJob(const OutputDir& dir, const std::string& hash,
-                             const GridBounds& bounds) {
-  std::optional<std::string> text;
-  try {
-    text = dir.Read(kManifestName, MaxManifestBytes(bounds));
-  } catch (const RuntimeError&) {
-    return;
-  }
-  if (!text) return;
-  const nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
-  if (!j.is_discarded() && ParsedJobHash(j) == hash) return;
-  dir.RemoveFile(kManifestName);
-  dir.RemoveFile(kStatsName);
-}
-
-int64_t RemoveShardRect(const OutputDir& dir, const HogelRect& rect, const std::string& shard,
-                        const GridBounds& bounds) {
-  std::vector<ManifestEntry> old;
-  try {
-    old = ListedEntries(dir, kAnyJob, bounds);
-  } catch (const RuntimeError&) {
-    old.clear();  // unreadable lists: remove nothing they name
-  }
-  auto inside = [&](const ManifestEntry& e) {
-    return e.kind != FileKind::kDirectionTable && e.row >= rect.row0 && e.row < rect.row1 &&
-           e.col0 >= rect.col0 && e.col1 <= rect.col1;
-  };
-  // A file that holds hogels both inside and outside the rectangle (a per-row file of more
-  // columns) would be rewritten with only this shard's: refused before anything is removed.
-  for (const ManifestEntry& e : old) {
-    const bool touches = e.kind != FileKind::kDirectionTable && e.row >= rect.row0 &&
-                         e.row < rect.row1 && e.col0 < rect.col1 && rect.col0 < e.col1;
-    if (touches && !inside(e) && Intact(dir, e)) {
-      throw RuntimeError(dir.Display(e.path) + " holds columns " + std::to_string(e.col0) + "-" +
-                         std::to_string(e.col1 - 1) + " of row " + std::to_string(e.row) +
-                         "; this shard renders columns " + std::to_string(rect.col0) + "-" +
-                         std::to_string(rect.col1 - 1) +
-                         " and would rewrite it without the others: printer files hold whole rows "
-                         "of a shard, so render the same columns");
-    }
-  }
-  int64_t removed = 0;
-  for (const ManifestEntry& e : old) {
-    if (inside(e) && HasOutputExtension(e.path) && Intact(dir, e) && dir.RemoveFile(e.path))
-      ++removed;
-  }
-  for (const std::string& f : {ShardJournal(shard), ShardStats(shard)}) {
-    dir.RemoveFile(std::string(kShardsDir) + "/" + f);
-  }
-  return removed;
-}
-
-std::vector<ManifestEntry> ResumableEntries(const OutputDir& dir, const Job& job,
-                                            const OutputSpec& spec, const std::string& job_hash) {
-  const GridBounds bounds{job.hogels_x, job.hogels_y};
-  const bool per_row = spec.layout == Layout::kPerRow;
-  const bool samples = job.method.name == MethodKind::kDpp && job.method.keep_lightfield;
+std::vector<ManifestEntry> ResumableEntries(const OutputDir& dir, const ManifestHeader& header,
+                                            const HogelRect& rect) {
+  const GridBounds bounds{header.grid_nx, header.grid_ny};
   std::map<std::string, ManifestEntry> by_path;  // later entries (the journal) win
-  for (ManifestEntry& e : ListedEntries(dir, job_hash, bounds)) {
-    std::string expected;
-    if (e.kind == FileKind::kHogelImage) {
-      if (!per_row && e.col1 != e.col0 + 1) continue;
-      expected = HogelFilePath(spec, {e.col0, e.row});
-    } else if (e.kind == FileKind::kLightFieldSamples && samples) {
-      expected = HogelSamplesPath({e.col0, e.row});
-    } else if (e.kind == FileKind::kDepth && spec.depth.enabled) {
-      if (!per_row && e.col1 != e.col0 + 1) continue;
-      expected = DepthFilePath(spec, {e.col0, e.row});
-    } else if (e.kind == FileKind::kPyramid) {
-      // One of this run's levels, at its own path (a level no longer written is not kept).
-      if (e.col1 != e.col0 + 1) continue;
-      for (int f : spec.pyramid_factors) {
-        if (e.path == PyramidPath(f, {e.col0, e.row})) expected = e.path;
-      }
-      if (expected.empty()) continue;
-    } else {
-      continue;  // the direction table is written again; foreign kinds are not ours to keep
-    }
-    if (e.path != expected || !Intact(dir, e)) continue;
+  for (ManifestEntry& e : ListedEntries(dir, header.provenance.job_hash, bounds)) {
+    // The direction table is written again; files the header does not name are not ours to keep.
+    if (e.kind == FileKind::kDirectionTable || !EntryProblem(header, e).empty()) continue;
+    if (!Intact(dir, e)) continue;
     by_path[e.path] = std::move(e);
   }
-  // A per-row file this run rewrites must hold exactly this run's columns.
-  const HogelRect& rect = spec.rect;
+  if (header.layout == Layout::kPerRow) CheckRowFilesMatch(dir, by_path, rect);
+  // A hogel is kept only with all its files (one of each kind, each pyramid level); the files of
+  // the others are written again.
+  std::map<std::pair<int, int>, std::set<std::pair<FileKind, std::string>>> files;
   for (const auto& [path, e] : by_path) {
-    if (per_row && e.kind != FileKind::kLightFieldSamples && e.kind != FileKind::kPyramid &&
-        e.row >= rect.row0 && e.row < rect.row1 && (e.col0 != rect.col0 || e.col1 != rect.col1)) {
-      throw RuntimeError(dir.Display(path) + " holds columns " + std::to_string(e.col0) + "-" +
-                         std::to_string(e.col1 - 1) + " of row " + std::to_string(e.row) +
-                         "; this run would rewrite it with columns " + std::to_string(rect.col0) +
-                         "-" + std::to_string(rect.col1 - 1) +
-                         ": printer files hold whole rows of a run, so resume with the same "
-                         "columns (--hogels " +
-                         std::to_string(e.col0) + "," + std::to_string(rect.row0) + "," +
-                         std::to_string(e.col1) + "," + std::to_string(rect.row1) + ")");
-    }
+    const std::string level = e.kind == FileKind::kPyramid ? path : std::string();
+    for (int c = e.col0; c < e.col1; ++c) files[{c, e.row}].insert({e.kind, level});
   }
-  // A hogel is kept only with all its files; the files of the others are written again.
-  std::set<std::pair<int, int>> images, sampled, depths;
-  std::map<std::pair<int, int>, size_t> levels;  // pyramid files per hogel
-  for (const auto& [path, e] : by_path) {
-    if (e.kind == FileKind::kPyramid) {
-      ++levels[{e.col0, e.row}];
-      continue;
-    }
-    for (int c = e.col0; c < e.col1; ++c) {
-      (e.kind == FileKind::kHogelImage ? images
-       : e.kind == FileKind::kDepth    ? depths
-                                       : sampled)
-          .insert({c, e.row});
-    }
-  }
-  auto complete = [&](int c, int r) {
-    const auto l = levels.find({c, r});
-    return images.count({c, r}) && (!samples || sampled.count({c, r})) &&
-           (!spec.depth.enabled || depths.count({c, r})) &&
-           (l == levels.end() ? 0 : l->second) == spec.pyramid_factors.size();
-  };
+  const size_t wanted = 1 + header.lightfield + header.depth.has_value() +
+                        (header.pyramid ? header.pyramid->factors.size() : 0);
   std::vector<ManifestEntry> kept;
   for (auto& [path, e] : by_path) {
     bool all = true;
-    for (int c = e.col0; c < e.col1 && all; ++c) all = complete(c, e.row);
+    for (int c = e.col0; c < e.col1 && all; ++c) all = files[{c, e.row}].size() == wanted;
     if (all) kept.push_back(std::move(e));
   }
   return kept;

@@ -17,10 +17,6 @@ constexpr int64_t kMaxCacheBytes = int64_t(4) << 30;
 
 }  // namespace
 
-std::string FolderTableCache::RelativePath(const std::string& kind, const std::string& key) {
-  return std::string(kCacheDir) + "/" + kind + "-" + HashHex(Hash64(key)) + ".table";
-}
-
 std::string FolderTableCache::FileHeader(const std::string& key, uint64_t payload_bytes) {
   std::string out(kCacheMagic, 8);
   PutBinary(&out, kCacheFileVersion);
@@ -47,7 +43,7 @@ std::string_view FolderTableCache::Payload(std::string_view file, const std::str
 }
 
 std::optional<CachedBytes> FolderTableCache::Find(const std::string& kind, const std::string& key) {
-  const std::string rel = RelativePath(kind, key);
+  const std::string rel = CacheTablePath(kind, key);
   CachedBytes cached;
   std::string display = rel;
   try {
@@ -71,7 +67,7 @@ std::optional<CachedBytes> FolderTableCache::Find(const std::string& kind, const
 
 void FolderTableCache::Reject(const std::string& kind, const std::string& key,
                               const std::string& why) {
-  const std::string rel = RelativePath(kind, key);
+  const std::string rel = CacheTablePath(kind, key);
   std::erase(read_, rel);
   warnings_.push_back(rel + ": not a usable table: " + why + "; the " + kind +
                       " table is built instead");
@@ -80,7 +76,7 @@ void FolderTableCache::Reject(const std::string& kind, const std::string& key,
 void FolderTableCache::Keep(const std::string& kind, const std::string& key,
                             LargeVector<char> bytes) {
   if (int64_t(bytes.size()) > kMaxCacheBytes - 8192) return;  // too large to keep: built every run
-  pending_.push_back({RelativePath(kind, key), key, std::move(bytes)});
+  pending_.push_back({CacheTablePath(kind, key), key, std::move(bytes)});
 }
 
 void FolderTableCache::Store(const OutputDir& dir) {

@@ -21,8 +21,6 @@
 
 namespace hogel {
 
-inline constexpr const char* kCacheDir = "cache";
-
 class FolderTableCache : public TableCache {
  public:
   // Tables are looked up in `folder`'s cache/ (nothing is found when the folder does not exist
@@ -42,8 +40,6 @@ class FolderTableCache : public TableCache {
   const std::vector<std::string>& Read() const { return read_; }
   const std::vector<std::string>& Written() const { return written_; }
 
-  // cache/KIND-HASH.table
-  static std::string RelativePath(const std::string& kind, const std::string& key);
   // A file is FileHeader(key, payload size), the key, the payload, and the XXH3-64 of all that.
   // Payload returns the payload of a file read back when it is intact and was kept under exactly
   // `key`; else throws InputError(path, why).

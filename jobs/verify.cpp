@@ -29,18 +29,9 @@ VerifyResult VerifyOutput(const std::string& path, bool show_progress, Progress*
     throw InputError(
         where,
         "missing: nothing to verify (a folder rendered in shards needs `hogel merge` first)");
-  GridBounds bounds;
-  try {
-    const nlohmann::json j = nlohmann::json::parse(*text);
-    const auto& grid = j.at("geometry").at("hogel_grid");
-    bounds = {grid.at(0).get<int>(), grid.at(1).get<int>()};
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(where, std::string("bad manifest: ") + e.what());
-  }
-  if (bounds.nx < 1 || bounds.ny < 1 || bounds.nx > kAnyGrid.nx || bounds.ny > kAnyGrid.ny) {
-    throw InputError(where, "bad manifest: geometry.hogel_grid is out of range");
-  }
-  const std::vector<ManifestEntry> entries = ParseManifest(*text, where, kAnyJob, bounds);
+  const Manifest manifest = ReadManifest(*text, where);
+  const std::vector<ManifestEntry>& entries = manifest.entries;
+  const GridBounds bounds{manifest.header.grid_nx, manifest.header.grid_ny};
 
   VerifyResult r;
   r.files = int64_t(entries.size());

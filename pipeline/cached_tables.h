@@ -10,6 +10,7 @@
 
 #include "common/enum_names.h"
 #include "common/large_alloc.h"
+#include "common/run_kinds.h"
 
 namespace hogel {
 
@@ -31,16 +32,6 @@ class TableCache {
   virtual void Reject(const std::string& kind, const std::string& key, const std::string& why) = 0;
   // A table built for `key`, to keep.
   virtual void Keep(const std::string& kind, const std::string& key, LargeVector<char> bytes) = 0;
-};
-
-// Where a method's tables came from: none (direct), built by this run, or read from a cache.
-enum class TableSource { kNone, kBuilt, kCache };
-template <>
-struct EnumNames<TableSource> {
-  static constexpr std::array<std::pair<TableSource, std::string_view>, 3> kNames{
-      {{TableSource::kNone, "none"},
-       {TableSource::kBuilt, "built"},
-       {TableSource::kCache, "cache"}}};
 };
 
 }  // namespace hogel

@@ -14,6 +14,7 @@
 
 #include "common/enum_names.h"
 #include "common/image.h"
+#include "common/run_kinds.h"
 #include "pipeline/adaptive_dpp.h"
 #include "pipeline/auto_resolution.h"
 #include "pipeline/cached_tables.h"
@@ -25,21 +26,7 @@
 
 namespace hogel {
 
-enum class MethodKind { kDirect, kTwoPlane, kDpp };
-// kPerHogel: a pinhole view from every hogel; kOrthogonal: one orthographic image per direction on
-// a plane orthogonal to it (pipeline/ortho.h).
-enum class Planes { kPerHogel, kOrthogonal };
 enum class OrthoReconstruction { kBilinear, kNearest };
-template <>
-struct EnumNames<MethodKind> {
-  static constexpr std::array<std::pair<MethodKind, std::string_view>, 3> kNames{
-      {{MethodKind::kDirect, "direct"}, {MethodKind::kTwoPlane, "2pp"}, {MethodKind::kDpp, "dpp"}}};
-};
-template <>
-struct EnumNames<Planes> {
-  static constexpr std::array<std::pair<Planes, std::string_view>, 2> kNames{
-      {{Planes::kPerHogel, "per_hogel"}, {Planes::kOrthogonal, "orthogonal"}}};
-};
 template <>
 struct EnumNames<OrthoReconstruction> {
   static constexpr std::array<std::pair<OrthoReconstruction, std::string_view>, 2> kNames{

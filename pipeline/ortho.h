@@ -18,6 +18,7 @@
 // spilling a hundreds-of-gigabytes light field to disk; peak memory is the tile buffer.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -26,6 +27,7 @@
 
 #include "common/image.h"
 #include "common/progress.h"
+#include "common/stats.h"
 #include "pipeline/method.h"
 #include "pipeline/render.h"
 #include "printers/geometry.h"
@@ -70,10 +72,7 @@ int64_t CountOrthoSamples(const std::vector<glm::dvec3>& dirs, const HogelGrid& 
                           const HogelRect& rect, const OrthoOptions& options);
 // Seed Table 6.2: 1 - mean cos(theta) over the directions.
 double PredictedPositionalSaving(const std::vector<glm::dvec3>& dirs);
-// The saving measured: 1 - lattice samples / per-hogel samples (0 when there are none).
-inline double MeasuredPositionalSaving(int64_t lattice_samples, int64_t per_hogel_samples) {
-  return per_hogel_samples > 0 ? 1.0 - double(lattice_samples) / double(per_hogel_samples) : 0;
-}
+// The saving measured is MeasuredPositionalSaving (common/stats.h).
 
 // Traces the light field of the hogels of `tile` for `dirs`: (*out)[(h * D + k) * 3 ...] for hogel
 // h = (row - tile.row0) * width + (col - tile.col0) and direction k. Parallel over directions.
@@ -91,6 +90,17 @@ struct OrthoTotals {
   int64_t tiles = 0;
   int tile_w = 0, tile_h = 0;
   int64_t tile_buffer_bytes = 0;
+  // Adds another batch's: counts add, the tile sizes and buffer are the largest.
+  OrthoTotals& operator+=(const OrthoTotals& o) {
+    render += o.render;
+    lattice_samples += o.lattice_samples;
+    per_hogel_samples += o.per_hogel_samples;
+    tiles += o.tiles;
+    tile_w = std::max(tile_w, o.tile_w);
+    tile_h = std::max(tile_h, o.tile_h);
+    tile_buffer_bytes = std::max(tile_buffer_bytes, o.tile_buffer_bytes);
+    return *this;
+  }
 };
 
 // Hogels per tile under the budget for `directions` samples per hogel; throws

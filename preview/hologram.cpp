@@ -28,21 +28,6 @@ std::string HogelName(HogelIndex h) {
 
 }  // namespace
 
-namespace {
-
-template <typename T>
-T Bounded(const nlohmann::json& v, T lo, T hi, const std::string& what, const std::string& where) {
-  if (!v.is_number()) throw InputError(where, "bad manifest: " + what + " is not a number");
-  const double x = v.get<double>();
-  if (!(x >= double(lo) && x <= double(hi)) || (std::is_integral_v<T> && x != std::floor(x))) {
-    throw InputError(where, "bad manifest: " + what + " is " + v.dump().substr(0, 40) +
-                                "; expected " + std::to_string(lo) + ".." + std::to_string(hi));
-  }
-  return T(x);
-}
-
-}  // namespace
-
 PrintedHologram PrintedHologram::Open(const std::string& dir, bool verify, bool allow_missing) {
   const std::string manifest_path = (fs::path(dir) / kManifestName).string();
   if (!fs::exists(manifest_path)) {
@@ -62,93 +47,30 @@ PrintedHologram PrintedHologram::FromManifest(const std::string& dir, const std:
   p.dir_ = dir;
   p.verify_ = verify;
   const std::string manifest_path = (fs::path(dir) / kManifestName).string();
-  nlohmann::json m = nlohmann::json::parse(text, nullptr, false);
-  if (m.is_discarded() || !m.is_object()) throw InputError(manifest_path, "not valid JSON");
-  const std::string& where = manifest_path;
+  Manifest m;
   try {
-    const auto& g = m.at("geometry");
-    const int nx = Bounded<int>(g.at("hogel_grid").at(0), 1, kAnyGrid.nx, "hogel_grid[0]", where);
-    const int ny = Bounded<int>(g.at("hogel_grid").at(1), 1, kAnyGrid.ny, "hogel_grid[1]", where);
-    p.grid_ = {nx, ny, Bounded<double>(g.at("hogel_pitch_mm"), 1e-6, 1e3, "hogel_pitch_mm", where)};
-    const auto& w = g.at("window");
-    p.layout_.window = {
-        Bounded<double>(w.at("tan_half_fov").at(0), 1e-9, 1e9, "tan_half_fov[0]", where),
-        Bounded<double>(w.at("tan_half_fov").at(1), 1e-9, 1e9, "tan_half_fov[1]", where),
-        Bounded<int>(w.at("canonical_size_px").at(0), 1, 16384, "canonical_size_px[0]", where),
-        Bounded<int>(w.at("canonical_size_px").at(1), 1, 16384, "canonical_size_px[1]", where)};
-    const auto& o = g.at("orientation");
-    p.layout_.orientation = {
-        o.at("flip_x").get<bool>(), o.at("flip_y").get<bool>(),
-        Bounded<int>(o.at("rotate_deg_clockwise"), 0, 270, "rotate_deg_clockwise", where)};
-    if (p.layout_.orientation.rotate_deg % 90 != 0) {
-      throw InputError(where, "bad manifest: rotate_deg_clockwise must be 0, 90, 180 or 270");
-    }
-    p.layout_.file_w = Bounded<int>(g.at("file_size_px").at(0), 1, 16384, "file_size_px[0]", where);
-    p.layout_.file_h = Bounded<int>(g.at("file_size_px").at(1), 1, 16384, "file_size_px[1]", where);
-    // The file size follows from the canonical size and the rotation; anything else would make
-    // every pixel land somewhere else (or outside the image).
-    const bool swap =
-        p.layout_.orientation.rotate_deg == 90 || p.layout_.orientation.rotate_deg == 270;
-    const int expect_w = swap ? p.layout_.window.height : p.layout_.window.width;
-    const int expect_h = swap ? p.layout_.window.width : p.layout_.window.height;
-    if (p.layout_.file_w != expect_w || p.layout_.file_h != expect_h) {
-      throw InputError(where, "bad manifest: file_size_px [" + std::to_string(p.layout_.file_w) +
-                                  ", " + std::to_string(p.layout_.file_h) +
-                                  "] disagrees with canonical_size_px [" +
-                                  std::to_string(p.layout_.window.width) + ", " +
-                                  std::to_string(p.layout_.window.height) + "] rotated by " +
-                                  std::to_string(p.layout_.orientation.rotate_deg) + " degrees");
-    }
-    p.layout_.linear = m.at("pixels").at("encoding").get<std::string>().rfind("linear", 0) == 0;
-    p.layout_.bit_depth = m.at("pixels").value("bit_depth", 8);
-    if (p.layout_.bit_depth != 8 && p.layout_.bit_depth != 16) {
-      throw InputError(where, "bad manifest: pixels.bit_depth is " +
-                                  std::to_string(p.layout_.bit_depth) + "; expected 8 or 16");
-    }
-    const std::optional<MethodKind> method = FromName<MethodKind>(m.value("method", std::string()));
-    if (!method) throw InputError(where, "bad manifest: 'method' is not direct, 2pp or dpp");
-    p.method_ = *method;
-    const GridBounds bounds{nx, ny};
-    const auto& files = m.at("files");
-    if (!files.is_array()) throw InputError(where, "bad manifest: 'files' is not a list");
-    for (size_t i = 0; i < files.size(); ++i) {
-      ManifestEntry e =
-          EntryFromJson(files[i], where + ": files[" + std::to_string(i) + "]", bounds);
-      if (e.kind != FileKind::kHogelImage) continue;
-      for (int c = e.col0; c < e.col1; ++c)
-        p.files_[{c, e.row}] = {e.path, c - e.col0, e.bytes, e.xxh3};
-    }
-    if (m.contains("pyramid")) {
-      const auto& py = m.at("pyramid");
-      for (const auto& f : py.at("factors")) {
-        const int factor = Bounded<int>(f, 2, 16384, "pyramid.factors[]", where);
-        if (p.layout_.window.width % factor != 0 || p.layout_.window.height % factor != 0) {
-          throw InputError(where, "bad manifest: pyramid factor " + std::to_string(factor) +
-                                      " does not divide the canonical size");
-        }
-        p.pyramid_factors_.push_back(factor);
-      }
-      p.scene_depth_mm_ =
-          Bounded<double>(py.at("scene_depth_mm"), 0, 1e9, "pyramid.scene_depth_mm", where);
-      const auto& levels = py.value("files", nlohmann::json::array());
-      if (!levels.is_array())
-        throw InputError(where, "bad manifest: 'pyramid.files' is not a list");
-      for (size_t i = 0; i < levels.size(); ++i) {
-        const std::string at = where + ": pyramid.files[" + std::to_string(i) + "]";
-        ManifestEntry e = EntryFromJson(levels[i], at, bounds);
-        int factor = 0;
-        for (int f : p.pyramid_factors_) {
-          if (e.kind == FileKind::kPyramid && e.path == PyramidPath(f, {e.col0, e.row})) factor = f;
-        }
-        if (factor == 0)
-          throw InputError(at, "bad manifest: not a pyramid file of this hologram's levels");
-        p.pyramid_[{e.col0, e.row, factor}] = {e.path, 0, e.bytes, e.xxh3};
-      }
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(manifest_path, std::string("bad manifest: ") + e.what());
+    m = ReadManifest(text, manifest_path);
   } catch (const RuntimeError& e) {
     throw InputError(manifest_path, e.what());
+  }
+  const ManifestHeader& h = m.header;
+  p.grid_ = {h.grid_nx, h.grid_ny, h.hogel_pitch_mm};
+  p.layout_ = {h.window, h.orientation, h.FileWidth(), h.FileHeight(), h.Linear(), h.bit_depth};
+  p.method_ = h.method;
+  if (h.pyramid) {
+    p.pyramid_factors_ = h.pyramid->factors;
+    p.scene_depth_mm_ = h.pyramid->scene_depth_mm;
+  }
+  for (const ManifestEntry& e : m.entries) {
+    if (e.kind == FileKind::kHogelImage) {
+      for (int c = e.col0; c < e.col1; ++c)
+        p.files_[{c, e.row}] = {e.path, c - e.col0, e.bytes, e.xxh3};
+    } else if (e.kind == FileKind::kPyramid) {
+      for (int f : p.pyramid_factors_) {  // ReadManifest checked it is one of them
+        if (e.path == PyramidPath(f, {e.col0, e.row}))
+          p.pyramid_[{e.col0, e.row, f}] = {e.path, 0, e.bytes, e.xxh3};
+      }
+    }
   }
   for (int r = 0; r < p.grid_.ny; ++r)
     for (int c = 0; c < p.grid_.nx; ++c)

@@ -14,9 +14,9 @@
 
 #include "formats/lightfield.h"
 #include "formats/output_dir.h"
+#include "formats/output_layout.h"
 #include "formats/stats_file.h"
 #include "jobs/job.h"
-#include "jobs/lightfield_keeper.h"
 #include "jobs/scene_setup.h"
 #include "pipeline/direction_set.h"
 #include "pipeline/dpp_table.h"

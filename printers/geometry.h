@@ -24,6 +24,7 @@ struct Window {
   int height = 1;
 
   static Window FromFov(double fov_x_deg, double fov_y_deg, int width, int height);
+  bool operator==(const Window&) const = default;
 
   // Window coordinates of the point (c, r) in pixel units, where pixel (c, r)'s centre is at
   // integer (c, r): PixelToTan(c, r) is that pixel's centre direction.

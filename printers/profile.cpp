@@ -139,6 +139,10 @@ PrinterProfile ReadPrinter(ConfigTable& t) {
   return p;
 }
 
+Window PrinterWindow(const PrinterProfile& p) {
+  return Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
+}
+
 PrinterProfile LoadPrinter(const std::string& path) {
   Diagnostics diags;
   std::optional<ConfigTable> table = ConfigTable::ParseFile(path, &diags);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/config.h"
+#include "printers/geometry.h"
 
 namespace hogel {
 
@@ -79,6 +80,9 @@ struct PrinterProfile {
   std::vector<std::pair<std::string, std::string>> Check() const;
   bool operator==(const PrinterProfile&) const = default;
 };
+
+// The printer's canonical window: its field of view over its SLM's pixels.
+Window PrinterWindow(const PrinterProfile& p);
 
 // Reads a profile from a TOML table (a file's root or a job's inline [printer]); problems go to the
 // table's diagnostics. Does not call ReportUnused().

@@ -175,7 +175,7 @@ void WriteSampleCountsReport(const std::string& dir, const std::optional<Printer
            HtmlTable(rows62) + RenderChart(dir, savings)}};
   if (printer) {
     const PrinterProfile& p = *printer;
-    Window w = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
+    Window w = PrinterWindow(p);
     Window match{w.tan_half_x, w.tan_half_y, std::max(1, p.slm_width_px / 4),
                  std::max(1, p.slm_height_px / 4)};
     const int frequency = MatchFrequency(match);

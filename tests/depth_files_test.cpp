@@ -96,7 +96,7 @@ void ExpectHogelDepth(const Job& job, HogelIndex h, const std::vector<float>& de
                       const std::vector<uint8_t>& colour, int file_w, int file_h,
                       double tolerance) {
   const PrinterProfile& p = job.printer;
-  const Window w = Window::FromFov(p.fov_x_deg, p.fov_y_deg, p.slm_width_px, p.slm_height_px);
+  const Window w = PrinterWindow(p);
   const HogelGrid grid{job.hogels_x, job.hogels_y, p.hogel_pitch_mm};
   const glm::dvec3 centre = grid.Center(h.col, h.row);
   int hits = 0, grazing = 0;

@@ -21,6 +21,7 @@
 #include "formats/manifest.h"
 #include "formats/stats_file.h"
 #include "jobs/job.h"
+#include "jobs/merge.h"
 #include "jobs/runner.h"
 #include "jobs/scene_setup.h"
 #include "jobs/shards.h"
@@ -297,7 +298,7 @@ TEST(EndToEnd, DppKeepsALightFieldThatResamplesWithoutRendering) {
       ParseJob(DppJob(out, "match_2pp = [32, 24]\nkernel = \"linear\"\nkeep_lightfield = true\n"),
                "job.toml", dir.Path());
   RunStats s = RunQuiet(job, 2);
-  EXPECT_EQ(s.method, "dpp");
+  EXPECT_EQ(s.method, MethodKind::kDpp);
   EXPECT_GE(s.dpp_frequency, 8);
   EXPECT_EQ(s.directions, s.directions_inside_window + s.directions_margin);
   EXPECT_EQ(s.samples_per_hogel, s.directions);
@@ -378,7 +379,7 @@ TEST(EndToEnd, DppTableCacheIsUsedOnlyWhenItIsThisConfigurations) {
   };
 
   const RunStats first = RunQuiet(job, 2);
-  EXPECT_EQ(first.table_source, "built");
+  EXPECT_EQ(first.table_source, TableSource::kBuilt);
   ASSERT_EQ(cache_files(out).size(), 1u);
   const std::string cached = cache_files(out)[0];
   const std::vector<std::string> expected = Checksums(out);
@@ -388,14 +389,14 @@ TEST(EndToEnd, DppTableCacheIsUsedOnlyWhenItIsThisConfigurations) {
 
   // Hit: a fresh run of the same job, and a resumed one.
   const RunStats second = RunQuiet(job, 1);
-  EXPECT_EQ(second.table_source, "cache");
+  EXPECT_EQ(second.table_source, TableSource::kCache);
   EXPECT_TRUE(second.warnings.empty());
   EXPECT_EQ(Checksums(out), expected);
   EXPECT_EQ(test::ReadText(out + "/" + kManifestName), manifest);
   Progress progress;
   progress.StopAfter(5);
   EXPECT_THROW(RunQuiet(job, 2, false, &progress), RuntimeError);
-  EXPECT_EQ(RunQuiet(job, 2, /*resume=*/true).table_source, "cache");
+  EXPECT_EQ(RunQuiet(job, 2, /*resume=*/true).table_source, TableSource::kCache);
   EXPECT_EQ(Checksums(out), expected);
 
   // Corrupt: one flipped byte in the middle of the table.
@@ -403,19 +404,19 @@ TEST(EndToEnd, DppTableCacheIsUsedOnlyWhenItIsThisConfigurations) {
   bytes[bytes.size() / 2] ^= 0x10;
   test::WriteText(cached, bytes);
   const RunStats corrupt = RunQuiet(job, 2);
-  EXPECT_EQ(corrupt.table_source, "built");
+  EXPECT_EQ(corrupt.table_source, TableSource::kBuilt);
   EXPECT_TRUE(has_warning(corrupt, "checksum mismatch"))
       << ::testing::PrintToString(corrupt.warnings);
   EXPECT_EQ(Checksums(out), expected);
   EXPECT_EQ(test::ReadText(out + "/" + kManifestName), manifest)
       << "the warning is not in the manifest";
-  EXPECT_EQ(RunQuiet(job, 2).table_source, "cache")
+  EXPECT_EQ(RunQuiet(job, 2).table_source, TableSource::kCache)
       << "the rebuilt table replaced the corrupt file";
 
   // Truncated (a torn write).
   fs::resize_file(cached, fs::file_size(cached) - 1000);
   const RunStats torn = RunQuiet(job, 2);
-  EXPECT_EQ(torn.table_source, "built");
+  EXPECT_EQ(torn.table_source, TableSource::kBuilt);
   EXPECT_TRUE(has_warning(torn, "size mismatch")) << ::testing::PrintToString(torn.warnings);
   EXPECT_EQ(Checksums(out), expected);
 
@@ -428,7 +429,7 @@ TEST(EndToEnd, DppTableCacheIsUsedOnlyWhenItIsThisConfigurations) {
   EXPECT_NE(fs::path(cache_files(other)[0]).filename(), fs::path(cached).filename());
   fs::copy_file(cache_files(other)[0], cached, fs::copy_options::overwrite_existing);
   const RunStats stale = RunQuiet(job, 2);
-  EXPECT_EQ(stale.table_source, "built");
+  EXPECT_EQ(stale.table_source, TableSource::kBuilt);
   EXPECT_TRUE(has_warning(stale, "kept for another configuration"))
       << ::testing::PrintToString(stale.warnings);
   EXPECT_EQ(Checksums(out), expected);
@@ -578,9 +579,9 @@ TEST(Cli, OrthogonalPlanesStayWithinTheMemoryBudget) {
       << s.peak_rss_bytes << " vs " << b.peak_rss_bytes;
   EXPECT_EQ(Checksums(dir.File("small")), Checksums(dir.File("big")));
   // One tile saves samples; small tiles re-trace their margins and save less (or nothing).
-  EXPECT_GT(b.positional_saving, 0.05);
+  EXPECT_GT(b.PositionalSaving(), 0.05);
   EXPECT_LT(b.ortho_lattice_samples, b.ortho_per_hogel_samples);
-  EXPECT_LT(s.positional_saving, b.positional_saving);
+  EXPECT_LT(s.PositionalSaving(), b.PositionalSaving());
   // A budget below one hogel's light field (a DPP level-9 cone: ~0.7 M directions) is refused.
   std::string fine =
       DppJob(dir.File("fine"),

@@ -604,9 +604,18 @@ TEST(Manifest, JournalRoundTripsAndSurvivesATornLine) {
   EXPECT_EQ(ParseJournal(text, "j", "hash1", grid), (std::vector<ManifestEntry>{a, b, c}));
   EXPECT_THROW(ParseJournal(text, "j", "other", grid), RuntimeError);
   EXPECT_EQ(ParseJournal(text, "j", kAnyJob, grid).size(), 3u);
-  const std::string manifest = ManifestText({{"job_hash", "hash1"}}, {c, b, a});
-  EXPECT_EQ(ParseManifest(manifest, "m", "hash1", grid), (std::vector<ManifestEntry>{a, b, c}));
-  EXPECT_THROW(ParseManifest(manifest, "m", "other", grid), RuntimeError);
+  // A header without a file pattern (as version 2 wrote): entries are checked against the grid
+  // and the parts it has, not their paths.
+  ManifestHeader header;
+  header.provenance.job_hash = "hash1";
+  header.grid_nx = grid.nx;
+  header.grid_ny = grid.ny;
+  header.layout = Layout::kPerRow;
+  header.lightfield = true;
+  const std::string manifest = ManifestText(header, {c, b, a});
+  EXPECT_EQ(ReadManifest(manifest, "m", "hash1").entries, (std::vector<ManifestEntry>{a, b, c}));
+  EXPECT_EQ(ReadManifest(manifest, "m").header, header);
+  EXPECT_THROW(ReadManifest(manifest, "m", "other"), RuntimeError);
   // The printer's files under "files", kept light fields apart, coverage from the files.
   nlohmann::json m = nlohmann::json::parse(manifest);
   EXPECT_EQ(m["files"].size(), 2u);
@@ -727,7 +736,7 @@ TEST(Stats, RoundTripsAndRejectsOtherVersions) {
   test::TempDir dir;
   RunStats s;
   s.job_hash = "abc";
-  s.method = "2pp";
+  s.method = MethodKind::kTwoPlane;
   s.hogels = 42;
   s.samples_traced = 1 << 30;
   s.trace_thread_s = 1.25;

@@ -15,6 +15,7 @@
 #include "formats/manifest.h"
 #include "formats/output_dir.h"
 #include "jobs/job.h"
+#include "jobs/merge.h"
 #include "jobs/runner.h"
 #include "jobs/shards.h"
 #include "printers/file_pattern.h"

@@ -196,8 +196,8 @@ TEST(Report, CompareNumbersAreTheStatsFiles) {
     EXPECT_EQ(r["bytes_uncompressed"].get<int64_t>(), s.bytes_uncompressed);
     EXPECT_DOUBLE_EQ(r["total_wall_s"].get<double>(), s.total_wall_s);
     EXPECT_EQ(r["job_hash"], s.job_hash);
-    const int64_t expected =
-        s.planes == "orthogonal" ? s.ortho_lattice_samples : s.samples_traced + s.lines_culled;
+    const int64_t expected = s.planes == Planes::kOrthogonal ? s.ortho_lattice_samples
+                                                             : s.samples_traced + s.lines_culled;
     EXPECT_EQ(r["samples"].get<int64_t>(), expected);
     // The spread is the per-eye numbers' and the mean lies inside it.
     const std::vector<double> eyes = r["eye_psnr_db"].get<std::vector<double>>();

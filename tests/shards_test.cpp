@@ -17,6 +17,7 @@
 #include "formats/output_dir.h"
 #include "formats/stats_file.h"
 #include "jobs/job.h"
+#include "jobs/merge.h"
 #include "jobs/runner.h"
 #include "jobs/shards.h"
 #include "jobs/verify.h"
@@ -123,8 +124,8 @@ TEST(Shards, TwoShardsMergeToTheBytesOfOneRun) {
   EXPECT_FALSE(fs::exists(split + "/manifest.json"))
       << "a shard does not write the folder's manifest";
   const RunStats first = RunShard(JobText(split), dir.Path(), Shard(0, 2));
-  EXPECT_EQ(second.table_source, "built");
-  EXPECT_EQ(first.table_source, "cache") << "the second shard reads the first's table";
+  EXPECT_EQ(second.table_source, TableSource::kBuilt);
+  EXPECT_EQ(first.table_source, TableSource::kCache) << "the second shard reads the first's table";
   const MergeResult m = MergeShards(split, false);
   EXPECT_EQ(m.shards, 2);
   EXPECT_EQ(m.hogels, 30);
