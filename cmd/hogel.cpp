@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "cmd/commands.h"
+#include "cmd/cli.h"
 #include "common/error.h"
 #include "common/text.h"
 

@@ -130,4 +130,20 @@ int64_t CheckInputFile(const std::string& path, int64_t max_bytes, const std::st
   return size;
 }
 
+bool IsPlainRelativePath(std::string_view p) {
+  if (p.empty() || p.size() > 4096 || p.front() == '/' || p.back() == '/') return false;
+  size_t start = 0;
+  while (start <= p.size()) {
+    size_t slash = p.find('/', start);
+    if (slash == std::string_view::npos) slash = p.size();
+    const std::string_view part = p.substr(start, slash - start);
+    if (part.empty() || part == "." || part == "..") return false;
+    for (char c : part) {
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return false;
+    }
+    start = slash + 1;
+  }
+  return true;
+}
+
 }  // namespace hogel

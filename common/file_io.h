@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "common/large_alloc.h"
 
@@ -27,5 +28,9 @@ std::string ReadInputFile(const std::string& path, int64_t max_bytes, const std:
 int64_t CheckInputFile(const std::string& path, int64_t max_bytes, const std::string& what);
 // A short reason for the last failed write (" (no space left on device)" and the like), or "".
 std::string IoHint(int error);
+
+// Whether `rel` is a plain relative path: components that are not empty, "." or "..", no
+// leading or trailing slash, no control characters (NUL among them), at most 4096 characters.
+bool IsPlainRelativePath(std::string_view rel);
 
 }  // namespace hogel

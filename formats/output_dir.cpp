@@ -56,6 +56,19 @@ EntryKind KindAt(int folder, const std::string& leaf) {
   return EntryKind::kOther;
 }
 
+// Refuses to write into `fd` (opened at `shown`) unless it is a regular file with no other link:
+// a hard link planted at a name hogel rewrites would make it write into a file elsewhere.
+void CheckOwnFile(int fd, const std::string& shown) {
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw RuntimeError(shown + ": cannot stat: " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) throw RuntimeError(shown + " is not a regular file; remove it");
+  if (st.st_nlink != 1) {
+    throw RuntimeError(shown + " has " + std::to_string(st.st_nlink) +
+                       " links (a hard link to a file elsewhere?); hogel rewrites this file and "
+                       "never writes through a link: remove it, or write to another folder");
+  }
+}
+
 [[noreturn]] void ThrowNotAFolder(int folder, const std::string& leaf, const std::string& shown) {
   if (KindAt(folder, leaf) == EntryKind::kSymlink) {
     throw RuntimeError(shown +
@@ -297,11 +310,16 @@ bool OutputDir::RemoveFile(const std::string& rel) const {
 Fd OutputDir::OpenForAppend(const std::string& rel, bool truncate) const {
   std::string leaf;
   std::optional<Fd> parent = Parent(rel, true, &leaf);
-  int flags = O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW | O_CLOEXEC | (truncate ? O_TRUNC : 0);
+  // Not O_TRUNC: the file is emptied only once it is known to be this folder's own.
+  const int flags = O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC;
   Fd file(::openat(parent->Get(), leaf.c_str(), flags, 0644));
   if (!file) {
     if (errno == ELOOP) ThrowNotAFolder(parent->Get(), leaf, Display(rel));
     throw RuntimeError(Display(rel) + ": cannot open for writing: " + Errno(errno));
+  }
+  CheckOwnFile(file.Get(), Display(rel));
+  if (truncate && ::ftruncate(file.Get(), 0) != 0) {
+    throw RuntimeError(Display(rel) + ": cannot empty: " + Errno(errno));
   }
   return file;
 }
@@ -317,9 +335,13 @@ FolderLock::FolderLock(const OutputDir& dir, const std::string& name, LockMode m
   const int folder = dir.FolderFd();
   const bool shared = mode == LockMode::kShared;
   for (int attempt = 0; attempt < 8; ++attempt) {
-    Fd fd(::openat(folder, name.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644));
-    if (!fd)
+    Fd fd(::openat(folder, name.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC,
+                   0644));
+    if (!fd) {
+      if (errno == ELOOP) ThrowNotAFolder(folder, name, dir.Display(name));
       throw RuntimeError(dir.Display(name) + ": cannot create the lock file: " + Errno(errno));
+    }
+    CheckOwnFile(fd.Get(), dir.Display(name));
     if (::flock(fd.Get(), (shared ? LOCK_SH : LOCK_EX) | LOCK_NB) != 0) {
       if (errno != EWOULDBLOCK) {
         throw RuntimeError(dir.Display(name) + ": cannot lock: " + Errno(errno));

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "common/file_io.h"
 #include "common/hash.h"
 #include "printers/file_pattern.h"
 
@@ -85,22 +86,6 @@ std::string FileNaming::Depth(HogelIndex h) const {
   const long long index = (long long)h.row * grid_nx + h.col;
   return std::string(kDepthDir) + "/" +
          ExpandPattern(pattern, h.col, h.row, index, FormatExtension(depth_format));
-}
-
-bool IsPlainRelativePath(std::string_view p) {
-  if (p.empty() || p.size() > 4096 || p.front() == '/' || p.back() == '/') return false;
-  size_t start = 0;
-  while (start <= p.size()) {
-    size_t slash = p.find('/', start);
-    if (slash == std::string_view::npos) slash = p.size();
-    const std::string_view part = p.substr(start, slash - start);
-    if (part.empty() || part == "." || part == "..") return false;
-    for (char c : part) {
-      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return false;
-    }
-    start = slash + 1;
-  }
-  return true;
 }
 
 std::string ReservedPathProblem(std::string_view rel) {

@@ -22,6 +22,7 @@
 #include <string>
 #include <string_view>
 
+#include "common/file_io.h"
 #include "common/image.h"
 #include "printers/profile.h"
 
@@ -77,11 +78,8 @@ struct FileNaming {
   bool operator==(const FileNaming&) const = default;
 };
 
-// Whether `rel` is a plain relative path: components that are not empty, "." or "..", no
-// leading or trailing slash, no control characters (NUL among them), at most 4096 characters.
-bool IsPlainRelativePath(std::string_view rel);
 // Why the printer's files may not be at `rel` (a path below the folder): "" when they may. Names
-// that are not plain relative paths, and names hogel keeps for itself (the list above, whatever
+// that are not plain relative paths (common/file_io.h), and names hogel keeps for itself (the list above, whatever
 // follows them: "shards/x.tif", "pyramid/4/..."), are refused.
 std::string ReservedPathProblem(std::string_view rel);
 

@@ -1,10 +1,12 @@
 add_library(hogel_jobs STATIC
+  checks.cpp
   job.cpp
   job_toml.cpp
   lightfield_keeper.cpp
   merge.cpp
   output_folder.cpp
   plan.cpp
+  plan_report.cpp
   run_stats.cpp
   runner.cpp
   scene_setup.cpp

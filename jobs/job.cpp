@@ -16,6 +16,7 @@
 #include "common/hash.h"
 #include "common/text.h"
 #include "formats/image_files.h"
+#include "formats/output_layout.h"
 #include "pipeline/direction_set.h"
 #include "pipeline/dpp_table.h"
 #include "pipeline/resample.h"
@@ -308,6 +309,16 @@ void Job::CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* 
     issues->emplace_back("hologram.hogels", "with printer '" + ShortValue(p.name) +
                                                 "', whose file pattern \"" +
                                                 ShortValue(p.file_pattern) + "\" " + problem);
+  }
+  // Names hogel keeps for itself in the folder (fields expand to digits: one expansion shows
+  // which names the pattern's files can have).
+  const std::string reserved =
+      ReservedPathProblem(ExpandPattern(p.file_pattern, 0, 0, 0, FormatExtension(output.format)));
+  if (problem.empty() && !reserved.empty()) {
+    issues->emplace_back("hologram.printer", "is '" + ShortValue(p.name) +
+                                                 "', whose file pattern \"" +
+                                                 ShortValue(p.file_pattern) + "\" " + reserved +
+                                                 "; name the printer's files otherwise");
   }
 }
 

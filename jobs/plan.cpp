@@ -26,12 +26,6 @@
 namespace hogel {
 namespace {
 
-namespace fs = std::filesystem;
-
-int64_t PhysicalMemoryBytes() {
-  return int64_t(sysconf(_SC_PHYS_PAGES)) * int64_t(sysconf(_SC_PAGE_SIZE));
-}
-
 // `directions` receives the selected samples' directions (for planning orthogonal planes).
 JobPlan::Dpp PlanDpp(const Job& job, std::vector<glm::dvec3>* directions) {
   const PrinterProfile& p = job.printer;
@@ -76,95 +70,6 @@ JobPlan::Dpp PlanDpp(const Job& job, std::vector<glm::dvec3>* directions) {
 }
 
 }  // namespace
-
-int64_t FreeBytesAt(const std::string& dir) {
-  // The folder may not exist yet: ask the file system it will be on.
-  fs::path existing(dir);
-  std::error_code ec;
-  while (!existing.empty() && !fs::exists(existing, ec) && existing != existing.parent_path()) {
-    existing = existing.parent_path();
-  }
-  struct statvfs fs_info {};
-  if (statvfs(existing.c_str(), &fs_info) != 0) return -1;
-  return int64_t(fs_info.f_bavail) * int64_t(fs_info.f_frsize);
-}
-
-void CheckResources(const Job& job, const JobPlan& plan) {
-  if (std::string problem = ResourceProblem(job, plan); !problem.empty()) {
-    throw RuntimeError(problem);
-  }
-}
-
-std::string ResourceProblem(const Job& job, const JobPlan& plan) {
-  const int64_t memory = PhysicalMemoryBytes();
-  if (plan.working_memory_bytes > memory * 8 / 10) {
-    return "the job needs about " + FormatBytes(double(plan.working_memory_bytes)) +
-           " of working memory, more than 80% of this machine's " + FormatBytes(double(memory)) +
-           "; use fewer threads, a per_hogel layout, or a smaller printer window";
-  }
-  const int64_t free_bytes = FreeBytesAt(job.output.dir);
-  if (free_bytes >= 0 && job.output.compression == Compression::kNone) {
-    if (plan.bytes_uncompressed > free_bytes) {
-      return job.output.dir + ": the output needs " + FormatBytes(double(plan.bytes_uncompressed)) +
-             " but only " + FormatBytes(double(free_bytes)) + " are free";
-    }
-  }
-  return "";
-}
-
-JobCheck CheckJob(const Job& job) {
-  CheckResources(job, PlanJob(job, std::nullopt));
-  const SceneDesc scene = BuildScene(job);
-  JobCheck c;
-  c.triangles = TriangleCount(scene);
-  c.spheres = int64_t(scene.spheres.size());
-  for (const TextureSource& t : scene.texture_sources)
-    c.textures.push_back(t.found ? t.path : t.reference);
-  c.warnings = scene.warnings;
-  c.job_hash = JobHash(job, scene.texture_sources);
-  return c;
-}
-
-HogelRect ResolveRect(const Job& job, const std::optional<HogelRect>& hogels) {
-  HogelRect full{0, 0, job.hogels_x, job.hogels_y};
-  if (!hogels) return full;
-  const HogelRect& r = *hogels;
-  if (r.col0 < 0 || r.row0 < 0 || r.col1 > job.hogels_x || r.row1 > job.hogels_y ||
-      r.col0 >= r.col1 || r.row0 >= r.row1) {
-    throw InputError("--hogels", "is " + std::to_string(r.col0) + "," + std::to_string(r.row0) +
-                                     "," + std::to_string(r.col1) + "," + std::to_string(r.row1) +
-                                     "; expected COL0,ROW0,COL1,ROW1 with 0 <= COL0 < COL1 <= " +
-                                     std::to_string(job.hogels_x) +
-                                     " and 0 <= ROW0 < ROW1 <= " + std::to_string(job.hogels_y));
-  }
-  return r;
-}
-
-AutoResolutionInput AutoInputOf(const Job& job) {
-  const PrinterProfile& p = job.printer;
-  AutoResolutionInput in;
-  in.grid = HogelGrid{job.hogels_x, job.hogels_y, p.hogel_pitch_mm};
-  in.printer = PrinterWindow(p);
-  in.detail = job.method.detail;
-  in.min_window_x = job.method.min_window_x;
-  in.min_window_y = job.method.min_window_y;
-  return in;
-}
-
-std::optional<AutoResolution> ResolveAutoResolution(const RayScene& scene, Job* job) {
-  MethodOptions& m = job->method;
-  if (!m.auto_resolution) return std::nullopt;
-  AutoResolution r = ChooseResolution(scene, AutoInputOf(*job));
-  if (m.name == MethodKind::kTwoPlane) {
-    m.window_x = r.window_x;
-    m.window_y = r.window_y;
-  } else if (m.name == MethodKind::kDpp) {
-    m.frequency = -1;
-    m.match_2pp_x = r.window_x;
-    m.match_2pp_y = r.window_y;
-  }
-  return r;
-}
 
 JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool detailed) {
   HogelRect rect = ResolveRect(job, hogels);
@@ -372,68 +277,6 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
         double(o.lattice_samples), double(o.per_hogel_samples), 100 * o.saving, 100 * o.predicted,
         (long long)o.tile_hogels, (long long)job.method.memory_budget_mb);
     out += buf;
-  }
-  return out;
-}
-
-JobEstimate EstimateJob(const Job& job, const std::vector<int>& nodes, int threads) {
-  const int w = std::min(3, job.hogels_x), h = std::min(3, job.hogels_y);
-  const int c0 = (job.hogels_x - w) / 2, r0 = (job.hogels_y - h) / 2;
-  char pattern[] = "/tmp/hogel-estimate-XXXXXX";
-  if (!::mkdtemp(pattern))
-    throw RuntimeError(std::string("cannot create a temporary folder: ") + std::strerror(errno));
-  const std::string temp = pattern;
-  Job sample = job;
-  sample.output.dir = temp;
-  RunOptions o;
-  o.hogels = HogelRect{c0, r0, c0 + w, r0 + h};
-  o.threads = threads;
-  o.show_progress = o.log = false;
-  Progress progress;
-  RunStats s;
-  try {
-    s = RunJob(sample, o, &progress);
-  } catch (...) {
-    std::error_code ec;
-    std::filesystem::remove_all(temp, ec);
-    throw;
-  }
-  std::error_code ec;
-  std::filesystem::remove_all(temp, ec);
-  JobEstimate e;
-  e.sample_hogels = s.hogels;
-  e.fixed_s = std::max(0.0, s.total_wall_s - s.render_wall_s);
-  e.per_hogel_s = s.hogels > 0 ? s.render_wall_s / double(s.hogels) : 0;
-  e.bytes_per_hogel =
-      s.hogels > 0
-          ? (s.bytes_on_disk + s.depth_bytes + s.pyramid_bytes + s.lightfield_bytes) / s.hogels
-          : 0;
-  const int64_t hogels = int64_t(job.hogels_x) * job.hogels_y;
-  e.output_bytes = e.bytes_per_hogel * hogels;
-  e.free_bytes = FreeBytesAt(job.output.dir);
-  for (int k : nodes)
-    e.walls.push_back({k, e.fixed_s + double(hogels) * e.per_hogel_s / double(k)});
-  return e;
-}
-
-std::string FormatEstimate(const Job& job, const JobEstimate& e) {
-  char buf[512];
-  std::snprintf(
-      buf, sizeof buf,
-      "estimate     from %lld sample hogels rendered here: %.3f s per hogel (all threads), "
-      "%.2f s per process for scene, BVH and tables\n"
-      "             output about %s (%s per hogel, sampled compression)",
-      (long long)e.sample_hogels, e.per_hogel_s, e.fixed_s,
-      FormatBytes(double(e.output_bytes)).c_str(), FormatBytes(double(e.bytes_per_hogel)).c_str());
-  std::string out = buf;
-  for (const JobEstimate::Nodes& n : e.walls) {
-    std::snprintf(buf, sizeof buf, "\n             %3d node%s like this one: about %s", n.nodes,
-                  n.nodes == 1 ? " " : "s", FormatDuration(n.wall_s).c_str());
-    out += buf;
-  }
-  if (e.free_bytes >= 0 && e.output_bytes > e.free_bytes) {
-    out += "\n             warning: " + job.output.dir + " has " +
-           FormatBytes(double(e.free_bytes)) + " free, less than the estimated output";
   }
   return out;
 }

@@ -7,9 +7,12 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
 #include "common/image.h"
 #include "jobs/job.h"
+
 #include "pipeline/auto_resolution.h"
+#include "pipeline/scene.h"
 
 namespace hogel {
 
@@ -87,6 +90,26 @@ struct JobEstimate {
 };
 JobEstimate EstimateJob(const Job& job, const std::vector<int>& nodes, int threads);
 std::string FormatEstimate(const Job& job, const JobEstimate& e);
+
+// `hogel plan` in full: the plan of the job as `run` would render it — window / level "auto" and
+// scene.simplify decided on the scene, as `run` decides them — with why `run` would refuse it and,
+// when asked, an estimate measured on a sample.
+struct PlanReport {
+  Job job;              // the job, "auto" resolved
+  JobPlan plan;         // detailed when `run` would accept the job (the tables are built only then)
+  std::string refused;  // why `run` would refuse the job for this machine, or ""
+  std::vector<std::string> resolution;  // "auto": the reasoning, a line each
+  double auto_depth_mm = 0;
+  std::optional<SimplifySummary> simplify;  // scene.simplify: what it did
+  int64_t triangles_after_simplify = 0;
+  std::optional<JobEstimate> estimate;
+};
+// `estimate_nodes`: the node counts for --estimate, or none. Throws InputError / RuntimeError.
+PlanReport MakePlanReport(Job job, const std::optional<HogelRect>& hogels,
+                          const std::optional<std::vector<int>>& estimate_nodes, int threads);
+std::string FormatPlanReport(const PlanReport& report);
+// The report as JSON with stable keys (README "Command line").
+nlohmann::json PlanReportJson(const PlanReport& report);
 
 // `hogel check`: what a run checks before it writes — the plan against this machine's resources,
 // the mesh and its textures loaded and validated. Throws InputError / RuntimeError.

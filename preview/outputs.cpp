@@ -42,8 +42,9 @@ std::string PngBytes(const std::vector<uint8_t>& px, int w, int h) {
   return EncodePng(img);
 }
 
-void WriteRgb8(const std::string& path, const std::vector<uint8_t>& px, int w, int h) {
-  WriteFileAtomically(path, PngBytes(px, w, h));
+void WriteRgb8(const OutputDir& dir, const std::string& name, const std::vector<uint8_t>& px, int w,
+               int h) {
+  dir.WriteAtomically(name, PngBytes(px, w, h));
 }
 
 std::string Base64(const std::string& bytes) {
@@ -72,14 +73,14 @@ std::string PngDataUri(const ImageF& view, int scale) {
 
 }  // namespace
 
-void WriteViewPng(const std::string& path, const ImageF& view, int scale) {
+void WriteViewPng(const OutputDir& dir, const std::string& name, const ImageF& view, int scale) {
   int w, h;
   std::vector<uint8_t> px = ToSrgb8(view, scale, &w, &h);
-  WriteRgb8(path, px, w, h);
+  WriteRgb8(dir, name, px, w, h);
 }
 
-void WriteContactSheet(const std::string& path, const std::vector<ImageF>& views, int columns,
-                       int scale) {
+void WriteContactSheet(const OutputDir& dir, const std::string& name,
+                       const std::vector<ImageF>& views, int columns, int scale) {
   const int gap = 2, vw = views[0].width * scale, vh = views[0].height * scale;
   const int rows = int((views.size() + columns - 1) / columns);
   const int w = columns * vw + (columns + 1) * gap, h = rows * vh + (rows + 1) * gap;
@@ -91,13 +92,15 @@ void WriteContactSheet(const std::string& path, const std::vector<ImageF>& views
     for (int y = 0; y < th; ++y)
       std::copy_n(&px[size_t(y) * tw * 3], tw * 3, &sheet[(size_t(oy + y) * w + ox) * 3]);
   }
-  WriteRgb8(path, sheet, w, h);
+  WriteRgb8(dir, name, sheet, w, h);
 }
 
-void WriteSweepGif(const std::string& path, const std::vector<ImageF>& views, int scale, int fps) {
-  // OIIO writes by name: into the temporary file, created exclusively first.
-  PendingFile out = OutputDir::CreateAtPath(path);
-  const std::string temp = out.Path() + kTempSuffix;
+void WriteSweepGif(const OutputDir& dir, const std::string& name, const std::vector<ImageF>& views,
+                   int scale, int fps) {
+  // OIIO writes by name: into the temporary file, created exclusively first and named through
+  // its descriptor, so that the name leads to that file and nowhere else.
+  PendingFile out = dir.Create(name);
+  const std::string temp = "/proc/self/fd/" + std::to_string(out.RawFd());
   auto file = OIIO::ImageOutput::create("gif");
   int w, h;
   ToSrgb8(views[0], scale, &w, &h);
@@ -113,11 +116,11 @@ void WriteSweepGif(const std::string& path, const std::vector<ImageF>& views, in
     ok = ok && file->write_image(OIIO::TypeDesc::UINT8, px.data());
   }
   ok = ok && file->close();
-  if (!ok) throw RuntimeError(path + ": cannot write the animation: " + OIIO::geterror());
+  if (!ok) throw RuntimeError(out.Path() + ": cannot write the animation: " + OIIO::geterror());
   out.Commit();
 }
 
-void WriteSweepTables(const std::string& dir, const std::vector<SweepEntry>& entries,
+void WriteSweepTables(const OutputDir& dir, const std::vector<SweepEntry>& entries,
                       const std::string& method) {
   std::ostringstream csv;
   csv << "eye_x_mm,eye_y_mm,eye_z_mm,angle_x_deg,angle_y_deg,angle_deg,psnr_db,ssim,max_abs,"
@@ -148,11 +151,11 @@ void WriteSweepTables(const std::string& dir, const std::vector<SweepEntry>& ent
     }
     j["views"].push_back(v);
   }
-  WriteFileAtomically((std::filesystem::path(dir) / "metrics.csv").string(), csv.str());
-  WriteFileAtomically((std::filesystem::path(dir) / "metrics.json").string(), j.dump(1) + "\n");
+  dir.WriteAtomically("metrics.csv", csv.str());
+  dir.WriteAtomically("metrics.json", j.dump(1) + "\n");
 }
 
-void WriteSweepPage(const std::string& path, const std::vector<ImageF>& views,
+void WriteSweepPage(const OutputDir& dir, const std::string& name, const std::vector<ImageF>& views,
                     const std::vector<SweepEntry>& entries, int columns, int rows, int scale,
                     const std::string& title) {
   nlohmann::json data = nlohmann::json::array();
@@ -222,7 +225,7 @@ if (location.hash === '#selftest') {
 }
 </script></body></html>
 )";
-  WriteFileAtomically(path, html.str());
+  dir.WriteAtomically(name, html.str());
 }
 
 }  // namespace hogel

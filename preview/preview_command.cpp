@@ -112,6 +112,27 @@ std::unique_ptr<RayScene> LoadTruthScene(const std::string& dir) {
   return std::make_unique<RayScene>(BuildScene(job));
 }
 
+// Where preview outputs go: files STEM.* in `folder`. The defaults lie in the run's folder and its
+// preview/ (hogel's own name there, reached without following a link); a path the user names is
+// theirs to point where they like.
+struct Destination {
+  OutputDir folder;
+  std::string stem;
+  std::string Shown(const std::string& suffix) const { return folder.Display(stem + suffix); }
+};
+
+Destination InRunFolder(const std::string& run_dir, bool in_preview, const std::string& stem) {
+  OutputDir run = OutputDir::Open(run_dir, /*create=*/false);
+  if (!in_preview) return {std::move(run), stem};
+  return {std::move(*run.Subfolder(kPreviewDir, /*create=*/true)), stem};
+}
+
+Destination AtPath(const std::string& path) {
+  const fs::path p(path);
+  const std::string parent = p.parent_path().empty() ? "." : p.parent_path().string();
+  return {OutputDir::Open(parent, /*create=*/true), p.stem().string()};
+}
+
 SweepEntry Describe(const glm::dvec3& eye) {
   SweepEntry e;
   e.eye = eye;
@@ -136,11 +157,11 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
   }
   ImageF image = h.DecodeHogel(hi);
   const int scale = o.scale > 0 ? o.scale : 1;
-  const std::string base =
+  const Destination out =
       o.output.empty()
-          ? (fs::path(o.dir) / ("hogel_" + std::to_string(hi.col) + "_" + std::to_string(hi.row)))
-                .string()
-          : fs::path(o.output).replace_extension("").string();
+          ? InRunFolder(o.dir, true, fs::path(HogelPreviewStem(hi)).filename().string())
+          : AtPath(o.output);
+  const std::string base = out.Shown("");
   std::printf("hogel %d,%d: %s\n", hi.col, hi.row, h.FileOf(hi).first.c_str());
   const std::string stats_path = (fs::path(o.dir) / kStatsName).string();
   if (h.Method() == MethodKind::kDpp && fs::exists(stats_path)) {
@@ -167,7 +188,7 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
         float* p = outlined.Pixel(x, y);
         for (int c = 0; c < 3; ++c) p[c] = edge ? (c == 0 ? 1.0f : 0.1f) : src[c];
       }
-    WriteViewPng(base + ".pencils.png", outlined, 1);
+    WriteViewPng(out.folder, out.stem + ".pencils.png", outlined, 1);
     std::printf("  with the frequency-%d pencil boundaries: %s.pencils.png\n", s.dpp_frequency,
                 base.c_str());
     const std::string kept = (fs::path(o.dir) / HogelSamplesPath(hi)).string();
@@ -189,7 +210,7 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
         reordered.insert(reordered.end(), values.begin() + k * 3, values.begin() + k * 3 + 3);
       }
       constant.Gather(reordered.data(), &scratch, lf.pixels.data(), size_t(w.width) * w.height);
-      WriteViewPng(base + ".lightfield.png", lf, scale);
+      WriteViewPng(out.folder, out.stem + ".lightfield.png", lf, scale);
       std::printf("  the kept light field (%zu samples, constant kernel): %s.lightfield.png\n",
                   table.triangles.size(), base.c_str());
       if (!samples.leaf_starts.empty()) {
@@ -209,7 +230,7 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
           const glm::vec3 c = coarse + (finest - coarse) * f;
           std::copy_n(&c.x, 3, &levels.pixels[i * 3]);
         }
-        WriteViewPng(base + ".levels.png", levels, scale);
+        WriteViewPng(out.folder, out.stem + ".levels.png", levels, scale);
         std::printf(
             "  adaptive DPP's leaf levels (%zu leaves; level %d dark blue .. %d yellow): "
             "%s.levels.png\n",
@@ -217,7 +238,7 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
       }
     }
   }
-  WriteViewPng(base + ".png", image, scale);
+  WriteViewPng(out.folder, out.stem + ".png", image, scale);
   std::printf("  image: %s.png\n", base.c_str());
 }
 
@@ -251,12 +272,11 @@ void Sweep(const PrintedHologram& h, const PreviewOptions& o, double distance,
     }
     entries.push_back(e);
   }
-  const std::string dir =
-      o.sweep_dir.empty() ? (fs::path(o.dir) / "preview").string() : o.sweep_dir;
-  fs::create_directories(dir);
+  const OutputDir dir = o.sweep_dir.empty() ? InRunFolder(o.dir, true, "").folder
+                                            : OutputDir::Open(o.sweep_dir, /*create=*/true);
   const int scale = AutoScale(h.Grid(), vo.subsamples, o.scale);
   const int small = std::max(1, scale / 2);
-  WriteContactSheet((fs::path(dir) / "contact.png").string(), views, o.sweep_columns, small);
+  WriteContactSheet(dir, "contact.png", views, o.sweep_columns, small);
   // Serpentine order: the eye moves smoothly across the zone.
   std::vector<ImageF> frames;
   for (int r = 0; r < o.sweep_rows; ++r)
@@ -264,14 +284,13 @@ void Sweep(const PrintedHologram& h, const PreviewOptions& o, double distance,
       int c = r % 2 == 0 ? k : o.sweep_columns - 1 - k;
       frames.push_back(views[size_t(r) * o.sweep_columns + c]);
     }
-  WriteSweepGif((fs::path(dir) / "sweep.gif").string(), frames, scale, 6);
+  WriteSweepGif(dir, "sweep.gif", frames, scale, 6);
   WriteSweepTables(dir, entries, NameOf(h.Method()));
-  WriteSweepPage((fs::path(dir) / "index.html").string(), views, entries, o.sweep_columns,
-                 o.sweep_rows, scale, "hogel preview: " + fs::path(o.dir).filename().string());
-  if (truth)
-    WriteContactSheet((fs::path(dir) / "truth.png").string(), truths, o.sweep_columns, small);
+  WriteSweepPage(dir, "index.html", views, entries, o.sweep_columns, o.sweep_rows, scale,
+                 "hogel preview: " + fs::path(o.dir).filename().string());
+  if (truth) WriteContactSheet(dir, "truth.png", truths, o.sweep_columns, small);
   std::printf("sweep: %zu eye positions at %.0f mm over the viewing zone -> %s/\n", eyes.size(),
-              distance, dir.c_str());
+              distance, dir.Path().c_str());
   std::printf(
       "  contact.png%s, sweep.gif, metrics.csv, metrics.json, index.html (open it in a browser)\n",
       truth ? ", truth.png" : "");
@@ -336,20 +355,23 @@ void RunPreview(const PreviewOptions& o) {
   if (!(eye.z > 0)) throw InputError("--eye", "must be in front of the plate (z > 0)");
   const ViewOptions vo = ViewOptionsOf(o, h);
   const std::vector<ImageF> views = Views(h, {eye}, vo, o.show_progress);
-  const std::string out = o.output.empty() ? (fs::path(o.dir) / "preview.png").string() : o.output;
-  const std::string stem = fs::path(out).replace_extension("").string();
+  const Destination out =
+      o.output.empty() ? InRunFolder(o.dir, false, kPreviewDir) : AtPath(o.output);
+  const std::string stem = out.Shown("");
+  const std::string image =
+      o.output.empty() ? out.stem + ".png" : fs::path(o.output).filename().string();
   const int scale = AutoScale(h.Grid(), vo.subsamples, o.scale);
-  WriteViewPng(out, views[0], scale);
+  WriteViewPng(out.folder, image, views[0], scale);
   std::printf("view from (%.1f, %.1f, %.1f) mm%s: %s\n", eye.x, eye.y, eye.z,
               o.pupil_mm > 0 ? (", pupil " + std::to_string(o.pupil_mm) + " mm").c_str() : "",
-              out.c_str());
+              out.folder.Display(image).c_str());
   if (truth) {
     const std::vector<ImageF> truths =
         GroundTruthViews(*truth, h.Grid(), h.CanonicalWindow(), {eye}, vo);
     const ImageF& t = truths[0];
     ViewMetrics m = CompareViews(views[0], t);
-    WriteViewPng(stem + ".truth.png", t, scale);
-    WriteViewPng(stem + ".error.png", ErrorMap(views[0], t, 4.0f), scale);
+    WriteViewPng(out.folder, out.stem + ".truth.png", t, scale);
+    WriteViewPng(out.folder, out.stem + ".error.png", ErrorMap(views[0], t, 4.0f), scale);
     std::printf("ground truth: %s.truth.png, error x4: %s.error.png\n", stem.c_str(), stem.c_str());
     std::printf(
         "PSNR %.2f dB, SSIM %.4f, max error %.4f (sRGB, 0..1; %dx%d view pixels per hogel)\n",
@@ -363,7 +385,7 @@ void RunPreview(const PreviewOptions& o) {
     if (o.floor) {
       PrinterFloor f = Floor(*truth, h, {eye}, vo, truths);
       ViewMetrics fm = CompareViews(f.views[0], t);
-      WriteViewPng(stem + ".floor.png", f.views[0], scale);
+      WriteViewPng(out.folder, out.stem + ".floor.png", f.views[0], scale);
       const double gap = fm.psnr_db - m.psnr_db;
       std::printf(
           "  the floor: PSNR %.2f dB, SSIM %.4f against ground truth (%s.floor.png); this print "
@@ -375,7 +397,7 @@ void RunPreview(const PreviewOptions& o) {
           {"max_abs", fm.max_abs},    {"supersample", f.supersample},
           {"converged", f.converged}, {"psnr_vs_floor_db", SrgbPsnr(views[0], f.views[0])}};
     }
-    WriteFileAtomically(stem + ".json", j.dump(1) + "\n");
+    out.folder.WriteAtomically(out.stem + ".json", j.dump(1) + "\n");
   }
 }
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/enum_names.h"
+#include "common/file_io.h"
 
 namespace hogel {
 namespace {
@@ -67,13 +68,20 @@ std::string ParsePattern(const std::string& pattern, PatternFields* fields) {
   if (pattern.empty()) return "is empty";
   if (pattern.front() == '/') return "must be a relative path";
   if (pattern.find("..") != std::string::npos) return "must not contain '..'";
-  return Walk(
+  const std::string error = Walk(
       pattern, [](const std::string&) {},
       [&](Field f, int) {
         fields->has_col |= f == Field::kCol;
         fields->has_row |= f == Field::kRow;
         fields->has_index |= f == Field::kIndex;
       });
+  if (!error.empty()) return error;
+  // Fields expand to digits and the extension, never to '/': one expansion shows the components.
+  if (!IsPlainRelativePath(ExpandPattern(pattern, 0, 0, 0, "ext"))) {
+    return "is not a plain relative path (no empty, \".\" or \"..\" components, no leading or "
+           "trailing '/', no control characters)";
+  }
+  return "";
 }
 
 std::string ExpandPattern(const std::string& pattern, int col, int row, long long index,
@@ -174,9 +182,6 @@ std::string CheckPatternOnGrid(const std::string& pattern, const std::string& ex
     return "gives paths of " + std::to_string(longest.size()) +
            " characters below the output folder; this file system allows " +
            std::to_string(max_path);
-  }
-  if (longest == "lightfield" || longest.rfind("lightfield/", 0) == 0) {
-    return "names files in lightfield/, which hogel keeps for light fields";
   }
   const bool identifies = per_row ? fields.has_row || fields.has_index
                                   : (fields.has_col && fields.has_row) || fields.has_index;

@@ -18,8 +18,8 @@ std::string ExpandPattern(const std::string& pattern, int col, int row, long lon
 
 // Checks a valid pattern over an actual nx x ny grid: every hogel (per_row: every row) gets its own
 // file, no name (with the ".partial" suffix of temporary files) is longer than `max_name`
-// characters and no path below the output folder longer than `max_path`, and nothing lands in
-// lightfield/. Returns "" when fine, otherwise what is wrong (naming two hogels that collide).
+// characters and no path below the output folder longer than `max_path`. (Which names the output
+// folder keeps for hogel itself is formats/output_layout.h's rule.) Returns "" when fine, otherwise what is wrong (naming two hogels that collide).
 std::string CheckPatternOnGrid(const std::string& pattern, const std::string& ext, int nx, int ny,
                                bool per_row, size_t max_name, size_t max_path);
 

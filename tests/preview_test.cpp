@@ -542,7 +542,8 @@ TEST(Preview, BadHogelFilesAreNamedWithTheirHogel) {
   // Mismatched: a valid image of another size, with the manifest updated to its byte count.
   {
     ImageF small(10, 10, 3);
-    WriteViewPng(file, small, 1);
+    WriteViewPng(OutputDir::Open(fs::path(file).parent_path().string(), false),
+                 fs::path(file).filename().string(), small, 1);
     nlohmann::json m = nlohmann::json::parse(test::ReadText(out + "/manifest.json"));
     for (auto& f : m["files"])
       if (f["path"] == "03/05.png") {
@@ -676,7 +677,7 @@ TEST(Preview, PageWorksInHeadlessChromium) {
   // Images are embedded from memory (no temporary files), the title is escaped.
   fs::create_directories(dir.File("tmp"));
   setenv("TMPDIR", dir.File("tmp").c_str(), 1);
-  WriteSweepPage(out + "/index.html", views, entries, 3, 2, 8, "test <b>&");
+  WriteSweepPage(OutputDir::Open(out, false), "index.html", views, entries, 3, 2, 8, "test <b>&");
   unsetenv("TMPDIR");
   EXPECT_TRUE(fs::is_empty(dir.File("tmp")));
   const std::string page = test::ReadText(out + "/index.html");
