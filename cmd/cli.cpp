@@ -74,8 +74,8 @@ CLI::Option* AddNumber(CLI::App* app, const std::string& name, double* value, do
         const double x = std::strtod(text.c_str(), &end);
         if (text.empty() || *end != 0 || !std::isfinite(x) || x < lo || x > hi) {
           throw CLI::ValidationError(name, "is \"" + ShortValue(text) +
-                                               "\"; expected a number in " + Fmt(lo, 6) + ".." +
-                                               Fmt(hi, 6));
+                                               "\"; expected a number in " + Shortest(lo) + ".." +
+                                               Shortest(hi));
         }
         *value = x;
       },
