@@ -207,6 +207,7 @@ std::string EntryProblem(const ManifestHeader& h, const ManifestEntry& e) {
   const FileNaming naming = h.Naming();
   const bool named = !h.pattern.empty();
   auto hogels = [&] {
+    if (one) return "hogel (" + std::to_string(e.col0) + ", " + std::to_string(e.row) + ")";
     return "hogels " + std::to_string(e.col0) + "-" + std::to_string(e.col1 - 1) + " of row " +
            std::to_string(e.row);
   };

@@ -282,6 +282,27 @@ std::optional<std::string> OutputDir::Read(const std::string& rel, int64_t max_b
   return ReadRegularFile(file.Get(), Display(rel), max_bytes);
 }
 
+std::optional<std::string> OutputDir::ReadHead(const std::string& rel, size_t bytes,
+                                               int64_t* file_size) const {
+  Fd file = OpenToRead(rel);
+  if (!file) return std::nullopt;
+  struct stat st {};
+  if (::fstat(file.Get(), &st) != 0 || !S_ISREG(st.st_mode)) {
+    throw RuntimeError(Display(rel) + " is not a regular file");
+  }
+  *file_size = int64_t(st.st_size);
+  std::string head(std::min<size_t>(bytes, size_t(st.st_size)), '\0');
+  size_t got = 0;
+  while (got < head.size()) {
+    const ssize_t n = ::pread(file.Get(), head.data() + got, head.size() - got, off_t(got));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    got += size_t(n);
+  }
+  head.resize(got);
+  return head;
+}
+
 bool OutputDir::Read(const std::string& rel, int64_t max_bytes, LargeVector<char>* out) const {
   Fd file = OpenToRead(rel);
   if (!file) return false;

@@ -109,6 +109,11 @@ class OutputDir {
   // The contents of the regular file at `rel`; nullopt when missing. Throws RuntimeError when it
   // is not a regular file or larger than `max_bytes`.
   std::optional<std::string> Read(const std::string& rel, int64_t max_bytes) const;
+  // The first `bytes` bytes (fewer when the file is shorter) of the regular file at `rel`, and its
+  // size in `file_size`; nullopt when missing. Throws as Read does. For files whose header says
+  // whether the rest is worth reading.
+  std::optional<std::string> ReadHead(const std::string& rel, size_t bytes,
+                                      int64_t* file_size) const;
   // The same into `out` (large files, on huge pages); false when missing.
   bool Read(const std::string& rel, int64_t max_bytes, LargeVector<char>* out) const;
   // Removes the regular file at `rel` (never a link's target, never a folder); false when there

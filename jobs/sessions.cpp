@@ -131,6 +131,7 @@ class ShardRun : public RunSession {
         name_(ShardName::Of(s.rect, s.header->grid_nx)),
         lock_(dir_, kLockName, LockMode::kShared) {
     CheckReservedNames(dir_);
+    CheckFolderIsForShardsOf(dir_, s.header->provenance.job_hash);
     shards_ = dir_.Subfolder(kShardsDir, /*create=*/true);
     shard_lock_.emplace(*shards_, name_ + std::string(kShardLock));
     const ManifestHeader& h = *s.header;

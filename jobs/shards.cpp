@@ -110,15 +110,17 @@ void CheckNoOverlappingShardRuns(const OutputDir& dir, const std::string& name,
   }
 }
 
-int64_t PrepareFreshShard(const OutputDir& dir, const ManifestHeader& header, const HogelRect& rect,
-                          const std::string& name) {
-  if (const std::vector<std::string> foreign = ForeignLists(dir, header.provenance.job_hash);
-      !foreign.empty()) {
+void CheckFolderIsForShardsOf(const OutputDir& dir, const std::string& job_hash) {
+  if (const std::vector<std::string> foreign = ForeignLists(dir, job_hash); !foreign.empty()) {
     throw RuntimeError(dir.Display(foreign.front()) +
                        " is another job's run of the whole grid (or cannot be read): a shard "
                        "owns only its rectangle and removes nothing of that run; write to another "
                        "folder, or run the whole job there (which replaces the other run)");
   }
+}
+
+int64_t PrepareFreshShard(const OutputDir& dir, const ManifestHeader& header, const HogelRect& rect,
+                          const std::string& name) {
   // Other shards' lists may be of an earlier version of the job: their files inside this
   // rectangle are this shard's to replace, as they would be its own.
   const GridBounds bounds{header.grid_nx, header.grid_ny};

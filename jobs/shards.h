@@ -32,12 +32,15 @@ bool ShardsOverlap(const HogelRect& a, const HogelRect& b, bool per_row);
 void CheckNoOverlappingShardRuns(const OutputDir& dir, const std::string& name,
                                  const HogelRect& rect, const GridBounds& grid, bool per_row);
 
+// Throws RuntimeError when the folder holds another job's run of the whole grid (its
+// manifest.json or manifest.journal, or one that cannot be read): a shard of this job would mix
+// its files with that run's. Called before the shard creates anything in the folder.
+void CheckFolderIsForShardsOf(const OutputDir& dir, const std::string& job_hash);
 // A fresh shard of the job `header` describes, for the hogels of `rect`: refuses (RuntimeError,
-// before anything is removed) a folder that holds another job's run of the whole grid (its
-// manifest.json or manifest.journal), or a listed file this shard would rewrite that holds hogels
-// outside `rect` (a per-row file of other columns, or another shard's file of the same row);
-// then removes the listed files inside `rect` (of any version of the job) and the shard's own
-// journal and stats. Returns the number of files removed.
+// before anything is removed) a listed file this shard would rewrite that holds hogels outside
+// `rect` (a per-row file of other columns, or another shard's file of the same row); then removes
+// the listed files inside `rect` (of any version of the job) and the shard's own journal and
+// stats. Returns the number of files removed.
 int64_t PrepareFreshShard(const OutputDir& dir, const ManifestHeader& header, const HogelRect& rect,
                           const std::string& name);
 

@@ -42,6 +42,28 @@ std::string_view FolderTableCache::Payload(std::string_view file, const std::str
   return r.GetView(payload, "the table");
 }
 
+void FolderTableCache::CheckHead(std::string_view head, int64_t file_size, const std::string& path,
+                                 const std::string& key) {
+  BinaryReader r(path, head);
+  r.CheckMagic(kCacheMagic, "table cache", kCacheFileVersion);
+  const uint32_t key_bytes = r.Get<uint32_t>("the key size");
+  const uint64_t payload = r.Get<uint64_t>("the table size");
+  if (key_bytes > kMaxKeyBytes) {
+    r.Fail("a key of " + std::to_string(key_bytes) + " bytes is impossible");
+  }
+  // Header, key, payload and the 8-byte checksum: exactly the file.
+  const uint64_t expected = uint64_t(r.Pos()) + key_bytes + payload + 8;
+  if (payload > uint64_t(kMaxCacheBytes) || expected != uint64_t(file_size)) {
+    r.Fail("size mismatch: the header announces a file of " + std::to_string(expected) +
+           " bytes, the file has " + std::to_string(file_size) + " (truncated or trailing bytes)");
+  }
+  const std::string_view kept_for = r.GetView(key_bytes, "the key");
+  if (kept_for != key) {
+    r.Fail("kept for another configuration (\"" + std::string(kept_for) + "\", this run needs \"" +
+           key + "\")");
+  }
+}
+
 std::optional<CachedBytes> FolderTableCache::Find(const std::string& kind, const std::string& key) {
   const std::string rel = CacheTablePath(kind, key);
   CachedBytes cached;
@@ -50,8 +72,15 @@ std::optional<CachedBytes> FolderTableCache::Find(const std::string& kind, const
     if (::access(folder_.c_str(), F_OK) != 0) return std::nullopt;  // a first run: no folder yet
     const OutputDir dir = OutputDir::Open(folder_, /*create=*/false);
     display = dir.Display(rel);
+    int64_t size = 0;
+    const std::optional<std::string> head = dir.ReadHead(rel, 24 + kMaxKeyBytes, &size);
+    if (!head) return std::nullopt;
+    CheckHead(*head, size, display, key);
     if (!dir.Read(rel, kMaxCacheBytes, &cached.storage)) return std::nullopt;
   } catch (const RuntimeError& e) {
+    warnings_.push_back(std::string(e.what()) + "; the " + kind + " table is built instead");
+    return std::nullopt;
+  } catch (const InputError& e) {
     warnings_.push_back(std::string(e.what()) + "; the " + kind + " table is built instead");
     return std::nullopt;
   }

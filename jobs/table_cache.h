@@ -46,6 +46,10 @@ class FolderTableCache : public TableCache {
   static std::string FileHeader(const std::string& key, uint64_t payload_bytes);
   static std::string_view Payload(std::string_view file, const std::string& path,
                                   const std::string& key);
+  // The same checks on a file's first bytes (its header and key) and its size, before the rest
+  // is read: a large file that is not this configuration's table is never read whole.
+  static void CheckHead(std::string_view head, int64_t file_size, const std::string& path,
+                        const std::string& key);
 
  private:
   struct Pending {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <random>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -441,6 +442,58 @@ DppTable DecodeDppTable(std::string_view bytes, const std::string& path, int fre
   return t;
 }
 
+namespace {
+
+DppTable BuildAndKeep(const DirectionSet& set, const Window& printer, DppKernel kernel,
+                      DppSelection selection, double cone_half_angle_deg, TableCache* cache,
+                      const std::string& key, TableSource* source) {
+  DppTable table = BuildDppTable(set, printer, kernel, selection, cone_half_angle_deg);
+  *source = TableSource::kBuilt;
+  if (cache) cache->Keep("dpp", key, EncodeDppTable(table));
+  return table;
+}
+
+}  // namespace
+
+std::string SampledEntriesProblem(const DppTable& table, const DirectionSet& set,
+                                  const Window& printer, DppKernel kernel, int count,
+                                  uint64_t seed) {
+  const bool linear = kernel != DppKernel::kConstant;
+  const size_t pixels = size_t(printer.width) * printer.height;
+  const size_t d = table.triangles.size();
+  Adjacency adjacency(set);
+  std::mt19937_64 pick(seed);
+  // A tap as the triangle it stands for, and its weight as the table stores it.
+  auto sample = [&](size_t i, int k) {
+    return table.triangles[table.taps[i * table.taps_per_pixel + k]];
+  };
+  auto weight = [&](size_t i, int k) { return table.weights[i * table.taps_per_pixel + k]; };
+  auto close = [](float stored, double derived) { return std::abs(stored - derived) <= 1e-6; };
+  for (int probe = 0; probe < count; ++probe) {
+    const size_t i = size_t(pick() % pixels);
+    const int c = int(i % size_t(printer.width)), r = int(i / size_t(printer.width));
+    const glm::dvec3 dir = Window::Direction(printer.PixelToTan(c, r));
+    const std::string where = "pixel (" + std::to_string(c) + ", " + std::to_string(r) + ")";
+    if (!linear) {
+      if (sample(i, 0) != set.Locate(dir) || weight(i, 0) != 1.0f)
+        return where + " is not its pencil's";
+      continue;
+    }
+    const PixelTaps p = LinearTaps(set, adjacency, dir);
+    if (sample(i, 0) != p.t || sample(i, 1) != p.n || !close(weight(i, 0), p.l[0]) ||
+        !close(weight(i, 1), p.l[1]) || !close(weight(i, 2), p.l[2])) {
+      return where + " has other samples or weights than its direction gives";
+    }
+    const uint32_t v = table.taps[i * 3 + 2] - uint32_t(d);
+    std::vector<int64_t> ring;
+    for (uint32_t m = table.ring_offsets[v]; m < table.ring_offsets[v + 1]; ++m) {
+      ring.push_back(table.triangles[table.ring_members[m]]);
+    }
+    if (ring != p.ring->ring) return where + " blends another vertex ring than its direction's";
+  }
+  return "";
+}
+
 DppTable FindOrBuildDppTable(const DirectionSet& set, const Window& printer, DppKernel kernel,
                              DppSelection selection, double cone_half_angle_deg, TableCache* cache,
                              TableSource* source) {
@@ -452,17 +505,24 @@ DppTable FindOrBuildDppTable(const DirectionSet& set, const Window& printer, Dpp
       try {
         DppTable table = DecodeDppTable(cached->bytes, "the cached DPP table", set.Frequency(),
                                         size_t(printer.width) * printer.height, kernel);
-        *source = TableSource::kCache;
-        return table;
+        // A table is trusted only as far as it can be re-derived: a random sample of its pixels,
+        // drawn anew each run (the output does not depend on the draw: a table that fails is
+        // built instead).
+        const std::string problem = SampledEntriesProblem(table, set, printer, kernel,
+                                                          kCheckedPixels, std::random_device{}());
+        if (problem.empty()) {
+          *source = TableSource::kCache;
+          return table;
+        }
+        cache->Reject(kind, key, "not the table this configuration gives: " + problem);
+        return BuildAndKeep(set, printer, kernel, selection, cone_half_angle_deg, cache, key,
+                            source);
       } catch (const InputError& e) {
         cache->Reject(kind, key, e.Items().empty() ? e.what() : e.Items()[0].message);
       }
     }
   }
-  DppTable table = BuildDppTable(set, printer, kernel, selection, cone_half_angle_deg);
-  *source = TableSource::kBuilt;
-  if (cache) cache->Keep(kind, key, EncodeDppTable(table));
-  return table;
+  return BuildAndKeep(set, printer, kernel, selection, cone_half_angle_deg, cache, key, source);
 }
 
 std::vector<std::pair<int64_t, double>> DppWeightsAt(const DirectionSet& set, const glm::dvec3& d,

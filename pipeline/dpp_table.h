@@ -112,8 +112,21 @@ std::string DppTableKey(int frequency, const Window& printer, DppKernel kernel,
 LargeVector<char> EncodeDppTable(const DppTable& table);
 DppTable DecodeDppTable(std::string_view bytes, const std::string& path, int frequency,
                         size_t pixels, DppKernel kernel);
+// Why `table` is not what BuildDppTable gives for (set, printer, kernel) at `count` pixels drawn
+// with `seed` — a different sample, vertex ring, or a weight off by more than 1e-6 — or "".
+std::string SampledEntriesProblem(const DppTable& table, const DirectionSet& set,
+                                  const Window& printer, DppKernel kernel, int count,
+                                  uint64_t seed);
+// The pixels of a cached table re-derived before it is used.
+inline constexpr int kCheckedPixels = 256;
 // BuildDppTable through `cache` (may be null): the table it holds for this configuration when that
-// decodes, else built and offered to it (Keep). `source` says which; the table is the same.
+// decodes and kCheckedPixels of its pixels, drawn at random, re-derive to its entries; else built
+// and offered to it (Keep). `source` says which; the table is the same. What this guards against:
+// a cache file that is intact by its checksum and structure but holds another table — one of
+// another configuration or build relabelled, corrupted and re-summed, or forged. A table wrong in
+// a share p of its pixels passes one run's check with probability (1 - p)^256 (p = 1%: 7.6%;
+// p = 5%: 2e-6), and a table wrong in only a handful of pixels can pass; deleting cache/ is always
+// safe.
 DppTable FindOrBuildDppTable(const DirectionSet& set, const Window& printer, DppKernel kernel,
                              DppSelection selection, double cone_half_angle_deg, TableCache* cache,
                              TableSource* source);

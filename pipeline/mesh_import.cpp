@@ -7,10 +7,10 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <mutex>
 #include <new>
 
 #include <assimp/material.h>
@@ -19,7 +19,9 @@
 #include <assimp/version.h>
 #include <assimp/Importer.hpp>
 
+#include "common/binary.h"
 #include "common/error.h"
+#include "common/process.h"
 #include "common/text.h"
 #include "pipeline/mesh_precheck.h"
 
@@ -138,64 +140,145 @@ std::string ResolveTexture(const std::string& mesh_path, std::string reference) 
   return found.string();
 }
 
-struct TextureContext {
-  const aiScene* scene;
-  const std::string& mesh_path;
-  const TextureDecoder& decode;
-  const ImportOptions& options;
-  std::map<std::string, int> cache;  // reference -> texture index (-1: unusable)
-  SceneDesc* out;
+// What the importer's process hands back: the meshes, and per material what this process needs
+// to finish it (textures are decoded here, by the caller's decoder).
+struct ImportedMaterial {
+  bool has_color = false;
+  glm::vec3 color{0.0f};
+  std::string texture;              // the base-colour or diffuse texture reference; "" for none
+  bool base_color_texture = false;  // the material has a glTF base-colour texture
+  enum class Embedded : uint8_t { kNo, kCompressed, kUncompressed };
+  Embedded embedded = Embedded::kNo;
+  std::string embedded_bytes;  // kCompressed: the file's bytes (PNG, JPEG, ...)
+};
+struct Imported {
+  std::vector<ImportedMaterial> materials;
+  std::vector<Mesh> meshes;
 };
 
-// Returns the texture index for a material's diffuse/base-colour texture, decoding it once; -1
-// when there is none, or (unless strict) when it is missing or cannot be decoded.
-int LoadTexture(const aiMaterial* mat, TextureContext* ctx) {
-  aiString tex_path;
-  bool found = mat->GetTexture(aiTextureType_BASE_COLOR, 0, &tex_path) == AI_SUCCESS ||
-               mat->GetTexture(aiTextureType_DIFFUSE, 0, &tex_path) == AI_SUCCESS;
-  if (!found || tex_path.length == 0) return -1;
-  const std::string key = tex_path.C_Str();
-  if (auto it = ctx->cache.find(key); it != ctx->cache.end()) return it->second;
-  int index = -1;
-  if (const aiTexture* embedded = ctx->scene->GetEmbeddedTexture(tex_path.C_Str())) {
-    if (embedded->mHeight != 0) {
-      throw InputError(ctx->mesh_path, "embedded texture '" + ShortValue(key) +
-                                           "' is uncompressed; only compressed (PNG/JPEG) embedded "
-                                           "textures are supported");
-    }
-    ctx->out->textures.push_back(
-        ctx->decode(ctx->mesh_path + ":" + key, embedded->pcData, embedded->mWidth));
-    index = int(ctx->out->textures.size() - 1);
-  } else {
-    TextureSource source{key, ResolveTexture(ctx->mesh_path, key), false};
-    try {
-      ctx->out->textures.push_back(ctx->decode(source.path, nullptr, 0));
-      source.found = true;
-      index = int(ctx->out->textures.size() - 1);
-    } catch (const InputError& e) {
-      if (ctx->options.strict_textures) throw;
-      ctx->out->warnings.push_back("texture '" + ShortValue(key) + "' not used (" + e.what() +
-                                   "); rendered with the material's base colour");
-    }
-    ctx->out->texture_sources.push_back(source);
-  }
-  ctx->cache[key] = index;
-  return index;
-}
-
-Material ReadMaterial(const aiMaterial* mat, TextureContext* ctx) {
-  Material m;
+ImportedMaterial ReadMaterial(const aiScene* scene, const aiMaterial* mat) {
+  ImportedMaterial m;
   aiColor4D c;
   if (aiGetMaterialColor(mat, AI_MATKEY_BASE_COLOR, &c) == AI_SUCCESS ||
       aiGetMaterialColor(mat, AI_MATKEY_COLOR_DIFFUSE, &c) == AI_SUCCESS) {
-    m.base_color = glm::vec3(c.r, c.g, c.b);
+    m.has_color = true;
+    m.color = glm::vec3(c.r, c.g, c.b);
   }
-  m.texture = LoadTexture(mat, ctx);
-  // A texture already carries the colour; most exporters leave a grey diffuse factor beside it.
-  if (m.texture >= 0 && mat->GetTextureCount(aiTextureType_BASE_COLOR) == 0) {
-    m.base_color = glm::vec3(1.0f);
+  m.base_color_texture = mat->GetTextureCount(aiTextureType_BASE_COLOR) > 0;
+  aiString tex_path;
+  const bool found = mat->GetTexture(aiTextureType_BASE_COLOR, 0, &tex_path) == AI_SUCCESS ||
+                     mat->GetTexture(aiTextureType_DIFFUSE, 0, &tex_path) == AI_SUCCESS;
+  if (!found || tex_path.length == 0) return m;
+  m.texture = tex_path.C_Str();
+  if (const aiTexture* embedded = scene->GetEmbeddedTexture(tex_path.C_Str())) {
+    if (embedded->mHeight != 0) {
+      m.embedded = ImportedMaterial::Embedded::kUncompressed;
+    } else {
+      m.embedded = ImportedMaterial::Embedded::kCompressed;
+      m.embedded_bytes.assign(reinterpret_cast<const char*>(embedded->pcData), embedded->mWidth);
+    }
   }
   return m;
+}
+
+Mesh ReadMeshData(const aiMesh* src, unsigned index) {
+  Mesh mesh;
+  mesh.name = src->mName.length ? ShortValue(src->mName.C_Str()) : "mesh" + std::to_string(index);
+  mesh.material = int(src->mMaterialIndex);
+  for (unsigned v = 0; v < src->mNumVertices; ++v) {
+    const aiVector3D& p = src->mVertices[v];
+    mesh.positions.emplace_back(p.x, p.y, p.z);
+    if (src->mNormals) {
+      const aiVector3D& n = src->mNormals[v];
+      mesh.normals.emplace_back(n.x, n.y, n.z);
+    }
+    if (src->mTextureCoords[0]) {
+      const aiVector3D& t = src->mTextureCoords[0][v];
+      mesh.uvs.emplace_back(t.x, t.y);
+    }
+  }
+  for (unsigned f = 0; f < src->mNumFaces; ++f) {
+    const aiFace& face = src->mFaces[f];
+    if (face.mNumIndices != 3) continue;
+    mesh.indices.insert(mesh.indices.end(), face.mIndices, face.mIndices + 3);
+  }
+  return mesh;
+}
+
+// The handover, as bytes: counts, then each material's and mesh's fields in order.
+void PutText(std::string* out, const std::string& s) {
+  PutBinary(out, uint64_t(s.size()));
+  PutBinaryBytes(out, s.data(), s.size());
+}
+
+std::string EncodeImported(const Imported& in) {
+  std::string out;
+  PutBinary(&out, uint64_t(in.materials.size()));
+  for (const ImportedMaterial& m : in.materials) {
+    PutBinary(&out, uint8_t(m.has_color));
+    PutBinary(&out, m.color);
+    PutText(&out, m.texture);
+    PutBinary(&out, uint8_t(m.base_color_texture));
+    PutBinary(&out, m.embedded);
+    PutText(&out, m.embedded_bytes);
+  }
+  PutBinary(&out, uint64_t(in.meshes.size()));
+  for (const Mesh& mesh : in.meshes) {
+    PutText(&out, mesh.name);
+    PutBinary(&out, int32_t(mesh.material));
+    for (uint64_t n :
+         {mesh.positions.size(), mesh.normals.size(), mesh.uvs.size(), mesh.indices.size()}) {
+      PutBinary(&out, n);
+    }
+    PutBinaryArray(&out, mesh.positions);
+    PutBinaryArray(&out, mesh.normals);
+    PutBinaryArray(&out, mesh.uvs);
+    PutBinaryArray(&out, mesh.indices);
+  }
+  return out;
+}
+
+std::string GetText(BinaryReader& r, const char* what) {
+  const uint64_t n = r.Get<uint64_t>(what);
+  return std::string(r.GetView(n, what));
+}
+
+// Trusts nothing the other process sent (it read an untrusted file): every count against the
+// bytes left, every index against its mesh's vertices.
+Imported DecodeImported(std::string_view bytes, const std::string& path) {
+  BinaryReader r(path, bytes);
+  Imported in;
+  const uint64_t materials = r.Get<uint64_t>("the material count");
+  if (materials > r.Left()) r.Fail("the importer handed back a corrupt scene");
+  for (uint64_t i = 0; i < materials; ++i) {
+    ImportedMaterial m;
+    m.has_color = r.Get<uint8_t>("a material") != 0;
+    m.color = r.Get<glm::vec3>("a material's colour");
+    m.texture = GetText(r, "a texture reference");
+    m.base_color_texture = r.Get<uint8_t>("a material") != 0;
+    m.embedded = r.Get<ImportedMaterial::Embedded>("a material");
+    m.embedded_bytes = GetText(r, "an embedded texture");
+    in.materials.push_back(std::move(m));
+  }
+  const uint64_t meshes = r.Get<uint64_t>("the mesh count");
+  if (meshes > r.Left()) r.Fail("the importer handed back a corrupt scene");
+  for (uint64_t i = 0; i < meshes; ++i) {
+    Mesh mesh;
+    mesh.name = GetText(r, "a mesh name");
+    mesh.material = r.Get<int32_t>("a mesh");
+    uint64_t n[4];
+    for (uint64_t& k : n) k = r.Get<uint64_t>("a mesh's sizes");
+    r.GetArray(n[0], "a mesh's positions", &mesh.positions);
+    r.GetArray(n[1], "a mesh's normals", &mesh.normals);
+    r.GetArray(n[2], "a mesh's texture coordinates", &mesh.uvs);
+    r.GetArray(n[3], "a mesh's triangles", &mesh.indices);
+    for (uint32_t v : mesh.indices) {
+      if (v >= mesh.positions.size())
+        r.Fail("a triangle of mesh '" + mesh.name + "' names a missing vertex");
+    }
+    in.meshes.push_back(std::move(mesh));
+  }
+  return in;
 }
 
 const aiScene* Read(Assimp::Importer& importer, const std::string& path) {
@@ -211,10 +294,8 @@ const aiScene* Read(Assimp::Importer& importer, const std::string& path) {
   const aiScene* scene = nullptr;
   std::string said;
   {
-    // Both are process-wide (file descriptors 1 and 2, the address-space limit): one import at a
-    // time, or two jobs in one process (shards in a test) would restore each other's state.
-    static std::mutex import_mutex;
-    std::lock_guard<std::mutex> one_import(import_mutex);
+    // Both are process-wide (file descriptors 1 and 2, the address-space limit): this runs in the
+    // importer's own process (ImportInChild), where nothing else needs them.
     StrayOutputCapture capture;
     ImportMemoryLimit limit(ImportBudget(bytes));
     try {
@@ -240,6 +321,93 @@ const aiScene* Read(Assimp::Importer& importer, const std::string& path) {
   }
   return scene;
 }
+
+// In the importer's process: the file read by Assimp and converted to plain data.
+std::string ReadAndEncode(const std::string& path) {
+  Assimp::Importer importer;
+  const aiScene* scene = Read(importer, path);
+  Imported out;
+  for (unsigned i = 0; i < scene->mNumMaterials; ++i) {
+    out.materials.push_back(ReadMaterial(scene, scene->mMaterials[i]));
+  }
+  for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
+    const aiMesh* src = scene->mMeshes[i];
+    if (src->mPrimitiveTypes & aiPrimitiveType_TRIANGLE) out.meshes.push_back(ReadMeshData(src, i));
+  }
+  return EncodeImported(out);
+}
+
+// Assimp in a child process (common/process.h): some of its readers crash on corrupt files
+// (abort in an assertion, a stray pointer) instead of failing, and a crash there must not take
+// hogel down. Its refusals come back as they are; a crash becomes one message.
+Imported ImportInChild(const std::string& path) {
+  const IsolatedResult r = RunIsolated([&] { return ReadAndEncode(path); });
+  switch (r.outcome) {
+    case IsolatedResult::Outcome::kReturned:
+      return DecodeImported(r.bytes, path);
+    case IsolatedResult::Outcome::kThrew: {
+      // InputError's text is "PATH: why" (one line per diagnostic): handed on as it is.
+      const std::string prefix = path + ": ";
+      const std::string why =
+          r.bytes.rfind(prefix, 0) == 0 ? r.bytes.substr(prefix.size()) : r.bytes;
+      throw InputError(path, why);
+    }
+    case IsolatedResult::Outcome::kDied:
+      break;
+  }
+  const std::string how = r.signal > 0 ? std::string("crashed (") + strsignal(r.signal) + ")"
+                                       : "stopped (exit code " + std::to_string(r.exit_code) + ")";
+  throw InputError(path, "the mesh reader (Assimp " + AssimpVersion() + ") " + how +
+                             " reading this file: it is corrupt or truncated, or not what its "
+                             "extension says");
+}
+
+// Textures, decoded in this process: each reference once; a texture that is missing or does not
+// decode (external or embedded) is an error with strict_textures, else a warning and the
+// material's base colour.
+struct TextureLoader {
+  const std::string& mesh_path;
+  const TextureDecoder& decode;
+  const ImportOptions& options;
+  SceneDesc* out;
+  std::map<std::string, int> cache;  // reference -> texture index (-1: unusable)
+
+  int Load(const ImportedMaterial& m) {
+    if (m.texture.empty()) return -1;
+    if (auto it = cache.find(m.texture); it != cache.end()) return it->second;
+    int index = -1;
+    TextureSource source{m.texture, ResolveTexture(mesh_path, m.texture), false};
+    try {
+      if (m.embedded == ImportedMaterial::Embedded::kUncompressed) {
+        throw InputError(mesh_path, "embedded texture '" + ShortValue(m.texture) +
+                                        "' is uncompressed; only compressed (PNG/JPEG) embedded "
+                                        "textures are supported");
+      }
+      const bool embedded = m.embedded == ImportedMaterial::Embedded::kCompressed;
+      out->textures.push_back(embedded ? decode(mesh_path + ":" + m.texture,
+                                                m.embedded_bytes.data(), m.embedded_bytes.size())
+                                       : decode(source.path, nullptr, 0));
+      source.found = true;
+      index = int(out->textures.size() - 1);
+    } catch (const InputError& e) {
+      if (options.strict_textures) throw;
+      out->warnings.push_back("texture '" + ShortValue(m.texture) + "' not used (" + e.what() +
+                              "); rendered with the material's base colour");
+    }
+    if (m.embedded == ImportedMaterial::Embedded::kNo) out->texture_sources.push_back(source);
+    cache[m.texture] = index;
+    return index;
+  }
+
+  Material Finish(const ImportedMaterial& m) {
+    Material material;
+    if (m.has_color) material.base_color = m.color;
+    material.texture = Load(m);
+    // A texture already carries the colour; most exporters leave a grey diffuse factor beside it.
+    if (material.texture >= 0 && !m.base_color_texture) material.base_color = glm::vec3(1.0f);
+    return material;
+  }
+};
 
 }  // namespace
 
@@ -274,38 +442,16 @@ SceneDesc ImportMesh(const std::string& path, const TextureDecoder& decode,
     throw InputError(path, "mesh file not found (expected a glTF, OBJ, PLY, STL or DAE file)");
   }
   PrecheckMeshFile(path);
-  Assimp::Importer importer;
-  const aiScene* scene = Read(importer, path);
+  const Imported imported = ImportInChild(path);
   SceneDesc out;
-  TextureContext textures{scene, path, decode, options, {}, &out};
-  for (unsigned i = 0; i < scene->mNumMaterials; ++i) {
-    out.materials.push_back(ReadMaterial(scene->mMaterials[i], &textures));
-  }
+  TextureLoader textures{path, decode, options, &out};
+  for (const ImportedMaterial& m : imported.materials) out.materials.push_back(textures.Finish(m));
   if (out.materials.empty()) out.materials.push_back(Material{});
-  for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
-    const aiMesh* src = scene->mMeshes[i];
-    if (!(src->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
-    Mesh mesh;
-    mesh.name = src->mName.length ? ShortValue(src->mName.C_Str()) : "mesh" + std::to_string(i);
-    mesh.material = int(src->mMaterialIndex < out.materials.size() ? src->mMaterialIndex : 0);
-    for (unsigned v = 0; v < src->mNumVertices; ++v) {
-      const aiVector3D& p = src->mVertices[v];
-      mesh.positions.emplace_back(p.x, p.y, p.z);
-      if (src->mNormals) {
-        const aiVector3D& n = src->mNormals[v];
-        mesh.normals.emplace_back(n.x, n.y, n.z);
-      }
-      if (src->mTextureCoords[0]) {
-        const aiVector3D& t = src->mTextureCoords[0][v];
-        mesh.uvs.emplace_back(t.x, t.y);
-      }
-    }
-    for (unsigned f = 0; f < src->mNumFaces; ++f) {
-      const aiFace& face = src->mFaces[f];
-      if (face.mNumIndices != 3) continue;
-      mesh.indices.insert(mesh.indices.end(), face.mIndices, face.mIndices + 3);
-    }
-    if (!mesh.indices.empty()) out.meshes.push_back(std::move(mesh));
+  for (const Mesh& mesh : imported.meshes) {
+    if (mesh.indices.empty()) continue;
+    out.meshes.push_back(mesh);
+    int& material = out.meshes.back().material;
+    if (material < 0 || size_t(material) >= out.materials.size()) material = 0;
   }
   if (out.meshes.empty()) throw InputError(path, "the mesh file contains no triangles");
   return out;

@@ -31,6 +31,8 @@ hogel_add_test(jobs output_safety SOURCES output_safety_test.cpp LIBS hogel_jobs
 add_dependencies(test_jobs_output_safety hogel)
 hogel_add_test(jobs shards SOURCES shards_test.cpp LIBS hogel_jobs)
 add_dependencies(test_jobs_shards hogel)
+hogel_add_test(jobs folder_rules SOURCES folder_rules_test.cpp LIBS hogel_jobs)
+add_dependencies(test_jobs_folder_rules hogel)
 hogel_add_test(jobs inputs SOURCES input_safety_test.cpp LIBS hogel_jobs hogel_textures)
 add_dependencies(test_jobs_inputs hogel)
 hogel_add_test(cmd cli SOURCES cli_test.cpp LIBS hogel_formats)

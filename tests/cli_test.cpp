@@ -250,6 +250,7 @@ TEST(Cli, CtrlCWhileLoadingStopsAtOnce) {
   const std::string log = dir.File("run.log");
   pid_t pid = fork();
   if (pid == 0) {
+    setpgid(0, 0);  // its own process group, as a terminal's foreground job
     const int null = open("/dev/null", O_WRONLY);
     const int err = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(null, 1);
@@ -257,10 +258,11 @@ TEST(Cli, CtrlCWhileLoadingStopsAtOnce) {
     execl(HOGEL_BIN, HOGEL_BIN, "run", job.c_str(), nullptr);
     _exit(127);
   }
-  // Wait until it is inside the mesh import (it has grown past what start-up needs), however
-  // slowly this machine runs today.
-  auto rss_mb = [pid] {
-    std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  setpgid(pid, pid);
+  // The mesh is imported in a child process of the run (pipeline/mesh_import.cpp): wait until
+  // that child has grown past what start-up needs, however slowly this machine runs today.
+  auto rss_mb = [](pid_t p) {
+    std::ifstream status("/proc/" + std::to_string(p) + "/status");
     std::string key;
     long kb = 0;
     while (status >> key) {
@@ -271,19 +273,26 @@ TEST(Cli, CtrlCWhileLoadingStopsAtOnce) {
     }
     return kb / 1024;
   };
+  auto importer = [pid]() -> pid_t {
+    std::ifstream children("/proc/" + std::to_string(pid) + "/task/" + std::to_string(pid) +
+                           "/children");
+    pid_t child = 0;
+    return children >> child ? child : 0;
+  };
   // No deadline (ctest's timeout catches a hang): the only way out before 300 MB is the run ending.
   bool ended = false;
-  while (!ended && rss_mb() < 300) {
+  pid_t child = 0;
+  while (!ended && (child == 0 || rss_mb(child) < 300)) {
+    child = importer();
     int early = 0;
     ended = waitpid(pid, &early, WNOHANG) == pid;
     if (!ended) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   ASSERT_FALSE(ended) << "the run ended before its import grew past 300 MB:\n"
                       << test::ReadText(log);
-  ASSERT_GE(rss_mb(), 300) << "the import never started";
   // Still importing when the signal goes out: the end-of-import line is not in the log yet.
   ASSERT_EQ(test::ReadText(log).find("scene: "), std::string::npos) << "the import ended too soon";
-  kill(pid, SIGINT);
+  kill(-pid, SIGINT);  // Ctrl-C: the terminal signals the whole foreground group
   int status = 0;
   waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFEXITED(status));
@@ -292,6 +301,11 @@ TEST(Cli, CtrlCWhileLoadingStopsAtOnce) {
   const std::string text = test::ReadText(log);
   EXPECT_EQ(text.find("scene: "), std::string::npos) << "stopped at once, not after loading:\n"
                                                      << text;
+  // The importer went too (it is not this test's child: init reaps it).
+  for (int i = 0; i < 500 && rss_mb(child) > 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(rss_mb(child), 0) << "the import went on after the run stopped";
   EXPECT_FALSE(fs::exists(dir.File("out")));
 }
 

@@ -223,5 +223,126 @@ TEST(Inputs, JobsTooBigAreRefusedFromWhatTheyWouldAllocate) {
   EXPECT_EQ(RunQuiet(generous).hogels, 4);
 }
 
+// A job whose scene is the mesh at `mesh`, for importing it the way a run does.
+Job MeshJob(const std::string& mesh, const test::TempDir& dir, const std::string& extra = "") {
+  return ParseJob(JobText(mesh, dir.File("out"), kFit + extra), "j.toml", dir.Path());
+}
+
+// Imports `mesh`: true when it reads, false when it is refused with one message naming it. A
+// crash of the importer would end this test process; it must come back as a refusal instead.
+bool ReadsOrIsRefused(const std::string& mesh, const test::TempDir& dir, std::string* why) {
+  try {
+    BuildScene(MeshJob(mesh, dir));
+    return true;
+  } catch (const InputError& e) {
+    *why = e.what();
+    EXPECT_NE(why->find(mesh), std::string::npos) << *why;
+    EXPECT_EQ(why->find('\n'), std::string::npos) << *why;
+    return false;
+  }
+}
+
+// Under the sanitizers, every seventh point (a fork of an instrumented process costs more).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr size_t kTruncationStride = 7;
+#else
+constexpr size_t kTruncationStride = 1;
+#endif
+
+TEST(Meshes, EveryTruncationOfAPlyIsReadOrRefused) {
+  test::TempDir dir;
+  const std::string source = std::string(HOGEL_TEST_MODELS) + "/PLY/cube_uv.ply";
+  const std::string bytes = test::ReadText(source);
+  ASSERT_GT(bytes.size(), 1000u);
+  int read = 0, refused = 0, crashed = 0;
+  std::string why;
+  for (size_t n = 1; n < bytes.size(); n += kTruncationStride) {
+    test::WriteText(dir.File("cut.ply"), bytes.substr(0, n));
+    if (ReadsOrIsRefused(dir.File("cut.ply"), dir, &why)) {
+      ++read;
+    } else {
+      ++refused;
+      crashed += why.find("crashed") != std::string::npos;
+    }
+  }
+  // The header and most of the body announce more than a cut file holds; only cuts in the last
+  // faces' trailing text leave a file that reads.
+  EXPECT_GT(refused, 9 * (read + refused) / 10);
+  test::WriteText(dir.File("cut.ply"), bytes.substr(0, 800));  // once an abort inside Assimp
+  EXPECT_FALSE(ReadsOrIsRefused(dir.File("cut.ply"), dir, &why));
+  std::printf("%d truncations of %s: %d read, %d refused, %d of those by a crash of the reader\n",
+              read + refused, source.c_str(), read, refused, crashed);
+}
+
+TEST(Meshes, MutatedMeshesAreReadOrRefused) {
+  test::TempDir dir;
+  const std::string models = HOGEL_TEST_MODELS;
+  const std::vector<std::string> sources = {
+      "PLY/cube_uv.ply",  "PLY/Wuson.ply",         "OBJ/box.obj",
+      "OBJ/spider.obj",   "STL/Spider_binary.stl", "STL/sphereWithHole.stl",
+      "Collada/duck.dae", "OFF/Cube.off",          "glTF2/BoxTextured-glTF-Binary/BoxTextured.glb",
+      "3DS/fels.3ds"};
+  uint64_t state = 0x9e3779b97f4a7c15ull;  // xorshift64: the same corpus every run
+  auto next = [&] {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return state;
+  };
+  int read = 0, refused = 0, crashed = 0, files = 0;
+  std::string why;
+  for (const std::string& rel : sources) {
+    const std::string source = models + "/" + rel;
+    if (!fs::exists(source)) continue;
+    const std::string bytes = test::ReadText(source);
+    const std::string ext = fs::path(source).extension().string();
+    for (int k = 0; k < 45; k += int(kTruncationStride)) {
+      std::string m = bytes;
+      const int kind = int(next() % 3);
+      if (kind == 0) {  // a few bytes overwritten
+        for (int i = 0, flips = 1 + int(next() % 8); i < flips; ++i)
+          m[next() % m.size()] = char(next());
+      } else if (kind == 1) {  // cut short
+        m.resize(size_t(next() % m.size()));
+      } else {  // a stretch repeated
+        const size_t at = next() % m.size(), len = 1 + next() % std::min<size_t>(64, m.size() - at);
+        m.insert(at, m.substr(at, len));
+      }
+      const std::string file = dir.File("m" + std::to_string(k) + ext);
+      test::WriteText(file, m);
+      ++files;
+      if (ReadsOrIsRefused(file, dir, &why)) {
+        ++read;
+      } else {
+        ++refused;
+        crashed += why.find("crashed") != std::string::npos;
+      }
+    }
+  }
+  EXPECT_GE(files, 400 / int(kTruncationStride));
+  std::printf("%d mutated meshes: %d read, %d refused (%d by a crash of the reader)\n", files, read,
+              refused, crashed);
+}
+
+TEST(Textures, AnUndecodableEmbeddedTextureFollowsStrictTextures) {
+  test::TempDir dir;
+  std::string glb = test::ReadText(std::string(HOGEL_TEST_MODELS) +
+                                   "/glTF2/BoxTextured-glTF-Binary/BoxTextured.glb");
+  const size_t png = glb.find("\x89PNG");
+  ASSERT_NE(png, std::string::npos);
+  for (size_t i = png + 8; i < png + 40; ++i) glb[i] = 'x';  // the header chunk: not a PNG now
+  test::WriteText(dir.File("box.glb"), glb);
+  const SceneDesc lenient = BuildScene(MeshJob(dir.File("box.glb"), dir));
+  ASSERT_EQ(lenient.warnings.size(), 1u);
+  EXPECT_NE(lenient.warnings[0].find("not used"), std::string::npos) << lenient.warnings[0];
+  EXPECT_TRUE(lenient.textures.empty());
+  try {
+    BuildScene(MeshJob(dir.File("box.glb"), dir, "strict_textures = true\n"));
+    ADD_FAILURE() << "strict_textures accepted an undecodable embedded texture";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("box.glb"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace hogel
