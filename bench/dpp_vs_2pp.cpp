@@ -43,7 +43,7 @@ double PixelsPerSecond(F&& f, int repeats, double pixels) {
 void ResamplingThroughput() {
   const Window seed = Window::FromFov(110, 98, 1280, 1024);
   const size_t pixels = size_t(seed.width) * seed.height;
-  const int frequency = MatchFrequency(Window{seed.tan_half_x, seed.tan_half_y, 320, 256});
+  const int frequency = MatchFrequency(seed.WithPixels(320, 256));
   const DirectionSet set = DirectionSet::AtFrequency(frequency);
   std::printf("\nresampling to the seed printer (1280x1024 px, one thread)\n");
   std::vector<float> src(pixels * 3, 0.5f), dst(pixels * 3), scratch;

@@ -11,7 +11,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "pipeline/method.h"
+#include "pipeline/method_options.h"
 #include "pipeline/procedural.h"
 #include "pipeline/scene.h"
 #include "printers/profile.h"

@@ -48,9 +48,9 @@ std::vector<FoundShard> ReadShards(const OutputDir& dir, const OutputDir& shards
     }
     s.rect = *rect;
     const std::string stats = name + std::string(kShardStats);
-    if (std::optional<std::string> text = shards_dir.Read(stats, 64 << 20)) {
+    if (std::optional<std::string> stats_text = shards_dir.Read(stats, 64 << 20)) {
       s.finished = true;
-      s.stats = StatsFromText(*text, shards_dir.Display(stats));
+      s.stats = StatsFromText(*stats_text, shards_dir.Display(stats));
     }
     shards.push_back(std::move(s));
   }

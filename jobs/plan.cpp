@@ -77,30 +77,17 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
   const MethodOptions& m = job.method;
   JobPlan plan;
   plan.hogels = rect.Count();
-  const int64_t printer_px_all = int64_t(p.slm_width_px) * p.slm_height_px;
-  const int margin = 2 * TwoPlaneMargin(m);  // both sides
-  int64_t window_px = m.name == MethodKind::kTwoPlane
-                          ? int64_t(m.window_x + margin) * (m.window_y + margin)
-                          : printer_px_all;
+  const Window printer_window = PrinterWindow(p);
   std::vector<glm::dvec3> dpp_directions;
-  if (m.name == MethodKind::kDpp) {
-    if (detailed) {
-      plan.dpp = PlanDpp(job, &dpp_directions);
-      window_px = plan.dpp->directions;
-    } else {
-      // Without the table: the window's solid angle over the mean sample size, plus a margin.
-      int n = ResolveDppFrequency(m, PrinterWindow(p));
-      double mean = 4 * M_PI / double(DirectionSet::TriangleCount(std::max(1, n)));
-      window_px = int64_t(1.3 * ExactWindowSolidAngle(p.fov_x_deg, p.fov_y_deg) / mean) + 1;
-    }
-  }
-  plan.samples_per_hogel = window_px * m.supersample * m.supersample;
+  if (m.name == MethodKind::kDpp && detailed) plan.dpp = PlanDpp(job, &dpp_directions);
+  const Footprint footprint =
+      MethodFootprint(m, printer_window, plan.dpp ? plan.dpp->directions : -1);
+  plan.samples_per_hogel = footprint.samples_per_hogel;
   if (detailed && m.planes == Planes::kOrthogonal) {
     const Window printer = PrinterWindow(p);
     std::vector<glm::dvec3> dirs;
     if (m.name == MethodKind::kTwoPlane) {
-      dirs =
-          WindowDirections(Window{printer.tan_half_x, printer.tan_half_y, m.window_x, m.window_y});
+      dirs = WindowDirections(printer.WithPixels(m.window_x, m.window_y));
     } else if (m.name == MethodKind::kDirect) {
       dirs = WindowDirections(printer);
     } else {
@@ -132,15 +119,11 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
   for (int f : plan.pyramid_factors)
     plan.pyramid_bytes_uncompressed += printer_px / (f * f) * 3 * plan.hogels;
   plan.files = p.layout == Layout::kPerRow ? (rect.row1 - rect.row0) : plan.hogels;
-  // Per thread: the float hogel image, its oriented copy, the encoded bytes, the traced window
-  // and the resampler's intermediate rows. Per-row layouts also hold a row of encoded pages.
-  int64_t per_thread =
-      printer_px * 3 * 4 * 2 + encoded + window_px * 3 * 4 +
-      int64_t(p.slm_width_px) * (m.name == MethodKind::kTwoPlane ? m.window_y : 0) * 3 * 4;
+  // Per thread: the float hogel image, its oriented copy and the encoded bytes, and the method's
+  // scratch (the traced window, the resampler's rows). Per-row layouts also hold a row of pages.
+  int64_t per_thread = printer_px * 3 * 4 * 2 + encoded + footprint.thread_bytes;
   // Depth: the printer-size depth image and its encoded copy.
-  const bool corrected =
-      margin > 0 || (m.name == MethodKind::kDpp && m.kernel == DppKernel::kDepth);
-  if (job.output.depth || corrected) per_thread += printer_px * 4 * 2;
+  if (job.output.depth || footprint.traces_edges) per_thread += printer_px * 4 * 2;
   plan.working_memory_bytes = per_thread * ThreadsInUse();
   // Per hogel of the run: its place in the render list, the resume set and its manifest entry.
   plan.working_memory_bytes += plan.hogels * 256;
@@ -149,13 +132,7 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
     const int64_t light_field = plan.hogels * plan.samples_per_hogel * 12;
     plan.working_memory_bytes += std::min<int64_t>(m.memory_budget_mb << 20, light_field);
   }
-  if (m.name == MethodKind::kDpp) {
-    // The direction set of the level (a sample and a solid angle per triangle, 32 bytes), the
-    // gather table (up to 6 taps of 8 bytes per pixel) and the selected directions.
-    const int n = ResolveDppFrequency(m, PrinterWindow(p));
-    plan.working_memory_bytes += DirectionSet::TriangleCount(std::max(1, n)) * 32 +
-                                 printer_px_all * 6 * 8 + plan.samples_per_hogel * 24;
-  }
+  plan.working_memory_bytes += footprint.table_bytes;
   if (p.layout == Layout::kPerRow)
     plan.working_memory_bytes += encoded * (rect.col1 - rect.col0) * 2;
   return plan;

@@ -19,7 +19,7 @@
 namespace hogel {
 namespace {
 
-nlohmann::json DppJson(const Job& job, const JobPlan::Dpp& d) {
+nlohmann::json DppJson(const JobPlan::Dpp& d) {
   nlohmann::json j = {
       {"frequency", d.frequency},
       {"level", DirectionSet::LevelOf(d.frequency)},
@@ -64,7 +64,7 @@ nlohmann::json PlanJson(const Job& job, const JobPlan& plan, const std::string& 
                     {"bytes_uncompressed", plan.pyramid_bytes_uncompressed}};
   }
   if (plan.dpp) {
-    j["dpp"] = DppJson(job, *plan.dpp);
+    j["dpp"] = DppJson(*plan.dpp);
     const AdaptiveOptions& a = job.method.adaptive;
     if (a.Enabled()) {
       j["adaptive"] = {{"min_level", a.CoarseLevel()},

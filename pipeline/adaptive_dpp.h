@@ -35,22 +35,10 @@
 #include "pipeline/direction_set.h"
 #include "pipeline/ray_scene.h"
 #include "pipeline/window_tracer.h"
+#include "pipeline/method_options.h"
 
 namespace hogel {
 
-// method.adaptive: the finest level (frequency 2^max_level), the coarse level traced in full and
-// the tolerance. Disabled when max_level < 0.
-struct AdaptiveOptions {
-  static constexpr int kDefaultSteps = 2;  // coarse level default: max_level - 2 (16x fewer)
-  int max_level = -1;
-  int min_level = -1;  // -1: max(0, max_level - kDefaultSteps)
-  double tolerance = 0;
-  bool Enabled() const { return max_level >= 0; }
-  int CoarseLevel() const {
-    return min_level >= 0 ? min_level : std::max(0, max_level - kDefaultSteps);
-  }
-  bool operator==(const AdaptiveOptions&) const = default;
-};
 
 // What adaptive sampling did, per hogel and summed.
 struct AdaptiveCounts {

@@ -39,7 +39,7 @@ void WindowForDepth(double depth_mm, const AutoResolutionInput& in, AutoResoluti
   r->clamped_to_printer = wx > p.width || wy > p.height;
   r->window_x = std::clamp(wx, std::min(min_x, p.width), p.width);
   r->window_y = std::clamp(wy, std::min(min_y, p.height), p.height);
-  r->dpp_frequency = MatchFrequency(Window{p.tan_half_x, p.tan_half_y, r->window_x, r->window_y});
+  r->dpp_frequency = MatchFrequency(p.WithPixels(r->window_x, r->window_y));
 }
 
 AutoResolution ChooseResolution(const RayScene& scene, const AutoResolutionInput& in) {

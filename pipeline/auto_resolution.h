@@ -25,13 +25,10 @@
 
 #include "pipeline/ray_scene.h"
 #include "printers/geometry.h"
+#include "pipeline/method_options.h"
 
 namespace hogel {
 
-// Calibrated with `hogel report compare --details` on the duck, the demo and the deep scene
-// (README, "Resolution from depth"): the smallest detail that keeps window = "auto" within 0.5 dB
-// of the printer floor on all three (the duck, with fine texture close to the plate, decides it).
-inline constexpr double kDefaultDetail = 5.0;
 
 struct AutoResolutionInput {
   HogelGrid grid;

@@ -27,27 +27,10 @@
 #include "pipeline/cached_tables.h"
 #include "pipeline/direction_set.h"
 #include "printers/geometry.h"
+#include "pipeline/method_options.h"
 
 namespace hogel {
 
-// constant: the sample whose pencil holds the pixel's direction; linear: spherical barycentric;
-// depth: linear where the samples it blends see one continuous surface, the pixel's own line traced
-// where their depths show an edge between them (pipeline/resample.h, OneSurface).
-enum class DppKernel { kConstant, kLinear, kDepth };
-// window: the samples the kernel needs for every printer pixel; cone: every sample within a cone.
-enum class DppSelection { kWindow, kCone };
-template <>
-struct EnumNames<DppKernel> {
-  static constexpr std::array<std::pair<DppKernel, std::string_view>, 3> kNames{
-      {{DppKernel::kConstant, "constant"},
-       {DppKernel::kLinear, "linear"},
-       {DppKernel::kDepth, "depth"}}};
-};
-template <>
-struct EnumNames<DppSelection> {
-  static constexpr std::array<std::pair<DppSelection, std::string_view>, 2> kNames{
-      {{DppSelection::kWindow, "window"}, {DppSelection::kCone, "cone"}}};
-};
 
 struct DppTable {
   int frequency = 1;               // of the direction set (pipeline/direction_set.h)

@@ -15,6 +15,7 @@
 #include "common/enum_names.h"
 #include "common/image.h"
 #include "common/run_kinds.h"
+#include "pipeline/method_options.h"
 #include "pipeline/adaptive_dpp.h"
 #include "pipeline/auto_resolution.h"
 #include "pipeline/cached_tables.h"
@@ -25,47 +26,6 @@
 #include "printers/geometry.h"
 
 namespace hogel {
-
-enum class OrthoReconstruction { kBilinear, kNearest };
-template <>
-struct EnumNames<OrthoReconstruction> {
-  static constexpr std::array<std::pair<OrthoReconstruction, std::string_view>, 2> kNames{
-      {{OrthoReconstruction::kBilinear, "bilinear"}, {OrthoReconstruction::kNearest, "nearest"}}};
-};
-
-struct MethodOptions {
-  MethodKind name = MethodKind::kTwoPlane;
-  int supersample = 1;  // directions per pixel axis (dpp: n x n per pencil)
-  int window_x = 320;   // 2pp: traced window size, columns
-  int window_y = 256;   // 2pp: rows
-  // 2pp window = "auto" / dpp level = "auto": window_x/y (2pp) or match_2pp (dpp) are chosen from
-  // the scene's depth before rendering (pipeline/auto_resolution.h); until then they hold the
-  // printer-relative defaults.
-  bool auto_resolution = false;
-  double detail = kDefaultDetail;          // auto: twice the value samples twice as finely
-  int min_window_x = 0, min_window_y = 0;  // auto: never coarser than this (0 = no bound)
-  Filter filter = Filter::kLanczos3;       // 2pp: resampling filter (depth: pipeline/resample.h)
-  int frequency = -1;     // dpp: geodesic frequency 1..512 (level L = 2^L), or -1 to
-                          //      use match_2pp
-  int match_2pp_x = 320;  // dpp: the 2PP window whose largest pixel solid angle the
-  int match_2pp_y = 256;  //      set's largest sample must not exceed (seed's rule)
-  DppSelection selection = DppSelection::kWindow;
-  double cone_half_angle_deg = 0;  // dpp cone: half-angle around +z, 0 = as narrow as possible
-  DppKernel kernel = DppKernel::kLinear;
-  bool keep_lightfield = false;  // dpp: also write the samples (formats/lightfield.h)
-  AdaptiveOptions adaptive;      // dpp: refine per hogel (pipeline/adaptive_dpp.h); sets the
-                                 //      frequency to 2^max_level
-  Planes planes = Planes::kPerHogel;
-  double ortho_spacing = 1.0;  // orthogonal: sample spacing in hogel pitches
-  OrthoReconstruction ortho_reconstruction = OrthoReconstruction::kBilinear;  // orthogonal
-  int64_t memory_budget_mb = 1024;  // orthogonal: bound on the light-field tile buffer
-  bool operator==(const MethodOptions&) const = default;
-};
-
-// The DPP frequency a job uses: adaptive's finest level, the explicit one, or the seed's rule
-// against match_2pp over the printer's window (MatchFrequency). -1 when no frequency up to 512 is
-// fine enough.
-int ResolveDppFrequency(const MethodOptions& options, const Window& printer);
 
 // Receives the raw DPP samples of each hogel (keep_lightfield). Called from worker threads.
 class SampleSink {
@@ -81,11 +41,6 @@ class SampleSink {
   virtual void ConsumeSamples(HogelIndex hogel, const std::vector<float>& rgb,
                               const SampleLeaves* leaves) = 0;
 };
-
-// The samples 2pp traces beyond its window on every side: 1 for the depth filter (without it, a
-// silhouette between the outermost sample centres and the window's border, half a sample wide,
-// would be seen by no tap), else 0. A traced 2pp window is (M + 2m) x (N + 2m).
-int TwoPlaneMargin(const MethodOptions& options);
 
 // The pixel-centre directions of a window, row-major (row 0 at the top).
 std::vector<glm::dvec3> WindowDirections(const Window& window);

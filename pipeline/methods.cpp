@@ -27,11 +27,20 @@ void BandByBand(RowSink* rows, int w, int h, ImageF* band, HogelCounters* c, con
   }
 }
 
+// The traced window and lines of a method's report: its footprint's (MethodFootprint).
+MethodReport ReportOf(const Footprint& f) {
+  MethodReport r;
+  r.lines_per_hogel = f.samples_per_hogel;
+  r.traced_w = f.traced_w;
+  r.traced_h = f.traced_h;
+  return r;
+}
+
 // direct: the window tracer at the printer's resolution.
 class DirectMethod : public Method {
  public:
-  DirectMethod(const RayScene& scene, const Window& printer, int supersample)
-      : tracer_(scene, printer, supersample) {}
+  DirectMethod(const RayScene& scene, const Window& printer, const MethodOptions& o)
+      : tracer_(scene, printer, o.supersample), footprint_(MethodFootprint(o, printer)) {}
 
   void RenderHogel(HogelIndex, const glm::dvec3& p, ImageF* out, int, HogelCounters* c,
                    ImageF* depth) override {
@@ -39,13 +48,7 @@ class DirectMethod : public Method {
     tracer_.Render(p, out, &c->trace, depth);
     c->trace_seconds += watch.Seconds();
   }
-  MethodReport Report() const override {
-    MethodReport r;
-    r.lines_per_hogel = tracer_.LinesPerHogel();
-    r.traced_w = tracer_.GetWindow().width;
-    r.traced_h = tracer_.GetWindow().height;
-    return r;
-  }
+  MethodReport Report() const override { return ReportOf(footprint_); }
   std::vector<glm::dvec3> SampleDirections() const override {
     return WindowDirections(tracer_.GetWindow());
   }
@@ -58,6 +61,7 @@ class DirectMethod : public Method {
 
  private:
   WindowTracer tracer_;
+  Footprint footprint_;
 };
 
 // The depth filter and kernel: the printer pixels at depth edges traced on their own lines.
@@ -94,6 +98,7 @@ class TwoPlaneMethod : public Method {
         // (the widest; toward the borders, where pixels subtend less, the rule is more lenient).
         span_(std::sqrt(2.0) * 2 *
               std::max(printer.tan_half_x / o.window_x, printer.tan_half_y / o.window_y)),
+        footprint_(MethodFootprint(o, printer)),
         scratch_(MaxWorkerSlots()) {}
 
   void RenderHogel(HogelIndex, const glm::dvec3& p, ImageF* out, int slot, HogelCounters* c,
@@ -121,10 +126,7 @@ class TwoPlaneMethod : public Method {
                [&](int y0, int y1, float* out) { resampler_.Vertical(s.rows, 3, y0, y1, out); });
   }
   MethodReport Report() const override {
-    MethodReport r;
-    r.lines_per_hogel = tracer_.LinesPerHogel();
-    r.traced_w = tracer_.GetWindow().width;
-    r.traced_h = tracer_.GetWindow().height;
+    MethodReport r = ReportOf(footprint_);
     r.table_bytes = resampler_.TableBytes();
     r.table_seconds = table_seconds_;
     r.table_source = TableSource::kBuilt;  // separable taps: microseconds, not worth a file
@@ -164,6 +166,7 @@ class TwoPlaneMethod : public Method {
   double table_seconds_;
   bool corrected_;
   double span_;
+  Footprint footprint_;
   std::vector<Scratch> scratch_;
 };
 
@@ -174,6 +177,7 @@ class DppMethod : public Method {
             SampleSink* keep, TableCache* cache)
       : scene_(scene),
         printer_(printer),
+        options_(o),
         supersample_(std::max(1, o.supersample)),
         keep_(keep),
         corrected_(o.kernel == DppKernel::kDepth),
@@ -272,10 +276,7 @@ class DppMethod : public Method {
   }
 
   MethodReport Report() const override {
-    MethodReport r;
-    r.lines_per_hogel = table_.Directions() * supersample_ * supersample_;
-    r.traced_w = int(table_.Directions());
-    r.traced_h = 1;
+    MethodReport r = ReportOf(MethodFootprint(options_, printer_, table_.Directions()));
     r.table_bytes = table_.Bytes();
     r.table_seconds = table_.build_seconds;
     r.table_source = table_source_;
@@ -365,6 +366,7 @@ class DppMethod : public Method {
 
   const RayScene& scene_;
   Window printer_;
+  MethodOptions options_;
   int supersample_;
   SampleSink* keep_;
   bool corrected_;
@@ -401,18 +403,61 @@ std::vector<glm::dvec3> WindowDirections(const Window& w) {
   return dirs;
 }
 
+Footprint MethodFootprint(const MethodOptions& o, const Window& printer, int64_t dpp_directions) {
+  Footprint f;
+  const int64_t printer_px = int64_t(printer.width) * printer.height;
+  switch (o.name) {
+    case MethodKind::kDirect:
+      f.traced_w = printer.width;
+      f.traced_h = printer.height;
+      break;
+    case MethodKind::kTwoPlane: {
+      const Window traced = TracedWindow(printer, o);
+      f.traced_w = traced.width;
+      f.traced_h = traced.height;
+      f.traces_edges = o.filter == Filter::kDepth;
+      break;
+    }
+    case MethodKind::kDpp: {
+      const int n = std::max(1, ResolveDppFrequency(o, printer));
+      if (dpp_directions < 0) {
+        // Without the table: the window's solid angle over the mean sample size, plus a margin.
+        const double mean = 4 * M_PI / double(DirectionSet::TriangleCount(n));
+        const double fov_x = 2 * std::atan(printer.tan_half_x) * 180 / M_PI;
+        const double fov_y = 2 * std::atan(printer.tan_half_y) * 180 / M_PI;
+        dpp_directions = int64_t(1.3 * ExactWindowSolidAngle(fov_x, fov_y) / mean) + 1;
+      }
+      f.traced_w = int(dpp_directions);
+      f.traced_h = 1;
+      f.traces_edges = o.kernel == DppKernel::kDepth;
+      break;
+    }
+  }
+  const int64_t samples = int64_t(f.traced_w) * f.traced_h;
+  f.samples_per_hogel = samples * o.supersample * o.supersample;
+  f.thread_bytes = samples * 3 * 4;
+  if (o.name == MethodKind::kTwoPlane)
+    f.thread_bytes += int64_t(printer.width) * o.window_y * 3 * 4;
+  if (o.name == MethodKind::kDpp) {
+    // A sample and a solid angle per triangle of the set (32 bytes), up to 6 taps of 8 bytes per
+    // printer pixel, and 24 bytes per selected line.
+    f.table_bytes = DirectionSet::TriangleCount(std::max(1, ResolveDppFrequency(o, printer))) * 32 +
+                    printer_px * 6 * 8 + f.samples_per_hogel * 24;
+  }
+  return f;
+}
+
 int ResolveDppFrequency(const MethodOptions& o, const Window& printer) {
   if (o.adaptive.Enabled()) return 1 << o.adaptive.max_level;
   if (o.frequency > 0) return o.frequency;
-  return MatchFrequency(
-      Window{printer.tan_half_x, printer.tan_half_y, o.match_2pp_x, o.match_2pp_y});
+  return MatchFrequency(printer.WithPixels(o.match_2pp_x, o.match_2pp_y));
 }
 
 std::unique_ptr<Method> Method::Create(const MethodOptions& o, const RayScene& scene,
                                        const Window& printer, SampleSink* keep, TableCache* cache) {
   switch (o.name) {
     case MethodKind::kDirect:
-      return std::make_unique<DirectMethod>(scene, printer, o.supersample);
+      return std::make_unique<DirectMethod>(scene, printer, o);
     case MethodKind::kTwoPlane:
       return std::make_unique<TwoPlaneMethod>(scene, printer, o);
     case MethodKind::kDpp:

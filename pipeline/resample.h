@@ -22,19 +22,10 @@
 
 #include "common/enum_names.h"
 #include "common/image.h"
+#include "pipeline/method_options.h"
 
 namespace hogel {
 
-enum class Filter { kNearest, kBilinear, kCatmullRom, kLanczos3, kDepth };
-template <>
-struct EnumNames<Filter> {
-  static constexpr std::array<std::pair<Filter, std::string_view>, 5> kNames{
-      {{Filter::kNearest, "nearest"},
-       {Filter::kBilinear, "bilinear"},
-       {Filter::kCatmullRom, "catmull-rom"},
-       {Filter::kLanczos3, "lanczos3"},
-       {Filter::kDepth, "depth"}}};
-};
 
 // Whether the depths z[0, n) (mm along each line, +infinity for the background) of samples at most
 // `span` radians apart can lie on one continuous surface: all background, or all surface with a

@@ -25,6 +25,8 @@ struct Window {
 
   static Window FromFov(double fov_x_deg, double fov_y_deg, int width, int height);
   bool operator==(const Window&) const = default;
+  // The same extent over another number of pixels (a 2PP window over the printer's).
+  Window WithPixels(int w, int h) const { return Window{tan_half_x, tan_half_y, w, h}; }
 
   // Window coordinates of the point (c, r) in pixel units, where pixel (c, r)'s centre is at
   // integer (c, r): PixelToTan(c, r) is that pixel's centre direction.
