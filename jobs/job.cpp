@@ -119,11 +119,24 @@ std::vector<LightSpec> DefaultLights() {
   return {key, fill};
 }
 
-// `printer` gives the defaults that depend on it: the 2PP window and DPP's match_2pp are a
-// quarter of the printer's resolution per axis (what `report compare` calls W/4).
-void ReadMethod(ConfigTable& t, const PrinterProfile& printer, MethodOptions* m) {
+// The defaults that depend on the printer: the 2PP window and DPP's match_2pp are a quarter of
+// the printer's resolution per axis (what `report compare` calls W/4).
+void MethodDefaultsFor(const PrinterProfile& printer, MethodOptions* m) {
   m->window_x = m->match_2pp_x = std::max(1, printer.slm_width_px / 4);
   m->window_y = m->match_2pp_y = std::max(1, printer.slm_height_px / 4);
+}
+
+// The output defaults that depend on the printer: its format, bit depth and compression; a
+// per-row printer's depth files are TIFF pages like its colour files.
+void OutputDefaultsFor(const PrinterProfile& printer, OutputOptions* o) {
+  o->format = printer.file_format;
+  o->bit_depth = printer.bit_depth;
+  o->compression = printer.compression;
+  if (printer.layout == Layout::kPerRow) o->depth_format = FileFormat::kTiff;
+}
+
+void ReadMethod(ConfigTable& t, const PrinterProfile& printer, MethodOptions* m) {
+  MethodDefaultsFor(printer, m);
   m->name = t.Enum("name", m->name);
   m->supersample = int(t.Integer("supersample", m->supersample, 1, 16));
   // "auto" in place of the window (2pp) or the level (dpp), with its detail and minimum window.
@@ -334,6 +347,12 @@ std::vector<std::pair<std::string, std::string>> Job::Check(bool printer_known) 
   if (output.format == FileFormat::kExr && output.bit_depth != 16) {
     issues.emplace_back("output.bit_depth", "must be 16 for exr (half float)");
   }
+  if (method.name == MethodKind::kDpp && method.frequency > DirectionSet::kMaxFrequency) {
+    issues.emplace_back("method.frequency", "is " + std::to_string(method.frequency) +
+                                                "; expected 1.." +
+                                                std::to_string(DirectionSet::kMaxFrequency) +
+                                                " (level 0.." + std::to_string(kMaxDppLevel) + ")");
+  }
   if (method.name == MethodKind::kDpp && method.kernel == DppKernel::kDepth &&
       method.keep_lightfield) {
     issues.emplace_back(
@@ -417,11 +436,8 @@ Job ParseJob(const std::string& text, const std::string& file, const std::string
     ConfigTable empty = *ConfigTable::ParseText("", file, &diags);
     ReadMethod(empty, job.printer, &job.method);
   }
-  job.output.format = job.printer.file_format;
-  job.output.bit_depth = job.printer.bit_depth;
-  job.output.compression = job.printer.compression;
+  OutputDefaultsFor(job.printer, &job.output);
   job.output.dir = Absolute("out", base_dir);
-  if (job.printer.layout == Layout::kPerRow) job.output.depth_format = FileFormat::kTiff;
   if (auto out = root->Table("output")) {
     if (out->Has("dir")) job.output.dir = Absolute(out->String("dir", "out"), base_dir);
     job.output.format = out->Enum("format", job.output.format);
@@ -445,6 +461,27 @@ Job ParseJob(const std::string& text, const std::string& file, const std::string
   for (const auto& [key, message] : job.Check(printer_ok)) root->Error(key, message);
   diags.ThrowIfAny();
   return job;
+}
+
+Job JobFor(const PrinterProfile& printer, const std::string& out_dir) {
+  Job job;
+  job.file.path = "(a job built by hogel)";
+  job.lights = DefaultLights();
+  job.printer = printer;
+  MethodDefaultsFor(printer, &job.method);
+  OutputDefaultsFor(printer, &job.output);
+  job.output.dir = Absolute(out_dir, fs::current_path().string());
+  return job;
+}
+
+std::vector<std::string> JobProblems(const Job& job) {
+  std::vector<std::string> problems;
+  const auto printer = job.printer.Check();
+  for (const auto& [key, message] : printer) problems.push_back("'printer." + key + "' " + message);
+  for (const auto& [key, message] : job.Check(printer.empty())) {
+    problems.push_back("'" + key + "' " + message);
+  }
+  return problems;
 }
 
 Job LoadJob(const std::string& path) {

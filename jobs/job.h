@@ -109,6 +109,14 @@ struct Job {
   void CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* issues) const;
 };
 
+// A job built in code rather than read (reports): the defaults a job file gets on `printer` —
+// lights, the output format, bit depth and compression of the printer, the method's
+// printer-relative window — and the output in `out_dir` (absolute). Check it with JobProblems.
+Job JobFor(const PrinterProfile& printer, const std::string& out_dir);
+// Every problem of such a job, as a job file's reader reports them ("'key' message"): the
+// printer's, and the job's own (Job::Check). Empty when it can run.
+std::vector<std::string> JobProblems(const Job& job);
+
 // Reads a job file; relative paths are relative to the job file's folder. Throws InputError with
 // every problem (of the job and of the printer profile it names).
 Job LoadJob(const std::string& path);

@@ -21,34 +21,60 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Printer(double fov_x, double fov_y, int w, int h) {
-  return "[printer]\nname = \"probe\"\nhogel_pitch_mm = 1.0\nmax_hogels = [64, 64]\n"
-         "slm_resolution_px = [" +
-         std::to_string(w) + ", " + std::to_string(h) +
-         "]\n"
-         "fov_deg = [" +
-         Fmt(fov_x, 4) + ", " + Fmt(fov_y, 4) +
-         "]\n"
-         "files = { pattern = \"{row:02}/{col:02}.{ext}\", format = \"png\", compression = "
-         "\"deflate\" }\n";
+// The probe printer: square pixels unless asked otherwise, 1 mm hogels, PNG files.
+PrinterProfile Probe(double fov_x, double fov_y, int w, int h) {
+  PrinterProfile p;
+  p.name = "probe";
+  p.hogel_pitch_mm = 1.0;
+  p.max_hogels_x = p.max_hogels_y = 64;
+  p.slm_width_px = w;
+  p.slm_height_px = h;
+  p.fov_x_deg = fov_x;
+  p.fov_y_deg = fov_y;
+  p.file_pattern = "{row:02}/{col:02}.{ext}";
+  p.file_format = FileFormat::kPng;
+  p.compression = Compression::kDeflate;
+  return p;
 }
 
-std::string JobText(const std::string& scene, const std::string& method, const std::string& printer,
-                    const std::string& out, int hogels = 4) {
-  return "[scene]\n" + scene + "\n[hologram]\nhogels = [" + std::to_string(hogels) + ", " +
-         std::to_string(hogels) + "]\n[method]\n" + method + "\n[output]\ndir = \"" + out + "\"\n" +
-         printer;
+MethodOptions Dpp(int frequency = -1, int match = 64) {
+  MethodOptions m;
+  m.name = MethodKind::kDpp;
+  m.frequency = frequency;
+  m.match_2pp_x = m.match_2pp_y = match;
+  return m;
 }
 
-const char* kSphere =
-    "[[scene.objects]]\ntype = \"sphere\"\ncenter_mm = [0.0, 0.0, -5.0]\nradius_mm = 3.0\n";
+MethodOptions TwoPlane(int n) {
+  MethodOptions m;
+  m.name = MethodKind::kTwoPlane;
+  m.window_x = m.window_y = n;
+  return m;
+}
 
-// Reads, plans and (when `run`) renders a job; the outcome or the refusal.
-StabilityRow Try(const std::string& group, const std::string& config, const std::string& text,
-                 bool run, JobPlan* plan_out = nullptr, RunStats* stats_out = nullptr) {
+// A 4 x 4-hogel job of `printer` over a sphere of 3 mm at `center` (5 mm behind the plate).
+Job ProbeJob(const MethodOptions& method, const PrinterProfile& printer, const std::string& out,
+             const glm::dvec3& center = {0.0, 0.0, -5.0}) {
+  Job job = JobFor(printer, out);
+  job.hogels_x = job.hogels_y = 4;
+  ObjectSpec sphere;
+  sphere.center_mm = center;
+  sphere.radius_mm = 3.0;
+  job.scene.objects = {sphere};
+  job.method = method;
+  return job;
+}
+
+// Checks, plans and (when `run`) renders a job; the outcome or the refusal.
+StabilityRow Try(const std::string& group, const std::string& config, const Job& job, bool run,
+                 JobPlan* plan_out = nullptr, RunStats* stats_out = nullptr) {
   StabilityRow row{group, config};
   try {
-    Job job = ParseJob(text, "stability.toml", fs::temp_directory_path().string());
+    if (const std::vector<std::string> problems = JobProblems(job); !problems.empty()) {
+      row.refused = true;
+      for (const std::string& p : problems) row.outcome += (row.outcome.empty() ? "" : "; ") + p;
+      return row;
+    }
     JobPlan plan = PlanJob(job, std::nullopt, /*detailed=*/true);
     if (plan_out) *plan_out = plan;
     char buf[256];
@@ -79,20 +105,13 @@ StabilityRow Try(const std::string& group, const std::string& config, const std:
   return row;
 }
 
-}  // namespace
-
-std::vector<StabilityRow> RunStabilityReport(const std::string& dir) {
-  fs::create_directories(dir);
-  const std::string scratch = (fs::path(dir) / "scratch").string();
-  std::vector<StabilityRow> rows;
-  const std::string dpp = "name = \"dpp\"\nmatch_2pp = [64, 64]\n";
-  const std::string two = "name = \"2pp\"\nwindow = [64, 64]\n";
-  // Fields of view towards 180 degrees: the 2PP grid that keeps the centre pixel's solid angle
-  // of a 64 x 64 window at 90 degrees grows like tan^2; DPP stays finite.
+// Fields of view towards 180 degrees: the 2PP grid that keeps the centre pixel's solid angle of
+// a 64 x 64 window at 90 degrees grows like tan^2; DPP stays finite.
+void FovRows(const std::string& scratch, std::vector<StabilityRow>* rows) {
   const double omega = MaxPixelSolidAngle(Window::FromFov(90, 90, 64, 64));
   for (double fov : {30.0, 60.0, 90.0, 120.0, 150.0, 170.0, 178.0, 179.9, 180.0}) {
     StabilityRow r = Try("fov", "square window " + Fmt(fov, 1) + " deg, DPP matched to 64x64",
-                         JobText(kSphere, dpp, Printer(fov, fov, 64, 64), scratch), false);
+                         ProbeJob(Dpp(), Probe(fov, fov, 64, 64), scratch), false);
     if (!r.refused) {
       const double t = std::tan(0.5 * fov * M_PI / 180);
       r.x = fov;
@@ -101,45 +120,45 @@ std::vector<StabilityRow> RunStabilityReport(const std::string& dir) {
       r.outcome +=
           "; at equal largest sample: 2PP N^2 = " + Fmt(r.y2pp, 0) + ", DPP D = " + Fmt(r.ydpp, 0);
     }
-    rows.push_back(r);
+    rows->push_back(r);
   }
-  // DPP levels (frequencies 2^L), very low to the highest, and beyond.
+}
+
+// DPP levels (frequencies 2^L), very low to the highest, and beyond; frequencies that are not
+// levels (the smallest odd ones, the seed printer's match, the largest, and beyond); 2PP windows
+// from tiny to the printer's, and beyond.
+void ResolutionRows(const std::string& scratch, std::vector<StabilityRow>* rows) {
+  const PrinterProfile square = Probe(90, 90, 64, 64);
   for (int level : {0, 1, 3, 6, 9, 10}) {
-    rows.push_back(Try("level", "DPP level " + std::to_string(level),
-                       JobText(kSphere, "name = \"dpp\"\nlevel = " + std::to_string(level) + "\n",
-                               Printer(90, 90, 64, 64), scratch),
-                       level <= 6));
+    rows->push_back(Try("level", "DPP level " + std::to_string(level),
+                        ProbeJob(Dpp(1 << level), square, scratch), level <= 6));
   }
-  // DPP frequencies that are not levels: the smallest odd ones, the seed printer's match, the
-  // largest, and beyond (planned only above 91).
   for (int n : {3, 5, 91, 511, 513}) {
-    rows.push_back(Try("level", "DPP frequency " + std::to_string(n),
-                       JobText(kSphere, "name = \"dpp\"\nfrequency = " + std::to_string(n) + "\n",
-                               Printer(90, 90, 64, 64), scratch),
-                       n <= 91));
+    rows->push_back(Try("level", "DPP frequency " + std::to_string(n),
+                        ProbeJob(Dpp(n), square, scratch), n <= 91));
   }
-  // 2PP resolutions from tiny to the printer's, and beyond.
   for (int n : {1, 2, 8, 64, 65}) {
-    rows.push_back(Try(
-        "resolution", "2PP window " + std::to_string(n) + "x" + std::to_string(n),
-        JobText(kSphere,
-                "name = \"2pp\"\nwindow = [" + std::to_string(n) + ", " + std::to_string(n) + "]\n",
-                Printer(90, 90, 64, 64), scratch),
-        n <= 64));
+    rows->push_back(Try("resolution", "2PP window " + std::to_string(n) + "x" + std::to_string(n),
+                        ProbeJob(TwoPlane(n), square, scratch), n <= 64));
   }
-  // Scenes far from the plate and beside it: culling keeps the cost where the scene is.
-  for (const auto& [name, center] : std::vector<std::pair<std::string, std::string>>{
-           {"sphere 5 mm behind", "[0.0, 0.0, -5.0]"},
-           {"sphere 1 m behind", "[0.0, 0.0, -1000.0]"},
-           {"sphere 1 m in front", "[0.0, 0.0, 1000.0]"},
-           {"sphere beside the plate (grazing)", "[200.0, 0.0, 1.0]"}}) {
-    std::string scene =
-        "[[scene.objects]]\ntype = \"sphere\"\ncenter_mm = " + center + "\nradius_mm = 3.0\n";
-    rows.push_back(Try("scene", name, JobText(scene, two, Printer(90, 90, 64, 64), scratch), true));
+}
+
+// Scenes far from the plate and beside it: culling keeps the cost where the scene is.
+void SceneRows(const std::string& scratch, std::vector<StabilityRow>* rows) {
+  for (const auto& [name, center] : std::vector<std::pair<std::string, glm::dvec3>>{
+           {"sphere 5 mm behind", {0.0, 0.0, -5.0}},
+           {"sphere 1 m behind", {0.0, 0.0, -1000.0}},
+           {"sphere 1 m in front", {0.0, 0.0, 1000.0}},
+           {"sphere beside the plate (grazing)", {200.0, 0.0, 1.0}}}) {
+    rows->push_back(
+        Try("scene", name, ProbeJob(TwoPlane(64), Probe(90, 90, 64, 64), scratch, center), true));
   }
-  // Directions exactly on vertices and edges of the tessellation, and a hair from the poles: the
-  // kernels still give one containing triangle and weights that are a partition of unity.
-  // At level 7 (frequency 128, midpoints only) and at the odd frequency 75 (the equal-arc grid).
+}
+
+// Directions exactly on vertices and edges of the tessellation, and a hair from the poles: the
+// kernels still give one containing triangle and weights that are a partition of unity. At level
+// 7 (frequency 128, midpoints only) and at the odd frequency 75 (the equal-arc grid).
+void EdgeRows(std::vector<StabilityRow>* rows) {
   for (int frequency : {128, 75}) {
     const DirectionSet set = DirectionSet::AtFrequency(frequency);
     const auto& v = DirectionSet::BaseVertices();
@@ -174,36 +193,35 @@ std::vector<StabilityRow> RunStabilityReport(const std::string& dir) {
       r.outcome = std::to_string(dirs.size()) + " directions: weights " +
                   (finite ? "finite and non-negative" : "NOT finite") + ", sums within " +
                   sum_text + " of 1";
-      rows.push_back(r);
+      rows->push_back(r);
     }
   }
-  // Configurations that cannot work: refused up front.
-  rows.push_back(Try("refusal", "DPP matched to a 16384x16384 window",
-                     JobText(kSphere, "name = \"dpp\"\nmatch_2pp = [16384, 16384]\n",
-                             Printer(90, 90, 16384, 16384), scratch),
-                     false));
-  rows.push_back(
-      Try("refusal", "cone narrower than the window",
-          JobText(kSphere,
-                  "name = \"dpp\"\nlevel = 4\nselection = \"cone\"\ncone_half_angle_deg = 20.0\n",
-                  Printer(90, 90, 64, 64), scratch),
-          true));
-  rows.push_back(Try("refusal", "orthogonal planes, budget below one hogel",
-                     JobText(kSphere,
-                             "name = \"dpp\"\nlevel = 9\nselection = \"cone\"\nplanes = "
-                             "\"orthogonal\"\nmemory_budget_mb = 1\n",
-                             Printer(90, 90, 64, 64), scratch),
-                     true));
-  rows.push_back(Try("refusal", "field of view 200 deg",
-                     JobText(kSphere, two, Printer(200, 90, 64, 64), scratch), false));
-  rows.push_back(Try("refusal", "pitch 0",
-                     JobText(kSphere, two,
-                             std::string(Printer(90, 90, 64, 64))
-                                 .replace(Printer(90, 90, 64, 64).find("hogel_pitch_mm = 1.0"), 20,
-                                          "hogel_pitch_mm = 0.0"),
-                             scratch),
-                     false));
-  // Charts and page.
+}
+
+// Configurations that cannot work: refused up front.
+void RefusalRows(const std::string& scratch, std::vector<StabilityRow>* rows) {
+  const PrinterProfile square = Probe(90, 90, 64, 64);
+  rows->push_back(Try("refusal", "DPP matched to a 16384x16384 window",
+                      ProbeJob(Dpp(-1, 16384), Probe(90, 90, 16384, 16384), scratch), false));
+  MethodOptions cone = Dpp(16);
+  cone.selection = DppSelection::kCone;
+  cone.cone_half_angle_deg = 20.0;
+  rows->push_back(
+      Try("refusal", "cone narrower than the window", ProbeJob(cone, square, scratch), true));
+  MethodOptions budget = Dpp(512);
+  budget.selection = DppSelection::kCone;
+  budget.planes = Planes::kOrthogonal;
+  budget.memory_budget_mb = 1;
+  rows->push_back(Try("refusal", "orthogonal planes, budget below one hogel",
+                      ProbeJob(budget, square, scratch), true));
+  rows->push_back(Try("refusal", "field of view 200 deg",
+                      ProbeJob(TwoPlane(64), Probe(200, 90, 64, 64), scratch), false));
+  PrinterProfile flat = square;
+  flat.hogel_pitch_mm = 0.0;
+  rows->push_back(Try("refusal", "pitch 0", ProbeJob(TwoPlane(64), flat, scratch), false));
+}
+
+void WriteStabilityOutputs(const std::string& dir, const std::vector<StabilityRow>& rows) {
   Chart chart{"fov_counts", "Samples for the same largest sample solid angle",
               "field of view (deg)", "samples per hogel"};
   chart.log_y = true;
@@ -232,6 +250,20 @@ std::vector<StabilityRow> RunStabilityReport(const std::string& dir) {
                     "isotropic DPP count stays below the hemisphere's 2 pi / omega.</p>" +
                         RenderChart(dir, chart)},
                    {"Every configuration", HtmlTable(table)}});
+}
+
+}  // namespace
+
+std::vector<StabilityRow> RunStabilityReport(const std::string& dir) {
+  fs::create_directories(dir);
+  const std::string scratch = (fs::path(dir) / "scratch").string();
+  std::vector<StabilityRow> rows;
+  FovRows(scratch, &rows);
+  ResolutionRows(scratch, &rows);
+  SceneRows(scratch, &rows);
+  EdgeRows(&rows);
+  RefusalRows(scratch, &rows);
+  WriteStabilityOutputs(dir, rows);
   fs::remove_all(scratch);
   return rows;
 }

@@ -1,7 +1,8 @@
 // `hogel report stability`: the parameters where methods break down — fields of view towards
 // 180 degrees, very low and very high levels and resolutions, scenes far from the plate or beside
-// it — and what happens: counts, accuracy proxies, refusals. Every configuration goes through
-// the real job reader, planner and (for the small ones) runner; refusals are their messages.
+// it — and what happens: counts, accuracy proxies, refusals. Every configuration is a Job built
+// in code (jobs/job.h JobFor) that goes through the checks a job file's reader makes
+// (JobProblems), the planner and (for the small ones) the runner; refusals are their messages.
 #pragma once
 
 #include <string>
