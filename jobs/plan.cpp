@@ -138,7 +138,10 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
   return plan;
 }
 
-std::string FormatPlan(const Job& job, const JobPlan& plan) {
+namespace {
+
+// The printer, hologram, method, output and memory lines.
+std::string SummaryLines(const Job& job, const JobPlan& plan) {
   const PrinterProfile& p = job.printer;
   char buf[1024];
   std::snprintf(buf, sizeof buf,
@@ -156,7 +159,13 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
                 job.output.bit_depth, Name(job.output.compression).data(), job.output.dir.c_str(),
                 double(plan.printer_pixels), FormatBytes(double(plan.bytes_uncompressed)).c_str(),
                 FormatBytes(double(plan.working_memory_bytes)).c_str());
-  std::string out = buf;
+  return buf;
+}
+
+// The method's resolution, and what adaptive DPP and the depth filter add.
+std::string MethodLines(const Job& job, const JobPlan& plan) {
+  const PrinterProfile& p = job.printer;
+  std::string out;
   const int quarter_x = std::max(1, p.slm_width_px / 4),
             quarter_y = std::max(1, p.slm_height_px / 4);
   const bool quarter =
@@ -200,6 +209,12 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
                 ? "; the window is traced with a one-sample margin"
                 : "");
   }
+  return out;
+}
+
+// Depth files and the preview pyramid.
+std::string FileLines(const Job& job, const JobPlan& plan) {
+  std::string out;
   if (job.output.depth) {
     out += "\ndepth        " + std::to_string(plan.files) + " files (" +
            (job.output.depth_format == FileFormat::kExr
@@ -216,45 +231,57 @@ std::string FormatPlan(const Job& job, const JobPlan& plan) {
            " preview files (" + levels + " per axis, 8-bit RGB) in " + job.output.dir +
            "/pyramid, " + FormatBytes(double(plan.pyramid_bytes_uncompressed)) + " uncompressed";
   }
-  if (plan.dpp) {
-    const JobPlan::Dpp& d = *plan.dpp;
-    std::snprintf(
-        buf, sizeof buf,
-        "\ndpp          frequency %d%s (%lld triangles, largest sample %.4g sr), %s, %s kernel\n"
-        "             D = %lld directions: %lld inside the window, %lld margin\n"
-        "             N^2 = %lld (2PP %s), D/N^2 = %.3f\n"
-        "             seed Table 6.1 prediction D/N^2 = %.3f (2 fov sin(fov/2)), "
-        "%.3f (exact window solid angle)\n"
-        "             resampling table %s in %.2f s",
-        d.frequency,
-        DirectionSet::LevelOf(d.frequency) >= 0
-            ? (" = level " + std::to_string(DirectionSet::LevelOf(d.frequency))).c_str()
-            : "",
-        (long long)DirectionSet::TriangleCount(d.frequency), d.max_sample_sr,
-        Name(job.method.selection).data(), Name(job.method.kernel).data(), (long long)d.directions,
-        (long long)d.inside_window, (long long)d.margin, (long long)d.n2,
-        job.method.frequency < 0 ? (std::to_string(job.method.match_2pp_x) + "x" +
-                                    std::to_string(job.method.match_2pp_y) + ", matched")
-                                       .c_str()
-                                 : "window with pixels as large as the set's samples",
-        d.ratio, d.predicted_seed, d.predicted_exact,
-        d.table_cached ? "read from the output folder's cache" : "built", d.table_seconds);
-    out += buf;
-    out += std::string("\n             ") + (d.table_cached ? "" : "a run keeps it as ") +
-           job.output.dir + "/" + d.table_file;
-    for (const std::string& w : d.table_warnings) out += "\n             warning: " + w;
-  }
-  if (plan.ortho) {
-    const JobPlan::Ortho& o = *plan.ortho;
-    std::snprintf(
-        buf, sizeof buf,
-        "\northogonal   %.4g lattice samples against %.4g per hogel: saving %.1f%% on this "
-        "grid, without tile margins (Table 6.2 for the printer window: %.1f%%)\n"
-        "             %lld hogels per tile under memory_budget_mb = %lld",
-        double(o.lattice_samples), double(o.per_hogel_samples), 100 * o.saving, 100 * o.predicted,
-        (long long)o.tile_hogels, (long long)job.method.memory_budget_mb);
-    out += buf;
-  }
+  return out;
+}
+
+std::string DppLines(const Job& job, const JobPlan::Dpp& d) {
+  char buf[1024];
+  std::snprintf(
+      buf, sizeof buf,
+      "\ndpp          frequency %d%s (%lld triangles, largest sample %.4g sr), %s, %s kernel\n"
+      "             D = %lld directions: %lld inside the window, %lld margin\n"
+      "             N^2 = %lld (2PP %s), D/N^2 = %.3f\n"
+      "             seed Table 6.1 prediction D/N^2 = %.3f (2 fov sin(fov/2)), "
+      "%.3f (exact window solid angle)\n"
+      "             resampling table %s in %.2f s",
+      d.frequency,
+      DirectionSet::LevelOf(d.frequency) >= 0
+          ? (" = level " + std::to_string(DirectionSet::LevelOf(d.frequency))).c_str()
+          : "",
+      (long long)DirectionSet::TriangleCount(d.frequency), d.max_sample_sr,
+      Name(job.method.selection).data(), Name(job.method.kernel).data(), (long long)d.directions,
+      (long long)d.inside_window, (long long)d.margin, (long long)d.n2,
+      job.method.frequency < 0 ? (std::to_string(job.method.match_2pp_x) + "x" +
+                                  std::to_string(job.method.match_2pp_y) + ", matched")
+                                     .c_str()
+                               : "window with pixels as large as the set's samples",
+      d.ratio, d.predicted_seed, d.predicted_exact,
+      d.table_cached ? "read from the output folder's cache" : "built", d.table_seconds);
+  std::string out = buf;
+  out += std::string("\n             ") + (d.table_cached ? "" : "a run keeps it as ") +
+         job.output.dir + "/" + d.table_file;
+  for (const std::string& w : d.table_warnings) out += "\n             warning: " + w;
+  return out;
+}
+
+std::string OrthoLines(const Job& job, const JobPlan::Ortho& o) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "\northogonal   %.4g lattice samples against %.4g per hogel: saving %.1f%% on this "
+                "grid, without tile margins (Table 6.2 for the printer window: %.1f%%)\n"
+                "             %lld hogels per tile under memory_budget_mb = %lld",
+                double(o.lattice_samples), double(o.per_hogel_samples), 100 * o.saving,
+                100 * o.predicted, (long long)o.tile_hogels,
+                (long long)job.method.memory_budget_mb);
+  return buf;
+}
+
+}  // namespace
+
+std::string FormatPlan(const Job& job, const JobPlan& plan) {
+  std::string out = SummaryLines(job, plan) + MethodLines(job, plan) + FileLines(job, plan);
+  if (plan.dpp) out += DppLines(job, *plan.dpp);
+  if (plan.ortho) out += OrthoLines(job, *plan.ortho);
   return out;
 }
 

@@ -222,6 +222,74 @@ void DppTable::GatherPixels(const std::vector<float>& vertices, size_t first, si
   }
 }
 
+namespace {
+
+// Every printer pixel's taps, in parallel over rows; each pixel's result depends only on its
+// direction, so the table is the same for any thread count. Ring pointers stay valid as long as
+// `adjacency` (one cache per worker slot) lives. PixelTaps is trivial: the array is not zeroed.
+void FillPixelTaps(const DirectionSet& set, const Window& w, bool linear,
+                   std::vector<std::unique_ptr<Adjacency>>* adjacency, LargeArray<PixelTaps>* out) {
+  LargeArray<PixelTaps>& pixel_taps = *out;
+  adjacency->resize(MaxWorkerSlots());
+  ParallelFor(size_t(w.height), 4, [&](size_t begin, size_t end, int slot) {
+    std::unique_ptr<Adjacency>& a = (*adjacency)[slot];
+    if (!a) a = std::make_unique<Adjacency>(set);
+    for (size_t r = begin; r < end; ++r) {
+      for (int c = 0; c < w.width; ++c) {
+        glm::dvec3 d = Window::Direction(w.PixelToTan(c, double(r)));
+        PixelTaps& p = pixel_taps[r * w.width + c];
+        if (linear) {
+          p = LinearTaps(set, *a, d);
+        } else {
+          p = {set.Locate(d), 0, nullptr, {1, 0, 0}};
+        }
+      }
+    }
+  });
+}
+
+// The selection: the samples the window needs (every ring member too), or (cone) every sample
+// within the cone, which must hold those. Also how many lie inside the window.
+void SelectSamples(const DirectionSet& set, const Window& w, DppSelection selection,
+                   double cone_half_angle_deg, const std::vector<uint8_t>& is_needed,
+                   DppTable* table) {
+  std::vector<int64_t> needed;
+  for (int64_t t = 0; t < set.Size(); ++t) {
+    if (is_needed[size_t(t)]) needed.push_back(t);
+  }
+  double needed_deg = 0;
+  for (int64_t t : needed) {
+    needed_deg =
+        std::max(needed_deg, std::acos(std::clamp(set.Sample(t).z, -1.0, 1.0)) * 180 / M_PI);
+  }
+  if (selection == DppSelection::kWindow) {
+    table->triangles = needed;
+  } else {
+    double half = cone_half_angle_deg > 0 ? cone_half_angle_deg : needed_deg;
+    if (half < needed_deg) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "a cone of half-angle %.3f deg misses samples the printer window needs; the "
+                    "window needs at least %.3f deg at frequency %d",
+                    half, needed_deg, set.Frequency());
+      throw std::invalid_argument(buf);
+    }
+    const double cos_half = std::cos(half * M_PI / 180);
+    for (int64_t t = 0; t < set.Size(); ++t) {
+      if (set.Sample(t).z >= cos_half || is_needed[size_t(t)]) table->triangles.push_back(t);
+    }
+    table->cone_half_angle_deg = half;
+  }
+  for (int64_t t : table->triangles) {
+    const glm::dvec3& s = set.Sample(t);
+    bool inside =
+        s.z > 0 && std::abs(s.x / s.z) <= w.tan_half_x && std::abs(s.y / s.z) <= w.tan_half_y;
+    (inside ? table->inside_window : table->margin) += 1;
+  }
+}
+
+}  // namespace
+
 DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kernel,
                        DppSelection selection, double cone_half_angle_deg) {
   Stopwatch watch;
@@ -229,30 +297,14 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kerne
   DppTable table;
   table.frequency = set.Frequency();
   table.taps_per_pixel = linear ? 3 : 1;
-  // Per pixel taps, in parallel over rows; each pixel's result depends only on its direction,
-  // so the table is the same for any thread count. Ring pointers stay valid: every Adjacency
-  // lives until the end of this function. PixelTaps is trivial, so this array is not zero-filled.
   const size_t pixels = size_t(w.width) * w.height;
+  std::vector<std::unique_ptr<Adjacency>> adjacency;
   LargeArray<PixelTaps> pixel_taps(pixels);
-  std::vector<std::unique_ptr<Adjacency>> adjacency(MaxWorkerSlots());
-  ParallelFor(size_t(w.height), 4, [&](size_t begin, size_t end, int slot) {
-    if (!adjacency[slot]) adjacency[slot] = std::make_unique<Adjacency>(set);
-    for (size_t r = begin; r < end; ++r) {
-      for (int c = 0; c < w.width; ++c) {
-        glm::dvec3 d = Window::Direction(w.PixelToTan(c, double(r)));
-        PixelTaps& p = pixel_taps[r * w.width + c];
-        if (linear) {
-          p = LinearTaps(set, *adjacency[slot], d);
-        } else {
-          p = {set.Locate(d), 0, nullptr, {1, 0, 0}};
-        }
-      }
-    }
-  });
-  // The samples the window needs (every ring member too), and the vertices, numbered by their
-  // sorted rings so that the numbering does not depend on the thread count.
-  // A flag per sample of the set, not a sort of every pixel's taps: the same sorted, unique list.
-  // Rings come from the adjacency caches (each holds every ring its pixels used), not per pixel.
+  FillPixelTaps(set, w, linear, &adjacency, &pixel_taps);
+  // The samples the window needs, and the vertices, numbered by their sorted rings so that the
+  // numbering does not depend on the thread count. A flag per sample of the set, not a sort of
+  // every pixel's taps: the same sorted, unique list. Rings come from the adjacency caches (each
+  // holds every ring its pixels used), not per pixel.
   std::vector<uint8_t> is_needed(size_t(set.Size()), 0);
   for (size_t i = 0; i < pixels; ++i) {
     is_needed[size_t(pixel_taps[i].t)] = 1;
@@ -266,43 +318,11 @@ DppTable BuildDppTable(const DirectionSet& set, const Window& w, DppKernel kerne
       vertex_ids.try_emplace(e.ring, 0);
     });
   }
-  std::vector<int64_t> needed;
-  for (int64_t t = 0; t < set.Size(); ++t) {
-    if (is_needed[size_t(t)]) needed.push_back(t);
-  }
-  double needed_deg = 0;
-  for (int64_t t : needed) {
-    needed_deg =
-        std::max(needed_deg, std::acos(std::clamp(set.Sample(t).z, -1.0, 1.0)) * 180 / M_PI);
-  }
-  if (selection == DppSelection::kWindow) {
-    table.triangles = needed;
-  } else {
-    double half = cone_half_angle_deg > 0 ? cone_half_angle_deg : needed_deg;
-    if (half < needed_deg) {
-      char buf[256];
-      std::snprintf(buf, sizeof buf,
-                    "a cone of half-angle %.3f deg misses samples the printer window needs; the "
-                    "window needs at least %.3f deg at frequency %d",
-                    half, needed_deg, set.Frequency());
-      throw std::invalid_argument(buf);
-    }
-    const double cos_half = std::cos(half * M_PI / 180);
-    for (int64_t t = 0; t < set.Size(); ++t) {
-      if (set.Sample(t).z >= cos_half || is_needed[size_t(t)]) table.triangles.push_back(t);
-    }
-    table.cone_half_angle_deg = half;
-  }
+  SelectSamples(set, w, selection, cone_half_angle_deg, is_needed, &table);
   // Each selected triangle's place in the selection (the taps index samples by it).
   std::vector<uint32_t> index_of(size_t(set.Size()), 0);
   for (size_t i = 0; i < table.triangles.size(); ++i)
     index_of[size_t(table.triangles[i])] = uint32_t(i);
-  for (int64_t t : table.triangles) {
-    const glm::dvec3& s = set.Sample(t);
-    bool inside =
-        s.z > 0 && std::abs(s.x / s.z) <= w.tan_half_x && std::abs(s.y / s.z) <= w.tan_half_y;
-    (inside ? table.inside_window : table.margin) += 1;
-  }
   const uint32_t d = uint32_t(table.triangles.size());
   for (auto& [ring, id] : vertex_ids) {
     id = uint32_t(table.ring_offsets.size() - 1);

@@ -69,16 +69,17 @@ std::vector<Table62Row> Table62(int width, int height, int dpp_frequency) {
   return rows;
 }
 
-void WriteSampleCountsReport(const std::string& dir, const std::optional<PrinterProfile>& printer) {
+namespace {
+
+using Section = std::pair<std::string, std::string>;
+
+Section Table61Section(const std::string& dir, int grid, nlohmann::json* json) {
   namespace fs = std::filesystem;
-  fs::create_directories(dir);
-  const int grid = 64;
-  std::vector<Table61Row> t61 = Table61(grid);
-  std::vector<Table62Row> t62 = Table62(1280, 1024, 128);
+  const std::vector<Table61Row> t61 = Table61(grid);
   std::vector<std::vector<std::string>> rows61{
       {"fov deg", "N^2 w", "D w (seed)", "D w (exact)", "D/N^2 seed", "D/N^2 exact", "frequency",
        "N^2", "D window", "D cone", "D/N^2 window", "D/N^2 cone", "level", "D/N^2 window, level"}};
-  nlohmann::json j61 = nlohmann::json::array();
+  nlohmann::json& j61 = (*json)["table61"] = nlohmann::json::array();
   Chart ratio{"table61_ratio", "DPP samples per 2PP sample (seed Table 6.1)", "field of view (deg)",
               "D / N^2"};
   Series seed{"seed: 2 fov sin(fov/2)"}, exact{"exact window solid angle"},
@@ -130,9 +131,28 @@ void WriteSampleCountsReport(const std::string& dir, const std::optional<Printer
   }
   ratio.series = {seed, exact, window, cone, by_level};
   counts.series = {n2, dseed, dexact};
+  WriteCsv((fs::path(dir) / "table61.csv").string(), rows61);
+  return {"Table 6.1: directional samples against field of view",
+          "<p>Square windows. N^2 is the 2PP sample count and D the DPP count for the same largest "
+          "sample solid angle w. Analytic: the seed's 2 fov sin(fov/2) and the exact planar-window "
+          "solid angle 4 asin(sin^2(fov/2)). Measured: a " +
+              std::to_string(grid) + " x " + std::to_string(grid) +
+              " 2PP grid and printer window, the geodesic frequency the seed's rule "
+              "picks (the smallest whose largest sample is no larger than the centre pixel), and "
+              "the "
+              "samples its window (constant kernel) and cone selections keep. The last columns "
+              "restrict "
+              "the rule to the seed's levels (frequency 2^L): their factor-4 steps make that ratio "
+              "jump.</p>" +
+              HtmlTable(rows61) + RenderChart(dir, ratio) + RenderChart(dir, counts)};
+}
+
+Section Table62Section(const std::string& dir, nlohmann::json* json) {
+  namespace fs = std::filesystem;
+  const std::vector<Table62Row> t62 = Table62(1280, 1024, 128);
   std::vector<std::vector<std::string>> rows62{
       {"fov x deg", "fov y deg", "2PP saving %", "DPP saving %"}};
-  nlohmann::json j62 = nlohmann::json::array();
+  nlohmann::json& j62 = (*json)["table62"] = nlohmann::json::array();
   Chart savings{"table62_savings",
                 "Positional saving with direction-orthogonal planes (seed Table 6.2)",
                 "horizontal field of view (deg)", "saving (%)"};
@@ -150,65 +170,65 @@ void WriteSampleCountsReport(const std::string& dir, const std::optional<Printer
     sd.y.push_back(100 * r.saving_dpp);
   }
   savings.series = {s2, sd};
-  WriteCsv((fs::path(dir) / "table61.csv").string(), rows61);
   WriteCsv((fs::path(dir) / "table62.csv").string(), rows62);
-  nlohmann::json all = {{"table61", j61}, {"table62", j62}, {"table61_grid_px", grid}};
-  std::vector<std::pair<std::string, std::string>> sections = {
-      {"Table 6.1: directional samples against field of view",
-       "<p>Square windows. N^2 is the 2PP sample count and D the DPP count for the same largest "
-       "sample solid angle w. Analytic: the seed's 2 fov sin(fov/2) and the exact planar-window "
-       "solid angle 4 asin(sin^2(fov/2)). Measured: a " +
-           std::to_string(grid) + " x " + std::to_string(grid) +
-           " 2PP grid and printer window, the geodesic frequency the seed's rule "
-           "picks (the smallest whose largest sample is no larger than the centre pixel), and the "
-           "samples its window (constant kernel) and cone selections keep. The last columns "
-           "restrict "
-           "the rule to the seed's levels (frequency 2^L): their factor-4 steps make that ratio "
-           "jump.</p>" +
-           HtmlTable(rows61) + RenderChart(dir, ratio) + RenderChart(dir, counts)},
-      {"Table 6.2: positional savings of direction-orthogonal planes",
-       "<p>1 - mean cos(theta) over the directions: a 1280 x 1024 2PP window (square pixels, so "
-       "the "
-       "vertical fov follows the horizontal one), and the DPP frequency-128 (level-7) samples "
-       "inside "
-       "the same window.</p>" +
-           HtmlTable(rows62) + RenderChart(dir, savings)}};
-  if (printer) {
-    const PrinterProfile& p = *printer;
-    Window w = PrinterWindow(p);
-    Window match{w.tan_half_x, w.tan_half_y, std::max(1, p.slm_width_px / 4),
-                 std::max(1, p.slm_height_px / 4)};
-    const int frequency = MatchFrequency(match);
-    std::vector<std::vector<std::string>> rows{{"printer", "window", "2PP N^2", "frequency",
-                                                "D window", "D/N^2", "seed prediction",
-                                                "exact prediction", "2PP saving %"}};
-    std::string d = "-", ratio_text = "-";
-    if (frequency > 0) {
-      DppTable t = BuildDppTable(DirectionSet::AtFrequency(frequency), w, DppKernel::kLinear,
-                                 DppSelection::kWindow, 0);
-      d = std::to_string(t.Directions());
-      ratio_text = Fmt(double(t.Directions()) / (double(match.width) * match.height), 3);
-      all["printer"] = {{"name", p.name},
-                        {"frequency", frequency},
-                        {"d_window", t.Directions()},
-                        {"n2", int64_t(match.width) * match.height}};
-    }
-    rows.push_back({p.name, Fmt(p.fov_x_deg, 1) + " x " + Fmt(p.fov_y_deg, 1) + " deg",
-                    std::to_string(match.width) + " x " + std::to_string(match.height),
-                    std::to_string(frequency), d, ratio_text,
-                    Fmt(PredictedDppRatio(SeedWindowSolidAngle(p.fov_x_deg, p.fov_y_deg),
-                                          p.fov_x_deg, p.fov_y_deg),
-                        3),
-                    Fmt(PredictedDppRatio(ExactWindowSolidAngle(p.fov_x_deg, p.fov_y_deg),
-                                          p.fov_x_deg, p.fov_y_deg),
-                        3),
-                    Fmt(100 * PredictedPositionalSaving(WindowDirections(w)), 1)});
-    sections.push_back(
-        {"Printer " + p.name,
-         "<p>DPP at the frequency the seed's rule picks against 2PP at a quarter of the "
-         "printer's resolution, linear kernel, window selection.</p>" +
-             HtmlTable(rows)});
+  return {"Table 6.2: positional savings of direction-orthogonal planes",
+          "<p>1 - mean cos(theta) over the directions: a 1280 x 1024 2PP window (square pixels, so "
+          "the "
+          "vertical fov follows the horizontal one), and the DPP frequency-128 (level-7) samples "
+          "inside "
+          "the same window.</p>" +
+              HtmlTable(rows62) + RenderChart(dir, savings)};
+}
+
+// DPP at the frequency the seed's rule picks against 2PP at a quarter of the printer's
+// resolution.
+Section PrinterSection(const PrinterProfile& p, nlohmann::json* json) {
+  const Window w = PrinterWindow(p);
+  const Window match =
+      w.WithPixels(std::max(1, p.slm_width_px / 4), std::max(1, p.slm_height_px / 4));
+  const int frequency = MatchFrequency(match);
+  std::vector<std::vector<std::string>> rows{{"printer", "window", "2PP N^2", "frequency",
+                                              "D window", "D/N^2", "seed prediction",
+                                              "exact prediction", "2PP saving %"}};
+  std::string d = "-", ratio_text = "-";
+  if (frequency > 0) {
+    DppTable t = BuildDppTable(DirectionSet::AtFrequency(frequency), w, DppKernel::kLinear,
+                               DppSelection::kWindow, 0);
+    d = std::to_string(t.Directions());
+    ratio_text = Fmt(double(t.Directions()) / (double(match.width) * match.height), 3);
+    (*json)["printer"] = {{"name", p.name},
+                          {"frequency", frequency},
+                          {"d_window", t.Directions()},
+                          {"n2", int64_t(match.width) * match.height}};
   }
+  rows.push_back({p.name, Fmt(p.fov_x_deg, 1) + " x " + Fmt(p.fov_y_deg, 1) + " deg",
+                  std::to_string(match.width) + " x " + std::to_string(match.height),
+                  std::to_string(frequency), d, ratio_text,
+                  Fmt(PredictedDppRatio(SeedWindowSolidAngle(p.fov_x_deg, p.fov_y_deg), p.fov_x_deg,
+                                        p.fov_y_deg),
+                      3),
+                  Fmt(PredictedDppRatio(ExactWindowSolidAngle(p.fov_x_deg, p.fov_y_deg),
+                                        p.fov_x_deg, p.fov_y_deg),
+                      3),
+                  Fmt(100 * PredictedPositionalSaving(WindowDirections(w)), 1)});
+  return {"Printer " + p.name,
+          "<p>DPP at the frequency the seed's rule picks against 2PP at a quarter of the "
+          "printer's resolution, linear kernel, window selection.</p>" +
+              HtmlTable(rows)};
+}
+
+}  // namespace
+
+void WriteSampleCountsReport(const std::string& dir, const std::optional<PrinterProfile>& printer) {
+  namespace fs = std::filesystem;
+  fs::create_directories(dir);
+  const int grid = 64;
+  nlohmann::json all = nlohmann::json::object();
+  std::vector<Section> sections;
+  sections.push_back(Table61Section(dir, grid, &all));
+  sections.push_back(Table62Section(dir, &all));
+  all["table61_grid_px"] = grid;
+  if (printer) sections.push_back(PrinterSection(*printer, &all));
   WriteFileAtomically((fs::path(dir) / "sample_counts.json").string(), all.dump(1) + "\n");
   WriteReportPage((fs::path(dir) / "index.html").string(), "hogel report: sample counts", sections);
 }
