@@ -178,39 +178,41 @@ double Timed(size_t n, F&& f) {
 
 using bench::Median;
 
-int Main(int argc, char** argv) {
-  int hogels = 8, rounds = 3;
-  std::optional<FileFormat> only_format;  // --format: that format's cases only
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i];
-    if (a == "--hogels")
-      hogels = std::max(1, std::atoi(argv[i + 1]));
-    else if (a == "--rounds")
-      rounds = std::max(1, std::atoi(argv[i + 1]));
-    else if (a == "--format" && (only_format = FromName<FileFormat>(argv[i + 1])))
-      continue;
-    else {
-      std::fprintf(stderr,
-                   "usage: hogel_bench_output [--hogels N] [--rounds R] [--format tiff|png|exr]\n");
-      return 2;
-    }
+// The rendered duck, decoded: 8-bit for the floors, canonical linear floats for hogel.
+struct Inputs {
+  fs::path tmp;
+  RunStats stats;
+  OutputSpec base_spec;
+  std::vector<Decoded> files;
+  std::vector<ImageF> canonical;
+  std::vector<HogelIndex> index;
+  std::vector<std::vector<Imath::half>> halves;  // the EXR floor's input: the same linear values
+};
+
+struct Case {
+  FileFormat format;
+  Compression compression;
+};
+
+// Images per second, median and range over the rounds.
+struct Rates {
+  size_t n = 0;
+  double Rate(const std::vector<double>& s) const { return double(n) / Median(s); }
+  std::string Range(const std::vector<double>& s) const {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "[%.1f, %.1f]",
+                  double(n) / *std::max_element(s.begin(), s.end()),
+                  double(n) / *std::min_element(s.begin(), s.end()));
+    return buf;
   }
-  if (MaxWorkerSlots() <
-      2) {  // the writer keeps a row stream per worker slot; the bench has 2 threads
-    std::fprintf(stderr, "hogel_bench_output: needs 2 worker slots (2 cores)\n");
-    return 2;
-  }
-  const fs::path tmp = fs::temp_directory_path() / "hogel-bench-output";
-  fs::remove_all(tmp);
-  Job job = LoadJob(std::string(HOGEL_SOURCE_DIR) + "/jobs/duck.toml");
-  job.hogels_x = job.hogels_y = hogels;
-  job.output.dir = (tmp / "render").string();
+};
+
+// Faults per hogel of whole runs, each in a fresh child process: a run of twice the hogels less
+// this one (a run's first hogels fault in its buffers, scene and libraries once; what each further
+// hogel costs is the churn that matters). Forked before this process starts any threads.
+double RenderFaultsPerHogel(const Job& job, const fs::path& tmp, int hogels) {
   RunOptions o;
   o.show_progress = o.log = false;
-  Progress progress;
-  // Faults per hogel of whole runs, each in a fresh child process: a run of twice the hogels less
-  // this one (a run's first hogels fault in its buffers, scene and libraries once; what each
-  // further hogel costs is the churn that matters).
   auto run_faults = [&](int rows) {
     Job j = job;
     j.hogels_y = rows;
@@ -229,170 +231,226 @@ int Main(int argc, char** argv) {
       throw std::runtime_error("fault-count run failed");
     return double(u.ru_minflt);
   };
-  // Forked before this process starts any threads.
-  const double render_faults =
-      (run_faults(2 * hogels) - run_faults(hogels)) / double(hogels * hogels);
-  const RunStats stats = RunJob(job, o, &progress);
-  // The rendered files, decoded: 8-bit for the floor, canonical linear floats for hogel.
-  const OutputSpec base_spec =
-      OutputSpec::For(HeaderOf(job, stats.job_hash, {}, 0, 0), {0, 0, hogels, hogels});
-  std::vector<Decoded> files;
-  std::vector<ImageF> canonical;
-  std::vector<HogelIndex> index;
+  return (run_faults(2 * hogels) - run_faults(hogels)) / double(hogels * hogels);
+}
+
+Inputs Render(const Job& job, const fs::path& tmp, int hogels) {
+  Inputs in;
+  in.tmp = tmp;
+  RunOptions o;
+  o.show_progress = o.log = false;
+  Progress progress;
+  in.stats = RunJob(job, o, &progress);
+  in.base_spec =
+      OutputSpec::For(HeaderOf(job, in.stats.job_hash, {}, 0, 0), {0, 0, hogels, hogels});
   for (int r = 0; r < hogels; ++r)
     for (int c = 0; c < hogels; ++c) {
-      files.push_back(ReadTiff(job.output.dir + "/" + HogelFilePath(base_spec, {c, r})));
-      const Decoded& d = files.back();
+      in.files.push_back(ReadTiff(job.output.dir + "/" + HogelFilePath(in.base_spec, {c, r})));
+      const Decoded& d = in.files.back();
       ImageF img(d.width, d.height, 3);  // the seed profile writes unrotated, unflipped files
       for (size_t k = 0; k < d.rgb.size(); ++k)
         img.pixels[k] = SrgbToLinear(float(d.rgb[k]) / 255.0f);
-      canonical.push_back(std::move(img));
-      index.push_back({c, r});
+      in.canonical.push_back(std::move(img));
+      in.index.push_back({c, r});
     }
-  const size_t n = files.size();
-  const double mb = double(files[0].rgb.size()) * double(n) / 1e6;
-  std::vector<std::vector<Imath::half>> halves;  // the EXR floor's input: the same linear values
-  for (const ImageF& img : canonical) halves.emplace_back(img.pixels.begin(), img.pixels.end());
-  auto rate = [&](const std::vector<double>& s) { return double(n) / Median(s); };
-  auto range = [&](const std::vector<double>& s) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "[%.1f, %.1f]",
-                  double(n) / *std::max_element(s.begin(), s.end()),
-                  double(n) / *std::min_element(s.begin(), s.end()));
-    return std::string(buf);
-  };
-  std::printf(
-      "hogel_bench_output: %zu images of %dx%d (%.0f MB of 8-bit RGB), %d rounds, 2 threads, "
-      "images/s median [range]\n",
-      n, files[0].width, files[0].height, mb, rounds);
-  std::printf("%-6s %-8s %-24s %-24s %-6s %s\n", "format", "compr.", "output stage", "floor",
-              "ratio", "faults/image (ours, floor)");
-  struct Case {
-    FileFormat format;
-    Compression compression;
-  };
-  const Case cases[] = {
-      {FileFormat::kTiff, Compression::kLzw},     {FileFormat::kTiff, Compression::kNone},
-      {FileFormat::kTiff, Compression::kDeflate}, {FileFormat::kPng, Compression::kDeflate},
-      {FileFormat::kExr, Compression::kZip},      {FileFormat::kExr, Compression::kNone}};
+  for (const ImageF& img : in.canonical)
+    in.halves.emplace_back(img.pixels.begin(), img.pixels.end());
+  return in;
+}
+
+// hogel's output stage, rows as they come (the render loop's path), into `a`; minor faults per
+// image added to `faults`.
+double TimeOurs(const Inputs& in, const OutputSpec& spec, const fs::path& a, double* faults) {
+  const size_t n = in.files.size();
+  const OutputDir dir = OutputDir::Open(a.string(), true);
+  Journal journal(dir, kJournalName, in.stats.job_hash);
+  HogelFileWriter writer(spec, dir, &journal);
+  std::atomic<int> slots{0};
+  const long f0 = MinorFaults();
+  const double s = Timed(n, [&](size_t i) {
+    thread_local const int slot = slots++;
+    thread_local ImageF band;
+    const ImageF& img = in.canonical[i];
+    RowSink* rows = writer.BeginRows(in.index[i], slot);
+    rows->Begin(img.width, img.height, 3);
+    for (int y0 = 0; y0 < img.height; y0 += kBandRows) {
+      band.Reshape(img.width, std::min(kBandRows, img.height - y0), 3);
+      std::copy(img.Pixel(0, y0), img.Pixel(0, y0) + band.pixels.size(), band.pixels.begin());
+      rows->Rows(y0, band);
+    }
+    writer.EndRows(in.index[i], slot, nullptr);
+  });
+  *faults += double(MinorFaults() - f0) / double(n);
+  return s;
+}
+
+// The floor: a plain writer of the format's library, from the decoded images, into `b`.
+double TimeFloor(const Inputs& in, const Case& c, const fs::path& b, double* faults) {
+  const size_t n = in.files.size();
+  const long f1 = MinorFaults();
+  const double s = Timed(n, [&](size_t i) {
+    const std::string path =
+        (b / ("hogel_" + std::to_string(i) + "." + FormatExtension(c.format))).string();
+    if (c.format == FileFormat::kTiff) {
+      FloorTiff(path, in.files[i],
+                c.compression == Compression::kLzw    ? COMPRESSION_LZW
+                : c.compression == Compression::kNone ? COMPRESSION_NONE
+                                                      : COMPRESSION_ADOBE_DEFLATE);
+    } else if (c.format == FileFormat::kPng) {
+      FloorPng(path, in.files[i]);
+    } else {
+      FloorExr(path, in.halves[i], in.files[i].width, in.files[i].height,
+               c.compression == Compression::kZip);
+    }
+  });
+  *faults += double(MinorFaults() - f1) / double(n);
+  return s;
+}
+
+// TIFF LZW only: whole images through Consume, the encode alone, and a plain conversion loop.
+struct Extras {
   std::vector<double> encode, memory, whole;
-  for (const Case& c : cases) {
-    if (only_format && *only_format != c.format) continue;
-    OutputSpec spec = base_spec;
-    spec.format = c.format;
-    spec.compression = c.compression;
-    spec.encode.half_float = c.format == FileFormat::kExr;
-    // The printer files only, as the floors write: the preview pyramid's cost is the run's
-    // pyramid_thread_s (README, "What a run writes").
-    spec.pyramid_factors.clear();
-    std::vector<double> ours, floor;
-    double ours_faults = 0, floor_faults = 0;
-    for (int round = 0; round < rounds; ++round) {
-      const fs::path a = tmp / ("hogel-" + std::to_string(round)),
-                     b = tmp / ("floor-" + std::to_string(round));
-      fs::create_directories(b);
-      {
-        const OutputDir dir = OutputDir::Open(a.string(), true);
-        Journal journal(dir, kJournalName, stats.job_hash);
-        HogelFileWriter writer(spec, dir, &journal);
-        std::atomic<int> slots{0};
-        const long f0 = MinorFaults();
-        ours.push_back(Timed(n, [&](size_t i) {
-          thread_local const int slot = slots++;
-          thread_local ImageF band;
-          const ImageF& img = canonical[i];
-          RowSink* rows = writer.BeginRows(index[i], slot);
-          rows->Begin(img.width, img.height, 3);
-          for (int y0 = 0; y0 < img.height; y0 += kBandRows) {
-            band.Reshape(img.width, std::min(kBandRows, img.height - y0), 3);
-            std::copy(img.Pixel(0, y0), img.Pixel(0, y0) + band.pixels.size(), band.pixels.begin());
-            rows->Rows(y0, band);
-          }
-          writer.EndRows(index[i], slot, nullptr);
-        }));
-        ours_faults += double(MinorFaults() - f0) / double(n);
-      }
-      if (c.format == FileFormat::kTiff && c.compression == Compression::kLzw) {
-        const fs::path w = tmp / ("whole-" + std::to_string(round));
-        const OutputDir dir = OutputDir::Open(w.string(), true);
-        Journal journal(dir, kJournalName, stats.job_hash);
-        HogelFileWriter writer(spec, dir, &journal);
-        whole.push_back(
-            Timed(n, [&](size_t i) { writer.Consume(index[i], canonical[i], nullptr); }));
-        fs::remove_all(w);
-      }
-      if (c.format == FileFormat::kTiff && c.compression == Compression::kLzw) {
-        // hogel's orientation + sRGB encode alone, into an image each thread reuses.
-        encode.push_back(Timed(n, [&](size_t i) {
-          thread_local EncodedImage mine;
-          EncodeInto(canonical[i], spec.encode, &mine);
-        }));
-        // Memory speed for that step: a plain linear float -> byte conversion of the same
-        // images (reads the floats, writes the bytes, nothing else).
-        memory.push_back(Timed(n, [&](size_t i) {
-          thread_local std::vector<uint8_t> bytes;
-          const std::vector<float>& px = canonical[i].pixels;
-          bytes.resize(px.size());
-          for (size_t k = 0; k < px.size(); ++k)
-            bytes[k] = uint8_t(std::min(px[k], 1.0f) * 255.0f + 0.5f);
-        }));
-      }
-      const long f1 = MinorFaults();
-      floor.push_back(Timed(n, [&](size_t i) {
-        const std::string path =
-            (b / ("hogel_" + std::to_string(i) + "." + FormatExtension(c.format))).string();
-        if (c.format == FileFormat::kTiff) {
-          FloorTiff(path, files[i],
-                    c.compression == Compression::kLzw    ? COMPRESSION_LZW
-                    : c.compression == Compression::kNone ? COMPRESSION_NONE
-                                                          : COMPRESSION_ADOBE_DEFLATE);
-        } else if (c.format == FileFormat::kPng) {
-          FloorPng(path, files[i]);
-        } else {
-          FloorExr(path, halves[i], files[i].width, files[i].height,
-                   c.compression == Compression::kZip);
-        }
-      }));
-      floor_faults += double(MinorFaults() - f1) / double(n);
-      if (c.format == FileFormat::kTiff) {
-        // The same pixels: hogel's re-encode of the decoded images is the image decoded.
-        const Decoded back = ReadTiff((a / HogelFilePath(spec, index[n / 2])).string());
-        if (back.rgb != files[n / 2].rgb) {
-          std::fprintf(stderr,
-                       "hogel_bench_output: hogel's re-encode differs from the decoded file\n");
-          return 1;
-        }
-      }
-      fs::remove_all(a);
-      fs::remove_all(b);
-    }
-    char ours_text[64], floor_text[64];
-    std::snprintf(ours_text, sizeof ours_text, "%.1f %s", rate(ours), range(ours).c_str());
-    std::snprintf(floor_text, sizeof floor_text, "%.1f %s", rate(floor), range(floor).c_str());
-    std::printf("%-6s %-8s %-24s %-24s %-6.2f %.0f, %.0f\n", NameOf(c.format).c_str(),
-                NameOf(c.compression).c_str(), ours_text, floor_text, rate(ours) / rate(floor),
-                ours_faults / rounds, floor_faults / rounds);
-    std::fflush(stdout);
+};
+void TimeExtras(const Inputs& in, const OutputSpec& spec, int round, Extras* x) {
+  const size_t n = in.files.size();
+  const fs::path w = in.tmp / ("whole-" + std::to_string(round));
+  {
+    const OutputDir dir = OutputDir::Open(w.string(), true);
+    Journal journal(dir, kJournalName, in.stats.job_hash);
+    HogelFileWriter writer(spec, dir, &journal);
+    x->whole.push_back(
+        Timed(n, [&](size_t i) { writer.Consume(in.index[i], in.canonical[i], nullptr); }));
   }
-  if (!whole.empty()) {
+  fs::remove_all(w);
+  // hogel's orientation + sRGB encode alone, into an image each thread reuses.
+  x->encode.push_back(Timed(n, [&](size_t i) {
+    thread_local EncodedImage mine;
+    EncodeInto(in.canonical[i], spec.encode, &mine);
+  }));
+  // Memory speed for that step: a plain linear float -> byte conversion of the same images
+  // (reads the floats, writes the bytes, nothing else).
+  x->memory.push_back(Timed(n, [&](size_t i) {
+    thread_local std::vector<uint8_t> bytes;
+    const std::vector<float>& px = in.canonical[i].pixels;
+    bytes.resize(px.size());
+    for (size_t k = 0; k < px.size(); ++k)
+      bytes[k] = uint8_t(std::min(px[k], 1.0f) * 255.0f + 0.5f);
+  }));
+}
+
+// One format and compression, interleaved with its floor over the rounds; its table line.
+bool MeasureCase(const Inputs& in, const Case& c, int rounds, Extras* extras) {
+  OutputSpec spec = in.base_spec;
+  spec.format = c.format;
+  spec.compression = c.compression;
+  spec.encode.half_float = c.format == FileFormat::kExr;
+  // The printer files only, as the floors write: the preview pyramid's cost is the run's
+  // pyramid_thread_s (README, "What a run writes").
+  spec.pyramid_factors.clear();
+  const size_t n = in.files.size();
+  std::vector<double> ours, floor;
+  double ours_faults = 0, floor_faults = 0;
+  for (int round = 0; round < rounds; ++round) {
+    const fs::path a = in.tmp / ("hogel-" + std::to_string(round)),
+                   b = in.tmp / ("floor-" + std::to_string(round));
+    fs::create_directories(b);
+    ours.push_back(TimeOurs(in, spec, a, &ours_faults));
+    if (c.format == FileFormat::kTiff && c.compression == Compression::kLzw) {
+      TimeExtras(in, spec, round, extras);
+    }
+    floor.push_back(TimeFloor(in, c, b, &floor_faults));
+    if (c.format == FileFormat::kTiff) {
+      // The same pixels: hogel's re-encode of the decoded images is the image decoded.
+      const Decoded back = ReadTiff((a / HogelFilePath(spec, in.index[n / 2])).string());
+      if (back.rgb != in.files[n / 2].rgb) {
+        std::fprintf(stderr,
+                     "hogel_bench_output: hogel's re-encode differs from the decoded file\n");
+        return false;
+      }
+    }
+    fs::remove_all(a);
+    fs::remove_all(b);
+  }
+  const Rates r{n};
+  char ours_text[64], floor_text[64];
+  std::snprintf(ours_text, sizeof ours_text, "%.1f %s", r.Rate(ours), r.Range(ours).c_str());
+  std::snprintf(floor_text, sizeof floor_text, "%.1f %s", r.Rate(floor), r.Range(floor).c_str());
+  std::printf("%-6s %-8s %-24s %-24s %-6.2f %.0f, %.0f\n", NameOf(c.format).c_str(),
+              NameOf(c.compression).c_str(), ours_text, floor_text, r.Rate(ours) / r.Rate(floor),
+              ours_faults / rounds, floor_faults / rounds);
+  std::fflush(stdout);
+  return true;
+}
+
+void PrintExtras(const Extras& x, size_t n, double render_faults) {
+  const Rates r{n};
+  if (!x.whole.empty()) {
     std::printf(
         "whole images    %.1f images/s %s: TIFF LZW through Consume, the images read from "
         "memory (rows as they come: the first line)\n",
-        rate(whole), range(whole).c_str());
+        r.Rate(x.whole), r.Range(x.whole).c_str());
   }
-  if (!encode.empty()) {
+  if (!x.encode.empty()) {
     std::printf(
         "8-bit encode    %.1f images/s %s: hogel's orientation + sRGB encode alone, %.1f ms per "
         "image and thread\n",
-        rate(encode), range(encode).c_str(), 2e3 / rate(encode));
+        r.Rate(x.encode), r.Range(x.encode).c_str(), 2e3 / r.Rate(x.encode));
     std::printf(
         "plain loop      %.1f images/s %s: a plain float -> byte loop over the same images, "
         "%.1f ms, for scale (the floors start from decoded bytes and never read the floats)\n",
-        rate(memory), range(memory).c_str(), 2e3 / rate(memory));
+        r.Rate(x.memory), r.Range(x.memory).c_str(), 2e3 / r.Rate(x.memory));
   }
   std::printf(
       "page faults     whole runs (scene, trace, resample, output): %.1f per further hogel\n",
       render_faults);
+}
+
+int Main(int argc, char** argv) {
+  int hogels = 8, rounds = 3;
+  std::optional<FileFormat> only_format;  // --format: that format's cases only
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--hogels")
+      hogels = std::max(1, std::atoi(argv[i + 1]));
+    else if (a == "--rounds")
+      rounds = std::max(1, std::atoi(argv[i + 1]));
+    else if (a == "--format" && (only_format = FromName<FileFormat>(argv[i + 1])))
+      continue;
+    else {
+      std::fprintf(stderr,
+                   "usage: hogel_bench_output [--hogels N] [--rounds R] [--format tiff|png|exr]\n");
+      return 2;
+    }
+  }
+  if (MaxWorkerSlots() < 2) {  // the writer keeps a row stream per worker slot; the bench has 2
+    std::fprintf(stderr, "hogel_bench_output: needs 2 worker slots (2 cores)\n");
+    return 2;
+  }
+  const fs::path tmp = fs::temp_directory_path() / "hogel-bench-output";
+  fs::remove_all(tmp);
+  Job job = LoadJob(std::string(HOGEL_SOURCE_DIR) + "/jobs/duck.toml");
+  job.hogels_x = job.hogels_y = hogels;
+  job.output.dir = (tmp / "render").string();
+  const double render_faults = RenderFaultsPerHogel(job, tmp, hogels);
+  const Inputs in = Render(job, tmp, hogels);
+  const size_t n = in.files.size();
+  std::printf(
+      "hogel_bench_output: %zu images of %dx%d (%.0f MB of 8-bit RGB), %d rounds, 2 threads, "
+      "images/s median [range]\n",
+      n, in.files[0].width, in.files[0].height, double(in.files[0].rgb.size()) * double(n) / 1e6,
+      rounds);
+  std::printf("%-6s %-8s %-24s %-24s %-6s %s\n", "format", "compr.", "output stage", "floor",
+              "ratio", "faults/image (ours, floor)");
+  const Case cases[] = {
+      {FileFormat::kTiff, Compression::kLzw},     {FileFormat::kTiff, Compression::kNone},
+      {FileFormat::kTiff, Compression::kDeflate}, {FileFormat::kPng, Compression::kDeflate},
+      {FileFormat::kExr, Compression::kZip},      {FileFormat::kExr, Compression::kNone}};
+  Extras extras;
+  for (const Case& c : cases) {
+    if (only_format && *only_format != c.format) continue;
+    if (!MeasureCase(in, c, rounds, &extras)) return 1;
+  }
+  PrintExtras(extras, n, render_faults);
   fs::remove_all(tmp);
   return 0;
 }

@@ -178,32 +178,25 @@ class IndependentLoop {
 
 using bench::Median;
 
-int Main(int argc, char** argv) {
-  std::string mesh =
-      "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
-  int hogels = 16, rounds = 3;
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    if (a == "--hogels" && i + 1 < argc)
-      hogels = std::stoi(argv[++i]);
-    else if (a == "--rounds" && i + 1 < argc)
-      rounds = std::stoi(argv[++i]);
-    else
-      mesh = a;
-  }
-  SceneDesc desc = ImportMesh(mesh, DecodeTexture);
-  TransformScene(FitTransform(SceneBounds(desc), {0, 0, -14}, 12.0), &desc);
-  desc.lights.push_back({glm::normalize(glm::vec3(-0.5f, 0.7f, 1.0f)), glm::vec3(1.0f), 0.85f});
-  RawEmbree raw(desc);
-  RayScene ours(desc);
-  const Window window = Window::FromFov(110, 98, 320, 256);
-  const HogelGrid grid{hogels, hogels, 2.0};
+// Per round, interleaved: rays per second of each loop, and the hits of the last round.
+struct Rates {
+  std::vector<double> ours, raw, depth, independent;
+  int64_t independent_hits = 0, self_hits = 0;
+};
+
+Rates MeasureRounds(const SceneDesc& desc, const RawEmbree& raw, const RayScene& ours,
+                    const Window& window, const HogelGrid& grid, int hogels, int rounds) {
   const int64_t rays = int64_t(hogels) * hogels * window.width * window.height;
   WindowTracer tracer(ours, window, 1);
+  Rates r;
+  std::vector<double>& ours_rate = r.ours;
+  std::vector<double>& raw_rate = r.raw;
+  std::vector<double>& depth_rate = r.depth;
+  std::vector<double>& independent_rate = r.independent;
+  int64_t& last_independent_hits = r.independent_hits;
+  int64_t& last_self_hits = r.self_hits;
   std::vector<ImageF> images(MaxWorkerSlots()), depths(MaxWorkerSlots());
-  std::vector<double> ours_rate, raw_rate, depth_rate, independent_rate;
   const IndependentLoop independent(raw, desc);
-  int64_t last_independent_hits = 0, last_self_hits = 0;
   for (int round = 0; round < rounds; ++round) {
     Stopwatch i0;
     std::atomic<int64_t> independent_hits{0};
@@ -243,6 +236,17 @@ int Main(int argc, char** argv) {
     });
     depth_rate.push_back(rays / c.Seconds());
   }
+  return r;
+}
+
+void PrintRates(const Rates& r, const std::string& mesh, const SceneDesc& desc, int hogels,
+                int rounds) {
+  const std::vector<double>& ours_rate = r.ours;
+  const std::vector<double>& raw_rate = r.raw;
+  const std::vector<double>& depth_rate = r.depth;
+  const std::vector<double>& independent_rate = r.independent;
+  const int64_t last_independent_hits = r.independent_hits, last_self_hits = r.self_hits;
+  const int64_t rays = int64_t(hogels) * hogels * 320 * 256;
   std::printf("mesh            %s (%lld triangles)\n", mesh.c_str(),
               (long long)TriangleCount(desc));
   std::printf("rays            %lld per round (%dx%d hogels x 320x256), %d rounds, %d threads\n",
@@ -268,7 +272,10 @@ int Main(int argc, char** argv) {
       Median(raw_rate) / 1e6, range(raw_rate).c_str(), Median(ours_rate) / Median(raw_rate));
   std::printf("with depth      %.1f Mrays/s: recording depth costs a ratio of %.3f (1 = nothing)\n",
               Median(depth_rate) / 1e6, Median(depth_rate) / Median(ours_rate));
+}
 
+// End to end: the whole job (load, BVH, trace, resample, encode, LZW TIFF write, manifest).
+void EndToEnd(const std::string& mesh, int hogels) {
   // End to end: the whole job (load, BVH, trace, resample, encode, LZW TIFF write, manifest).
   namespace fs = std::filesystem;
   fs::path out = fs::temp_directory_path() / "hogel-bench-out";
@@ -292,6 +299,31 @@ int Main(int argc, char** argv) {
               100 * s.trace_thread_s / thread_total, 100 * s.resample_thread_s / thread_total,
               100 * s.encode_write_thread_s / thread_total);
   fs::remove_all(out);
+}
+
+int Main(int argc, char** argv) {
+  std::string mesh =
+      "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
+  int hogels = 16, rounds = 3;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--hogels" && i + 1 < argc)
+      hogels = std::stoi(argv[++i]);
+    else if (a == "--rounds" && i + 1 < argc)
+      rounds = std::stoi(argv[++i]);
+    else
+      mesh = a;
+  }
+  SceneDesc desc = ImportMesh(mesh, DecodeTexture);
+  TransformScene(FitTransform(SceneBounds(desc), {0, 0, -14}, 12.0), &desc);
+  desc.lights.push_back({glm::normalize(glm::vec3(-0.5f, 0.7f, 1.0f)), glm::vec3(1.0f), 0.85f});
+  RawEmbree raw(desc);
+  RayScene ours(desc);
+  const Window window = Window::FromFov(110, 98, 320, 256);
+  const HogelGrid grid{hogels, hogels, 2.0};
+  const Rates r = MeasureRounds(desc, raw, ours, window, grid, hogels, rounds);
+  PrintRates(r, mesh, desc, hogels, rounds);
+  EndToEnd(mesh, hogels);
   return 0;
 }
 
