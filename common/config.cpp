@@ -404,52 +404,42 @@ void ConfigTable::Error(std::string_view key, const std::string& message) {
                       static_cast<int>(src.begin.column), "'" + KeyName(key) + "' " + message);
 }
 
-double ConfigTable::Number(std::string_view key, double fallback, double min, double max) {
+template <typename T, typename Read, typename InRange>
+T ConfigTable::Ranged(std::string_view key, T fallback, const char* kind, const Read& read,
+                      const InRange& in_range, const std::string& range) {
   const toml::node* node = Get(key);
   if (!node) return fallback;
-  std::optional<double> v = AsNumber(*node);
+  std::optional<T> v = read(*node);
   if (!v) {
-    TypeError(key, *node, "a number");
+    TypeError(key, *node, kind);
     return fallback;
   }
-  if (!std::isfinite(*v) || *v < min || *v > max) {
-    Error(key, "is " + Describe(*node) + "; expected a number in [" + FormatNumber(min) + ", " +
-                   FormatNumber(max) + "]");
+  if (!in_range(*v)) {
+    Error(key, "is " + Describe(*node) + "; expected " + kind + " in " + range);
     return fallback;
   }
   return *v;
+}
+
+double ConfigTable::Number(std::string_view key, double fallback, double min, double max) {
+  return Ranged<double>(
+      key, fallback, "a number", AsNumber,
+      [&](double v) { return std::isfinite(v) && v >= min && v <= max; },
+      "[" + FormatNumber(min) + ", " + FormatNumber(max) + "]");
 }
 
 double ConfigTable::NumberOpen(std::string_view key, double fallback, double min, double max) {
-  const toml::node* node = Get(key);
-  if (!node) return fallback;
-  std::optional<double> v = AsNumber(*node);
-  if (!v) {
-    TypeError(key, *node, "a number");
-    return fallback;
-  }
-  if (!std::isfinite(*v) || *v <= min || *v >= max) {
-    Error(key, "is " + Describe(*node) + "; expected a number in (" + FormatNumber(min) + ", " +
-                   FormatNumber(max) + "), bounds excluded");
-    return fallback;
-  }
-  return *v;
+  return Ranged<double>(
+      key, fallback, "a number", AsNumber,
+      [&](double v) { return std::isfinite(v) && v > min && v < max; },
+      "(" + FormatNumber(min) + ", " + FormatNumber(max) + "), bounds excluded");
 }
 
 int64_t ConfigTable::Integer(std::string_view key, int64_t fallback, int64_t min, int64_t max) {
-  const toml::node* node = Get(key);
-  if (!node) return fallback;
-  std::optional<int64_t> v = node->value_exact<int64_t>();
-  if (!v) {
-    TypeError(key, *node, "an integer");
-    return fallback;
-  }
-  if (*v < min || *v > max) {
-    Error(key, "is " + std::to_string(*v) + "; expected an integer in [" + std::to_string(min) +
-                   ", " + std::to_string(max) + "]");
-    return fallback;
-  }
-  return *v;
+  return Ranged<int64_t>(
+      key, fallback, "an integer", [](const toml::node& n) { return n.value_exact<int64_t>(); },
+      [&](int64_t v) { return v >= min && v <= max; },
+      "[" + std::to_string(min) + ", " + std::to_string(max) + "]");
 }
 
 bool ConfigTable::Bool(std::string_view key, bool fallback) {

@@ -88,6 +88,11 @@ class ConfigTable {
   ConfigTable(std::shared_ptr<Shared> shared, size_t entry);
   const toml::node* Get(std::string_view key);
   void TypeError(std::string_view key, const toml::node& node, const char* expected);
+  // The value at `key` as `read` gives it (nullopt: a type error naming `kind`), or `fallback`
+  // when absent or (an error naming `range`) when `in_range` refuses it.
+  template <typename T, typename Read, typename InRange>
+  T Ranged(std::string_view key, T fallback, const char* kind, const Read& read,
+           const InRange& in_range, const std::string& range);
 
   std::shared_ptr<Shared> shared_;
   size_t entry_ = 0;

@@ -93,4 +93,21 @@ class HogelSink {
   virtual void EndRows(HogelIndex /*hogel*/, int /*slot*/, const ImageF* /*depth*/) {}
 };
 
+// The weighted sum of `n` RGB triples: out = sum of w[k] * base[3 * index[k] ...], in the order
+// of k (resampling taps and gathers share it, so their sums are computed the same way).
+template <typename Index>
+inline void AccumulateRgb(const float* base, const Index* index, const float* w, int n,
+                          float* out) {
+  float r = 0, g = 0, b = 0;
+  for (int k = 0; k < n; ++k) {
+    const float* s = base + size_t(index[k]) * 3;
+    r += w[k] * s[0];
+    g += w[k] * s[1];
+    b += w[k] * s[2];
+  }
+  out[0] = r;
+  out[1] = g;
+  out[2] = b;
+}
+
 }  // namespace hogel

@@ -270,21 +270,19 @@ void Job::CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* 
                                                 std::to_string(p.max_hogels_x) + ", " +
                                                 std::to_string(p.max_hogels_y) + "]");
   }
-  if (method.name == MethodKind::kTwoPlane &&
-      (method.window_x > p.slm_width_px || method.window_y > p.slm_height_px)) {
-    issues->emplace_back("method.window", "is [" + std::to_string(method.window_x) + ", " +
-                                              std::to_string(method.window_y) +
-                                              "]; the 2PP window may not exceed the printer's [" +
-                                              std::to_string(p.slm_width_px) + ", " +
-                                              std::to_string(p.slm_height_px) + "]");
+  // A window given in printer pixels may not exceed the printer's.
+  auto within_printer = [&](const char* key, int x, int y, const char* what) {
+    if (x <= p.slm_width_px && y <= p.slm_height_px) return;
+    issues->emplace_back(key, "is [" + std::to_string(x) + ", " + std::to_string(y) + "]; " + what +
+                                  " may not exceed the printer's [" +
+                                  std::to_string(p.slm_width_px) + ", " +
+                                  std::to_string(p.slm_height_px) + "]");
+  };
+  if (method.name == MethodKind::kTwoPlane) {
+    within_printer("method.window", method.window_x, method.window_y, "the 2PP window");
   }
-  if (method.auto_resolution &&
-      (method.min_window_x > p.slm_width_px || method.min_window_y > p.slm_height_px)) {
-    issues->emplace_back("method.min_window", "is [" + std::to_string(method.min_window_x) + ", " +
-                                                  std::to_string(method.min_window_y) +
-                                                  "]; it may not exceed the printer's [" +
-                                                  std::to_string(p.slm_width_px) + ", " +
-                                                  std::to_string(p.slm_height_px) + "]");
+  if (method.auto_resolution) {
+    within_printer("method.min_window", method.min_window_x, method.min_window_y, "it");
   }
   if (method.name == MethodKind::kDpp && method.frequency < 0 && !method.auto_resolution) {
     Window printer_window = PrinterWindow(p);

@@ -14,6 +14,7 @@
 #include "common/binary.h"
 #include "common/error.h"
 #include "common/geodesic.h"
+#include "common/image.h"
 #include "common/parallel.h"
 #include "common/stats.h"
 
@@ -208,18 +209,7 @@ void DppTable::GatherPixels(const std::vector<float>& vertices, size_t first, si
   const int n = taps_per_pixel;
   const uint32_t* idx = taps.data() + first * n;
   const float* w = weights.data() + first * n;
-  for (size_t i = 0; i < count; ++i, out += 3, idx += n, w += n) {
-    float r = 0, g = 0, b = 0;
-    for (int k = 0; k < n; ++k) {
-      const float* s = ext + size_t(idx[k]) * 3;
-      r += w[k] * s[0];
-      g += w[k] * s[1];
-      b += w[k] * s[2];
-    }
-    out[0] = r;
-    out[1] = g;
-    out[2] = b;
-  }
+  for (size_t i = 0; i < count; ++i, out += 3, idx += n, w += n) AccumulateRgb(ext, idx, w, n, out);
 }
 
 namespace {

@@ -126,16 +126,7 @@ void Resampler::Horizontal(const ImageF& src, std::vector<float>* scratch) const
       const int* idx = &x_.index[size_t(x) * xt];
       const float* w = &x_.weight[size_t(x) * xt];
       if (c == 3) {
-        float r = 0, g = 0, b = 0;
-        for (int t = 0; t < xt; ++t) {
-          const float* p = row + size_t(idx[t]) * 3;
-          r += w[t] * p[0];
-          g += w[t] * p[1];
-          b += w[t] * p[2];
-        }
-        out[0] = r;
-        out[1] = g;
-        out[2] = b;
+        AccumulateRgb(row, idx, w, xt, out);
       } else {
         for (int k = 0; k < c; ++k) {
           float sum = 0;

@@ -18,6 +18,7 @@
 #include "jobs/job.h"
 #include "jobs/runner.h"
 #include "pipeline/window_tracer.h"
+#include "tests/run_util.h"
 #include "tests/test_util.h"
 
 namespace hogel {
@@ -39,12 +40,7 @@ std::string SphereJob(const std::string& printer, const std::string& out, const 
 }
 
 RunStats RunQuiet(const Job& job, int threads = 2, bool resume = false) {
-  RunOptions o;
-  o.threads = threads;
-  o.resume = resume;
-  o.show_progress = o.log = false;
-  Progress progress;
-  return RunJob(job, o, &progress);
+  return test::RunQuietly(job, threads, resume);
 }
 
 nlohmann::json Manifest(const std::string& dir) {

@@ -20,6 +20,7 @@
 #include "formats/manifest.h"
 #include "jobs/table_cache.h"
 #include "pipeline/dpp_table.h"
+#include "tests/run_util.h"
 #include "tests/test_util.h"
 
 namespace hogel {
@@ -45,24 +46,6 @@ const std::string kPerRow =
     "{ layout = \"per_row\", pattern = \"row_{row:02}.{ext}\", format = \"tiff\", "
     "compression = \"lzw\" }";
 
-// Every entry below `dir` (not following links): path -> kind and contents (or link target).
-std::map<std::string, std::string> Snapshot(const std::string& dir) {
-  std::map<std::string, std::string> out;
-  for (auto it = fs::recursive_directory_iterator(dir); it != fs::recursive_directory_iterator();
-       ++it) {
-    const std::string rel = fs::relative(it->path(), dir).string();
-    if (it->is_symlink()) {
-      out[rel] = "link " + fs::read_symlink(it->path()).string();
-    } else if (it->is_directory()) {
-      out[rel] = "dir";
-    } else {
-      out[rel] = "file " + HashHex(HashFile(it->path().string())) + " " +
-                 std::to_string(fs::last_write_time(it->path()).time_since_epoch().count());
-    }
-  }
-  return out;
-}
-
 // A job file in `dir` for `text`; returns its path.
 std::string WriteJob(const test::TempDir& dir, const std::string& name, const std::string& text) {
   test::WriteText(dir.File(name), text);
@@ -71,6 +54,16 @@ std::string WriteJob(const test::TempDir& dir, const std::string& name, const st
 
 test::CommandResult Hogel(const std::string& args) {
   return test::RunHogel(args + " -q");
+}
+
+// `hogel ARGS` exits with `exit_code` saying `says`, and the folder `out` is as it was.
+void ExpectRefused(const std::string& args, int exit_code, const std::string& says,
+                   const std::string& out) {
+  const auto before = test::Snapshot(out);
+  const test::CommandResult r = Hogel(args);
+  EXPECT_EQ(r.exit_code, exit_code) << r.output;
+  EXPECT_NE(r.output.find(says), std::string::npos) << r.output;
+  EXPECT_EQ(test::Snapshot(out), before);
 }
 
 // A file outside the output folder, and what must stay true of it: `text`, its bytes.
@@ -118,13 +111,13 @@ TEST(FolderRules, ThePreviewNeverFollowsALinkAtItsOwnFolder) {
   fs::create_directories(dir.File("elsewhere"));
   test::WriteText(dir.File("elsewhere/contact.png"), "not a preview\n");
   fs::create_directory_symlink(dir.File("elsewhere"), out + "/preview");
-  const auto before = Snapshot(dir.File("elsewhere"));
+  const auto before = test::Snapshot(dir.File("elsewhere"));
   const test::CommandResult sweep = Hogel("preview " + out + " --sweep --grid 2x1 --no-truth");
   EXPECT_EQ(sweep.exit_code, 1) << sweep.output;
   EXPECT_NE(sweep.output.find("symbolic link"), std::string::npos) << sweep.output;
   const test::CommandResult hogel = Hogel("preview " + out + " --hogel 1,1");
   EXPECT_EQ(hogel.exit_code, 1) << hogel.output;
-  EXPECT_EQ(Snapshot(dir.File("elsewhere")), before);
+  EXPECT_EQ(test::Snapshot(dir.File("elsewhere")), before);
   // Without the link, the sweep lands in OUT/preview and the hogel view in OUT/preview/hogel_C_R.
   fs::remove(out + "/preview");
   ASSERT_EQ(Hogel("preview " + out + " --sweep --grid 2x1 --no-truth").exit_code, 0);
@@ -137,7 +130,7 @@ TEST(FolderRules, PatternsThatAreNotPlainOrNameHogelsOwnFilesAreRefusedBeforeAny
   test::TempDir dir;
   const std::string out = dir.File("out");
   ASSERT_EQ(Hogel("run " + WriteJob(dir, "good.toml", JobText(out, kPerHogel))).exit_code, 0);
-  const auto before = Snapshot(out);
+  const auto before = test::Snapshot(out);
   for (const std::string pattern :
        {"{row}//{col}.{ext}", "{row}/{col}.{ext}/", "./{row}/{col}.{ext}",
         "manifest.journal/{row}_{col}.{ext}", "shards/{row:04}-{col:04}.journal",
@@ -154,7 +147,7 @@ TEST(FolderRules, PatternsThatAreNotPlainOrNameHogelsOwnFilesAreRefusedBeforeAny
     EXPECT_NE(check.output.find("bad.toml:"), std::string::npos) << check.output;
     const test::CommandResult run = Hogel("run " + job);
     EXPECT_EQ(run.exit_code, 2) << run.output;
-    EXPECT_EQ(Snapshot(out), before);
+    EXPECT_EQ(test::Snapshot(out), before);
   }
 }
 
@@ -167,11 +160,8 @@ TEST(FolderRules, AFreshRunWhoseFilesCannotBeWrittenRemovesNothing) {
   const std::string other =
       "{ layout = \"per_hogel\", pattern = \"hogels/{row:02}_{col:02}.{ext}\", "
       "format = \"png\", compression = \"deflate\" }";
-  const auto before = Snapshot(out);
-  const test::CommandResult r = Hogel("run " + WriteJob(dir, "b.toml", JobText(out, other)));
-  EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("nothing was removed"), std::string::npos) << r.output;
-  EXPECT_EQ(Snapshot(out), before);
+  ExpectRefused("run " + WriteJob(dir, "b.toml", JobText(out, other)), 1, "nothing was removed",
+                out);
 }
 
 TEST(FolderRules, PerRowShardsThatShareARowFileAreRefused) {
@@ -179,11 +169,8 @@ TEST(FolderRules, PerRowShardsThatShareARowFileAreRefused) {
   const std::string out = dir.File("out");
   const std::string job = WriteJob(dir, "job.toml", JobText(out, kPerRow));
   ASSERT_EQ(Hogel("run " + job + " --hogels 0,0,2,3").exit_code, 0);
-  const auto before = Snapshot(out);
-  const test::CommandResult r = Hogel("run " + job + " --hogels 2,0,4,3");
-  EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("row_00.tif holds columns 0-1 of row 0"), std::string::npos) << r.output;
-  EXPECT_EQ(Snapshot(out), before);
+  ExpectRefused("run " + job + " --hogels 2,0,4,3", 1, "row_00.tif holds columns 0-1 of row 0",
+                out);
 }
 
 TEST(FolderRules, EmptyRectangleAndShardValuesAreUsageErrors) {
@@ -191,13 +178,13 @@ TEST(FolderRules, EmptyRectangleAndShardValuesAreUsageErrors) {
   const std::string out = dir.File("out");
   const std::string job = WriteJob(dir, "job.toml", JobText(out, kPerHogel));
   ASSERT_EQ(Hogel("run " + job + " --shard 0/2").exit_code, 0);
-  const auto before = Snapshot(out);
+  const auto before = test::Snapshot(out);
   for (const std::string args :
        {"--hogels ''", "--shard ''", "--hogels=", "--threads=0x10", "--threads 1e3", "--out ''"}) {
     SCOPED_TRACE(args);
     const test::CommandResult r = Hogel("run " + job + " " + args);
     EXPECT_EQ(r.exit_code, 2) << r.output;
-    EXPECT_EQ(Snapshot(out), before) << "the finished shard's files are kept";
+    EXPECT_EQ(test::Snapshot(out), before) << "the finished shard's files are kept";
   }
 }
 
@@ -259,13 +246,13 @@ TEST(FolderRules, AShardOfAnotherJobLeavesAFinishedRunAsItIs) {
   test::TempDir dir;
   const std::string out = dir.File("out");
   ASSERT_EQ(Hogel("run " + WriteJob(dir, "a.toml", JobText(out, kPerHogel))).exit_code, 0);
-  const auto before = Snapshot(out);
+  const auto before = test::Snapshot(out);
   const std::string other =
       JobText(out, kPerHogel, "name = \"2pp\"\nwindow = [8, 6]\n", "0.5, 0.5, 0.5");
   const test::CommandResult r = Hogel("run " + WriteJob(dir, "b.toml", other) + " --shard 0/3");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("another job's run of the whole grid"), std::string::npos) << r.output;
-  EXPECT_EQ(Snapshot(out), before);
+  EXPECT_EQ(test::Snapshot(out), before);
   // Merge does not replace another job's manifest either.
   const std::string shards = dir.File("shards");
   const std::string job_b =

@@ -19,6 +19,7 @@
 #include "jobs/runner.h"
 #include "jobs/shards.h"
 #include "printers/file_pattern.h"
+#include "tests/run_util.h"
 #include "tests/test_util.h"
 
 namespace hogel {
@@ -46,31 +47,7 @@ std::string Replaced(std::string s, const std::string& from, const std::string& 
 
 RunStats RunText(const std::string& text, const std::string& base, bool resume = false,
                  std::optional<HogelRect> rect = std::nullopt) {
-  hogel::Job job = ParseJob(text, "job.toml", base);
-  RunOptions o;
-  o.resume = resume;
-  o.hogels = rect;
-  o.show_progress = o.log = false;
-  Progress progress;
-  return RunJob(job, o, &progress);
-}
-
-// Every entry below `dir` (not following links): path -> kind and contents (or link target).
-std::map<std::string, std::string> Snapshot(const std::string& dir) {
-  std::map<std::string, std::string> out;
-  for (auto it = fs::recursive_directory_iterator(dir); it != fs::recursive_directory_iterator();
-       ++it) {
-    const std::string rel = fs::relative(it->path(), dir).string();
-    if (it->is_symlink()) {
-      out[rel] = "link " + fs::read_symlink(it->path()).string();
-    } else if (it->is_directory()) {
-      out[rel] = "dir";
-    } else {
-      out[rel] = "file " + HashHex(HashFile(it->path().string())) + " " +
-                 std::to_string(fs::last_write_time(it->path()).time_since_epoch().count());
-    }
-  }
-  return out;
+  return test::RunQuietly(ParseJob(text, "job.toml", base), 0, resume, rect);
 }
 
 nlohmann::json Manifest(const std::string& dir) {
@@ -82,7 +59,7 @@ TEST(OutputSafety, RefusedRunsLeaveTheFolderExactlyAsItWas) {
   const std::string out = dir.File("out");
   RunText(JobText(out), dir.Path());
   test::WriteText(out + "/notes.txt", "the user's own file");
-  const auto before = Snapshot(out);
+  const auto before = test::Snapshot(out);
   ASSERT_EQ(Manifest(out)["files"].size(), 12u);
   // A corrupt mesh, found only when the scene is loaded: refused with its own message.
   test::WriteText(dir.File("corrupt.obj"), "v 1 2\nf 1 2 x\n\x01\x02 garbage\n");
@@ -90,7 +67,7 @@ TEST(OutputSafety, RefusedRunsLeaveTheFolderExactlyAsItWas) {
   test::CommandResult r = test::RunHogel("run --quiet " + dir.File("corrupt.toml"));
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("corrupt.obj"), std::string::npos) << r.output;
-  EXPECT_EQ(Snapshot(out), before);
+  EXPECT_EQ(test::Snapshot(out), before);
   // A job too big for any machine's memory (a per-row file of 2000 hogels of 16384 x 16384), and
   // an orthogonal-planes budget below one hogel's light field.
   const std::string huge = JobText(out, "",
@@ -100,7 +77,7 @@ TEST(OutputSafety, RefusedRunsLeaveTheFolderExactlyAsItWas) {
                                    "files = { layout = \"per_row\", pattern = \"r{row}.{ext}\", "
                                    "format = \"tiff\", compression = \"lzw\" }\n");
   EXPECT_THROW(RunText(huge, dir.Path()), RuntimeError);
-  EXPECT_EQ(Snapshot(out), before);
+  EXPECT_EQ(test::Snapshot(out), before);
   const std::string big_window =
       "hogels = [4, 3]\n[printer]\nname = \"wide\"\nhogel_pitch_mm = 1.0\nmax_hogels = [8, 8]\n"
       "slm_resolution_px = [512, 512]\nfov_deg = [90.0, 90.0]\n"
@@ -111,11 +88,11 @@ TEST(OutputSafety, RefusedRunsLeaveTheFolderExactlyAsItWas) {
                        "window = [16, 12]", "window = [512, 512]"),
               dir.Path()),
       InputError);
-  EXPECT_EQ(Snapshot(out), before);
+  EXPECT_EQ(test::Snapshot(out), before);
   // A resume into the folder of another job.
   EXPECT_THROW(RunText(Replaced(JobText(out), "bilinear", "nearest"), dir.Path(), /*resume=*/true),
                RuntimeError);
-  EXPECT_EQ(Snapshot(out), before);
+  EXPECT_EQ(test::Snapshot(out), before);
 }
 
 TEST(OutputSafety, TwoRectanglesKeepBothAndTheMergedManifestSaysSo) {
@@ -156,7 +133,7 @@ TEST(OutputSafety, PerRowFilesAreNeverRewrittenWithOtherColumns) {
               "pattern = \"row_{row:02}.{ext}\", format = \"tiff\", "
               "compression = \"lzw\" }\n");
   RunText(rows, dir.Path(), false, HogelRect{0, 0, 4, 2});
-  const auto before = Snapshot(out);
+  const auto before = test::Snapshot(out);
   try {
     RunText(rows, dir.Path(), true, HogelRect{0, 1, 2, 3});
     ADD_FAILURE() << "rewrote a row file with other columns";
@@ -164,7 +141,7 @@ TEST(OutputSafety, PerRowFilesAreNeverRewrittenWithOtherColumns) {
     EXPECT_NE(std::string(e.what()).find("row_01.tif holds columns 0-3"), std::string::npos)
         << e.what();
   }
-  EXPECT_EQ(Snapshot(out), before);
+  EXPECT_EQ(test::Snapshot(out), before);
 }
 
 TEST(OutputSafety, NothingOutsideTheFolderIsRemovedOrWritten) {
@@ -173,7 +150,7 @@ TEST(OutputSafety, NothingOutsideTheFolderIsRemovedOrWritten) {
   fs::create_directories(victim);
   test::WriteText(victim + "/00.png", "precious");
   test::WriteText(victim + "/keep.txt", "precious too");
-  const auto victim_before = Snapshot(victim);
+  const auto victim_before = test::Snapshot(victim);
   // A planted manifest and journal listing files through a linked folder, with their true sizes
   // and checksums: a fresh run must not delete them.
   fs::create_directories(out);
@@ -189,7 +166,7 @@ TEST(OutputSafety, NothingOutsideTheFolderIsRemovedOrWritten) {
   test::WriteText(out + "/manifest.journal",
                   "{\"job_hash\": \"x\"}\n" + planted["files"][0].dump() + "\n");
   RunText(JobText(out), dir.Path());
-  EXPECT_EQ(Snapshot(victim), victim_before);
+  EXPECT_EQ(test::Snapshot(victim), victim_before);
   EXPECT_EQ(Manifest(out)["files"].size(), 12u);
   // A row folder that is a link: the run stops with a message and writes nothing through it.
   const std::string linked = dir.File("linked");
@@ -201,20 +178,20 @@ TEST(OutputSafety, NothingOutsideTheFolderIsRemovedOrWritten) {
   } catch (const RuntimeError& e) {
     EXPECT_NE(std::string(e.what()).find("symbolic link"), std::string::npos) << e.what();
   }
-  EXPECT_EQ(Snapshot(victim), victim_before);
+  EXPECT_EQ(test::Snapshot(victim), victim_before);
   // A link at a temporary name, dangling or to a file outside: never written through.
   const std::string temp = dir.File("temp");
   fs::create_directories(temp + "/00");
   fs::create_symlink(victim + "/created.png", temp + "/00/00.png.partial");
   fs::create_symlink(victim + "/00.png", temp + "/00/01.png.partial");
   EXPECT_THROW(RunText(JobText(temp), dir.Path()), RuntimeError);
-  EXPECT_EQ(Snapshot(victim), victim_before);
+  EXPECT_EQ(test::Snapshot(victim), victim_before);
   // Links at the names hogel writes itself: refused before anything is written.
   const std::string names = dir.File("names");
   fs::create_directories(names);
   fs::create_symlink(victim + "/keep.txt", names + "/stats.json");
   EXPECT_THROW(RunText(JobText(names), dir.Path()), RuntimeError);
-  EXPECT_EQ(Snapshot(victim), victim_before);
+  EXPECT_EQ(test::Snapshot(victim), victim_before);
 }
 
 TEST(OutputSafety, OnlyThisRunsTemporaryNamesAreRemoved) {
@@ -234,7 +211,7 @@ TEST(OutputSafety, ASecondRunIntoTheSameFolderIsRefused) {
   test::TempDir dir;
   const std::string out = dir.File("out");
   RunText(JobText(out), dir.Path());
-  const auto before = Snapshot(out);
+  const auto before = test::Snapshot(out);
   {
     OutputDir folder = OutputDir::Open(out, false);
     FolderLock running(folder);  // as a run in progress holds it
@@ -245,7 +222,7 @@ TEST(OutputSafety, ASecondRunIntoTheSameFolderIsRefused) {
     EXPECT_EQ(r.exit_code, 1) << r.output;
     EXPECT_NE(r.output.find("another hogel run"), std::string::npos) << r.output;
   }
-  auto after = Snapshot(out);
+  auto after = test::Snapshot(out);
   EXPECT_EQ(after, before);
   RunText(JobText(out), dir.Path());  // free again once the first has finished
 }

@@ -22,6 +22,7 @@
 #include "preview/outputs.h"
 #include "preview/preview_command.h"
 #include "preview/views.h"
+#include "tests/run_util.h"
 #include "tests/test_util.h"
 
 namespace hogel {
@@ -50,13 +51,7 @@ std::vector<uint8_t> ReadRgb8(const std::string& path, int* w, int* h) {
 
 RunStats RunText(const std::string& text, const std::string& dir, int threads = 0,
                  bool resume = false) {
-  Job job = ParseJob(text, "job.toml", dir);
-  RunOptions o;
-  o.threads = threads;
-  o.resume = resume;
-  o.show_progress = o.log = false;
-  Progress progress;
-  return RunJob(job, o, &progress);
+  return test::RunQuietly(ParseJob(text, "job.toml", dir), threads, resume);
 }
 
 glm::dvec3 Centroid(const ImageF& v) {

@@ -21,6 +21,7 @@
 #include "jobs/runner.h"
 #include "jobs/shards.h"
 #include "jobs/verify.h"
+#include "tests/run_util.h"
 #include "tests/test_util.h"
 
 namespace hogel {
@@ -44,14 +45,7 @@ std::string JobText(const std::string& out, const std::string& background = "0.0
 
 RunStats RunShard(const std::string& text, const std::string& base, std::optional<HogelRect> rect,
                   bool resume = false, Progress* progress = nullptr, int threads = 2) {
-  const Job job = ParseJob(text, "job.toml", base);
-  RunOptions o;
-  o.resume = resume;
-  o.hogels = rect;
-  o.threads = threads;
-  o.show_progress = o.log = false;
-  Progress local;
-  return RunJob(job, o, progress ? progress : &local);
+  return test::RunQuietly(ParseJob(text, "job.toml", base), threads, resume, rect, progress);
 }
 
 HogelRect Shard(int i, int n) {
