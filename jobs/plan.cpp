@@ -14,7 +14,7 @@
 #include "common/stats.h"
 #include "common/text.h"
 #include "jobs/output_folder.h"
-#include "jobs/runner.h"
+#include "jobs/plan.h"
 #include "jobs/scene_setup.h"
 #include "jobs/table_cache.h"
 #include "pipeline/adaptive_dpp.h"

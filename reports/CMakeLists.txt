@@ -3,6 +3,7 @@ add_library(hogel_reports STATIC
   charts.cpp
   compare.cpp
   compare_pages.cpp
+  compare_rows.cpp
   sample_counts.cpp
   stability.cpp)
 target_link_libraries(hogel_reports

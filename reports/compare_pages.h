@@ -4,7 +4,7 @@
 #include <string>
 
 #include "jobs/job.h"
-#include "reports/compare.h"
+#include "reports/compare_rows.h"
 
 namespace hogel {
 

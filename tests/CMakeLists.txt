@@ -68,3 +68,5 @@ set_tests_properties(golden/outputs PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 # Installation into a temporary prefix, run from elsewhere.
 add_test(NAME install/prefix COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(install/prefix PROPERTIES TIMEOUT 600)
+# The include graph: no cycle between modules, each folder above the ones it includes.
+add_test(NAME structure/layering COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/layering.py ${PROJECT_SOURCE_DIR})
