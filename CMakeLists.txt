@@ -79,6 +79,7 @@ target_compile_definitions(hogel_includes INTERFACE JSON_DISABLE_ENUM_SERIALIZAT
 
 add_subdirectory(common)
 add_subdirectory(printers)
+add_subdirectory(scene)
 add_subdirectory(pipeline)
 add_subdirectory(formats)
 add_subdirectory(jobs)

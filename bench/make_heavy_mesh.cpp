@@ -16,8 +16,8 @@
 #include "common/error.h"
 #include "common/hash.h"
 #include "formats/texture.h"
-#include "pipeline/mesh_import.h"
-#include "pipeline/mesh_tools.h"
+#include "scene/mesh_import.h"
+#include "scene/mesh_tools.h"
 
 namespace hogel {
 namespace {

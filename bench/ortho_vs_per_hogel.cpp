@@ -16,7 +16,7 @@
 #include "common/stats.h"
 #include "formats/encode.h"
 #include "formats/texture.h"
-#include "pipeline/mesh_import.h"
+#include "scene/mesh_import.h"
 #include "pipeline/method.h"
 #include "pipeline/ortho.h"
 #include "pipeline/render.h"

@@ -28,7 +28,7 @@
 #include "formats/texture.h"
 #include "jobs/job.h"
 #include "jobs/runner.h"
-#include "pipeline/mesh_import.h"
+#include "scene/mesh_import.h"
 #include "pipeline/ray_scene.h"
 #include "pipeline/window_tracer.h"
 #include "printers/geometry.h"

@@ -4,7 +4,7 @@
 
 #include "cmd/cli.h"
 #include "formats/texture.h"
-#include "pipeline/mesh_import.h"
+#include "scene/mesh_import.h"
 
 namespace hogel::cmd {
 

@@ -12,8 +12,8 @@
 #include <glm/vec3.hpp>
 
 #include "pipeline/method_options.h"
-#include "pipeline/procedural.h"
-#include "pipeline/scene.h"
+#include "scene/procedural.h"
+#include "scene/scene.h"
 #include "printers/profile.h"
 
 namespace hogel {
@@ -28,7 +28,7 @@ struct EnumNames<Placement> {
       {{Placement::kNone, "none"}, {Placement::kFit, "fit"}, {Placement::kTransform, "transform"}}};
 };
 
-// Mesh detail (pipeline/mesh_simplify.h): kAuto simplifies each mesh to the error bound the
+// Mesh detail (scene/mesh_simplify.h): kAuto simplifies each mesh to the error bound the
 // printer cannot resolve at the mesh's depth (SimplifyBoundMm); `simplify = { target_error_mm
 // = X }` gives the bound instead (SceneSpec::simplify_target_error_mm).
 enum class SimplifyMode { kNone, kAuto };

@@ -12,7 +12,7 @@
 #include "jobs/job.h"
 
 #include "pipeline/auto_resolution.h"
-#include "pipeline/scene.h"
+#include "scene/scene.h"
 
 namespace hogel {
 

@@ -13,7 +13,7 @@
 #include "jobs/runner.h"
 #include "jobs/scene_setup.h"
 #include "pipeline/direction_set.h"
-#include "pipeline/mesh_simplify.h"
+#include "scene/mesh_simplify.h"
 #include "pipeline/ray_scene.h"
 
 namespace hogel {

@@ -10,7 +10,7 @@
 #include "pipeline/method.h"
 #include "pipeline/ortho.h"
 #include "pipeline/render.h"
-#include "pipeline/scene.h"
+#include "scene/scene.h"
 
 namespace hogel {
 

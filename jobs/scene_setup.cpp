@@ -9,9 +9,9 @@
 
 #include "common/stats.h"
 #include "formats/texture.h"
-#include "pipeline/mesh_import.h"
-#include "pipeline/mesh_simplify.h"
-#include "pipeline/procedural.h"
+#include "scene/mesh_import.h"
+#include "scene/mesh_simplify.h"
+#include "scene/procedural.h"
 
 namespace hogel {
 

@@ -2,7 +2,7 @@
 #pragma once
 
 #include "jobs/job.h"
-#include "pipeline/scene.h"
+#include "scene/scene.h"
 
 namespace hogel {
 

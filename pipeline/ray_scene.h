@@ -10,7 +10,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
-#include "pipeline/scene.h"
+#include "scene/scene.h"
 #include "printers/geometry.h"
 
 namespace hogel {

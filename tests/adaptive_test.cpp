@@ -14,7 +14,7 @@
 #include "pipeline/direction_set.h"
 #include "pipeline/dpp_table.h"
 #include "pipeline/method.h"
-#include "pipeline/procedural.h"
+#include "scene/procedural.h"
 #include "tests/render_util.h"
 
 namespace hogel {

@@ -259,7 +259,7 @@ TEST(Cli, CtrlCWhileLoadingStopsAtOnce) {
     _exit(127);
   }
   setpgid(pid, pid);
-  // The mesh is imported in a child process of the run (pipeline/mesh_import.cpp): wait until
+  // The mesh is imported in a child process of the run (scene/mesh_import.cpp): wait until
   // that child has grown past what start-up needs, however slowly this machine runs today.
   auto rss_mb = [](pid_t p) {
     std::ifstream status("/proc/" + std::to_string(p) + "/status");

@@ -13,7 +13,7 @@
 #include <glm/geometric.hpp>
 
 #include "pipeline/method.h"
-#include "pipeline/procedural.h"
+#include "scene/procedural.h"
 #include "pipeline/ray_scene.h"
 #include "pipeline/resample.h"
 #include "pipeline/window_tracer.h"

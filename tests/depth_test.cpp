@@ -16,7 +16,7 @@
 #include "jobs/scene_setup.h"
 #include "pipeline/auto_resolution.h"
 #include "pipeline/dpp_table.h"
-#include "pipeline/procedural.h"
+#include "scene/procedural.h"
 #include "pipeline/ray_scene.h"
 #include "pipeline/window_tracer.h"
 #include "tests/test_util.h"

@@ -18,7 +18,7 @@
 #include "common/parallel.h"
 #include "common/progress.h"
 #include "pipeline/method.h"
-#include "pipeline/procedural.h"
+#include "scene/procedural.h"
 #include "pipeline/render.h"
 #include "printers/geometry.h"
 #include "tests/render_util.h"

@@ -3,14 +3,14 @@
 source) include each other, directly or through others; and each folder includes only the
 folders below it in the layering README's "Source layout" describes:
 
-  common < printers < {pipeline, formats} < jobs < preview < reports < cmd
+  common < {printers, scene} < {pipeline, formats} < jobs < preview < reports < cmd
 
-(pipeline and formats do not include each other). Prints every offending include and exits 1;
+(printers and scene, pipeline and formats do not include each other). Prints every offending include and exits 1;
 exits 0 with a one-line summary otherwise."""
 import collections, os, re, sys
 
 root = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..")
-LAYER = {"common": 0, "printers": 1, "pipeline": 2, "formats": 2, "jobs": 3, "preview": 4,
+LAYER = {"common": 0, "printers": 1, "scene": 1, "pipeline": 2, "formats": 2, "jobs": 3, "preview": 4,
          "reports": 5, "cmd": 6}
 files = []
 for folder in LAYER:

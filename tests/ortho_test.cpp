@@ -13,7 +13,7 @@
 #include "pipeline/dpp_table.h"
 #include "pipeline/method.h"
 #include "pipeline/ortho.h"
-#include "pipeline/procedural.h"
+#include "scene/procedural.h"
 #include "pipeline/window_tracer.h"
 #include "tests/render_util.h"
 

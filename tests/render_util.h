@@ -14,7 +14,7 @@
 
 #include "common/progress.h"
 #include "pipeline/method.h"
-#include "pipeline/procedural.h"
+#include "scene/procedural.h"
 #include "pipeline/render.h"
 #include "printers/geometry.h"
 

@@ -1,4 +1,4 @@
-// Mesh simplification (pipeline/mesh_simplify.h, scene.simplify): what it removes, how far the
+// Mesh simplification (scene/mesh_simplify.h, scene.simplify): what it removes, how far the
 // surface moves (against the bound), what the hogel images lose, and that UVs survive.
 #include <gtest/gtest.h>
 
@@ -13,8 +13,8 @@
 #include "jobs/job.h"
 #include "jobs/runner.h"
 #include "jobs/scene_setup.h"
-#include "pipeline/mesh_simplify.h"
-#include "pipeline/mesh_tools.h"
+#include "scene/mesh_simplify.h"
+#include "scene/mesh_tools.h"
 #include "pipeline/ray_scene.h"
 #include "pipeline/window_tracer.h"
 #include "printers/profile.h"

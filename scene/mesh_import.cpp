@@ -1,4 +1,4 @@
-#include "pipeline/mesh_import.h"
+#include "scene/mesh_import.h"
 
 #include <sys/mman.h>
 #include <sys/resource.h>
@@ -23,7 +23,7 @@
 #include "common/error.h"
 #include "common/process.h"
 #include "common/text.h"
-#include "pipeline/mesh_precheck.h"
+#include "scene/mesh_precheck.h"
 
 namespace hogel {
 namespace {

@@ -8,7 +8,7 @@
 
 #include <cstdint>
 
-#include "pipeline/scene.h"
+#include "scene/scene.h"
 
 namespace hogel {
 

@@ -1,4 +1,4 @@
-#include "pipeline/scene.h"
+#include "scene/scene.h"
 
 #include <algorithm>
 

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "pipeline/scene.h"
+#include "scene/scene.h"
 
 namespace hogel {
 

@@ -1,4 +1,4 @@
-#include "pipeline/mesh_precheck.h"
+#include "scene/mesh_precheck.h"
 
 #include <cctype>
 #include <fstream>

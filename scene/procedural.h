@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "common/enum_names.h"
-#include "pipeline/scene.h"
+#include "scene/scene.h"
 
 namespace hogel {
 

@@ -1,4 +1,4 @@
-#include "pipeline/procedural.h"
+#include "scene/procedural.h"
 
 #include <stdexcept>
 

@@ -1,4 +1,4 @@
-#include "pipeline/mesh_simplify.h"
+#include "scene/mesh_simplify.h"
 
 #include <meshoptimizer.h>
 

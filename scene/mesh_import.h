@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "common/image.h"
-#include "pipeline/scene.h"
+#include "scene/scene.h"
 
 namespace hogel {
 

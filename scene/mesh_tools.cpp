@@ -1,4 +1,4 @@
-#include "pipeline/mesh_tools.h"
+#include "scene/mesh_tools.h"
 
 #include <cstring>
 #include <fstream>
