@@ -67,7 +67,7 @@ FileTags HogelTags(const OutputSpec& spec, HogelIndex h, bool depth) {
                  {"hogel_col", std::to_string(h.col)},
                  {"hogel_row", std::to_string(h.row)},
                  {"hogel_index", std::to_string((long long)h.row * spec.grid_nx + h.col)}};
-  if (depth && spec.depth.format == FileFormat::kExr) {
+  if (depth && TraitsOf(spec.depth.format).linear_half) {
     tags.fields.emplace_back("depth", "Z = mm along the line from the plate, +inf: background");
   } else if (depth) {
     char scale[64];
@@ -246,7 +246,7 @@ void HogelFileWriter::Finish(Stream& stream, const ImageF* depth) {
     WritePyramid(h, stream.pyramid);
   }
   if (spec_.depth.enabled) {
-    EncodeDepthInto(*depth, spec_.encode.orientation, spec_.depth.format == FileFormat::kExr,
+    EncodeDepthInto(*depth, spec_.encode.orientation, TraitsOf(spec_.depth.format).linear_half,
                     spec_.depth.scale_mm, &stream.depth);
   }
   stream.height = 0;

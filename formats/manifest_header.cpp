@@ -47,7 +47,7 @@ nlohmann::json DepthJson(const ManifestHeader::Depth& d) {
        "nearest of the pixel's sub-samples; 2pp and dpp: the traced sample nearest "
        "to the pixel's direction, or the pixel's own line where the depth filter "
        "traced it"}};
-  if (d.format == FileFormat::kExr) {
+  if (TraitsOf(d.format).linear_half) {
     depth["channel"] = "Z";
     depth["encoding"] = "32-bit float, mm; +inf where the line meets nothing";
   } else {
@@ -133,7 +133,7 @@ void ReadParts(const nlohmann::json& j, const std::string& where, ManifestHeader
     const auto& d = j.at("depth");
     ManifestHeader::Depth depth;
     depth.format = Named<FileFormat>(d.at("format"), "depth.format", where);
-    if (depth.format != FileFormat::kExr) {
+    if (!TraitsOf(depth.format).linear_half) {
       depth.scale_mm = Bounded<double>(d.at("scale_mm"), 1e-12, 1e12, "depth.scale_mm", where);
     }
     h->depth = depth;

@@ -68,8 +68,8 @@ struct ManifestHeader {
   // The file size: the canonical size, swapped by a quarter turn.
   int FileWidth() const;
   int FileHeight() const;
-  // EXR holds linear half floats; the other formats sRGB integers.
-  bool Linear() const { return format == FileFormat::kExr; }
+  // Linear half floats (EXR), or sRGB integers (printers/profile.h FormatTraits).
+  bool Linear() const { return TraitsOf(format).linear_half; }
   // How the printer and depth files are named (needs the pattern).
   FileNaming Naming() const;
   bool operator==(const ManifestHeader&) const = default;

@@ -79,8 +79,8 @@ struct FileNaming {
 };
 
 // Why the printer's files may not be at `rel` (a path below the folder): "" when they may. Names
-// that are not plain relative paths (common/file_io.h), and names hogel keeps for itself (the list above, whatever
-// follows them: "shards/x.tif", "pyramid/4/..."), are refused.
+// that are not plain relative paths (common/file_io.h), and names hogel keeps for itself (the list
+// above, whatever follows them: "shards/x.tif", "pyramid/4/..."), are refused.
 std::string ReservedPathProblem(std::string_view rel);
 
 }  // namespace hogel

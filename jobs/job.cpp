@@ -293,11 +293,11 @@ void Job::CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* 
                                " can give; use a smaller 2PP window or an explicit frequency");
     }
   }
-  if (p.layout == Layout::kPerRow && output.format != FileFormat::kTiff) {
+  if (p.layout == Layout::kPerRow && !TraitsOf(output.format).multipage) {
     issues->emplace_back("output.format", "must be \"tiff\": printer '" + p.name +
                                               "' writes one multi-page TIFF per hogel row");
   }
-  if (p.layout == Layout::kPerRow && output.depth && output.depth_format != FileFormat::kTiff) {
+  if (p.layout == Layout::kPerRow && output.depth && !TraitsOf(output.depth_format).multipage) {
     issues->emplace_back(
         "output.depth_format",
         "must be \"tiff\": printer '" + p.name +
@@ -342,7 +342,7 @@ std::vector<std::pair<std::string, std::string>> Job::Check(bool printer_known) 
                                                   "\", which " + std::string(Name(output.format)) +
                                                   " files do not support");
   }
-  if (output.format == FileFormat::kExr && output.bit_depth != 16) {
+  if (TraitsOf(output.format).linear_half && output.bit_depth != 16) {
     issues.emplace_back("output.bit_depth", "must be 16 for exr (half float)");
   }
   if (method.name == MethodKind::kDpp && method.frequency > DirectionSet::kMaxFrequency) {

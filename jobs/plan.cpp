@@ -113,7 +113,7 @@ JobPlan PlanJob(const Job& job, const std::optional<HogelRect>& hogels, bool det
   plan.bytes_uncompressed = encoded * plan.hogels;
   if (job.output.depth) {
     plan.depth_bytes_uncompressed =
-        printer_px * (job.output.depth_format == FileFormat::kExr ? 4 : 2) * plan.hogels;
+        printer_px * (TraitsOf(job.output.depth_format).linear_half ? 4 : 2) * plan.hogels;
   }
   plan.pyramid_factors = PyramidFactorsOf(job);
   for (int f : plan.pyramid_factors)
@@ -217,11 +217,10 @@ std::string FileLines(const Job& job, const JobPlan& plan) {
   std::string out;
   if (job.output.depth) {
     out += "\ndepth        " + std::to_string(plan.files) + " files (" +
-           (job.output.depth_format == FileFormat::kExr
-                ? std::string("exr, float Z")
-                : std::string(Name(job.output.depth_format)) + ", 16-bit") +
-           ") in " + job.output.dir + "/depth, " +
-           FormatBytes(double(plan.depth_bytes_uncompressed)) + " uncompressed";
+           NameOf(job.output.depth_format) +
+           (TraitsOf(job.output.depth_format).linear_half ? ", float Z" : ", 16-bit") + ") in " +
+           job.output.dir + "/depth, " + FormatBytes(double(plan.depth_bytes_uncompressed)) +
+           " uncompressed";
   }
   if (!plan.pyramid_factors.empty()) {
     std::string levels;

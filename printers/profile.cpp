@@ -30,24 +30,27 @@ std::string Num(double v) {
 
 }  // namespace
 
-const std::vector<Compression>& CompressionsFor(FileFormat format) {
-  static const std::vector<Compression> tiff{Compression::kNone, Compression::kLzw,
-                                             Compression::kDeflate};
-  static const std::vector<Compression> png{Compression::kDeflate};
-  static const std::vector<Compression> exr{Compression::kNone, Compression::kZip};
-  switch (format) {
-    case FileFormat::kTiff:
-      return tiff;
-    case FileFormat::kPng:
-      return png;
-    case FileFormat::kExr:
-      return exr;
+const FormatTraits& TraitsOf(FileFormat format) {
+  static const FormatTraits kFormats[] = {
+      {FileFormat::kTiff,
+       "tif",
+       {Compression::kNone, Compression::kLzw, Compression::kDeflate},
+       /*linear_half=*/false,
+       /*multipage=*/true},
+      {FileFormat::kPng, "png", {Compression::kDeflate}, false, false},
+      {FileFormat::kExr, "exr", {Compression::kNone, Compression::kZip}, true, false}};
+  for (const FormatTraits& t : kFormats) {
+    if (t.format == format) return t;
   }
-  return tiff;
+  return kFormats[0];
+}
+
+const std::vector<Compression>& CompressionsFor(FileFormat format) {
+  return TraitsOf(format).compressions;
 }
 
 std::string FormatExtension(FileFormat format) {
-  return format == FileFormat::kTiff ? "tif" : std::string(Name(format));
+  return std::string(TraitsOf(format).extension);
 }
 
 std::vector<std::pair<std::string, std::string>> PrinterProfile::Check() const {
@@ -83,10 +86,10 @@ std::vector<std::pair<std::string, std::string>> PrinterProfile::Check() const {
                                  std::string(Name(file_format)) +
                                  " files do not support; expected one of " + names);
   }
-  if (file_format == FileFormat::kExr && bit_depth != 16) {
-    bad("bit_depth", "must be 16 for exr files (half float)");
+  if (TraitsOf(file_format).linear_half && bit_depth != 16) {
+    bad("bit_depth", "must be 16 for " + NameOf(file_format) + " files (half float)");
   }
-  if (layout == Layout::kPerRow && file_format != FileFormat::kTiff) {
+  if (layout == Layout::kPerRow && !TraitsOf(file_format).multipage) {
     bad("files.layout", "\"per_row\" writes multi-page TIFF files; it needs format = \"tiff\"");
   }
   PatternFields fields;

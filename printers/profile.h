@@ -50,9 +50,22 @@ struct EnumNames<Compression> {
        {Compression::kZip, "zip"}}};
 };
 
-// The compressions a file format supports, the format's default last.
+// What a file format holds, from one table (profile.cpp): its file name extension, the
+// compressions it supports (the last: lossless and smallest, the default), whether its pixels are
+// linear half floats (else sRGB integer codes of 8 or 16 bits; its depth images then hold float
+// mm, else 16-bit codes), and whether one file holds many pages (what a per-row printer writes).
+// A new format is a value above, its name, a row of this table, and its codec in
+// formats/image_files.cpp.
+struct FormatTraits {
+  FileFormat format;
+  std::string_view extension;
+  std::vector<Compression> compressions;
+  bool linear_half = false;
+  bool multipage = false;
+};
+const FormatTraits& TraitsOf(FileFormat format);
+// TraitsOf(format).compressions and .extension.
 const std::vector<Compression>& CompressionsFor(FileFormat format);
-// The file name extension for a format ("tif", "png", "exr").
 std::string FormatExtension(FileFormat format);
 
 struct PrinterProfile {
