@@ -194,8 +194,10 @@ Manifest ReadManifest(const std::string& text, const std::string& where,
     }
   };
   if (j.contains("files")) read_list(j["files"], "files");
+  // A part's "files" is its list, or (when none is listed) the text that says how they are named.
   for (const char* section : {"lightfield", "depth", "pyramid"}) {
-    if (j.contains(section) && j[section].is_object() && j[section].contains("files")) {
+    if (j.contains(section) && j[section].is_object() && j[section].contains("files") &&
+        !j[section]["files"].is_string()) {
       read_list(j[section]["files"], std::string(section) + ".files");
     }
   }

@@ -13,10 +13,10 @@
 #include <glm/geometric.hpp>
 
 #include "pipeline/method.h"
-#include "scene/procedural.h"
 #include "pipeline/ray_scene.h"
 #include "pipeline/resample.h"
 #include "pipeline/window_tracer.h"
+#include "scene/procedural.h"
 
 namespace hogel {
 namespace {

@@ -16,9 +16,9 @@
 #include "jobs/scene_setup.h"
 #include "pipeline/auto_resolution.h"
 #include "pipeline/dpp_table.h"
-#include "scene/procedural.h"
 #include "pipeline/ray_scene.h"
 #include "pipeline/window_tracer.h"
+#include "scene/procedural.h"
 #include "tests/test_util.h"
 
 namespace hogel {

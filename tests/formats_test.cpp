@@ -11,6 +11,7 @@
 #include <functional>
 #include <limits>
 #include <thread>
+#include <type_traits>
 
 #include <OpenImageIO/imageio.h>
 
@@ -749,6 +750,119 @@ TEST(Stats, RoundTripsAndRejectsOtherVersions) {
   EXPECT_THROW(ReadStats(dir.File("v2.json")), RuntimeError);
   test::WriteText(dir.File("bad.json"), "{\"stats_version\": 1}");
   EXPECT_THROW(ReadStats(dir.File("bad.json")), RuntimeError);
+}
+
+TEST(Stats, EveryFieldRoundTripsThroughJson) {
+  // Each field of the table set to a value other than its default: every one is written and read.
+  RunStats s;
+#define HOGEL_SET(type, name, init, combine) Perturb(&s.name);
+  auto Perturb = [](auto* v) {
+    using T = std::remove_pointer_t<decltype(v)>;
+    if constexpr (std::is_same_v<T, std::string>) {
+      *v = "x";
+    } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+      *v = {"a", "b"};
+    } else if constexpr (std::is_same_v<T, std::vector<int64_t>>) {
+      *v = {1, 2, 3};
+    } else if constexpr (std::is_enum_v<T>) {
+      *v = T(1);
+    } else {
+      *v = T(7);
+    }
+  };
+  HOGEL_RUN_STATS(HOGEL_SET)
+#undef HOGEL_SET
+  const nlohmann::json j = StatsToJson(s);
+  const RunStats back = StatsFromJson(j, "stats.json");
+  EXPECT_EQ(StatsToJson(back), j);
+  EXPECT_EQ(back.hogels, 7);
+  EXPECT_EQ(back.table_source, TableSource::kCache);
+  EXPECT_EQ(j["planes"], "orthogonal");
+  EXPECT_DOUBLE_EQ(j["positional_saving"].get<double>(), 0.0);  // 1 - 7 / 7
+  nlohmann::json missing = j;
+  missing.erase("edge_pixels");
+  EXPECT_THROW(StatsFromJson(missing, "stats.json"), RuntimeError);
+}
+
+TEST(Stats, RunsCombineByEachFieldsRule) {
+  RunStats a, b;
+  a.job_hash = b.job_hash = "h";
+  a.hogels = 3, b.hogels = 4;                              // kSum
+  a.render_wall_s = 2, b.render_wall_s = 5;                // kMax
+  a.adaptive_samples_min = 0, b.adaptive_samples_min = 9;  // kMinSet: 0 is unset
+  a.adaptive_samples_by_level = {1, 2}, b.adaptive_samples_by_level = {10, 20, 30};
+  a.table_source = TableSource::kBuilt, b.table_source = TableSource::kCache;  // kMax by order
+  a.warnings = {"w1", "w2"}, b.warnings = {"w2", "w3"};                        // kUnion
+  a.window_w = 16, b.window_w = 99;                                            // kFirst
+  a.threads = 2, b.threads = 2;
+  const RunStats m = MergeRunStats({a, b});
+  EXPECT_EQ(m.hogels, 7);
+  EXPECT_DOUBLE_EQ(m.render_wall_s, 5);
+  EXPECT_EQ(m.adaptive_samples_min, 9);
+  EXPECT_EQ(m.adaptive_samples_by_level, (std::vector<int64_t>{11, 22, 30}));
+  EXPECT_EQ(m.table_source, TableSource::kBuilt);
+  EXPECT_EQ(m.warnings, (std::vector<std::string>{"w1", "w2", "w3"}));
+  EXPECT_EQ(m.window_w, 16);
+  EXPECT_EQ(m.threads, 4);
+  // A sum beyond 64 bits is an error naming the field, not a wrapped count.
+  a.bytes_on_disk = b.bytes_on_disk = int64_t(1) << 62;  // twice that is 2^63
+  try {
+    MergeRunStats({a, b});
+    ADD_FAILURE() << "an overflowing sum was accepted";
+  } catch (const RuntimeError& e) {
+    EXPECT_NE(std::string(e.what()).find("bytes_on_disk"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Manifest, HeaderRoundTripsAndEntriesAreCheckedAgainstIt) {
+  ManifestHeader h;
+  h.provenance = {"0123456789abcdef", "9.9.9"};
+  h.warnings = {"a texture was not used"};
+  h.printer = "p";
+  h.method = MethodKind::kDpp;
+  h.grid_nx = 4, h.grid_ny = 3;
+  h.hogel_pitch_mm = 0.5;
+  h.fov_x_deg = 90, h.fov_y_deg = 73.7397952917;
+  h.window = Window::FromFov(h.fov_x_deg, h.fov_y_deg, 16, 12);
+  h.orientation = {true, false, 90};
+  h.format = FileFormat::kTiff;
+  h.bit_depth = 16;
+  h.layout = Layout::kPerRow;
+  h.pattern = "r{row}.{ext}";
+  h.depth = ManifestHeader::Depth{FileFormat::kTiff, 0.25};
+  h.pyramid = ManifestHeader::Pyramid{{4}, 12.5};
+  h.lightfield = true;
+  EXPECT_EQ(h.FileWidth(), 12);  // a quarter turn swaps the sides
+  const ManifestEntry row{"r1.tif", 1, 0, 4, 10, "0123456789abcdef"};
+  const ManifestEntry depth{"depth/r1.tif", 1, 0, 4, 10, "0123456789abcdef", FileKind::kDepth};
+  const ManifestEntry level{"pyramid/4/0001/0002.tif", 1, 2, 3, 10, "0123456789abcdef",
+                            FileKind::kPyramid};
+  const Manifest m = ReadManifest(ManifestText(h, {row, depth, level}), "m.json");
+  EXPECT_EQ(m.header, h);
+  EXPECT_EQ(m.entries.size(), 3u);
+  // Each entry against the header: its path, its kind, a per-hogel file's one hogel.
+  EXPECT_EQ(EntryProblem(h, row), "");
+  ManifestEntry swapped = row;
+  swapped.path = "r2.tif";
+  EXPECT_NE(EntryProblem(h, swapped).find("is not the file of hogels 0-3 of row 1"),
+            std::string::npos);
+  ManifestHeader plain = h;
+  plain.depth.reset();
+  EXPECT_NE(EntryProblem(plain, depth).find("no depth"), std::string::npos);
+  plain.layout = Layout::kPerHogel;
+  EXPECT_NE(EntryProblem(plain, row).find("a per-hogel file listed for hogels 0-3"),
+            std::string::npos);
+  // A part whose files are all missing (a partial merge) keeps the text that names them.
+  EXPECT_EQ(ReadManifest(ManifestText(h, {row}), "m.json").entries.size(), 1u);
+  // A version-2 header (no pattern) reads, and its paths are not checked.
+  nlohmann::json v2 = nlohmann::json::parse(ManifestText(h, {row}));
+  v2.erase("file_pattern");
+  v2["files"][0]["path"] = "anything.tif";
+  EXPECT_EQ(ReadManifest(v2.dump(), "m.json").entries[0].path, "anything.tif");
+  // Inconsistent geometry is refused.
+  nlohmann::json bad = nlohmann::json::parse(ManifestText(h, {}));
+  bad["geometry"]["file_size_px"] = {16, 12};  // not swapped
+  EXPECT_THROW(ReadManifest(bad.dump(), "m.json"), InputError);
 }
 
 TEST(Pyramid, ReducedImagesAreBlockMeansOfTheClippedValues) {

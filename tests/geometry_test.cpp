@@ -18,9 +18,9 @@
 #include "common/parallel.h"
 #include "common/progress.h"
 #include "pipeline/method.h"
-#include "scene/procedural.h"
 #include "pipeline/render.h"
 #include "printers/geometry.h"
+#include "scene/procedural.h"
 #include "tests/render_util.h"
 
 namespace hogel {
@@ -371,6 +371,39 @@ TEST(Geometry, OutputDoesNotDependOnThreadCount) {
   for (const auto& [index, image] : one) {
     EXPECT_EQ(image.pixels, two.at(index).pixels) << index.first << "," << index.second;
   }
+}
+
+}  // namespace
+}  // namespace hogel
+
+namespace hogel {
+namespace {
+
+// What plan prices (MethodFootprint) is what each method reports it traces: one rule for both.
+TEST(Geometry, EveryMethodReportsItsFootprint) {
+  const RayScene scene(test::Demo());
+  const Window printer = test::TinyWindow();
+  MethodOptions depth_filter = TwoPlane(16, 12, "depth", 1);
+  MethodOptions adaptive = Dpp(5, "linear", 1);
+  adaptive.adaptive.max_level = 5;
+  adaptive.adaptive.tolerance = 0.02;
+  MethodOptions supersampled_dpp = Dpp(3, "constant", 2);
+  for (const MethodOptions& o : {Direct(2), TwoPlane(16, 12, "lanczos3", 3), depth_filter,
+                                 Dpp(4, "linear", 1), supersampled_dpp, adaptive}) {
+    SCOPED_TRACE(NameOf(o.name) + " " + std::to_string(o.supersample));
+    const MethodReport r = Method::Create(o, scene, printer)->Report();
+    const Footprint f = MethodFootprint(o, printer, r.directions > 0 ? r.directions : -1);
+    EXPECT_EQ(r.lines_per_hogel, f.samples_per_hogel);
+    EXPECT_EQ(r.traced_w, f.traced_w);
+    EXPECT_EQ(r.traced_h, f.traced_h);
+    EXPECT_EQ(f.traces_edges, o.filter == Filter::kDepth && o.name == MethodKind::kTwoPlane);
+  }
+  // The depth filter traces a one-sample margin; DPP without a table estimates D from the window.
+  EXPECT_EQ(MethodFootprint(depth_filter, printer).traced_w, 18);
+  const Footprint estimate = MethodFootprint(Dpp(4, "linear", 1), printer);
+  const MethodReport exact = Method::Create(Dpp(4, "linear", 1), scene, printer)->Report();
+  EXPECT_GT(estimate.samples_per_hogel, exact.lines_per_hogel);
+  EXPECT_LT(estimate.samples_per_hogel, 2 * exact.lines_per_hogel);
 }
 
 }  // namespace

@@ -449,3 +449,33 @@ TEST(Job, MissingJobFile) {
 
 }  // namespace
 }  // namespace hogel
+
+namespace hogel {
+namespace {
+
+TEST(Job, JobsBuiltInCodeGetTheDefaultsOfAJobFile) {
+  const Job read = ParseJob(
+      "[scene]\nbuiltin = \"demo\"\n[hologram]\nhogels = [4, 3]\nprinter = \"tiny\"\n"
+      "[output]\ndir = \"/tmp/built\"\n",
+      "j.toml", "/tmp");
+  Job built = JobFor(read.printer, "/tmp/built");
+  built.scene = read.scene;
+  built.hogels_x = 4;
+  built.hogels_y = 3;
+  EXPECT_EQ(built, read) << JobToToml(built) << "\n---\n" << JobToToml(read);
+  EXPECT_TRUE(JobProblems(built).empty());
+  // The checks a job file's reader makes, without a file: the job's and the printer's.
+  built.method.name = MethodKind::kDpp;
+  built.method.frequency = 1024;
+  const std::vector<std::string> frequency = JobProblems(built);
+  ASSERT_EQ(frequency.size(), 1u);
+  EXPECT_EQ(frequency[0], "'method.frequency' is 1024; expected 1..512 (level 0..9)");
+  PrinterProfile flat = read.printer;
+  flat.hogel_pitch_mm = 0;
+  const std::vector<std::string> pitch = JobProblems(JobFor(flat, "/tmp/built"));
+  ASSERT_FALSE(pitch.empty());
+  EXPECT_EQ(pitch[0].rfind("'printer.hogel_pitch_mm' is 0.0", 0), 0u) << pitch[0];
+}
+
+}  // namespace
+}  // namespace hogel

@@ -13,8 +13,8 @@
 #include "pipeline/dpp_table.h"
 #include "pipeline/method.h"
 #include "pipeline/ortho.h"
-#include "scene/procedural.h"
 #include "pipeline/window_tracer.h"
+#include "scene/procedural.h"
 #include "tests/render_util.h"
 
 namespace hogel {

@@ -13,11 +13,11 @@
 #include "jobs/job.h"
 #include "jobs/runner.h"
 #include "jobs/scene_setup.h"
-#include "scene/mesh_simplify.h"
-#include "scene/mesh_tools.h"
 #include "pipeline/ray_scene.h"
 #include "pipeline/window_tracer.h"
 #include "printers/profile.h"
+#include "scene/mesh_simplify.h"
+#include "scene/mesh_tools.h"
 #include "tests/test_util.h"
 
 namespace hogel {
