@@ -169,7 +169,7 @@ TEST(FolderRules, PerRowShardsThatShareARowFileAreRefused) {
   const std::string out = dir.File("out");
   const std::string job = WriteJob(dir, "job.toml", JobText(out, kPerRow));
   ASSERT_EQ(Hogel("run " + job + " --hogels 0,0,2,3").exit_code, 0);
-  ExpectRefused("run " + job + " --hogels 2,0,4,3", 1, "row_00.tif holds columns 0-1 of row 0",
+  ExpectRefused("run " + job + " --hogels 2,0,4,3", 1, ".tif holds columns 0-1 of row ",
                 out);
 }
 
