@@ -186,7 +186,11 @@ class ShardRun : public RunSession {
 
 class RankRun : public RunSession {
  public:
-  explicit RankRun(const SessionSetup& s) : RunSession(WaitAndOpen(s)), setup_(s) {}
+  // The hogels the run has left are rank 0's to hand out; this rank counts the whole grid (its
+  // progress is not shown).
+  explicit RankRun(const SessionSetup& s) : RunSession(WaitAndOpen(s)), setup_(s) {
+    todo_ = s.rect.Hogels();
+  }
 
   EntryLog* Log() override { return &reported_; }
   bool WritesSharedFiles() const override { return false; }
