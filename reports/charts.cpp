@@ -1,6 +1,9 @@
 #include "reports/charts.h"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -58,9 +61,18 @@ std::string RenderChart(const std::string& dir, const Chart& c) {
     }
   WriteCsv((fs::path(dir) / (c.name + ".csv")).string(), rows);
   const std::string svg = (fs::path(dir) / (c.name + ".svg")).string();
+  // gnuplot writes its SVG into a private folder of ours (mode 0700, a name nobody can guess),
+  // never into the report folder, where a link planted at the name would lead elsewhere; the SVG
+  // is then written there atomically like every other output.
+  std::string scratch = (fs::temp_directory_path() / "hogel-chart-XXXXXX").string();
+  if (!::mkdtemp(scratch.data())) {
+    throw RuntimeError("cannot create a temporary folder for gnuplot: " +
+                       std::string(std::strerror(errno)));
+  }
+  const std::string drawn = scratch + "/chart.svg";
   std::ostringstream script;
   script << "set terminal svg size 760,460 dynamic font 'sans,12' background '#ffffff'\n"
-         << "set output " << Quoted(svg + ".partial") << "\n"
+         << "set output " << Quoted(drawn) << "\n"
          << "set title " << Quoted(c.title) << "\nset xlabel " << Quoted(c.x_label)
          << "\nset ylabel " << Quoted(c.y_label) << "\nset grid\nset key outside right top\n";
   if (c.log_x) script << "set logscale x\n";
@@ -85,18 +97,20 @@ std::string RenderChart(const std::string& dir, const Chart& c) {
   WriteFileAtomically(script_path, script.str());
   // No shell between us and gnuplot: the script's path is one argument, whatever it contains.
   const ProgramResult run = RunProgram({"gnuplot", script_path});
+  std::ifstream in(drawn);
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::error_code ec;
+  fs::remove_all(scratch, ec);
   if (!run.started) {
     throw RuntimeError(
         "cannot run gnuplot: it is not installed (scripts/deps.sh installs gnuplot-nox)");
   }
-  if (run.exit_code != 0 || !fs::exists(svg + ".partial")) {
+  if (run.exit_code != 0 || text.str().empty()) {
     throw RuntimeError("gnuplot failed on " + script_path + " (exit " +
                        std::to_string(run.exit_code) + "): " + run.output);
   }
-  fs::rename(svg + ".partial", svg);
-  std::ifstream in(svg);
-  std::ostringstream text;
-  text << in.rdbuf();
+  WriteFileAtomically(svg, text.str());
   return text.str();
 }
 
