@@ -77,6 +77,7 @@ target_compile_definitions(hogel_includes INTERFACE JSON_DISABLE_ENUM_SERIALIZAT
                                                     HOGEL_BUILD_DIR="${PROJECT_BINARY_DIR}"
                                                     HOGEL_VERSION="${PROJECT_VERSION}")
 
+include(GNUInstallDirs)
 add_subdirectory(common)
 add_subdirectory(printers)
 add_subdirectory(scene)
@@ -94,9 +95,9 @@ if(HOGEL_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-# ---- installation: the tool, its printer profiles, its README -------------------------------
-include(GNUInstallDirs)
+# ---- installation: the tool, its mesh reader, its printer profiles, its README ---------------
 install(TARGETS hogel RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS hogel-mesh-reader RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/hogel)
 install(DIRECTORY printers/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hogel/printers
         FILES_MATCHING PATTERN "*.toml")
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})

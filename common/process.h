@@ -1,9 +1,8 @@
 // Running another program without a shell: arguments are passed as they are (a path with "$x" or
-// quotes in it is just a path), and its output is captured. And running a function of this
-// program in a child process, so that a crash inside it cannot take this process down.
+// quotes in it is just a path), and its output is captured. And running a helper program of this
+// project, so that a crash inside third-party code cannot take this process down.
 #pragma once
 
-#include <functional>
 #include <string>
 #include <vector>
 
@@ -18,19 +17,27 @@ struct ProgramResult {
 // Runs argv[0] (looked up in PATH) with `argv`, stdin from /dev/null, and waits for it.
 ProgramResult RunProgram(const std::vector<std::string>& argv);
 
-// What a function run in a child process gave back.
-struct IsolatedResult {
-  enum class Outcome { kReturned, kThrew, kDied };
+// What a helper program (RunHelper) handed back.
+struct HelperResult {
+  enum class Outcome { kReturned, kRefused, kDied };
   Outcome outcome = Outcome::kDied;
-  std::string bytes;  // kReturned: what it returned; kThrew: the exception's message
-  int signal = 0;     // kDied: the signal that ended the child (0: it exited, `exit_code`)
+  std::string bytes;  // kReturned: its answer; kRefused: its one-line reason
+  int signal = 0;     // kDied: the signal that ended it (0: it exited, `exit_code`)
   int exit_code = 0;
 };
-// Runs `work` in a forked child of this process and hands back what it returned, or the message
-// of what it threw, through a pipe — or, when it crashed (SIGSEGV, SIGABRT from an assertion in a
-// library, ...), how it died. For third-party code that reading untrusted input can crash. The
-// child holds only the calling thread (so `work` must not wait for this process's other threads
-// or thread pools) and ends with _exit, running no destructors or exit handlers of this process.
-IsolatedResult RunIsolated(const std::function<std::string()>& work);
+// Runs the program at `path` (no PATH lookup) with `args`, stdin and stderr on /dev/null, and
+// reads its answer from its stdout: one tag byte, 'R' (returned) or 'E' (refused), then the bytes,
+// and exit code 0. Anything else — a crash (SIGSEGV, SIGABRT from an assertion in a library), an
+// exit without an answer — is kDied. For third-party code that reading untrusted input can crash:
+// the helper runs it in its own process. Started with posix_spawn, which is safe in a process
+// with threads (a fork would copy locks other threads hold: the child could wait forever on one).
+HelperResult RunHelper(const std::string& path, const std::vector<std::string>& args);
+
+// For the helper's side: writes a RunHelper answer to stdout. A helper should call
+// DieWithParent first.
+void WriteHelperAnswer(char tag, const std::string& bytes);
+// The calling process ends (SIGKILL) when process `parent` does; false when `parent` has already
+// gone. A run stopped at once (Ctrl-C) then leaves no helper behind.
+bool DieWithParent(long parent);
 
 }  // namespace hogel

@@ -1,5 +1,7 @@
 #include "common/text.h"
 
+#include <cctype>
+
 #include <cstdio>
 
 namespace hogel {
@@ -64,6 +66,11 @@ std::string OneLine(std::string_view s, size_t max_chars) {
   while (!out.empty() && (out.back() == ' ' || out.back() == ';')) out.pop_back();
   if (out.size() > max_chars) out = out.substr(0, max_chars) + "...";
   return out;
+}
+
+std::string AsciiLower(std::string s) {
+  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s;
 }
 
 std::string ShortValue(std::string_view s, size_t max_chars) {

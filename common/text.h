@@ -20,6 +20,8 @@ std::string CsvRow(const std::vector<std::string>& fields);
 std::string OneLine(std::string_view s, size_t max_chars = 1000);
 // At most `max_chars` of `s`, with "... (N bytes)" when cut; control characters shown as '?'.
 std::string ShortValue(std::string_view s, size_t max_chars = 80);
+// `s` with A-Z as a-z (file extensions, names compared without regard to case).
+std::string AsciiLower(std::string s);
 // v with `digits` decimals (printf %.*f).
 std::string Fmt(double v, int digits);
 

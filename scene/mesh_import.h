@@ -1,6 +1,7 @@
 // Scene import through Assimp (glTF, OBJ, PLY, STL, DAE, ...): triangles with their materials
-// (base colour and diffuse/base-colour texture). Textures are decoded by a callback so that image
-// libraries stay in formats/.
+// (base colour and diffuse/base-colour texture). Assimp runs in a helper program, hogel-mesh-reader
+// (scene/mesh_reader.h), so that a reader crashing on a corrupt file cannot take hogel down.
+// Textures are decoded by a callback so that image libraries stay in formats/.
 #pragma once
 
 #include <functional>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "common/image.h"
+#include "scene/mesh_reader.h"  // MeshExtensions, AssimpVersion
 #include "scene/scene.h"
 
 namespace hogel {
@@ -16,11 +18,6 @@ namespace hogel {
 // compressed image (`path` then names it for messages). Throws InputError when it cannot.
 using TextureDecoder =
     std::function<ImageF(const std::string& path, const void* bytes, size_t size)>;
-
-// The file extensions Assimp reads, lower case, without the dot, sorted.
-std::vector<std::string> MeshExtensions();
-// "5.2.5".
-std::string AssimpVersion();
 
 struct ImportOptions {
   // A texture file that is missing or cannot be decoded: an InputError when true; otherwise the

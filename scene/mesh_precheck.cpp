@@ -14,11 +14,6 @@ namespace {
 
 constexpr size_t kHeaderBytes = 1 << 20;  // no real header is longer
 
-std::string Lower(std::string s) {
-  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 // Bytes of a binary PLY scalar type; 0 for an unknown one.
 int PlyTypeBytes(const std::string& type) {
   static const std::pair<const char*, int> kTypes[] = {
@@ -153,7 +148,7 @@ void PrecheckMeshFile(const std::string& path) {
   std::string head(size_t(std::min<int64_t>(bytes, int64_t(kHeaderBytes))), '\0');
   in.read(head.data(), std::streamsize(head.size()));
   head.resize(size_t(in.gcount()));
-  const std::string ext = Lower(path.substr(
+  const std::string ext = AsciiLower(path.substr(
       path.find_last_of('.') == std::string::npos ? path.size() : path.find_last_of('.')));
   if (head.rfind("ply\n", 0) == 0 || head.rfind("ply\r\n", 0) == 0) {
     CheckPly(path, head, bytes);
