@@ -96,7 +96,7 @@ void Scene(const std::string& name, int hogels, int rounds, int subsamples,
   }
   // Views in the sub-hogel model, against ground truth and against the printer floor.
   const PrintedHologram reference = PrintedHologram::Open(tmp + "/" + name + "/0");
-  const std::vector<glm::dvec3> eyes = ProbeEyes(reference);
+  const std::vector<glm::dvec3> eyes = ProbeEyes(reference.Grid(), reference.CanonicalWindow());
   ViewOptions vo;
   vo.subsamples = subsamples;
   const RayScene scene(BuildScene(job));
@@ -125,7 +125,7 @@ void Scene(const std::string& name, int hogels, int rounds, int subsamples,
     std::vector<double> psnr, over;
     for (size_t e = 0; e < eyes.size(); ++e) {
       psnr.push_back(SrgbPsnr(views[e], truths[e]));
-      over.push_back(CostOverFloorDb(SrgbPsnr(views[e], floor.views[e]), floor_psnr[e]));
+      over.push_back(CostOverFloorFromPsnr(SrgbPsnr(views[e], floor.views[e]), floor_psnr[e]));
     }
     const Spread p = Over(psnr), f = Over(over);
     const auto [lo, hi] = std::minmax_element(runs[i].render_s.begin(), runs[i].render_s.end());

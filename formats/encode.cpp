@@ -11,16 +11,6 @@
 
 namespace hogel {
 
-float LinearToSrgb(float v) {
-  v = std::clamp(v, 0.0f, 1.0f);
-  return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
-}
-
-float SrgbToLinear(float v) {
-  v = std::clamp(v, 0.0f, 1.0f);
-  return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
-}
-
 void FileToCanonical(const Orientation& o, int cw, int ch, int x, int y, int* c, int* r) {
   // Undo the clockwise rotation: the flipped image F (cw x ch) was rotated into the file.
   int fx, fy;

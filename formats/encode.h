@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/image.h"
+#include "common/srgb.h"  // LinearToSrgb, SrgbToLinear: the codes these files hold
 #include "printers/profile.h"
 
 namespace hogel {
@@ -75,9 +76,5 @@ bool SrgbSimdAvailable();
 // EXR's half floats of linear values (negatives and NaN as 0): Imath's rounding, through F16C where
 // the CPU has it (the same bits either way, tested).
 void HalfBits(const float* values, uint16_t* bits, size_t n, bool simd);
-
-// sRGB transfer functions on [0, 1].
-float LinearToSrgb(float v);
-float SrgbToLinear(float v);
 
 }  // namespace hogel

@@ -24,7 +24,7 @@
 
 namespace hogel {
 
-inline constexpr int kStatsVersion = 8;
+inline constexpr int kStatsVersion = 9;
 
 // X(type, name, default, combine); units and meanings in the comments.
 #define HOGEL_RUN_STATS(X)                                                                        \
@@ -101,7 +101,17 @@ inline constexpr int kStatsVersion = 8;
   /* window / level = "auto" (pipeline/auto_resolution.h): the depth it used (0 otherwise) and    \
      its reasoning, one line each. */                                                             \
   X(double, auto_depth_mm, 0, kFirst)                                                             \
-  X(std::vector<std::string>, resolution, , kFirst)
+  X(std::vector<std::string>, resolution, , kFirst)                                               \
+  /* method.name = "auto" (jobs/method_planner.h): the target (dB over the printer floor), the    \
+     choice and its measured cost, the pre-pass's wall time and lines (every process plans), the  \
+     hogels it sampled ("col,row why") and its reasoning, a line per candidate. */                \
+  X(double, planner_target_db, 0, kFirst)                                                         \
+  X(std::string, planner_choice, , kFirst)                                                        \
+  X(double, planner_cost_db, 0, kFirst)                                                           \
+  X(double, planner_prepass_s, 0, kSum)                                                           \
+  X(int64_t, planner_prepass_lines, 0, kSum)                                                      \
+  X(std::vector<std::string>, planner_sample, , kFirst)                                           \
+  X(std::vector<std::string>, planner, , kFirst)
 
 struct RunStats {
 #define HOGEL_STATS_MEMBER(type, name, init, combine) type name{init};

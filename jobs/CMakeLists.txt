@@ -4,6 +4,7 @@ add_library(hogel_jobs STATIC
   job_toml.cpp
   lightfield_keeper.cpp
   merge.cpp
+  method_planner.cpp
   output_folder.cpp
   plan.cpp
   plan_report.cpp

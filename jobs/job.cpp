@@ -135,9 +135,30 @@ void OutputDefaultsFor(const PrinterProfile& printer, OutputOptions* o) {
   if (printer.layout == Layout::kPerRow) o->depth_format = FileFormat::kTiff;
 }
 
+// name = "auto": the target, and nothing the planner chooses.
+void ReadPlanner(ConfigTable& t, MethodOptions* m) {
+  m->planner.enabled = true;
+  m->planner.within_floor_db =
+      t.Number("within_floor_db", m->planner.within_floor_db, 0.0, 20.0);
+  for (std::string_view k :
+       {"supersample", "window", "filter", "detail", "min_window", "level", "frequency",
+        "match_2pp", "adaptive", "selection", "cone_half_angle_deg", "kernel", "keep_lightfield",
+        "planes", "ortho_spacing", "ortho_reconstruction", "memory_budget_mb"}) {
+    if (t.Has(k)) {
+      t.Error(k, "cannot be combined with name = \"auto\", which chooses the configuration "
+                 "(give a method name to set it yourself)");
+    }
+  }
+}
+
 void ReadMethod(ConfigTable& t, const PrinterProfile& printer, MethodOptions* m) {
   MethodDefaultsFor(printer, m);
-  m->name = t.Enum("name", m->name);
+  // A method's name, or "auto" (the planner's), read once here.
+  std::vector<std::string> names = AllNames<MethodKind>();
+  names.push_back("auto");
+  const std::string name = t.String("name", std::string(Name(m->name)), names);
+  if (name == "auto") return ReadPlanner(t, m);
+  m->name = FromName<MethodKind>(name).value_or(m->name);
   m->supersample = int(t.Integer("supersample", m->supersample, 1, 16));
   // "auto" in place of the window (2pp) or the level (dpp), with its detail and minimum window.
   auto read_auto = [&](std::string_view key) {

@@ -80,6 +80,9 @@ toml::table SceneTable(const SceneSpec& s) {
 enum class JobTableUse { kResolved, kIdentity };
 
 toml::table MethodTable(const MethodOptions& m, JobTableUse use) {
+  if (m.planner.enabled) {
+    return toml::table{{"name", "auto"}, {"within_floor_db", m.planner.within_floor_db}};
+  }
   toml::table t{{"name", N(m.name)}, {"supersample", int64_t(m.supersample)}};
   auto insert_auto = [&](const char* key) {
     t.insert(key, "auto");

@@ -11,6 +11,7 @@
 #include "common/image.h"
 #include "jobs/job.h"
 
+#include "jobs/method_planner.h"
 #include "pipeline/auto_resolution.h"
 #include "scene/scene.h"
 
@@ -98,7 +99,8 @@ struct PlanReport {
   Job job;              // the job, "auto" resolved
   JobPlan plan;         // detailed when `run` would accept the job (the tables are built only then)
   std::string refused;  // why `run` would refuse the job for this machine, or ""
-  std::vector<std::string> resolution;  // "auto": the reasoning, a line each
+  std::vector<std::string> resolution;  // window / level "auto": the reasoning, a line each
+  std::optional<PlannerResult> planner;  // name = "auto": what it measured and chose
   double auto_depth_mm = 0;
   std::optional<SimplifySummary> simplify;  // scene.simplify: what it did
   int64_t triangles_after_simplify = 0;

@@ -10,6 +10,8 @@
 #include "common/parallel.h"
 #include "common/text.h"
 #include "jobs/plan.h"
+
+#include "jobs/method_planner.h"
 #include "jobs/runner.h"
 #include "jobs/scene_setup.h"
 #include "pipeline/direction_set.h"
@@ -101,15 +103,18 @@ nlohmann::json EstimateJson(const JobEstimate& e) {
 // "auto" and simplification need the scene: the same choices `run` makes.
 void DecideOnTheScene(PlanReport* r, const std::optional<HogelRect>& hogels) {
   Job& job = r->job;
-  const bool needs_scene = job.method.auto_resolution || job.scene.SimplifyRequested();
+  const bool needs_scene = job.method.auto_resolution || job.method.planner.enabled ||
+                           job.scene.SimplifyRequested();
   if (!needs_scene || !ResourceProblem(job, PlanJob(job, hogels)).empty()) return;
   SceneDesc desc = BuildScene(job);
   if (job.scene.SimplifyRequested()) {
     r->simplify = desc.simplify;
     r->triangles_after_simplify = TriangleCount(desc);
   }
-  if (!job.method.auto_resolution) return;
+  if (!job.method.auto_resolution && !job.method.planner.enabled) return;
   const RayScene scene(std::move(desc));
+  r->planner = ResolvePlannedMethod(scene, &job);
+  if (!job.method.auto_resolution) return;
   const Job written = job;
   const std::optional<AutoResolution> chosen = ResolveAutoResolution(scene, &job);
   r->resolution = chosen->Explain(AutoInputOf(written));
@@ -142,6 +147,8 @@ PlanReport MakePlanReport(Job job, const std::optional<HogelRect>& hogels,
 std::string FormatPlanReport(const PlanReport& r) {
   std::string out;
   if (r.simplify) out += "simplify     " + SimplifyLine(r) + "\n";
+  if (r.planner)
+    for (const std::string& line : r.planner->Explain()) out += "auto " + line + "\n";
   for (const std::string& line : r.resolution) out += "auto " + line + "\n";
   out += FormatPlan(r.job, r.plan);
   if (r.estimate) out += "\n" + FormatEstimate(r.job, *r.estimate);
@@ -153,6 +160,7 @@ nlohmann::json PlanReportJson(const PlanReport& r) {
   if (!r.resolution.empty()) {
     j["auto"] = {{"depth_mm", r.auto_depth_mm}, {"reasoning", r.resolution}};
   }
+  j["planner"] = r.planner ? r.planner->ToJson() : nlohmann::json(nullptr);
   if (r.simplify) {
     const SimplifySummary& s = *r.simplify;
     j["simplify"] = {{"meshes_simplified", s.meshes_simplified},

@@ -102,6 +102,21 @@ void RecordOutput(const WriterTotals& w, RunStats* s) {
   s->pyramid_thread_s = w.pyramid_seconds;
 }
 
+void RecordPlanner(const PlannerResult& r, RunStats* s) {
+  const PlannerMeasure& chosen = r.tried[size_t(r.chosen)];
+  s->planner_target_db = r.target_db;
+  s->planner_choice = chosen.candidate.name;
+  s->planner_cost_db = chosen.cost_db;
+  s->planner_prepass_s = r.prepass_s;
+  s->planner_prepass_lines = r.prepass_lines;
+  s->planner_sample.clear();
+  for (size_t i = 0; i < r.sample.size(); ++i) {
+    s->planner_sample.push_back(std::to_string(r.sample[i].col) + "," +
+                                std::to_string(r.sample[i].row) + " " + r.sample_why[i]);
+  }
+  s->planner = r.Explain();
+}
+
 std::string RunSummary(const RunStats& s, const std::string& dir) {
   char buf[1024];
   std::snprintf(buf, sizeof buf,

@@ -7,6 +7,7 @@
 
 #include "formats/hogel_writer.h"
 #include "formats/stats_file.h"
+#include "jobs/method_planner.h"
 #include "pipeline/method.h"
 #include "pipeline/ortho.h"
 #include "pipeline/render.h"
@@ -23,6 +24,8 @@ void RecordMethod(const MethodReport& r, const MethodOptions& options, RunStats*
 void RecordRender(const OrthoTotals& totals, size_t adaptive_levels, RunStats* s);
 // The files the writer wrote.
 void RecordOutput(const WriterTotals& w, RunStats* s);
+// What the method planner (name = "auto") chose, measured and said.
+void RecordPlanner(const PlannerResult& r, RunStats* s);
 
 // "done: N hogels ... -> DIR" and a line per optional part, for the stage log.
 std::string RunSummary(const RunStats& s, const std::string& dir);

@@ -9,6 +9,7 @@
 #include "formats/hogel_writer.h"
 #include "jobs/cluster.h"
 #include "jobs/lightfield_keeper.h"
+#include "jobs/method_planner.h"
 #include "jobs/output_folder.h"
 #include "jobs/run_session.h"
 #include "jobs/run_stats.h"
@@ -80,9 +81,6 @@ void CreateMethod(const Job& job, const StageLog& log, PreparedRun* run) {
   if (m.name == MethodKind::kDpp && m.keep_lightfield) {
     run->keeper = std::make_unique<LightFieldKeeper>();
   }
-  // Tables kept by an earlier run into this folder are read now (nothing is written before the
-  // folder is opened); a table built now is kept there once it is.
-  run->cache = std::make_unique<FolderTableCache>(job.output.dir);
   try {
     run->method = Method::Create(m, *run->scene, PrinterWindow(job.printer), run->keeper.get(),
                                  run->cache.get());
@@ -118,13 +116,21 @@ void CreateMethod(const Job& job, const StageLog& log, PreparedRun* run) {
 PreparedRun Prepare(const Job& job, const HogelRect& rect, const StageLog& log) {
   PreparedRun run;
   RunStats& stats = run.stats;
-  stats.method = job.method.name;
   stats.printer = job.printer.name;
   stats.grid_nx = job.hogels_x;
   stats.grid_ny = job.hogels_y;
   stats.threads = ThreadsInUse();
   run.scene = LoadScene(job, log, &stats);
   run.resolved = job;
+  // Tables kept by an earlier run into this folder are read now (nothing is written before the
+  // folder is opened); a table built now is kept there once it is.
+  run.cache = std::make_unique<FolderTableCache>(job.output.dir);
+  if (const std::optional<PlannerResult> planned =
+          ResolvePlannedMethod(*run.scene, &run.resolved, run.cache.get())) {
+    RecordPlanner(*planned, &stats);
+    for (const std::string& line : stats.planner) log("auto " + line);
+    CheckResources(run.resolved, PlanJob(run.resolved, rect));
+  }
   if (const std::optional<AutoResolution> chosen =
           ResolveAutoResolution(*run.scene, &run.resolved)) {
     stats.auto_depth_mm = chosen->depth_mm;
@@ -132,11 +138,12 @@ PreparedRun Prepare(const Job& job, const HogelRect& rect, const StageLog& log) 
     for (const std::string& line : stats.resolution) log("auto " + line);
     CheckResources(run.resolved, PlanJob(run.resolved, rect));  // the window is the printer's
   }
+  stats.method = run.resolved.method.name;
   CreateMethod(job, log, &run);
   const HogelGrid grid{job.hogels_x, job.hogels_y, job.printer.hogel_pitch_mm};
   const double depth_scale = DepthScaleMm(MaxLineDepth(run.scene->Box(), grid));
-  run.header = HeaderOf(job, stats.job_hash, stats.warnings, job.output.depth ? depth_scale : 0,
-                        SceneDepthMm(run.scene->Box()));
+  run.header = HeaderOf(run.resolved, stats.job_hash, stats.warnings,
+                        job.output.depth ? depth_scale : 0, SceneDepthMm(run.scene->Box()));
   return run;
 }
 
@@ -144,7 +151,7 @@ PreparedRun Prepare(const Job& job, const HogelRect& rect, const StageLog& log) 
 OrthoTotals RenderBatches(const Job& job, PreparedRun& run, RunSession& session, HogelSink* sink,
                           Progress* progress) {
   const HogelGrid grid{job.hogels_x, job.hogels_y, job.printer.hogel_pitch_mm};
-  const bool orthogonal = job.method.planes == Planes::kOrthogonal;
+  const bool orthogonal = run.resolved.method.planes == Planes::kOrthogonal;
   OrthoTotals totals;
   int64_t finished = 0;
   while (std::optional<Batch> batch = session.Next(finished)) {
@@ -192,7 +199,8 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   if (run.keeper) run.keeper->Start(session->Dir(), session->Log(), session->WritesSharedFiles());
   HogelFileWriter writer(OutputSpec::For(run.header, rect), session->Dir(), session->Log());
   // 3. Render.
-  log("rendering " + std::to_string(session->Left()) + " hogels with " + NameOf(job.method.name) +
+  const MethodOptions& method = run.resolved.method;
+  log("rendering " + std::to_string(session->Left()) + " hogels with " + NameOf(method.name) +
       ", " + std::to_string(run.stats.samples_per_hogel) + " lines each, " +
       std::to_string(run.stats.threads) + " threads" +
       (o.cluster ? " on each of " + std::to_string(o.cluster->Size()) + " MPI ranks" : ""));
@@ -211,10 +219,10 @@ RunStats RunJob(const Job& job, const RunOptions& o, Progress* progress) {
   }
   // 4. Finish: the stats, and what this kind of run writes at the end.
   RunStats& stats = run.stats;
-  const AdaptiveOptions& adaptive = job.method.adaptive;
+  const AdaptiveOptions& adaptive = method.adaptive;
   RecordRender(totals, adaptive.Enabled() ? size_t(adaptive.max_level) + 1 : 0, &stats);
   RecordOutput(writer.Totals(), &stats);
-  if (job.method.planes == Planes::kOrthogonal) LogOrthogonal(stats, log);
+  if (method.planes == Planes::kOrthogonal) LogOrthogonal(stats, log);
   // The cache's warnings go to stats.json only: the manifest describes the output, which the
   // cache never changes.
   for (const std::string& w : run.cache->Warnings()) stats.warnings.push_back(w);

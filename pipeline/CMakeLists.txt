@@ -8,6 +8,7 @@ add_library(hogel_pipeline STATIC
   ray_scene.cpp
   render.cpp
   resample.cpp
+  viewer_model.cpp
   window_tracer.cpp)
 # Lets the compiler turn shading's branch-free lane loops into vector code (it may evaluate both
 # sides of a select). Values are unchanged: IEEE results do not depend on it, only whether

@@ -68,6 +68,16 @@ struct AdaptiveOptions {
 // of the printer floor on all three (the duck, with fine texture close to the plate, decides it).
 inline constexpr double kDefaultDetail = 5.0;
 
+// method.name = "auto" (jobs/method_planner.h): the run chooses the configuration itself, the one
+// of least predicted cost whose views are within `within_floor_db` of the printer floor on a
+// measured sample of hogels. Until it has chosen, the other options hold the job's defaults.
+inline constexpr double kDefaultWithinFloorDb = 0.1;
+struct PlannerOptions {
+  bool enabled = false;
+  double within_floor_db = kDefaultWithinFloorDb;
+  bool operator==(const PlannerOptions&) const = default;
+};
+
 // Orthogonal planes: how a hogel's radiance is read from the orthographic images (pipeline/ortho.h).
 enum class OrthoReconstruction { kBilinear, kNearest };
 template <>
@@ -102,6 +112,7 @@ struct MethodOptions {
   double ortho_spacing = 1.0;  // orthogonal: sample spacing in hogel pitches
   OrthoReconstruction ortho_reconstruction = OrthoReconstruction::kBilinear;  // orthogonal
   int64_t memory_budget_mb = 1024;  // orthogonal: bound on the light-field tile buffer
+  PlannerOptions planner;           // name = "auto"
   bool operator==(const MethodOptions&) const = default;
 };
 

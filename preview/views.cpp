@@ -14,75 +14,6 @@
 namespace hogel {
 namespace {
 
-// Where direction d falls in the window, in pixel coordinates; false outside the window.
-bool WindowPixel(const Window& w, const glm::dvec3& d, glm::dvec2* px) {
-  if (!(d.z > 0)) return false;
-  *px = w.TanToPixel(Window::ToTan(d));
-  return px->x >= -0.5 && px->x <= w.width - 0.5 && px->y >= -0.5 && px->y <= w.height - 0.5;
-}
-
-// The four pixels bilinear interpolation at `px` reads, and their weights (edges clamped).
-struct BilinearTaps {
-  int x0, y0, x1, y1;
-  float fx, fy;
-};
-BilinearTaps Taps(int width, int height, glm::dvec2 px) {
-  const double x = std::clamp(px.x, 0.0, double(width - 1));
-  const double y = std::clamp(px.y, 0.0, double(height - 1));
-  BilinearTaps t;
-  t.x0 = std::min(int(x), width - 2 < 0 ? 0 : width - 2);
-  t.y0 = std::min(int(y), height - 2 < 0 ? 0 : height - 2);
-  t.x1 = std::min(t.x0 + 1, width - 1);
-  t.y1 = std::min(t.y0 + 1, height - 1);
-  t.fx = float(x - t.x0);
-  t.fy = float(y - t.y0);
-  return t;
-}
-
-// Bilinear interpolation of pixel(x, y, out) (writes 3 floats) at `px`; adds the result to sum.
-template <typename Pixel>
-void AddBilinear(const BilinearTaps& t, Pixel pixel, float* sum) {
-  float a[3], b[3], c[3], d[3];
-  pixel(t.x0, t.y0, a);
-  pixel(t.x1, t.y0, b);
-  pixel(t.x0, t.y1, c);
-  pixel(t.x1, t.y1, d);
-  for (int k = 0; k < 3; ++k) {
-    sum[k] +=
-        (1 - t.fy) * ((1 - t.fx) * a[k] + t.fx * b[k]) + t.fy * ((1 - t.fx) * c[k] + t.fx * d[k]);
-  }
-}
-
-// Calls see(eye, u, v, window pixel) for every line of hogel (col, row) a view sees inside the
-// printer window: every eye, view pixel (u, v) of the hogel, and pupil point, in that order.
-template <typename See>
-void ForEachLineOfHogel(const HogelGrid& g, const Window& w, int col, int row, int k,
-                        const std::vector<std::vector<glm::dvec3>>& pupils, See see) {
-  for (size_t e = 0; e < pupils.size(); ++e)
-    for (int v = row * k; v < (row + 1) * k; ++v)
-      for (int u = col * k; u < (col + 1) * k; ++u) {
-        const glm::dvec3 x = ViewPoint(g, u, v, k);
-        for (const glm::dvec3& q : pupils[e]) {
-          glm::dvec2 px;
-          if (WindowPixel(w, glm::normalize(q - x), &px)) see(e, u, v, px);
-        }
-      }
-}
-
-// The views add each pupil point's value to their pixels; this divides hogel (col, row)'s pixels by
-// the number of pupil points.
-void MeanOverPupil(const std::vector<std::vector<glm::dvec3>>& pupils, int col, int row, int k,
-                   std::vector<ImageF>* views) {
-  for (size_t e = 0; e < pupils.size(); ++e) {
-    const float n = float(pupils[e].size());
-    for (int v = row * k; v < (row + 1) * k; ++v)
-      for (int u = col * k; u < (col + 1) * k; ++u) {
-        float* out = (*views)[e].Pixel(u, v);
-        for (int c = 0; c < 3; ++c) out[c] /= n;
-      }
-  }
-}
-
 std::vector<std::vector<glm::dvec3>> Pupils(const std::vector<glm::dvec3>& eyes,
                                             const ViewOptions& o) {
   std::vector<std::vector<glm::dvec3>> pupils;
@@ -90,24 +21,24 @@ std::vector<std::vector<glm::dvec3>> Pupils(const std::vector<glm::dvec3>& eyes,
   return pupils;
 }
 
-// Fills hogel (col, row)'s pixels of every view from its printed image, pixel(x, y, out) writing
-// the 3 floats of pixel (x, y) of the W x H window: the mean over the pupil of the bilinear reads
-// of every line.
-template <typename Pixel>
-void ViewHogel(const HogelGrid& g, const Window& w, int col, int row, int k,
-               const std::vector<std::vector<glm::dvec3>>& pupils, Pixel pixel,
-               std::vector<ImageF>* views) {
-  ForEachLineOfHogel(g, w, col, row, k, pupils, [&](size_t e, int u, int v, glm::dvec2 px) {
-    float value[3] = {0, 0, 0};
-    AddBilinear(Taps(w.width, w.height, px), pixel, value);
-    float* out = (*views)[e].Pixel(u, v);
-    for (int c = 0; c < 3; ++c) out[c] += value[c];
-  });
-  MeanOverPupil(pupils, col, row, k, views);
+// Copies hogel (col, row)'s block into its pixels of every view.
+void PlaceBlock(const ViewerModel& m, int col, int row, const float* block,
+                std::vector<ImageF>* views) {
+  const int k = m.k;
+  for (size_t e = 0; e < views->size(); ++e)
+    for (int v = 0; v < k; ++v) {
+      const float* from = block + (e * k + size_t(v)) * k * 3;
+      std::copy_n(from, size_t(k) * 3, (*views)[e].Pixel(col * k, row * k + v));
+    }
 }
 
 int Subsamples(const ViewOptions& o) {
   return std::clamp(o.subsamples, 1, kMaxSubsamples);
+}
+
+ViewerModel ModelOf(const HogelGrid& g, const Window& w, const std::vector<glm::dvec3>& eyes,
+                    const ViewOptions& o) {
+  return ViewerModel{g, w, Subsamples(o), Pupils(eyes, o)};
 }
 
 float Luma(const float* p) {
@@ -126,11 +57,6 @@ std::vector<glm::dvec3> PupilPoints(const glm::dvec3& eye, const ViewOptions& o)
     points.push_back(eye + glm::dvec3(r * std::cos(a), r * std::sin(a), 0.0));
   }
   return points;
-}
-
-glm::dvec3 ViewPoint(const HogelGrid& g, int u, int v, int k) {
-  return {((u + 0.5) / k - g.nx / 2.0) * g.pitch_mm, (g.ny / 2.0 - (v + 0.5) / k) * g.pitch_mm,
-          0.0};
 }
 
 int PyramidFactorFor(const PrintedHologram& h, int subsamples, std::string* reason) {
@@ -160,16 +86,16 @@ int PyramidFactorFor(const PrintedHologram& h, int subsamples, std::string* reas
 std::vector<ImageF> SynthesizeViews(const PrintedHologram& h, const std::vector<glm::dvec3>& eyes,
                                     const ViewOptions& o, Progress* progress,
                                     std::vector<std::string>* fallbacks) {
-  const HogelGrid& g = h.Grid();
-  const int k = Subsamples(o);
-  std::vector<ImageF> views(eyes.size(), ImageF(g.nx * k, g.ny * k, 3));
-  const std::vector<std::vector<glm::dvec3>> pupils = Pupils(eyes, o);
-  const Window& w = h.CanonicalWindow();
+  const ViewerModel m = ModelOf(h.Grid(), h.CanonicalWindow(), eyes, o);
+  const HogelGrid& g = m.grid;
+  std::vector<ImageF> views(eyes.size(), ImageF(g.nx * m.k, g.ny * m.k, 3));
+  const Window& w = m.window;
   const int f = std::max(1, o.pyramid_factor);
   // The level covers the same window with f x f fewer pixels.
   const Window level{w.tan_half_x, w.tan_half_y, w.width / f, w.height / f};
   std::mutex fallback_mutex;
   ParallelFor(size_t(g.nx) * g.ny, 1, [&](size_t begin, size_t end, int) {
+    std::vector<float> block(m.BlockFloats());
     for (size_t i = begin; i < end; ++i) {
       const int col = int(i % g.nx), row = int(i / g.nx);
       if (!h.Has({col, row})) {  // a partial output (--allow-missing): the hogel stays dark
@@ -187,7 +113,8 @@ std::vector<ImageF> SynthesizeViews(const PrintedHologram& h, const std::vector<
       }
       if (!reduced) h.DecodeHogelInto({col, row}, &image);
       auto pixel = [&](int x, int y, float* out) { image.Linear(x, y, out); };
-      ViewHogel(g, reduced ? level : w, col, row, k, pupils, pixel, &views);
+      ViewBlock(m, reduced ? level : w, col, row, pixel, block.data());
+      PlaceBlock(m, col, row, block.data(), &views);
       if (progress) progress->Advance();
     }
   });
@@ -231,57 +158,18 @@ std::vector<ImageF> GroundTruthViews(const RayScene& scene, const HogelGrid& g, 
 std::vector<ImageF> PrinterFloorViews(const RayScene& scene, const HogelGrid& g, const Window& w,
                                       const std::vector<glm::dvec3>& eyes, const ViewOptions& o,
                                       int supersample, int levels, int64_t* lines) {
-  const int k = Subsamples(o), n = std::max(1, supersample);
-  std::vector<ImageF> views(eyes.size(), ImageF(g.nx * k, g.ny * k, 3));
-  const std::vector<std::vector<glm::dvec3>> pupils = Pupils(eyes, o);
+  const ViewerModel m = ModelOf(g, w, eyes, o);
+  std::vector<ImageF> views(eyes.size(), ImageF(g.nx * m.k, g.ny * m.k, 3));
   std::atomic<int64_t> traced{0};
   ParallelFor(size_t(g.nx) * g.ny, 1, [&](size_t begin, size_t end, int) {
-    TraceCounters counters;
-    std::vector<int64_t> needed;  // printed pixels y * W + x the views read
-    std::vector<float> printed;   // their ideal values, 3 per entry of `needed`
+    std::vector<float> block(m.BlockFloats());
+    int64_t count = 0;
     for (size_t i = begin; i < end; ++i) {
       const int col = int(i % g.nx), row = int(i / g.nx);
-      needed.clear();
-      ForEachLineOfHogel(g, w, col, row, k, pupils, [&](size_t, int, int, glm::dvec2 px) {
-        const BilinearTaps t = Taps(w.width, w.height, px);
-        for (int y : {t.y0, t.y1})
-          for (int x : {t.x0, t.x1}) needed.push_back(int64_t(y) * w.width + x);
-      });
-      std::sort(needed.begin(), needed.end());
-      needed.erase(std::unique(needed.begin(), needed.end()), needed.end());
-      printed.assign(needed.size() * 3, 0.0f);
-      // Each pixel's pencil, sub-sample by sub-sample, 16 pixels per packet.
-      const glm::dvec3 p = g.Center(col, row);
-      const float weight = 1.0f / float(n * n);
-      for (size_t j0 = 0; j0 < needed.size(); j0 += 16) {
-        const int lanes = int(std::min<size_t>(16, needed.size() - j0));
-        float* outs[16];
-        for (int l = 0; l < lanes; ++l) outs[l] = &printed[(j0 + l) * 3];
-        for (int sy = 0; sy < n; ++sy)
-          for (int sx = 0; sx < n; ++sx) {
-            glm::dvec3 dirs[16];
-            for (int l = 0; l < lanes; ++l) {
-              const int64_t at = needed[j0 + l];
-              dirs[l] = PencilDirection(w, int(at % w.width), int(at / w.width), sx, sy, n);
-            }
-            TracePacket(scene, p, dirs, lanes, weight, outs, &counters);
-          }
-      }
-      if (levels > 0) {  // as the files store them: sRGB codes, decoded back to linear
-        for (float& v : printed) {
-          v = SrgbToLinear(std::round(LinearToSrgb(std::clamp(v, 0.0f, 1.0f)) * float(levels)) /
-                           float(levels));
-        }
-      }
-      auto pixel = [&](int x, int y, float* out) {
-        const int64_t at = int64_t(y) * w.width + x;
-        const size_t slot =
-            size_t(std::lower_bound(needed.begin(), needed.end(), at) - needed.begin());
-        std::copy_n(&printed[slot * 3], 3, out);
-      };
-      ViewHogel(g, w, col, row, k, pupils, pixel, &views);
+      FloorBlock(scene, m, col, row, supersample, levels, block.data(), &count);
+      PlaceBlock(m, col, row, block.data(), &views);
     }
-    traced += counters.traced + counters.culled;
+    traced += count;
   });
   if (lines) *lines = traced;
   return views;
@@ -305,7 +193,7 @@ PrinterFloor ComputePrinterFloor(const RayScene& scene, const HogelGrid& g, cons
     floor.supersample = s;
     floor.change_db = std::abs(finer_psnr - psnr);
     psnr = finer_psnr;
-    if (floor.change_db < 0.1) {
+    if (floor.change_db < kFloorConvergedDb) {
       floor.converged = true;
       break;
     }
@@ -314,11 +202,7 @@ PrinterFloor ComputePrinterFloor(const RayScene& scene, const HogelGrid& g, cons
 }
 
 double SrgbPsnr(const ImageF& a, const ImageF& b) {
-  double se = 0;
-  for (size_t i = 0; i < a.pixels.size(); ++i) {
-    double d = double(LinearToSrgb(a.pixels[i])) - LinearToSrgb(b.pixels[i]);
-    se += d * d;
-  }
+  const double se = SrgbSquaredError(a.pixels.data(), b.pixels.data(), a.pixels.size());
   return se > 0 ? std::min(99.0, 10 * std::log10(double(a.pixels.size()) / se)) : 99.0;
 }
 

@@ -1,13 +1,10 @@
 // What a viewer sees: views of a printed hologram from eye positions, the same views straight from
 // the scene (ground truth), and how far apart they are.
 //
-// The viewer model resolves inside hogels. A view has K x K pixels per hogel (K = `subsamples`):
-// view pixel (u, v) looks at the plate point x(u, v) = (((u + 1/2) / K - nx/2) pitch,
-// (ny/2 - (v + 1/2) / K) pitch, 0), spread uniformly over the square aperture of hogel
-// (u / K, v / K). From an eye point q that point shows its hogel's printed image in the direction
-// d = normalize(q - x), sampled at d's window coordinates (bilinear; outside the printer window
-// the hogel is dark). K = 1 is one pixel per hogel, x the hogel centre. A pupil of diameter D
-// averages a fixed set of eye points over a disc in the plane z = eye.z.
+// The viewer model (pipeline/viewer_model.h) resolves inside hogels: K x K view pixels per hogel
+// (K = `subsamples`), each looking at its point of the hogel's aperture; K = 1 is one pixel per
+// hogel at its centre. A pupil of diameter D averages a fixed set of eye points over a disc in the
+// plane z = eye.z.
 //
 // Ground truth traces the scene along the same lines (through x toward q), dark outside the window
 // too. The printer floor is the same view of an ideal print of the same printer: every printed
@@ -26,6 +23,7 @@
 #include "common/image.h"
 #include "common/progress.h"
 #include "pipeline/ray_scene.h"
+#include "pipeline/viewer_model.h"
 #include "preview/hologram.h"
 
 namespace hogel {
@@ -40,9 +38,6 @@ struct ViewOptions {
 // What `hogel preview` and the reports use unless told otherwise.
 inline constexpr int kDefaultSubsamples = 8;
 inline constexpr int kMaxSubsamples = 64;
-
-// The plate point view pixel (u, v) looks at, for K view pixels per hogel (see above).
-glm::dvec3 ViewPoint(const HogelGrid& grid, int u, int v, int k);
 
 // Deterministic points over the pupil (a sunflower spiral), or the eye itself.
 std::vector<glm::dvec3> PupilPoints(const glm::dvec3& eye, const ViewOptions& options);
@@ -89,9 +84,8 @@ struct PrinterFloor {
   double change_db = 0;    // |mean PSNR(2s) - mean PSNR(s)| at the last doubling
   bool converged = false;  // change_db < 0.1 dB before kMaxFloorSupersample
 };
-inline constexpr int kMaxFloorSupersample = 16;
 // Doubles the supersampling from 1 until the mean view PSNR against `truths` changes by less than
-// 0.1 dB (or kMaxFloorSupersample is reached); returns the finer of the last two.
+// kFloorConvergedDb (or kMaxFloorSupersample is reached); returns the finer of the last two.
 PrinterFloor ComputePrinterFloor(const RayScene& scene, const HogelGrid& grid, const Window& window,
                                  const std::vector<glm::dvec3>& eyes, const ViewOptions& options,
                                  const std::vector<ImageF>& truths, int levels);

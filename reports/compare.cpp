@@ -57,17 +57,6 @@ std::string ShortNumber(double v) {
 
 }  // namespace
 
-std::vector<glm::dvec3> ProbeEyes(const PrintedHologram& h) {
-  const Window& w = h.CanonicalWindow();
-  const double d = std::max(300.0, 4 * std::max(h.Grid().nx, h.Grid().ny) * h.Grid().pitch_mm);
-  std::vector<glm::dvec3> eyes;
-  for (int fy : {0, 1, -1})
-    for (int fx : {0, 1, -1}) {
-      eyes.push_back(d * Window::Direction({0.7 * fx * w.tan_half_x, 0.7 * fy * w.tan_half_y}));
-    }
-  return eyes;
-}
-
 std::vector<CompareConfig> CompareConfigurations(const Job& job,
                                                  const std::vector<double>& details) {
   const int w = job.printer.slm_width_px, h = job.printer.slm_height_px;
@@ -196,7 +185,7 @@ Baseline MeasureBaseline(const Job& full, const std::string& dir, bool show_prog
   b.ref_stats = RunOrReuse(reference_job, b.ref_dir, show_progress);
   PrintedHologram reference = PrintedHologram::Open(b.ref_dir);
   b.probes = ProbeHogels(full.hogels_x, full.hogels_y);
-  report->eyes = ProbeEyes(reference);
+  report->eyes = ProbeEyes(reference.Grid(), reference.CanonicalWindow());
   b.vo.subsamples = report->subsamples = kDefaultSubsamples;
   const RayScene scene(BuildScene(full));
   b.truths =
@@ -230,7 +219,7 @@ void MeasureRow(const Baseline& b, const CompareReport& report, const std::strin
     row->eye_psnr_db.push_back(m.psnr_db);
     row->eye_ssim.push_back(m.ssim);
     vs_floor.push_back(SrgbPsnr(views[e], b.floor.views[e]));
-    over_floor.push_back(CostOverFloorDb(vs_floor.back(), report.floor_psnr_db[e]));
+    over_floor.push_back(CostOverFloorFromPsnr(vs_floor.back(), report.floor_psnr_db[e]));
   }
   row->psnr_vs_floor = Spread::Of(vs_floor);
   row->eye_over_floor_db = over_floor;

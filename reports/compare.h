@@ -28,10 +28,6 @@
 
 namespace hogel {
 
-// The eyes every comparison views from: on axis, the four edges and the four corners of the
-// viewing zone, at 70% of the window's half-extent, 4 plate widths (at least 300 mm) away.
-std::vector<glm::dvec3> ProbeEyes(const PrintedHologram& hologram);
-
 // The configurations for a job's printer (W x H): 2PP at W/8, W/4, W/2 (Lanczos-3) and W/4
 // (bilinear, nearest); DPP matched to the same three windows (linear) and W/4 (constant);
 // orthogonal planes for 2PP and DPP at W/4; depth-corrected 2PP at W/8 and W/4 and DPP matched to

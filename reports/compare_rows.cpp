@@ -1,5 +1,7 @@
 #include "reports/compare_rows.h"
 
+#include "pipeline/viewer_model.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -33,8 +35,10 @@ int CheapestWithin(const std::vector<CompareRow>& rows, double db) {
   return best;
 }
 
-double CostOverFloorDb(double psnr_vs_floor_db, double floor_psnr_db) {
-  return 10 * std::log10(1 + std::pow(10.0, (floor_psnr_db - psnr_vs_floor_db) / 10));
+double CostOverFloorFromPsnr(double psnr_vs_floor_db, double floor_psnr_db) {
+  // PSNR = -10 log10(MSE) with peak 1.
+  return CostOverFloorDb(std::pow(10.0, -psnr_vs_floor_db / 10),
+                         std::pow(10.0, -floor_psnr_db / 10));
 }
 
 }  // namespace hogel

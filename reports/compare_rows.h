@@ -63,8 +63,8 @@ struct PairedDifference {
 PairedDifference ComparePaired(const std::vector<double>& a, const std::vector<double>& b);
 
 // The cost over the floor in dB from a configuration's PSNR against the floor's views and the
-// floor's PSNR against ground truth (see above).
-double CostOverFloorDb(double psnr_vs_floor_db, double floor_psnr_db);
+// floor's PSNR against ground truth (pipeline/viewer_model.h, CostOverFloorDb).
+double CostOverFloorFromPsnr(double psnr_vs_floor_db, double floor_psnr_db);
 
 // Within this many dB of the floor counts as reaching it.
 inline constexpr double kNearFloorDb = 0.5;

@@ -25,6 +25,7 @@ hogel_add_test(pipeline resample SOURCES resample_test.cpp LIBS hogel_pipeline O
 hogel_add_test(formats files SOURCES formats_test.cpp LIBS hogel_formats OpenImageIO::OpenImageIO)
 hogel_add_test(jobs end_to_end SOURCES end_to_end_test.cpp LIBS hogel_jobs OpenImageIO::OpenImageIO)
 hogel_add_test(jobs depth SOURCES depth_test.cpp LIBS hogel_jobs)
+hogel_add_test(jobs planner SOURCES planner_test.cpp LIBS hogel_jobs)
 hogel_add_test(jobs depth_files SOURCES depth_files_test.cpp LIBS hogel_jobs OpenImageIO::OpenImageIO)
 add_dependencies(test_jobs_end_to_end hogel)
 hogel_add_test(jobs output_safety SOURCES output_safety_test.cpp LIBS hogel_jobs)

@@ -280,8 +280,8 @@ TEST(Report, PairedDifferencesAreBeyondTheSpreadOnlyWhenEveryEyeAgrees) {
   EXPECT_TRUE(ComparePaired({20, 21}, {22, 21.5}).beyond_spread) << "negative, every eye";
   EXPECT_FALSE(ComparePaired({}, {}).beyond_spread);
   // Cost over the floor: an error 10 dB below the floor's costs 0.41 dB; equal errors cost 3.01 dB.
-  EXPECT_NEAR(CostOverFloorDb(30, 20), 10 * std::log10(1.1), 1e-12);
-  EXPECT_NEAR(CostOverFloorDb(20, 20), 10 * std::log10(2.0), 1e-12);
+  EXPECT_NEAR(CostOverFloorFromPsnr(30, 20), 10 * std::log10(1.1), 1e-12);
+  EXPECT_NEAR(CostOverFloorFromPsnr(20, 20), 10 * std::log10(2.0), 1e-12);
   const PairedDifference d = ComparePaired({30, 31, 29}, {29, 30.5, 28});
   EXPECT_DOUBLE_EQ(d.db.min, 0.5);
   EXPECT_DOUBLE_EQ(d.db.max, 1.0);

@@ -1,0 +1,574 @@
+#include "jobs/method_planner.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+
+#include "common/parallel.h"
+#include "common/srgb.h"
+#include "common/stats.h"
+#include "pipeline/method.h"
+#include "pipeline/viewer_model.h"
+#include "pipeline/window_tracer.h"
+#include "printers/profile.h"
+
+namespace hogel {
+namespace {
+
+constexpr int kProxyLatticeSide = 16;  // the detail proxy looks at up to 16 x 16 hogels
+constexpr int kProxyDivisor = 16;      // through a window of W/16 x H/16 lines each
+constexpr int kDetailHogels = 24;      // the sample: the 12 of most detail ...
+constexpr int kLatticeSide = 4;        // ... and up to 4 x 4 spread over the rest
+constexpr int kLadderSteps = 10;       // d = 2^(i/2), i = 10 (1/32) .. 1 (1/1.41)
+
+std::string Name(const MethodOptions& m, PlannerFamily f) {
+  const bool dpp = m.name == MethodKind::kDpp;
+  const int x = dpp ? m.match_2pp_x : m.window_x, y = dpp ? m.match_2pp_y : m.window_y;
+  if (f == PlannerFamily::kDirect) return "direct";
+  return std::string(dpp ? "dpp-match-" : "2pp-") + std::to_string(x) + "x" + std::to_string(y) +
+         "-" + std::string(dpp ? NameOf(m.kernel) : NameOf(m.filter));
+}
+
+// The family's ladder, coarse to fine; DPP rungs finer than frequency 512 are left out.
+std::vector<PlannerCandidate> Ladder(PlannerFamily f, const MethodOptions& defaults,
+                                     const Window& printer) {
+  std::vector<PlannerCandidate> out;
+  if (f == PlannerFamily::kDirect) {
+    MethodOptions m = defaults;
+    m.name = MethodKind::kDirect;
+    out.push_back({"direct", f, 0, m});
+    return out;
+  }
+  for (int i = kLadderSteps; i >= 1; --i) {
+    const double d = std::pow(2.0, i / 2.0);
+    const int x = std::max(2, int(std::lround(printer.width / d)));
+    const int y = std::max(2, int(std::lround(printer.height / d)));
+    MethodOptions m = defaults;
+    if (f == PlannerFamily::kTwoPlaneLanczos || f == PlannerFamily::kTwoPlaneDepth) {
+      m.name = MethodKind::kTwoPlane;
+      m.window_x = x;
+      m.window_y = y;
+      m.filter = f == PlannerFamily::kTwoPlaneDepth ? Filter::kDepth : Filter::kLanczos3;
+    } else {
+      m.name = MethodKind::kDpp;
+      m.frequency = -1;
+      m.match_2pp_x = x;
+      m.match_2pp_y = y;
+      m.kernel = f == PlannerFamily::kDppDepth ? DppKernel::kDepth : DppKernel::kLinear;
+      if (ResolveDppFrequency(m, printer) < 0) continue;
+    }
+    if (!out.empty() && out.back().method == m) continue;  // a tiny printer: equal rungs
+    out.push_back({Name(m, f), f, int(out.size()), m});
+  }
+  return out;
+}
+
+// Evenly spread hogels: up to `side` per axis (at most the grid's), each at its cell's centre.
+std::vector<HogelIndex> Lattice(const HogelGrid& g, int side) {
+  std::vector<HogelIndex> out;
+  const int nx = std::min(side, g.nx), ny = std::min(side, g.ny);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      out.push_back({int((i + 0.5) * g.nx / nx), int((j + 0.5) * g.ny / ny)});
+    }
+  return out;
+}
+
+// The proxy of how much coarse sampling loses through hogel h: a window of 1/16 of the printer's
+// pixels per axis traced from its centre and read bilinearly at the printed pixels the views read,
+// against the floor at one line per pixel, in squared sRGB error over all eyes.
+double DetailProxy(const RayScene& scene, const ViewerModel& m, int levels, HogelIndex h,
+                   int64_t* lines) {
+  const Window& w = m.window;
+  const Window coarse =
+      w.WithPixels(std::max(2, w.width / kProxyDivisor), std::max(2, w.height / kProxyDivisor));
+  ImageF traced(coarse.width, coarse.height, 3);
+  TraceCounters counters;
+  const glm::dvec3 p = m.grid.Center(h.col, h.row);
+  const size_t n = size_t(coarse.width) * coarse.height;
+  for (size_t j0 = 0; j0 < n; j0 += 16) {
+    const int lanes = int(std::min<size_t>(16, n - j0));
+    glm::dvec3 dirs[16];
+    float* outs[16];
+    for (int l = 0; l < lanes; ++l) {
+      const int x = int((j0 + l) % coarse.width), y = int((j0 + l) / coarse.width);
+      dirs[l] = PencilDirection(coarse, x, y, 0, 0, 1);
+      outs[l] = traced.Pixel(x, y);
+    }
+    TracePacket(scene, p, dirs, lanes, 1.0f, outs, &counters);
+  }
+  // Both windows are uniform in the tangent plane over the same angles: pixel centres map
+  // linearly.
+  const double sx = double(coarse.width) / w.width, sy = double(coarse.height) / w.height;
+  auto pixel = [&](int x, int y, float* out) {
+    const BilinearTaps t =
+        Taps(coarse.width, coarse.height, glm::dvec2((x + 0.5) * sx - 0.5, (y + 0.5) * sy - 0.5));
+    const float* a = traced.Pixel(t.x0, t.y0);
+    const float* b = traced.Pixel(t.x1, t.y0);
+    const float* c = traced.Pixel(t.x0, t.y1);
+    const float* d = traced.Pixel(t.x1, t.y1);
+    for (int i = 0; i < 3; ++i) {
+      out[i] = QuantizeLikeFiles(
+          (1 - t.fy) * ((1 - t.fx) * a[i] + t.fx * b[i]) + t.fy * ((1 - t.fx) * c[i] + t.fx * d[i]),
+          levels);
+    }
+  };
+  std::vector<float> proxy(m.BlockFloats()), floor(m.BlockFloats());
+  ViewBlock(m, w, h.col, h.row, pixel, proxy.data());
+  FloorBlock(scene, m, h.col, h.row, 1, levels, floor.data(), lines);
+  *lines += counters.traced + counters.culled;
+  return SrgbSquaredError(proxy.data(), floor.data(), proxy.size());
+}
+
+// The sample, in two strata of a lattice of up to 16 x 16 hogels: the kDetailHogels whose detail
+// proxy is largest (they carry most of what sampling loses), each standing for itself, and up to
+// kLatticeSide^2 spread over the rest, each standing for its share of the rest. Every lattice
+// hogel stands for grid / lattice hogels of the grid.
+void PickSample(const RayScene& scene, const ViewerModel& m, int levels, PlannerResult* r) {
+  const std::vector<HogelIndex> lattice = Lattice(m.grid, kProxyLatticeSide);
+  std::vector<double> proxy(lattice.size());
+  std::atomic<int64_t> lines{0};
+  ParallelFor(lattice.size(), 1, [&](size_t begin, size_t end, int) {
+    int64_t count = 0;
+    for (size_t i = begin; i < end; ++i)
+      proxy[i] = DetailProxy(scene, m, levels, lattice[i], &count);
+    lines += count;
+  });
+  r->prepass_lines += lines;
+  std::vector<size_t> order(lattice.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return proxy[a] > proxy[b]; });
+  const double per_lattice = double(m.grid.nx) * m.grid.ny / double(lattice.size());
+  const size_t detail = std::min<size_t>(kDetailHogels, lattice.size());
+  std::vector<bool> taken(lattice.size(), false);
+  for (size_t k = 0; k < detail && proxy[order[k]] > 0; ++k) {
+    taken[order[k]] = true;
+    r->sample.push_back(lattice[order[k]]);
+    r->sample_why.push_back("detail");
+    r->weights.push_back(per_lattice);
+  }
+  // The rest, spread evenly: every (rest / wanted)-th of them in lattice order.
+  std::vector<size_t> rest;
+  for (size_t i = 0; i < lattice.size(); ++i)
+    if (!taken[i]) rest.push_back(i);
+  const size_t wanted = std::min<size_t>(rest.size(), size_t(kLatticeSide) * kLatticeSide);
+  for (size_t k = 0; k < wanted; ++k) {
+    const size_t i = rest[size_t((k + 0.5) * double(rest.size()) / double(wanted))];
+    r->sample.push_back(lattice[i]);
+    r->sample_why.push_back("spread");
+    r->weights.push_back(per_lattice * double(rest.size()) / double(wanted));
+  }
+}
+
+// The sample's truth and floor, and per hogel and eye the floor's squared error against truth.
+struct Baseline {
+  ViewerModel model;
+  int levels = 255;
+  std::vector<std::vector<float>> floor;   // per sampled hogel, its block
+  std::vector<std::vector<double>> se_ft;  // per sampled hogel, per eye
+};
+
+double MeanPsnr(const std::vector<std::vector<double>>& se, size_t floats_per_eye) {
+  if (se.empty()) return 0;
+  double sum = 0;
+  const size_t eyes = se.front().size();
+  for (size_t e = 0; e < eyes; ++e) {
+    double total = 0;
+    for (const std::vector<double>& h : se) total += h[e];
+    const double n = double(floats_per_eye * se.size());
+    sum += total > 0 ? std::min(99.0, 10 * std::log10(n / total)) : 99.0;
+  }
+  return sum / double(eyes);
+}
+
+// The viewer model the planner measures with: the probe eyes, 8 x 8 view pixels a hogel.
+ViewerModel PlannerModel(const Job& job) {
+  const HogelGrid g{job.hogels_x, job.hogels_y, job.printer.hogel_pitch_mm};
+  const Window printer = PrinterWindow(job.printer);
+  ViewerModel m{g, printer, 8, {}};
+  for (const glm::dvec3& e : ProbeEyes(g, printer)) m.pupils.push_back({e});
+  return m;
+}
+
+int FileLevels(const Job& job) {
+  return TraitsOf(job.output.format).linear_half ? 0 : (1 << job.output.bit_depth) - 1;
+}
+
+Baseline MeasureBaseline(const RayScene& scene, const ViewerModel& model, int levels,
+                         PlannerResult* r) {
+  Baseline b;
+  b.model = model;
+  b.levels = levels;
+  const size_t n = r->sample.size(), floats = b.model.BlockFloats();
+  const size_t per_eye = floats / b.model.pupils.size();
+  std::vector<std::vector<float>> truth(n, std::vector<float>(floats));
+  std::atomic<int64_t> lines{0};
+  auto floor_at = [&](int s, std::vector<std::vector<float>>* blocks,
+                      std::vector<std::vector<double>>* se) {
+    blocks->assign(n, std::vector<float>(floats));
+    se->assign(n, std::vector<double>(b.model.pupils.size()));
+    ParallelFor(n, 1, [&](size_t begin, size_t end, int) {
+      int64_t count = 0;
+      for (size_t i = begin; i < end; ++i) {
+        const HogelIndex h = r->sample[i];
+        if (s == 0) TruthBlock(scene, b.model, h.col, h.row, truth[i].data());
+        if (s == 0) continue;
+        FloorBlock(scene, b.model, h.col, h.row, s, b.levels, (*blocks)[i].data(), &count);
+        for (size_t e = 0; e < b.model.pupils.size(); ++e)
+          (*se)[i][e] =
+              SrgbSquaredError(&(*blocks)[i][e * per_eye], &truth[i][e * per_eye], per_eye);
+      }
+      lines += count;
+    });
+  };
+  std::vector<std::vector<float>> unused;
+  std::vector<std::vector<double>> unused_se;
+  floor_at(0, &unused, &unused_se);  // the truth
+  floor_at(1, &b.floor, &b.se_ft);
+  double psnr = MeanPsnr(b.se_ft, per_eye);
+  r->floor_supersample = 1;
+  for (int s = 2; s <= kMaxFloorSupersample; s *= 2) {
+    floor_at(s, &b.floor, &b.se_ft);
+    const double finer = MeanPsnr(b.se_ft, per_eye);
+    r->floor_supersample = s;
+    const bool converged = std::abs(finer - psnr) < kFloorConvergedDb;
+    psnr = finer;
+    if (converged) {
+      r->floor_converged = true;
+      break;
+    }
+  }
+  r->prepass_lines += lines;
+  return b;
+}
+
+// What rendering a candidate on the sample gave: per hogel and eye its squared error against the
+// floor, and the work it did.
+struct Rendered {
+  std::vector<std::vector<double>> se_pf;
+  HogelCounters counters;
+  int64_t lines = 0;
+};
+
+Rendered RenderOnSample(const RayScene& scene, const Job& job, const Baseline& b,
+                        const PlannerCandidate& c, const std::vector<HogelIndex>& sample,
+                        TableCache* cache) {
+  const Window printer = PrinterWindow(job.printer);
+  const std::unique_ptr<Method> method = Method::Create(c.method, scene, printer, nullptr, cache);
+  const size_t floats = b.model.BlockFloats(), eyes = b.model.pupils.size();
+  const size_t per_eye = floats / eyes;
+  Rendered out;
+  out.se_pf.assign(sample.size(), std::vector<double>(eyes));
+  struct Slot {
+    ImageF image;
+    std::vector<float> block;
+    HogelCounters counters;
+  };
+  std::vector<Slot> slots(MaxWorkerSlots());
+  ParallelFor(sample.size(), 1, [&](size_t begin, size_t end, int slot_index) {
+    Slot& slot = slots[slot_index];
+    slot.block.resize(floats);
+    for (size_t i = begin; i < end; ++i) {
+      const HogelIndex h = sample[i];
+      method->RenderHogel(h, b.model.grid.Center(h.col, h.row), &slot.image, slot_index,
+                          &slot.counters);
+      PrintedBlock(b.model, slot.image, b.levels, h.col, h.row, slot.block.data());
+      for (size_t e = 0; e < eyes; ++e)
+        out.se_pf[i][e] =
+            SrgbSquaredError(&slot.block[e * per_eye], &b.floor[i][e * per_eye], per_eye);
+    }
+  });
+  for (const Slot& s : slots) {
+    out.counters.trace.traced += s.counters.trace.traced;
+    out.counters.trace.culled += s.counters.trace.culled;
+    out.counters.edge_pixels += s.counters.edge_pixels;
+    out.counters.trace_seconds += s.counters.trace_seconds;
+    out.counters.resample_seconds += s.counters.resample_seconds;
+  }
+  out.lines = out.counters.trace.traced + out.counters.trace.culled;
+  return out;
+}
+
+// The cost over the floor from per-hogel, per-eye squared errors: per eye over all sampled
+// hogels, and per hogel over all eyes.
+void Score(const Rendered& got, const Baseline& b, const std::vector<double>& weights,
+           double target, PlannerMeasure* m) {
+  const size_t n = got.se_pf.size(), eyes = b.model.pupils.size();
+  double sum = 0;
+  m->eye_min_db = m->hogel_min_db = std::numeric_limits<double>::infinity();
+  m->eye_max_db = m->hogel_max_db = 0;
+  for (size_t e = 0; e < eyes; ++e) {
+    double pf = 0, ft = 0;
+    for (size_t i = 0; i < n; ++i) {
+      pf += weights[i] * got.se_pf[i][e];
+      ft += weights[i] * b.se_ft[i][e];
+    }
+    const double db = CostOverFloorDb(pf, ft);
+    sum += db;
+    m->eye_min_db = std::min(m->eye_min_db, db);
+    m->eye_max_db = std::max(m->eye_max_db, db);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    double pf = 0, ft = 0;
+    for (size_t e = 0; e < eyes; ++e) {
+      pf += got.se_pf[i][e];
+      ft += b.se_ft[i][e];
+    }
+    const double db = CostOverFloorDb(pf, ft);
+    m->hogel_min_db = std::min(m->hogel_min_db, db);
+    m->hogel_max_db = std::max(m->hogel_max_db, db);
+  }
+  m->cost_db = eyes > 0 ? sum / double(eyes) : 0;
+  m->feasible = m->cost_db <= target;
+}
+
+double PixelSeconds(const PlannerCandidate& c, const PlannerCoefficients& k) {
+  switch (c.family) {
+    case PlannerFamily::kTwoPlaneLanczos:
+      return k.pixel_lanczos_s;
+    case PlannerFamily::kTwoPlaneDepth:
+      return k.pixel_depth_filter_s;
+    case PlannerFamily::kDppLinear:
+      return k.pixel_dpp_linear_s;
+    case PlannerFamily::kDppDepth:
+      return k.pixel_dpp_depth_s;
+    case PlannerFamily::kDirect:
+      return 0;
+  }
+  return 0;
+}
+
+// Whole-grid thread seconds from counted work: every count is exact or measured on the sample.
+void Predict(const Job& job, const PlannerCoefficients& k, PlannerMeasure* m) {
+  const PlannerCandidate& c = m->candidate;
+  const Window printer = PrinterWindow(job.printer);
+  const double hogels = double(job.hogels_x) * job.hogels_y;
+  const double pixels = double(printer.width) * printer.height;
+  m->lines_per_hogel = MethodFootprint(c.method, printer).samples_per_hogel;
+  const bool dpp = c.method.name == MethodKind::kDpp;
+  const double per_hogel = double(m->lines_per_hogel) * (dpp ? k.line_dpp_s : k.line_2pp_s) +
+                           m->edge_lines_per_hogel * k.edge_line_s + pixels * PixelSeconds(c, k);
+  m->predicted_s = hogels * per_hogel + (dpp ? pixels * k.table_pixel_s : 0.0);
+  m->predicted_samples = hogels * (double(m->lines_per_hogel) + m->edge_lines_per_hogel);
+}
+
+// The planner's state while it searches.
+struct Search {
+  const RayScene& scene;
+  const Job& job;
+  const Baseline& baseline;
+  TableCache* cache;
+  PlannerResult* r;
+  std::map<std::string, size_t> done;  // candidate name -> index in r->tried
+
+  // Renders and scores `c` once; later calls return the same measure.
+  const PlannerMeasure& Measure(const PlannerCandidate& c) {
+    if (auto it = done.find(c.name); it != done.end()) {
+      PlannerMeasure& known = r->tried[it->second];
+      if (known.rendered) return known;
+    }
+    PlannerMeasure m;
+    m.candidate = c;
+    const Rendered got = RenderOnSample(scene, job, baseline, c, r->sample, cache);
+    m.rendered = true;
+    const double n = double(r->sample.size());
+    m.edge_lines_per_hogel = double(got.counters.edge_pixels) / n;
+    m.measured_s_per_hogel = (got.counters.trace_seconds + got.counters.resample_seconds) / n;
+    r->prepass_lines += got.lines + got.counters.edge_pixels;
+    Score(got, baseline, r->weights, r->target_db, &m);
+    Predict(job, r->coefficients, &m);
+    return Record(m);
+  }
+  // A candidate priced but not rendered (its prediction alone rules it out).
+  void Priced(const PlannerCandidate& c) {
+    if (done.count(c.name)) return;
+    PlannerMeasure m;
+    m.candidate = c;
+    Predict(job, r->coefficients, &m);
+    Record(m);
+  }
+  const PlannerMeasure& Record(const PlannerMeasure& m) {
+    if (auto it = done.find(m.candidate.name); it != done.end()) {
+      r->tried[it->second] = m;
+      return r->tried[it->second];
+    }
+    done[m.candidate.name] = r->tried.size();
+    r->tried.push_back(m);
+    return r->tried.back();
+  }
+  // The least predicted cost of a feasible candidate so far (infinite when none).
+  double Best() const {
+    double best = std::numeric_limits<double>::infinity();
+    for (const PlannerMeasure& m : r->tried)
+      if (m.rendered && m.feasible) best = std::min(best, m.predicted_s);
+    return best;
+  }
+  // Bisection for the family's coarsest feasible rung, among the rungs that could still win.
+  void Family(const std::vector<PlannerCandidate>& ladder) {
+    size_t limit = 0;
+    const double best = Best();
+    for (const PlannerCandidate& c : ladder) {
+      PlannerMeasure priced;
+      priced.candidate = c;
+      Predict(job, r->coefficients, &priced);
+      if (priced.predicted_s > best * (1 + kPlannerTie)) break;
+      ++limit;
+    }
+    for (size_t i = limit; i < ladder.size(); ++i) Priced(ladder[i]);
+    size_t lo = 0, hi = limit;
+    while (lo < hi) {
+      const size_t mid = (lo + hi) / 2;
+      if (Measure(ladder[mid]).feasible)
+        hi = mid;
+      else
+        lo = mid + 1;
+    }
+  }
+};
+
+// The choice among the rendered, feasible candidates: the least predicted cost, within the tie
+// band the fewest samples, then the earliest family and rung. -1 when none is feasible.
+int Choose(const std::vector<PlannerMeasure>& tried) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const PlannerMeasure& m : tried)
+    if (m.rendered && m.feasible) best = std::min(best, m.predicted_s);
+  int chosen = -1;
+  const auto key = [](const PlannerMeasure& x) {
+    return std::make_tuple(x.predicted_samples, int(x.candidate.family), x.candidate.rung);
+  };
+  for (size_t i = 0; i < tried.size(); ++i) {
+    const PlannerMeasure& m = tried[i];
+    if (!m.rendered || !m.feasible || m.predicted_s > best * (1 + kPlannerTie)) continue;
+    if (chosen < 0 || key(m) < key(tried[size_t(chosen)])) chosen = int(i);
+  }
+  return chosen;
+}
+
+std::string Fmt(const char* format, double a) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, a);
+  return buf;
+}
+
+}  // namespace
+
+PlannerResult PlanMethod(const RayScene& scene, const Job& job, TableCache* cache) {
+  Stopwatch wall;
+  PlannerResult r;
+  r.target_db = job.method.planner.within_floor_db;
+  const Window printer = PrinterWindow(job.printer);
+  const ViewerModel model = PlannerModel(job);
+  PickSample(scene, model, FileLevels(job), &r);
+  const Baseline baseline = MeasureBaseline(scene, model, FileLevels(job), &r);
+  MethodOptions defaults = job.method;
+  defaults.planner = PlannerOptions{};
+  Search search{scene, job, baseline, cache, &r, {}};
+  for (PlannerFamily f : {PlannerFamily::kTwoPlaneLanczos, PlannerFamily::kDppLinear,
+                          PlannerFamily::kTwoPlaneDepth, PlannerFamily::kDppDepth}) {
+    search.Family(Ladder(f, defaults, printer));
+  }
+  r.chosen = Choose(r.tried);
+  if (r.chosen < 0) {  // nothing coarser is within the target: the densest there is
+    search.Measure(Ladder(PlannerFamily::kDirect, defaults, printer).front());
+    r.chosen = int(search.done["direct"]);
+  }
+  r.method = r.tried[size_t(r.chosen)].candidate.method;
+  r.prepass_s = wall.Seconds();
+  return r;
+}
+
+std::optional<PlannerResult> ResolvePlannedMethod(const RayScene& scene, Job* job,
+                                                  TableCache* cache) {
+  if (!job->method.planner.enabled) return std::nullopt;
+  PlannerResult r = PlanMethod(scene, *job, cache);
+  job->method = r.method;
+  return r;
+}
+
+std::vector<std::string> PlannerResult::Explain() const {
+  std::vector<std::string> out;
+  int detail = 0;
+  for (const std::string& why : sample_why) detail += why == "detail";
+  out.push_back("sample: " + std::to_string(sample.size()) + " hogels (" + std::to_string(detail) +
+                " of most detail, " + std::to_string(int(sample.size()) - detail) +
+                " spread over the rest); floor supersampled " + std::to_string(floor_supersample) +
+                " x " + std::to_string(floor_supersample) +
+                (floor_converged ? "" : " (not converged)") +
+                "; 9 eyes, 8 x 8 view pixels a hogel");
+  int priced = 0;
+  for (size_t i = 0; i < tried.size(); ++i) {
+    const PlannerMeasure& m = tried[i];
+    std::string line = (int(i) == chosen ? "* " : "  ") + m.candidate.name + ": ";
+    if (!m.rendered) {
+      ++priced;
+      continue;
+    }
+    {
+      line += Fmt("%.3f dB over the floor", m.cost_db) + Fmt(" [eyes %.3f", m.eye_min_db) +
+              Fmt("..%.3f", m.eye_max_db) + Fmt(", hogels %.3f", m.hogel_min_db) +
+              Fmt("..%.3f]", m.hogel_max_db) + (m.feasible ? ", within" : ", over") +
+              Fmt(" %.3g dB", target_db);
+    }
+    line += Fmt("; %.4g M samples", m.predicted_samples / 1e6) +
+            Fmt(", predicted %.3g thread s", m.predicted_s);
+    if (m.rendered) line += Fmt(" (measured %.3g ms a hogel here)", m.measured_s_per_hogel * 1e3);
+    out.push_back(line);
+  }
+  if (priced > 0) {
+    out.push_back("  " + std::to_string(priced) +
+                  " more not rendered: each one's predicted cost exceeds a feasible candidate's");
+  }
+  out.push_back("chose " + tried[size_t(chosen)].candidate.name +
+                Fmt(" (pre-pass %.2f s", prepass_s) +
+                Fmt(", %.3g M lines)", double(prepass_lines) / 1e6));
+  return out;
+}
+
+nlohmann::json PlannerResult::ToJson() const {
+  nlohmann::json j;
+  j["target_db"] = target_db;
+  j["floor_supersample"] = floor_supersample;
+  j["floor_converged"] = floor_converged;
+  j["prepass_s"] = prepass_s;
+  j["prepass_lines"] = prepass_lines;
+  j["sample"] = nlohmann::json::array();
+  for (size_t i = 0; i < sample.size(); ++i)
+    j["sample"].push_back({{"col", sample[i].col}, {"row", sample[i].row}, {"why", sample_why[i]}});
+  j["candidates"] = nlohmann::json::array();
+  for (const PlannerMeasure& m : tried) {
+    nlohmann::json c{{"name", m.candidate.name},
+                     {"family", NameOf(m.candidate.family)},
+                     {"rendered", m.rendered},
+                     {"predicted_s", m.predicted_s},
+                     {"predicted_samples", m.predicted_samples},
+                     {"lines_per_hogel", m.lines_per_hogel}};
+    if (m.rendered) {
+      c["cost_db"] = m.cost_db;
+      c["eye_min_db"] = m.eye_min_db;
+      c["eye_max_db"] = m.eye_max_db;
+      c["hogel_min_db"] = m.hogel_min_db;
+      c["hogel_max_db"] = m.hogel_max_db;
+      c["feasible"] = m.feasible;
+      c["edge_lines_per_hogel"] = m.edge_lines_per_hogel;
+      c["measured_s_per_hogel"] = m.measured_s_per_hogel;
+    }
+    j["candidates"].push_back(c);
+  }
+  j["chosen"] = tried[size_t(chosen)].candidate.name;
+  const PlannerCoefficients& k = coefficients;
+  j["coefficients"] = {{"line_2pp_s", k.line_2pp_s},
+                       {"line_dpp_s", k.line_dpp_s},
+                       {"edge_line_s", k.edge_line_s},
+                       {"pixel_lanczos_s", k.pixel_lanczos_s},
+                       {"pixel_depth_filter_s", k.pixel_depth_filter_s},
+                       {"pixel_dpp_linear_s", k.pixel_dpp_linear_s},
+                       {"pixel_dpp_depth_s", k.pixel_dpp_depth_s},
+                       {"table_pixel_s", k.table_pixel_s}};
+  return j;
+}
+
+}  // namespace hogel

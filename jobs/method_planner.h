@@ -1,0 +1,122 @@
+// method.name = "auto": the run chooses its sampling configuration by measurement.
+//
+// Candidates are the configurations hogel has, on ladders from coarse to fine: 2PP with Lanczos-3
+// and with the depth filter, DPP (linear and depth kernels) matched to the same windows, at
+// windows W/d x H/d for d = 32, 22.6, 16, ..., 1.41 (factors of sqrt 2), and `direct` last. A
+// pre-pass renders candidates for a sample of hogels only and measures each in the viewer model
+// (pipeline/viewer_model.h), from the 9 probe eyes, against the printer floor on those hogels: its
+// cost over the floor, 10 log10(1 + SE(print, floor) / SE(floor, truth)) with each squared error
+// summed over the sample (weighted by the hogels each sampled one stands for), per eye, then the
+// mean over the eyes. A candidate whose cost is within the job's target is feasible.
+//
+// The sample is stratified by detail: a cheap proxy (a window of 1/16 of the printer's pixels per
+// axis, read bilinearly where the views look, against the floor) is measured on a lattice of up to
+// 16 x 16 hogels; the 12 hogels of largest proxy error are sampled, each standing for itself, and
+// up to 16 spread over the rest stand for the rest. A handful of hogels carry most of what
+// sampling loses (an object's silhouettes, fine texture); a plain lattice misses them (on the demo
+// scene a 4 x 4 lattice put 2PP at W/8 at 0.02 dB over the floor where all 256 hogels say 0.11).
+//
+// Within a family the error falls as the window grows, so each family is searched by bisection
+// along its ladder for its coarsest feasible rung (a few renders, not every rung), and rungs whose
+// predicted cost already exceeds the best feasible candidate found are not rendered at all.
+//
+// The cost is counted work times fixed per-stage coefficients (PlannerCoefficients): lines
+// traced, printer pixels resampled per kernel, edge lines traced by the depth filter and kernel,
+// and DPP's table. The counts are exact (footprints) or measured on the sample (edge lines), so
+// the prediction is the same on every run: shards, MPI ranks and resumed runs of one job each plan
+// alone and must make the same choice. Times measured in the pre-pass are recorded beside the
+// prediction (plan, stats.json), not used by it. Tie rule: among feasible candidates whose
+// predicted cost is within kPlannerTie of the least, the one that traces the fewest lines per
+// hogel; then the earlier family.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "jobs/job.h"
+#include "pipeline/cached_tables.h"
+#include "pipeline/method_options.h"
+#include "pipeline/ray_scene.h"
+
+namespace hogel {
+
+// The families of candidates, in the order they are searched and tie-broken.
+enum class PlannerFamily { kTwoPlaneLanczos, kDppLinear, kTwoPlaneDepth, kDppDepth, kDirect };
+template <>
+struct EnumNames<PlannerFamily> {
+  static constexpr std::array<std::pair<PlannerFamily, std::string_view>, 5> kNames{
+      {{PlannerFamily::kTwoPlaneLanczos, "2pp-lanczos3"},
+       {PlannerFamily::kDppLinear, "dpp-linear"},
+       {PlannerFamily::kTwoPlaneDepth, "2pp-depth"},
+       {PlannerFamily::kDppDepth, "dpp-depth"},
+       {PlannerFamily::kDirect, "direct"}}};
+};
+
+// Predicted thread seconds per unit of counted work. Measured with `hogel_bench_planner` on a
+// 2-vCPU AMD EPYC (AVX-512), 2026-12-22; the same everywhere (see above), recorded in stats.json.
+struct PlannerCoefficients {
+  double line_2pp_s = 150e-9;          // a 2PP or direct line (coherent packets over the window)
+  double line_dpp_s = 200e-9;          // a DPP line (packets along the space-filling order)
+  double edge_line_s = 700e-9;         // a line the depth filter or kernel traces at an edge
+  double pixel_lanczos_s = 6.5e-9;     // a printer pixel resampled with Lanczos-3
+  double pixel_depth_filter_s = 9e-9;  // ... with the depth filter
+  double pixel_dpp_linear_s = 5e-9;    // ... gathered by DPP's linear kernel
+  double pixel_dpp_depth_s = 7e-9;     // ... by DPP's depth kernel
+  double table_pixel_s = 40e-9;        // DPP's table, once per run, per printer pixel
+};
+inline constexpr double kPlannerTie = 0.05;
+
+struct PlannerCandidate {
+  std::string name;
+  PlannerFamily family = PlannerFamily::kTwoPlaneLanczos;
+  int rung = 0;  // on the family's ladder, coarse to fine
+  MethodOptions method;
+};
+
+// One candidate, measured on the sample (or only priced, when it was not worth rendering).
+struct PlannerMeasure {
+  PlannerCandidate candidate;
+  bool rendered = false;
+  double cost_db = 0;                         // mean over the eyes of the cost over the floor
+  double eye_min_db = 0, eye_max_db = 0;      // its spread over the eyes
+  double hogel_min_db = 0, hogel_max_db = 0;  // and over the sampled hogels (all eyes)
+  bool feasible = false;                      // cost_db <= the target
+  int64_t lines_per_hogel = 0;                // footprint, before culling
+  double edge_lines_per_hogel = 0;            // measured on the sample
+  double predicted_s = 0;                     // whole grid, thread seconds (coefficients)
+  double predicted_samples = 0;               // whole grid: lines + edge lines
+  double measured_s_per_hogel = 0;            // trace + resample thread time on the sample
+};
+
+struct PlannerResult {
+  double target_db = kDefaultWithinFloorDb;
+  std::vector<HogelIndex> sample;
+  std::vector<std::string> sample_why;  // per sampled hogel: "detail" or "spread"
+  std::vector<double> weights;          // per sampled hogel: the grid's hogels it stands for
+  int floor_supersample = 1;
+  bool floor_converged = false;
+  std::vector<PlannerMeasure> tried;  // in the order they were considered
+  int chosen = -1;                    // index into `tried`
+  MethodOptions method;               // the choice
+  PlannerCoefficients coefficients;
+  double prepass_s = 0;       // wall
+  int64_t prepass_lines = 0;  // lines the pre-pass traced (depth, truth, floor, renders)
+  // One line per candidate and one for the choice.
+  std::vector<std::string> Explain() const;
+  nlohmann::json ToJson() const;
+};
+
+// Plans `job` (whose method is "auto") on `scene`. Tables the candidates build go to `cache`
+// (optional), where the run then finds the chosen one's.
+PlannerResult PlanMethod(const RayScene& scene, const Job& job, TableCache* cache = nullptr);
+
+// For a job with name = "auto": plans it and puts the choice into job->method. nullopt, and no
+// change, for other jobs. `plan` and `run` both use it, so they agree.
+std::optional<PlannerResult> ResolvePlannedMethod(const RayScene& scene, Job* job,
+                                                  TableCache* cache = nullptr);
+
+}  // namespace hogel
