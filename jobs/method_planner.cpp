@@ -22,7 +22,10 @@ constexpr int kProxyLatticeSide = 16;  // the detail proxy looks at up to 16 x 1
 constexpr int kProxyDivisor = 16;      // through a window of W/16 x H/16 lines each
 constexpr int kDetailHogels = 24;      // the sample: the 12 of most detail ...
 constexpr int kLatticeSide = 4;        // ... and up to 4 x 4 spread over the rest
-constexpr int kLadderSteps = 10;       // d = 2^(i/2), i = 10 (1/32) .. 1 (1/1.41)
+constexpr int kLadderSteps = 10;
+constexpr PlannerFamily kSearchOrder[] = {
+    PlannerFamily::kTwoPlaneLanczos, PlannerFamily::kDppLinear, PlannerFamily::kTwoPlaneDepth,
+    PlannerFamily::kDppDepth};  // d = 2^(i/2), i = 10 (1/32) .. 1 (1/1.41)
 
 std::string Name(const MethodOptions& m, PlannerFamily f) {
   const bool dpp = m.name == MethodKind::kDpp;
@@ -79,9 +82,13 @@ std::vector<HogelIndex> Lattice(const HogelGrid& g, int side) {
 
 // The proxy of how much coarse sampling loses through hogel h: a window of 1/16 of the printer's
 // pixels per axis traced from its centre and read bilinearly at the printed pixels the views read,
-// against the floor at one line per pixel, in squared sRGB error over all eyes.
-double DetailProxy(const RayScene& scene, const ViewerModel& m, int levels, HogelIndex h,
-                   int64_t* lines) {
+// against the floor at one line per pixel, in squared sRGB error per eye; and the floor at one
+// line per pixel against ground truth, per eye.
+struct Proxy {
+  std::vector<double> pf, ft;  // per eye
+};
+Proxy DetailProxy(const RayScene& scene, const ViewerModel& m, int levels, HogelIndex h,
+                  TraceCounters* window_lines, int64_t* lines) {
   const Window& w = m.window;
   const Window coarse =
       w.WithPixels(std::max(2, w.width / kProxyDivisor), std::max(2, w.height / kProxyDivisor));
@@ -116,51 +123,88 @@ double DetailProxy(const RayScene& scene, const ViewerModel& m, int levels, Hoge
           levels);
     }
   };
-  std::vector<float> proxy(m.BlockFloats()), floor(m.BlockFloats());
+  std::vector<float> proxy(m.BlockFloats()), floor(m.BlockFloats()), truth(m.BlockFloats());
   ViewBlock(m, w, h.col, h.row, pixel, proxy.data());
   FloorBlock(scene, m, h.col, h.row, 1, levels, floor.data(), lines);
-  *lines += counters.traced + counters.culled;
-  return SrgbSquaredError(proxy.data(), floor.data(), proxy.size());
+  TruthBlock(scene, m, h.col, h.row, truth.data());
+  *lines += counters.traced + counters.culled + int64_t(truth.size() / 3);
+  window_lines->traced += counters.traced;
+  window_lines->culled += counters.culled;
+  Proxy out;
+  const size_t per_eye = proxy.size() / m.pupils.size();
+  for (size_t e = 0; e < m.pupils.size(); ++e) {
+    out.pf.push_back(SrgbSquaredError(&proxy[e * per_eye], &floor[e * per_eye], per_eye));
+    out.ft.push_back(SrgbSquaredError(&floor[e * per_eye], &truth[e * per_eye], per_eye));
+  }
+  return out;
 }
 
-// The sample, in two strata of a lattice of up to 16 x 16 hogels: the kDetailHogels whose detail
-// proxy is largest (they carry most of what sampling loses), each standing for itself, and up to
-// kLatticeSide^2 spread over the rest, each standing for its share of the rest. Every lattice
-// hogel stands for grid / lattice hogels of the grid.
+// The sample, in two strata of a lattice of up to 16 x 16 hogels: the kDetailHogels of largest
+// proxy error, taken eye by eye in turn (each eye's worst, then each eye's second worst, ...), and
+// up to kLatticeSide^2 spread evenly over the rest. The rest's squared errors are estimated by
+// ratio to the proxy, which is known for every lattice hogel: per eye, the sampled rest's error
+// times (the whole rest's proxy / the sampled rest's proxy), the print's error against the floor
+// by the proxy's, the floor's against truth by the one-line floor's.
 void PickSample(const RayScene& scene, const ViewerModel& m, int levels, PlannerResult* r) {
   const std::vector<HogelIndex> lattice = Lattice(m.grid, kProxyLatticeSide);
-  std::vector<double> proxy(lattice.size());
-  std::atomic<int64_t> lines{0};
+  std::vector<Proxy> proxy(lattice.size());
+  std::atomic<int64_t> lines{0}, traced{0}, culled{0};
   ParallelFor(lattice.size(), 1, [&](size_t begin, size_t end, int) {
     int64_t count = 0;
+    TraceCounters window;
     for (size_t i = begin; i < end; ++i)
-      proxy[i] = DetailProxy(scene, m, levels, lattice[i], &count);
+      proxy[i] = DetailProxy(scene, m, levels, lattice[i], &window, &count);
     lines += count;
+    traced += window.traced;
+    culled += window.culled;
   });
   r->prepass_lines += lines;
-  std::vector<size_t> order(lattice.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return proxy[a] > proxy[b]; });
-  const double per_lattice = double(m.grid.nx) * m.grid.ny / double(lattice.size());
+  r->traced_fraction = traced + culled > 0 ? double(traced) / double(traced + culled) : 1.0;
+  const size_t eyes = m.pupils.size();
+  std::vector<std::vector<size_t>> by_eye(eyes);  // lattice indices, worst first
+  for (size_t e = 0; e < eyes; ++e) {
+    for (size_t i = 0; i < lattice.size(); ++i) by_eye[e].push_back(i);
+    std::stable_sort(by_eye[e].begin(), by_eye[e].end(),
+                     [&](size_t a, size_t b) { return proxy[a].pf[e] > proxy[b].pf[e]; });
+  }
   const size_t detail = std::min<size_t>(kDetailHogels, lattice.size());
   std::vector<bool> taken(lattice.size(), false);
-  for (size_t k = 0; k < detail && proxy[order[k]] > 0; ++k) {
-    taken[order[k]] = true;
-    r->sample.push_back(lattice[order[k]]);
-    r->sample_why.push_back("detail");
-    r->weights.push_back(per_lattice);
-  }
+  size_t count = 0;
+  for (size_t rank = 0; rank < lattice.size() && count < detail; ++rank)
+    for (size_t e = 0; e < eyes && count < detail; ++e) {
+      const size_t i = by_eye[e][rank];
+      if (taken[i] || !(proxy[i].pf[e] > 0)) continue;
+      taken[i] = true;
+      ++count;
+      r->sample.push_back(lattice[i]);
+      r->sample_why.push_back("detail");
+      r->weight_pf.push_back(std::vector<double>(eyes, 1.0));
+      r->weight_ft.push_back(std::vector<double>(eyes, 1.0));
+      r->weight_count.push_back(1.0);
+    }
   // The rest, spread evenly: every (rest / wanted)-th of them in lattice order.
   std::vector<size_t> rest;
   for (size_t i = 0; i < lattice.size(); ++i)
     if (!taken[i]) rest.push_back(i);
   const size_t wanted = std::min<size_t>(rest.size(), size_t(kLatticeSide) * kLatticeSide);
-  for (size_t k = 0; k < wanted; ++k) {
-    const size_t i = rest[size_t((k + 0.5) * double(rest.size()) / double(wanted))];
+  std::vector<size_t> picked;
+  for (size_t k = 0; k < wanted; ++k)
+    picked.push_back(rest[size_t((k + 0.5) * double(rest.size()) / double(wanted))]);
+  std::vector<double> wpf(eyes), wft(eyes);
+  for (size_t e = 0; e < eyes; ++e) {
+    double all_pf = 0, all_ft = 0, some_pf = 0, some_ft = 0;
+    for (size_t i : rest) all_pf += proxy[i].pf[e], all_ft += proxy[i].ft[e];
+    for (size_t i : picked) some_pf += proxy[i].pf[e], some_ft += proxy[i].ft[e];
+    const double share = picked.empty() ? 0 : double(rest.size()) / double(picked.size());
+    wpf[e] = some_pf > 0 ? all_pf / some_pf : share;
+    wft[e] = some_ft > 0 ? all_ft / some_ft : share;
+  }
+  for (size_t i : picked) {
     r->sample.push_back(lattice[i]);
     r->sample_why.push_back("spread");
-    r->weights.push_back(per_lattice * double(rest.size()) / double(wanted));
+    r->weight_pf.push_back(wpf);
+    r->weight_ft.push_back(wft);
+    r->weight_count.push_back(double(rest.size()) / double(picked.size()));
   }
 }
 
@@ -250,6 +294,7 @@ Baseline MeasureBaseline(const RayScene& scene, const ViewerModel& model, int le
 // floor, and the work it did.
 struct Rendered {
   std::vector<std::vector<double>> se_pf;
+  std::vector<int64_t> edges;  // per sampled hogel: lines traced at depth edges
   HogelCounters counters;
   int64_t lines = 0;
 };
@@ -263,6 +308,7 @@ Rendered RenderOnSample(const RayScene& scene, const Job& job, const Baseline& b
   const size_t per_eye = floats / eyes;
   Rendered out;
   out.se_pf.assign(sample.size(), std::vector<double>(eyes));
+  out.edges.assign(sample.size(), 0);
   struct Slot {
     ImageF image;
     std::vector<float> block;
@@ -274,8 +320,10 @@ Rendered RenderOnSample(const RayScene& scene, const Job& job, const Baseline& b
     slot.block.resize(floats);
     for (size_t i = begin; i < end; ++i) {
       const HogelIndex h = sample[i];
+      const int64_t edges_before = slot.counters.edge_pixels;
       method->RenderHogel(h, b.model.grid.Center(h.col, h.row), &slot.image, slot_index,
                           &slot.counters);
+      out.edges[i] = slot.counters.edge_pixels - edges_before;
       PrintedBlock(b.model, slot.image, b.levels, h.col, h.row, slot.block.data());
       for (size_t e = 0; e < eyes; ++e)
         out.se_pf[i][e] =
@@ -295,8 +343,8 @@ Rendered RenderOnSample(const RayScene& scene, const Job& job, const Baseline& b
 
 // The cost over the floor from per-hogel, per-eye squared errors: per eye over all sampled
 // hogels, and per hogel over all eyes.
-void Score(const Rendered& got, const Baseline& b, const std::vector<double>& weights,
-           double target, PlannerMeasure* m) {
+void Score(const Rendered& got, const Baseline& b, const PlannerResult& r, PlannerMeasure* m) {
+  const double target = r.target_db;
   const size_t n = got.se_pf.size(), eyes = b.model.pupils.size();
   double sum = 0;
   m->eye_min_db = m->hogel_min_db = std::numeric_limits<double>::infinity();
@@ -304,8 +352,8 @@ void Score(const Rendered& got, const Baseline& b, const std::vector<double>& we
   for (size_t e = 0; e < eyes; ++e) {
     double pf = 0, ft = 0;
     for (size_t i = 0; i < n; ++i) {
-      pf += weights[i] * got.se_pf[i][e];
-      ft += weights[i] * b.se_ft[i][e];
+      pf += r.weight_pf[i][e] * got.se_pf[i][e];
+      ft += r.weight_ft[i][e] * b.se_ft[i][e];
     }
     const double db = CostOverFloorDb(pf, ft);
     sum += db;
@@ -343,17 +391,19 @@ double PixelSeconds(const PlannerCandidate& c, const PlannerCoefficients& k) {
 }
 
 // Whole-grid thread seconds from counted work: every count is exact or measured on the sample.
-void Predict(const Job& job, const PlannerCoefficients& k, PlannerMeasure* m) {
+void Predict(const Job& job, const PlannerCoefficients& k, double traced_fraction,
+             PlannerMeasure* m) {
   const PlannerCandidate& c = m->candidate;
   const Window printer = PrinterWindow(job.printer);
   const double hogels = double(job.hogels_x) * job.hogels_y;
   const double pixels = double(printer.width) * printer.height;
   m->lines_per_hogel = MethodFootprint(c.method, printer).samples_per_hogel;
+  m->traced_lines_per_hogel = double(m->lines_per_hogel) * traced_fraction;
   const bool dpp = c.method.name == MethodKind::kDpp;
-  const double per_hogel = double(m->lines_per_hogel) * (dpp ? k.line_dpp_s : k.line_2pp_s) +
+  const double per_hogel = m->traced_lines_per_hogel * (dpp ? k.line_dpp_s : k.line_2pp_s) +
                            m->edge_lines_per_hogel * k.edge_line_s + pixels * PixelSeconds(c, k);
   m->predicted_s = hogels * per_hogel + (dpp ? pixels * k.table_pixel_s : 0.0);
-  m->predicted_samples = hogels * (double(m->lines_per_hogel) + m->edge_lines_per_hogel);
+  m->predicted_samples = hogels * (m->traced_lines_per_hogel + m->edge_lines_per_hogel);
 }
 
 // The planner's state while it searches.
@@ -376,11 +426,16 @@ struct Search {
     const Rendered got = RenderOnSample(scene, job, baseline, c, r->sample, cache);
     m.rendered = true;
     const double n = double(r->sample.size());
-    m.edge_lines_per_hogel = double(got.counters.edge_pixels) / n;
+    double edges = 0, count = 0;  // weighted by the hogels each sampled one stands for
+    for (size_t i = 0; i < got.edges.size(); ++i) {
+      edges += r->weight_count[i] * double(got.edges[i]);
+      count += r->weight_count[i];
+    }
+    m.edge_lines_per_hogel = count > 0 ? edges / count : 0;
     m.measured_s_per_hogel = (got.counters.trace_seconds + got.counters.resample_seconds) / n;
     r->prepass_lines += got.lines + got.counters.edge_pixels;
-    Score(got, baseline, r->weights, r->target_db, &m);
-    Predict(job, r->coefficients, &m);
+    Score(got, baseline, *r, &m);
+    Predict(job, r->coefficients, r->traced_fraction, &m);
     return Record(m);
   }
   // A candidate priced but not rendered (its prediction alone rules it out).
@@ -388,7 +443,7 @@ struct Search {
     if (done.count(c.name)) return;
     PlannerMeasure m;
     m.candidate = c;
-    Predict(job, r->coefficients, &m);
+    Predict(job, r->coefficients, r->traced_fraction, &m);
     Record(m);
   }
   const PlannerMeasure& Record(const PlannerMeasure& m) {
@@ -414,7 +469,7 @@ struct Search {
     for (const PlannerCandidate& c : ladder) {
       PlannerMeasure priced;
       priced.candidate = c;
-      Predict(job, r->coefficients, &priced);
+      Predict(job, r->coefficients, r->traced_fraction, &priced);
       if (priced.predicted_s > best * (1 + kPlannerTie)) break;
       ++limit;
     }
@@ -467,8 +522,7 @@ PlannerResult PlanMethod(const RayScene& scene, const Job& job, TableCache* cach
   MethodOptions defaults = job.method;
   defaults.planner = PlannerOptions{};
   Search search{scene, job, baseline, cache, &r, {}};
-  for (PlannerFamily f : {PlannerFamily::kTwoPlaneLanczos, PlannerFamily::kDppLinear,
-                          PlannerFamily::kTwoPlaneDepth, PlannerFamily::kDppDepth}) {
+  for (PlannerFamily f : kSearchOrder) {
     search.Family(Ladder(f, defaults, printer));
   }
   r.chosen = Choose(r.tried);
@@ -479,6 +533,39 @@ PlannerResult PlanMethod(const RayScene& scene, const Job& job, TableCache* cach
   r.method = r.tried[size_t(r.chosen)].candidate.method;
   r.prepass_s = wall.Seconds();
   return r;
+}
+
+std::vector<PlannerMeasure> MeasureOnEveryHogel(const RayScene& scene, const Job& job,
+                                                const std::vector<PlannerCandidate>& candidates,
+                                                double traced_fraction) {
+  PlannerResult r;
+  r.traced_fraction = traced_fraction;
+  r.target_db = job.method.planner.within_floor_db;
+  for (int row = 0; row < job.hogels_y; ++row)
+    for (int col = 0; col < job.hogels_x; ++col) {
+      r.sample.push_back({col, row});
+      r.sample_why.push_back("every");
+      r.weight_pf.push_back(std::vector<double>(9, 1.0));
+      r.weight_ft.push_back(std::vector<double>(9, 1.0));
+      r.weight_count.push_back(1.0);
+    }
+  const ViewerModel model = PlannerModel(job);
+  const Baseline baseline = MeasureBaseline(scene, model, FileLevels(job), &r);
+  Search search{scene, job, baseline, nullptr, &r, {}};
+  std::vector<PlannerMeasure> out;
+  for (const PlannerCandidate& c : candidates) out.push_back(search.Measure(c));
+  return out;
+}
+
+std::vector<PlannerCandidate> PlannerCandidates(const Job& job) {
+  MethodOptions defaults = job.method;
+  defaults.planner = PlannerOptions{};
+  std::vector<PlannerCandidate> out;
+  for (PlannerFamily f : kSearchOrder) {
+    for (const PlannerCandidate& c : Ladder(f, defaults, PrinterWindow(job.printer)))
+      out.push_back(c);
+  }
+  return out;
 }
 
 std::optional<PlannerResult> ResolvePlannedMethod(const RayScene& scene, Job* job,
@@ -535,6 +622,7 @@ nlohmann::json PlannerResult::ToJson() const {
   j["floor_converged"] = floor_converged;
   j["prepass_s"] = prepass_s;
   j["prepass_lines"] = prepass_lines;
+  j["traced_fraction"] = traced_fraction;
   j["sample"] = nlohmann::json::array();
   for (size_t i = 0; i < sample.size(); ++i)
     j["sample"].push_back({{"col", sample[i].col}, {"row", sample[i].row}, {"why", sample_why[i]}});
@@ -545,7 +633,8 @@ nlohmann::json PlannerResult::ToJson() const {
                      {"rendered", m.rendered},
                      {"predicted_s", m.predicted_s},
                      {"predicted_samples", m.predicted_samples},
-                     {"lines_per_hogel", m.lines_per_hogel}};
+                     {"lines_per_hogel", m.lines_per_hogel},
+                     {"traced_lines_per_hogel", m.traced_lines_per_hogel}};
     if (m.rendered) {
       c["cost_db"] = m.cost_db;
       c["eye_min_db"] = m.eye_min_db;

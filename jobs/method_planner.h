@@ -56,17 +56,19 @@ struct EnumNames<PlannerFamily> {
        {PlannerFamily::kDirect, "direct"}}};
 };
 
-// Predicted thread seconds per unit of counted work. Measured with `hogel_bench_planner` on a
-// 2-vCPU AMD EPYC (AVX-512), 2026-12-22; the same everywhere (see above), recorded in stats.json.
+// Predicted thread seconds per unit of counted work: fitted by least squares to the pre-pass's own
+// timings of every candidate it rendered (plan --json, measured_s_per_hogel) on the demo, duck
+// and deep jobs, 2 threads on a 2-vCPU AMD EPYC (AVX-512), 2026-12-22. The same on every machine
+// (see above); recorded in stats.json and plan --json beside what the pre-pass measured.
 struct PlannerCoefficients {
-  double line_2pp_s = 150e-9;          // a 2PP or direct line (coherent packets over the window)
-  double line_dpp_s = 200e-9;          // a DPP line (packets along the space-filling order)
-  double edge_line_s = 700e-9;         // a line the depth filter or kernel traces at an edge
-  double pixel_lanczos_s = 6.5e-9;     // a printer pixel resampled with Lanczos-3
-  double pixel_depth_filter_s = 9e-9;  // ... with the depth filter
-  double pixel_dpp_linear_s = 5e-9;    // ... gathered by DPP's linear kernel
-  double pixel_dpp_depth_s = 7e-9;     // ... by DPP's depth kernel
-  double table_pixel_s = 40e-9;        // DPP's table, once per run, per printer pixel
+  double line_2pp_s = 95e-9;        // a traced 2PP or direct line (coherent window packets)
+  double line_dpp_s = 76e-9;        // a traced DPP line (packets along the space-filling order)
+  double edge_line_s = 90e-9;       // a line the depth filter or kernel traces at an edge
+  double pixel_lanczos_s = 3.6e-9;  // a printer pixel resampled with Lanczos-3
+  double pixel_depth_filter_s = 9.4e-9;  // ... with the depth filter
+  double pixel_dpp_linear_s = 2.2e-9;    // ... gathered by DPP's linear kernel
+  double pixel_dpp_depth_s = 16.5e-9;    // ... by DPP's depth kernel
+  double table_pixel_s = 220e-9;         // DPP's table, once per run, per printer pixel
 };
 inline constexpr double kPlannerTie = 0.05;
 
@@ -86,9 +88,10 @@ struct PlannerMeasure {
   double hogel_min_db = 0, hogel_max_db = 0;  // and over the sampled hogels (all eyes)
   bool feasible = false;                      // cost_db <= the target
   int64_t lines_per_hogel = 0;                // footprint, before culling
+  double traced_lines_per_hogel = 0;          // of those, the share traced (traced_fraction)
   double edge_lines_per_hogel = 0;            // measured on the sample
   double predicted_s = 0;                     // whole grid, thread seconds (coefficients)
-  double predicted_samples = 0;               // whole grid: lines + edge lines
+  double predicted_samples = 0;               // whole grid: traced lines + edge lines
   double measured_s_per_hogel = 0;            // trace + resample thread time on the sample
 };
 
@@ -96,9 +99,16 @@ struct PlannerResult {
   double target_db = kDefaultWithinFloorDb;
   std::vector<HogelIndex> sample;
   std::vector<std::string> sample_why;  // per sampled hogel: "detail" or "spread"
-  std::vector<double> weights;          // per sampled hogel: the grid's hogels it stands for
+  // Per sampled hogel and eye, what its squared errors count for in the estimate of the lattice's
+  // (print against floor, floor against truth): 1 for a detail hogel, the ratio estimate's factor
+  // for one spread over the rest.
+  std::vector<std::vector<double>> weight_pf, weight_ft;
+  std::vector<double> weight_count;  // per sampled hogel: the lattice hogels it stands for
   int floor_supersample = 1;
   bool floor_converged = false;
+  // Of the lines the detail proxy cast over its lattice, those that met the scene's bounds (the
+  // rest cost next to nothing): what the prediction counts of each candidate's lines.
+  double traced_fraction = 1;
   std::vector<PlannerMeasure> tried;  // in the order they were considered
   int chosen = -1;                    // index into `tried`
   MethodOptions method;               // the choice
@@ -118,5 +128,14 @@ PlannerResult PlanMethod(const RayScene& scene, const Job& job, TableCache* cach
 // change, for other jobs. `plan` and `run` both use it, so they agree.
 std::optional<PlannerResult> ResolvePlannedMethod(const RayScene& scene, Job* job,
                                                   TableCache* cache = nullptr);
+
+// For checking the planner (bench/planner_vs_full.cpp): every candidate it may consider (the
+// ladders, without direct), and candidates measured as it measures them but on every hogel of
+// the grid, each standing for itself — the full hologram's views from the same 9 eyes.
+std::vector<PlannerCandidate> PlannerCandidates(const Job& job);
+// `traced_fraction`: the planner's (PlannerResult), so that predictions agree.
+std::vector<PlannerMeasure> MeasureOnEveryHogel(const RayScene& scene, const Job& job,
+                                                const std::vector<PlannerCandidate>& candidates,
+                                                double traced_fraction);
 
 }  // namespace hogel
