@@ -133,6 +133,12 @@ std::vector<CompareConfig> CompareConfigurations(const Job& job,
       out.push_back({uniform + "-adaptive" + ShortNumber(tolerance), m, std::nullopt});
     }
   }
+  // What name = "auto" runs: the method planner's choice at its default target
+  // (jobs/method_planner.h), so the page shows it against what the exhaustive list finds.
+  MethodOptions planned;
+  planned.planner.enabled = true;
+  out.push_back(
+      {"auto-planner-" + ShortNumber(kDefaultWithinFloorDb) + "dB", planned, std::nullopt});
   if (!job.scene.mesh.empty()) {
     // The 2PP W/4 Lanczos-3 configuration on a simplified mesh.
     const auto base = std::find_if(out.begin(), out.end(), [&](const CompareConfig& c) {

@@ -32,7 +32,8 @@ namespace hogel {
 // (bilinear, nearest); DPP matched to the same three windows (linear) and W/4 (constant);
 // orthogonal planes for 2PP and DPP at W/4; depth-corrected 2PP at W/8 and W/4 and DPP matched to
 // W/8; window = "auto" (Lanczos-3) at the default detail, half and twice it, and with the depth
-// filter at half the default detail; DPP level = "auto" (linear). For a mesh scene, 2PP at W/4
+// filter at half the default detail; DPP level = "auto" (linear); the method planner's choice
+// (name = "auto", jobs/method_planner.h) at its default target. For a mesh scene, 2PP at W/4
 // (Lanczos-3) again with scene.simplify = "auto" at detail 1 and 0.25. Every other configuration,
 // the reference and the ground truth use the full mesh, whatever the job says.
 // `details`: the detail factors of the auto configurations (empty: kDefaultDetail, half and

@@ -44,19 +44,25 @@ struct ChartSpec {
 // Each family's plain configurations, those on a simplified mesh and the adaptive ones: a series
 // each, per method and planes.
 void AddFamilySeries(const ChartSpec& spec, const std::vector<CompareRow>& rows, Chart* c) {
-  enum class Variant { kPlain, kSimplified, kAdaptive };
+  enum class Variant { kPlain, kSimplified, kAdaptive, kPlanned };
   auto variant_of = [](const CompareRow& r) {
-    return r.simplify_detail             ? Variant::kSimplified
+    return r.method.planner.enabled      ? Variant::kPlanned
+           : r.simplify_detail           ? Variant::kSimplified
            : r.method.adaptive.Enabled() ? Variant::kAdaptive
                                          : Variant::kPlain;
   };
   for (MethodKind family : {MethodKind::kDirect, MethodKind::kTwoPlane, MethodKind::kDpp}) {
     for (Planes planes : {Planes::kPerHogel, Planes::kOrthogonal}) {
-      for (Variant variant : {Variant::kPlain, Variant::kSimplified, Variant::kAdaptive}) {
-        Series s{NameOf(family) + (planes == Planes::kOrthogonal ? " orthogonal planes" : "") +
-                     (variant == Variant::kSimplified ? ", mesh simplified"
-                      : variant == Variant::kAdaptive ? " adaptive"
-                                                      : ""),
+      for (Variant variant :
+           {Variant::kPlain, Variant::kSimplified, Variant::kAdaptive, Variant::kPlanned}) {
+        // The planner's row holds a placeholder method until its run has chosen: one series.
+        Series s{variant == Variant::kPlanned
+                     ? std::string("name = auto (the planner's choice)")
+                     : NameOf(family) +
+                           (planes == Planes::kOrthogonal ? " orthogonal planes" : "") +
+                           (variant == Variant::kSimplified ? ", mesh simplified"
+                            : variant == Variant::kAdaptive ? " adaptive"
+                                                            : ""),
                  {},
                  {},
                  spec.Bars() ? "pt 7 ps 1.3" : "points pt 7 ps 1.3"};
