@@ -60,6 +60,15 @@ struct SceneSpec {
   bool SimplifyRequested() const {
     return simplify_target_error_mm.has_value() || simplify == SimplifyMode::kAuto;
   }
+  // The same scene with its meshes as the file has them: what ground truth and the printer floor
+  // are traced on (preview, reports), so that a simplification's own error is seen.
+  SceneSpec Unsimplified() const {
+    SceneSpec full = *this;
+    full.simplify = SimplifyMode::kNone;
+    full.simplify_target_error_mm.reset();
+    full.simplify_detail = 1.0;
+    return full;
+  }
   bool operator==(const SceneSpec&) const = default;
 };
 

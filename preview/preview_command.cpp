@@ -109,6 +109,7 @@ std::unique_ptr<RayScene> LoadTruthScene(const std::string& dir) {
     throw InputError(job_path, "missing: ground truth needs the job (or use --no-truth)");
   }
   Job job = LoadJob(job_path);
+  job.scene = job.scene.Unsimplified();  // a simplified run is judged against the real mesh
   return std::make_unique<RayScene>(BuildScene(job));
 }
 

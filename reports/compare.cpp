@@ -174,9 +174,7 @@ struct Baseline {
 // simplified ones see it.
 Job FullMesh(const Job& job) {
   Job full = job;
-  full.scene.simplify = SimplifyMode::kNone;
-  full.scene.simplify_target_error_mm.reset();
-  full.scene.simplify_detail = 1.0;
+  full.scene = job.scene.Unsimplified();
   return full;
 }
 

@@ -1,5 +1,5 @@
-// Mesh utilities for making test and benchmark meshes: midpoint subdivision and a binary PLY
-// writer that Assimp reads back (positions, normals, UVs).
+// Mesh utilities for making test and benchmark meshes: an icosphere, midpoint subdivision and a
+// binary PLY writer that Assimp reads back (positions, normals, UVs).
 #pragma once
 
 #include <string>
@@ -7,6 +7,10 @@
 #include "scene/scene.h"
 
 namespace hogel {
+
+// An icosphere: the icosahedron subdivided `levels` times (20·4^levels triangles), every vertex
+// on the sphere, normals radial.
+Mesh Icosphere(glm::vec3 center, float radius, int levels);
 
 // Each triangle into four through its edge midpoints (shared between neighbours, so a closed
 // mesh stays closed); normals (renormalised) and UVs interpolated. The surface is unchanged.

@@ -22,6 +22,7 @@
 #include "preview/outputs.h"
 #include "preview/preview_command.h"
 #include "preview/views.h"
+#include "scene/mesh_tools.h"
 #include "tests/run_util.h"
 #include "tests/test_util.h"
 
@@ -274,6 +275,38 @@ TEST(SubHogelViews, OnePerHogelIsTheHogelCentreModel) {
 // TIFF hogel files are decoded by libtiff straight from their bytes; that decode is OpenImageIO's
 // (an independent reader) pixel for pixel, through a rotated and mirrored profile, for 8- and
 // 16-bit, RGB and grey files.
+// A simplified run is judged against the real mesh: its preview's ground truth and printer floor
+// are the unsimplified run's, pixel for pixel, while its print differs.
+TEST(Preview, ASimplifiedRunIsJudgedAgainstTheFullMesh) {
+  test::TempDir dir;
+  WritePly(Icosphere({0.0f, 0.0f, 0.0f}, 1.0f, 5), dir.File("ball.ply"));  // 20 480 triangles
+  auto text = [&](const std::string& out, const std::string& simplify) {
+    return "[scene]\nmesh = \"" + dir.File("ball.ply") +
+           "\"\nfit = { center_mm = [0.0, 0.0, -6.0], radius_mm = 5.0 }\n" + simplify +
+           "[hologram]\nhogels = [8, 8]\nprinter = \"tiny\"\n[method]\nname = \"2pp\"\n"
+           "window = [32, 24]\n[output]\ndir = \"" +
+           dir.File(out) + "\"\n";
+  };
+  RunText(text("full", ""), dir.Path());
+  const RunStats simplified =
+      RunText(text("simple", "simplify = { target_error_mm = 0.5 }\n"), dir.Path());
+  ASSERT_LT(simplified.triangles, 20480) << "the mesh was not simplified";
+  for (const char* out : {"full", "simple"}) {
+    PreviewOptions o;
+    o.dir = dir.File(out);
+    o.show_progress = false;
+    RunPreview(o);
+  }
+  auto pixels = [&](const std::string& file) {
+    int w = 0, h = 0;
+    return ReadRgb8(dir.File(file), &w, &h);
+  };
+  EXPECT_EQ(pixels("full/preview.truth.png"), pixels("simple/preview.truth.png"));
+  EXPECT_EQ(pixels("full/preview.floor.png"), pixels("simple/preview.floor.png"));
+  EXPECT_NE(pixels("full/preview.png"), pixels("simple/preview.png"))
+      << "the simplification changed nothing a view shows: the test shows nothing";
+}
+
 TEST(Preview, TiffFilesDecodeAsOpenImageIoReadsThem) {
   std::string tiny = test::ReadText(std::string(HOGEL_SOURCE_DIR) + "/printers/tiny.toml");
   auto set = [&](const std::string& key, const std::string& value) {

@@ -23,25 +23,6 @@
 namespace hogel {
 namespace {
 
-// An icosphere: the icosahedron subdivided `levels` times (20·4^levels triangles), every vertex
-// on the sphere, normals radial.
-Mesh Icosphere(glm::vec3 center, float radius, int levels) {
-  const float t = (1.0f + std::sqrt(5.0f)) / 2;
-  Mesh m;
-  m.positions = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
-                 {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
-  m.indices = {0, 11, 5,  0, 5,  1, 0, 1, 7, 0, 7,  10, 0, 10, 11, 1, 5, 9, 5, 11,
-               4, 11, 10, 2, 10, 7, 6, 7, 1, 8, 3,  9,  4, 3,  4,  2, 3, 2, 6, 3,
-               6, 8,  3,  8, 9,  4, 9, 5, 2, 4, 11, 6,  2, 10, 8,  6, 7, 9, 8, 1};
-  for (int i = 0; i < levels; ++i) m = Subdivided(m);
-  m.normals.resize(m.positions.size());
-  for (size_t v = 0; v < m.positions.size(); ++v) {
-    m.normals[v] = glm::normalize(m.positions[v]);
-    m.positions[v] = center + radius * m.normals[v];
-  }
-  return m;
-}
-
 double Psnr(const ImageF& a, const ImageF& b) {
   double se = 0;
   for (size_t i = 0; i < a.pixels.size(); ++i) {
