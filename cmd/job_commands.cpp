@@ -133,7 +133,7 @@ void PrintCheck(const CheckArgs& a, const Job& job, const JobCheck& c, nlohmann:
             {"errors", nlohmann::json::array()},
             {"printer", job.printer.name},
             {"hogel_grid", {job.hogels_x, job.hogels_y}},
-            {"method", NameOf(job.method.name)},
+            {"method", std::string(MethodNameOf(job.method))},
             {"triangles", c.triangles},
             {"spheres", c.spheres},
             {"textures", c.textures},
@@ -147,7 +147,7 @@ void PrintCheck(const CheckArgs& a, const Job& job, const JobCheck& c, nlohmann:
         "%s: ok (printer %s, %dx%d hogels, method %s; %lld triangles, %lld spheres, "
         "%zu texture files)\n",
         a.job.c_str(), job.printer.name.c_str(), job.hogels_x, job.hogels_y,
-        Name(job.method.name).data(), (long long)c.triangles, (long long)c.spheres,
+        std::string(MethodNameOf(job.method)).c_str(), (long long)c.triangles, (long long)c.spheres,
         c.textures.size());
     for (const std::string& w : c.warnings) std::printf("  warning: %s\n", w.c_str());
   }

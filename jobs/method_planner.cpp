@@ -30,7 +30,8 @@ constexpr PlannerFamily kSearchOrder[] = {
 std::string Name(const MethodOptions& m, PlannerFamily f) {
   const bool dpp = m.name == MethodKind::kDpp;
   const int x = dpp ? m.match_2pp_x : m.window_x, y = dpp ? m.match_2pp_y : m.window_y;
-  if (f == PlannerFamily::kDirect) return "direct";
+  if (f == PlannerFamily::kDirect)
+    return m.supersample > 1 ? "direct-ss" + std::to_string(m.supersample) : "direct";
   return std::string(dpp ? "dpp-match-" : "2pp-") + std::to_string(x) + "x" + std::to_string(y) +
          "-" + std::string(dpp ? NameOf(m.kernel) : NameOf(m.filter));
 }
@@ -39,10 +40,13 @@ std::string Name(const MethodOptions& m, PlannerFamily f) {
 std::vector<PlannerCandidate> Ladder(PlannerFamily f, const MethodOptions& defaults,
                                      const Window& printer) {
   std::vector<PlannerCandidate> out;
-  if (f == PlannerFamily::kDirect) {
-    MethodOptions m = defaults;
-    m.name = MethodKind::kDirect;
-    out.push_back({"direct", f, 0, m});
+  if (f == PlannerFamily::kDirect) {  // every printer pixel, then 2 x 2 and 4 x 4 lines each
+    for (int supersample : {1, 2, 4}) {
+      MethodOptions m = defaults;
+      m.name = MethodKind::kDirect;
+      m.supersample = supersample;
+      out.push_back({Name(m, f), f, int(out.size()), m});
+    }
     return out;
   }
   for (int i = kLadderSteps; i >= 1; --i) {
@@ -371,7 +375,7 @@ void Score(const Rendered& got, const Baseline& b, const PlannerResult& r, Plann
     m->hogel_max_db = std::max(m->hogel_max_db, db);
   }
   m->cost_db = eyes > 0 ? sum / double(eyes) : 0;
-  m->feasible = m->cost_db <= target;
+  m->feasible = m->cost_db <= kPlannerSafety * target;
 }
 
 double PixelSeconds(const PlannerCandidate& c, const PlannerCoefficients& k) {
@@ -526,9 +530,12 @@ PlannerResult PlanMethod(const RayScene& scene, const Job& job, TableCache* cach
     search.Family(Ladder(f, defaults, printer));
   }
   r.chosen = Choose(r.tried);
-  if (r.chosen < 0) {  // nothing coarser is within the target: the densest there is
-    search.Measure(Ladder(PlannerFamily::kDirect, defaults, printer).front());
-    r.chosen = int(search.done["direct"]);
+  if (r.chosen < 0) {  // nothing coarser is within the target: direct, supersampled if need be
+    const std::vector<PlannerCandidate> direct = Ladder(PlannerFamily::kDirect, defaults, printer);
+    search.Family(direct);
+    r.chosen = Choose(r.tried);
+    // Still none: the densest there is.
+    if (r.chosen < 0) r.chosen = int(search.done.at(search.Measure(direct.back()).candidate.name));
   }
   r.method = r.tried[size_t(r.chosen)].candidate.method;
   r.prepass_s = wall.Seconds();
@@ -598,7 +605,8 @@ std::vector<std::string> PlannerResult::Explain() const {
       line += Fmt("%.3f dB over the floor", m.cost_db) + Fmt(" [eyes %.3f", m.eye_min_db) +
               Fmt("..%.3f", m.eye_max_db) + Fmt(", hogels %.3f", m.hogel_min_db) +
               Fmt("..%.3f]", m.hogel_max_db) + (m.feasible ? ", within" : ", over") +
-              Fmt(" %.3g dB", target_db);
+              Fmt(" %.3g dB", kPlannerSafety * target_db) +
+              Fmt(" (%.2g of the target)", kPlannerSafety);
     }
     line += Fmt("; %.4g M samples", m.predicted_samples / 1e6) +
             Fmt(", predicted %.3g thread s", m.predicted_s);

@@ -2,12 +2,14 @@
 //
 // Candidates are the configurations hogel has, on ladders from coarse to fine: 2PP with Lanczos-3
 // and with the depth filter, DPP (linear and depth kernels) matched to the same windows, at
-// windows W/d x H/d for d = 32, 22.6, 16, ..., 1.41 (factors of sqrt 2), and `direct` last. A
+// windows W/d x H/d for d = 32, 22.6, 16, ..., 1.41 (factors of sqrt 2), and `direct` last (at
+// 1, 2 x 2 and 4 x 4 lines per pixel), when nothing coarser is feasible. A
 // pre-pass renders candidates for a sample of hogels only and measures each in the viewer model
 // (pipeline/viewer_model.h), from the 9 probe eyes, against the printer floor on those hogels: its
 // cost over the floor, 10 log10(1 + SE(print, floor) / SE(floor, truth)) with each squared error
 // summed over the sample (weighted by the hogels each sampled one stands for), per eye, then the
-// mean over the eyes. A candidate whose cost is within the job's target is feasible.
+// mean over the eyes. A candidate whose cost is within kPlannerSafety of the job's target is
+// feasible.
 //
 // The sample is stratified by detail: a cheap proxy (a window of 1/16 of the printer's pixels per
 // axis, read bilinearly where the views look, against the floor) is measured on a lattice of up to
@@ -71,6 +73,10 @@ struct PlannerCoefficients {
   double table_pixel_s = 220e-9;         // DPP's table, once per run, per printer pixel
 };
 inline constexpr double kPlannerTie = 0.05;
+// A candidate is feasible when its cost over the floor measured on the sample is at most this
+// share of the target: on the five scenes of hogel_bench_planner the sample's estimate ran
+// 0.75-1.4 x the cost measured on every hogel, most often below it.
+inline constexpr double kPlannerSafety = 0.75;
 
 struct PlannerCandidate {
   std::string name;

@@ -116,6 +116,11 @@ struct MethodOptions {
   bool operator==(const MethodOptions&) const = default;
 };
 
+// The method as a job names it: "auto" while the planner has not chosen, else the method's name.
+inline std::string_view MethodNameOf(const MethodOptions& m) {
+  return m.planner.enabled ? std::string_view("auto") : Name(m.name);
+}
+
 // The DPP frequency a job uses: adaptive's finest level, the explicit one, or the seed's rule
 // against match_2pp over the printer's window (MatchFrequency). -1 when no frequency up to 512 is
 // fine enough.
