@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 
 #include <glm/geometric.hpp>
 
+#include "common/error.h"
 #include "jobs/job.h"
 #include "tests/test_util.h"
 
@@ -445,6 +447,29 @@ TEST(Job, PrinterProblemsNameThePrinterFile) {
 
 TEST(Job, MissingJobFile) {
   EXPECT_THROW(LoadJob("/no/such/job.toml"), InputError);
+}
+
+// Every shipped job reads, and its resolved form reads back as the same job (the heavy job's mesh
+// is made by a bench and may be missing: then exactly that is the message). name = "auto" jobs
+// keep "auto" in their resolved form.
+TEST(JobFile, EveryShippedJobReadsAndRoundTrips) {
+  namespace fs = std::filesystem;
+  int read = 0;
+  for (const auto& entry : fs::directory_iterator(test::SourcePath("jobs"))) {
+    if (entry.path().extension() != ".toml") continue;
+    try {
+      const Job job = LoadJob(entry.path().string());
+      EXPECT_EQ(ParseJob(JobToToml(job), "r.toml", "/"), job) << entry.path();
+      if (job.method.planner.enabled)
+        EXPECT_NE(JobToToml(job).find("name = \"auto\""), std::string::npos) << entry.path();
+      ++read;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("wuson-heavy.ply\", which does not exist"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_GE(read, 10);
 }
 
 }  // namespace
