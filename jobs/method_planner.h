@@ -76,7 +76,7 @@ inline constexpr double kPlannerTie = 0.05;
 // A candidate is feasible when its cost over the floor measured on the sample is at most this
 // share of the target: on the five scenes of hogel_bench_planner the sample's estimate ran
 // 0.75-1.4 x the cost measured on every hogel, most often below it.
-inline constexpr double kPlannerSafety = 0.75;
+inline constexpr double kPlannerSafety = 0.8;
 
 struct PlannerCandidate {
   std::string name;
