@@ -113,11 +113,9 @@ HelperResult RunHelper(const std::string& path, const std::vector<std::string>& 
   return result;
 }
 
-void WriteHelperAnswer(char tag, const std::string& bytes) {
-  std::string out(1, tag);
-  out += bytes;
-  const char* data = out.data();
-  size_t size = out.size();
+namespace {
+
+void WriteAll(const char* data, size_t size) {
   while (size > 0) {
     const ssize_t n = ::write(1, data, size);
     if (n < 0 && errno == EINTR) continue;
@@ -125,6 +123,13 @@ void WriteHelperAnswer(char tag, const std::string& bytes) {
     data += n;
     size -= size_t(n);
   }
+}
+
+}  // namespace
+
+void WriteHelperAnswer(char tag, const std::string& bytes) {
+  WriteAll(&tag, 1);  // not prepended: a large mesh is not copied to add one byte
+  WriteAll(bytes.data(), bytes.size());
 }
 
 bool DieWithParent(long parent) {

@@ -121,11 +121,7 @@ Proxy DetailProxy(const RayScene& scene, const ViewerModel& m, int levels, Hogel
     const float* b = traced.Pixel(t.x1, t.y0);
     const float* c = traced.Pixel(t.x0, t.y1);
     const float* d = traced.Pixel(t.x1, t.y1);
-    for (int i = 0; i < 3; ++i) {
-      out[i] = QuantizeLikeFiles(
-          (1 - t.fy) * ((1 - t.fx) * a[i] + t.fx * b[i]) + t.fy * ((1 - t.fx) * c[i] + t.fx * d[i]),
-          levels);
-    }
+    for (int i = 0; i < 3; ++i) out[i] = QuantizeLikeFiles(BilinearMix(t, a, b, c, d, i), levels);
   };
   std::vector<float> proxy(m.BlockFloats()), floor(m.BlockFloats()), truth(m.BlockFloats());
   ViewBlock(m, w, h.col, h.row, pixel, proxy.data());
@@ -227,8 +223,7 @@ double MeanPsnr(const std::vector<std::vector<double>>& se, size_t floats_per_ey
   for (size_t e = 0; e < eyes; ++e) {
     double total = 0;
     for (const std::vector<double>& h : se) total += h[e];
-    const double n = double(floats_per_eye * se.size());
-    sum += total > 0 ? std::min(99.0, 10 * std::log10(n / total)) : 99.0;
+    sum += PsnrOfSquaredError(total, floats_per_eye * se.size());
   }
   return sum / double(eyes);
 }
@@ -254,42 +249,29 @@ Baseline MeasureBaseline(const RayScene& scene, const ViewerModel& model, int le
   const size_t n = r->sample.size(), floats = b.model.BlockFloats();
   const size_t per_eye = floats / b.model.pupils.size();
   std::vector<std::vector<float>> truth(n, std::vector<float>(floats));
-  std::atomic<int64_t> lines{0};
-  auto floor_at = [&](int s, std::vector<std::vector<float>>* blocks,
-                      std::vector<std::vector<double>>* se) {
-    blocks->assign(n, std::vector<float>(floats));
-    se->assign(n, std::vector<double>(b.model.pupils.size()));
+  ParallelFor(n, 1, [&](size_t begin, size_t end, int) {
+    for (size_t i = begin; i < end; ++i)
+      TruthBlock(scene, b.model, r->sample[i].col, r->sample[i].row, truth[i].data());
+  });
+  std::atomic<int64_t> lines{int64_t(n * floats / 3)};
+  const FloorConvergence c = ConvergeFloor([&](int s) {
+    b.floor.assign(n, std::vector<float>(floats));
+    b.se_ft.assign(n, std::vector<double>(b.model.pupils.size()));
     ParallelFor(n, 1, [&](size_t begin, size_t end, int) {
       int64_t count = 0;
       for (size_t i = begin; i < end; ++i) {
         const HogelIndex h = r->sample[i];
-        if (s == 0) TruthBlock(scene, b.model, h.col, h.row, truth[i].data());
-        if (s == 0) continue;
-        FloorBlock(scene, b.model, h.col, h.row, s, b.levels, (*blocks)[i].data(), &count);
+        FloorBlock(scene, b.model, h.col, h.row, s, b.levels, b.floor[i].data(), &count);
         for (size_t e = 0; e < b.model.pupils.size(); ++e)
-          (*se)[i][e] =
-              SrgbSquaredError(&(*blocks)[i][e * per_eye], &truth[i][e * per_eye], per_eye);
+          b.se_ft[i][e] =
+              SrgbSquaredError(&b.floor[i][e * per_eye], &truth[i][e * per_eye], per_eye);
       }
       lines += count;
     });
-  };
-  std::vector<std::vector<float>> unused;
-  std::vector<std::vector<double>> unused_se;
-  floor_at(0, &unused, &unused_se);  // the truth
-  floor_at(1, &b.floor, &b.se_ft);
-  double psnr = MeanPsnr(b.se_ft, per_eye);
-  r->floor_supersample = 1;
-  for (int s = 2; s <= kMaxFloorSupersample; s *= 2) {
-    floor_at(s, &b.floor, &b.se_ft);
-    const double finer = MeanPsnr(b.se_ft, per_eye);
-    r->floor_supersample = s;
-    const bool converged = std::abs(finer - psnr) < kFloorConvergedDb;
-    psnr = finer;
-    if (converged) {
-      r->floor_converged = true;
-      break;
-    }
-  }
+    return MeanPsnr(b.se_ft, per_eye);
+  });
+  r->floor_supersample = c.supersample;
+  r->floor_converged = c.converged;
   r->prepass_lines += lines;
   return b;
 }
@@ -521,6 +503,8 @@ PlannerResult PlanMethod(const RayScene& scene, const Job& job, TableCache* cach
   r.target_db = job.method.planner.within_floor_db;
   const Window printer = PrinterWindow(job.printer);
   const ViewerModel model = PlannerModel(job);
+  r.eyes = int(model.pupils.size());
+  r.view_pixels = model.k;
   PickSample(scene, model, FileLevels(job), &r);
   const Baseline baseline = MeasureBaseline(scene, model, FileLevels(job), &r);
   MethodOptions defaults = job.method;
@@ -548,15 +532,16 @@ std::vector<PlannerMeasure> MeasureOnEveryHogel(const RayScene& scene, const Job
   PlannerResult r;
   r.traced_fraction = traced_fraction;
   r.target_db = job.method.planner.within_floor_db;
+  const ViewerModel model = PlannerModel(job);
+  const std::vector<double> ones(model.pupils.size(), 1.0);
   for (int row = 0; row < job.hogels_y; ++row)
     for (int col = 0; col < job.hogels_x; ++col) {
       r.sample.push_back({col, row});
       r.sample_why.push_back("every");
-      r.weight_pf.push_back(std::vector<double>(9, 1.0));
-      r.weight_ft.push_back(std::vector<double>(9, 1.0));
+      r.weight_pf.push_back(ones);
+      r.weight_ft.push_back(ones);
       r.weight_count.push_back(1.0);
     }
-  const ViewerModel model = PlannerModel(job);
   const Baseline baseline = MeasureBaseline(scene, model, FileLevels(job), &r);
   Search search{scene, job, baseline, nullptr, &r, {}};
   std::vector<PlannerMeasure> out;
@@ -591,8 +576,9 @@ std::vector<std::string> PlannerResult::Explain() const {
                 " of most detail, " + std::to_string(int(sample.size()) - detail) +
                 " spread over the rest); floor supersampled " + std::to_string(floor_supersample) +
                 " x " + std::to_string(floor_supersample) +
-                (floor_converged ? "" : " (not converged)") +
-                "; 9 eyes, 8 x 8 view pixels a hogel");
+                (floor_converged ? "" : " (not converged)") + "; " + std::to_string(eyes) +
+                " eyes, " + std::to_string(view_pixels) + " x " + std::to_string(view_pixels) +
+                " view pixels a hogel");
   int priced = 0;
   for (size_t i = 0; i < tried.size(); ++i) {
     const PlannerMeasure& m = tried[i];
@@ -617,6 +603,14 @@ std::vector<std::string> PlannerResult::Explain() const {
     out.push_back("  " + std::to_string(priced) +
                   " more not rendered: each one's predicted cost exceeds a feasible candidate's");
   }
+  const PlannerCoefficients& k = coefficients;
+  out.push_back("cost model (thread s): " + Fmt("%.3g a 2PP line", k.line_2pp_s) +
+                Fmt(", %.3g a DPP line", k.line_dpp_s) + Fmt(", %.3g an edge line", k.edge_line_s) +
+                Fmt("; a printer pixel %.3g Lanczos-3", k.pixel_lanczos_s) +
+                Fmt(", %.3g depth filter", k.pixel_depth_filter_s) +
+                Fmt(", %.3g DPP linear", k.pixel_dpp_linear_s) +
+                Fmt(", %.3g DPP depth", k.pixel_dpp_depth_s) +
+                Fmt(", %.3g DPP table", k.table_pixel_s));
   out.push_back("chose " + tried[size_t(chosen)].candidate.name +
                 Fmt(" (pre-pass %.2f s", prepass_s) +
                 Fmt(", %.3g M lines)", double(prepass_lines) / 1e6));

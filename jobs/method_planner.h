@@ -16,7 +16,8 @@
 // 16 x 16 hogels; the 12 hogels of largest proxy error are sampled, each standing for itself, and
 // up to 16 spread over the rest stand for the rest. A handful of hogels carry most of what
 // sampling loses (an object's silhouettes, fine texture); a plain lattice misses them (on the demo
-// scene a 4 x 4 lattice put 2PP at W/8 at 0.02 dB over the floor where all 256 hogels say 0.11).
+// scene a sample of a 4 x 4 lattice and 6 hogels flagged by a depth pre-pass put 2PP at W/8 at
+// 0.02 dB over the floor where all 256 hogels say 0.11).
 //
 // Within a family the error falls as the window grows, so each family is searched by bisection
 // along its ladder for its coarsest feasible rung (a few renders, not every rung), and rungs whose
@@ -61,7 +62,8 @@ struct EnumNames<PlannerFamily> {
 // Predicted thread seconds per unit of counted work: fitted by least squares to the pre-pass's own
 // timings of every candidate it rendered (plan --json, measured_s_per_hogel) on the demo, duck
 // and deep jobs, 2 threads on a 2-vCPU AMD EPYC (AVX-512), 2026-12-22. The same on every machine
-// (see above); recorded in stats.json and plan --json beside what the pre-pass measured.
+// (see above); in the reasoning (stats.json `planner`, the run log) and in plan --json, beside what
+// the pre-pass measured.
 struct PlannerCoefficients {
   double line_2pp_s = 95e-9;        // a traced 2PP or direct line (coherent window packets)
   double line_dpp_s = 76e-9;        // a traced DPP line (packets along the space-filling order)
@@ -110,6 +112,7 @@ struct PlannerResult {
   // for one spread over the rest.
   std::vector<std::vector<double>> weight_pf, weight_ft;
   std::vector<double> weight_count;  // per sampled hogel: the lattice hogels it stands for
+  int eyes = 0, view_pixels = 0;     // the viewer model: probe eyes, view pixels per hogel axis
   int floor_supersample = 1;
   bool floor_converged = false;
   // Of the lines the detail proxy cast over its lattice, those that met the scene's bounds (the

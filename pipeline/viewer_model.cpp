@@ -133,6 +133,10 @@ double SrgbSquaredError(const float* a, const float* b, size_t n) {
   return se;
 }
 
+double PsnrOfSquaredError(double se, size_t n) {
+  return se > 0 ? std::min(99.0, 10 * std::log10(double(n) / se)) : 99.0;
+}
+
 double CostOverFloorDb(double mse_print_floor, double mse_floor_truth) {
   if (!(mse_print_floor > 0)) return 0;
   if (!(mse_floor_truth > 0)) return 99;  // the floor is exact: any departure is all the error

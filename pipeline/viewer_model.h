@@ -12,6 +12,7 @@
 // holds, per eye, its K x K view pixels (3 linear floats each), row by row.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -49,6 +50,12 @@ struct BilinearTaps {
   float fx, fy;
 };
 BilinearTaps Taps(int width, int height, glm::dvec2 px);
+// Channel i of the bilinear mix of the taps' four pixels a (x0, y0), b (x1, y0), c (x0, y1),
+// d (x1, y1).
+inline float BilinearMix(const BilinearTaps& t, const float* a, const float* b, const float* c,
+                         const float* d, int i) {
+  return (1 - t.fy) * ((1 - t.fx) * a[i] + t.fx * b[i]) + t.fy * ((1 - t.fx) * c[i] + t.fx * d[i]);
+}
 
 // Calls see(eye, u, v, window pixel) for every line of hogel (col, row) the views see inside the
 // window: every eye, view pixel (u, v) of the hogel (the views' own coordinates), and pupil point,
@@ -82,10 +89,7 @@ void ViewBlock(const ViewerModel& m, const Window& w, int col, int row, Pixel pi
     pixel(t.x0, t.y1, c);
     pixel(t.x1, t.y1, d);
     float* out = block + ((e * k + size_t(v - row * k)) * k + size_t(u - col * k)) * 3;
-    for (int i = 0; i < 3; ++i) {
-      out[i] +=
-          (1 - t.fy) * ((1 - t.fx) * a[i] + t.fx * b[i]) + t.fy * ((1 - t.fx) * c[i] + t.fx * d[i]);
-    }
+    for (int i = 0; i < 3; ++i) out[i] += BilinearMix(t, a, b, c, d, i);
   });
   for (size_t e = 0; e < m.pupils.size(); ++e) {
     const float n = float(m.pupils[e].size());
@@ -117,9 +121,35 @@ double SrgbSquaredError(const float* a, const float* b, size_t n);
 // added to the floor's own error.
 double CostOverFloorDb(double mse_print_floor, double mse_floor_truth);
 
+// PSNR of `n` values whose squared sRGB error sums to `se`, peak 1; 99 dB when identical (and at
+// most that).
+double PsnrOfSquaredError(double se, size_t n);
+
 // The printer floor's supersampling rule: doubling from 1 until the mean view PSNR against ground
-// truth changes by less than kFloorConvergedDb, at most kMaxFloorSupersample.
+// truth changes by less than kFloorConvergedDb, at most kMaxFloorSupersample. `measure(s)`
+// computes the floor at supersampling s (the caller keeps the last) and returns that mean PSNR.
 inline constexpr int kMaxFloorSupersample = 16;
 inline constexpr double kFloorConvergedDb = 0.1;
+struct FloorConvergence {
+  int supersample = 1;     // the converged supersampling: the finer of the last two tried
+  double change_db = 0;    // |mean PSNR(2s) - mean PSNR(s)| at the last doubling
+  bool converged = false;  // change_db < kFloorConvergedDb before kMaxFloorSupersample
+};
+template <typename Measure>
+FloorConvergence ConvergeFloor(Measure measure) {
+  FloorConvergence f;
+  double psnr = measure(1);
+  for (int s = 2; s <= kMaxFloorSupersample; s *= 2) {
+    const double finer = measure(s);
+    f.supersample = s;
+    f.change_db = std::abs(finer - psnr);
+    psnr = finer;
+    if (f.change_db < kFloorConvergedDb) {
+      f.converged = true;
+      break;
+    }
+  }
+  return f;
+}
 
 }  // namespace hogel

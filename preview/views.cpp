@@ -184,26 +184,19 @@ PrinterFloor ComputePrinterFloor(const RayScene& scene, const HogelGrid& g, cons
     return views.empty() ? 0.0 : sum / double(views.size());
   };
   PrinterFloor floor;
-  floor.views = PrinterFloorViews(scene, g, w, eyes, o, 1, levels);
-  double psnr = mean_psnr(floor.views);
-  for (int s = 2; s <= kMaxFloorSupersample; s *= 2) {
-    std::vector<ImageF> finer = PrinterFloorViews(scene, g, w, eyes, o, s, levels);
-    const double finer_psnr = mean_psnr(finer);
-    floor.views = std::move(finer);
-    floor.supersample = s;
-    floor.change_db = std::abs(finer_psnr - psnr);
-    psnr = finer_psnr;
-    if (floor.change_db < kFloorConvergedDb) {
-      floor.converged = true;
-      break;
-    }
-  }
+  const FloorConvergence c = ConvergeFloor([&](int s) {
+    floor.views = PrinterFloorViews(scene, g, w, eyes, o, s, levels);
+    return mean_psnr(floor.views);
+  });
+  floor.supersample = c.supersample;
+  floor.change_db = c.change_db;
+  floor.converged = c.converged;
   return floor;
 }
 
 double SrgbPsnr(const ImageF& a, const ImageF& b) {
-  const double se = SrgbSquaredError(a.pixels.data(), b.pixels.data(), a.pixels.size());
-  return se > 0 ? std::min(99.0, 10 * std::log10(double(a.pixels.size()) / se)) : 99.0;
+  return PsnrOfSquaredError(SrgbSquaredError(a.pixels.data(), b.pixels.data(), a.pixels.size()),
+                            a.pixels.size());
 }
 
 ViewMetrics CompareViews(const ImageF& a, const ImageF& b) {
