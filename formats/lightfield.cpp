@@ -5,12 +5,14 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include "common/binary.h"
 #include "common/error.h"
 #include "common/file_io.h"
 #include "common/geodesic.h"
 #include "common/hash.h"
+#include "common/leaf_model.h"
 #include "formats/output_dir.h"
 
 namespace hogel {
@@ -42,9 +44,17 @@ std::string EncodeDirectionTable(const DirectionTable& t, uint64_t* checksum) {
 }
 
 std::string EncodeHogelSamples(const HogelSamples& s) {
-  const bool leaves = !s.leaf_starts.empty();
+  const bool leaves = !s.leaf_starts.empty(), sloped = !s.leaf_gradients.empty();
+  if (sloped) {
+    size_t several = 0;
+    s.ForEachLeaf([&](size_t, size_t first, size_t end) { several += end - first > 1; });
+    if (!leaves || s.leaf_gradients.size() != several * 9)
+      throw std::logic_error("light-field samples: gradients for leaves that do not have them");
+  }
   std::string out(kSampMagic, 8);
-  PutBinary(&out, leaves ? kLeafSampleFileVersion : kSampleFileVersion);
+  PutBinary(&out, !leaves  ? kSampleFileVersion
+                  : sloped ? kLeafSampleFileVersion
+                           : kConstantLeafFileVersion);
   PutBinary(&out, uint32_t(3));
   PutBinary(&out, int32_t(s.col));
   PutBinary(&out, int32_t(s.row));
@@ -52,20 +62,31 @@ std::string EncodeHogelSamples(const HogelSamples& s) {
   PutBinary(&out, s.table_checksum);
   if (leaves) {
     PutBinary(&out, uint64_t(s.leaf_starts.size()));
+    if (sloped) PutBinary(&out, uint64_t(s.leaf_gradients.size() / 9));
     out.append(reinterpret_cast<const char*>(s.leaf_starts.data()),
                s.leaf_starts.size() * sizeof(uint32_t));
     out.append(reinterpret_cast<const char*>(s.leaf_levels.data()), s.leaf_levels.size());
   }
   out.append(reinterpret_cast<const char*>(s.rgb.data()), s.rgb.size() * sizeof(float));
+  out.append(reinterpret_cast<const char*>(s.leaf_gradients.data()),
+             s.leaf_gradients.size() * sizeof(float));
   AppendChecksum(&out);
   return out;
 }
 
-std::vector<float> HogelSamples::PerDirection() const {
+std::vector<float> HogelSamples::PerDirection(const DirectionTable& table) const {
   if (leaf_starts.empty()) return rgb;
+  if (table.xyz.size() != size_t(directions) * 3) {
+    throw std::invalid_argument("light-field samples of " + std::to_string(directions) +
+                                " directions with a table of " +
+                                std::to_string(table.xyz.size() / 3));
+  }
   std::vector<float> out(size_t(directions) * 3);
+  size_t sloped = 0;
   ForEachLeaf([&](size_t i, size_t first, size_t end) {
-    for (size_t d = first; d < end; ++d) std::copy_n(&rgb[i * 3], 3, &out[d * 3]);
+    const bool several = !leaf_gradients.empty() && end - first > 1;
+    FillLeaf(&rgb[i * 3], several ? &leaf_gradients[9 * sloped++] : nullptr, 3, table.xyz.data(),
+             first, end, out.data());
   });
   return out;
 }
@@ -129,14 +150,21 @@ HogelSamples DecodeHogelSamples(std::string bytes, const std::string& path) {
   s.table_checksum = r.Get<uint64_t>("the table checksum");
   if (count > (uint64_t(20) << 18)) r.Fail("count " + std::to_string(count) + " is impossible");
   uint64_t values = count;
-  if (version == kLeafSampleFileVersion) {
+  uint64_t sloped = 0;
+  if (version >= kConstantLeafFileVersion) {
     s.directions = count;
     values = r.Get<uint64_t>("the leaf count");
     if (values < 1 || values > count) {
       r.Fail("holds " + std::to_string(values) + " leaves for " + std::to_string(count) +
              " directions; expected 1.." + std::to_string(count));
     }
-    r.CheckPayloadAndChecksum(values * (4 + 1 + 3 * sizeof(float)));
+    if (version == kLeafSampleFileVersion) {
+      sloped = r.Get<uint64_t>("the sloped-leaf count");
+      if (sloped > values) {
+        r.Fail("holds " + std::to_string(sloped) + " sloped leaves of " + std::to_string(values));
+      }
+    }
+    r.CheckPayloadAndChecksum(values * (4 + 1 + 3 * sizeof(float)) + sloped * 9 * sizeof(float));
     r.GetArray(values, "the leaf starts", &s.leaf_starts);
     r.GetArray(values, "the leaf levels", &s.leaf_levels);
     for (size_t i = 0; i < s.leaf_starts.size(); ++i) {
@@ -159,6 +187,15 @@ HogelSamples DecodeHogelSamples(std::string bytes, const std::string& path) {
     r.CheckPayloadAndChecksum(count * 3 * sizeof(float));
   }
   r.GetArray(values * 3, "the samples", &s.rgb);
+  if (version == kLeafSampleFileVersion) {
+    uint64_t several = 0;
+    s.ForEachLeaf([&](size_t, size_t first, size_t end) { several += end - first > 1; });
+    if (several != sloped) {
+      r.Fail("announces " + std::to_string(sloped) + " sloped leaves, but " +
+             std::to_string(several) + " leaves cover two directions or more");
+    }
+    r.GetArray(sloped * 9, "the leaf gradients", &s.leaf_gradients);
+  }
   return s;
 }
 

@@ -9,15 +9,21 @@
 //   <hogel>.hls      magic "HGLSAMP\0" | u32 version | u32 channels = 3 | i32 col | i32 row |
 //                    u64 count D | u64 checksum of the direction table it belongs to |
 //                    version 1: D * channels f32 linear radiances, in the table's order;
-//                    version 2 (adaptive DPP): u64 leaves K | K u32 starts | K u8 levels |
-//                    K * channels f32 | then, for both:
+//                    version 2 (adaptive DPP, constant leaves): u64 leaves K | K u32 starts |
+//                    K u8 levels | K * channels f32;
+//                    version 3 (adaptive DPP, affine leaves): u64 leaves K | u64 sloped
+//                    leaves S | K u32 starts | K u8 levels | K * channels f32 | S * 9 f32;
+//                    then, for all:
 //                    u64 XXH3-64 of all preceding bytes
 //
-// A version-2 file holds a hogel's mixed-level leaves (pipeline/adaptive_dpp.h): leaf i is the
-// triangle at hierarchy level levels[i] that covers the table's directions [starts[i],
-// starts[i+1]) (the last to D); each of them has the leaf's value. starts[0] = 0 and they
-// increase. Writers use version 1 for uniform samples, so those files are what earlier builds
-// wrote.
+// A version-2 or 3 file holds a hogel's mixed-level leaves (pipeline/adaptive_dpp.h): leaf i is
+// the triangle at hierarchy level levels[i] that covers the table's directions [starts[i],
+// starts[i+1]) (the last to D). starts[0] = 0 and they increase. In version 2 each direction has
+// its leaf's value. In version 3 the value is the leaf's at its first direction, and each leaf
+// that covers two directions or more (S of them, in leaf order) has a gradient: its value at a
+// direction is affine in the direction's xyz (common/leaf_model.h). Writers use version 1 for
+// uniform samples and version 2 for leaves without gradients, so those files are what earlier
+// builds wrote, and version 3 for the others.
 //
 // The direction table's version says what `resolution` is: version 1, the seed's level L
 // (frequency 2^L, 0..9); version 2, the geodesic frequency n (1..512). Writers use version 1 when
@@ -35,7 +41,8 @@
 namespace hogel {
 
 inline constexpr uint32_t kSampleFileVersion = 1;      // one value per direction
-inline constexpr uint32_t kLeafSampleFileVersion = 2;  // mixed-level leaves
+inline constexpr uint32_t kConstantLeafFileVersion = 2;  // mixed-level constant leaves
+inline constexpr uint32_t kLeafSampleFileVersion = 3;    // mixed-level affine leaves
 inline constexpr uint32_t kLevelTableVersion = 1;      // resolution = level
 inline constexpr uint32_t kFrequencyTableVersion = 2;  // resolution = frequency
 
@@ -55,9 +62,12 @@ struct HogelSamples {
   uint64_t directions = 0;  // D, with leaves (else rgb.size() / 3)
   std::vector<uint32_t> leaf_starts;
   std::vector<uint8_t> leaf_levels;
+  // 9 floats per leaf that covers two directions or more; empty for constant leaves.
+  std::vector<float> leaf_gradients;
   bool operator==(const HogelSamples&) const = default;
-  // 3 floats per direction: rgb itself, or each leaf's value over the directions it covers.
-  std::vector<float> PerDirection() const;
+  // 3 floats per direction: rgb itself, or each leaf's values over the directions it covers
+  // (`table` is the direction table the samples belong to).
+  std::vector<float> PerDirection(const DirectionTable& table) const;
   // With leaves, each direction's leaf level; else empty.
   std::vector<uint8_t> LevelPerDirection() const;
   // With leaves: calls f(leaf, first, end) for the directions [first, end) of each leaf.

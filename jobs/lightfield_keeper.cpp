@@ -52,12 +52,13 @@ void LightFieldKeeper::Start(const OutputDir& dir, EntryLog* journal, bool write
 
 void LightFieldKeeper::ConsumeSamples(HogelIndex h, const std::vector<float>& rgb,
                                       const SampleLeaves* leaves) {
-  HogelSamples s{h.col, h.row, table_checksum_, {}, 0, {}, {}};
+  HogelSamples s{h.col, h.row, table_checksum_, {}, 0, {}, {}, {}};
   if (leaves) {
     s.rgb = leaves->rgb;
     s.directions = rgb.size() / 3;
     s.leaf_starts = leaves->starts;
     s.leaf_levels = leaves->levels;
+    s.leaf_gradients = leaves->gradients;
   } else {
     s.rgb = rgb;
   }

@@ -9,6 +9,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "common/leaf_model.h"
 #include "common/parallel.h"
 #include "pipeline/dpp_table.h"
 
@@ -89,6 +90,16 @@ AdaptiveSampler::AdaptiveSampler(const DirectionSet& set, const std::vector<int6
       }
     });
   }
+  for (int j = 0; j <= steps_; ++j) {
+    Level& L = levels_[size_t(j)];
+    L.centres.resize(L.triangles.size());
+    for (size_t i = 0; i < L.triangles.size(); ++i)
+      L.centres[i] = glm::vec3(PencilDirections(set, L.triangles[i], 1, LevelOf(j))[0]);
+  }
+  for (int j = 0; j < steps_; ++j) BuildRings(set, j);
+}
+
+void AdaptiveSampler::BuildRings(const DirectionSet& set, int step) {
   // Neighbours above the leaves: the selected triangles of the same level that share a corner
   // with it (its 1-ring: 12 where six triangles meet at each corner). Corners shared by several
   // triangles are bitwise the same in all of them (pipeline/direction_set.h), so they are matched
@@ -99,34 +110,68 @@ AdaptiveSampler::AdaptiveSampler(const DirectionSet& set, const std::vector<int6
                     (k[2] * 0x165667B19E3779F9ull));
     }
   };
-  for (int j = 0; j < steps_; ++j) {
-    Level& L = levels_[size_t(j)];
-    const size_t count = L.triangles.size();
-    std::vector<std::array<std::array<uint64_t, 3>, 3>> corners(count);
-    ParallelFor(count, 256, [&](size_t begin, size_t end, int) {
-      for (size_t i = begin; i < end; ++i) {
-        const auto c = set.Corners(L.triangles[i], LevelOf(j));
-        for (size_t v = 0; v < 3; ++v) {
-          for (int a = 0; a < 3; ++a) std::memcpy(&corners[i][v][size_t(a)], &c[v][a], 8);
-        }
+  Level& L = levels_[size_t(step)];
+  const size_t count = L.triangles.size();
+  std::vector<std::array<std::array<uint64_t, 3>, 3>> corners(count);
+  ParallelFor(count, 256, [&](size_t begin, size_t end, int) {
+    for (size_t i = begin; i < end; ++i) {
+      const auto c = set.Corners(L.triangles[i], LevelOf(step));
+      for (size_t v = 0; v < 3; ++v) {
+        for (int a = 0; a < 3; ++a) std::memcpy(&corners[i][v][size_t(a)], &c[v][a], 8);
       }
-    });
-    std::unordered_map<std::array<uint64_t, 3>, std::vector<uint32_t>, Bits> around;
-    for (uint32_t i = 0; i < uint32_t(count); ++i)
-      for (const auto& key : corners[i]) around[key].push_back(i);
-    L.ring_offsets.assign(1, 0);
-    std::vector<uint32_t> ring;
-    for (uint32_t i = 0; i < uint32_t(count); ++i) {
-      ring.clear();
-      for (const auto& key : corners[i])
-        for (uint32_t k : around[key])
-          if (k != i) ring.push_back(k);
-      std::sort(ring.begin(), ring.end());
-      ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
-      L.ring.insert(L.ring.end(), ring.begin(), ring.end());
-      L.ring_offsets.push_back(uint32_t(L.ring.size()));
     }
+  });
+  std::unordered_map<std::array<uint64_t, 3>, std::vector<uint32_t>, Bits> around;
+  for (uint32_t i = 0; i < uint32_t(count); ++i)
+    for (const auto& key : corners[i]) around[key].push_back(i);
+  L.ring_offsets.assign(1, 0);
+  std::vector<uint32_t> ring;
+  for (uint32_t i = 0; i < uint32_t(count); ++i) {
+    ring.clear();
+    for (const auto& key : corners[i])
+      for (uint32_t k : around[key])
+        if (k != i) ring.push_back(k);
+    std::sort(ring.begin(), ring.end());
+    ring.erase(std::unique(ring.begin(), ring.end()), ring.end());
+    if (ring.size() > kMaxRing)
+      throw std::logic_error("adaptive DPP: a triangle with " + std::to_string(ring.size()) +
+                             " neighbours");
+    L.ring.insert(L.ring.end(), ring.begin(), ring.end());
+    L.ring_offsets.push_back(uint32_t(L.ring.size()));
+    for (uint32_t k : ring) L.offsets.push_back(L.centres[k] - L.centres[i]);
   }
+  // The plane's fit: in the tangent plane at the triangle's centre (basis e1, e2), the least-
+  // squares slope through the centre's value is (A^T A)^-1 A^T dv, A the neighbours' offsets; so
+  // neighbour k's weight is the vector e1 u_k + e2 v_k with (u_k, v_k) = (A^T A)^-1 a_k. A ring
+  // too small to test a plane (at the edge of the selection, where two or three neighbours fit
+  // any plane exactly) or too thin (its offsets on one line) gets no slope: the triangle is then
+  // compared as a constant.
+  L.fit.assign(L.ring.size(), glm::vec3(0.0f));
+  ParallelFor(count, 256, [&](size_t begin, size_t end, int) {
+    for (size_t i = begin; i < end; ++i) {
+      if (L.ring_offsets[i + 1] - L.ring_offsets[i] < kMinFitRing) continue;
+      const glm::dvec3 c(L.centres[i]);
+      const glm::dvec3 e1 = glm::normalize(
+          glm::cross(c, std::abs(c.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0)));
+      const glm::dvec3 e2 = glm::cross(c, e1);
+      double m00 = 0, m01 = 0, m11 = 0;
+      for (uint32_t k = L.ring_offsets[i]; k < L.ring_offsets[i + 1]; ++k) {
+        const glm::dvec3 a = glm::dvec3(L.centres[L.ring[k]]) - c;
+        const double u = glm::dot(a, e1), v = glm::dot(a, e2);
+        m00 += u * u;
+        m01 += u * v;
+        m11 += v * v;
+      }
+      const double det = m00 * m11 - m01 * m01;
+      if (!(det > 1e-6 * (m00 + m11) * (m00 + m11))) continue;
+      for (uint32_t k = L.ring_offsets[i]; k < L.ring_offsets[i + 1]; ++k) {
+        const glm::dvec3 a = glm::dvec3(L.centres[L.ring[k]]) - c;
+        const double u = glm::dot(a, e1), v = glm::dot(a, e2);
+        const double wu = (m11 * u - m01 * v) / det, wv = (m00 * v - m01 * u) / det;
+        L.fit[k] = glm::vec3(e1 * wu + e2 * wv);
+      }
+    }
+  });
 }
 
 void AdaptiveSampler::TraceActive(const RayScene& scene, const glm::dvec3& p, int step, Scratch* s,
@@ -160,30 +205,124 @@ void AdaptiveSampler::TraceActive(const RayScene& scene, const glm::dvec3& p, in
   }
 }
 
-bool AdaptiveSampler::Differs(const Scratch& s, int step, uint32_t a, uint32_t b,
-                              bool depth) const {
-  const float* rgb = s.rgb[size_t(step)].data();
-  for (int c = 0; c < 3; ++c) {
-    if (!(std::abs(double(rgb[a * 3 + c]) - double(rgb[b * 3 + c])) < tolerance_)) return true;
-  }
-  if (!depth) return false;
-  const float da = s.depth[size_t(step)][a], db = s.depth[size_t(step)][b];
-  if (da == kBackgroundDepth || db == kBackgroundDepth) return da != db;
-  return !(std::abs(double(da) - double(db)) < tolerance_ * depth_scale_);
+namespace {
+
+// Channel c of a plane's value at offset d from its centre: base + slope_c . d, the slope stored
+// by axis (x of the 4 channels, then y, then z).
+float Affine(float base, const float* slope, int c, const glm::vec3& d) {
+  return base + slope[c] * d.x + slope[4 + c] * d.y + slope[8 + c] * d.z;
 }
 
-void AdaptiveSampler::EmitLeaves(const Scratch& s, int step, uint32_t i,
+}  // namespace
+
+void AdaptiveSampler::Predict(int step, Scratch* s, bool depth) const {
+  // Every triangle of the level starts with the plane of its parent, slope included; the
+  // children of split parents are traced over it.
+  const Level& L = levels_[size_t(step)];
+  const Level& up = levels_[size_t(step) - 1];
+  const float* up_rgb = s->rgb[size_t(step) - 1].data();
+  const float* up_depth = s->depth[size_t(step) - 1].data();
+  const float* up_slope = s->slope[size_t(step) - 1].data();
+  float* rgb = s->rgb[size_t(step)].data();
+  float* slope = s->slope[size_t(step)].data();
+  for (size_t i = 0; i < L.triangles.size(); ++i) {
+    const uint32_t q = L.parent[i];
+    const glm::vec3 d = L.centres[i] - up.centres[q];
+    const float* g = up_slope + q * kSlope;
+    for (int c = 0; c < 3; ++c) rgb[i * 3 + size_t(c)] = Affine(up_rgb[q * 3 + c], g, c, d);
+    if (depth) {
+      const float z = up_depth[q];
+      s->depth[size_t(step)][i] = z == kBackgroundDepth ? z : Affine(z, g, 3, d);
+    }
+    std::copy_n(g, kSlope, slope + i * kSlope);
+  }
+}
+
+bool AdaptiveSampler::Split(int step, uint32_t i, Scratch* s, bool depth) const {
+  const Level& L = levels_[size_t(step)];
+  float* slope = s->slope[size_t(step)].data() + size_t(i) * kSlope;
+  const bool split = SplitWithSlope(L, i, s->rgb[size_t(step)].data(),
+                                    s->depth[size_t(step)].data(), depth, slope);
+  if (split) std::fill_n(slope, kSlope, 0.0f);  // its children are traced: no plane to hand down
+  return split;
+}
+
+bool AdaptiveSampler::SplitWithSlope(const Level& L, uint32_t i, const float* rgb, const float* dep,
+                                     bool depth, float* slope) const {
+  if (!(tolerance_ > 0)) return true;
+  // The four channels side by side (r, g, b, depth) in one 4-wide vector (GCC and Clang's
+  // vector extension: SSE on x86-64), so that each neighbour is a few vector operations.
+  typedef float V4 __attribute__((vector_size(16)));
+  const uint32_t begin = L.ring_offsets[i], size = L.ring_offsets[i + 1] - begin;
+  const bool surface = depth && dep[i] != kBackgroundDepth;
+  const V4 v = {rgb[i * 3], rgb[i * 3 + 1], rgb[i * 3 + 2], surface ? dep[i] : 0.0f};
+  V4 dv[kMaxRing];
+  V4 gx = {}, gy = {}, gz = {};
+  for (uint32_t k = 0; k < size; ++k) {
+    const uint32_t n = L.ring[begin + k];
+    // A surface against background always splits; two backgrounds have no depth to fit.
+    if (depth && (dep[n] != kBackgroundDepth) != surface) return true;
+    const V4 u = {rgb[n * 3], rgb[n * 3 + 1], rgb[n * 3 + 2], surface ? dep[n] : 0.0f};
+    const glm::vec3& w = L.fit[begin + k];
+    dv[k] = u - v;
+    gx += w.x * dv[k];
+    gy += w.y * dv[k];
+    gz += w.z * dv[k];
+  }
+  const float t = float(tolerance_);
+  const V4 tolerance = {t, t, t, surface ? float(tolerance_ * depth_scale_) : 1.0f};
+  for (uint32_t k = 0; k < size; ++k) {
+    const glm::vec3& d = L.offsets[begin + k];
+    const V4 r = dv[k] - (gx * d.x + gy * d.y + gz * d.z);
+    const V4 magnitude = r < 0 ? -r : r;
+    // NaN compares false, so it splits too.
+    const auto within = magnitude < tolerance;
+    if (!(within[0] && within[1] && within[2] && within[3])) return true;
+  }
+  for (int c = 0; c < 4; ++c) {
+    slope[c] = gx[c];
+    slope[4 + c] = gy[c];
+    slope[8 + c] = gz[c];
+  }
+  return false;
+}
+
+void AdaptiveSampler::EmitLeaves(Scratch* s, int step, uint32_t i, bool depth,
                                  SampleLeaves* leaves) const {
   const Level& L = levels_[size_t(step)];
-  if (step < steps_ && s.split[size_t(step)][i]) {
+  if (step < steps_ && s->split[size_t(step)][i]) {
     for (uint32_t c = L.child_begin[i]; c < L.child_begin[i + 1]; ++c)
-      EmitLeaves(s, step + 1, c, leaves);
+      EmitLeaves(s, step + 1, c, depth, leaves);
     return;
   }
-  leaves->starts.push_back(L.first[i]);
+  const uint32_t first = L.first[i], end = L.first[i + 1];
+  leaves->starts.push_back(first);
   leaves->levels.push_back(uint8_t(LevelOf(step)));
-  const float* v = &s.rgb[size_t(step)][size_t(i) * 3];
-  leaves->rgb.insert(leaves->rgb.end(), v, v + 3);
+  if (step == steps_) {  // a traced finest sample
+    const float* v = &s->rgb[size_t(step)][size_t(i) * 3];
+    leaves->rgb.insert(leaves->rgb.end(), v, v + 3);
+    return;
+  }
+  // A coarser leaf: its plane, moved to its first sample, fills the finest samples it covers.
+  const std::vector<glm::vec3>& finest = levels_[size_t(steps_)].centres;
+  const glm::vec3 d = finest[first] - L.centres[i];
+  const float* g = &s->slope[size_t(step)][size_t(i) * kSlope];
+  float value[3], gradient[12];  // gradient: by channel, 3 axes each (common/leaf_model.h)
+  for (int c = 0; c < 4; ++c) {
+    if (c < 3) value[c] = Affine(s->rgb[size_t(step)][size_t(i) * 3 + size_t(c)], g, c, d);
+    for (int a = 0; a < 3; ++a) gradient[c * 3 + a] = g[a * 4 + c];
+  }
+  leaves->rgb.insert(leaves->rgb.end(), value, value + 3);
+  const bool several = end - first > 1;
+  if (several) leaves->gradients.insert(leaves->gradients.end(), gradient, gradient + 9);
+  const float* xyz = &finest[0].x;
+  FillLeaf(value, several ? gradient : nullptr, 3, xyz, first, end, s->rgb[size_t(steps_)].data());
+  if (!depth) return;
+  const float z = s->depth[size_t(step)][i];
+  const bool background = z == kBackgroundDepth;
+  const float z0 = background ? z : Affine(z, g, 3, d);
+  FillLeaf(&z0, background || !several ? nullptr : gradient + 9, 1, xyz, first, end,
+           s->depth[size_t(steps_)].data());
 }
 
 void AdaptiveSampler::Trace(const RayScene& scene, const glm::dvec3& p, Scratch* s,
@@ -193,6 +332,7 @@ void AdaptiveSampler::Trace(const RayScene& scene, const glm::dvec3& p, Scratch*
   const size_t steps = size_t(steps_) + 1;
   s->rgb.resize(steps);
   s->depth.resize(steps);
+  s->slope.resize(steps);
   s->split.resize(steps);
   s->active.resize(steps);
   const bool with_depth = depth != nullptr;
@@ -200,25 +340,18 @@ void AdaptiveSampler::Trace(const RayScene& scene, const glm::dvec3& p, Scratch*
   mine.hogels = 1;
   int64_t traced = 0;
   for (int j = 0; j <= steps_; ++j) {
-    const Level& L = levels_[size_t(j)];
-    const size_t count = L.triangles.size();
-    std::vector<float>& rgb = s->rgb[size_t(j)];
-    std::vector<float>& dep = s->depth[size_t(j)];
+    const size_t count = levels_[size_t(j)].triangles.size();
     std::vector<uint32_t>& active = s->active[size_t(j)];
-    rgb.resize(count * 3);
-    if (with_depth) dep.resize(count);
+    s->rgb[size_t(j)].resize(count * 3);
+    if (with_depth) s->depth[size_t(j)].resize(count);
+    if (j < steps_) s->slope[size_t(j)].resize(count * kSlope);
     active.clear();
     if (j == 0) {
       for (uint32_t i = 0; i < uint32_t(count); ++i) active.push_back(i);
     } else {
-      // Every triangle starts with its parent's value; the children of split parents are traced.
+      // The finest level's untraced samples are filled from their leaves (EmitLeaves).
+      if (j < steps_) Predict(j, s, with_depth);
       const Level& up = levels_[size_t(j) - 1];
-      const std::vector<float>& up_rgb = s->rgb[size_t(j) - 1];
-      for (uint32_t i = 0; i < uint32_t(count); ++i) {
-        const uint32_t q = L.parent[i];
-        std::copy_n(&up_rgb[size_t(q) * 3], 3, &rgb[size_t(i) * 3]);
-        if (with_depth) dep[i] = s->depth[size_t(j) - 1][q];
-      }
       for (uint32_t q : s->active[size_t(j) - 1]) {
         if (!s->split[size_t(j) - 1][q]) continue;
         for (uint32_t c = up.child_begin[q]; c < up.child_begin[q + 1]; ++c) active.push_back(c);
@@ -230,19 +363,15 @@ void AdaptiveSampler::Trace(const RayScene& scene, const glm::dvec3& p, Scratch*
     if (j == steps_) break;
     std::vector<uint8_t>& split = s->split[size_t(j)];
     split.assign(count, 0);
-    for (uint32_t i : active) {
-      bool refine = !(tolerance_ > 0);
-      for (uint32_t k = L.ring_offsets[i]; k < L.ring_offsets[i + 1] && !refine; ++k) {
-        refine = Differs(*s, j, i, L.ring[k], with_depth);
-      }
-      split[i] = refine;
-    }
+    for (uint32_t i : active) split[i] = Split(j, i, s, with_depth);
   }
   mine.traced_min = mine.traced_max = traced;
   leaves->starts.clear();
   leaves->levels.clear();
   leaves->rgb.clear();
-  for (uint32_t i = 0; i < uint32_t(levels_[0].triangles.size()); ++i) EmitLeaves(*s, 0, i, leaves);
+  leaves->gradients.clear();
+  for (uint32_t i = 0; i < uint32_t(levels_[0].triangles.size()); ++i)
+    EmitLeaves(s, 0, i, with_depth, leaves);
   mine.leaves = int64_t(leaves->starts.size());
   // The finest level is the selection: handed over, not copied (the caller's buffers become this
   // scratch's for the next hogel, which overwrites them).

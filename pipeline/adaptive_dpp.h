@@ -6,19 +6,31 @@
 // keeps the ancestors at each level from the coarse level down to the finest. Per hogel:
 //
 //  1. every coarse ancestor is traced, at its own centroid (with supersampling, its own pencil);
-//  2. level by level, a traced triangle is split into its (selected) children unless it differs
-//     by less than the tolerance T from each of its neighbours (the selected triangles of its
-//     level that share a corner with it; comparing only across edges misses a silhouette that
-//     clips a corner between two centroids): in every linear-RGB
-//     channel, and, where depth is recorded, in depth relative to the scene box's diagonal (a
-//     surface against background always differs). A neighbour not traced at this level counts with
-//     the value of the coarser triangle that covers it. T = 0 splits every triangle, so the finest
-//     level is traced in full, in the order and packets of uniform DPP: byte-identical output.
-//  3. the triangles not split are the hogel's leaves. Every finest sample takes the value of the
-//     leaf that covers it, and the job's table gathers the printer image from those as in uniform
-//     DPP. Rule at level boundaries: a leaf is constant over its triangle; the linear kernel blends
-//     across leaf borders as across any two samples, so the result is continuous wherever the
-//     kernel is.
+//  2. level by level, a traced triangle is split into its (selected) children unless the light
+//     field around it is affine in the direction to within the tolerance T: the plane through
+//     its value fitted (least squares, in its tangent plane) to its neighbours (the selected
+//     triangles of its level that share a corner with it; comparing only across edges misses a
+//     silhouette that clips a corner between two centroids) predicts every neighbour to within
+//     T, in every linear-RGB channel and, where depth is recorded, in depth relative to the scene
+//     box's diagonal (a surface against background always splits). So smooth shading, a linear
+//     ramp, stays coarse; an edge, a highlight or a texture detail splits. A ring too small to
+//     test a plane (kMinFitRing, at the selection's edge) is compared as a constant. A neighbour
+//     not traced at this level counts with the value the plane of the coarser triangle that covers
+//     it predicts there. T = 0 splits every triangle, so the finest level is traced in full, in the
+//     order and packets of uniform DPP: the same pixels.
+//  3. the triangles not split are the hogel's leaves, each with its fitted plane
+//     (common/leaf_model.h): every finest sample under a leaf takes the plane's value at its
+//     direction, and the job's table gathers the printer image from those as in uniform DPP.
+//     The plane is continuous inside a leaf; across leaf borders two planes meet with the
+//     difference T bounds.
+//
+// Each level's traced triangles are packed in increasing index order, 16 lines a packet: the
+// hierarchical order keeps siblings and neighbouring parents together, so a packet of refined
+// samples is as coherent as uniform DPP's (measured on the finest level of the duck and the
+// heavy mesh: tracing the refined samples in the uniform packets that contain them costs the same
+// per line). What a refined line costs more
+// than the average uniform line is that it hits the surface: the lines uniform DPP traces in
+// empty corners of the scene box are the cheap ones.
 //
 // Deterministic: a hogel's result depends only on the hogel, not on threads or order. Limit: a
 // feature smaller than the coarse spacing that no coarse sample meets is not seen; min_level
@@ -33,12 +45,11 @@
 
 #include "common/geodesic.h"
 #include "pipeline/direction_set.h"
+#include "pipeline/method_options.h"
 #include "pipeline/ray_scene.h"
 #include "pipeline/window_tracer.h"
-#include "pipeline/method_options.h"
 
 namespace hogel {
-
 
 // What adaptive sampling did, per hogel and summed.
 struct AdaptiveCounts {
@@ -50,11 +61,14 @@ struct AdaptiveCounts {
 };
 
 // One hogel's leaves, in the order of the table's samples they cover: leaf i covers samples
-// [starts[i], starts[i+1]) (the last up to the end); `levels` its hierarchy level, 3 floats each.
+// [starts[i], starts[i+1]) (the last up to the end); `levels` its hierarchy level; `rgb` 3 floats
+// each, its value at its first sample; `gradients` 9 floats (common/leaf_model.h) for each leaf
+// that covers two samples or more, in leaf order.
 struct SampleLeaves {
   std::vector<uint32_t> starts;
   std::vector<uint8_t> levels;
   std::vector<float> rgb;
+  std::vector<float> gradients;
 };
 
 // The distinct ancestors `up` levels above `selected` (increasing triangle indices) into
@@ -73,6 +87,7 @@ class AdaptiveSampler {
 
   struct Scratch {
     std::vector<std::vector<float>> rgb, depth;  // per level, per triangle
+    std::vector<std::vector<float>> slope;       // per level, kSlope floats per triangle
     std::vector<std::vector<uint8_t>> split;     // per level, per triangle
     std::vector<std::vector<uint32_t>> active;   // per level, the triangles traced
   };
@@ -85,6 +100,13 @@ class AdaptiveSampler {
  private:
   // Hierarchy level of step j (0 = coarse).
   int LevelOf(int step) const { return first_level_ + step; }
+  // A triangle's fitted plane's slope: for the 4 channels (r, g, b, depth), the x components,
+  // then the y, then the z.
+  static constexpr size_t kSlope = 12;
+  // The fewest neighbours a plane is fitted to: a full ring has 12 (10 at the icosahedron's
+  // vertices), one at the edge of the selection 2 to 7.
+  static constexpr uint32_t kMinFitRing = 8;
+  static constexpr uint32_t kMaxRing = 32;  // more than any triangle has
 
   struct Level {
     std::vector<int64_t> triangles;      // increasing
@@ -93,12 +115,19 @@ class AdaptiveSampler {
     std::vector<uint32_t> parent;        // into the previous level
     std::vector<uint32_t> ring_offsets;  // above the leaves: triangle i's neighbours are
     std::vector<uint32_t> ring;          // ring[ring_offsets[i] .. ring_offsets[i+1])
+    std::vector<glm::vec3> fit;          // per ring entry: its weight in the plane's slope
+    std::vector<glm::vec3> offsets;      // per ring entry: its centre less the triangle's
+    std::vector<glm::vec3> centres;      // per triangle, its sample direction
     std::vector<glm::vec3> directions;   // n^2 per triangle
   };
+  void BuildRings(const DirectionSet& set, int step);
   void TraceActive(const RayScene& scene, const glm::dvec3& p, int step, Scratch* s, bool depth,
                    TraceCounters* trace) const;
-  bool Differs(const Scratch& s, int step, uint32_t a, uint32_t b, bool depth) const;
-  void EmitLeaves(const Scratch& s, int step, uint32_t i, SampleLeaves* leaves) const;
+  void Predict(int step, Scratch* s, bool depth) const;
+  bool Split(int step, uint32_t i, Scratch* s, bool depth) const;
+  bool SplitWithSlope(const Level& L, uint32_t i, const float* rgb, const float* dep, bool depth,
+                      float* slope) const;
+  void EmitLeaves(Scratch* s, int step, uint32_t i, bool depth, SampleLeaves* leaves) const;
 
   int steps_, first_level_, n2_;
   double tolerance_, depth_scale_;

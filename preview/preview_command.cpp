@@ -196,7 +196,7 @@ void ShowHogel(const PrintedHologram& h, const PreviewOptions& o) {
     if (fs::exists(kept)) {
       DirectionTable table = ReadDirectionTable((fs::path(o.dir) / kDirectionTableName).string());
       HogelSamples samples = ReadHogelSamples(kept);
-      const std::vector<float> values = samples.PerDirection();
+      const std::vector<float> values = samples.PerDirection(table);
       DppTable constant = BuildDppTable(DirectionSet::AtFrequency(table.frequency), w,
                                         DppKernel::kConstant, DppSelection::kWindow, 0);
       ImageF lf(w.width, w.height, 3);

@@ -1,5 +1,6 @@
 // Adaptive DPP (pipeline/adaptive_dpp.h) through the real Embree renderer: tolerance 0 is uniform
-// DPP to the byte, flat light fields stay coarse, refinement follows an analytic silhouette, and
+// DPP to the byte, flat and smoothly shaded light fields stay coarse, refinement follows an
+// analytic silhouette, and
 // the result does not depend on the thread count.
 #include <gtest/gtest.h>
 
@@ -195,6 +196,68 @@ TEST(AdaptiveDpp, RefinesAlongTheSilhouetteOfASphere) {
   for (size_t i = 0; i < u.pixels.size(); i += 3)
     differing += std::abs(u.pixels[i] - a.pixels[i]) > 0.02f;
   EXPECT_LT(differing, int(u.pixels.size() / 3) / 100) << differing << " pixels";  // measured: 3
+}
+
+TEST(AdaptiveDpp, ASmoothlyShadedSphereStaysCoarseInsideItsSilhouette) {
+  // A diffuse sphere lit from the hogel's side (no terminator, a kink in the shading that a plane
+  // does not fit, crosses its disc): its radiance varies smoothly over the disc, so the plane
+  // fitted to each coarse sample's neighbours predicts them and only the silhouette refines.
+  // Comparing neighbours as constants, as the first adaptive sampler did, splits most of the
+  // disc: a smooth ramp differs between neighbours by more than the tolerance.
+  const glm::dvec3 centre(0.5, -0.3, 6.0);
+  const double radius = 2.5;
+  SceneDesc desc;
+  ObjectSpec ball;
+  ball.center_mm = centre;
+  ball.radius_mm = radius;
+  ball.color = glm::dvec3(0.8, 0.6, 0.4);
+  ball.specular = 0;
+  AddObject(ball, &desc);
+  desc.lights.push_back({glm::normalize(glm::vec3(-0.2f, -0.3f, 1.0f)), glm::vec3(1.0f), 0.9f});
+  RayScene scene(desc);
+  const int max_level = 7, coarse_level = 4;
+  const double tolerance = 0.02;
+  const DirectionSet set = DirectionSet::AtLevel(max_level);
+  const DppTable table =
+      BuildDppTable(set, TinyWindow(), DppKernel::kLinear, DppSelection::kWindow, 0);
+  auto trace = [&](double t, SampleLeaves* leaves, AdaptiveCounts* counts) {
+    const AdaptiveSampler sampler(set, table.triangles, max_level - coarse_level, t, 1, 1.0);
+    AdaptiveSampler::Scratch scratch;
+    std::vector<float> samples;
+    TraceCounters lines;
+    sampler.Trace(scene, glm::dvec3(0), &scratch, &samples, nullptr, leaves, &lines, counts);
+    return samples;
+  };
+  SampleLeaves leaves, all;
+  AdaptiveCounts counts, uniform_counts;
+  const std::vector<float> adaptive = trace(tolerance, &leaves, &counts);
+  const std::vector<float> uniform = trace(0, &all, &uniform_counts);  // T = 0: every sample
+  // The disc's interior: further than two coarse spacings inside the silhouette.
+  const glm::dvec3 axis = glm::normalize(centre);
+  const double alpha = std::asin(radius / glm::length(centre));
+  const double margin = 2 * std::sqrt(DirectionSet::AtLevel(coarse_level).MaxSolidAngle());
+  std::vector<int> level_of(table.triangles.size());
+  for (size_t i = 0; i < leaves.starts.size(); ++i) {
+    const size_t end = i + 1 < leaves.starts.size() ? leaves.starts[i + 1] : table.triangles.size();
+    for (size_t k = leaves.starts[i]; k < end; ++k) level_of[k] = leaves.levels[i];
+  }
+  int interior = 0, finest = 0;
+  double worst = 0;
+  for (size_t k = 0; k < table.triangles.size(); ++k) {
+    const glm::dvec3 d = set.Sample(table.triangles[k]);
+    if (std::acos(glm::dot(d, axis)) > alpha - margin) continue;
+    ++interior;
+    finest += level_of[k] == max_level;
+    for (int c = 0; c < 3; ++c)
+      worst = std::max(worst, double(std::abs(adaptive[k * 3 + c] - uniform[k * 3 + c])));
+  }
+  ASSERT_GT(interior, 1000);
+  // Measured: 27 of 2146 interior samples are finest leaves (all within a few finest spacings of
+  // the margin), the planes off by at most 0.0065; comparing neighbours as constants made 1571 of
+  // them finest leaves.
+  EXPECT_LT(finest, interior / 20) << finest << " of " << interior << " interior samples";
+  EXPECT_LT(worst, tolerance) << "the planes fill the interior to within the tolerance";
+  EXPECT_LT(Sum(counts.traced_by_level), Sum(uniform_counts.traced_by_level) / 4);
 }
 
 TEST(AdaptiveDpp, SameResultOnOneAndTwoThreads) {

@@ -278,7 +278,7 @@ void ExpectKeptSamplesGiveThePrintedHogel(const std::string& out, const Job& job
                                  DppKernel::kLinear, DppSelection::kWindow, 0);
   ASSERT_EQ(table.triangles, directions.triangles);
   std::vector<float> pixels(64 * 48 * 3), scratch;
-  const std::vector<float> values = samples.PerDirection();
+  const std::vector<float> values = samples.PerDirection(directions);
   ASSERT_EQ(int64_t(values.size()), 3 * s.directions);
   table.Gather(values.data(), &scratch, pixels.data(), 64 * 48);
   ImageF image(64, 48, 3);

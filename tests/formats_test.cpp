@@ -15,6 +15,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include "common/binary.h"
 #include "common/error.h"
 #include "common/hash.h"
 #include "formats/encode.h"
@@ -937,22 +938,24 @@ void ExpectRejected(Read read, const std::string& path, const std::string& fragm
   }
 }
 
-// Adaptive DPP's mixed-level leaves: version 2, read back exactly, expanded to every direction, and
-// every impossible leaf list refused even under a valid checksum.
+// Adaptive DPP's mixed-level leaves: constant ones in version 2, read back exactly, expanded to
+// every direction, and every impossible leaf list refused even under a valid checksum.
 TEST(LightField, MixedLevelLeavesRoundTripAndAreChecked) {
   HogelSamples s{3, 4, 77, {}, 10, {0, 3, 4, 8}, {5, 6, 6, 5}};
   for (int i = 0; i < 12; ++i) s.rgb.push_back(0.125f * float(i));
   const std::string bytes = EncodeHogelSamples(s);
   uint32_t version = 0;
   std::memcpy(&version, bytes.data() + 8, 4);
-  EXPECT_EQ(version, kLeafSampleFileVersion);
+  EXPECT_EQ(version, kConstantLeafFileVersion);
+  DirectionTable table;
+  table.xyz.assign(30, 0.5f);
   const HogelSamples back = DecodeHogelSamples(bytes, "l.hls");
   EXPECT_EQ(back, s);
   const std::vector<float> expected = {
       0,    0.125f, 0.25f,  0,      0.125f, 0.25f, 0,      0.125f, 0.25f, 0.375f,
       0.5f, 0.625f, 0.75f,  0.875f, 1,      0.75f, 0.875f, 1,      0.75f, 0.875f,
       1,    0.75f,  0.875f, 1,      1.125f, 1.25f, 1.375f, 1.125f, 1.25f, 1.375f};
-  EXPECT_EQ(back.PerDirection(), expected);
+  EXPECT_EQ(back.PerDirection(table), expected);
   EXPECT_EQ(back.LevelPerDirection(), std::vector<uint8_t>({5, 5, 5, 6, 6, 6, 6, 6, 5, 5}));
   // Uniform samples stay version 1, what earlier builds read.
   const std::string uniform =
@@ -978,6 +981,41 @@ TEST(LightField, MixedLevelLeavesRoundTripAndAreChecked) {
   bad = s;
   bad.directions = 3;
   refused(bad, "many.hls", "4 leaves for 3 directions");
+}
+
+// Affine leaves (version 3): a gradient for each leaf of two directions or more, read back exactly;
+// each direction's value is the leaf's at its first direction plus the gradient times the offset
+// of the direction's xyz from the first's.
+TEST(LightField, AffineLeavesRoundTripAndExpandAlongTheirGradient) {
+  HogelSamples s{3, 4, 77, {0.5f, 0.25f, 1, 0.1f, 0.2f, 0.3f}, 4, {0, 3}, {5, 7}, {}};
+  s.leaf_gradients = {1, 0, 0, 0, 2, 0, 0, 0, -4};  // leaf 0 only: leaf 1 is one direction
+  const std::string bytes = EncodeHogelSamples(s);
+  uint32_t version = 0;
+  std::memcpy(&version, bytes.data() + 8, 4);
+  EXPECT_EQ(version, kLeafSampleFileVersion);
+  const HogelSamples back = DecodeHogelSamples(bytes, "a.hls");
+  EXPECT_EQ(back, s);
+  DirectionTable table;
+  table.xyz = {0, 0, 1, 0.25f, 0, 1, 0, 0.5f, 0.875f, 9, 9, 9};
+  const std::vector<float> expected = {0.5f, 0.25f, 1,    0.75f, 0.25f, 1,
+                                       0.5f, 1.25f, 1.5f, 0.1f,  0.2f,  0.3f};
+  EXPECT_EQ(back.PerDirection(table), expected);
+  table.xyz.resize(9);
+  EXPECT_THROW(back.PerDirection(table), std::invalid_argument);
+  // A gradient count that does not match the leaves is refused, by the writer and the reader.
+  HogelSamples wrong = s;
+  wrong.leaf_gradients.resize(18, 0.0f);
+  EXPECT_THROW(EncodeHogelSamples(wrong), std::logic_error);
+  std::string edited = bytes;
+  const uint64_t two = 2;
+  std::memcpy(&edited[8 + 4 + 4 + 4 + 4 + 8 + 8 + 8], &two, 8);
+  edited.resize(edited.size() - 8);
+  edited.append(9 * sizeof(float), '\0');
+  AppendChecksum(&edited);
+  test::TempDir dir;
+  test::WriteText(dir.File("sloped.hls"), edited);
+  ExpectRejected([](const std::string& path) { DecodeHogelSamples(test::ReadText(path), path); },
+                 dir.File("sloped.hls"), "announces 2 sloped leaves, but 1 leaves");
 }
 
 TEST(LightField, DirectionTablesSayLevelsInVersion1AndOtherFrequenciesInVersion2) {
