@@ -9,6 +9,7 @@
 // Defaults: N = 1 000 000, R = 0.0005.
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include <glm/geometric.hpp>
@@ -28,6 +29,9 @@ int Main(int argc, char** argv) {
     return 2;
   }
   const std::string in = argv[1], out = argv[2];
+  // The output's folder (out/heavy/ on a fresh checkout) is made, as the jobs that read it expect.
+  if (const auto folder = std::filesystem::path(out).parent_path(); !folder.empty())
+    std::filesystem::create_directories(folder);
   long long min_triangles = 1000000;
   double roughness = 0.0005;
   for (int i = 3; i + 1 < argc; i += 2) {

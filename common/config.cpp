@@ -547,6 +547,20 @@ std::vector<ConfigTable> ConfigTable::Tables(std::string_view key) {
   return out;
 }
 
+void ConfigTable::RefuseUnread(const std::string& message) {
+  Shared::Entry& entry = shared_->entries[entry_];
+  std::vector<std::string> unread;
+  for (auto&& [k, v] : *entry.table) {
+    // A near miss of a key the table does read is left to ReportUnused's "did you mean".
+    if (!entry.used.count(k.str()) && ClosestKey(std::string(k.str()), entry.known).empty())
+      unread.emplace_back(k.str());
+  }
+  for (const std::string& k : unread) {
+    Error(k, message);
+    entry.used.insert(k);
+  }
+}
+
 void ConfigTable::ReportUnused() {
   for (const Shared::Entry& entry : shared_->entries) {
     for (auto&& [k, v] : *entry.table) {

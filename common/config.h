@@ -79,6 +79,10 @@ class ConfigTable {
   void Error(std::string_view key, const std::string& message);
   // Flags every key, in this table and every table reached from the same root, that was never read.
   void ReportUnused();
+  // Flags every key of this table not read so far with `message` (instead of ReportUnused's
+  // "unknown key"): for a mode that takes only the keys it has read. A near miss of a key it
+  // read is left to ReportUnused, which suggests the key.
+  void RefuseUnread(const std::string& message);
 
   // "prefix.key", the name used in messages.
   std::string KeyName(std::string_view key) const;

@@ -140,15 +140,10 @@ void ReadPlanner(ConfigTable& t, MethodOptions* m) {
   m->planner.enabled = true;
   m->planner.within_floor_db =
       t.Number("within_floor_db", m->planner.within_floor_db, 0.0, 20.0);
-  for (std::string_view k :
-       {"supersample", "window", "filter", "detail", "min_window", "level", "frequency",
-        "match_2pp", "adaptive", "selection", "cone_half_angle_deg", "kernel", "keep_lightfield",
-        "planes", "ortho_spacing", "ortho_reconstruction", "memory_budget_mb"}) {
-    if (t.Has(k)) {
-      t.Error(k, "cannot be combined with name = \"auto\", which chooses the configuration "
-                 "(give a method name to set it yourself)");
-    }
-  }
+  // Every other key of [method] is a method's own: the planner chooses them.
+  t.RefuseUnread(
+      "cannot be combined with name = \"auto\", which chooses the configuration (give a "
+      "method name to set it yourself)");
 }
 
 void ReadMethod(ConfigTable& t, const PrinterProfile& printer, MethodOptions* m) {

@@ -147,6 +147,23 @@ TEST(Planner, AutoTakesNoKeysItChooses) {
                "\"out\"\n",
                "job.toml", dir.Path()),
       InputError);
+  // Any method's key is refused, a misspelt target is named with the key it resembles.
+  for (const auto& [key, message] :
+       std::vector<std::pair<std::string, std::string>>{
+           {"kernel = \"depth\"", "'method.kernel' cannot be combined with name = \"auto\""},
+           {"ortho_spacing = 2.0", "'method.ortho_spacing' cannot be combined"},
+           {"within_flor_db = 0.2", "did you mean 'within_floor_db'?"}}) {
+    try {
+      ParseJob("[scene]\nbuiltin = \"demo\"\n[hologram]\nhogels = [4, 4]\nprinter = "
+               "\"tiny\"\n[method]\nname = \"auto\"\n" +
+                   key + "\n[output]\ndir = \"out\"\n",
+               "job.toml", dir.Path());
+      ADD_FAILURE() << "accepted " << key;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("job.toml:8"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace
