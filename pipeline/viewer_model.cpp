@@ -88,14 +88,23 @@ void FloorBlock(const RayScene& scene, const ViewerModel& m, int col, int row, i
 void TruthBlock(const RayScene& scene, const ViewerModel& m, int col, int row, float* block) {
   const int k = m.k;
   std::fill(block, block + m.BlockFloats(), 0.0f);
+  // Every line of the block, eye by eye, pupil point by pupil point, row by row, 16 a packet: a
+  // view pixel adds its pupil points in their order, whatever the packets.
   TraceCounters counters;
+  glm::dvec3 points[16], dirs[16];
+  float* outs[16];
+  int lanes = 0;
+  float weight = 0;  // a packet's lanes share one: an eye's 1 / pupil points
+  auto flush = [&] {
+    if (lanes > 0) TraceLines(scene, points, dirs, lanes, weight, outs, &counters);
+    lanes = 0;
+  };
   for (size_t e = 0; e < m.pupils.size(); ++e) {
-    const float weight = 1.0f / float(m.pupils[e].size());
-    for (const glm::dvec3& q : m.pupils[e]) {
-      for (int v = 0; v < k; ++v) {
-        glm::dvec3 points[16], dirs[16];
-        float* outs[16];
-        int lanes = 0;
+    const float w = 1.0f / float(m.pupils[e].size());
+    if (w != weight) flush();
+    weight = w;
+    for (const glm::dvec3& q : m.pupils[e])
+      for (int v = 0; v < k; ++v)
         for (int u = 0; u < k; ++u) {
           const glm::dvec3 x = ViewPoint(m.grid, col * k + u, row * k + v, k);
           const glm::dvec3 d = glm::normalize(q - x);
@@ -104,15 +113,10 @@ void TruthBlock(const RayScene& scene, const ViewerModel& m, int col, int row, f
           points[lanes] = x;
           dirs[lanes] = d;
           outs[lanes++] = block + ((e * k + size_t(v)) * k + size_t(u)) * 3;
-          if (lanes == 16) {
-            TraceLines(scene, points, dirs, lanes, weight, outs, &counters);
-            lanes = 0;
-          }
+          if (lanes == 16) flush();
         }
-        if (lanes > 0) TraceLines(scene, points, dirs, lanes, weight, outs, &counters);
-      }
-    }
   }
+  flush();
 }
 
 void PrintedBlock(const ViewerModel& m, const ImageF& image, int levels, int col, int row,

@@ -5,11 +5,8 @@
 #include <cmath>
 #include <mutex>
 
-#include <glm/geometric.hpp>
-
 #include "common/parallel.h"
-#include "formats/encode.h"
-#include "pipeline/window_tracer.h"
+#include "common/srgb.h"
 
 namespace hogel {
 namespace {
@@ -123,33 +120,14 @@ std::vector<ImageF> SynthesizeViews(const PrintedHologram& h, const std::vector<
 
 std::vector<ImageF> GroundTruthViews(const RayScene& scene, const HogelGrid& g, const Window& w,
                                      const std::vector<glm::dvec3>& eyes, const ViewOptions& o) {
-  const int k = Subsamples(o);
-  const int width = g.nx * k, height = g.ny * k;
-  std::vector<ImageF> views(eyes.size(), ImageF(width, height, 3));
-  const std::vector<std::vector<glm::dvec3>> pupils = Pupils(eyes, o);
-  ParallelFor(eyes.size() * size_t(height), 1, [&](size_t begin, size_t end, int) {
-    TraceCounters counters;
+  const ViewerModel m = ModelOf(g, w, eyes, o);
+  std::vector<ImageF> views(eyes.size(), ImageF(g.nx * m.k, g.ny * m.k, 3));
+  ParallelFor(size_t(g.nx) * g.ny, 1, [&](size_t begin, size_t end, int) {
+    std::vector<float> block(m.BlockFloats());
     for (size_t i = begin; i < end; ++i) {
-      const size_t e = i / height;
-      const int v = int(i % height);
-      const float weight = 1.0f / float(pupils[e].size());
-      for (const glm::dvec3& q : pupils[e]) {
-        glm::dvec3 points[16], dirs[16];
-        float* outs[16];
-        for (int u0 = 0; u0 < width; u0 += 16) {
-          int lanes = 0;
-          for (int u = u0; u < std::min(width, u0 + 16); ++u) {
-            const glm::dvec3 x = ViewPoint(g, u, v, k);
-            const glm::dvec3 d = glm::normalize(q - x);
-            glm::dvec2 px;
-            if (!WindowPixel(w, d, &px)) continue;  // the printer cannot emit it: dark
-            points[lanes] = x;
-            dirs[lanes] = d;
-            outs[lanes++] = views[e].Pixel(u, v);
-          }
-          if (lanes > 0) TraceLines(scene, points, dirs, lanes, weight, outs, &counters);
-        }
-      }
+      const int col = int(i % g.nx), row = int(i / g.nx);
+      TruthBlock(scene, m, col, row, block.data());
+      PlaceBlock(m, col, row, block.data(), &views);
     }
   });
   return views;
