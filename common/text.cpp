@@ -1,7 +1,8 @@
 #include "common/text.h"
 
+#include <algorithm>
 #include <cctype>
-
+#include <cstdarg>
 #include <cstdio>
 
 namespace hogel {
@@ -87,6 +88,18 @@ std::string Fmt(double v, int digits) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
   return buf;
+}
+
+std::string Printf(const char* format, ...) {
+  va_list args, again;
+  va_start(args, format);
+  va_copy(again, args);
+  const int n = std::vsnprintf(nullptr, 0, format, args);
+  va_end(args);
+  std::string out(size_t(std::max(n, 0)), '\0');
+  if (n > 0) std::vsnprintf(out.data(), out.size() + 1, format, again);
+  va_end(again);
+  return out;
 }
 
 }  // namespace hogel

@@ -24,5 +24,7 @@ std::string ShortValue(std::string_view s, size_t max_chars = 80);
 std::string AsciiLower(std::string s);
 // v with `digits` decimals (printf %.*f).
 std::string Fmt(double v, int digits);
+// printf into a string (any length).
+std::string Printf(const char* format, ...) __attribute__((format(printf, 1, 2)));
 
 }  // namespace hogel

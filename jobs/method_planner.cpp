@@ -10,6 +10,7 @@
 #include "common/parallel.h"
 #include "common/srgb.h"
 #include "common/stats.h"
+#include "common/text.h"
 #include "pipeline/method.h"
 #include "pipeline/viewer_model.h"
 #include "pipeline/window_tracer.h"
@@ -91,26 +92,13 @@ std::vector<HogelIndex> Lattice(const HogelGrid& g, int side) {
 struct Proxy {
   std::vector<double> pf, ft;  // per eye
 };
-Proxy DetailProxy(const RayScene& scene, const ViewerModel& m, int levels, HogelIndex h,
-                  TraceCounters* window_lines, int64_t* lines) {
+Proxy DetailProxy(const RayScene& scene, const WindowTracer& tracer, const ViewerModel& m,
+                  int levels, HogelIndex h, TraceCounters* window_lines, int64_t* lines) {
   const Window& w = m.window;
-  const Window coarse =
-      w.WithPixels(std::max(2, w.width / kProxyDivisor), std::max(2, w.height / kProxyDivisor));
-  ImageF traced(coarse.width, coarse.height, 3);
+  const Window& coarse = tracer.GetWindow();
+  ImageF traced;
   TraceCounters counters;
-  const glm::dvec3 p = m.grid.Center(h.col, h.row);
-  const size_t n = size_t(coarse.width) * coarse.height;
-  for (size_t j0 = 0; j0 < n; j0 += 16) {
-    const int lanes = int(std::min<size_t>(16, n - j0));
-    glm::dvec3 dirs[16];
-    float* outs[16];
-    for (int l = 0; l < lanes; ++l) {
-      const int x = int((j0 + l) % coarse.width), y = int((j0 + l) / coarse.width);
-      dirs[l] = PencilDirection(coarse, x, y, 0, 0, 1);
-      outs[l] = traced.Pixel(x, y);
-    }
-    TracePacket(scene, p, dirs, lanes, 1.0f, outs, &counters);
-  }
+  tracer.Render(m.grid.Center(h.col, h.row), &traced, &counters);
   // Both windows are uniform in the tangent plane over the same angles: pixel centres map
   // linearly.
   const double sx = double(coarse.width) / w.width, sy = double(coarse.height) / w.height;
@@ -147,13 +135,17 @@ Proxy DetailProxy(const RayScene& scene, const ViewerModel& m, int levels, Hogel
 // by the proxy's, the floor's against truth by the one-line floor's.
 void PickSample(const RayScene& scene, const ViewerModel& m, int levels, PlannerResult* r) {
   const std::vector<HogelIndex> lattice = Lattice(m.grid, kProxyLatticeSide);
+  const Window& w = m.window;
+  const WindowTracer tracer(
+      scene,
+      w.WithPixels(std::max(2, w.width / kProxyDivisor), std::max(2, w.height / kProxyDivisor)), 1);
   std::vector<Proxy> proxy(lattice.size());
   std::atomic<int64_t> lines{0}, traced{0}, culled{0};
   ParallelFor(lattice.size(), 1, [&](size_t begin, size_t end, int) {
     int64_t count = 0;
     TraceCounters window;
     for (size_t i = begin; i < end; ++i)
-      proxy[i] = DetailProxy(scene, m, levels, lattice[i], &window, &count);
+      proxy[i] = DetailProxy(scene, tracer, m, levels, lattice[i], &window, &count);
     lines += count;
     traced += window.traced;
     culled += window.culled;
@@ -167,6 +159,10 @@ void PickSample(const RayScene& scene, const ViewerModel& m, int levels, Planner
     std::stable_sort(by_eye[e].begin(), by_eye[e].end(),
                      [&](size_t a, size_t b) { return proxy[a].pf[e] > proxy[b].pf[e]; });
   }
+  auto take = [&](size_t i, SampledHogel s) {
+    s.hogel = lattice[i];
+    r->sample.push_back(std::move(s));
+  };
   const size_t detail = std::min<size_t>(kDetailHogels, lattice.size());
   std::vector<bool> taken(lattice.size(), false);
   size_t count = 0;
@@ -176,11 +172,8 @@ void PickSample(const RayScene& scene, const ViewerModel& m, int levels, Planner
       if (taken[i] || !(proxy[i].pf[e] > 0)) continue;
       taken[i] = true;
       ++count;
-      r->sample.push_back(lattice[i]);
-      r->sample_why.push_back("detail");
-      r->weight_pf.push_back(std::vector<double>(eyes, 1.0));
-      r->weight_ft.push_back(std::vector<double>(eyes, 1.0));
-      r->weight_count.push_back(1.0);
+      const std::vector<double> ones(eyes, 1.0);
+      take(i, {{}, SampleStratum::kDetail, ones, ones, 1.0});
     }
   // The rest, spread evenly: every (rest / wanted)-th of them in lattice order.
   std::vector<size_t> rest;
@@ -199,13 +192,8 @@ void PickSample(const RayScene& scene, const ViewerModel& m, int levels, Planner
     wpf[e] = some_pf > 0 ? all_pf / some_pf : share;
     wft[e] = some_ft > 0 ? all_ft / some_ft : share;
   }
-  for (size_t i : picked) {
-    r->sample.push_back(lattice[i]);
-    r->sample_why.push_back("spread");
-    r->weight_pf.push_back(wpf);
-    r->weight_ft.push_back(wft);
-    r->weight_count.push_back(double(rest.size()) / double(picked.size()));
-  }
+  for (size_t i : picked)
+    take(i, {{}, SampleStratum::kSpread, wpf, wft, double(rest.size()) / double(picked.size())});
 }
 
 // The sample's truth and floor, and per hogel and eye the floor's squared error against truth.
@@ -251,7 +239,7 @@ Baseline MeasureBaseline(const RayScene& scene, const ViewerModel& model, int le
   std::vector<std::vector<float>> truth(n, std::vector<float>(floats));
   ParallelFor(n, 1, [&](size_t begin, size_t end, int) {
     for (size_t i = begin; i < end; ++i)
-      TruthBlock(scene, b.model, r->sample[i].col, r->sample[i].row, truth[i].data());
+      TruthBlock(scene, b.model, r->sample[i].hogel.col, r->sample[i].hogel.row, truth[i].data());
   });
   std::atomic<int64_t> lines{int64_t(n * floats / 3)};
   const FloorConvergence c = ConvergeFloor([&](int s) {
@@ -260,7 +248,7 @@ Baseline MeasureBaseline(const RayScene& scene, const ViewerModel& model, int le
     ParallelFor(n, 1, [&](size_t begin, size_t end, int) {
       int64_t count = 0;
       for (size_t i = begin; i < end; ++i) {
-        const HogelIndex h = r->sample[i];
+        const HogelIndex h = r->sample[i].hogel;
         FloorBlock(scene, b.model, h.col, h.row, s, b.levels, b.floor[i].data(), &count);
         for (size_t e = 0; e < b.model.pupils.size(); ++e)
           b.se_ft[i][e] =
@@ -286,7 +274,7 @@ struct Rendered {
 };
 
 Rendered RenderOnSample(const RayScene& scene, const Job& job, const Baseline& b,
-                        const PlannerCandidate& c, const std::vector<HogelIndex>& sample,
+                        const PlannerCandidate& c, const std::vector<SampledHogel>& sample,
                         TableCache* cache) {
   const Window printer = PrinterWindow(job.printer);
   const std::unique_ptr<Method> method = Method::Create(c.method, scene, printer, nullptr, cache);
@@ -305,7 +293,7 @@ Rendered RenderOnSample(const RayScene& scene, const Job& job, const Baseline& b
     Slot& slot = slots[slot_index];
     slot.block.resize(floats);
     for (size_t i = begin; i < end; ++i) {
-      const HogelIndex h = sample[i];
+      const HogelIndex h = sample[i].hogel;
       const int64_t edges_before = slot.counters.edge_pixels;
       method->RenderHogel(h, b.model.grid.Center(h.col, h.row), &slot.image, slot_index,
                           &slot.counters);
@@ -338,8 +326,8 @@ void Score(const Rendered& got, const Baseline& b, const PlannerResult& r, Plann
   for (size_t e = 0; e < eyes; ++e) {
     double pf = 0, ft = 0;
     for (size_t i = 0; i < n; ++i) {
-      pf += r.weight_pf[i][e] * got.se_pf[i][e];
-      ft += r.weight_ft[i][e] * b.se_ft[i][e];
+      pf += r.sample[i].weight_pf[e] * got.se_pf[i][e];
+      ft += r.sample[i].weight_ft[e] * b.se_ft[i][e];
     }
     const double db = CostOverFloorDb(pf, ft);
     sum += db;
@@ -414,8 +402,8 @@ struct Search {
     const double n = double(r->sample.size());
     double edges = 0, count = 0;  // weighted by the hogels each sampled one stands for
     for (size_t i = 0; i < got.edges.size(); ++i) {
-      edges += r->weight_count[i] * double(got.edges[i]);
-      count += r->weight_count[i];
+      edges += r->sample[i].weight_count * double(got.edges[i]);
+      count += r->sample[i].weight_count;
     }
     m.edge_lines_per_hogel = count > 0 ? edges / count : 0;
     m.measured_s_per_hogel = (got.counters.trace_seconds + got.counters.resample_seconds) / n;
@@ -489,12 +477,6 @@ int Choose(const std::vector<PlannerMeasure>& tried) {
   return chosen;
 }
 
-std::string Fmt(const char* format, double a) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, a);
-  return buf;
-}
-
 }  // namespace
 
 PlannerResult PlanMethod(const RayScene& scene, const Job& job, TableCache* cache) {
@@ -505,8 +487,9 @@ PlannerResult PlanMethod(const RayScene& scene, const Job& job, TableCache* cach
   const ViewerModel model = PlannerModel(job);
   r.eyes = int(model.pupils.size());
   r.view_pixels = model.k;
-  PickSample(scene, model, FileLevels(job), &r);
-  const Baseline baseline = MeasureBaseline(scene, model, FileLevels(job), &r);
+  const int levels = FileLevels(job);
+  PickSample(scene, model, levels, &r);
+  const Baseline baseline = MeasureBaseline(scene, model, levels, &r);
   MethodOptions defaults = job.method;
   defaults.planner = PlannerOptions{};
   Search search{scene, job, baseline, cache, &r, {}};
@@ -536,11 +519,7 @@ std::vector<PlannerMeasure> MeasureOnEveryHogel(const RayScene& scene, const Job
   const std::vector<double> ones(model.pupils.size(), 1.0);
   for (int row = 0; row < job.hogels_y; ++row)
     for (int col = 0; col < job.hogels_x; ++col) {
-      r.sample.push_back({col, row});
-      r.sample_why.push_back("every");
-      r.weight_pf.push_back(ones);
-      r.weight_ft.push_back(ones);
-      r.weight_count.push_back(1.0);
+      r.sample.push_back({{col, row}, SampleStratum::kEvery, ones, ones, 1.0});
     }
   const Baseline baseline = MeasureBaseline(scene, model, FileLevels(job), &r);
   Search search{scene, job, baseline, nullptr, &r, {}};
@@ -571,7 +550,7 @@ std::optional<PlannerResult> ResolvePlannedMethod(const RayScene& scene, Job* jo
 std::vector<std::string> PlannerResult::Explain() const {
   std::vector<std::string> out;
   int detail = 0;
-  for (const std::string& why : sample_why) detail += why == "detail";
+  for (const SampledHogel& s : sample) detail += s.why == SampleStratum::kDetail;
   out.push_back("sample: " + std::to_string(sample.size()) + " hogels (" + std::to_string(detail) +
                 " of most detail, " + std::to_string(int(sample.size()) - detail) +
                 " spread over the rest); floor supersampled " + std::to_string(floor_supersample) +
@@ -582,38 +561,30 @@ std::vector<std::string> PlannerResult::Explain() const {
   int priced = 0;
   for (size_t i = 0; i < tried.size(); ++i) {
     const PlannerMeasure& m = tried[i];
-    std::string line = (int(i) == chosen ? "* " : "  ") + m.candidate.name + ": ";
     if (!m.rendered) {
       ++priced;
       continue;
     }
-    {
-      line += Fmt("%.3f dB over the floor", m.cost_db) + Fmt(" [eyes %.3f", m.eye_min_db) +
-              Fmt("..%.3f", m.eye_max_db) + Fmt(", hogels %.3f", m.hogel_min_db) +
-              Fmt("..%.3f]", m.hogel_max_db) + (m.feasible ? ", within" : ", over") +
-              Fmt(" %.3g dB", kPlannerSafety * target_db) +
-              Fmt(" (%.2g of the target)", kPlannerSafety);
-    }
-    line += Fmt("; %.4g M samples", m.predicted_samples / 1e6) +
-            Fmt(", predicted %.3g thread s", m.predicted_s);
-    if (m.rendered) line += Fmt(" (measured %.3g ms a hogel here)", m.measured_s_per_hogel * 1e3);
-    out.push_back(line);
+    out.push_back(Printf(
+        "%s%s: %.3f dB over the floor [eyes %.3f..%.3f, hogels %.3f..%.3f], %s %.3g dB (%.2g of "
+        "the target); %.4g M samples, predicted %.3g thread s (measured %.3g ms a hogel here)",
+        int(i) == chosen ? "* " : "  ", m.candidate.name.c_str(), m.cost_db, m.eye_min_db,
+        m.eye_max_db, m.hogel_min_db, m.hogel_max_db, m.feasible ? "within" : "over",
+        kPlannerSafety * target_db, kPlannerSafety, m.predicted_samples / 1e6, m.predicted_s,
+        m.measured_s_per_hogel * 1e3));
   }
   if (priced > 0) {
     out.push_back("  " + std::to_string(priced) +
                   " more not rendered: each one's predicted cost exceeds a feasible candidate's");
   }
-  const PlannerCoefficients& k = coefficients;
-  out.push_back("cost model (thread s): " + Fmt("%.3g a 2PP line", k.line_2pp_s) +
-                Fmt(", %.3g a DPP line", k.line_dpp_s) + Fmt(", %.3g an edge line", k.edge_line_s) +
-                Fmt("; a printer pixel %.3g Lanczos-3", k.pixel_lanczos_s) +
-                Fmt(", %.3g depth filter", k.pixel_depth_filter_s) +
-                Fmt(", %.3g DPP linear", k.pixel_dpp_linear_s) +
-                Fmt(", %.3g DPP depth", k.pixel_dpp_depth_s) +
-                Fmt(", %.3g DPP table", k.table_pixel_s));
-  out.push_back("chose " + tried[size_t(chosen)].candidate.name +
-                Fmt(" (pre-pass %.2f s", prepass_s) +
-                Fmt(", %.3g M lines)", double(prepass_lines) / 1e6));
+  std::string model = "cost model (thread s):";
+  for (const PlannerCoefficient& c : kPlannerCoefficients)
+    model +=
+        Printf("%s %.3g %s", &c == kPlannerCoefficients ? "" : ",", coefficients.*c.value, c.words);
+  out.push_back(model);
+  out.push_back(Printf("chose %s (pre-pass %.2f s, %.3g M lines)",
+                       tried[size_t(chosen)].candidate.name.c_str(), prepass_s,
+                       double(prepass_lines) / 1e6));
   return out;
 }
 
@@ -626,8 +597,8 @@ nlohmann::json PlannerResult::ToJson() const {
   j["prepass_lines"] = prepass_lines;
   j["traced_fraction"] = traced_fraction;
   j["sample"] = nlohmann::json::array();
-  for (size_t i = 0; i < sample.size(); ++i)
-    j["sample"].push_back({{"col", sample[i].col}, {"row", sample[i].row}, {"why", sample_why[i]}});
+  for (const SampledHogel& s : sample)
+    j["sample"].push_back({{"col", s.hogel.col}, {"row", s.hogel.row}, {"why", NameOf(s.why)}});
   j["candidates"] = nlohmann::json::array();
   for (const PlannerMeasure& m : tried) {
     nlohmann::json c{{"name", m.candidate.name},
@@ -650,15 +621,9 @@ nlohmann::json PlannerResult::ToJson() const {
     j["candidates"].push_back(c);
   }
   j["chosen"] = tried[size_t(chosen)].candidate.name;
-  const PlannerCoefficients& k = coefficients;
-  j["coefficients"] = {{"line_2pp_s", k.line_2pp_s},
-                       {"line_dpp_s", k.line_dpp_s},
-                       {"edge_line_s", k.edge_line_s},
-                       {"pixel_lanczos_s", k.pixel_lanczos_s},
-                       {"pixel_depth_filter_s", k.pixel_depth_filter_s},
-                       {"pixel_dpp_linear_s", k.pixel_dpp_linear_s},
-                       {"pixel_dpp_depth_s", k.pixel_dpp_depth_s},
-                       {"table_pixel_s", k.table_pixel_s}};
+  j["coefficients"] = nlohmann::json::object();
+  for (const PlannerCoefficient& c : kPlannerCoefficients)
+    j["coefficients"][c.key] = coefficients.*c.value;
   return j;
 }
 

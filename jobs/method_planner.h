@@ -33,6 +33,7 @@
 // hogel; then the earlier family.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -40,6 +41,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/enum_names.h"
 #include "jobs/job.h"
 #include "pipeline/cached_tables.h"
 #include "pipeline/method_options.h"
@@ -74,6 +76,22 @@ struct PlannerCoefficients {
   double pixel_dpp_depth_s = 16.5e-9;    // ... by DPP's depth kernel
   double table_pixel_s = 220e-9;         // DPP's table, once per run, per printer pixel
 };
+// Each coefficient with its stats.json / plan --json key and its words in the reasoning: the one
+// list both are written from.
+struct PlannerCoefficient {
+  const char* key;
+  const char* words;
+  double PlannerCoefficients::*value;
+};
+inline constexpr PlannerCoefficient kPlannerCoefficients[] = {
+    {"line_2pp_s", "a 2PP line", &PlannerCoefficients::line_2pp_s},
+    {"line_dpp_s", "a DPP line", &PlannerCoefficients::line_dpp_s},
+    {"edge_line_s", "an edge line", &PlannerCoefficients::edge_line_s},
+    {"pixel_lanczos_s", "a printer pixel by Lanczos-3", &PlannerCoefficients::pixel_lanczos_s},
+    {"pixel_depth_filter_s", "by the depth filter", &PlannerCoefficients::pixel_depth_filter_s},
+    {"pixel_dpp_linear_s", "by DPP linear", &PlannerCoefficients::pixel_dpp_linear_s},
+    {"pixel_dpp_depth_s", "by DPP depth", &PlannerCoefficients::pixel_dpp_depth_s},
+    {"table_pixel_s", "of the DPP table", &PlannerCoefficients::table_pixel_s}};
 inline constexpr double kPlannerTie = 0.05;
 // A candidate is feasible when its cost over the floor measured on the sample is at most this
 // share of the target: on the five scenes of hogel_bench_planner the sample's estimate ran
@@ -103,16 +121,31 @@ struct PlannerMeasure {
   double measured_s_per_hogel = 0;            // trace + resample thread time on the sample
 };
 
+// Why a hogel is in the sample: one of most detail, one spread over the rest, or (checking the
+// planner) every hogel of the grid.
+enum class SampleStratum { kDetail, kSpread, kEvery };
+template <>
+struct EnumNames<SampleStratum> {
+  static constexpr std::array<std::pair<SampleStratum, std::string_view>, 3> kNames{
+      {{SampleStratum::kDetail, "detail"},
+       {SampleStratum::kSpread, "spread"},
+       {SampleStratum::kEvery, "every"}}};
+};
+
+struct SampledHogel {
+  HogelIndex hogel;
+  SampleStratum why = SampleStratum::kDetail;
+  // Per eye, what its squared errors count for in the estimate of the lattice's (print against
+  // floor, floor against truth): 1 for a detail hogel, the ratio estimate's factor for one spread
+  // over the rest.
+  std::vector<double> weight_pf, weight_ft;
+  double weight_count = 1;  // the lattice hogels it stands for
+};
+
 struct PlannerResult {
   double target_db = kDefaultWithinFloorDb;
-  std::vector<HogelIndex> sample;
-  std::vector<std::string> sample_why;  // per sampled hogel: "detail" or "spread"
-  // Per sampled hogel and eye, what its squared errors count for in the estimate of the lattice's
-  // (print against floor, floor against truth): 1 for a detail hogel, the ratio estimate's factor
-  // for one spread over the rest.
-  std::vector<std::vector<double>> weight_pf, weight_ft;
-  std::vector<double> weight_count;  // per sampled hogel: the lattice hogels it stands for
-  int eyes = 0, view_pixels = 0;     // the viewer model: probe eyes, view pixels per hogel axis
+  std::vector<SampledHogel> sample;
+  int eyes = 0, view_pixels = 0;  // the viewer model: probe eyes, view pixels per hogel axis
   int floor_supersample = 1;
   bool floor_converged = false;
   // Of the lines the detail proxy cast over its lattice, those that met the scene's bounds (the

@@ -110,9 +110,9 @@ void RecordPlanner(const PlannerResult& r, RunStats* s) {
   s->planner_prepass_s = r.prepass_s;
   s->planner_prepass_lines = r.prepass_lines;
   s->planner_sample.clear();
-  for (size_t i = 0; i < r.sample.size(); ++i) {
-    s->planner_sample.push_back(std::to_string(r.sample[i].col) + "," +
-                                std::to_string(r.sample[i].row) + " " + r.sample_why[i]);
+  for (const SampledHogel& h : r.sample) {
+    s->planner_sample.push_back(std::to_string(h.hogel.col) + "," + std::to_string(h.hogel.row) +
+                                " " + std::string(NameOf(h.why)));
   }
   s->planner = r.Explain();
 }
