@@ -46,9 +46,7 @@ std::string EncodeDirectionTable(const DirectionTable& t, uint64_t* checksum) {
 std::string EncodeHogelSamples(const HogelSamples& s) {
   const bool leaves = !s.leaf_starts.empty(), sloped = !s.leaf_gradients.empty();
   if (sloped) {
-    size_t several = 0;
-    s.ForEachLeaf([&](size_t, size_t first, size_t end) { several += end - first > 1; });
-    if (!leaves || s.leaf_gradients.size() != several * 9)
+    if (!leaves || s.leaf_gradients.size() != s.SeveralDirectionLeaves() * 9)
       throw std::logic_error("light-field samples: gradients for leaves that do not have them");
   }
   std::string out(kSampMagic, 8);
@@ -89,6 +87,12 @@ std::vector<float> HogelSamples::PerDirection(const DirectionTable& table) const
              first, end, out.data());
   });
   return out;
+}
+
+size_t HogelSamples::SeveralDirectionLeaves() const {
+  size_t several = 0;
+  ForEachLeaf([&](size_t, size_t first, size_t end) { several += end - first > 1; });
+  return several;
 }
 
 std::vector<uint8_t> HogelSamples::LevelPerDirection() const {
@@ -188,8 +192,7 @@ HogelSamples DecodeHogelSamples(std::string bytes, const std::string& path) {
   }
   r.GetArray(values * 3, "the samples", &s.rgb);
   if (version == kLeafSampleFileVersion) {
-    uint64_t several = 0;
-    s.ForEachLeaf([&](size_t, size_t first, size_t end) { several += end - first > 1; });
+    const uint64_t several = s.SeveralDirectionLeaves();
     if (several != sloped) {
       r.Fail("announces " + std::to_string(sloped) + " sloped leaves, but " +
              std::to_string(several) + " leaves cover two directions or more");

@@ -68,6 +68,8 @@ struct HogelSamples {
   // 3 floats per direction: rgb itself, or each leaf's values over the directions it covers
   // (`table` is the direction table the samples belong to).
   std::vector<float> PerDirection(const DirectionTable& table) const;
+  // The leaves that cover two directions or more: those that have a gradient in version 3.
+  size_t SeveralDirectionLeaves() const;
   // With leaves, each direction's leaf level; else empty.
   std::vector<uint8_t> LevelPerDirection() const;
   // With leaves: calls f(leaf, first, end) for the directions [first, end) of each leaf.

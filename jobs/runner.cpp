@@ -125,19 +125,20 @@ PreparedRun Prepare(const Job& job, const HogelRect& rect, const StageLog& log) 
   // Tables kept by an earlier run into this folder are read now (nothing is written before the
   // folder is opened); a table built now is kept there once it is.
   run.cache = std::make_unique<FolderTableCache>(job.output.dir);
-  if (const std::optional<PlannerResult> planned =
-          ResolvePlannedMethod(*run.scene, &run.resolved, run.cache.get())) {
+  const std::optional<PlannerResult> planned =
+      ResolvePlannedMethod(*run.scene, &run.resolved, run.cache.get());
+  if (planned) {
     RecordPlanner(*planned, &stats);
     for (const std::string& line : stats.planner) log("auto " + line);
-    CheckResources(run.resolved, PlanJob(run.resolved, rect));
   }
-  if (const std::optional<AutoResolution> chosen =
-          ResolveAutoResolution(*run.scene, &run.resolved)) {
+  const std::optional<AutoResolution> chosen = ResolveAutoResolution(*run.scene, &run.resolved);
+  if (chosen) {
     stats.auto_depth_mm = chosen->depth_mm;
     stats.resolution = chosen->Explain(AutoInputOf(job));
     for (const std::string& line : stats.resolution) log("auto " + line);
-    CheckResources(run.resolved, PlanJob(run.resolved, rect));  // the window is the printer's
   }
+  // What was chosen on the scene must fit the machine too (the job as written was checked).
+  if (planned || chosen) CheckResources(run.resolved, PlanJob(run.resolved, rect));
   stats.method = run.resolved.method.name;
   CreateMethod(job, log, &run);
   const HogelGrid grid{job.hogels_x, job.hogels_y, job.printer.hogel_pitch_mm};

@@ -162,13 +162,10 @@ PrinterFloor ComputePrinterFloor(const RayScene& scene, const HogelGrid& g, cons
     return views.empty() ? 0.0 : sum / double(views.size());
   };
   PrinterFloor floor;
-  const FloorConvergence c = ConvergeFloor([&](int s) {
+  static_cast<FloorConvergence&>(floor) = ConvergeFloor([&](int s) {
     floor.views = PrinterFloorViews(scene, g, w, eyes, o, s, levels);
     return mean_psnr(floor.views);
   });
-  floor.supersample = c.supersample;
-  floor.change_db = c.change_db;
-  floor.converged = c.converged;
   return floor;
 }
 

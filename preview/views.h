@@ -78,11 +78,9 @@ std::vector<ImageF> PrinterFloorViews(const RayScene& scene, const HogelGrid& gr
                                       const ViewOptions& options, int supersample, int levels,
                                       int64_t* lines = nullptr);
 
-struct PrinterFloor {
+// The floor's views and how its supersampling converged (pipeline/viewer_model.h).
+struct PrinterFloor : FloorConvergence {
   std::vector<ImageF> views;
-  int supersample = 1;     // the converged supersampling
-  double change_db = 0;    // |mean PSNR(2s) - mean PSNR(s)| at the last doubling
-  bool converged = false;  // change_db < 0.1 dB before kMaxFloorSupersample
 };
 // Doubles the supersampling from 1 until the mean view PSNR against `truths` changes by less than
 // kFloorConvergedDb (or kMaxFloorSupersample is reached); returns the finer of the last two.
