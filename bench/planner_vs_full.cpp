@@ -5,7 +5,8 @@
 // configuration within the target is known and the choice's cost can be compared with it.
 //
 // usage: hogel_bench_planner [--exhaustive] [--target DB] [JOB.toml ...]
-//        (default: the shipped demo, duck and deep jobs, and the heavy job when its mesh exists)
+//        (default: the shipped demo, duck, deep, fine and glossy jobs, and the heavy job when its
+//        mesh exists: the scenes of the README's table)
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -80,12 +81,15 @@ int main(int argc, char** argv) {
       exhaustive = true;
     } else if (std::strcmp(argv[i], "--target") == 0 && i + 1 < argc) {
       target = std::atof(argv[++i]);
+    } else if (argv[i][0] == '-') {
+      std::fprintf(stderr, "usage: %s [--exhaustive] [--target DB] [JOB.toml ...]\n", argv[0]);
+      return 2;
     } else {
       jobs.push_back(argv[i]);
     }
   }
   if (jobs.empty()) {
-    for (const char* name : {"demo", "duck", "deep", "heavy"})
+    for (const char* name : {"demo", "duck", "deep", "fine", "glossy", "heavy"})
       jobs.push_back(std::string(HOGEL_SOURCE_DIR) + "/jobs/" + name + ".toml");
   }
   for (const std::string& job : jobs) {

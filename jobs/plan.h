@@ -10,7 +10,6 @@
 #include <nlohmann/json.hpp>
 #include "common/image.h"
 #include "jobs/job.h"
-
 #include "jobs/method_planner.h"
 #include "pipeline/auto_resolution.h"
 #include "scene/scene.h"

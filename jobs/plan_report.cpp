@@ -9,9 +9,8 @@
 #include "common/error.h"
 #include "common/parallel.h"
 #include "common/text.h"
-#include "jobs/plan.h"
-
 #include "jobs/method_planner.h"
+#include "jobs/plan.h"
 #include "jobs/runner.h"
 #include "jobs/scene_setup.h"
 #include "pipeline/direction_set.h"

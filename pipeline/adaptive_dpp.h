@@ -27,10 +27,10 @@
 // Each level's traced triangles are packed in increasing index order, 16 lines a packet: the
 // hierarchical order keeps siblings and neighbouring parents together, so a packet of refined
 // samples is as coherent as uniform DPP's (measured on the finest level of the duck and the
-// heavy mesh: tracing the refined samples in the uniform packets that contain them costs the same
-// per line). What a refined line costs more
-// than the average uniform line is that it hits the surface: the lines uniform DPP traces in
-// empty corners of the scene box are the cheap ones.
+// heavy mesh: tracing the refined samples in the uniform packets that contain them took about as
+// long, for 9-18% more lines). What a refined line costs more than the average uniform line is
+// that it hits the surface: the lines uniform DPP traces in empty corners of the scene box are
+// the cheap ones.
 //
 // Deterministic: a hogel's result depends only on the hogel, not on threads or order. Limit: a
 // feature smaller than the coarse spacing that no coarse sample meets is not seen; min_level

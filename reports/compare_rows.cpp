@@ -1,9 +1,9 @@
 #include "reports/compare_rows.h"
 
-#include "pipeline/viewer_model.h"
-
 #include <algorithm>
 #include <cmath>
+
+#include "pipeline/viewer_model.h"
 
 namespace hogel {
 
