@@ -110,6 +110,7 @@ void ReadScene(ConfigTable& t, const std::string& base_dir, SceneSpec* s) {
   } else {
     s->simplify = t.Enum("simplify", s->simplify);
   }
+  s->simplify_stated = t.Has("simplify");
   s->simplify_detail = t.Number("simplify_detail", s->simplify_detail, 1e-3, 1e3);
 }
 
@@ -450,6 +451,7 @@ Job ParseJob(const std::string& text, const std::string& file, const std::string
     ConfigTable empty = *ConfigTable::ParseText("", file, &diags);
     ReadMethod(empty, job.printer, &job.method);
   }
+  if (!job.method.planner.enabled) job.scene.simplify_stated = false;
   OutputDefaultsFor(job.printer, &job.output);
   job.output.dir = Absolute("out", base_dir);
   if (auto out = root->Table("output")) {

@@ -57,6 +57,9 @@ struct SceneSpec {
   SimplifyMode simplify = SimplifyMode::kNone;
   std::optional<double> simplify_target_error_mm;  // the table form; then `simplify` is unused
   double simplify_detail = 1.0;  // multiplies the automatic bound (larger: coarser meshes)
+  // The job gives `simplify` (either form). Kept only for method.name = "auto", where leaving it
+  // out lets the planner decide (PlannerDecidesSimplify); false for every other job.
+  bool simplify_stated = false;
   bool SimplifyRequested() const {
     return simplify_target_error_mm.has_value() || simplify == SimplifyMode::kAuto;
   }
@@ -117,6 +120,12 @@ struct Job {
  private:
   void CheckAgainstPrinter(std::vector<std::pair<std::string, std::string>>* issues) const;
 };
+
+// method.name = "auto" with `simplify` left out: the planner decides whether the meshes are
+// simplified (jobs/method_planner.h), as it decides the method.
+inline bool PlannerDecidesSimplify(const Job& job) {
+  return job.method.planner.enabled && !job.scene.simplify_stated;
+}
 
 // A job built in code rather than read (reports): the defaults a job file gets on `printer` —
 // lights, the output format, bit depth and compression of the printer, the method's

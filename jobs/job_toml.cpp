@@ -62,7 +62,7 @@ toml::table SceneTable(const SceneSpec& s) {
   // Written only when not the default, so that jobs without them keep their hash.
   if (s.simplify_target_error_mm) {
     t.insert("simplify", toml::table{{"target_error_mm", *s.simplify_target_error_mm}});
-  } else if (s.simplify != SimplifyMode::kNone) {
+  } else if (s.simplify != SimplifyMode::kNone || s.simplify_stated) {
     t.insert("simplify", N(s.simplify));
   }
   if (s.simplify_detail != 1.0) t.insert("simplify_detail", s.simplify_detail);

@@ -6,15 +6,18 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <stdexcept>
 
 #include "common/parallel.h"
 #include "common/srgb.h"
 #include "common/stats.h"
 #include "common/text.h"
+#include "jobs/scene_setup.h"
 #include "pipeline/method.h"
 #include "pipeline/viewer_model.h"
 #include "pipeline/window_tracer.h"
 #include "printers/profile.h"
+#include "scene/mesh_simplify.h"
 
 namespace hogel {
 namespace {
@@ -26,13 +29,16 @@ constexpr int kLatticeSide = 4;        // ... and up to 4 x 4 spread over the re
 constexpr int kLadderSteps = 10;
 constexpr PlannerFamily kSearchOrder[] = {
     PlannerFamily::kTwoPlaneLanczos, PlannerFamily::kDppLinear, PlannerFamily::kTwoPlaneDepth,
-    PlannerFamily::kDppDepth};  // d = 2^(i/2), i = 10 (1/32) .. 1 (1/1.41)
+    PlannerFamily::kDppDepth, PlannerFamily::kDppAdaptive};  // d = 2^(i/2), i = 10 (1/32) .. 1
+constexpr int kAdaptiveLevels[] = {4, 5, 6, 7, 8, 9};     // adaptive DPP's finest levels
 
 std::string Name(const MethodOptions& m, PlannerFamily f) {
   const bool dpp = m.name == MethodKind::kDpp;
   const int x = dpp ? m.match_2pp_x : m.window_x, y = dpp ? m.match_2pp_y : m.window_y;
   if (f == PlannerFamily::kDirect)
     return m.supersample > 1 ? "direct-ss" + std::to_string(m.supersample) : "direct";
+  if (f == PlannerFamily::kDppAdaptive)
+    return Printf("dpp-adaptive-%d-t%g", 1 << m.adaptive.max_level, m.adaptive.tolerance);
   return std::string(dpp ? "dpp-match-" : "2pp-") + std::to_string(x) + "x" + std::to_string(y) +
          "-" + std::string(dpp ? NameOf(m.kernel) : NameOf(m.filter));
 }
@@ -46,6 +52,16 @@ std::vector<PlannerCandidate> Ladder(PlannerFamily f, const MethodOptions& defau
       MethodOptions m = defaults;
       m.name = MethodKind::kDirect;
       m.supersample = supersample;
+      out.push_back({Name(m, f), f, int(out.size()), m});
+    }
+    return out;
+  }
+  if (f == PlannerFamily::kDppAdaptive) {
+    for (int level : kAdaptiveLevels) {
+      MethodOptions m = defaults;
+      m.name = MethodKind::kDpp;
+      m.kernel = DppKernel::kLinear;
+      m.adaptive = AdaptiveOptions{level, -1, kPlannerAdaptiveTolerance};
       out.push_back({Name(m, f), f, int(out.size()), m});
     }
     return out;
@@ -118,6 +134,7 @@ Proxy DetailProxy(const RayScene& scene, const WindowTracer& tracer, const Viewe
   *lines += counters.traced + counters.culled + int64_t(truth.size() / 3);
   window_lines->traced += counters.traced;
   window_lines->culled += counters.culled;
+  window_lines->hits += counters.hits;
   Proxy out;
   const size_t per_eye = proxy.size() / m.pupils.size();
   for (size_t e = 0; e < m.pupils.size(); ++e) {
@@ -140,7 +157,7 @@ void PickSample(const RayScene& scene, const ViewerModel& m, int levels, Planner
       scene,
       w.WithPixels(std::max(2, w.width / kProxyDivisor), std::max(2, w.height / kProxyDivisor)), 1);
   std::vector<Proxy> proxy(lattice.size());
-  std::atomic<int64_t> lines{0}, traced{0}, culled{0};
+  std::atomic<int64_t> lines{0}, traced{0}, culled{0}, hits{0};
   ParallelFor(lattice.size(), 1, [&](size_t begin, size_t end, int) {
     int64_t count = 0;
     TraceCounters window;
@@ -149,9 +166,12 @@ void PickSample(const RayScene& scene, const ViewerModel& m, int levels, Planner
     lines += count;
     traced += window.traced;
     culled += window.culled;
+    hits += window.hits;
   });
   r->prepass_lines += lines;
-  r->traced_fraction = traced + culled > 0 ? double(traced) / double(traced + culled) : 1.0;
+  const double cast = double(traced + culled);
+  r->traced_fraction = cast > 0 ? double(traced) / cast : 1.0;
+  r->hit_fraction = cast > 0 ? double(hits) / cast : 1.0;
   const size_t eyes = m.pupils.size();
   std::vector<std::vector<size_t>> by_eye(eyes);  // lattice indices, worst first
   for (size_t e = 0; e < eyes; ++e) {
@@ -268,9 +288,12 @@ Baseline MeasureBaseline(const RayScene& scene, const ViewerModel& model, int le
 // floor, and the work it did.
 struct Rendered {
   std::vector<std::vector<double>> se_pf;
-  std::vector<int64_t> edges;  // per sampled hogel: lines traced at depth edges
+  std::vector<int64_t> edges;   // per sampled hogel: lines traced at depth edges
+  std::vector<int64_t> traced;  // lines traced (not culled)
+  std::vector<int64_t> hits;    // of those, the lines that met a surface
   HogelCounters counters;
   int64_t lines = 0;
+  int64_t lines_per_hogel = 0;  // the method's own count (DPP: its table's selection)
 };
 
 Rendered RenderOnSample(const RayScene& scene, const Job& job, const Baseline& b,
@@ -281,8 +304,11 @@ Rendered RenderOnSample(const RayScene& scene, const Job& job, const Baseline& b
   const size_t floats = b.model.BlockFloats(), eyes = b.model.pupils.size();
   const size_t per_eye = floats / eyes;
   Rendered out;
+  out.lines_per_hogel = method->Report().lines_per_hogel;
   out.se_pf.assign(sample.size(), std::vector<double>(eyes));
   out.edges.assign(sample.size(), 0);
+  out.traced.assign(sample.size(), 0);
+  out.hits.assign(sample.size(), 0);
   struct Slot {
     ImageF image;
     std::vector<float> block;
@@ -295,9 +321,13 @@ Rendered RenderOnSample(const RayScene& scene, const Job& job, const Baseline& b
     for (size_t i = begin; i < end; ++i) {
       const HogelIndex h = sample[i].hogel;
       const int64_t edges_before = slot.counters.edge_pixels;
+      const int64_t traced_before = slot.counters.trace.traced;
+      const int64_t hits_before = slot.counters.trace.hits;
       method->RenderHogel(h, b.model.grid.Center(h.col, h.row), &slot.image, slot_index,
                           &slot.counters);
       out.edges[i] = slot.counters.edge_pixels - edges_before;
+      out.traced[i] = slot.counters.trace.traced - traced_before;
+      out.hits[i] = slot.counters.trace.hits - hits_before;
       PrintedBlock(b.model, slot.image, b.levels, h.col, h.row, slot.block.data());
       for (size_t e = 0; e < eyes; ++e)
         out.se_pf[i][e] =
@@ -348,35 +378,70 @@ void Score(const Rendered& got, const Baseline& b, const PlannerResult& r, Plann
   m->feasible = m->cost_db <= kPlannerSafety * target;
 }
 
-double PixelSeconds(const PlannerCandidate& c, const PlannerCoefficients& k) {
-  switch (c.family) {
+// The coefficient of a printed pixel of candidate family f.
+double PlannerCoefficients::*PixelCoefficient(PlannerFamily f) {
+  switch (f) {
     case PlannerFamily::kTwoPlaneLanczos:
-      return k.pixel_lanczos_s;
+      return &PlannerCoefficients::pixel_lanczos_s;
     case PlannerFamily::kTwoPlaneDepth:
-      return k.pixel_depth_filter_s;
+      return &PlannerCoefficients::pixel_depth_filter_s;
     case PlannerFamily::kDppLinear:
-      return k.pixel_dpp_linear_s;
+    case PlannerFamily::kDppAdaptive:
+      return &PlannerCoefficients::pixel_dpp_linear_s;
     case PlannerFamily::kDppDepth:
-      return k.pixel_dpp_depth_s;
+      return &PlannerCoefficients::pixel_dpp_depth_s;
     case PlannerFamily::kDirect:
-      return 0;
+      break;
   }
-  return 0;
+  return nullptr;  // direct traces the printer's pixels themselves
 }
 
-// Whole-grid thread seconds from counted work: every count is exact or measured on the sample.
-void Predict(const Job& job, const PlannerCoefficients& k, double traced_fraction,
-             PlannerMeasure* m) {
+// The traced and hitting lines a hogel of `m` casts (into m): a uniform method's are its lines
+// (once rendered, the method's own count; before, its footprint, which estimates DPP's
+// selection) times the shares of the proxy's lines that met the scene's bounds and a surface;
+// adaptive DPP's are measured on the sample (`measured`: traced, hits per hogel), and before it
+// is rendered the least it can trace — its coarse level — stands in.
+struct LineCounts {
+  double traced = -1, hits = -1;  // < 0: not measured
+  int64_t lines_per_hogel = -1;   // < 0: not rendered
+};
+void CountLines(const Job& job, const PlannerResult& r, LineCounts measured, PlannerMeasure* m) {
   const PlannerCandidate& c = m->candidate;
+  m->lines_per_hogel =
+      measured.lines_per_hogel >= 0
+          ? measured.lines_per_hogel
+          : MethodFootprint(c.method, PrinterWindow(job.printer)).samples_per_hogel;
+  if (c.family == PlannerFamily::kDppAdaptive && measured.traced >= 0) {
+    m->traced_lines_per_hogel = measured.traced;
+    m->hit_lines_per_hogel = measured.hits;
+    return;
+  }
+  double lines = double(m->lines_per_hogel);
+  if (c.family == PlannerFamily::kDppAdaptive) {
+    const int steps = c.method.adaptive.max_level - c.method.adaptive.CoarseLevel();
+    lines = double(m->lines_per_hogel >> (2 * steps));
+  }
+  m->traced_lines_per_hogel = lines * r.traced_fraction;
+  m->hit_lines_per_hogel = lines * r.hit_fraction;
+}
+
+// Whole-grid thread seconds and samples from counted work: every count is exact or measured on
+// the sample.
+void Predict(const Job& job, const PlannerResult& r, const RayScene& scene, LineCounts measured,
+             PlannerMeasure* m) {
+  CountLines(job, r, measured, m);
+  m->triangles = scene.Triangles();
+  const std::array<double, kPlannerCoefficientCount> work = HogelWork(*m, job);
+  double per_hogel = 0;
+  for (size_t i = 0; i < kPlannerCoefficientCount; ++i)
+    per_hogel += work[i] * (r.coefficients.*kPlannerCoefficients[i].value);
   const Window printer = PrinterWindow(job.printer);
   const double hogels = double(job.hogels_x) * job.hogels_y;
-  const double pixels = double(printer.width) * printer.height;
-  m->lines_per_hogel = MethodFootprint(c.method, printer).samples_per_hogel;
-  m->traced_lines_per_hogel = double(m->lines_per_hogel) * traced_fraction;
-  const bool dpp = c.method.name == MethodKind::kDpp;
-  const double per_hogel = m->traced_lines_per_hogel * (dpp ? k.line_dpp_s : k.line_2pp_s) +
-                           m->edge_lines_per_hogel * k.edge_line_s + pixels * PixelSeconds(c, k);
-  m->predicted_s = hogels * per_hogel + (dpp ? pixels * k.table_pixel_s : 0.0);
+  const bool dpp = m->candidate.method.name == MethodKind::kDpp;
+  m->predicted_s = hogels * per_hogel +
+                   (dpp ? double(printer.width) * printer.height * r.coefficients.table_pixel_s : 0) +
+                   (m->candidate.simplify ? double(r.triangles) * r.coefficients.simplify_triangle_s
+                                          : 0);
   m->predicted_samples = hogels * (m->traced_lines_per_hogel + m->edge_lines_per_hogel);
 }
 
@@ -400,16 +465,22 @@ struct Search {
     const Rendered got = RenderOnSample(scene, job, baseline, c, r->sample, cache);
     m.rendered = true;
     const double n = double(r->sample.size());
-    double edges = 0, count = 0;  // weighted by the hogels each sampled one stands for
+    double edges = 0, traced = 0, count = 0;  // weighted by the hogels each one stands for
     for (size_t i = 0; i < got.edges.size(); ++i) {
       edges += r->sample[i].weight_count * double(got.edges[i]);
+      traced += r->sample[i].weight_count * double(got.traced[i]);
       count += r->sample[i].weight_count;
     }
     m.edge_lines_per_hogel = count > 0 ? edges / count : 0;
+    double hits = 0;
+    for (size_t i = 0; i < got.hits.size(); ++i)
+      hits += r->sample[i].weight_count * double(got.hits[i]);
+    const LineCounts lines{count > 0 ? traced / count : 0, count > 0 ? hits / count : 0,
+                           got.lines_per_hogel};
     m.measured_s_per_hogel = (got.counters.trace_seconds + got.counters.resample_seconds) / n;
     r->prepass_lines += got.lines + got.counters.edge_pixels;
     Score(got, baseline, *r, &m);
-    Predict(job, r->coefficients, r->traced_fraction, &m);
+    Predict(job, *r, scene, lines, &m);
     return Record(m);
   }
   // A candidate priced but not rendered (its prediction alone rules it out).
@@ -417,7 +488,7 @@ struct Search {
     if (done.count(c.name)) return;
     PlannerMeasure m;
     m.candidate = c;
-    Predict(job, r->coefficients, r->traced_fraction, &m);
+    Predict(job, *r, scene, {}, &m);
     Record(m);
   }
   const PlannerMeasure& Record(const PlannerMeasure& m) {
@@ -443,7 +514,7 @@ struct Search {
     for (const PlannerCandidate& c : ladder) {
       PlannerMeasure priced;
       priced.candidate = c;
-      Predict(job, r->coefficients, r->traced_fraction, &priced);
+      Predict(job, *r, scene, {}, &priced);
       if (priced.predicted_s > best * (1 + kPlannerTie)) break;
       ++limit;
     }
@@ -459,15 +530,17 @@ struct Search {
   }
 };
 
-// The choice among the rendered, feasible candidates: the least predicted cost, within the tie
-// band the fewest samples, then the earliest family and rung. -1 when none is feasible.
+// The choice among the rendered, feasible candidates: the least predicted cost; within the tie
+// band unsimplified, then the fewest samples, then the earliest family and rung. -1 when none is
+// feasible.
 int Choose(const std::vector<PlannerMeasure>& tried) {
   double best = std::numeric_limits<double>::infinity();
   for (const PlannerMeasure& m : tried)
     if (m.rendered && m.feasible) best = std::min(best, m.predicted_s);
   int chosen = -1;
   const auto key = [](const PlannerMeasure& x) {
-    return std::make_tuple(x.predicted_samples, int(x.candidate.family), x.candidate.rung);
+    return std::make_tuple(x.candidate.simplify, x.predicted_samples, int(x.candidate.family),
+                           x.candidate.rung);
   };
   for (size_t i = 0; i < tried.size(); ++i) {
     const PlannerMeasure& m = tried[i];
@@ -477,12 +550,65 @@ int Choose(const std::vector<PlannerMeasure>& tried) {
   return chosen;
 }
 
+// PlannedSimplify: the chosen candidate on the simplified scene, when the job leaves simplify to
+// the planner, a mesh is large enough to simplify and the most it could save (every hit's share
+// of the triangles) exceeds what simplifying costs.
+void ConsiderSimplify(Search& search) {
+  PlannerResult& r = *search.r;
+  PlannedSimplify& s = r.simplify;
+  const Job& job = search.job;
+  if (!PlannerDecidesSimplify(job)) {
+    s.why = "the job sets simplify";
+    return;
+  }
+  bool large = false;
+  for (const Mesh& m : search.scene.Desc().meshes)
+    large = large || int64_t(m.indices.size() / 3) >= kMinTrianglesToSimplify;
+  if (!large) {
+    s.why = Printf("no mesh has %lld triangles", (long long)kMinTrianglesToSimplify);
+    return;
+  }
+  const PlannerMeasure chosen = r.tried[size_t(r.chosen)];
+  const double hogels = double(job.hogels_x) * job.hogels_y;
+  const double most = hogels * chosen.hit_lines_per_hogel * double(r.triangles) / 1e6 *
+                      r.coefficients.hit_mtriangle_s;
+  const double cost = double(r.triangles) * r.coefficients.simplify_triangle_s;
+  if (most <= cost * (1 + kPlannerTie)) {
+    s.why = Printf("not tried: it could save at most %.3g thread s, simplifying costs %.3g", most,
+                   cost);
+    return;
+  }
+  SceneDesc desc = search.scene.Desc();
+  Job simplifying = job;
+  simplifying.scene.simplify = SimplifyMode::kAuto;
+  SimplifyScene(simplifying, &desc);
+  s.tried = true;
+  s.summary = desc.simplify;
+  s.triangles_after = TriangleCount(desc);
+  auto simplified = std::make_shared<const RayScene>(std::move(desc));
+  PlannerCandidate c = chosen.candidate;
+  c.simplify = true;
+  c.name += "+simplify";
+  Search again{*simplified, job, search.baseline, search.cache, &r, {}};
+  const PlannerMeasure& m = again.Measure(c);
+  // None feasible (the choice was the densest, over the target): it stays.
+  if (const int best = Choose(r.tried); best >= 0) r.chosen = best;
+  s.chosen = r.tried[size_t(r.chosen)].candidate.simplify;
+  if (s.chosen) r.simplified_scene = std::move(simplified);
+  s.why = Printf("%s; the choice on it %.3f dB over the floor (%s the target), predicted %.3g "
+                 "thread s with simplification against %.3g: %s",
+                 FormatSimplify(s.summary, s.triangles_after).c_str(), m.cost_db,
+                 m.feasible ? "within" : "not within", m.predicted_s, chosen.predicted_s,
+                 s.chosen ? "simplified" : "kept as it is");
+}
+
 }  // namespace
 
 PlannerResult PlanMethod(const RayScene& scene, const Job& job, TableCache* cache) {
   Stopwatch wall;
   PlannerResult r;
   r.target_db = job.method.planner.within_floor_db;
+  r.triangles = scene.Triangles();
   const Window printer = PrinterWindow(job.printer);
   const ViewerModel model = PlannerModel(job);
   r.eyes = int(model.pupils.size());
@@ -504,6 +630,7 @@ PlannerResult PlanMethod(const RayScene& scene, const Job& job, TableCache* cach
     // Still none: the densest there is.
     if (r.chosen < 0) r.chosen = int(search.done.at(search.Measure(direct.back()).candidate.name));
   }
+  ConsiderSimplify(search);
   r.method = r.tried[size_t(r.chosen)].candidate.method;
   r.prepass_s = wall.Seconds();
   return r;
@@ -511,9 +638,11 @@ PlannerResult PlanMethod(const RayScene& scene, const Job& job, TableCache* cach
 
 std::vector<PlannerMeasure> MeasureOnEveryHogel(const RayScene& scene, const Job& job,
                                                 const std::vector<PlannerCandidate>& candidates,
-                                                double traced_fraction) {
+                                                const PlannerResult& fractions) {
   PlannerResult r;
-  r.traced_fraction = traced_fraction;
+  r.traced_fraction = fractions.traced_fraction;
+  r.hit_fraction = fractions.hit_fraction;
+  r.triangles = fractions.triangles;
   r.target_db = job.method.planner.within_floor_db;
   const ViewerModel model = PlannerModel(job);
   const std::vector<double> ones(model.pupils.size(), 1.0);
@@ -524,8 +653,40 @@ std::vector<PlannerMeasure> MeasureOnEveryHogel(const RayScene& scene, const Job
   const Baseline baseline = MeasureBaseline(scene, model, FileLevels(job), &r);
   Search search{scene, job, baseline, nullptr, &r, {}};
   std::vector<PlannerMeasure> out;
-  for (const PlannerCandidate& c : candidates) out.push_back(search.Measure(c));
+  for (const PlannerCandidate& c : candidates) {
+    if (c.simplify && !fractions.simplified_scene)
+      throw std::logic_error("a simplified candidate needs the planner's simplified scene");
+    if (!c.simplify) {
+      out.push_back(search.Measure(c));
+      continue;
+    }
+    Search simplified{*fractions.simplified_scene, job, baseline, nullptr, &r, {}};
+    out.push_back(simplified.Measure(c));
+  }
   return out;
+}
+
+std::array<double, kPlannerCoefficientCount> HogelWork(const PlannerMeasure& m, const Job& job) {
+  std::array<double, kPlannerCoefficientCount> work{};
+  auto add = [&](double PlannerCoefficients::*k, double count) {
+    for (size_t i = 0; i < kPlannerCoefficientCount; ++i)
+      if (kPlannerCoefficients[i].value == k) work[i] += count;
+  };
+  const PlannerFamily f = m.candidate.family;
+  const bool dpp = m.candidate.method.name == MethodKind::kDpp;
+  add(dpp ? &PlannerCoefficients::hit_dpp_s : &PlannerCoefficients::hit_2pp_s,
+      m.hit_lines_per_hogel);
+  add(&PlannerCoefficients::hit_mtriangle_s, m.hit_lines_per_hogel * double(m.triangles) / 1e6);
+  add(&PlannerCoefficients::miss_s, m.traced_lines_per_hogel - m.hit_lines_per_hogel);
+  if (f == PlannerFamily::kDppAdaptive) {
+    add(&PlannerCoefficients::adaptive_line_s, m.traced_lines_per_hogel);
+    add(&PlannerCoefficients::sample_fill_s, double(m.lines_per_hogel));
+  }
+  add(&PlannerCoefficients::edge_line_s, m.edge_lines_per_hogel);
+  const Window printer = PrinterWindow(job.printer);
+  if (double PlannerCoefficients::*pixel = PixelCoefficient(f))
+    add(pixel, double(printer.width) * printer.height);
+  return work;
 }
 
 std::vector<PlannerCandidate> PlannerCandidates(const Job& job) {
@@ -544,6 +705,7 @@ std::optional<PlannerResult> ResolvePlannedMethod(const RayScene& scene, Job* jo
   if (!job->method.planner.enabled) return std::nullopt;
   PlannerResult r = PlanMethod(scene, *job, cache);
   job->method = r.method;
+  if (r.simplify.chosen) job->scene.simplify = SimplifyMode::kAuto;
   return r;
 }
 
@@ -582,6 +744,7 @@ std::vector<std::string> PlannerResult::Explain() const {
     model +=
         Printf("%s %.3g %s", &c == kPlannerCoefficients ? "" : ",", coefficients.*c.value, c.words);
   out.push_back(model);
+  out.push_back("simplify: " + simplify.why);
   out.push_back(Printf("chose %s (pre-pass %.2f s, %.3g M lines)",
                        tried[size_t(chosen)].candidate.name.c_str(), prepass_s,
                        double(prepass_lines) / 1e6));
@@ -596,6 +759,7 @@ nlohmann::json PlannerResult::ToJson() const {
   j["prepass_s"] = prepass_s;
   j["prepass_lines"] = prepass_lines;
   j["traced_fraction"] = traced_fraction;
+  j["hit_fraction"] = hit_fraction;
   j["sample"] = nlohmann::json::array();
   for (const SampledHogel& s : sample)
     j["sample"].push_back({{"col", s.hogel.col}, {"row", s.hogel.row}, {"why", NameOf(s.why)}});
@@ -607,7 +771,9 @@ nlohmann::json PlannerResult::ToJson() const {
                      {"predicted_s", m.predicted_s},
                      {"predicted_samples", m.predicted_samples},
                      {"lines_per_hogel", m.lines_per_hogel},
-                     {"traced_lines_per_hogel", m.traced_lines_per_hogel}};
+                     {"traced_lines_per_hogel", m.traced_lines_per_hogel},
+                     {"hit_lines_per_hogel", m.hit_lines_per_hogel},
+                     {"triangles", m.triangles}};
     if (m.rendered) {
       c["cost_db"] = m.cost_db;
       c["eye_min_db"] = m.eye_min_db;
@@ -621,6 +787,11 @@ nlohmann::json PlannerResult::ToJson() const {
     j["candidates"].push_back(c);
   }
   j["chosen"] = tried[size_t(chosen)].candidate.name;
+  j["simplify"] = {{"tried", simplify.tried}, {"chosen", simplify.chosen}, {"why", simplify.why}};
+  if (simplify.tried) {
+    j["simplify"]["triangles_before"] = simplify.summary.triangles_before;
+    j["simplify"]["triangles_after"] = simplify.triangles_after;
+  }
   j["coefficients"] = nlohmann::json::object();
   for (const PlannerCoefficient& c : kPlannerCoefficients)
     j["coefficients"][c.key] = coefficients.*c.value;

@@ -2,8 +2,10 @@
 //
 // Candidates are the configurations hogel has, on ladders from coarse to fine: 2PP with Lanczos-3
 // and with the depth filter, DPP (linear and depth kernels) matched to the same windows, at
-// windows W/d x H/d for d = 32, 22.6, 16, ..., 1.41 (factors of sqrt 2), and `direct` last (at
-// 1, 2 x 2 and 4 x 4 lines per pixel), when nothing coarser is feasible. A
+// windows W/d x H/d for d = 32, 22.6, 16, ..., 1.41 (factors of sqrt 2); adaptive DPP at finest
+// levels 4 .. 9 (kPlannerAdaptiveTolerance); and `direct` last (at 1, 2 x 2 and 4 x 4 lines per
+// pixel), when nothing coarser is feasible. Then, where the job leaves `simplify` out, the choice
+// again on the simplified meshes (PlannedSimplify). A
 // pre-pass renders candidates for a sample of hogels only and measures each in the viewer model
 // (pipeline/viewer_model.h), from the 9 probe eyes, against the printer floor on those hogels: its
 // cost over the floor, 10 log10(1 + SE(print, floor) / SE(floor, truth)) with each squared error
@@ -24,17 +26,22 @@
 // predicted cost already exceeds the best feasible candidate found are not rendered at all.
 //
 // The cost is counted work times fixed per-stage coefficients (PlannerCoefficients): lines
-// traced, printer pixels resampled per kernel, edge lines traced by the depth filter and kernel,
-// and DPP's table. The counts are exact (footprints) or measured on the sample (edge lines), so
-// the prediction is the same on every run: shards, MPI ranks and resumed runs of one job each plan
-// alone and must make the same choice. Times measured in the pre-pass are recorded beside the
-// prediction (plan, stats.json), not used by it. Tie rule: among feasible candidates whose
-// predicted cost is within kPlannerTie of the least, the one that traces the fewest lines per
-// hogel; then the earlier family.
+// traced, apart by whether they meet a surface (and the hits weighted by the scene's triangles),
+// adaptive DPP's lines and fills, printer pixels resampled per kernel, edge lines traced by the
+// depth filter and kernel, DPP's table and the simplification. The counts are exact (a method's
+// lines, the scene's triangles) or measured on the sample (the shares of lines that meet the
+// scene and a surface, edge lines, adaptive DPP's lines), so the prediction is the same on every
+// run: shards, MPI ranks and resumed runs of one job each plan alone and must make the same
+// choice. Times measured in the pre-pass are recorded beside the prediction (plan, stats.json),
+// not used by it. Tie rule: among feasible candidates whose predicted cost is within kPlannerTie
+// of the least, unsimplified before simplified, then the one that traces the fewest lines; then
+// the earlier family.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <iterator>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -50,48 +57,78 @@
 namespace hogel {
 
 // The families of candidates, in the order they are searched and tie-broken.
-enum class PlannerFamily { kTwoPlaneLanczos, kDppLinear, kTwoPlaneDepth, kDppDepth, kDirect };
+enum class PlannerFamily {
+  kTwoPlaneLanczos,
+  kDppLinear,
+  kTwoPlaneDepth,
+  kDppDepth,
+  kDppAdaptive,
+  kDirect
+};
 template <>
 struct EnumNames<PlannerFamily> {
-  static constexpr std::array<std::pair<PlannerFamily, std::string_view>, 5> kNames{
+  static constexpr std::array<std::pair<PlannerFamily, std::string_view>, 6> kNames{
       {{PlannerFamily::kTwoPlaneLanczos, "2pp-lanczos3"},
        {PlannerFamily::kDppLinear, "dpp-linear"},
        {PlannerFamily::kTwoPlaneDepth, "2pp-depth"},
        {PlannerFamily::kDppDepth, "dpp-depth"},
+       {PlannerFamily::kDppAdaptive, "dpp-adaptive"},
        {PlannerFamily::kDirect, "direct"}}};
 };
+// Adaptive DPP's rungs: finest levels 4 .. 9 (frequencies 16 .. 512), refined from two levels
+// coarser at this tolerance (pipeline/adaptive_dpp.h).
+inline constexpr double kPlannerAdaptiveTolerance = 0.04;
 
-// Predicted thread seconds per unit of counted work: fitted by least squares to the pre-pass's own
-// timings of every candidate it rendered (plan --json, measured_s_per_hogel) on the demo, duck
-// and deep jobs, 2 threads on a 2-vCPU AMD EPYC (AVX-512), 2026-12-22. The same on every machine
-// (see above); in the reasoning (stats.json `planner`, the run log) and in plan --json, beside what
-// the pre-pass measured.
+// Predicted thread seconds per unit of counted work. A line that meets a surface costs far more
+// than one that misses it (shading, and deeper traversal: ~10 ns against ~0.1-1 us), so lines
+// are counted apart by whether they hit. Fitted by least squares (hogel_bench_planner --fit) to
+// the trace + resample thread time of every candidate measured on every hogel of the demo, duck,
+// deep, fine and heavy jobs, 2 threads on a 2-vCPU AMD EPYC (AVX-512), 2026-12-22; the table's
+// from DPP's table build times. The same on every machine (see above); in the reasoning
+// (stats.json `planner`, the run log) and in plan --json, beside what the pre-pass measured.
 struct PlannerCoefficients {
-  double line_2pp_s = 95e-9;        // a traced 2PP or direct line (coherent window packets)
-  double line_dpp_s = 76e-9;        // a traced DPP line (packets along the space-filling order)
-  double edge_line_s = 90e-9;       // a line the depth filter or kernel traces at an edge
-  double pixel_lanczos_s = 3.6e-9;  // a printer pixel resampled with Lanczos-3
-  double pixel_depth_filter_s = 9.4e-9;  // ... with the depth filter
-  double pixel_dpp_linear_s = 2.2e-9;    // ... gathered by DPP's linear kernel
-  double pixel_dpp_depth_s = 16.5e-9;    // ... by DPP's depth kernel
+  double hit_2pp_s = 77e-9;      // a 2PP or direct line that meets a surface
+  double hit_dpp_s = 58e-9;      // a uniform DPP line that meets a surface
+  double hit_mtriangle_s = 173e-9;    // more a line that hits, per million triangles in the scene
+  double miss_s = 42e-9;         // a traced line that meets none
+  double adaptive_line_s = 29e-9;    // more per line adaptive DPP traces (its plane's fit)
+  double sample_fill_s = 14.5e-9;   // a finest sample adaptive DPP fills from its leaf
+  double edge_line_s = 64e-9;    // a line the depth filter or kernel traces at an edge
+  double pixel_lanczos_s = 2.4e-9;       // a printer pixel resampled with Lanczos-3
+  double pixel_depth_filter_s = 11.2e-9;  // ... with the depth filter
+  double pixel_dpp_linear_s = 2.35e-9;    // ... gathered by DPP's linear kernel
+  double pixel_dpp_depth_s = 20.1e-9;    // ... by DPP's depth kernel
   double table_pixel_s = 220e-9;         // DPP's table, once per run, per printer pixel
+  double simplify_triangle_s = 0.65e-6;  // simplification, once per run, per triangle before
 };
 // Each coefficient with its stats.json / plan --json key and its words in the reasoning: the one
-// list both are written from.
+// list both, the prediction and the fit are written from. `per_hogel`: it multiplies work done
+// per hogel (all but the table's, which is once per run).
 struct PlannerCoefficient {
   const char* key;
   const char* words;
   double PlannerCoefficients::*value;
+  bool per_hogel;
 };
 inline constexpr PlannerCoefficient kPlannerCoefficients[] = {
-    {"line_2pp_s", "a 2PP line", &PlannerCoefficients::line_2pp_s},
-    {"line_dpp_s", "a DPP line", &PlannerCoefficients::line_dpp_s},
-    {"edge_line_s", "an edge line", &PlannerCoefficients::edge_line_s},
-    {"pixel_lanczos_s", "a printer pixel by Lanczos-3", &PlannerCoefficients::pixel_lanczos_s},
-    {"pixel_depth_filter_s", "by the depth filter", &PlannerCoefficients::pixel_depth_filter_s},
-    {"pixel_dpp_linear_s", "by DPP linear", &PlannerCoefficients::pixel_dpp_linear_s},
-    {"pixel_dpp_depth_s", "by DPP depth", &PlannerCoefficients::pixel_dpp_depth_s},
-    {"table_pixel_s", "of the DPP table", &PlannerCoefficients::table_pixel_s}};
+    {"hit_2pp_s", "a 2PP line that hits", &PlannerCoefficients::hit_2pp_s, true},
+    {"hit_dpp_s", "a DPP line that hits", &PlannerCoefficients::hit_dpp_s, true},
+    {"hit_mtriangle_s", "more a hit per million triangles",
+     &PlannerCoefficients::hit_mtriangle_s, true},
+    {"miss_s", "a line that misses", &PlannerCoefficients::miss_s, true},
+    {"adaptive_line_s", "more an adaptive DPP line", &PlannerCoefficients::adaptive_line_s, true},
+    {"sample_fill_s", "a sample filled from its leaf", &PlannerCoefficients::sample_fill_s, true},
+    {"edge_line_s", "an edge line", &PlannerCoefficients::edge_line_s, true},
+    {"pixel_lanczos_s", "a printer pixel by Lanczos-3", &PlannerCoefficients::pixel_lanczos_s,
+     true},
+    {"pixel_depth_filter_s", "by the depth filter", &PlannerCoefficients::pixel_depth_filter_s,
+     true},
+    {"pixel_dpp_linear_s", "by DPP linear", &PlannerCoefficients::pixel_dpp_linear_s, true},
+    {"pixel_dpp_depth_s", "by DPP depth", &PlannerCoefficients::pixel_dpp_depth_s, true},
+    {"table_pixel_s", "of the DPP table", &PlannerCoefficients::table_pixel_s, false},
+    {"simplify_triangle_s", "a triangle simplified", &PlannerCoefficients::simplify_triangle_s,
+     false}};
+inline constexpr size_t kPlannerCoefficientCount = std::size(kPlannerCoefficients);
 inline constexpr double kPlannerTie = 0.05;
 // A candidate is feasible when its cost over the floor measured on the sample is at most this
 // share of the target: on the five scenes of hogel_bench_planner the sample's estimate ran
@@ -103,6 +140,7 @@ struct PlannerCandidate {
   PlannerFamily family = PlannerFamily::kTwoPlaneLanczos;
   int rung = 0;  // on the family's ladder, coarse to fine
   MethodOptions method;
+  bool simplify = false;  // traced on the scene simplified as simplify = "auto" would
 };
 
 // One candidate, measured on the sample (or only priced, when it was not worth rendering).
@@ -115,7 +153,9 @@ struct PlannerMeasure {
   bool feasible = false;                      // cost_db <= the target
   int64_t lines_per_hogel = 0;                // footprint, before culling
   double traced_lines_per_hogel = 0;          // of those, the share traced (traced_fraction)
+  double hit_lines_per_hogel = 0;             // and of those, the share that hits (hit_fraction)
   double edge_lines_per_hogel = 0;            // measured on the sample
+  int64_t triangles = 0;                      // in the scene it is traced on
   double predicted_s = 0;                     // whole grid, thread seconds (coefficients)
   double predicted_samples = 0;               // whole grid: traced lines + edge lines
   double measured_s_per_hogel = 0;            // trace + resample thread time on the sample
@@ -142,18 +182,33 @@ struct SampledHogel {
   double weight_count = 1;  // the lattice hogels it stands for
 };
 
+// Whether the planner simplified the meshes (PlannerDecidesSimplify): the choice is rendered
+// again on the scene simplified as simplify = "auto" would, against the same floor (the
+// unsimplified scene's), and taken simplified when that is within the target and its predicted
+// cost, simplification included, is more than kPlannerTie below the unsimplified one's.
+struct PlannedSimplify {
+  bool tried = false, chosen = false;
+  std::string why;           // one line: what was decided and why
+  SimplifySummary summary;   // when tried
+  int64_t triangles_after = 0;
+};
+
 struct PlannerResult {
   double target_db = kDefaultWithinFloorDb;
+  int64_t triangles = 0;  // the scene's, as the file has it
   std::vector<SampledHogel> sample;
   int eyes = 0, view_pixels = 0;  // the viewer model: probe eyes, view pixels per hogel axis
   int floor_supersample = 1;
   bool floor_converged = false;
   // Of the lines the detail proxy cast over its lattice, those that met the scene's bounds (the
-  // rest cost next to nothing): what the prediction counts of each candidate's lines.
-  double traced_fraction = 1;
+  // rest cost next to nothing) and those that met a surface: what the prediction counts of each
+  // uniform candidate's lines.
+  double traced_fraction = 1, hit_fraction = 1;
   std::vector<PlannerMeasure> tried;  // in the order they were considered
   int chosen = -1;                    // index into `tried`
   MethodOptions method;               // the choice
+  PlannedSimplify simplify;
+  std::shared_ptr<const RayScene> simplified_scene;  // when simplify.chosen: what the run traces
   PlannerCoefficients coefficients;
   double prepass_s = 0;       // wall
   int64_t prepass_lines = 0;  // lines the pre-pass traced (depth, truth, floor, renders)
@@ -166,8 +221,9 @@ struct PlannerResult {
 // (optional), where the run then finds the chosen one's.
 PlannerResult PlanMethod(const RayScene& scene, const Job& job, TableCache* cache = nullptr);
 
-// For a job with name = "auto": plans it and puts the choice into job->method. nullopt, and no
-// change, for other jobs. `plan` and `run` both use it, so they agree.
+// For a job with name = "auto": plans it and puts the choice into job->method (and, when the
+// planner simplified, simplify = "auto" into job->scene: trace result.simplified_scene). nullopt,
+// and no change, for other jobs. `plan` and `run` both use it, so they agree.
 std::optional<PlannerResult> ResolvePlannedMethod(const RayScene& scene, Job* job,
                                                   TableCache* cache = nullptr);
 
@@ -175,9 +231,14 @@ std::optional<PlannerResult> ResolvePlannedMethod(const RayScene& scene, Job* jo
 // ladders, without direct), and candidates measured as it measures them but on every hogel of
 // the grid, each standing for itself — the full hologram's views from the same 9 eyes.
 std::vector<PlannerCandidate> PlannerCandidates(const Job& job);
-// `traced_fraction`: the planner's (PlannerResult), so that predictions agree.
+// `fractions`: the planner's (PlannerResult traced_fraction, hit_fraction, triangles), so that
+// predictions agree; a simplified candidate is traced on its simplified_scene.
 std::vector<PlannerMeasure> MeasureOnEveryHogel(const RayScene& scene, const Job& job,
                                                 const std::vector<PlannerCandidate>& candidates,
-                                                double traced_fraction);
+                                                const PlannerResult& fractions);
+// The work of one hogel of measure `m` on `job`'s printer: per coefficient of
+// kPlannerCoefficients, the count it multiplies (0 for the table's, which is per run). The
+// prediction is this times the coefficients; hogel_bench_planner --fit fits them to it.
+std::array<double, kPlannerCoefficientCount> HogelWork(const PlannerMeasure& m, const Job& job);
 
 }  // namespace hogel

@@ -113,6 +113,10 @@ void DecideOnTheScene(PlanReport* r, const std::optional<HogelRect>& hogels) {
   if (!job.method.auto_resolution && !job.method.planner.enabled) return;
   const RayScene scene(std::move(desc));
   r->planner = ResolvePlannedMethod(scene, &job);
+  if (r->planner && r->planner->simplify.chosen) {
+    r->simplify = r->planner->simplify.summary;
+    r->triangles_after_simplify = r->planner->simplify.triangles_after;
+  }
   if (!job.method.auto_resolution) return;
   const Job written = job;
   const std::optional<AutoResolution> chosen = ResolveAutoResolution(scene, &job);

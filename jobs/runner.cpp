@@ -35,7 +35,7 @@ double SceneDepthMm(const Bounds& box) {
 // Everything a run has before it touches its output folder.
 struct PreparedRun {
   Job resolved;  // the job with "auto" resolved (the job as written keeps its hash and file)
-  std::unique_ptr<RayScene> scene;
+  std::shared_ptr<const RayScene> scene;  // the planner's simplified scene, when it simplified
   std::unique_ptr<LightFieldKeeper> keeper;  // dpp keep_lightfield
   std::unique_ptr<FolderTableCache> cache;   // tables kept by earlier runs into the folder
   std::unique_ptr<Method> method;
@@ -130,6 +130,11 @@ PreparedRun Prepare(const Job& job, const HogelRect& rect, const StageLog& log) 
   if (planned) {
     RecordPlanner(*planned, &stats);
     for (const std::string& line : stats.planner) log("auto " + line);
+    if (planned->simplified_scene) {
+      run.scene = planned->simplified_scene;
+      RecordScene(run.scene->Desc(), &stats);
+      stats.bvh_build_s += run.scene->BuildSeconds();
+    }
   }
   const std::optional<AutoResolution> chosen = ResolveAutoResolution(*run.scene, &run.resolved);
   if (chosen) {

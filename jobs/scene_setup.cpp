@@ -38,9 +38,6 @@ std::string FormatSimplify(const SimplifySummary& s, int64_t triangles_after) {
   return line;
 }
 
-namespace {
-
-// scene.simplify: each mesh to its bound, in mesh order (deterministic).
 void SimplifyScene(const Job& job, SceneDesc* scene) {
   const SceneSpec& spec = job.scene;
   if (!spec.SimplifyRequested()) return;
@@ -62,8 +59,6 @@ void SimplifyScene(const Job& job, SceneDesc* scene) {
   }
   sum.seconds = watch.Seconds();
 }
-
-}  // namespace
 
 SceneDesc BuildScene(const Job& job, bool simplify) {
   const SceneSpec& spec = job.scene;

@@ -10,6 +10,9 @@ namespace hogel {
 // Throws InputError for a missing, corrupt, empty or non-finite scene.
 // `simplify` false skips scene.simplify (for callers that only need what the import found).
 SceneDesc BuildScene(const Job& job, bool simplify = true);
+// scene.simplify, as BuildScene applies it: each mesh to its bound, in mesh order
+// (deterministic); nothing when the job does not request it. Fills scene->simplify.
+void SimplifyScene(const Job& job, SceneDesc* scene);
 // scene.simplify = "auto": the error bound (mm) for a mesh whose box (hologram mm) is `box`:
 // detail × max(pitch / 2, Δθ × depth). Δθ is the printer's angular pixel spacing at the window
 // centre on its finer axis (min over x, y of 2·tan(fov / 2) / pixels, radians); depth is the

@@ -421,11 +421,15 @@ Footprint MethodFootprint(const MethodOptions& o, const Window& printer, int64_t
     case MethodKind::kDpp: {
       const int n = std::max(1, ResolveDppFrequency(o, printer));
       if (dpp_directions < 0) {
-        // Without the table: the window's solid angle over the mean sample size, plus a margin.
+        // Without the table: the window's solid angle over the mean sample size, plus a margin,
+        // and at most 6 per printer pixel: a set finer than the pixels keeps only the samples
+        // some pixel's taps read (measured: 6.0 per pixel on the 64 x 48 test printer at
+        // frequencies 256 and 512, where the solid angle says 13 and 52).
         const double mean = 4 * M_PI / double(DirectionSet::TriangleCount(n));
         const double fov_x = 2 * std::atan(printer.tan_half_x) * 180 / M_PI;
         const double fov_y = 2 * std::atan(printer.tan_half_y) * 180 / M_PI;
-        dpp_directions = int64_t(1.3 * ExactWindowSolidAngle(fov_x, fov_y) / mean) + 1;
+        dpp_directions = std::min(int64_t(1.3 * ExactWindowSolidAngle(fov_x, fov_y) / mean) + 1,
+                                  6 * printer_px);
       }
       f.traced_w = int(dpp_directions);
       f.traced_h = 1;

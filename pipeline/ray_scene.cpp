@@ -241,7 +241,7 @@ void RayScene::ShadeHits(HitLanes* hits, glm::vec3 radiance[16]) const {
   for (int i = 0; i < hits->count; ++i) radiance[hits->lane[i]] = glm::vec3(cr[i], cg[i], cb[i]);
 }
 
-void RayScene::Trace16(const LinePacket& packet, glm::vec3 radiance[16], float depth[16]) const {
+int RayScene::Trace16(const LinePacket& packet, glm::vec3 radiance[16], float depth[16]) const {
   alignas(64) RTCRayHit16 rh;
   for (int k = 0; k < 16; ++k) {
     rh.ray.org_x[k] = packet.ox[k];
@@ -284,6 +284,7 @@ void RayScene::Trace16(const LinePacket& packet, glm::vec3 radiance[16], float d
               glm::vec3(packet.dx[k], packet.dy[k], packet.dz[k]), k, &hits);
   }
   if (hits.count > 0) ShadeHits(&hits, radiance);
+  return hits.count;
 }
 
 void RayScene::Trace1(const LinePacket& packet, glm::vec3 radiance[16], float depth[16]) const {

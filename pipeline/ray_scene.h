@@ -61,6 +61,8 @@ class RayScene {
   const Bounds& Box() const { return box_; }
   const glm::vec3& Background() const { return scene_.background; }
   double BuildSeconds() const { return build_seconds_; }
+  int64_t Triangles() const { return TriangleCount(scene_); }
+  const SceneDesc& Desc() const { return scene_; }
 
   // Sets up lanes [0, lanes) of `packet` (the others invalid): lane k is the line through `p`
   // (one point for all lanes) or points[k] (one per lane) with emitted direction dirs[k]. Each
@@ -72,8 +74,9 @@ class RayScene {
   int SetLines(const glm::dvec3* points, const LaneDirs& dirs, int lanes, LinePacket* packet) const;
 
   // Traces the packet's valid lanes and writes each lane's linear RGB radiance (the background
-  // for invalid lanes and misses) and, when `depth` is given, its depth (above).
-  void Trace16(const LinePacket& packet, glm::vec3 radiance[16], float depth[16] = nullptr) const;
+  // for invalid lanes and misses) and, when `depth` is given, its depth (above). Returns the
+  // number of lanes that met a surface.
+  int Trace16(const LinePacket& packet, glm::vec3 radiance[16], float depth[16] = nullptr) const;
   // The same lines traced one at a time (rtcIntersect1): the reference for packet tests.
   void Trace1(const LinePacket& packet, glm::vec3 radiance[16], float depth[16] = nullptr) const;
 

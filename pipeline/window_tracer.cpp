@@ -64,7 +64,7 @@ void TraceOrCull(const RayScene& scene, const LinePacket& packet, int any, int l
                  TraceCounters* counters, glm::vec3 radiance[16], float* depth) {
   counters->culled += lanes - any;
   if (any > 0) {
-    scene.Trace16(packet, radiance, depth);
+    counters->hits += scene.Trace16(packet, radiance, depth);
     counters->traced += any;
   } else {
     std::fill_n(radiance, 16, scene.Background());

@@ -21,6 +21,7 @@ namespace hogel {
 struct TraceCounters {
   int64_t traced = 0;  // lines handed to Embree
   int64_t culled = 0;  // lines that miss the scene bounds, never traced
+  int64_t hits = 0;    // of the traced, those that met a surface (the costly ones)
 };
 
 // Traces up to 16 lines through hogel centre `p`: lane k (k < lanes) has emitted direction

@@ -460,8 +460,9 @@ TEST(JobFile, EveryShippedJobReadsAndRoundTrips) {
     try {
       const Job job = LoadJob(entry.path().string());
       EXPECT_EQ(ParseJob(JobToToml(job), "r.toml", "/"), job) << entry.path();
-      if (job.method.planner.enabled)
+      if (job.method.planner.enabled) {
         EXPECT_NE(JobToToml(job).find("name = \"auto\""), std::string::npos) << entry.path();
+      }
       ++read;
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find("wuson-heavy.ply\", which does not exist"),

@@ -2,6 +2,7 @@
 // run records of it. Real scenes, real renders of the candidates, the tiny printer (64 x 48).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <set>
 
@@ -9,6 +10,8 @@
 #include "common/parallel.h"
 #include "jobs/method_planner.h"
 #include "jobs/scene_setup.h"
+#include "printers/profile.h"
+#include "scene/mesh_tools.h"
 #include "run_util.h"
 #include "test_util.h"
 
@@ -125,6 +128,166 @@ TEST(Planner, ARunRecordsItsChoiceAndSample) {
   const RunStats again = test::RunQuietly(job, 0, /*resume=*/true);
   EXPECT_EQ(again.hogels, 0);
   EXPECT_EQ(again.hogels_resumed, 64);
+}
+
+// The candidates of one family, measured on every hogel (each rendered for certain).
+std::vector<PlannerMeasure> FamilyOnEveryHogel(const Job& job, PlannerFamily family) {
+  const RayScene scene(BuildScene(job));
+  const PlannerResult r = PlanMethod(scene, job);
+  std::vector<PlannerCandidate> ladder;
+  for (const PlannerCandidate& c : PlannerCandidates(job))
+    if (c.family == family) ladder.push_back(c);
+  return MeasureOnEveryHogel(scene, job, ladder, r);
+}
+
+TEST(Planner, AdaptiveDppTracesWhatTheSceneNeeds) {
+  // Its lines are measured, not taken from its footprint: on a plain rect nothing splits and
+  // each hogel traces its coarse level only (1/16 of the finest samples where the selection is
+  // dense, up to a third where the printer's pixels thin it out); a fine checkerboard far behind
+  // the plate makes it refine.
+  test::TempDir dir;
+  const std::vector<PlannerMeasure> plain =
+      FamilyOnEveryHogel(AutoJob(dir, RectScene(-0.5, 0)), PlannerFamily::kDppAdaptive);
+  const std::vector<PlannerMeasure> fine =
+      FamilyOnEveryHogel(AutoJob(dir, RectScene(-20, 40)), PlannerFamily::kDppAdaptive);
+  ASSERT_EQ(plain.size(), fine.size());
+  ASSERT_FALSE(plain.empty());
+  double plain_lines = 0, fine_lines = 0;
+  for (size_t i = 0; i < plain.size(); ++i) {
+    const PlannerMeasure &p = plain[i], &f = fine[i];
+    ASSERT_TRUE(p.rendered && f.rendered);
+    EXPECT_GT(p.traced_lines_per_hogel, 0.0) << p.candidate.name;
+    EXPECT_LE(p.traced_lines_per_hogel, double(p.lines_per_hogel) / 3) << p.candidate.name;
+    plain_lines += p.traced_lines_per_hogel;
+    fine_lines += f.traced_lines_per_hogel;
+    EXPECT_LE(f.hit_lines_per_hogel, f.traced_lines_per_hogel);
+    EXPECT_EQ(p.lines_per_hogel, f.lines_per_hogel);  // the same finest selection
+  }
+  EXPECT_GT(fine_lines, 2 * plain_lines);  // measured 3.2 x over the ladder
+}
+
+TEST(Planner, APredictionIsItsCountedWorkTimesTheCoefficients) {
+  // One rule for every candidate, rendered or only priced: hogels x (work . coefficients), plus
+  // DPP's table once per run.
+  test::TempDir dir;
+  const Job job = AutoJob(dir, RectScene(-0.5, 0));
+  const PlannerResult r = Plan(job);
+  const Window printer = PrinterWindow(job.printer);
+  int rendered = 0, priced = 0;
+  for (const PlannerMeasure& m : r.tried) {
+    const std::array<double, kPlannerCoefficientCount> work = HogelWork(m, job);
+    double per_hogel = 0;
+    for (size_t i = 0; i < kPlannerCoefficientCount; ++i)
+      per_hogel += work[i] * (r.coefficients.*kPlannerCoefficients[i].value);
+    const bool dpp = m.candidate.method.name == MethodKind::kDpp;
+    const double table = dpp ? double(printer.width) * printer.height *
+                                   r.coefficients.table_pixel_s
+                             : 0.0;
+    EXPECT_NEAR(m.predicted_s, 64 * per_hogel + table, 1e-9 * m.predicted_s) << m.candidate.name;
+    EXPECT_GT(m.predicted_s, 0.0) << m.candidate.name;
+    (m.rendered ? rendered : priced) += 1;
+  }
+  EXPECT_GT(rendered, 0);
+  EXPECT_GT(priced, 0);
+  // Every family is on the ladders the planner searches, adaptive DPP among them.
+  std::set<PlannerFamily> families;
+  for (const PlannerCandidate& c : PlannerCandidates(job)) families.insert(c.family);
+  EXPECT_EQ(families.size(), 5u);
+  EXPECT_TRUE(families.count(PlannerFamily::kDppAdaptive));
+}
+
+TEST(Planner, SimplifiesOnlyWhatTheJobLeavesToIt) {
+  test::TempDir dir;
+  // A scene without meshes has nothing to simplify.
+  EXPECT_EQ(Plan(AutoJob(dir, RectScene(-0.5, 0))).simplify.why, "no mesh has 4096 triangles");
+  // A job that says simplify = "none" keeps its meshes; the choice survives the resolved job
+  // (job.resolved.toml), so that a resumed run decides alike.
+  WritePly(Icosphere({0, 0, -20}, 8, 6), dir.File("ball.ply"));  // 81 920 triangles
+  const std::string mesh = "[scene]\nmesh = \"" + dir.File("ball.ply") + "\"\n";
+  const Job stated = AutoJob(dir, mesh + "simplify = \"none\"\n");
+  EXPECT_FALSE(PlannerDecidesSimplify(stated));
+  const PlannerResult kept = Plan(stated);
+  EXPECT_EQ(kept.simplify.why, "the job sets simplify");
+  EXPECT_FALSE(kept.simplify.tried);
+  const Job again = ParseJob(JobToToml(stated), "job.toml", dir.Path());
+  EXPECT_EQ(again, stated);
+  EXPECT_FALSE(PlannerDecidesSimplify(again));
+  // Left out, the planner decides; on this small hologram simplifying cannot pay.
+  const Job left = AutoJob(dir, mesh);
+  EXPECT_TRUE(PlannerDecidesSimplify(left));
+  const PlannerResult r = Plan(left);
+  EXPECT_FALSE(r.simplify.chosen);
+  EXPECT_EQ(r.simplify.why.rfind("not tried: it could save at most", 0), 0u) << r.simplify.why;
+  EXPECT_EQ(ParseJob(JobToToml(left), "job.toml", dir.Path()), left);
+  // A job of another method never leaves it to a planner.
+  EXPECT_FALSE(PlannerDecidesSimplify(
+      ParseJob(mesh + "[hologram]\nhogels = [2, 2]\nprinter = \"tiny\"\n[output]\ndir = \"o\"\n",
+               "job.toml", dir.Path())));
+}
+
+// A checkerboard of `squares` x `squares` squares of `cell` mm at depth z, each square a grid of
+// n x n quads (2 n^2 triangles), the black and the white squares two materials: an OBJ file and
+// its MTL beside it. Its triangles are far finer than any view shows; its squares are not.
+void WriteFineChecker(const std::string& path, int squares, double cell, double z, int n) {
+  std::FILE* mtl = std::fopen((path + ".mtl").c_str(), "w");
+  std::fprintf(mtl, "newmtl white\nKd 0.9 0.9 0.9\nnewmtl black\nKd 0.05 0.05 0.05\n");
+  std::fclose(mtl);
+  std::FILE* obj = std::fopen(path.c_str(), "w");
+  const std::string name = fs::path(path).filename().string();
+  std::fprintf(obj, "mtllib %s.mtl\n", name.c_str());
+  const double half = squares * cell / 2;
+  int64_t base = 1;
+  for (int colour = 0; colour < 2; ++colour) {
+    std::fprintf(obj, "usemtl %s\n", colour == 0 ? "white" : "black");
+    for (int j = 0; j < squares; ++j)
+      for (int i = 0; i < squares; ++i) {
+        if ((i + j) % 2 != colour) continue;
+        for (int y = 0; y <= n; ++y)
+          for (int x = 0; x <= n; ++x)
+            std::fprintf(obj, "v %.6f %.6f %.6f\n", -half + (i + double(x) / n) * cell,
+                         -half + (j + double(y) / n) * cell, z);
+        for (int y = 0; y < n; ++y)
+          for (int x = 0; x < n; ++x) {
+            const int64_t a = base + y * (n + 1) + x, b = a + 1, c = a + n + 1, d = c + 1;
+            std::fprintf(obj, "f %lld %lld %lld\nf %lld %lld %lld\n", (long long)a,
+                         (long long)b, (long long)d, (long long)a, (long long)d, (long long)c);
+          }
+        base += (n + 1) * (n + 1);
+      }
+  }
+  std::fclose(obj);
+}
+
+TEST(Planner, SimplifiesAMeshWhoseTrianglesNoViewSees) {
+  // 204 800 triangles on a flat, evenly lit checkerboard behind the plate: simplified (each
+  // square to a few triangles, their borders kept), its views hardly change, and on 40 x 40
+  // hogels the traversal it saves outweighs simplifying. The run traces the simplified scene and
+  // records it; a resumed run decides alike.
+  test::TempDir dir;
+  WriteFineChecker(dir.File("checker.obj"), 40, 2.0, -20, 8);
+  const Job job = AutoJob(dir,
+                          "[scene]\nmesh = \"" + dir.File("checker.obj") +
+                              "\"\nspecular = 0.0\nambient = 1.0\nbackground = [0.0, 0.0, 0.0]\n",
+                          -1, 40);
+  const RayScene scene(BuildScene(job));
+  ASSERT_EQ(scene.Triangles(), 204800);
+  Job resolved = job;
+  const std::optional<PlannerResult> r = ResolvePlannedMethod(scene, &resolved);
+  ASSERT_TRUE(r);
+  ASSERT_TRUE(r->simplify.tried) << r->simplify.why;
+  EXPECT_TRUE(r->simplify.chosen) << r->simplify.why;
+  ASSERT_TRUE(r->simplified_scene);
+  EXPECT_LT(r->simplified_scene->Triangles(), 204800 / 10);
+  EXPECT_TRUE(Chosen(*r).candidate.simplify);
+  EXPECT_LE(Chosen(*r).cost_db, 0.8 * r->target_db);
+  EXPECT_EQ(resolved.scene.simplify, SimplifyMode::kAuto);
+  const RunStats s = test::RunQuietly(job);
+  EXPECT_EQ(s.planner_choice, Chosen(*r).candidate.name);
+  EXPECT_EQ(s.triangles_before_simplify, 204800);
+  EXPECT_EQ(s.triangles, r->simplified_scene->Triangles());
+  const RunStats again = test::RunQuietly(job, 0, /*resume=*/true);
+  EXPECT_EQ(again.hogels_resumed, 1600);
+  EXPECT_EQ(again.triangles, s.triangles);
 }
 
 TEST(Planner, AutoTakesNoKeysItChooses) {
