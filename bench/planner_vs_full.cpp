@@ -109,11 +109,16 @@ double Dot(const std::array<double, kPlannerCoefficientCount>& work, const Plann
   return sum;
 }
 
-// Whole runs, as a user runs them: the job with name = "auto" (its pre-pass included) against
-// the job with the fastest configuration written out, alternated over two rounds.
-void CompareWalls(const Job& planned, const MethodOptions& fastest) {
+// Whole runs, as a user runs them, alternated over two rounds: the job with name = "auto" (its
+// pre-pass included), the planner's choice written out (when it is not the fastest) and the
+// fastest configuration within the target written out.
+void CompareWalls(const Job& planned, const PlannerResult& r, const MethodOptions& fastest) {
   Job given = planned;
   given.method = fastest;
+  Job chosen = planned;
+  chosen.method = r.method;
+  chosen.scene.simplify = r.simplify.chosen ? SimplifyMode::kAuto : SimplifyMode::kNone;
+  const bool same = r.method == fastest && !r.simplify.chosen;
   const std::string dir = "/tmp/hogel_bench_planner_" + std::to_string(getpid());
   auto wall = [&](Job job) {
     job.output.dir = dir;
@@ -125,9 +130,16 @@ void CompareWalls(const Job& planned, const MethodOptions& fastest) {
     return s;
   };
   for (int round = 1; round <= 2; ++round) {
-    const double a = wall(planned), b = wall(given);
-    std::printf("  wall, round %d: auto %.2f s, the fastest written out %.2f s: %.2f x\n", round, a,
-                b, a / b);
+    const double a = wall(planned), c = same ? 0 : wall(chosen), b = wall(given);
+    if (same) {
+      std::printf("  wall, round %d: auto %.2f s, the choice (the fastest) written out %.2f s\n",
+                  round, a, b);
+    } else {
+      std::printf(
+          "  wall, round %d: auto %.2f s, the choice written out %.2f s, the fastest %.2f s: "
+          "choice / fastest %.2f x\n",
+          round, a, c, b, c / b);
+    }
   }
 }
 
@@ -188,7 +200,7 @@ void BenchJob(const std::string& path, double target, bool exhaustive, bool wall
       "thread time (%.3g s / %.3g s)\n",
       full.predicted_samples / fewest->predicted_samples, measured_s(full) / measured_s(*fastest),
       measured_s(full), measured_s(*fastest));
-  if (wall) CompareWalls(job, fastest->candidate.method);
+  if (wall) CompareWalls(job, r, fastest->candidate.method);
 }
 
 }  // namespace

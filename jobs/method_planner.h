@@ -83,21 +83,22 @@ inline constexpr double kPlannerAdaptiveTolerance = 0.04;
 // than one that misses it (shading, and deeper traversal: ~10 ns against ~0.1-1 us), so lines
 // are counted apart by whether they hit. Fitted by least squares (hogel_bench_planner --fit) to
 // the trace + resample thread time of every candidate measured on every hogel of the demo, duck,
-// deep, fine and heavy jobs, 2 threads on a 2-vCPU AMD EPYC (AVX-512), 2026-12-22; the table's
-// from DPP's table build times. The same on every machine (see above); in the reasoning
+// deep, fine, glossy and heavy jobs (276 candidates; predicted / measured median 1.02, 10-90%
+// 0.78-1.11), 2 threads on a 2-vCPU AMD EPYC (AVX-512), 2026-12-22; the table's and the
+// simplification's from their build times. The same on every machine (see above); in the reasoning
 // (stats.json `planner`, the run log) and in plan --json, beside what the pre-pass measured.
 struct PlannerCoefficients {
   double hit_2pp_s = 77e-9;      // a 2PP or direct line that meets a surface
-  double hit_dpp_s = 58e-9;      // a uniform DPP line that meets a surface
-  double hit_mtriangle_s = 173e-9;    // more a line that hits, per million triangles in the scene
-  double miss_s = 42e-9;         // a traced line that meets none
-  double adaptive_line_s = 29e-9;    // more per line adaptive DPP traces (its plane's fit)
-  double sample_fill_s = 14.5e-9;   // a finest sample adaptive DPP fills from its leaf
-  double edge_line_s = 64e-9;    // a line the depth filter or kernel traces at an edge
+  double hit_dpp_s = 75e-9;      // a uniform DPP line that meets a surface
+  double hit_mtriangle_s = 181e-9;    // more a line that hits, per million triangles in the scene
+  double miss_s = 48e-9;         // a traced line that meets none
+  double adaptive_line_s = 5e-9;    // more per line adaptive DPP traces (its plane's fit)
+  double sample_fill_s = 19.7e-9;   // a finest sample adaptive DPP fills from its leaf
+  double edge_line_s = 67e-9;    // a line the depth filter or kernel traces at an edge
   double pixel_lanczos_s = 2.4e-9;       // a printer pixel resampled with Lanczos-3
-  double pixel_depth_filter_s = 11.2e-9;  // ... with the depth filter
-  double pixel_dpp_linear_s = 2.35e-9;    // ... gathered by DPP's linear kernel
-  double pixel_dpp_depth_s = 20.1e-9;    // ... by DPP's depth kernel
+  double pixel_depth_filter_s = 11.7e-9;  // ... with the depth filter
+  double pixel_dpp_linear_s = 2.4e-9;    // ... gathered by DPP's linear kernel
+  double pixel_dpp_depth_s = 19.6e-9;    // ... by DPP's depth kernel
   double table_pixel_s = 220e-9;         // DPP's table, once per run, per printer pixel
   double simplify_triangle_s = 0.65e-6;  // simplification, once per run, per triangle before
 };
@@ -131,8 +132,9 @@ inline constexpr PlannerCoefficient kPlannerCoefficients[] = {
 inline constexpr size_t kPlannerCoefficientCount = std::size(kPlannerCoefficients);
 inline constexpr double kPlannerTie = 0.05;
 // A candidate is feasible when its cost over the floor measured on the sample is at most this
-// share of the target: on the five scenes of hogel_bench_planner the sample's estimate ran
-// 0.75-1.4 x the cost measured on every hogel, most often below it.
+// share of the target: on five scenes of hogel_bench_planner the sample's estimate ran 0.75-1.4 x
+// the cost measured on every hogel, most often below it (0.62 for adaptive DPP on the heavy
+// mesh, seen after: README, "Choosing the configuration").
 inline constexpr double kPlannerSafety = 0.8;
 
 struct PlannerCandidate {
