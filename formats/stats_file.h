@@ -24,7 +24,7 @@
 
 namespace hogel {
 
-inline constexpr int kStatsVersion = 9;
+inline constexpr int kStatsVersion = 10;
 
 // X(type, name, default, combine); units and meanings in the comments.
 #define HOGEL_RUN_STATS(X)                                                                        \
@@ -41,6 +41,7 @@ inline constexpr int kStatsVersion = 9;
   X(int64_t, samples_per_hogel, 0, kFirst) /* lines per hogel before culling */                   \
   X(int64_t, samples_traced, 0, kSum)      /* lines handed to Embree, all hogels */               \
   X(int64_t, lines_culled, 0, kSum)        /* lines that missed the scene bounds: background */   \
+  X(int64_t, lines_hit, 0, kSum)           /* of the traced, lines that met a surface */          \
   X(int64_t, printer_pixels, 0, kSum)      /* printer pixels written */                           \
   X(int64_t, files, 0, kSum)               /* printer files written */                            \
   X(int64_t, bytes_uncompressed, 0, kSum)  /* their encoded pixel bytes before compression */     \

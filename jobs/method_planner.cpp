@@ -335,8 +335,7 @@ Rendered RenderOnSample(const RayScene& scene, const Job& job, const Baseline& b
     }
   });
   for (const Slot& s : slots) {
-    out.counters.trace.traced += s.counters.trace.traced;
-    out.counters.trace.culled += s.counters.trace.culled;
+    out.counters.trace.Add(s.counters.trace);
     out.counters.edge_pixels += s.counters.edge_pixels;
     out.counters.trace_seconds += s.counters.trace_seconds;
     out.counters.resample_seconds += s.counters.resample_seconds;

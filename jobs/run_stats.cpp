@@ -68,6 +68,7 @@ void RecordRender(const OrthoTotals& o, size_t adaptive_levels, RunStats* s) {
   s->hogels = t.hogels;
   s->samples_traced = t.lines_traced;
   s->lines_culled = t.lines_culled;
+  s->lines_hit = t.lines_hit;
   s->printer_pixels = t.printer_pixels;
   s->edge_pixels = t.edge_pixels;
   s->render_wall_s = t.wall_seconds;

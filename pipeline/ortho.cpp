@@ -188,8 +188,7 @@ int64_t TraceOrthoTile(const RayScene& scene, const HogelGrid& grid, const Hogel
   int64_t samples = 0;
   for (const Slot& s : slots) {
     samples += s.samples;
-    counters->traced += s.counters.traced;
-    counters->culled += s.counters.culled;
+    counters->Add(s.counters);
   }
   return samples;
 }
@@ -283,6 +282,7 @@ OrthoTotals RenderHogelsOrthogonal(Method& method, const RayScene& scene, const 
   RenderTotals& t = totals.render;
   t.lines_traced = trace.traced;
   t.lines_culled = trace.culled;
+  t.lines_hit = trace.hits;
   t.trace_seconds = trace_seconds;
   for (const Slot& s : slots) {
     t.hogels += s.hogels;

@@ -76,6 +76,7 @@ RenderTotals RenderHogels(Method& method, const HogelGrid& grid,
     t.hogels += s.hogels;
     t.lines_traced += s.counters.trace.traced;
     t.lines_culled += s.counters.trace.culled;
+    t.lines_hit += s.counters.trace.hits;
     t.printer_pixels += s.pixels;
     t.edge_pixels += s.counters.edge_pixels;
     t.trace_seconds += s.counters.trace_seconds;

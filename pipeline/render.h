@@ -18,6 +18,7 @@ struct RenderTotals {
   int64_t hogels = 0;
   int64_t lines_traced = 0;
   int64_t lines_culled = 0;
+  int64_t lines_hit = 0;  // of the traced, those that met a surface
   int64_t printer_pixels = 0;
   int64_t edge_pixels = 0;      // depth filter/kernel: printer pixels traced at edges
   double trace_seconds = 0;     // thread time, summed over workers
@@ -30,6 +31,7 @@ struct RenderTotals {
     hogels += o.hogels;
     lines_traced += o.lines_traced;
     lines_culled += o.lines_culled;
+    lines_hit += o.lines_hit;
     printer_pixels += o.printer_pixels;
     edge_pixels += o.edge_pixels;
     trace_seconds += o.trace_seconds;

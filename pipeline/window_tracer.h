@@ -22,6 +22,11 @@ struct TraceCounters {
   int64_t traced = 0;  // lines handed to Embree
   int64_t culled = 0;  // lines that miss the scene bounds, never traced
   int64_t hits = 0;    // of the traced, those that met a surface (the costly ones)
+  void Add(const TraceCounters& o) {
+    traced += o.traced;
+    culled += o.culled;
+    hits += o.hits;
+  }
 };
 
 // Traces up to 16 lines through hogel centre `p`: lane k (k < lanes) has emitted direction

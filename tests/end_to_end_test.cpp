@@ -106,6 +106,23 @@ std::vector<std::string> Checksums(const std::string& dir) {
   return out;
 }
 
+TEST(EndToEnd, EveryLineMeetsAWallThatFillsTheView) {
+  // stats.json lines_hit: a rect far wider than any view, just behind the plate, meets every
+  // traced line (and none is culled).
+  test::TempDir dir;
+  const Job job = ParseJob(
+      "[scene]\n[[scene.objects]]\ntype = \"rect\"\ncenter_mm = [0.0, 0.0, -1.0]\n"
+      "size_mm = [4000.0, 4000.0]\n[hologram]\nhogels = [3, 2]\nprinter = \"tiny\"\n"
+      "[method]\nname = \"2pp\"\nwindow = [16, 12]\n[output]\ndir = \"" +
+          dir.File("out") + "\"\npreview_pyramid = false\n",
+      "job.toml", dir.Path());
+  const RunStats s = RunQuiet(job, 2);
+  EXPECT_EQ(s.lines_culled, 0);
+  EXPECT_EQ(s.samples_traced, 6 * 16 * 12);
+  EXPECT_EQ(s.lines_hit, s.samples_traced);
+  EXPECT_EQ(ReadStats(dir.File("out/stats.json")).lines_hit, s.lines_hit);
+}
+
 TEST(EndToEnd, TexturedMeshJobWritesWhatTheManifestSays) {
   test::TempDir dir;
   std::string out = dir.File("out");
@@ -115,6 +132,9 @@ TEST(EndToEnd, TexturedMeshJobWritesWhatTheManifestSays) {
   EXPECT_EQ(s.files, 30);
   EXPECT_EQ(s.samples_per_hogel, 32 * 24);
   EXPECT_EQ(s.samples_traced + s.lines_culled, 30 * 32 * 24);
+  // The duck fills part of each view: some traced lines meet it, not all.
+  EXPECT_GT(s.lines_hit, 0);
+  EXPECT_LT(s.lines_hit, s.samples_traced);
   EXPECT_EQ(s.printer_pixels, 30 * 64 * 48);
   EXPECT_GT(s.triangles, 1000);
   ExpectOutputMatchesManifest(out, 30);
