@@ -6,6 +6,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <set>
 #include <map>
 #include <thread>
 
@@ -167,6 +168,28 @@ TEST(Shards, AdaptiveDppShardsMergeToTheBytesOfOneRun) {
   EXPECT_EQ(merged.adaptive_leaves, a.adaptive_leaves + b.adaptive_leaves + c.adaptive_leaves);
   EXPECT_EQ(merged.adaptive_samples_by_level, one.adaptive_samples_by_level);
   EXPECT_LT(one.adaptive_samples_min, one.adaptive_samples_max);
+}
+
+TEST(Shards, PlannedShardsChooseAlikeAndMergeToTheBytesOfOneRun) {
+  // name = "auto": every shard plans alone, on the whole grid's sample, and must choose what the
+  // single run chooses, the simplification decision included (the duck has 4 212 triangles, so
+  // it is considered; on this small grid it cannot pay and is not tried).
+  test::TempDir dir;
+  auto text = [](const std::string& out) {
+    std::string t = JobText(out);
+    const std::string method =
+        "[method]\nname = \"dpp\"\nmatch_2pp = [32, 24]\nkeep_lightfield = true\n";
+    return t.replace(t.find(method), method.size(), "[method]\nname = \"auto\"\n");
+  };
+  const std::string whole = dir.File("whole"), split = dir.File("split");
+  const RunStats one = RunShard(text(whole), dir.Path(), std::nullopt, false, nullptr, 1);
+  std::set<std::string> choices{one.planner_choice};
+  for (int i = 0; i < 3; ++i)
+    choices.insert(RunShard(text(split), dir.Path(), Shard(i, 3)).planner_choice);
+  EXPECT_EQ(choices.size(), 1u) << *choices.begin() << " and " << *choices.rbegin();
+  MergeShards(split, false);
+  EXPECT_EQ(OutputFiles(split), OutputFiles(whole));
+  EXPECT_EQ(one.planner.end()[-2].rfind("simplify: not tried", 0), 0u) << one.planner.end()[-2];
 }
 
 TEST(Shards, AShardTouchesNothingOutsideItsRectangle) {
