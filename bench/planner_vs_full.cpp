@@ -46,7 +46,7 @@ void Line(const char* what, const PlannerMeasure& m) {
 
 // One row of the fit: a candidate's counted work per hogel and the thread seconds it took.
 struct FitRow {
-  std::array<double, kPlannerCoefficientCount> work;
+  PlannerWork work;
   double seconds;
 };
 
@@ -90,23 +90,11 @@ void Fit(const std::vector<FitRow>& rows) {
   for (const PlannerCoefficient& c : kPlannerCoefficients)
     std::printf("  %-22s %.3g  (was %.3g)\n", c.key, fitted.*c.value, PlannerCoefficients{}.*c.value);
   std::vector<double> errors;
-  for (const FitRow& r : rows) {
-    double predicted = 0;
-    for (size_t k = 0; k < kPlannerCoefficientCount; ++k)
-      predicted += r.work[k] * (fitted.*kPlannerCoefficients[k].value);
-    errors.push_back(predicted / r.seconds);
-  }
+  for (const FitRow& r : rows) errors.push_back(PlannerSeconds(r.work, fitted) / r.seconds);
   std::sort(errors.begin(), errors.end());
   std::printf("  predicted / measured: median %.2f, 10%%..90%% %.2f..%.2f, min %.2f, max %.2f\n",
               errors[errors.size() / 2], errors[errors.size() / 10],
               errors[errors.size() * 9 / 10], errors.front(), errors.back());
-}
-
-double Dot(const std::array<double, kPlannerCoefficientCount>& work, const PlannerCoefficients& k) {
-  double sum = 0;
-  for (size_t i = 0; i < kPlannerCoefficientCount; ++i)
-    sum += work[i] * (k.*kPlannerCoefficients[i].value);
-  return sum;
 }
 
 // Whole runs, as a user runs them, alternated over two rounds: the job with name = "auto" (its
@@ -169,19 +157,19 @@ void BenchJob(const std::string& path, double target, bool exhaustive, bool wall
   if (!exhaustive) return;
   const std::vector<PlannerMeasure> all =
       MeasureOnEveryHogel(scene, job, PlannerCandidates(job), r);
-  for (const PlannerMeasure& m : fit ? all : std::vector<PlannerMeasure>{}) {
-    fit->push_back({HogelWork(m, job), m.measured_s_per_hogel});
-    std::printf("  row %s", m.candidate.name.c_str());
+  for (size_t i = 0; fit && i < all.size(); ++i) {
+    fit->push_back({HogelWork(all[i], job), all[i].measured_s_per_hogel});
+    std::printf("  row %s", all[i].candidate.name.c_str());
     for (double w : fit->back().work) std::printf(" %.6g", w);
-    std::printf(" %.6g\n", m.measured_s_per_hogel);
+    std::printf(" %.6g\n", all[i].measured_s_per_hogel);
   }
   // The cheapest within the target on the full hologram: by samples, and by the render thread
-  // time measured on every hogel (the table's predicted time added for DPP; encoding and
-  // writing are the same for every candidate).
+  // time measured on every hogel (plus what is predicted once per run: DPP's table, the
+  // simplification; encoding and writing are the same for every candidate).
   const double hogels = double(job.hogels_x) * job.hogels_y;
   auto measured_s = [&](const PlannerMeasure& m) {
-    const double table = m.predicted_s - hogels * Dot(HogelWork(m, job), r.coefficients);
-    return m.measured_s_per_hogel * hogels + table;
+    return m.measured_s_per_hogel * hogels +
+           PlannerSeconds(RunWork(m, job, r.triangles), r.coefficients);
   };
   const PlannerMeasure *fewest = nullptr, *fastest = nullptr;
   for (const PlannerMeasure& m : all) {

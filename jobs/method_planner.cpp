@@ -132,9 +132,7 @@ Proxy DetailProxy(const RayScene& scene, const WindowTracer& tracer, const Viewe
   FloorBlock(scene, m, h.col, h.row, 1, levels, floor.data(), lines);
   TruthBlock(scene, m, h.col, h.row, truth.data());
   *lines += counters.traced + counters.culled + int64_t(truth.size() / 3);
-  window_lines->traced += counters.traced;
-  window_lines->culled += counters.culled;
-  window_lines->hits += counters.hits;
+  window_lines->Add(counters);
   Proxy out;
   const size_t per_eye = proxy.size() / m.pupils.size();
   for (size_t e = 0; e < m.pupils.size(); ++e) {
@@ -157,21 +155,24 @@ void PickSample(const RayScene& scene, const ViewerModel& m, int levels, Planner
       scene,
       w.WithPixels(std::max(2, w.width / kProxyDivisor), std::max(2, w.height / kProxyDivisor)), 1);
   std::vector<Proxy> proxy(lattice.size());
-  std::atomic<int64_t> lines{0}, traced{0}, culled{0}, hits{0};
-  ParallelFor(lattice.size(), 1, [&](size_t begin, size_t end, int) {
-    int64_t count = 0;
+  struct Slot {
+    int64_t lines = 0;
     TraceCounters window;
+  };
+  std::vector<Slot> slots(MaxWorkerSlots());
+  ParallelFor(lattice.size(), 1, [&](size_t begin, size_t end, int slot) {
     for (size_t i = begin; i < end; ++i)
-      proxy[i] = DetailProxy(scene, tracer, m, levels, lattice[i], &window, &count);
-    lines += count;
-    traced += window.traced;
-    culled += window.culled;
-    hits += window.hits;
+      proxy[i] = DetailProxy(scene, tracer, m, levels, lattice[i], &slots[size_t(slot)].window,
+                             &slots[size_t(slot)].lines);
   });
-  r->prepass_lines += lines;
-  const double cast = double(traced + culled);
-  r->traced_fraction = cast > 0 ? double(traced) / cast : 1.0;
-  r->hit_fraction = cast > 0 ? double(hits) / cast : 1.0;
+  TraceCounters window;
+  for (const Slot& s : slots) {
+    r->prepass_lines += s.lines;
+    window.Add(s.window);
+  }
+  const double cast = double(window.traced + window.culled);
+  r->traced_fraction = cast > 0 ? double(window.traced) / cast : 1.0;
+  r->hit_fraction = cast > 0 ? double(window.hits) / cast : 1.0;
   const size_t eyes = m.pupils.size();
   std::vector<std::vector<size_t>> by_eye(eyes);  // lattice indices, worst first
   for (size_t e = 0; e < eyes; ++e) {
@@ -285,15 +286,11 @@ Baseline MeasureBaseline(const RayScene& scene, const ViewerModel& model, int le
 }
 
 // What rendering a candidate on the sample gave: per hogel and eye its squared error against the
-// floor, and the work it did.
+// floor, and per hogel the work it did.
 struct Rendered {
   std::vector<std::vector<double>> se_pf;
-  std::vector<int64_t> edges;   // per sampled hogel: lines traced at depth edges
-  std::vector<int64_t> traced;  // lines traced (not culled)
-  std::vector<int64_t> hits;    // of those, the lines that met a surface
-  HogelCounters counters;
-  int64_t lines = 0;
-  int64_t lines_per_hogel = 0;  // the method's own count (DPP: its table's selection)
+  std::vector<HogelCounters> work;  // per sampled hogel
+  int64_t lines_per_hogel = 0;      // the method's own count (DPP: its table's selection)
 };
 
 Rendered RenderOnSample(const RayScene& scene, const Job& job, const Baseline& b,
@@ -306,13 +303,10 @@ Rendered RenderOnSample(const RayScene& scene, const Job& job, const Baseline& b
   Rendered out;
   out.lines_per_hogel = method->Report().lines_per_hogel;
   out.se_pf.assign(sample.size(), std::vector<double>(eyes));
-  out.edges.assign(sample.size(), 0);
-  out.traced.assign(sample.size(), 0);
-  out.hits.assign(sample.size(), 0);
+  out.work.assign(sample.size(), {});
   struct Slot {
     ImageF image;
     std::vector<float> block;
-    HogelCounters counters;
   };
   std::vector<Slot> slots(MaxWorkerSlots());
   ParallelFor(sample.size(), 1, [&](size_t begin, size_t end, int slot_index) {
@@ -320,27 +314,14 @@ Rendered RenderOnSample(const RayScene& scene, const Job& job, const Baseline& b
     slot.block.resize(floats);
     for (size_t i = begin; i < end; ++i) {
       const HogelIndex h = sample[i].hogel;
-      const int64_t edges_before = slot.counters.edge_pixels;
-      const int64_t traced_before = slot.counters.trace.traced;
-      const int64_t hits_before = slot.counters.trace.hits;
       method->RenderHogel(h, b.model.grid.Center(h.col, h.row), &slot.image, slot_index,
-                          &slot.counters);
-      out.edges[i] = slot.counters.edge_pixels - edges_before;
-      out.traced[i] = slot.counters.trace.traced - traced_before;
-      out.hits[i] = slot.counters.trace.hits - hits_before;
+                          &out.work[i]);
       PrintedBlock(b.model, slot.image, b.levels, h.col, h.row, slot.block.data());
       for (size_t e = 0; e < eyes; ++e)
         out.se_pf[i][e] =
             SrgbSquaredError(&slot.block[e * per_eye], &b.floor[i][e * per_eye], per_eye);
     }
   });
-  for (const Slot& s : slots) {
-    out.counters.trace.Add(s.counters.trace);
-    out.counters.edge_pixels += s.counters.edge_pixels;
-    out.counters.trace_seconds += s.counters.trace_seconds;
-    out.counters.resample_seconds += s.counters.resample_seconds;
-  }
-  out.lines = out.counters.trace.traced + out.counters.trace.culled;
   return out;
 }
 
@@ -430,17 +411,9 @@ void Predict(const Job& job, const PlannerResult& r, const RayScene& scene, Line
              PlannerMeasure* m) {
   CountLines(job, r, measured, m);
   m->triangles = scene.Triangles();
-  const std::array<double, kPlannerCoefficientCount> work = HogelWork(*m, job);
-  double per_hogel = 0;
-  for (size_t i = 0; i < kPlannerCoefficientCount; ++i)
-    per_hogel += work[i] * (r.coefficients.*kPlannerCoefficients[i].value);
-  const Window printer = PrinterWindow(job.printer);
   const double hogels = double(job.hogels_x) * job.hogels_y;
-  const bool dpp = m->candidate.method.name == MethodKind::kDpp;
-  m->predicted_s = hogels * per_hogel +
-                   (dpp ? double(printer.width) * printer.height * r.coefficients.table_pixel_s : 0) +
-                   (m->candidate.simplify ? double(r.triangles) * r.coefficients.simplify_triangle_s
-                                          : 0);
+  m->predicted_s = hogels * PlannerSeconds(HogelWork(*m, job), r.coefficients) +
+                   PlannerSeconds(RunWork(*m, job, r.triangles), r.coefficients);
   m->predicted_samples = hogels * (m->traced_lines_per_hogel + m->edge_lines_per_hogel);
 }
 
@@ -464,20 +437,22 @@ struct Search {
     const Rendered got = RenderOnSample(scene, job, baseline, c, r->sample, cache);
     m.rendered = true;
     const double n = double(r->sample.size());
-    double edges = 0, traced = 0, count = 0;  // weighted by the hogels each one stands for
-    for (size_t i = 0; i < got.edges.size(); ++i) {
-      edges += r->sample[i].weight_count * double(got.edges[i]);
-      traced += r->sample[i].weight_count * double(got.traced[i]);
-      count += r->sample[i].weight_count;
+    double edges = 0, traced = 0, hits = 0, count = 0;  // weighted by what each stands for
+    double seconds = 0;
+    for (size_t i = 0; i < got.work.size(); ++i) {
+      const HogelCounters& w = got.work[i];
+      const double stands_for = r->sample[i].weight_count;
+      edges += stands_for * double(w.edge_pixels);
+      traced += stands_for * double(w.trace.traced);
+      hits += stands_for * double(w.trace.hits);
+      count += stands_for;
+      seconds += w.trace_seconds + w.resample_seconds;
+      r->prepass_lines += w.trace.traced + w.trace.culled + w.edge_pixels;
     }
-    m.edge_lines_per_hogel = count > 0 ? edges / count : 0;
-    double hits = 0;
-    for (size_t i = 0; i < got.hits.size(); ++i)
-      hits += r->sample[i].weight_count * double(got.hits[i]);
-    const LineCounts lines{count > 0 ? traced / count : 0, count > 0 ? hits / count : 0,
-                           got.lines_per_hogel};
-    m.measured_s_per_hogel = (got.counters.trace_seconds + got.counters.resample_seconds) / n;
-    r->prepass_lines += got.lines + got.counters.edge_pixels;
+    const double per = count > 0 ? 1 / count : 0;
+    m.edge_lines_per_hogel = edges * per;
+    const LineCounts lines{traced * per, hits * per, got.lines_per_hogel};
+    m.measured_s_per_hogel = seconds / n;
     Score(got, baseline, *r, &m);
     Predict(job, *r, scene, lines, &m);
     return Record(m);
@@ -560,10 +535,8 @@ void ConsiderSimplify(Search& search) {
     s.why = "the job sets simplify";
     return;
   }
-  bool large = false;
-  for (const Mesh& m : search.scene.Desc().meshes)
-    large = large || int64_t(m.indices.size() / 3) >= kMinTrianglesToSimplify;
-  if (!large) {
+  const std::vector<Mesh>& meshes = search.scene.Desc().meshes;
+  if (std::none_of(meshes.begin(), meshes.end(), LargeEnoughToSimplify)) {
     s.why = Printf("no mesh has %lld triangles", (long long)kMinTrianglesToSimplify);
     return;
   }
@@ -665,12 +638,19 @@ std::vector<PlannerMeasure> MeasureOnEveryHogel(const RayScene& scene, const Job
   return out;
 }
 
-std::array<double, kPlannerCoefficientCount> HogelWork(const PlannerMeasure& m, const Job& job) {
-  std::array<double, kPlannerCoefficientCount> work{};
-  auto add = [&](double PlannerCoefficients::*k, double count) {
-    for (size_t i = 0; i < kPlannerCoefficientCount; ++i)
-      if (kPlannerCoefficients[i].value == k) work[i] += count;
-  };
+namespace {
+
+// Adds `count` to the work of coefficient k.
+void AddWork(double PlannerCoefficients::*k, double count, PlannerWork* work) {
+  for (size_t i = 0; i < kPlannerCoefficientCount; ++i)
+    if (kPlannerCoefficients[i].value == k) (*work)[i] += count;
+}
+
+}  // namespace
+
+PlannerWork HogelWork(const PlannerMeasure& m, const Job& job) {
+  PlannerWork work{};
+  auto add = [&](double PlannerCoefficients::*k, double count) { AddWork(k, count, &work); };
   const PlannerFamily f = m.candidate.family;
   const bool dpp = m.candidate.method.name == MethodKind::kDpp;
   add(dpp ? &PlannerCoefficients::hit_dpp_s : &PlannerCoefficients::hit_2pp_s,
@@ -686,6 +666,23 @@ std::array<double, kPlannerCoefficientCount> HogelWork(const PlannerMeasure& m, 
   if (double PlannerCoefficients::*pixel = PixelCoefficient(f))
     add(pixel, double(printer.width) * printer.height);
   return work;
+}
+
+PlannerWork RunWork(const PlannerMeasure& m, const Job& job, int64_t triangles) {
+  PlannerWork work{};
+  const Window printer = PrinterWindow(job.printer);
+  if (m.candidate.method.name == MethodKind::kDpp)
+    AddWork(&PlannerCoefficients::table_pixel_s, double(printer.width) * printer.height, &work);
+  if (m.candidate.simplify)
+    AddWork(&PlannerCoefficients::simplify_triangle_s, double(triangles), &work);
+  return work;
+}
+
+double PlannerSeconds(const PlannerWork& work, const PlannerCoefficients& k) {
+  double seconds = 0;
+  for (size_t i = 0; i < kPlannerCoefficientCount; ++i)
+    seconds += work[i] * (k.*kPlannerCoefficients[i].value);
+  return seconds;
 }
 
 std::vector<PlannerCandidate> PlannerCandidates(const Job& job) {

@@ -79,9 +79,9 @@ struct EnumNames<PlannerFamily> {
 // coarser at this tolerance (pipeline/adaptive_dpp.h).
 inline constexpr double kPlannerAdaptiveTolerance = 0.04;
 
-// Predicted thread seconds per unit of counted work. A line that meets a surface costs far more
-// than one that misses it (shading, and deeper traversal: ~10 ns against ~0.1-1 us), so lines
-// are counted apart by whether they hit. Fitted by least squares (hogel_bench_planner --fit) to
+// Predicted thread seconds per unit of counted work. A line that meets a surface costs more than
+// one that misses it (shading, and deeper traversal: fitted below, 75 ns plus 181 ns per million
+// triangles against 48 ns), so lines are counted apart by whether they hit. Fitted by least squares (hogel_bench_planner --fit) to
 // the trace + resample thread time of every candidate measured on every hogel of the demo, duck,
 // deep, fine, glossy and heavy jobs (276 candidates; predicted / measured median 1.02, 10-90%
 // 0.78-1.11), 2 threads on a 2-vCPU AMD EPYC (AVX-512), 2026-12-22; the table's and the
@@ -104,7 +104,7 @@ struct PlannerCoefficients {
 };
 // Each coefficient with its stats.json / plan --json key and its words in the reasoning: the one
 // list both, the prediction and the fit are written from. `per_hogel`: it multiplies work done
-// per hogel (all but the table's, which is once per run).
+// per hogel (all but the table's and the simplification's, which are once per run).
 struct PlannerCoefficient {
   const char* key;
   const char* words;
@@ -238,9 +238,14 @@ std::vector<PlannerCandidate> PlannerCandidates(const Job& job);
 std::vector<PlannerMeasure> MeasureOnEveryHogel(const RayScene& scene, const Job& job,
                                                 const std::vector<PlannerCandidate>& candidates,
                                                 const PlannerResult& fractions);
-// The work of one hogel of measure `m` on `job`'s printer: per coefficient of
-// kPlannerCoefficients, the count it multiplies (0 for the table's, which is per run). The
-// prediction is this times the coefficients; hogel_bench_planner --fit fits them to it.
-std::array<double, kPlannerCoefficientCount> HogelWork(const PlannerMeasure& m, const Job& job);
+// Counted work, per coefficient of kPlannerCoefficients the count it multiplies. HogelWork: one
+// hogel of measure `m` on `job`'s printer (0 for the per-run coefficients); RunWork: what the run
+// does once (DPP's table, the simplification of a scene of `triangles`). The prediction is
+// hogels x PlannerSeconds(HogelWork) + PlannerSeconds(RunWork); hogel_bench_planner --fit fits
+// the per-hogel coefficients to HogelWork.
+using PlannerWork = std::array<double, kPlannerCoefficientCount>;
+PlannerWork HogelWork(const PlannerMeasure& m, const Job& job);
+PlannerWork RunWork(const PlannerMeasure& m, const Job& job, int64_t triangles);
+double PlannerSeconds(const PlannerWork& work, const PlannerCoefficients& k);
 
 }  // namespace hogel

@@ -10,7 +10,7 @@ namespace hogel {
 SimplifyResult SimplifyMesh(double bound_mm, Mesh* mesh) {
   SimplifyResult r;
   r.triangles_before = r.triangles_after = int64_t(mesh->indices.size() / 3);
-  if (r.triangles_before < kMinTrianglesToSimplify || !(bound_mm > 0)) return r;
+  if (!LargeEnoughToSimplify(*mesh) || !(bound_mm > 0)) return r;
   const float* positions = &mesh->positions[0].x;
   const size_t vertex_count = mesh->positions.size();
   const float scale = meshopt_simplifyScale(positions, vertex_count, sizeof(glm::vec3));

@@ -14,6 +14,9 @@ namespace hogel {
 
 // Meshes with fewer triangles are left as they are: their traversal cost is already small.
 inline constexpr int64_t kMinTrianglesToSimplify = 4096;
+inline bool LargeEnoughToSimplify(const Mesh& mesh) {
+  return int64_t(mesh.indices.size() / 3) >= kMinTrianglesToSimplify;
+}
 
 // The share of the bound handed to meshoptimizer as its own error target (see the .cpp).
 inline constexpr double kQuadricShare = 0.35;

@@ -168,7 +168,9 @@ TEST(Planner, AdaptiveDppTracesWhatTheSceneNeeds) {
 
 TEST(Planner, APredictionIsItsCountedWorkTimesTheCoefficients) {
   // One rule for every candidate, rendered or only priced: hogels x (work . coefficients), plus
-  // DPP's table once per run.
+  // DPP's table once per run. predicted_s is arithmetic on counts and fixed constants (no clock
+  // is read), so it is exact and the same on every machine; what runs take is bench/'s to
+  // measure.
   test::TempDir dir;
   const Job job = AutoJob(dir, RectScene(-0.5, 0));
   const PlannerResult r = Plan(job);
